@@ -1,0 +1,118 @@
+//! The kinematic CVT check of the paper's Fig. 2 (Sec. IV-A).
+//!
+//! Masses are ignored and the actuator is held at x_u = x_max; the gearbox input x_in is swept over
+//! [0, x_max] and the gearbox's analytic outputs are evaluated: F_in = k·(x_max − x_in) (eq. 1),
+//! Gr = G0 − R·x_in (eq. 2), MA = 1/Gr (eq. 3), x_out and F_out = F_in·MA (eq. 4).
+
+use serde::Serialize;
+
+use crate::ParamError;
+use crate::params::Params;
+use crate::transmission::{cvt_output_displacement, cvt_ratio, input_force};
+
+/// One point of the kinematic profile.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct KinematicPoint {
+    /// Gearbox input displacement \[m\].
+    pub x_in: f64,
+    /// Spring force F_in \[N\] (eq. 1).
+    pub f_in: f64,
+    /// Gear ratio Gr \[-\] (eq. 2).
+    pub gr: f64,
+    /// Mechanical advantage MA = 1/Gr \[-\] (eq. 3).
+    pub ma: f64,
+    /// End-effector displacement x_out \[m\] (eq. 4).
+    pub x_out: f64,
+    /// Output force F_out = F_in/Gr \[N\] (eq. 4). NaN where both are zero (0/0 at x_in = x_max
+    /// when R = G0/x_max, the critical slope of the paper's numbers).
+    pub f_out: f64,
+}
+
+/// The Fig. 2 profile at `points` evenly spaced x_in in [0, stroke] (endpoints exact).
+///
+/// Uses `spring_k`, `stroke`, `g0` and `r` of `params`. Unlike a dynamic stroke (which only reaches
+/// x_in < x_max), the whole input range is swept here, so `r` may be at most `g0/stroke`, where the
+/// gear ratio reaches zero exactly at the end; R = R_crit = k·G0/F0 is allowed.
+pub fn kinematic_profile(params: &Params, points: usize) -> Result<Vec<KinematicPoint>, ParamError> {
+    let invalid = |name: &'static str, value: f64, allowed: String| ParamError::Invalid {
+        name,
+        value: value.to_string(),
+        allowed,
+    };
+    for (name, x) in [
+        ("spring_k", params.spring_k),
+        ("stroke", params.stroke),
+        ("g0", params.g0),
+    ] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(invalid(name, x, "a finite number > 0".to_string()));
+        }
+    }
+    let r_max = params.g0 / params.stroke;
+    if !(params.r.is_finite() && params.r <= r_max) {
+        return Err(invalid(
+            "r",
+            params.r,
+            format!("a finite number <= g0/stroke = {r_max} 1/m (gear ratio >= 0 over [0, stroke])"),
+        ));
+    }
+    if points < 2 {
+        return Err(invalid("points", points as f64, "at least 2".to_string()));
+    }
+    let x_max = params.stroke;
+    let last = (points - 1) as f64;
+    Ok((0..points)
+        .map(|i| {
+            let x_in = if i + 1 == points { x_max } else { x_max * (i as f64 / last) };
+            let f_in = input_force(params.spring_k, x_max, x_in);
+            let gr = cvt_ratio(params.g0, params.r, x_in);
+            KinematicPoint {
+                x_in,
+                f_in,
+                gr,
+                ma: 1.0 / gr,
+                x_out: cvt_output_displacement(params.g0, params.r, x_in),
+                f_out: f_in / gr,
+            }
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Paper Sec. IV-A: "peak value of 4.91 N, half of the peak input force of 9.81 N".
+    #[test]
+    fn fig2_peaks_match_the_paper() {
+        let profile = kinematic_profile(&Params::default(), 2001).unwrap();
+        let peak_out = profile.iter().map(|p| p.f_out).fold(f64::MIN, f64::max);
+        let peak_in = profile.iter().map(|p| p.f_in).fold(f64::MIN, f64::max);
+        // Closed form: F_out(0) = k·x_max/G0 = 49.05·0.2/2 = 4.905 N; F_in(0) = k·x_max = 9.81 N.
+        assert!((peak_out - 4.905).abs() < 1e-12, "{peak_out}");
+        assert_eq!(profile[0].f_out, peak_out, "the peak sits at x_in = 0");
+        assert!((peak_in - 9.81).abs() < 1e-12);
+        // It drops at the end of the stroke: F_in = 0 at x_in = x_max.
+        assert_eq!(profile.last().unwrap().f_out, 0.0);
+    }
+
+    /// At R = R_crit = k·G0/F0 = 10 (eq. 7) the output force is constant: k·x_max/G0.
+    #[test]
+    fn critical_slope_gives_constant_output_force() {
+        // R_crit = k·G0/F0 = 49.05·2/9.81 = 10 (MODEL.md); computed it rounds to 10 − 2e-15.
+        assert!((Params::default().r_critical() - 10.0).abs() < 1e-12);
+        let p = Params { r: 10.0, ..Params::default() };
+        let profile = kinematic_profile(&p, 10_001).unwrap();
+        for pt in profile.iter().filter(|pt| pt.x_in <= 0.999 * p.stroke) {
+            assert!((pt.f_out - 4.905).abs() < 1e-9, "x_in {} F_out {}", pt.x_in, pt.f_out);
+        }
+        assert!(profile.last().unwrap().f_out.is_nan(), "0/0 at the very end");
+    }
+
+    #[test]
+    fn slope_past_zero_ratio_is_rejected() {
+        let p = Params { r: 10.5, ..Params::default() };
+        let err = kinematic_profile(&p, 11).unwrap_err();
+        assert!(err.to_string().contains("`r`"), "{err}");
+    }
+}

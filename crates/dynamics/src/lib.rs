@@ -1,0 +1,29 @@
+//! Pure physics of a hopping robot's powertrain: a series-elastic actuator with (C-SEA) or without
+//! (SEA) a continuously variable transmission, after Sun & Zhou, "Advancing Robotic Jumping with
+//! CVT Enhanced SEA" (TAROS 2024), exactly as pinned down by `MODEL.md`.
+//!
+//! Parameters in ([`Params`], validated into a [`Design`]), outcomes out ([`Outcome`]), with an
+//! optional per-state [`Recorder`]. This crate does no IO: no files, no printing, no dataframes.
+//!
+//! ```
+//! use csea_dynamics::{Params, Transmission, simulate};
+//! let design = Params { transmission: Transmission::Sea, km: 2.0, ..Params::default() }
+//!     .validate()
+//!     .unwrap();
+//! let lift_off = simulate(&design).lift_off.unwrap();
+//! assert!((lift_off.v_max - 3.5688).abs() < 5e-5); // MODEL.md, Simulation 2, SEA
+//! ```
+
+mod error;
+pub mod kinematic;
+pub mod paper;
+mod params;
+pub mod stroke;
+pub mod transmission;
+
+pub use error::ParamError;
+pub use kinematic::{KinematicPoint, kinematic_profile};
+pub use params::{Design, ParamName, ParamValue, Params, Transmission};
+pub use stroke::{
+    LiftOff, Outcome, Recorder, Sample, Status, Stop, simulate, simulate_traced, simulate_with,
+};

@@ -1,0 +1,260 @@
+//! One stroke: from rest on the ground to lift-off, by the paper's semi-implicit Euler method.
+//!
+//! State: actuator position and velocity (x_u, v_u), body position and velocity (x_b = x_out,
+//! v_b). Each step of dt (MODEL.md, "Time stepping"):
+//! 1. compute x_in, Gr, F_in, F_out, F_act, a_u, a_b from the current state, ground contact applied;
+//! 2. v_u += a_u·dt; x_u += v_u·dt; v_b += a_b·dt; x_b += v_b·dt;
+//! 3. hard stop: if x_u ≥ x_max then x_u = x_max and v_u = min(v_u, 0);
+//! 4. x_b = max(x_b, 0);
+//! 5. v_max = max(v_max, v_b);
+//! 6. lift-off when x_b ≥ x_max: t_liftoff = steps·dt, and the stroke ends.
+//!
+//! At most N = round(horizon/dt) steps are taken; a lift-off on step N counts.
+
+use serde::Serialize;
+
+use crate::params::{Design, Transmission};
+use crate::transmission::{gearing, input_force};
+
+/// How a stroke ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// The body reached x_out = x_max within the horizon.
+    LiftOff,
+    /// The horizon ran out first (e.g. a motor too weak or too damped to finish the stroke).
+    NoLiftOff,
+    /// The state became non-finite (the explicit step was unstable for this design).
+    Diverged,
+}
+
+impl Status {
+    /// The name used in result tables: `lift_off`, `no_lift_off` or `diverged`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::LiftOff => "lift_off",
+            Status::NoLiftOff => "no_lift_off",
+            Status::Diverged => "diverged",
+        }
+    }
+}
+
+/// The outcomes of a stroke that lifted off. A stroke that did not has none (no invented numbers).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LiftOff {
+    /// Largest body velocity reached up to and including lift-off \[m/s\] (the paper's v_max).
+    pub v_max: f64,
+    /// Time of lift-off, steps·dt \[s\].
+    pub t_liftoff: f64,
+    /// Jump height v_max²/(2g) \[m\] (eq. 5).
+    pub height: f64,
+    /// Largest output force F_out over the states in contact \[N\] (the peak ground reaction force).
+    pub peak_output_force: f64,
+    /// Largest actuator velocity v_u over every state, the lift-off state included \[m/s\].
+    pub peak_actuator_velocity: f64,
+}
+
+/// The result of one stroke.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Outcome {
+    /// How the stroke ended.
+    pub status: Status,
+    /// Euler steps taken.
+    pub steps: u64,
+    /// The outcomes, present only when `status` is [`Status::LiftOff`].
+    pub lift_off: Option<LiftOff>,
+}
+
+/// Everything known at one state of a stroke: one row of a trace.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time \[s\].
+    pub time: f64,
+    /// Actuator position \[m\].
+    pub x_u: f64,
+    /// Actuator velocity \[m/s\].
+    pub v_u: f64,
+    /// Gearbox input displacement \[m\].
+    pub x_in: f64,
+    /// Gearbox output (= body) displacement \[m\].
+    pub x_out: f64,
+    /// Body velocity \[m/s\] (after the ground-contact rule).
+    pub v_body: f64,
+    /// Body acceleration \[m/s²\] (after the ground-contact rule).
+    pub a_body: f64,
+    /// Spring force F_in \[N\] (eq. 1).
+    pub f_in: f64,
+    /// Output (ground reaction) force F_out = F_in/Gr \[N\] (eq. 4).
+    pub f_out: f64,
+    /// Gear ratio \[-\] (eq. 2).
+    pub gr: f64,
+    /// Actuator force F_act = F0 − km·v_u \[N\] (eq. 11).
+    pub f_act: f64,
+}
+
+/// Where a velocity was reset by a one-sided constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// The actuator reached x_max: v_u = min(v_u, 0).
+    HardStop,
+    /// The body rests on the ground and would accelerate into it: v_b = 0.
+    Ground,
+}
+
+/// Observes a stroke as it runs. Every method has an empty default, and [`simulate`] uses `()`,
+/// so a stroke that records nothing pays nothing.
+pub trait Recorder {
+    /// Called for every state: each state a step is taken from, then the final state.
+    #[inline(always)]
+    fn state(&mut self, _sample: &Sample) {}
+    /// Called when a constraint resets a velocity; `v_before` is the velocity it replaced.
+    #[inline(always)]
+    fn stop(&mut self, _which: Stop, _v_before: f64) {}
+}
+
+impl Recorder for () {}
+
+/// Records every state of a stroke: the time series of Figs. 3 and 4.
+impl Recorder for Vec<Sample> {
+    fn state(&mut self, sample: &Sample) {
+        self.push(*sample);
+    }
+}
+
+/// Runs one stroke and returns its outcome.
+pub fn simulate(design: &Design) -> Outcome {
+    simulate_with(design, &mut ())
+}
+
+/// Runs one stroke and returns its outcome with every state (see [`Recorder`]).
+pub fn simulate_traced(design: &Design) -> (Outcome, Vec<Sample>) {
+    let mut trace = Vec::new();
+    let outcome = simulate_with(design, &mut trace);
+    (outcome, trace)
+}
+
+/// Constants of one design, hoisted out of the step loop.
+struct Model {
+    transmission: Transmission,
+    g0: f64,
+    r: f64,
+    k: f64,
+    f0: f64,
+    km: f64,
+    m2: f64,
+    inv_m2: f64,
+    inv_m: f64,
+    g: f64,
+}
+
+impl Model {
+    /// Step 1 of the scheme at state (x_u, v_u, x_b, v_b): the forces (eqs. 1–4, 11), the
+    /// accelerations a_u = (F_act − F_in − m2·g)/m2 and a_b = F_out/M − g, and the ground-contact
+    /// rule (while x_b ≤ 0, v_b ≤ 0 and a_b < 0: a_b = 0 and v_b = 0). Returns the sample and a_u.
+    #[inline(always)]
+    fn evaluate(&self, time: f64, x_u: f64, v_u: f64, x_b: f64, v_b: f64) -> (Sample, f64) {
+        let gear = gearing(self.transmission, self.g0, self.r, x_b);
+        let f_in = input_force(self.k, x_u, gear.x_in);
+        let f_out = f_in / gear.gr;
+        let f_act = self.f0 - self.km * v_u;
+        let a_u = (f_act - f_in - self.m2 * self.g) * self.inv_m2;
+        let mut a_body = f_out * self.inv_m - self.g;
+        let mut v_body = v_b;
+        if x_b <= 0.0 && v_b <= 0.0 && a_body < 0.0 {
+            a_body = 0.0;
+            v_body = 0.0;
+        }
+        let sample = Sample {
+            time,
+            x_u,
+            v_u,
+            x_in: gear.x_in,
+            x_out: x_b,
+            v_body,
+            a_body,
+            f_in,
+            f_out,
+            gr: gear.gr,
+            f_act,
+        };
+        (sample, a_u)
+    }
+}
+
+/// Runs one stroke, reporting every state and constraint reset to `recorder`.
+pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome {
+    let p = design.params();
+    let model = Model {
+        transmission: p.transmission,
+        g0: p.g0,
+        r: p.r,
+        k: p.spring_k,
+        f0: p.stall_force,
+        km: p.km,
+        m2: p.m2,
+        inv_m2: 1.0 / p.m2,
+        inv_m: 1.0 / p.body_mass,
+        g: p.gravity,
+    };
+    let dt = p.dt;
+    let x_max = p.stroke;
+    let n = design.max_steps();
+
+    let (mut x_u, mut v_u, mut x_b, mut v_b) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    let mut v_max = 0.0_f64;
+    let mut peak_force = 0.0_f64;
+    let mut peak_vu = 0.0_f64;
+
+    for i in 0..n {
+        // 1. Forces and accelerations from the current state, contact rule applied.
+        let (sample, a_u) = model.evaluate(i as f64 * dt, x_u, v_u, x_b, v_b);
+        if sample.v_body != v_b {
+            recorder.stop(Stop::Ground, v_b);
+        }
+        v_b = sample.v_body;
+        peak_force = peak_force.max(sample.f_out);
+        recorder.state(&sample);
+
+        // 2. Semi-implicit Euler: each velocity first, then its position.
+        v_u += a_u * dt;
+        x_u += v_u * dt;
+        v_b += sample.a_body * dt;
+        x_b += v_b * dt;
+        // 3. Hard stop of the actuator.
+        if x_u >= x_max {
+            recorder.stop(Stop::HardStop, v_u);
+            x_u = x_max;
+            v_u = v_u.min(0.0);
+        }
+        // 4. The body cannot sink into the ground.
+        x_b = x_b.max(0.0);
+        // 5. Running maxima over every state (the lift-off state included).
+        v_max = v_max.max(v_b);
+        peak_vu = peak_vu.max(v_u);
+        // 6. Lift-off.
+        if x_b >= x_max {
+            let steps = i + 1;
+            let (last, _) = model.evaluate(steps as f64 * dt, x_u, v_u, x_b, v_b);
+            recorder.state(&last);
+            return Outcome {
+                status: Status::LiftOff,
+                steps,
+                lift_off: Some(LiftOff {
+                    v_max,
+                    t_liftoff: steps as f64 * dt,
+                    height: v_max * v_max / (2.0 * p.gravity),
+                    peak_output_force: peak_force,
+                    peak_actuator_velocity: peak_vu,
+                }),
+            };
+        }
+    }
+    let (last, _) = model.evaluate(n as f64 * dt, x_u, v_u, x_b, v_b);
+    recorder.state(&last);
+    let finite = [x_u, v_u, x_b, v_b].iter().all(|x| x.is_finite());
+    Outcome {
+        status: if finite { Status::NoLiftOff } else { Status::Diverged },
+        steps: n,
+        lift_off: None,
+    }
+}
