@@ -16,15 +16,19 @@ pub struct KinematicPoint {
     /// Gearbox input displacement \[m\].
     pub x_in: f64,
     /// Spring force F_in \[N\] (eq. 1).
+    #[serde(rename = "F_in")]
     pub f_in: f64,
     /// Gear ratio Gr \[-\] (eq. 2).
+    #[serde(rename = "Gr")]
     pub gr: f64,
     /// Mechanical advantage MA = 1/Gr \[-\] (eq. 3).
+    #[serde(rename = "MA")]
     pub ma: f64,
     /// End-effector displacement x_out \[m\] (eq. 4).
     pub x_out: f64,
     /// Output force F_out = F_in/Gr \[N\] (eq. 4). NaN where both are zero (0/0 at x_in = x_max
     /// when R = G0/x_max, the critical slope of the paper's numbers).
+    #[serde(rename = "F_out")]
     pub f_out: f64,
 }
 

@@ -83,12 +83,16 @@ pub struct Sample {
     /// Body acceleration \[m/s²\] (after the ground-contact rule).
     pub a_body: f64,
     /// Spring force F_in \[N\] (eq. 1).
+    #[serde(rename = "F_in")]
     pub f_in: f64,
     /// Output (ground reaction) force F_out = F_in/Gr \[N\] (eq. 4).
+    #[serde(rename = "F_out")]
     pub f_out: f64,
     /// Gear ratio \[-\] (eq. 2).
+    #[serde(rename = "Gr")]
     pub gr: f64,
     /// Actuator force F_act = F0 − km·v_u \[N\] (eq. 11).
+    #[serde(rename = "F_act")]
     pub f_act: f64,
 }
 

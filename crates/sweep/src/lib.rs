@@ -1,1 +1,21 @@
-pub fn placeholder() {}
+//! Grid sweeps of csea designs: sweep files ([`Spec`]), grids with stable design ids ([`Grid`]),
+//! parallel runs with checkpoints and resume ([`run()`]), shards and their merge ([`merge()`]), and the
+//! parquet results table with its provenance ([`table`]).
+//!
+//! The physics is `csea_dynamics`'; this crate decides which designs run where and records every
+//! outcome. It writes only the results files (and their checkpoints) it is asked to write.
+
+mod error;
+pub mod grid;
+pub mod info;
+mod merge;
+pub mod run;
+pub mod spec;
+pub mod table;
+
+pub use error::{SpecError, SweepError};
+pub use grid::{Axis, Grid, Spacing};
+pub use merge::{MergeSummary, merge};
+pub use run::{NoProgress, Progress, RunOptions, Shard, Summary, run};
+pub use spec::Spec;
+pub use table::Engine;

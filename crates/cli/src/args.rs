@@ -1,0 +1,124 @@
+//! Raw command-line flags (clap derive). Validation into library inputs happens in `commands`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+#[derive(Debug, Parser)]
+#[command(name = "csea", version, about = "Simulate, sweep and compare C-SEA and SEA jumping actuators (Sun & Zhou, TAROS 2024)")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one stroke and print its outcome.
+    Stroke {
+        #[command(flatten)]
+        design: DesignArgs,
+        /// Print one JSON object (parameters and outcomes) instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The paper's Table I and Simulation 2, side by side with this engine.
+    Table1 {
+        /// Time step [s] of the strokes (the paper's is 1e-4).
+        #[arg(long, default_value_t = 1e-4)]
+        dt: f64,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the time series of one stroke (Figs. 3 and 4) to CSV.
+    Trace {
+        #[command(flatten)]
+        design: DesignArgs,
+        /// Output file (.csv).
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite an existing output file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Write the kinematic CVT profile of Fig. 2 (x_u held at x_max) to CSV.
+    Kinematic {
+        /// Output file (.csv).
+        #[arg(long)]
+        out: PathBuf,
+        /// Number of x_in points over [0, stroke].
+        #[arg(long, default_value_t = 401)]
+        points: usize,
+        /// Set a parameter (spring_k, stroke, g0, r are used), e.g. --set r=10.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Overwrite an existing output file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run a grid sweep from a sweep file and write its results as parquet.
+    Sweep {
+        /// The sweep file (TOML; see sweeps/).
+        spec: PathBuf,
+        /// Output file (default results/<name>.parquet); with --shard, a directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue an interrupted run of the same sweep file.
+        #[arg(long)]
+        resume: bool,
+        /// Replace an existing output and any checkpoints.
+        #[arg(long)]
+        force: bool,
+        /// Compute only shard I of N (0 <= I < N) into the directory given by --out.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// No progress bar; a final summary line only.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Merge the shard files in a directory into one results file.
+    Merge {
+        /// Directory holding the shard files.
+        dir: PathBuf,
+        /// The merged results file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite an existing output.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Print the provenance and a summary of a results file.
+    Info {
+        /// A results file written by `csea sweep` or `csea merge`.
+        results: PathBuf,
+        /// Also print the stored sweep file.
+        #[arg(long)]
+        spec: bool,
+    },
+}
+
+/// The parameters of one design: the model defaults, changed by the flags given.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// C-SEA (`cvt`) or regular SEA (`sea`).
+    #[arg(long, value_enum)]
+    pub transmission: Option<TransmissionArg>,
+    /// Moving mass of the actuator [kg].
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    pub m2: Option<f64>,
+    /// Viscous damping coefficient of the motor [N·s/m].
+    #[arg(long, value_name = "NS_PER_M", allow_negative_numbers = true)]
+    pub km: Option<f64>,
+    /// Set any parameter, e.g. --set r=9.5 --set horizon=0.2 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TransmissionArg {
+    Cvt,
+    Sea,
+}

@@ -1,0 +1,55 @@
+//! One module per subcommand; `run` dispatches. Flags are validated into library inputs here,
+//! before any work starts.
+
+mod single;
+mod sweep;
+
+use anyhow::Result;
+use csea_dynamics::{Design, ParamName, ParamValue, Params, Transmission};
+
+use crate::args::{Cli, Command, DesignArgs, TransmissionArg};
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Stroke { design, json } => single::stroke(&design_from(&design)?, json),
+        Command::Table1 { dt, json } => single::table1(dt, json),
+        Command::Trace { design, out, force } => single::trace(&design_from(&design)?, &out, force),
+        Command::Kinematic { out, points, set, force } => {
+            single::kinematic(&params_from(&set, Params::default())?, points, &out, force)
+        }
+        Command::Sweep { spec, out, threads, resume, force, shard, quiet } => {
+            sweep::sweep(&spec, out, threads, resume, force, shard.as_deref(), quiet)
+        }
+        Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
+        Command::Info { results, spec } => sweep::info(&results, spec),
+    }
+}
+
+/// The model defaults, changed by the explicit flags, then by each `--set` in order.
+pub fn params_from_design_args(args: &DesignArgs) -> Result<Params> {
+    let mut p = Params::default();
+    if let Some(t) = args.transmission {
+        p.transmission = match t {
+            TransmissionArg::Cvt => Transmission::Cvt,
+            TransmissionArg::Sea => Transmission::Sea,
+        };
+    }
+    if let Some(m2) = args.m2 {
+        p.set(ParamName::M2, ParamValue::Number(m2))?;
+    }
+    if let Some(km) = args.km {
+        p.set(ParamName::Km, ParamValue::Number(km))?;
+    }
+    params_from(&args.set, p)
+}
+
+fn params_from(assignments: &[String], mut p: Params) -> Result<Params> {
+    for a in assignments {
+        p.set_assignment(a)?;
+    }
+    Ok(p)
+}
+
+fn design_from(args: &DesignArgs) -> Result<Design> {
+    Ok(params_from_design_args(args)?.validate()?)
+}

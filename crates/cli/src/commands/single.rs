@@ -1,0 +1,133 @@
+//! Single strokes: `stroke`, `table1`, `trace`, `kinematic`.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use csea_dynamics::paper::table1_comparison;
+use csea_dynamics::{Design, Outcome, ParamName, ParamValue, Params, kinematic_profile, simulate};
+use serde_json::{Map, Value, json};
+
+use crate::output::{check_overwrite, write_atomic};
+
+/// The parameters of a design as JSON values, keyed by their names.
+fn params_json(p: &Params) -> Map<String, Value> {
+    ParamName::ALL
+        .into_iter()
+        .map(|n| {
+            let v = match p.get(n) {
+                ParamValue::Number(x) => json!(x),
+                ParamValue::Transmission(t) => json!(t.name()),
+            };
+            (n.as_str().to_string(), v)
+        })
+        .collect()
+}
+
+/// The outputs of a stroke, keyed by their names; absent values are `null`.
+fn outcome_json(o: &Outcome) -> Map<String, Value> {
+    let lo = o.lift_off.as_ref();
+    let mut m = Map::new();
+    m.insert("status".into(), json!(o.status.as_str()));
+    m.insert("steps".into(), json!(o.steps));
+    m.insert("v_max".into(), json!(lo.map(|l| l.v_max)));
+    m.insert("t_liftoff".into(), json!(lo.map(|l| l.t_liftoff)));
+    m.insert("height".into(), json!(lo.map(|l| l.height)));
+    m.insert("peak_output_force".into(), json!(lo.map(|l| l.peak_output_force)));
+    m.insert("peak_actuator_velocity".into(), json!(lo.map(|l| l.peak_actuator_velocity)));
+    m
+}
+
+pub fn stroke(design: &Design, as_json: bool) -> Result<()> {
+    let outcome = simulate(design);
+    let p = design.params();
+    if as_json {
+        let mut m = params_json(p);
+        m.extend(outcome_json(&outcome));
+        println!("{}", Value::Object(m));
+        return Ok(());
+    }
+    let mut s = String::new();
+    writeln!(s, "parameters")?;
+    for n in ParamName::ALL {
+        writeln!(s, "  {:<24} {} {}", n.as_str(), p.get(n), n.unit())?;
+    }
+    writeln!(s, "outcome")?;
+    writeln!(s, "  {:<24} {}", "status", outcome.status.as_str())?;
+    writeln!(s, "  {:<24} {}", "steps", outcome.steps)?;
+    let rows: [(&str, Option<f64>, &str); 5] = {
+        let lo = outcome.lift_off;
+        [
+            ("v_max", lo.map(|l| l.v_max), "m/s"),
+            ("t_liftoff", lo.map(|l| l.t_liftoff), "s"),
+            ("height", lo.map(|l| l.height), "m"),
+            ("peak_output_force", lo.map(|l| l.peak_output_force), "N"),
+            ("peak_actuator_velocity", lo.map(|l| l.peak_actuator_velocity), "m/s"),
+        ]
+    };
+    for (name, value, unit) in rows {
+        match value {
+            Some(x) => writeln!(s, "  {name:<24} {x:.6} {unit}")?,
+            None => writeln!(s, "  {name:<24} - (no lift-off)")?,
+        }
+    }
+    print!("{s}");
+    Ok(())
+}
+
+pub fn table1(dt: f64, as_json: bool) -> Result<()> {
+    let rows = table1_comparison(dt)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    let mut s = String::new();
+    writeln!(s, "Table I and Simulation 2 of Sun & Zhou (TAROS 2024) against this engine (dt = {dt} s)")?;
+    writeln!(
+        s,
+        "{:<13} {:<24} {:>9} {:>10} {:>10} {:<4} {:<6} note",
+        "case", "quantity", "paper", "engine", "diff", "unit", "agrees"
+    )?;
+    for r in &rows {
+        let d = r.paper_decimals as usize;
+        writeln!(
+            s,
+            "{:<13} {:<24} {:>9.d$} {:>10.4} {:>+10.4} {:<4} {:<6} {}",
+            r.case,
+            r.quantity,
+            r.paper,
+            r.engine,
+            r.difference,
+            r.unit,
+            if r.agrees { "yes" } else { "no" },
+            r.note,
+        )?;
+    }
+    writeln!(s, "agrees: within one unit in the paper's last printed place.")?;
+    print!("{s}");
+    Ok(())
+}
+
+pub fn trace(design: &Design, out: &Path, force: bool) -> Result<()> {
+    check_overwrite(out, force)?;
+    let (outcome, samples) = csea_dynamics::simulate_traced(design);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for s in &samples {
+        w.serialize(s).context("encoding the trace as CSV")?;
+    }
+    write_atomic(out, &w.into_inner().context("encoding the trace as CSV")?)?;
+    eprintln!("wrote {} states ({}) to {}", samples.len(), outcome.status.as_str(), out.display());
+    Ok(())
+}
+
+pub fn kinematic(params: &Params, points: usize, out: &Path, force: bool) -> Result<()> {
+    check_overwrite(out, force)?;
+    let profile = kinematic_profile(params, points)?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for p in &profile {
+        w.serialize(p).context("encoding the profile as CSV")?;
+    }
+    write_atomic(out, &w.into_inner().context("encoding the profile as CSV")?)?;
+    eprintln!("wrote {} points to {}", profile.len(), out.display());
+    Ok(())
+}

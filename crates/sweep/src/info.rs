@@ -1,0 +1,57 @@
+//! A summary of a results file: its provenance and what its rows hold.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::error::SweepError;
+use crate::table::{self, keys};
+
+/// Per-status counts and v_max range of one transmission (or of all rows).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    pub rows: u64,
+    pub status: BTreeMap<String, u64>,
+    /// Smallest and largest v_max \[m/s\] among the rows that lifted off.
+    pub v_max: Option<(f64, f64)>,
+}
+
+/// What `csea info` prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Info {
+    pub metadata: BTreeMap<String, String>,
+    pub rows: u64,
+    pub columns: Vec<String>,
+    /// Keyed by transmission (`cvt`, `sea`).
+    pub groups: BTreeMap<String, Group>,
+}
+
+/// Reads the metadata and summarises the rows of a results file.
+pub fn info(path: &Path) -> Result<Info, SweepError> {
+    let (metadata, rows) = table::read_metadata(path)?;
+    if !metadata.contains_key(keys::SPEC_SHA256) {
+        return Err(SweepError::NotResults {
+            path: path.to_path_buf(),
+            reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
+        });
+    }
+    let df = table::read(path)?;
+    let not = |what: &str| SweepError::NotResults { path: path.to_path_buf(), reason: format!("column {what}") };
+    let status = df.column("status").and_then(|c| c.str().cloned()).map_err(|_| not("status (string) missing"))?;
+    let trans = df.column("transmission").and_then(|c| c.str().cloned()).map_err(|_| not("transmission (string) missing"))?;
+    let vmax = df.column("v_max").and_then(|c| c.f64().cloned()).map_err(|_| not("v_max (f64) missing"))?;
+    let mut groups: BTreeMap<String, Group> = BTreeMap::new();
+    for ((s, t), v) in status.iter().zip(trans.iter()).zip(vmax.iter()) {
+        let g = groups.entry(t.unwrap_or("?").to_string()).or_insert(Group { rows: 0, status: BTreeMap::new(), v_max: None });
+        g.rows += 1;
+        *g.status.entry(s.unwrap_or("?").to_string()).or_default() += 1;
+        if let Some(v) = v {
+            g.v_max = Some(g.v_max.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+        }
+    }
+    Ok(Info {
+        metadata,
+        rows,
+        columns: df.get_column_names().iter().map(|c| c.to_string()).collect(),
+        groups,
+    })
+}

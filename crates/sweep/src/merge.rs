@@ -1,0 +1,157 @@
+//! Merging the shard files of one sweep into the table the unsharded run writes.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::error::SweepError;
+use crate::run::CHUNK_DESIGNS;
+use crate::spec::Spec;
+use crate::table::{self, Engine, TableWriter, keys};
+
+/// One shard file found in a directory.
+#[derive(Debug, Clone)]
+struct ShardFile {
+    path: PathBuf,
+    index: u64,
+    count: u64,
+    first: u64,
+    rows: u64,
+    meta: BTreeMap<String, String>,
+}
+
+fn shard_file(path: &Path) -> Result<ShardFile, SweepError> {
+    let (meta, rows) = table::read_metadata(path)?;
+    let not = |reason: &str| SweepError::NotResults { path: path.to_path_buf(), reason: reason.into() };
+    let shard = meta.get(keys::SHARD).ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?;
+    let (i, n) = shard.split_once('/').ok_or_else(|| not("malformed csea.shard metadata"))?;
+    let range = meta.get(keys::SHARD_RANGE).ok_or_else(|| not("no csea.shard_range metadata"))?;
+    let (first, len) = range.split_once('+').ok_or_else(|| not("malformed csea.shard_range metadata"))?;
+    let parse = |s: &str| s.parse::<u64>().map_err(|_| not("malformed shard metadata"));
+    let f = ShardFile { path: path.to_path_buf(), index: parse(i)?, count: parse(n)?, first: parse(first)?, rows, meta: meta.clone() };
+    if parse(len)? != rows {
+        return Err(not("its row count differs from its csea.shard_range: a truncated file?"));
+    }
+    Ok(f)
+}
+
+/// What a merge wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MergeSummary {
+    pub path: PathBuf,
+    pub shards: u64,
+    pub rows: u64,
+}
+
+/// Merges every shard file in `dir` into `out`. Refuses shards of different specs or engines,
+/// duplicate or missing shards, and an existing `out` without `force`.
+pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepError> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(SweepError::io("listing", dir))? {
+        let path = entry.map_err(SweepError::io("listing", dir))?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if name.starts_with('.') || !name.ends_with(".parquet") || path == out {
+            continue;
+        }
+        files.push(shard_file(&path)?);
+    }
+    if files.is_empty() {
+        return Err(SweepError::Shards(format!("{}: no shard files (*.parquet) to merge", dir.display())));
+    }
+    files.sort_by_key(|f| (f.index, f.path.clone()));
+    let first = &files[0];
+    for f in &files {
+        for key in [keys::SPEC_SHA256, keys::ENGINE_VERSION, keys::GIT_COMMIT] {
+            if f.meta.get(key) != first.meta.get(key) {
+                return Err(SweepError::Shards(format!(
+                    "{} and {} differ in {key} ({} vs {}): shards of different sweeps or engines",
+                    first.path.display(),
+                    f.path.display(),
+                    first.meta.get(key).map_or("none", String::as_str),
+                    f.meta.get(key).map_or("none", String::as_str),
+                )));
+            }
+        }
+        if f.count != first.count {
+            return Err(SweepError::Shards(format!(
+                "{} is shard {}/{} but {} is of {} shards",
+                f.path.display(), f.index, f.count, first.path.display(), first.count
+            )));
+        }
+    }
+    for w in files.windows(2) {
+        if w[0].index == w[1].index {
+            return Err(SweepError::Shards(format!(
+                "shard {} appears twice: {} and {}",
+                w[0].index,
+                w[0].path.display(),
+                w[1].path.display()
+            )));
+        }
+    }
+    let present: Vec<u64> = files.iter().map(|f| f.index).collect();
+    let missing: Vec<String> =
+        (0..first.count).filter(|i| !present.contains(i)).map(|i| format!("{i}/{}", first.count)).collect();
+    if !missing.is_empty() {
+        return Err(SweepError::Shards(format!(
+            "{}: missing shard(s) {} of {}; rerun them with `csea sweep SPEC --shard I/N --out {}`",
+            dir.display(),
+            missing.join(", "),
+            first.count,
+            dir.display()
+        )));
+    }
+    // The spec stored in the shards: the grid it describes must be covered exactly.
+    let text = first.meta.get(keys::SPEC).ok_or_else(|| SweepError::NotResults {
+        path: first.path.clone(),
+        reason: "no csea.spec metadata".into(),
+    })?;
+    let spec = Spec::parse(&first.path.display().to_string(), text)
+        .map_err(|e| SweepError::NotResults { path: first.path.clone(), reason: e.to_string() })?;
+    let mut next = 0;
+    for f in &files {
+        if f.first != next {
+            return Err(SweepError::Shards(format!(
+                "{} starts at design {} but the shards before it end at {next}",
+                f.path.display(),
+                f.first
+            )));
+        }
+        next += f.rows;
+    }
+    if next != spec.grid().len() {
+        return Err(SweepError::Shards(format!(
+            "the shards hold {next} designs but the sweep has {}",
+            spec.grid().len()
+        )));
+    }
+    if out.exists() && !force {
+        return Err(SweepError::OutputExists { path: out.to_path_buf(), hint: "" });
+    }
+    // The metadata a direct run of the same spec and engine writes, so the files are equal.
+    let engine = Engine {
+        version: first.meta.get(keys::ENGINE_VERSION).cloned().unwrap_or_default(),
+        git_commit: first.meta.get(keys::GIT_COMMIT).filter(|c| *c != "unknown").cloned(),
+    };
+    let kv = table::provenance(&spec.text, &spec.sha256, spec.grid(), &engine, CHUNK_DESIGNS);
+    let schema = table::frame(spec.grid(), 0, &[])
+        .map_err(SweepError::parquet("building the schema of", out))?
+        .schema()
+        .clone();
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
+    }
+    table::atomic(out, |tmp| {
+        let mut w = TableWriter::create(tmp, &schema, kv)?;
+        for f in &files {
+            // Shards hold whole chunks, so reading chunk-sized slices reproduces the row groups.
+            let mut offset = 0;
+            while offset < f.rows {
+                let len = CHUNK_DESIGNS.min(f.rows - offset);
+                w.write(&table::read_slice(&f.path, offset as usize, len as usize)?)?;
+                offset += len;
+            }
+        }
+        w.finish()
+    })?;
+    Ok(MergeSummary { path: out.to_path_buf(), shards: first.count, rows: next })
+}

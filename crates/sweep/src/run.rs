@@ -1,0 +1,305 @@
+//! Running a sweep: designs in fixed chunks across a rayon pool, each chunk a checkpoint file, then
+//! one results file assembled from the chunks.
+//!
+//! Layout while running `OUT` (a file): checkpoints live in the hidden directory `.OUT.partial/`
+//! beside it: `manifest.json` (spec hash, engine version, chunk size) and one
+//! `chunk-NNNNNNNNNN.parquet` per finished chunk of [`CHUNK_DESIGNS`] designs, each written
+//! atomically. A run killed at any moment leaves only whole chunk files; `--resume` computes the
+//! missing chunks and assembles `OUT` (atomically: a reader never sees a half-written file). The
+//! chunk layout is a function of the grid alone, so thread count, sharding and resume history
+//! change neither the values nor the row groups of the result.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use csea_dynamics::{Outcome, simulate};
+use rayon::prelude::*;
+
+use crate::error::SweepError;
+use crate::spec::Spec;
+use crate::table::{self, Engine, TableWriter, keys};
+
+/// Designs per chunk: the unit of checkpointing and one row group of the results.
+pub const CHUNK_DESIGNS: u64 = 8192;
+
+/// Designs per unit of parallel work (and per progress report).
+const BLOCK: u64 = 256;
+
+/// Shard `index` of `count` (0-based): a contiguous run of whole chunks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// Parses `I/N` with 0 ≤ I < N.
+    pub fn parse(text: &str) -> Result<Shard, SweepError> {
+        let bad = || {
+            SweepError::Shards(format!(
+                "--shard {text}: expected I/N with whole numbers 0 <= I < N (shards count from 0), e.g. 0/4"
+            ))
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) =
+            (i.trim().parse::<u64>().map_err(|_| bad())?, n.trim().parse::<u64>().map_err(|_| bad())?);
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The file name of this shard's results for sweep `name`.
+    pub fn file_name(&self, name: &str) -> String {
+        format!("{name}.shard-{:05}-of-{:05}.parquet", self.index, self.count)
+    }
+}
+
+/// What a run is asked to do.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Worker threads; `None` for rayon's default (all cores, or `RAYON_NUM_THREADS`).
+    pub threads: Option<usize>,
+    /// Continue an interrupted run of the same spec.
+    pub resume: bool,
+    /// Replace an existing output (and any checkpoints).
+    pub force: bool,
+    /// Compute only this shard.
+    pub shard: Option<Shard>,
+}
+
+/// Told about progress; called from worker threads.
+pub trait Progress: Sync {
+    /// The run covers `total` designs, of which `done` come from checkpoints.
+    fn begin(&self, _total: u64, _done: u64) {}
+    /// `n` more designs computed.
+    fn advance(&self, _n: u64) {}
+    /// Assembling the results file.
+    fn assembling(&self) {}
+}
+
+/// A progress sink that ignores everything.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Summary {
+    /// The results file written.
+    pub path: PathBuf,
+    /// Designs (rows) in it.
+    pub rows: u64,
+    /// Designs computed by this run.
+    pub computed: u64,
+    /// Designs taken from checkpoints of an earlier run.
+    pub resumed: u64,
+    /// The output was already complete (a `--resume` after a finished run).
+    pub already_complete: bool,
+}
+
+/// The range of chunk indices and design ids a run covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Coverage {
+    pub chunks: (u64, u64),
+    pub designs: (u64, u64),
+}
+
+/// Which chunks and designs `shard` covers in a grid of `designs` designs.
+pub fn coverage(designs: u64, shard: Option<Shard>) -> Coverage {
+    let chunks = designs.div_ceil(CHUNK_DESIGNS);
+    let (c0, c1) = match shard {
+        None => (0, chunks),
+        Some(s) => {
+            let at = |i: u64| ((i as u128 * chunks as u128) / s.count as u128) as u64;
+            (at(s.index), at(s.index + 1))
+        }
+    };
+    Coverage { chunks: (c0, c1), designs: ((c0 * CHUNK_DESIGNS).min(designs), (c1 * CHUNK_DESIGNS).min(designs)) }
+}
+
+/// Where a run writes: `out` itself, or the shard's file inside the directory `out`.
+pub fn output_path(spec: &Spec, out: &Path, shard: Option<Shard>) -> PathBuf {
+    match shard {
+        None => out.to_path_buf(),
+        Some(s) => out.join(s.file_name(&spec.name)),
+    }
+}
+
+fn partial_dir(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial"))
+}
+
+fn chunk_path(dir: &Path, chunk: u64) -> PathBuf {
+    dir.join(format!("chunk-{chunk:010}.parquet"))
+}
+
+/// The identity a checkpoint must match to be resumed.
+fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> String {
+    format!(
+        "{{\"spec_sha256\":\"{}\",\"engine_version\":\"{}\",\"chunk_designs\":{},\"chunks\":[{},{}]}}\n",
+        spec.sha256, engine.version, CHUNK_DESIGNS, cov.chunks.0, cov.chunks.1
+    )
+}
+
+/// The file metadata of this run's results.
+fn metadata(spec: &Spec, engine: &Engine, shard: Option<Shard>, cov: Coverage) -> Vec<(String, String)> {
+    let mut kv = table::provenance(&spec.text, &spec.sha256, spec.grid(), engine, CHUNK_DESIGNS);
+    if let Some(s) = shard {
+        kv.push((keys::SHARD.into(), format!("{}/{}", s.index, s.count)));
+        kv.push((keys::SHARD_RANGE.into(), format!("{}+{}", cov.designs.0, cov.designs.1 - cov.designs.0)));
+    }
+    kv
+}
+
+/// Runs (or resumes) a sweep and writes its results file. See the module docs for the layout.
+pub fn run(
+    spec: &Spec,
+    out: &Path,
+    opts: &RunOptions,
+    engine: &Engine,
+    progress: &dyn Progress,
+) -> Result<Summary, SweepError> {
+    let cov = coverage(spec.grid().len(), opts.shard);
+    let path = output_path(spec, out, opts.shard);
+    let partial = partial_dir(&path);
+    let rows = cov.designs.1 - cov.designs.0;
+    let kv = metadata(spec, engine, opts.shard, cov);
+
+    // Decide, before touching anything, whether this run may proceed.
+    if path.exists() {
+        if opts.resume && !opts.force {
+            let (meta, n) = table::read_metadata(&path)?;
+            let same = kv.iter().all(|(k, v)| meta.get(k) == Some(v)) && n == rows;
+            if !same {
+                return Err(SweepError::ResumeMismatch {
+                    path: path.clone(),
+                    reason: "it holds the finished results of a different spec, engine or shard; \
+                             pass --force to replace it"
+                        .into(),
+                });
+            }
+            if partial.exists() {
+                std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
+            }
+            return Ok(Summary { path, rows, computed: 0, resumed: rows, already_complete: true });
+        }
+        if !opts.force {
+            return Err(SweepError::OutputExists {
+                path,
+                hint: " (or --resume to finish an interrupted run of the same spec)",
+            });
+        }
+    }
+    let want = manifest(spec, engine, cov);
+    if partial.exists() {
+        let found = std::fs::read_to_string(partial.join("manifest.json")).unwrap_or_default();
+        if opts.force && !opts.resume {
+            std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
+        } else if !opts.resume {
+            return Err(SweepError::Interrupted { path: partial });
+        } else if found != want {
+            return Err(SweepError::ResumeMismatch {
+                path: path.clone(),
+                reason: format!(
+                    "its checkpoints in {} come from a different spec, engine or shard (the spec \
+                     file changed since the run started?); pass --force to start over",
+                    partial.display()
+                ),
+            });
+        }
+    }
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
+    }
+    std::fs::create_dir_all(&partial).map_err(SweepError::io("creating directory", &partial))?;
+    table::write_text_atomic(&partial.join("manifest.json"), &want)?;
+
+    // What earlier runs finished: whole chunk files (temporary files are debris of a kill).
+    let mut done = BTreeSet::new();
+    for entry in std::fs::read_dir(&partial).map_err(SweepError::io("listing", &partial))? {
+        let entry = entry.map_err(SweepError::io("listing", &partial))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".tmp") {
+            let _ = std::fs::remove_file(entry.path());
+        } else if let Some(c) = name.strip_prefix("chunk-").and_then(|s| s.strip_suffix(".parquet")) {
+            if let Ok(c) = c.parse::<u64>() {
+                done.insert(c);
+            }
+        }
+    }
+    let chunk_range = |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
+    let resumed: u64 = (cov.chunks.0..cov.chunks.1)
+        .filter(|c| done.contains(c))
+        .map(|c| chunk_range(c).1 - chunk_range(c).0)
+        .sum();
+
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = opts.threads {
+        builder = builder.num_threads(t);
+    }
+    let threads = opts.threads.unwrap_or(0);
+    let pool = builder.build().map_err(|e| SweepError::Threads { threads, reason: e.to_string() })?;
+
+    progress.begin(rows, resumed);
+    let mut computed = 0;
+    for c in cov.chunks.0..cov.chunks.1 {
+        if done.contains(&c) {
+            continue;
+        }
+        let (start, end) = chunk_range(c);
+        let outcomes = pool.install(|| compute(spec, start, end, progress));
+        let df = table::frame(spec.grid(), start, &outcomes)
+            .map_err(SweepError::parquet("building rows for", chunk_path(&partial, c)))?;
+        table::write_frame_atomic(&chunk_path(&partial, c), &df, Vec::new())?;
+        computed += end - start;
+    }
+
+    progress.assembling();
+    assemble(&path, &partial, cov, spec, kv)?;
+    std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
+    Ok(Summary { path, rows, computed, resumed, already_complete: false })
+}
+
+/// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool.
+fn compute(spec: &Spec, start: u64, end: u64, progress: &dyn Progress) -> Vec<Outcome> {
+    let blocks = (end - start).div_ceil(BLOCK);
+    let parts: Vec<Vec<Outcome>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let lo = start + b * BLOCK;
+            let hi = (lo + BLOCK).min(end);
+            let v: Vec<Outcome> = (lo..hi)
+                .map(|id| {
+                    // Every design was validated when the spec was parsed.
+                    let design = spec.grid().params(id).validate().expect("validated in Spec::parse");
+                    simulate(&design)
+                })
+                .collect();
+            progress.advance(hi - lo);
+            v
+        })
+        .collect();
+    parts.into_iter().flatten().collect()
+}
+
+/// Writes `path` from the chunk files of `cov`, one row group per chunk, atomically.
+fn assemble(
+    path: &Path,
+    partial: &Path,
+    cov: Coverage,
+    spec: &Spec,
+    kv: Vec<(String, String)>,
+) -> Result<(), SweepError> {
+    let schema = table::frame(spec.grid(), 0, &[])
+        .map_err(SweepError::parquet("building the schema of", path))?
+        .schema()
+        .clone();
+    table::atomic(path, |tmp| {
+        let mut w = TableWriter::create(tmp, &schema, kv)?;
+        for c in cov.chunks.0..cov.chunks.1 {
+            w.write(&table::read(&chunk_path(partial, c))?)?;
+        }
+        w.finish()
+    })
+}

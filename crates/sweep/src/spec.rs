@@ -1,0 +1,384 @@
+//! Sweep files: TOML that names a sweep, sets base parameters and lists the axes of its grid.
+//!
+//! ```toml
+//! name = "fig5"
+//! description = "Fig. 5: v_max over motor moving mass x damping"
+//! [base]                  # any parameter; overrides the model defaults for every design
+//! horizon = 0.2
+//! [axes]                  # Cartesian product, in this order; the last axis varies fastest
+//! transmission = { values = ["cvt", "sea"] }
+//! m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 50 }
+//! km = { spacing = "geometric", from = 0.01, to = 5.0, points = 49, include_zero = true }
+//! ```
+//!
+//! [`Spec::parse`] checks everything before a run starts, down to validating every design of the
+//! grid against the model; each error names the file, line, key, value and what is allowed.
+
+use std::ops::Range;
+
+use csea_dynamics::{ParamError, ParamName, ParamValue, Params};
+use indexmap::IndexMap;
+use rayon::prelude::*;
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use toml::Spanned;
+
+use crate::error::SpecError;
+use crate::grid::{Axis, Grid, Spacing, axis_points};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    name: Spanned<String>,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    base: IndexMap<Spanned<String>, Spanned<toml::Value>>,
+    #[serde(default)]
+    axes: IndexMap<Spanned<String>, Spanned<RawAxis>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAxis {
+    values: Option<Vec<Spanned<toml::Value>>>,
+    spacing: Option<Spanned<String>>,
+    from: Option<Spanned<f64>>,
+    to: Option<Spanned<f64>>,
+    points: Option<Spanned<i64>>,
+    include_zero: Option<Spanned<bool>>,
+}
+
+/// A parsed, fully validated sweep.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    /// The file it was read from, as given.
+    pub file: String,
+    /// The sweep's name (default output `results/<name>.parquet`).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The file's text, stored with the results.
+    pub text: String,
+    /// SHA-256 of the text, hex: the identity checked on resume and merge.
+    pub sha256: String,
+    /// The designs (private: every design in it has been validated).
+    grid: Grid,
+}
+
+/// Largest grid a spec may describe (2^53 designs: ids stay exact as f64 in every reader).
+pub const MAX_DESIGNS: u64 = 1 << 53;
+
+/// Points one ranged axis may have.
+pub const MAX_POINTS: i64 = 100_000_000;
+
+struct Ctx<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Ctx<'_> {
+    fn line(&self, span: &Range<usize>) -> usize {
+        let end = span.start.min(self.text.len());
+        self.text[..end].matches('\n').count() + 1
+    }
+
+    fn err(&self, span: Option<&Range<usize>>, key: &str, message: String) -> SpecError {
+        SpecError {
+            file: self.file.to_string(),
+            line: span.map(|s| self.line(s)),
+            key: Some(key.to_string()),
+            message: format!("`{key}`: {message}"),
+        }
+    }
+}
+
+/// Renders a TOML value for a message.
+fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => format!("\"{s}\""),
+        other => other.to_string(),
+    }
+}
+
+fn param_value(
+    ctx: &Ctx,
+    name: ParamName,
+    key: &str,
+    v: &Spanned<toml::Value>,
+) -> Result<ParamValue, SpecError> {
+    let bad = |allowed: &str| {
+        ctx.err(Some(&v.span()), key, format!("{} is not allowed: expected {allowed}", show(v.get_ref())))
+    };
+    match (name.is_numeric(), v.get_ref()) {
+        (true, toml::Value::Float(x)) => Ok(ParamValue::Number(*x)),
+        (true, toml::Value::Integer(i)) => Ok(ParamValue::Number(*i as f64)),
+        (true, _) => Err(bad(&format!("a number in {}", name.unit()))),
+        (false, toml::Value::String(s)) => {
+            name.parse_value(s).map_err(|_| bad("\"cvt\" or \"sea\""))
+        }
+        (false, _) => Err(bad("\"cvt\" or \"sea\"")),
+    }
+}
+
+fn parse_name(ctx: &Ctx, key: &Spanned<String>, section: &str) -> Result<ParamName, SpecError> {
+    ParamName::parse(key.get_ref()).map_err(|_| {
+        ctx.err(
+            Some(&key.span()),
+            &format!("{section}.{}", key.get_ref()),
+            format!("unknown parameter; the parameters are: {}", ParamName::known_list()),
+        )
+    })
+}
+
+fn parse_axis(
+    ctx: &Ctx,
+    name: ParamName,
+    raw: &Spanned<RawAxis>,
+) -> Result<Vec<ParamValue>, SpecError> {
+    let key = format!("axes.{name}");
+    let span = raw.span();
+    let a = raw.get_ref();
+    let ranged = a.spacing.is_some() || a.from.is_some() || a.to.is_some() || a.points.is_some();
+    if let Some(values) = &a.values {
+        if ranged || a.include_zero.is_some() {
+            return Err(ctx.err(
+                Some(&span),
+                &key,
+                "give either `values = [...]` or `spacing`, `from`, `to`, `points` (with optional \
+                 `include_zero`), not both"
+                    .to_string(),
+            ));
+        }
+        if values.is_empty() {
+            return Err(ctx.err(Some(&span), &format!("{key}.values"), "[] is not allowed: give at least one value".to_string()));
+        }
+        return values.iter().map(|v| param_value(ctx, name, &format!("{key}.values"), v)).collect();
+    }
+    if !name.is_numeric() {
+        return Err(ctx.err(
+            Some(&span),
+            &key,
+            "a transmission axis takes `values = [\"cvt\", \"sea\"]` (or one of them)".to_string(),
+        ));
+    }
+    let missing = |field: &str| {
+        ctx.err(
+            Some(&span),
+            &format!("{key}.{field}"),
+            format!(
+                "missing: a ranged axis needs `spacing` (\"linear\" or \"geometric\"), `from`, `to` \
+                 and `points`; or give `values = [...]`"
+            ),
+        )
+    };
+    let spacing = a.spacing.as_ref().ok_or_else(|| missing("spacing"))?;
+    let from = a.from.as_ref().ok_or_else(|| missing("from"))?;
+    let to = a.to.as_ref().ok_or_else(|| missing("to"))?;
+    let points = a.points.as_ref().ok_or_else(|| missing("points"))?;
+    let spacing_kind = match spacing.get_ref().as_str() {
+        "linear" => Spacing::Linear,
+        "geometric" => Spacing::Geometric,
+        other => {
+            return Err(ctx.err(
+                Some(&spacing.span()),
+                &format!("{key}.spacing"),
+                format!("\"{other}\" is not allowed: expected \"linear\" or \"geometric\""),
+            ));
+        }
+    };
+    let n = *points.get_ref();
+    if !(1..=MAX_POINTS).contains(&n) {
+        return Err(ctx.err(
+            Some(&points.span()),
+            &format!("{key}.points"),
+            format!("{n} is not allowed: expected an integer from 1 to {MAX_POINTS}"),
+        ));
+    }
+    let (lo, hi) = (*from.get_ref(), *to.get_ref());
+    for (field, v) in [("from", from), ("to", to)] {
+        if !v.get_ref().is_finite() {
+            return Err(ctx.err(
+                Some(&v.span()),
+                &format!("{key}.{field}"),
+                format!("{} is not allowed: expected a finite number", v.get_ref()),
+            ));
+        }
+    }
+    if lo > hi {
+        return Err(ctx.err(
+            Some(&from.span()),
+            &format!("{key}.from"),
+            format!("{lo} is not allowed: `from` must be <= `to` = {hi}"),
+        ));
+    }
+    if n == 1 && lo != hi {
+        return Err(ctx.err(
+            Some(&points.span()),
+            &format!("{key}.points"),
+            format!("1 is not allowed with from = {lo} != to = {hi}: use at least 2 points, or from = to"),
+        ));
+    }
+    if spacing_kind == Spacing::Geometric {
+        for (field, v) in [("from", from), ("to", to)] {
+            if *v.get_ref() <= 0.0 {
+                return Err(ctx.err(
+                    Some(&v.span()),
+                    &format!("{key}.{field}"),
+                    format!(
+                        "{} is not allowed: a geometric axis needs bounds > 0 (use include_zero = true \
+                         to put 0 in front)",
+                        v.get_ref()
+                    ),
+                ));
+            }
+        }
+    }
+    let mut values: Vec<ParamValue> = Vec::with_capacity(n as usize + 1);
+    if a.include_zero.as_ref().is_some_and(|z| *z.get_ref()) {
+        if lo <= 0.0 {
+            return Err(ctx.err(
+                a.include_zero.as_ref().map(|z| z.span()).as_ref(),
+                &format!("{key}.include_zero"),
+                format!("true is not allowed with from = {lo}: 0 must come before the first point"),
+            ));
+        }
+        values.push(ParamValue::Number(0.0));
+    }
+    values.extend(axis_points(spacing_kind, lo, hi, n as usize).into_iter().map(ParamValue::Number));
+    Ok(values)
+}
+
+impl Spec {
+    /// The grid of designs, every one of which the model accepts.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// Parses and validates a sweep file's `text`; `file` names it in errors.
+    pub fn parse(file: &str, text: &str) -> Result<Spec, SpecError> {
+        let ctx = Ctx { file, text };
+        let raw: RawSpec = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| ctx.line(&s));
+            let snippet = e
+                .span()
+                .and_then(|s| text.lines().nth(ctx.line(&s) - 1))
+                .map(|l| format!(" (in `{}`)", l.trim()))
+                .unwrap_or_default();
+            SpecError {
+                file: file.to_string(),
+                line,
+                key: None,
+                message: format!("{}{snippet}", e.message().trim()),
+            }
+        })?;
+
+        let name = raw.name.get_ref();
+        if name.is_empty()
+            || !name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+            || name.starts_with('.')
+        {
+            return Err(ctx.err(
+                Some(&raw.name.span()),
+                "name",
+                format!(
+                    "\"{name}\" is not allowed: expected letters, digits, `_`, `-` or `.`, not \
+                     starting with `.` (it names the output file)"
+                ),
+            ));
+        }
+
+        // Where each parameter was set, for errors found later in whole designs.
+        let mut source: Vec<(ParamName, Range<usize>, String)> = Vec::new();
+        let mut base = Params::default();
+        for (key, value) in &raw.base {
+            let pname = parse_name(&ctx, key, "base")?;
+            let path = format!("base.{pname}");
+            let v = param_value(&ctx, pname, &path, value)?;
+            base.set(pname, v).map_err(|e| ctx.err(Some(&value.span()), &path, e.to_string()))?;
+            source.push((pname, key.span(), path));
+        }
+        let mut axes = Vec::new();
+        for (key, raw_axis) in &raw.axes {
+            let pname = parse_name(&ctx, key, "axes")?;
+            if raw.base.keys().any(|k| k.get_ref() == key.get_ref()) {
+                return Err(ctx.err(
+                    Some(&key.span()),
+                    &format!("axes.{pname}"),
+                    "is also set in [base]: set it in one place".to_string(),
+                ));
+            }
+            let values = parse_axis(&ctx, pname, raw_axis)?;
+            source.push((pname, key.span(), format!("axes.{pname}")));
+            axes.push(Axis { name: pname, values });
+        }
+        let grid = Grid::new(base, axes)
+            .filter(|g| g.len() <= MAX_DESIGNS)
+            .ok_or_else(|| SpecError {
+                file: file.to_string(),
+                line: None,
+                key: Some("axes".to_string()),
+                message: format!("`axes`: the grid has more than {MAX_DESIGNS} designs"),
+            })?;
+
+        // Every design must be one the model accepts: find the first that is not.
+        let bad = (0..grid.len())
+            .into_par_iter()
+            .find_first(|&id| grid.params(id).validate().is_err());
+        if let Some(id) = bad {
+            let p = grid.params(id);
+            let err = p.validate().expect_err("found invalid above");
+            return Err(design_error(&ctx, &grid, &source, id, &err));
+        }
+
+        Ok(Spec {
+            file: file.to_string(),
+            name: name.clone(),
+            description: raw.description,
+            text: text.to_string(),
+            sha256: sha256_hex(text.as_bytes()),
+            grid,
+        })
+    }
+
+    /// Reads and parses a sweep file.
+    pub fn read(path: &std::path::Path) -> Result<Spec, SpecError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+            file: file.clone(),
+            line: None,
+            key: None,
+            message: format!("cannot read the sweep file: {e}"),
+        })?;
+        Spec::parse(&file, &text)
+    }
+}
+
+fn design_error(
+    ctx: &Ctx,
+    grid: &Grid,
+    source: &[(ParamName, Range<usize>, String)],
+    id: u64,
+    err: &ParamError,
+) -> SpecError {
+    let p = grid.params(id);
+    let at: Vec<String> =
+        grid.axes().iter().map(|a| format!("{} = {}", a.name, p.get(a.name))).collect();
+    let design = if at.is_empty() { String::new() } else { format!(" in design {id} ({})", at.join(", ")) };
+    let pname = err.parameter().and_then(|n| ParamName::parse(n).ok());
+    match pname.and_then(|n| source.iter().find(|(s, _, _)| *s == n)) {
+        Some((_, span, path)) => ctx.err(Some(span), path, format!("{err}{design}")),
+        None => SpecError {
+            file: ctx.file.to_string(),
+            line: None,
+            key: pname.map(|n| n.as_str().to_string()),
+            message: format!("{err}{design} (the model default; set it in [base] or as an axis)"),
+        },
+    }
+}
+
+/// Hex SHA-256 of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    let digest = Sha256::digest(bytes);
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}

@@ -1,0 +1,225 @@
+//! The results table: its columns, its provenance metadata, and parquet encoding with polars.
+//!
+//! One row per design, in design-id order: `design` (u64), one column per axis (in axis order),
+//! the outcomes `v_max`, `t_liftoff`, `height`, `peak_output_force`, `peak_actuator_velocity`
+//! (f64, null without lift-off), `steps` (u64), `status` (string), then every parameter that is not
+//! an axis (its constant value). Numbers are SI (see `csea_dynamics::ParamName::unit`).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::Write;
+use std::path::Path;
+
+use csea_dynamics::{Outcome, ParamName, ParamValue};
+use polars::prelude::*;
+
+use crate::error::SweepError;
+use crate::grid::Grid;
+
+/// Version of the table layout; bumped when columns or metadata keys change meaning.
+pub const SCHEMA_VERSION: &str = "1";
+
+/// The outcome columns, in order, after the axis columns.
+pub const OUTCOME_COLUMNS: [&str; 7] =
+    ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity", "steps", "status"];
+
+/// Metadata keys written into every results file (parquet key-value metadata).
+pub mod keys {
+    /// The sweep file's text.
+    pub const SPEC: &str = "csea.spec";
+    /// SHA-256 (hex) of the sweep file's text.
+    pub const SPEC_SHA256: &str = "csea.spec_sha256";
+    /// The engine version that computed the rows.
+    pub const ENGINE_VERSION: &str = "csea.engine_version";
+    /// The git commit of the engine's source, or `unknown`.
+    pub const GIT_COMMIT: &str = "csea.git_commit";
+    /// Table layout version.
+    pub const SCHEMA_VERSION: &str = "csea.schema_version";
+    /// Designs in the whole grid.
+    pub const DESIGNS: &str = "csea.designs";
+    /// Rows per row group (a checkpoint unit).
+    pub const CHUNK_DESIGNS: &str = "csea.chunk_designs";
+    /// JSON list of the axis names, in order.
+    pub const AXES: &str = "csea.axes";
+    /// Only in shard files: `I/N`.
+    pub const SHARD: &str = "csea.shard";
+    /// Only in shard files: the first design id and the number of rows, `FIRST+ROWS`.
+    pub const SHARD_RANGE: &str = "csea.shard_range";
+}
+
+/// Who computed a table: the engine version and, where known, its git commit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Engine {
+    pub version: String,
+    pub git_commit: Option<String>,
+}
+
+/// The file-level metadata of a results file, as written.
+pub fn provenance(spec_text: &str, spec_sha256: &str, grid: &Grid, engine: &Engine, chunk: u64) -> Vec<(String, String)> {
+    let axes: Vec<String> = grid.axes().iter().map(|a| format!("\"{}\"", a.name)).collect();
+    vec![
+        (keys::SPEC.into(), spec_text.into()),
+        (keys::SPEC_SHA256.into(), spec_sha256.into()),
+        (keys::ENGINE_VERSION.into(), engine.version.clone()),
+        (keys::GIT_COMMIT.into(), engine.git_commit.clone().unwrap_or_else(|| "unknown".into())),
+        (keys::SCHEMA_VERSION.into(), SCHEMA_VERSION.into()),
+        (keys::DESIGNS.into(), grid.len().to_string()),
+        (keys::CHUNK_DESIGNS.into(), chunk.to_string()),
+        (keys::AXES.into(), format!("[{}]", axes.join(","))),
+    ]
+}
+
+/// The rows of designs `start..start + outcomes.len()` as a data frame.
+pub fn frame(grid: &Grid, start: u64, outcomes: &[Outcome]) -> PolarsResult<DataFrame> {
+    let n = outcomes.len();
+    let ids: Vec<u64> = (start..start + n as u64).collect();
+    let mut columns: Vec<Column> = Vec::with_capacity(8 + ParamName::ALL.len());
+    columns.push(Column::new("design".into(), ids.clone()));
+    let mut idx = Vec::new();
+    for (k, axis) in grid.axes().iter().enumerate() {
+        let values = ids.iter().map(|&id| {
+            grid.indices(id, &mut idx);
+            axis.values[idx[k]]
+        });
+        columns.push(param_column(axis.name, values.collect::<Vec<_>>().into_iter(), n));
+    }
+    let out = |f: fn(&csea_dynamics::LiftOff) -> f64| -> Vec<Option<f64>> {
+        outcomes.iter().map(|o| o.lift_off.as_ref().map(f)).collect()
+    };
+    columns.push(Column::new("v_max".into(), out(|l| l.v_max)));
+    columns.push(Column::new("t_liftoff".into(), out(|l| l.t_liftoff)));
+    columns.push(Column::new("height".into(), out(|l| l.height)));
+    columns.push(Column::new("peak_output_force".into(), out(|l| l.peak_output_force)));
+    columns.push(Column::new("peak_actuator_velocity".into(), out(|l| l.peak_actuator_velocity)));
+    columns.push(Column::new("steps".into(), outcomes.iter().map(|o| o.steps).collect::<Vec<u64>>()));
+    columns.push(Column::new(
+        "status".into(),
+        outcomes.iter().map(|o| o.status.as_str()).collect::<Vec<&str>>(),
+    ));
+    for name in ParamName::ALL {
+        if grid.axes().iter().any(|a| a.name == name) {
+            continue;
+        }
+        let v = grid.base().get(name);
+        columns.push(param_column(name, std::iter::repeat_n(v, n), n));
+    }
+    DataFrame::new(n, columns)
+}
+
+fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: usize) -> Column {
+    if name.is_numeric() {
+        let xs: Vec<f64> = values
+            .map(|v| match v {
+                ParamValue::Number(x) => x,
+                ParamValue::Transmission(_) => f64::NAN,
+            })
+            .collect();
+        Column::new(name.as_str().into(), xs)
+    } else {
+        let mut xs: Vec<&'static str> = Vec::with_capacity(n);
+        xs.extend(values.map(|v| match v {
+            ParamValue::Transmission(t) => t.name(),
+            ParamValue::Number(_) => "",
+        }));
+        Column::new(name.as_str().into(), xs)
+    }
+}
+
+/// Streams data frames into one parquet file, one row group per frame.
+pub struct TableWriter {
+    inner: polars::io::parquet::write::BatchedWriter<File>,
+    path: std::path::PathBuf,
+}
+
+impl TableWriter {
+    /// Creates `path` (truncating it) for frames of `schema`, with file metadata `kv`.
+    pub fn create(path: &Path, schema: &Schema, kv: Vec<(String, String)>) -> Result<Self, SweepError> {
+        let file = File::create(path).map_err(SweepError::io("creating", path))?;
+        let inner = ParquetWriter::new(file)
+            .with_compression(ParquetCompression::Snappy)
+            .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
+            .set_parallel(false)
+            .batched(schema)
+            .map_err(SweepError::parquet("writing", path))?;
+        Ok(TableWriter { inner, path: path.to_path_buf() })
+    }
+
+    /// Appends one frame as one row group.
+    pub fn write(&mut self, df: &DataFrame) -> Result<(), SweepError> {
+        let mut df = df.clone();
+        df.rechunk_mut();
+        self.inner.write_batch(&df).map_err(SweepError::parquet("writing", &self.path))
+    }
+
+    /// Writes the footer. (The file is unbuffered; [`atomic`] syncs it to disk.)
+    pub fn finish(self) -> Result<(), SweepError> {
+        self.inner.finish().map_err(SweepError::parquet("writing", &self.path))?;
+        Ok(())
+    }
+}
+
+/// Writes one data frame to `path` atomically (a temporary file beside it, synced, then renamed).
+pub fn write_frame_atomic(path: &Path, df: &DataFrame, kv: Vec<(String, String)>) -> Result<(), SweepError> {
+    atomic(path, |tmp| {
+        let mut w = TableWriter::create(tmp, df.schema(), kv)?;
+        w.write(df)?;
+        w.finish()
+    })
+}
+
+/// Runs `write` on a temporary path beside `path`, syncs it, and renames it over `path`. On
+/// failure the temporary file is removed and `path` is untouched.
+pub fn atomic(path: &Path, write: impl FnOnce(&Path) -> Result<(), SweepError>) -> Result<(), SweepError> {
+    let tmp = tmp_path(path);
+    let result = write(&tmp).and_then(|()| {
+        File::open(&tmp).and_then(|f| f.sync_all()).map_err(SweepError::io("syncing", &tmp))?;
+        std::fs::rename(&tmp, path).map_err(SweepError::io("renaming into place", path))
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The temporary sibling of `path` used while writing it: `.NAME.tmp`.
+pub fn tmp_path(path: &Path) -> std::path::PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp"))
+}
+
+/// Reads a whole parquet file.
+pub fn read(path: &Path) -> Result<DataFrame, SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    ParquetReader::new(file).finish().map_err(SweepError::parquet("reading", path))
+}
+
+/// Reads rows `offset..offset + len` of a parquet file.
+pub fn read_slice(path: &Path, offset: usize, len: usize) -> Result<DataFrame, SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    ParquetReader::new(file)
+        .with_slice(Some((offset, len)))
+        .finish()
+        .map_err(SweepError::parquet("reading", path))
+}
+
+/// The file-level key-value metadata and the row count of a parquet file.
+pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta = reader.get_metadata().map_err(SweepError::parquet("reading the metadata of", path))?;
+    let kv = meta
+        .key_value_metadata()
+        .iter()
+        .flatten()
+        .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
+        .collect();
+    Ok((kv, meta.num_rows as u64))
+}
+
+/// Writes a small text file atomically.
+pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), SweepError> {
+    atomic(path, |tmp| {
+        let mut f = File::create(tmp).map_err(SweepError::io("creating", tmp))?;
+        f.write_all(text.as_bytes()).map_err(SweepError::io("writing", tmp))
+    })
+}
