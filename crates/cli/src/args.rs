@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Debug, Parser)]
-#[command(name = "csea", version, about = "Simulate, sweep and compare C-SEA and SEA jumping actuators (Sun & Zhou, TAROS 2024)")]
+#[command(
+    name = "csea",
+    version,
+    about = "Simulate, sweep and compare C-SEA and SEA jumping actuators (Sun & Zhou, TAROS 2024)"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

@@ -26,11 +26,9 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
 /// Refuses to replace an existing file unless `force` is set.
 pub fn check_overwrite(path: &Path, force: bool) -> Result<()> {
     if path.exists() && !force {
-        return Err(InputError(format!(
-            "{} exists; pass --force to overwrite it",
-            path.display()
-        ))
-        .into());
+        return Err(
+            InputError(format!("{} exists; pass --force to overwrite it", path.display())).into()
+        );
     }
     Ok(())
 }

@@ -37,17 +37,16 @@ pub struct KinematicPoint {
 /// Uses `spring_k`, `stroke`, `g0` and `r` of `params`. Unlike a dynamic stroke (which only reaches
 /// x_in < x_max), the whole input range is swept here, so `r` may be at most `g0/stroke`, where the
 /// gear ratio reaches zero exactly at the end; R = R_crit = k·G0/F0 is allowed.
-pub fn kinematic_profile(params: &Params, points: usize) -> Result<Vec<KinematicPoint>, ParamError> {
+pub fn kinematic_profile(
+    params: &Params,
+    points: usize,
+) -> Result<Vec<KinematicPoint>, ParamError> {
     let invalid = |name: &'static str, value: f64, allowed: String| ParamError::Invalid {
         name,
         value: value.to_string(),
         allowed,
     };
-    for (name, x) in [
-        ("spring_k", params.spring_k),
-        ("stroke", params.stroke),
-        ("g0", params.g0),
-    ] {
+    for (name, x) in [("spring_k", params.spring_k), ("stroke", params.stroke), ("g0", params.g0)] {
         if !(x.is_finite() && x > 0.0) {
             return Err(invalid(name, x, "a finite number > 0".to_string()));
         }
@@ -57,7 +56,9 @@ pub fn kinematic_profile(params: &Params, points: usize) -> Result<Vec<Kinematic
         return Err(invalid(
             "r",
             params.r,
-            format!("a finite number <= g0/stroke = {r_max} 1/m (gear ratio >= 0 over [0, stroke])"),
+            format!(
+                "a finite number <= g0/stroke = {r_max} 1/m (gear ratio >= 0 over [0, stroke])"
+            ),
         ));
     }
     if points < 2 {

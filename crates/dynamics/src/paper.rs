@@ -97,7 +97,8 @@ pub const SEA_SHORTER_STROKE_PERCENT: Printed = Printed::new(22.1, 1, "Sec. IV-A
 /// v = x_max·sqrt(k/M) \[m/s\], h = k·x_max²/(2·M·g) \[m\], peak force F = k·x_max \[N\].
 pub fn ideal(params: &Params) -> (f64, f64, f64) {
     let v = params.stroke * (params.spring_k / params.body_mass).sqrt();
-    let h = params.spring_k * params.stroke * params.stroke / (2.0 * params.body_mass * params.gravity);
+    let h =
+        params.spring_k * params.stroke * params.stroke / (2.0 * params.body_mass * params.gravity);
     (v, h, params.spring_k * params.stroke)
 }
 
@@ -129,7 +130,14 @@ pub struct Comparison {
     pub note: &'static str,
 }
 
-fn compare(case: &'static str, quantity: &'static str, unit: &'static str, printed: Printed, engine: f64, note: &'static str) -> Comparison {
+fn compare(
+    case: &'static str,
+    quantity: &'static str,
+    unit: &'static str,
+    printed: Printed,
+    engine: f64,
+    note: &'static str,
+) -> Comparison {
     Comparison {
         case,
         quantity,
@@ -175,18 +183,67 @@ pub fn table1_comparison(dt: f64) -> Result<Vec<Comparison>, crate::ParamError> 
         compare("Ideal", "peak force", "N", i.peak_force, f, "F0 = k·x_max"),
         compare("Sim. 1 C-SEA", "v_max", "m/s", c.v_max, c1.v_max, ""),
         compare("Sim. 1 C-SEA", "t_liftoff", "s", t(c), c1.t_liftoff, ""),
-        compare("Sim. 1 C-SEA", "height", "m", c.height, c1.height, "paper: from its rounded v_max"),
+        compare(
+            "Sim. 1 C-SEA",
+            "height",
+            "m",
+            c.height,
+            c1.height,
+            "paper: from its rounded v_max",
+        ),
         compare("Sim. 1 C-SEA", "peak_output_force", "N", c.peak_force, c1.peak_output_force, ""),
-        compare("Sim. 1 C-SEA", "peak_actuator_velocity", "m/s", SIM1_PEAK_ACTUATOR_VELOCITY, c1.peak_actuator_velocity, ""),
+        compare(
+            "Sim. 1 C-SEA",
+            "peak_actuator_velocity",
+            "m/s",
+            SIM1_PEAK_ACTUATOR_VELOCITY,
+            c1.peak_actuator_velocity,
+            "",
+        ),
         compare("Sim. 1 SEA", "v_max", "m/s", s.v_max, s1.v_max, ""),
         compare("Sim. 1 SEA", "t_liftoff", "s", t(s), s1.t_liftoff, ""),
         compare("Sim. 1 SEA", "height", "m", s.height, s1.height, "paper: from its rounded v_max"),
-        compare("Sim. 1 SEA", "peak_output_force", "N", s.peak_force, s1.peak_output_force, "paper: F0 = k·x_max; engine: simulated peak F_out"),
+        compare(
+            "Sim. 1 SEA",
+            "peak_output_force",
+            "N",
+            s.peak_force,
+            s1.peak_output_force,
+            "paper: F0 = k·x_max; engine: simulated peak F_out",
+        ),
         compare("Sim. 2 C-SEA", "v_max", "m/s", SIM2_CSEA_V_MAX, c2.v_max, ""),
         compare("Sim. 2 SEA", "v_max", "m/s", SIM2_SEA_V_MAX, s2.v_max, ""),
-        compare("Fig. 2", "peak F_out (kinematic)", "N", FIG2_PEAK_OUTPUT_FORCE, fig2_out, "max over the kinematic profile"),
-        compare("Fig. 2", "peak F_in (kinematic)", "N", FIG2_PEAK_INPUT_FORCE, fig2_in, "max over the kinematic profile"),
-        compare("Sim. 1", "SEA more peak force", "%", SEA_MORE_PEAK_FORCE_PERCENT, 100.0 * (s1.peak_output_force / c1.peak_output_force - 1.0), "paper: 9.81/4.91 − 1 from its printed forces; engine: simulated peaks"),
-        compare("Sim. 1", "SEA shorter stroke", "%", SEA_SHORTER_STROKE_PERCENT, 100.0 * (1.0 - s1.t_liftoff / c1.t_liftoff), "1 − t_SEA/t_C-SEA"),
+        compare(
+            "Fig. 2",
+            "peak F_out (kinematic)",
+            "N",
+            FIG2_PEAK_OUTPUT_FORCE,
+            fig2_out,
+            "max over the kinematic profile",
+        ),
+        compare(
+            "Fig. 2",
+            "peak F_in (kinematic)",
+            "N",
+            FIG2_PEAK_INPUT_FORCE,
+            fig2_in,
+            "max over the kinematic profile",
+        ),
+        compare(
+            "Sim. 1",
+            "SEA more peak force",
+            "%",
+            SEA_MORE_PEAK_FORCE_PERCENT,
+            100.0 * (s1.peak_output_force / c1.peak_output_force - 1.0),
+            "paper: 9.81/4.91 − 1 from its printed forces; engine: simulated peaks",
+        ),
+        compare(
+            "Sim. 1",
+            "SEA shorter stroke",
+            "%",
+            SEA_SHORTER_STROKE_PERCENT,
+            100.0 * (1.0 - s1.t_liftoff / c1.t_liftoff),
+            "1 − t_SEA/t_C-SEA",
+        ),
     ])
 }

@@ -184,8 +184,9 @@ impl ParamName {
 
     /// Looks a parameter up by name; the error lists the known names.
     pub fn parse(name: &str) -> Result<Self, ParamError> {
-        ParamName::ALL.into_iter().find(|p| p.as_str() == name).ok_or_else(|| {
-            ParamError::Unknown { name: name.to_string(), known: ParamName::known_list() }
+        ParamName::ALL.into_iter().find(|p| p.as_str() == name).ok_or_else(|| ParamError::Unknown {
+            name: name.to_string(),
+            known: ParamName::known_list(),
         })
     }
 
@@ -348,7 +349,10 @@ impl Params {
             return Err(invalid(
                 ParamName::Dt,
                 self.dt,
-                format!("large enough that horizon/dt fits in 2^63 steps (horizon {} s)", self.horizon),
+                format!(
+                    "large enough that horizon/dt fits in 2^63 steps (horizon {} s)",
+                    self.horizon
+                ),
             ));
         }
         if self.transmission == Transmission::Cvt {

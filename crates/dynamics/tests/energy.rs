@@ -61,7 +61,8 @@ fn design() -> impl Strategy<Value = Params> {
         0.05f64..0.2,
     )
         .prop_map(|(transmission, m2, km, g0, r_frac, body_mass)| {
-            let mut p = Params { transmission, m2, km, g0, body_mass, horizon: 0.5, ..Params::default() };
+            let mut p =
+                Params { transmission, m2, km, g0, body_mass, horizon: 0.5, ..Params::default() };
             // r as a fraction of the limit g0²/(2·stroke) when positive, absolute when negative.
             p.r = if r_frac > 0.0 { r_frac * p.r_limit() } else { r_frac };
             p

@@ -51,7 +51,13 @@ fn heights_are_v_max_squared_over_2g() {
 }
 
 fn agrees(printed: Printed, x: f64) {
-    assert!(printed.agrees(x), "{} printed {} ({}), engine {x}", printed.source, printed.value, printed.decimals);
+    assert!(
+        printed.agrees(x),
+        "{} printed {} ({}), engine {x}",
+        printed.source,
+        printed.value,
+        printed.decimals
+    );
 }
 
 #[test]
@@ -72,7 +78,10 @@ fn the_papers_printed_values_agree_to_their_precision() {
     agrees(paper::TABLE1_SEA.peak_force, f);
     agrees(paper::TABLE1_IDEAL.v_max, v);
     agrees(paper::TABLE1_IDEAL.height, h);
-    assert!(!paper::TABLE1_SEA.peak_force.agrees(sea.peak_output_force), "simulated SEA peak is 9.657 N");
+    assert!(
+        !paper::TABLE1_SEA.peak_force.agrees(sea.peak_output_force),
+        "simulated SEA peak is 9.657 N"
+    );
 }
 
 /// The paper's heights are the printed v_max²/(2g), rounded: 3.93²/19.62 = 0.7872, 3.97²/19.62 = 0.8033.
@@ -93,6 +102,7 @@ fn the_papers_percentages() {
     let sea = run(paper::simulation1(Transmission::Sea));
     let shorter = 100.0 * (1.0 - sea.t_liftoff / csea.t_liftoff);
     agrees(paper::SEA_SHORTER_STROKE_PERCENT, shorter);
-    let printed_more = 100.0 * (paper::TABLE1_SEA.peak_force.value / paper::TABLE1_CSEA.peak_force.value - 1.0);
+    let printed_more =
+        100.0 * (paper::TABLE1_SEA.peak_force.value / paper::TABLE1_CSEA.peak_force.value - 1.0);
     to_decimals(printed_more, paper::SEA_MORE_PEAK_FORCE_PERCENT.value, 1);
 }

@@ -142,7 +142,14 @@ mod tests {
                     ParamValue::Transmission(Transmission::Sea),
                 ],
             },
-            Axis { name: ParamName::Km, values: vec![ParamValue::Number(0.0), ParamValue::Number(1.0), ParamValue::Number(2.0)] },
+            Axis {
+                name: ParamName::Km,
+                values: vec![
+                    ParamValue::Number(0.0),
+                    ParamValue::Number(1.0),
+                    ParamValue::Number(2.0),
+                ],
+            },
         ];
         let grid = Grid::new(Params::default(), axes).unwrap();
         assert_eq!(grid.len(), 6);
@@ -156,6 +163,9 @@ mod tests {
     #[test]
     fn overflowing_products_are_refused() {
         let big = Axis { name: ParamName::M2, values: vec![ParamValue::Number(0.01); 1 << 20] };
-        assert!(Grid::new(Params::default(), vec![big.clone(), big.clone(), big.clone(), big]).is_none());
+        assert!(
+            Grid::new(Params::default(), vec![big.clone(), big.clone(), big.clone(), big])
+                .is_none()
+        );
     }
 }

@@ -35,13 +35,29 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
         });
     }
     let df = table::read(path)?;
-    let not = |what: &str| SweepError::NotResults { path: path.to_path_buf(), reason: format!("column {what}") };
-    let status = df.column("status").and_then(|c| c.str().cloned()).map_err(|_| not("status (string) missing"))?;
-    let trans = df.column("transmission").and_then(|c| c.str().cloned()).map_err(|_| not("transmission (string) missing"))?;
-    let vmax = df.column("v_max").and_then(|c| c.f64().cloned()).map_err(|_| not("v_max (f64) missing"))?;
+    let not = |what: &str| SweepError::NotResults {
+        path: path.to_path_buf(),
+        reason: format!("column {what}"),
+    };
+    let status = df
+        .column("status")
+        .and_then(|c| c.str().cloned())
+        .map_err(|_| not("status (string) missing"))?;
+    let trans = df
+        .column("transmission")
+        .and_then(|c| c.str().cloned())
+        .map_err(|_| not("transmission (string) missing"))?;
+    let vmax = df
+        .column("v_max")
+        .and_then(|c| c.f64().cloned())
+        .map_err(|_| not("v_max (f64) missing"))?;
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
     for ((s, t), v) in status.iter().zip(trans.iter()).zip(vmax.iter()) {
-        let g = groups.entry(t.unwrap_or("?").to_string()).or_insert(Group { rows: 0, status: BTreeMap::new(), v_max: None });
+        let g = groups.entry(t.unwrap_or("?").to_string()).or_insert(Group {
+            rows: 0,
+            status: BTreeMap::new(),
+            v_max: None,
+        });
         g.rows += 1;
         *g.status.entry(s.unwrap_or("?").to_string()).or_default() += 1;
         if let Some(v) = v {

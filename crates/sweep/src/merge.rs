@@ -21,13 +21,24 @@ struct ShardFile {
 
 fn shard_file(path: &Path) -> Result<ShardFile, SweepError> {
     let (meta, rows) = table::read_metadata(path)?;
-    let not = |reason: &str| SweepError::NotResults { path: path.to_path_buf(), reason: reason.into() };
-    let shard = meta.get(keys::SHARD).ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?;
+    let not =
+        |reason: &str| SweepError::NotResults { path: path.to_path_buf(), reason: reason.into() };
+    let shard = meta
+        .get(keys::SHARD)
+        .ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?;
     let (i, n) = shard.split_once('/').ok_or_else(|| not("malformed csea.shard metadata"))?;
     let range = meta.get(keys::SHARD_RANGE).ok_or_else(|| not("no csea.shard_range metadata"))?;
-    let (first, len) = range.split_once('+').ok_or_else(|| not("malformed csea.shard_range metadata"))?;
+    let (first, len) =
+        range.split_once('+').ok_or_else(|| not("malformed csea.shard_range metadata"))?;
     let parse = |s: &str| s.parse::<u64>().map_err(|_| not("malformed shard metadata"));
-    let f = ShardFile { path: path.to_path_buf(), index: parse(i)?, count: parse(n)?, first: parse(first)?, rows, meta: meta.clone() };
+    let f = ShardFile {
+        path: path.to_path_buf(),
+        index: parse(i)?,
+        count: parse(n)?,
+        first: parse(first)?,
+        rows,
+        meta: meta.clone(),
+    };
     if parse(len)? != rows {
         return Err(not("its row count differs from its csea.shard_range: a truncated file?"));
     }
@@ -55,7 +66,10 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         files.push(shard_file(&path)?);
     }
     if files.is_empty() {
-        return Err(SweepError::Shards(format!("{}: no shard files (*.parquet) to merge", dir.display())));
+        return Err(SweepError::Shards(format!(
+            "{}: no shard files (*.parquet) to merge",
+            dir.display()
+        )));
     }
     files.sort_by_key(|f| (f.index, f.path.clone()));
     let first = &files[0];
@@ -74,7 +88,11 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         if f.count != first.count {
             return Err(SweepError::Shards(format!(
                 "{} is shard {}/{} but {} is of {} shards",
-                f.path.display(), f.index, f.count, first.path.display(), first.count
+                f.path.display(),
+                f.index,
+                f.count,
+                first.path.display(),
+                first.count
             )));
         }
     }
@@ -89,8 +107,10 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         }
     }
     let present: Vec<u64> = files.iter().map(|f| f.index).collect();
-    let missing: Vec<String> =
-        (0..first.count).filter(|i| !present.contains(i)).map(|i| format!("{i}/{}", first.count)).collect();
+    let missing: Vec<String> = (0..first.count)
+        .filter(|i| !present.contains(i))
+        .map(|i| format!("{i}/{}", first.count))
+        .collect();
     if !missing.is_empty() {
         return Err(SweepError::Shards(format!(
             "{}: missing shard(s) {} of {}; rerun them with `csea sweep SPEC --shard I/N --out {}`",

@@ -41,8 +41,10 @@ impl Shard {
             ))
         };
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count) =
-            (i.trim().parse::<u64>().map_err(|_| bad())?, n.trim().parse::<u64>().map_err(|_| bad())?);
+        let (index, count) = (
+            i.trim().parse::<u64>().map_err(|_| bad())?,
+            n.trim().parse::<u64>().map_err(|_| bad())?,
+        );
         if count == 0 || index >= count {
             return Err(bad());
         }
@@ -114,7 +116,10 @@ pub fn coverage(designs: u64, shard: Option<Shard>) -> Coverage {
             (at(s.index), at(s.index + 1))
         }
     };
-    Coverage { chunks: (c0, c1), designs: ((c0 * CHUNK_DESIGNS).min(designs), (c1 * CHUNK_DESIGNS).min(designs)) }
+    Coverage {
+        chunks: (c0, c1),
+        designs: ((c0 * CHUNK_DESIGNS).min(designs), (c1 * CHUNK_DESIGNS).min(designs)),
+    }
 }
 
 /// Where a run writes: `out` itself, or the shard's file inside the directory `out`.
@@ -143,11 +148,19 @@ fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> String {
 }
 
 /// The file metadata of this run's results.
-fn metadata(spec: &Spec, engine: &Engine, shard: Option<Shard>, cov: Coverage) -> Vec<(String, String)> {
+fn metadata(
+    spec: &Spec,
+    engine: &Engine,
+    shard: Option<Shard>,
+    cov: Coverage,
+) -> Vec<(String, String)> {
     let mut kv = table::provenance(&spec.text, &spec.sha256, spec.grid(), engine, CHUNK_DESIGNS);
     if let Some(s) = shard {
         kv.push((keys::SHARD.into(), format!("{}/{}", s.index, s.count)));
-        kv.push((keys::SHARD_RANGE.into(), format!("{}+{}", cov.designs.0, cov.designs.1 - cov.designs.0)));
+        kv.push((
+            keys::SHARD_RANGE.into(),
+            format!("{}+{}", cov.designs.0, cov.designs.1 - cov.designs.0),
+        ));
     }
     kv
 }
@@ -222,13 +235,15 @@ pub fn run(
         let name = entry.file_name().to_string_lossy().into_owned();
         if name.ends_with(".tmp") {
             let _ = std::fs::remove_file(entry.path());
-        } else if let Some(c) = name.strip_prefix("chunk-").and_then(|s| s.strip_suffix(".parquet")) {
+        } else if let Some(c) = name.strip_prefix("chunk-").and_then(|s| s.strip_suffix(".parquet"))
+        {
             if let Ok(c) = c.parse::<u64>() {
                 done.insert(c);
             }
         }
     }
-    let chunk_range = |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
+    let chunk_range =
+        |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
     let resumed: u64 = (cov.chunks.0..cov.chunks.1)
         .filter(|c| done.contains(c))
         .map(|c| chunk_range(c).1 - chunk_range(c).0)
@@ -239,7 +254,8 @@ pub fn run(
         builder = builder.num_threads(t);
     }
     let threads = opts.threads.unwrap_or(0);
-    let pool = builder.build().map_err(|e| SweepError::Threads { threads, reason: e.to_string() })?;
+    let pool =
+        builder.build().map_err(|e| SweepError::Threads { threads, reason: e.to_string() })?;
 
     progress.begin(rows, resumed);
     let mut computed = 0;
@@ -272,7 +288,8 @@ fn compute(spec: &Spec, start: u64, end: u64, progress: &dyn Progress) -> Vec<Ou
             let v: Vec<Outcome> = (lo..hi)
                 .map(|id| {
                     // Every design was validated when the spec was parsed.
-                    let design = spec.grid().params(id).validate().expect("validated in Spec::parse");
+                    let design =
+                        spec.grid().params(id).validate().expect("validated in Spec::parse");
                     simulate(&design)
                 })
                 .collect();

@@ -108,7 +108,11 @@ fn param_value(
     v: &Spanned<toml::Value>,
 ) -> Result<ParamValue, SpecError> {
     let bad = |allowed: &str| {
-        ctx.err(Some(&v.span()), key, format!("{} is not allowed: expected {allowed}", show(v.get_ref())))
+        ctx.err(
+            Some(&v.span()),
+            key,
+            format!("{} is not allowed: expected {allowed}", show(v.get_ref())),
+        )
     };
     match (name.is_numeric(), v.get_ref()) {
         (true, toml::Value::Float(x)) => Ok(ParamValue::Number(*x)),
@@ -151,9 +155,16 @@ fn parse_axis(
             ));
         }
         if values.is_empty() {
-            return Err(ctx.err(Some(&span), &format!("{key}.values"), "[] is not allowed: give at least one value".to_string()));
+            return Err(ctx.err(
+                Some(&span),
+                &format!("{key}.values"),
+                "[] is not allowed: give at least one value".to_string(),
+            ));
         }
-        return values.iter().map(|v| param_value(ctx, name, &format!("{key}.values"), v)).collect();
+        return values
+            .iter()
+            .map(|v| param_value(ctx, name, &format!("{key}.values"), v))
+            .collect();
     }
     if !name.is_numeric() {
         return Err(ctx.err(
@@ -166,10 +177,9 @@ fn parse_axis(
         ctx.err(
             Some(&span),
             &format!("{key}.{field}"),
-            format!(
-                "missing: a ranged axis needs `spacing` (\"linear\" or \"geometric\"), `from`, `to` \
-                 and `points`; or give `values = [...]`"
-            ),
+            "missing: a ranged axis needs `spacing` (\"linear\" or \"geometric\"), `from`, `to` \
+             and `points`; or give `values = [...]`"
+                .to_string(),
         )
     };
     let spacing = a.spacing.as_ref().ok_or_else(|| missing("spacing"))?;
@@ -245,7 +255,8 @@ fn parse_axis(
         }
         values.push(ParamValue::Number(0.0));
     }
-    values.extend(axis_points(spacing_kind, lo, hi, n as usize).into_iter().map(ParamValue::Number));
+    values
+        .extend(axis_points(spacing_kind, lo, hi, n as usize).into_iter().map(ParamValue::Number));
     Ok(values)
 }
 
@@ -312,9 +323,8 @@ impl Spec {
             source.push((pname, key.span(), format!("axes.{pname}")));
             axes.push(Axis { name: pname, values });
         }
-        let grid = Grid::new(base, axes)
-            .filter(|g| g.len() <= MAX_DESIGNS)
-            .ok_or_else(|| SpecError {
+        let grid =
+            Grid::new(base, axes).filter(|g| g.len() <= MAX_DESIGNS).ok_or_else(|| SpecError {
                 file: file.to_string(),
                 line: None,
                 key: Some("axes".to_string()),
@@ -322,9 +332,8 @@ impl Spec {
             })?;
 
         // Every design must be one the model accepts: find the first that is not.
-        let bad = (0..grid.len())
-            .into_par_iter()
-            .find_first(|&id| grid.params(id).validate().is_err());
+        let bad =
+            (0..grid.len()).into_par_iter().find_first(|&id| grid.params(id).validate().is_err());
         if let Some(id) = bad {
             let p = grid.params(id);
             let err = p.validate().expect_err("found invalid above");
@@ -364,15 +373,26 @@ fn design_error(
     let p = grid.params(id);
     let at: Vec<String> =
         grid.axes().iter().map(|a| format!("{} = {}", a.name, p.get(a.name))).collect();
-    let design = if at.is_empty() { String::new() } else { format!(" in design {id} ({})", at.join(", ")) };
+    let design =
+        if at.is_empty() { String::new() } else { format!(" in design {id} ({})", at.join(", ")) };
     let pname = err.parameter().and_then(|n| ParamName::parse(n).ok());
-    match pname.and_then(|n| source.iter().find(|(s, _, _)| *s == n)) {
-        Some((_, span, path)) => ctx.err(Some(span), path, format!("{err}{design}")),
+    if let Some((_, span, path)) = pname.and_then(|n| source.iter().find(|(s, _, _)| *s == n)) {
+        return ctx.err(Some(span), path, format!("{err}{design}"));
+    }
+    // The parameter is a model default: point at what set the limit it broke.
+    let related: &[ParamName] = match pname {
+        Some(ParamName::R) => &[ParamName::G0, ParamName::Stroke],
+        Some(ParamName::Dt) => &[ParamName::Horizon],
+        _ => &[],
+    };
+    let default = " (the model default; set it in [base] or as an axis)";
+    match related.iter().find_map(|n| source.iter().find(|(s, _, _)| s == n)) {
+        Some((_, span, path)) => ctx.err(Some(span), path, format!("{err}{design}{default}")),
         None => SpecError {
             file: ctx.file.to_string(),
             line: None,
             key: pname.map(|n| n.as_str().to_string()),
-            message: format!("{err}{design} (the model default; set it in [base] or as an axis)"),
+            message: format!("{err}{design}{default}"),
         },
     }
 }

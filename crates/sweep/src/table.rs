@@ -20,8 +20,15 @@ use crate::grid::Grid;
 pub const SCHEMA_VERSION: &str = "1";
 
 /// The outcome columns, in order, after the axis columns.
-pub const OUTCOME_COLUMNS: [&str; 7] =
-    ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity", "steps", "status"];
+pub const OUTCOME_COLUMNS: [&str; 7] = [
+    "v_max",
+    "t_liftoff",
+    "height",
+    "peak_output_force",
+    "peak_actuator_velocity",
+    "steps",
+    "status",
+];
 
 /// Metadata keys written into every results file (parquet key-value metadata).
 pub mod keys {
@@ -55,7 +62,13 @@ pub struct Engine {
 }
 
 /// The file-level metadata of a results file, as written.
-pub fn provenance(spec_text: &str, spec_sha256: &str, grid: &Grid, engine: &Engine, chunk: u64) -> Vec<(String, String)> {
+pub fn provenance(
+    spec_text: &str,
+    spec_sha256: &str,
+    grid: &Grid,
+    engine: &Engine,
+    chunk: u64,
+) -> Vec<(String, String)> {
     let axes: Vec<String> = grid.axes().iter().map(|a| format!("\"{}\"", a.name)).collect();
     vec![
         (keys::SPEC.into(), spec_text.into()),
@@ -91,7 +104,8 @@ pub fn frame(grid: &Grid, start: u64, outcomes: &[Outcome]) -> PolarsResult<Data
     columns.push(Column::new("height".into(), out(|l| l.height)));
     columns.push(Column::new("peak_output_force".into(), out(|l| l.peak_output_force)));
     columns.push(Column::new("peak_actuator_velocity".into(), out(|l| l.peak_actuator_velocity)));
-    columns.push(Column::new("steps".into(), outcomes.iter().map(|o| o.steps).collect::<Vec<u64>>()));
+    columns
+        .push(Column::new("steps".into(), outcomes.iter().map(|o| o.steps).collect::<Vec<u64>>()));
     columns.push(Column::new(
         "status".into(),
         outcomes.iter().map(|o| o.status.as_str()).collect::<Vec<&str>>(),
@@ -133,7 +147,11 @@ pub struct TableWriter {
 
 impl TableWriter {
     /// Creates `path` (truncating it) for frames of `schema`, with file metadata `kv`.
-    pub fn create(path: &Path, schema: &Schema, kv: Vec<(String, String)>) -> Result<Self, SweepError> {
+    pub fn create(
+        path: &Path,
+        schema: &Schema,
+        kv: Vec<(String, String)>,
+    ) -> Result<Self, SweepError> {
         let file = File::create(path).map_err(SweepError::io("creating", path))?;
         let inner = ParquetWriter::new(file)
             .with_compression(ParquetCompression::Snappy)
@@ -159,7 +177,11 @@ impl TableWriter {
 }
 
 /// Writes one data frame to `path` atomically (a temporary file beside it, synced, then renamed).
-pub fn write_frame_atomic(path: &Path, df: &DataFrame, kv: Vec<(String, String)>) -> Result<(), SweepError> {
+pub fn write_frame_atomic(
+    path: &Path,
+    df: &DataFrame,
+    kv: Vec<(String, String)>,
+) -> Result<(), SweepError> {
     atomic(path, |tmp| {
         let mut w = TableWriter::create(tmp, df.schema(), kv)?;
         w.write(df)?;
@@ -169,7 +191,10 @@ pub fn write_frame_atomic(path: &Path, df: &DataFrame, kv: Vec<(String, String)>
 
 /// Runs `write` on a temporary path beside `path`, syncs it, and renames it over `path`. On
 /// failure the temporary file is removed and `path` is untouched.
-pub fn atomic(path: &Path, write: impl FnOnce(&Path) -> Result<(), SweepError>) -> Result<(), SweepError> {
+pub fn atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), SweepError>,
+) -> Result<(), SweepError> {
     let tmp = tmp_path(path);
     let result = write(&tmp).and_then(|()| {
         File::open(&tmp).and_then(|f| f.sync_all()).map_err(SweepError::io("syncing", &tmp))?;
@@ -206,7 +231,8 @@ pub fn read_slice(path: &Path, offset: usize, len: usize) -> Result<DataFrame, S
 pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), SweepError> {
     let file = File::open(path).map_err(SweepError::io("opening", path))?;
     let mut reader = ParquetReader::new(file);
-    let meta = reader.get_metadata().map_err(SweepError::parquet("reading the metadata of", path))?;
+    let meta =
+        reader.get_metadata().map_err(SweepError::parquet("reading the metadata of", path))?;
     let kv = meta
         .key_value_metadata()
         .iter()

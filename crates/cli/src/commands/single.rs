@@ -82,7 +82,10 @@ pub fn table1(dt: f64, as_json: bool) -> Result<()> {
         return Ok(());
     }
     let mut s = String::new();
-    writeln!(s, "Table I and Simulation 2 of Sun & Zhou (TAROS 2024) against this engine (dt = {dt} s)")?;
+    writeln!(
+        s,
+        "Table I and Simulation 2 of Sun & Zhou (TAROS 2024) against this engine (dt = {dt} s)"
+    )?;
     writeln!(
         s,
         "{:<13} {:<24} {:>9} {:>10} {:>10} {:<4} {:<6} note",

@@ -59,10 +59,18 @@ impl Progress for Lines {
         let total = self.total.load(Ordering::Relaxed).max(1);
         let quarter = done * 4 / total;
         let q = self.next_quarter.load(Ordering::Relaxed).max(1);
-        if quarter >= q && quarter < 4
-            && self.next_quarter.compare_exchange(q, quarter + 1, Ordering::Relaxed, Ordering::Relaxed).is_ok()
+        if quarter >= q
+            && quarter < 4
+            && self
+                .next_quarter
+                .compare_exchange(q, quarter + 1, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
         {
-            let secs = self.start.lock().unwrap_or_else(|e| e.into_inner()).map_or(0.0, |s| s.elapsed().as_secs_f64());
+            let secs = self
+                .start
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .map_or(0.0, |s| s.elapsed().as_secs_f64());
             eprintln!("sweep: {done}/{total} designs ({}%), {secs:.1} s", done * 100 / total);
         }
     }
@@ -83,25 +91,37 @@ pub fn sweep(
     let spec = Spec::read(spec_path)?;
     let shard = shard.map(Shard::parse).transpose()?;
     if threads == Some(0) {
-        return Err(InputError("--threads 0: give at least 1 (or leave it out for all cores)".into()).into());
+        return Err(InputError(
+            "--threads 0: give at least 1 (or leave it out for all cores)".into(),
+        )
+        .into());
     }
     let out = match (out, shard) {
         (Some(o), _) => o,
         (None, None) => PathBuf::from("results").join(format!("{}.parquet", spec.name)),
         (None, Some(_)) => {
-            return Err(InputError("--shard needs --out DIR, the directory the shard files go into".into()).into());
+            return Err(InputError(
+                "--shard needs --out DIR, the directory the shard files go into".into(),
+            )
+            .into());
         }
     };
     if shard.is_none() && out.is_dir() {
-        return Err(InputError(format!("--out {} is a directory; give a file path (…/NAME.parquet)", out.display())).into());
+        return Err(InputError(format!(
+            "--out {} is a directory; give a file path (…/NAME.parquet)",
+            out.display()
+        ))
+        .into());
     }
     let opts = RunOptions { threads, resume, force, shard };
     let started = Instant::now();
     let summary = if !quiet && std::io::stderr().is_terminal() {
         let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {per_sec}  ETA {eta}  {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} designs  {per_sec}  ETA {eta}  {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         let bar = Bar(bar);
         let s = csea_sweep::run(&spec, &out, &opts, &engine(), &bar);
@@ -120,7 +140,11 @@ pub fn sweep(
     };
     let secs = started.elapsed().as_secs_f64();
     if summary.already_complete {
-        eprintln!("{} is already complete ({} designs); nothing to do", summary.path.display(), summary.rows);
+        eprintln!(
+            "{} is already complete ({} designs); nothing to do",
+            summary.path.display(),
+            summary.rows
+        );
     } else {
         eprintln!(
             "wrote {} designs to {} ({} computed, {} from checkpoints) in {secs:.2} s ({:.0} designs/s)",

@@ -1,0 +1,153 @@
+//! The single-stroke commands, run as a user runs them.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn csea() -> Command {
+    Command::cargo_bin("csea").unwrap()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = csea().args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// MODEL.md, Simulation 2, SEA: v_max 3.5688 m/s.
+#[test]
+fn stroke_json_has_every_output_and_parameter() {
+    let v = json(&["stroke", "--transmission", "sea", "--km", "2", "--json"]);
+    for key in [
+        "v_max",
+        "t_liftoff",
+        "height",
+        "peak_output_force",
+        "peak_actuator_velocity",
+        "steps",
+        "status",
+        "m2",
+        "km",
+        "body_mass",
+        "spring_k",
+        "stroke",
+        "stall_force",
+        "g0",
+        "r",
+        "gravity",
+        "dt",
+        "horizon",
+        "transmission",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!((v["v_max"].as_f64().unwrap() - 3.5688).abs() < 5e-5);
+    assert_eq!(v["status"], "lift_off");
+    assert_eq!(v["transmission"], "sea");
+}
+
+#[test]
+fn set_overrides_any_parameter() {
+    let v = json(&["stroke", "--set", "m2=0.05", "--set", "r=0", "--set", "g0=1", "--json"]);
+    assert_eq!(
+        (v["m2"].as_f64(), v["r"].as_f64(), v["g0"].as_f64()),
+        (Some(0.05), Some(0.0), Some(1.0))
+    );
+}
+
+#[test]
+fn a_stroke_without_lift_off_has_null_outcomes() {
+    let v = json(&["stroke", "--km", "8", "--set", "horizon=0.2", "--json"]);
+    assert_eq!(v["status"], "no_lift_off");
+    for key in ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity"] {
+        assert!(v[key].is_null(), "{key} should be null");
+    }
+}
+
+#[test]
+fn stroke_table_is_readable_with_units() {
+    let out = csea().args(["stroke"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("v_max") && text.contains("m/s") && text.contains("N·s/m"), "{text}");
+}
+
+#[test]
+fn every_invalid_input_exits_2_with_one_clear_line() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["--m2", "0"], "m2"),
+        (&["--m2", "-1"], "m2"),
+        (&["--km", "-0.1"], "km"),
+        (&["--set", "m2=nan"], "m2"),
+        (&["--set", "body_mass=0"], "body_mass"),
+        (&["--set", "spring_k=-1"], "spring_k"),
+        (&["--set", "stroke=0"], "stroke"),
+        (&["--set", "stall_force=0"], "stall_force"),
+        (&["--set", "dt=0"], "dt"),
+        (&["--set", "horizon=-1"], "horizon"),
+        (&["--set", "dt=2"], "dt"),
+        (&["--set", "gravity=inf"], "gravity"),
+        (&["--set", "r=10"], "r"),
+        (&["--set", "g0=0"], "g0"),
+        (&["--set", "mass=1"], "mass"),
+        (&["--set", "transmission=gearbox"], "transmission"),
+        (&["--set", "km"], "km"),
+    ];
+    for (args, name) in cases {
+        let out = csea().arg("stroke").args(*args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(name), "{args:?}: {err}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
+fn table1_json_compares_every_printed_number() {
+    let v = json(&["table1", "--json"]);
+    let rows = v.as_array().unwrap();
+    let find = |case: &str, q: &str| {
+        rows.iter()
+            .find(|r| r["case"] == case && r["quantity"] == q)
+            .unwrap_or_else(|| panic!("{case} {q}"))
+    };
+    // MODEL.md "this specification" column.
+    assert!((find("Sim. 1 C-SEA", "v_max")["engine"].as_f64().unwrap() - 3.9377).abs() < 5e-5);
+    assert!((find("Sim. 2 C-SEA", "v_max")["engine"].as_f64().unwrap() - 3.8126).abs() < 5e-5);
+    assert_eq!(find("Sim. 2 SEA", "v_max")["paper"].as_f64(), Some(3.57));
+    assert_eq!(
+        find("Sim. 1 SEA", "peak_output_force")["agrees"],
+        false,
+        "9.81 N is F0, not the simulated 9.657 N"
+    );
+    let table = csea().arg("table1").output().unwrap();
+    let text = String::from_utf8(table.stdout).unwrap();
+    assert!(text.contains("Sim. 2 SEA") && text.contains("3.5688"), "{text}");
+}
+
+#[test]
+fn trace_and_kinematic_write_csv_with_named_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("trace.csv");
+    csea().args(["trace", "--transmission", "cvt", "--out"]).arg(&trace).assert().success();
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time,x_u,v_u,x_in,x_out,v_body,a_body,F_in,F_out,Gr,F_act");
+    assert_eq!(
+        lines.count(),
+        1175,
+        "1174 steps (MODEL.md: t_liftoff 0.1174 s) plus the initial state"
+    );
+    // An existing file is not overwritten without --force.
+    csea().args(["trace", "--out"]).arg(&trace).assert().code(2);
+    csea().args(["trace", "--force", "--out"]).arg(&trace).assert().success();
+
+    let kin = dir.path().join("kin.csv");
+    csea().args(["kinematic", "--points", "11", "--out"]).arg(&kin).assert().success();
+    let text = std::fs::read_to_string(&kin).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "x_in,F_in,Gr,MA,x_out,F_out");
+    let first: Vec<f64> = lines.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(first[0], 0.0);
+    assert!((first[5] - 4.905).abs() < 1e-12, "F_out(0) = k·x_max/G0");
+    csea().args(["kinematic", "--set", "r=11", "--force", "--out"]).arg(&kin).assert().code(2);
+}

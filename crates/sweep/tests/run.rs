@@ -1,0 +1,223 @@
+//! Runs, shards and merges: deterministic files, refusals that touch nothing, and an independent
+//! parquet reader (arrow-rs `parquet`) that reads what polars writes.
+
+use std::fs;
+use std::path::Path;
+
+use csea_dynamics::{Params, Status, Transmission, simulate};
+use csea_sweep::run::CHUNK_DESIGNS;
+use csea_sweep::{Engine, NoProgress, RunOptions, Shard, Spec, SweepError, merge, run};
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::record::Field;
+
+/// 3 × 40 × 100 = 12,000 designs: two chunks, the second partial. dt = 5e-4 keeps it quick.
+const MULTI_CHUNK: &str = r#"
+name = "multi"
+[base]
+horizon = 0.2
+dt = 5e-4
+[axes]
+transmission = { values = ["cvt", "sea", "cvt"] }
+m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 40 }
+km = { spacing = "linear", from = 0.0, to = 9.0, points = 100 }
+"#;
+
+fn engine() -> Engine {
+    Engine { version: "test".into(), git_commit: Some("abc".into()) }
+}
+
+fn spec(text: &str) -> Spec {
+    Spec::parse("multi.toml", text).unwrap()
+}
+
+fn opts(threads: usize) -> RunOptions {
+    RunOptions { threads: Some(threads), ..RunOptions::default() }
+}
+
+#[test]
+fn files_are_identical_whatever_the_thread_count_or_sharding() {
+    let s = spec(MULTI_CHUNK);
+    assert!(s.grid().len() > CHUNK_DESIGNS, "the test needs more than one chunk");
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one.parquet");
+    let two = dir.path().join("two.parquet");
+    run(&s, &one, &opts(1), &engine(), &NoProgress).unwrap();
+    run(&s, &two, &opts(2), &engine(), &NoProgress).unwrap();
+    let bytes = fs::read(&one).unwrap();
+    assert_eq!(bytes, fs::read(&two).unwrap(), "1 vs 2 threads");
+
+    for n in [2, 3, 5] {
+        let shards = dir.path().join(format!("shards{n}"));
+        for i in 0..n {
+            let o = RunOptions { shard: Some(Shard { index: i, count: n }), ..opts(2) };
+            run(&s, &shards, &o, &engine(), &NoProgress).unwrap();
+        }
+        let merged = dir.path().join(format!("merged{n}.parquet"));
+        let m = merge(&shards, &merged, false).unwrap();
+        assert_eq!(m.rows, s.grid().len());
+        assert_eq!(bytes, fs::read(&merged).unwrap(), "merge of {n} shards");
+    }
+    // Nothing but the outputs is left behind (no checkpoint directories).
+    let leftovers: Vec<_> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+fn field_f64(f: &Field) -> Option<f64> {
+    match f {
+        Field::Double(x) => Some(*x),
+        Field::Null => None,
+        other => panic!("not a double: {other:?}"),
+    }
+}
+
+/// The rows, read back by arrow-rs' parquet crate, equal a direct `simulate` of each design.
+#[test]
+fn an_independent_reader_sees_every_row_and_the_provenance() {
+    let s = spec(MULTI_CHUNK);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("r.parquet");
+    run(&s, &path, &opts(2), &engine(), &NoProgress).unwrap();
+
+    let reader = SerializedFileReader::new(fs::File::open(&path).unwrap()).unwrap();
+    let meta = reader.metadata();
+    assert_eq!(meta.file_metadata().num_rows() as u64, s.grid().len());
+    assert_eq!(meta.num_row_groups() as u64, s.grid().len().div_ceil(CHUNK_DESIGNS));
+    let kv = meta.file_metadata().key_value_metadata().unwrap();
+    let get = |k: &str| kv.iter().find(|e| e.key == k).and_then(|e| e.value.clone());
+    assert_eq!(get("csea.spec").as_deref(), Some(MULTI_CHUNK));
+    assert_eq!(get("csea.spec_sha256"), Some(s.sha256.clone()));
+    assert_eq!(get("csea.engine_version").as_deref(), Some("test"));
+    assert_eq!(get("csea.git_commit").as_deref(), Some("abc"));
+
+    let mut lifted = 0;
+    let mut failed = 0;
+    for (i, row) in reader.get_row_iter(None).unwrap().enumerate() {
+        let row = row.unwrap();
+        let cols: Vec<(&String, &Field)> = row.get_column_iter().collect();
+        if i == 0 {
+            let names: Vec<&str> = cols.iter().map(|(n, _)| n.as_str()).collect();
+            assert_eq!(
+                &names[..11],
+                [
+                    "design",
+                    "transmission",
+                    "m2",
+                    "km",
+                    "v_max",
+                    "t_liftoff",
+                    "height",
+                    "peak_output_force",
+                    "peak_actuator_velocity",
+                    "steps",
+                    "status"
+                ]
+            );
+            assert!(names.contains(&"horizon") && names.contains(&"r"), "non-axis parameters too");
+        }
+        let by = |name: &str| cols.iter().find(|(n, _)| n.as_str() == name).unwrap().1;
+        assert_eq!(by("design"), &Field::ULong(i as u64));
+        let p: Params = s.grid().params(i as u64);
+        let t = match by("transmission") {
+            Field::Str(t) => t.clone(),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(t, p.transmission.name());
+        assert_eq!(field_f64(by("m2")), Some(p.m2));
+        assert_eq!(field_f64(by("km")), Some(p.km));
+        let expect = simulate(&p.validate().unwrap());
+        assert_eq!(by("steps"), &Field::ULong(expect.steps));
+        assert_eq!(by("status"), &Field::Str(expect.status.as_str().to_string()));
+        assert_eq!(field_f64(by("v_max")), expect.lift_off.map(|l| l.v_max));
+        assert_eq!(
+            field_f64(by("peak_output_force")),
+            expect.lift_off.map(|l| l.peak_output_force)
+        );
+        match expect.status {
+            Status::LiftOff => lifted += 1,
+            _ => failed += 1,
+        }
+    }
+    assert!(lifted > 0 && failed > 0, "the grid has both outcomes ({lifted}, {failed})");
+    let _ = Transmission::Cvt;
+}
+
+#[test]
+fn an_existing_output_is_never_replaced_without_force() {
+    let s = spec(MULTI_CHUNK);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("r.parquet");
+    fs::write(&path, b"precious").unwrap();
+    let e = run(&s, &path, &opts(1), &engine(), &NoProgress).unwrap_err();
+    assert!(matches!(e, SweepError::OutputExists { .. }) && e.is_input(), "{e}");
+    assert_eq!(fs::read(&path).unwrap(), b"precious");
+    // --resume of a file that is not these results is refused too.
+    let o = RunOptions { resume: true, ..opts(1) };
+    assert!(run(&s, &path, &o, &engine(), &NoProgress).is_err());
+    assert_eq!(fs::read(&path).unwrap(), b"precious");
+    let o = RunOptions { force: true, ..opts(2) };
+    run(&s, &path, &o, &engine(), &NoProgress).unwrap();
+    assert_ne!(fs::read(&path).unwrap(), b"precious");
+    // A finished run resumed again is already complete, and untouched.
+    let before = fs::read(&path).unwrap();
+    let o = RunOptions { resume: true, ..opts(2) };
+    let sum = run(&s, &path, &o, &engine(), &NoProgress).unwrap();
+    assert!(sum.already_complete);
+    assert_eq!(before, fs::read(&path).unwrap());
+}
+
+fn shards_of(s: &Spec, dir: &Path, n: u64, e: &Engine) {
+    for i in 0..n {
+        let o = RunOptions { shard: Some(Shard { index: i, count: n }), ..opts(2) };
+        run(s, dir, &o, e, &NoProgress).unwrap();
+    }
+}
+
+#[test]
+fn merge_refuses_missing_duplicate_and_mismatched_shards() {
+    let s = spec(MULTI_CHUNK);
+    let dir = tempfile::tempdir().unwrap();
+    let shards = dir.path().join("shards");
+    shards_of(&s, &shards, 3, &engine());
+    let out = dir.path().join("m.parquet");
+
+    // Missing: named.
+    let f1 = shards.join(Shard { index: 1, count: 3 }.file_name("multi"));
+    let aside = dir.path().join("aside.parquet");
+    fs::rename(&f1, &aside).unwrap();
+    let e = merge(&shards, &out, false).unwrap_err().to_string();
+    assert!(e.contains("missing shard(s) 1/3"), "{e}");
+    assert!(!out.exists());
+
+    // Duplicate: both files named.
+    fs::copy(&aside, &f1).unwrap();
+    fs::copy(&aside, shards.join("copy.parquet")).unwrap();
+    let e = merge(&shards, &out, false).unwrap_err().to_string();
+    assert!(e.contains("appears twice") && e.contains("copy.parquet"), "{e}");
+    fs::remove_file(shards.join("copy.parquet")).unwrap();
+
+    // A shard of another spec (different hash).
+    let other = spec(&MULTI_CHUNK.replace("points = 100", "points = 99"));
+    let odir = dir.path().join("other");
+    shards_of(&other, &odir, 3, &engine());
+    fs::copy(
+        odir.join(Shard { index: 2, count: 3 }.file_name("multi")),
+        shards.join(Shard { index: 2, count: 3 }.file_name("multi")),
+    )
+    .unwrap();
+    let e = merge(&shards, &out, false).unwrap_err().to_string();
+    assert!(e.contains("csea.spec_sha256"), "{e}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn shard_arguments_are_checked() {
+    assert_eq!(Shard::parse("0/4").unwrap(), Shard { index: 0, count: 4 });
+    for bad in ["4/4", "1/0", "a/b", "3", "-1/4"] {
+        let e = Shard::parse(bad).unwrap_err();
+        assert!(e.is_input() && e.to_string().contains(bad), "{e}");
+    }
+}

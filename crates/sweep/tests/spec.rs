@@ -1,0 +1,177 @@
+//! Sweep files: the shipped ones parse to the paper's grids, and every kind of bad file is refused
+//! with the file, the line, the key, the value and what is allowed.
+
+use csea_dynamics::{ParamName, ParamValue, Transmission};
+use csea_sweep::{Spec, SpecError};
+
+fn shipped(name: &str) -> Spec {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps").join(name);
+    Spec::read(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn fig5_is_the_papers_grid() {
+    let spec = shipped("fig5.toml");
+    let grid = spec.grid();
+    assert_eq!(grid.len(), 2 * 50 * 50);
+    let names: Vec<_> = grid.axes().iter().map(|a| a.name).collect();
+    assert_eq!(names, [ParamName::Transmission, ParamName::M2, ParamName::Km]);
+    let km = &grid.axes()[2].values;
+    assert_eq!(km.len(), 50);
+    assert_eq!(
+        (km[0], km[1], km[49]),
+        (ParamValue::Number(0.0), ParamValue::Number(0.01), ParamValue::Number(5.0))
+    );
+    let m2 = &grid.axes()[1].values;
+    assert_eq!((m2[0], m2[49]), (ParamValue::Number(0.001), ParamValue::Number(0.1)));
+    assert_eq!(grid.base().horizon, 0.2);
+    // Design 2500 is the first SEA design: transmission is the slowest axis.
+    assert_eq!(grid.params(2500).transmission, Transmission::Sea);
+    assert_eq!(spec.sha256.len(), 64);
+}
+
+#[test]
+fn table1_and_the_three_axis_example_parse() {
+    let t = shipped("table1.toml");
+    assert_eq!(t.grid().len(), 4);
+    assert_eq!(t.grid().params(3).km, 2.0);
+    let c = shipped("cvt_slope.toml");
+    assert_eq!(c.grid().axes().len(), 3);
+    assert_eq!(c.grid().axes()[0].name, ParamName::R);
+}
+
+fn err(text: &str) -> SpecError {
+    Spec::parse("bad.toml", text).expect_err("should be refused")
+}
+
+const HEAD: &str = "name = \"t\"\n[axes]\n";
+
+/// Each bad file: (text, line, words the message must contain).
+#[test]
+fn bad_files_are_refused_with_file_line_key_value_and_what_is_allowed() {
+    let cases: &[(&str, usize, &[&str])] = &[
+        // unknown keys
+        ("name = \"t\"\ncolour = 1\n", 2, &["colour"]),
+        ("name = \"t\"\n[base]\nmass = 1\n", 3, &["base.mass", "unknown parameter", "m2"]),
+        ("name = \"t\"\n[axes]\nmass = { values = [1] }\n", 3, &["axes.mass", "unknown parameter"]),
+        (
+            "name = \"t\"\n[axes]\nm2 = { spcing = \"linear\", from = 1, to = 2, points = 3 }\n",
+            3,
+            &["spcing"],
+        ),
+        // wrong types
+        (
+            "name = \"t\"\n[axes]\nm2 = { spacing = \"linear\", from = 0.1, to = 0.2, points = \"fifty\" }\n",
+            3,
+            &["fifty"],
+        ),
+        ("name = \"t\"\n[base]\nm2 = \"heavy\"\n", 3, &["base.m2", "heavy", "a number in kg"]),
+        (
+            "name = \"t\"\n[base]\ntransmission = 1\n",
+            3,
+            &["base.transmission", "\"cvt\" or \"sea\""],
+        ),
+        (
+            "name = \"t\"\n[axes]\ntransmission = { values = [\"cvt\", \"belt\"] }\n",
+            3,
+            &["belt", "\"cvt\" or \"sea\""],
+        ),
+        // missing keys
+        ("[axes]\nm2 = { values = [0.01] }\n", 1, &["name"]),
+        (
+            "name = \"t\"\n[axes]\nm2 = { spacing = \"linear\", from = 0.01, to = 0.1 }\n",
+            3,
+            &["axes.m2.points", "missing"],
+        ),
+        // bad ranges
+        (
+            "name = \"t\"\n[axes]\nm2 = { spacing = \"linear\", from = 0.01, to = 0.1, points = 0 }\n",
+            3,
+            &["axes.m2.points", "0 is not allowed", "from 1"],
+        ),
+        (
+            "name = \"t\"\n[axes]\nm2 = { spacing = \"linear\", from = 0.1, to = 0.01, points = 5 }\n",
+            3,
+            &["axes.m2.from", "0.1", "<= `to`"],
+        ),
+        (
+            "name = \"t\"\n[axes]\nkm = { spacing = \"geometric\", from = 0.0, to = 5.0, points = 5 }\n",
+            3,
+            &["axes.km.from", "bounds > 0", "include_zero"],
+        ),
+        (
+            "name = \"t\"\n[axes]\nkm = { spacing = \"geometric\", from = -1.0, to = 5.0, points = 5 }\n",
+            3,
+            &["axes.km.from", "-1"],
+        ),
+        (
+            "name = \"t\"\n[axes]\nkm = { spacing = \"cubic\", from = 1.0, to = 5.0, points = 5 }\n",
+            3,
+            &["axes.km.spacing", "cubic", "\"linear\" or \"geometric\""],
+        ),
+        ("name = \"t\"\n[axes]\nkm = { values = [] }\n", 3, &["axes.km.values"]),
+        // values the model rejects
+        ("name = \"t\"\n[base]\nr = 10.0\n", 3, &["base.r", "10", "g0²/(2·stroke)"]),
+        (
+            "name = \"t\"\n[axes]\nr = { spacing = \"linear\", from = 9.0, to = 10.5, points = 4 }\n",
+            3,
+            &["axes.r", "= 10 is not", "< g0²/(2·stroke) = 10", "design 2"],
+        ),
+        (
+            "name = \"t\"\n[axes]\nm2 = { values = [0.01, -0.01] }\n",
+            3,
+            &["axes.m2", "-0.01", "> 0 kg", "design 1"],
+        ),
+        (
+            "name = \"t\"\n[axes]\nstroke = { values = [0.2, 0.25] }\n",
+            3,
+            &["axes.stroke", "r", "design 1"],
+        ),
+        // both in base and axes; a bad name
+        (
+            "name = \"t\"\n[base]\nkm = 1\n[axes]\nkm = { values = [1, 2] }\n",
+            5,
+            &["axes.km", "[base]"],
+        ),
+        ("name = \"../evil\"\n", 1, &["name", "../evil"]),
+    ];
+    for (text, line, words) in cases {
+        let e = err(text);
+        let msg = e.to_string();
+        assert!(msg.starts_with("bad.toml"), "names the file: {msg}");
+        assert_eq!(e.line, Some(*line), "line of {text:?}: {msg}");
+        assert!(msg.contains(&format!("bad.toml:{line}:")), "{msg}");
+        for w in *words {
+            assert!(msg.contains(w), "{text:?}: `{w}` missing from: {msg}");
+        }
+    }
+}
+
+/// A stroke axis that makes the default r = 9.9 invalid points at the default, not a line.
+#[test]
+fn a_default_made_invalid_by_an_axis_is_explained() {
+    let e = err(&format!("{HEAD}stroke = {{ values = [0.2, 0.21] }}\n"));
+    assert_eq!(e.line, Some(3), "the axis that made it invalid: {e}");
+    assert!(e.to_string().contains("`r` = 9.9") && e.to_string().contains("model default"), "{e}");
+    let e = Spec::parse("x.toml", "name = \"t\"\n[base]\ng0 = 1.0\n").unwrap_err();
+    assert_eq!(e.line, Some(3), "{e}");
+}
+
+#[test]
+fn spacing_and_zero_are_exact() {
+    let s = Spec::parse("x.toml", &format!("{HEAD}km = {{ spacing = \"linear\", from = 1.0, to = 2.0, points = 11, include_zero = true }}\n")).unwrap();
+    let km: Vec<f64> = s.grid().axes()[0]
+        .values
+        .iter()
+        .map(|v| match v {
+            ParamValue::Number(x) => *x,
+            _ => f64::NAN,
+        })
+        .collect();
+    assert_eq!(km.len(), 12);
+    assert_eq!((km[0], km[1], km[11]), (0.0, 1.0, 2.0));
+    // From the index, not accumulated: 1 + 0.1·i to rounding of one multiply-add.
+    for (i, x) in km[1..].iter().enumerate() {
+        assert!((x - (1.0 + i as f64 / 10.0)).abs() <= 2.3e-16, "{i}: {x}");
+    }
+}
