@@ -102,6 +102,15 @@ pub enum Command {
         #[arg(long)]
         spec: bool,
     },
+    /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
+    Bench {
+        /// Designs in the whole-sweep measurement (0 skips it).
+        #[arg(long, default_value_t = 1_000_000)]
+        designs: u64,
+        /// Repeats of each Fig. 5 measurement (the best is shown).
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+    },
 }
 
 /// The parameters of one design: the model defaults, changed by the flags given.

@@ -5,6 +5,7 @@
 //! The physics is `csea_dynamics`'; this crate decides which designs run where and records every
 //! outcome. It writes only the results files (and their checkpoints) it is asked to write.
 
+pub mod bench;
 mod error;
 pub mod grid;
 pub mod info;

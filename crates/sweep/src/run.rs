@@ -228,57 +228,110 @@ pub fn run(
     std::fs::create_dir_all(&partial).map_err(SweepError::io("creating directory", &partial))?;
     table::write_text_atomic(&partial.join("manifest.json"), &want)?;
 
-    // What earlier runs finished: whole chunk files (temporary files are debris of a kill).
+    // What earlier runs finished: chunk files whose footer reads back with the expected row count
+    // (temporary files, and a chunk an OS crash may have left unwritten, are recomputed).
+    let chunk_range =
+        |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
     let mut done = BTreeSet::new();
     for entry in std::fs::read_dir(&partial).map_err(SweepError::io("listing", &partial))? {
         let entry = entry.map_err(SweepError::io("listing", &partial))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        if name.ends_with(".tmp") {
-            let _ = std::fs::remove_file(entry.path());
-        } else if let Some(c) = name.strip_prefix("chunk-").and_then(|s| s.strip_suffix(".parquet"))
-        {
-            if let Ok(c) = c.parse::<u64>() {
+        let chunk = name
+            .strip_prefix("chunk-")
+            .and_then(|s| s.strip_suffix(".parquet"))
+            .and_then(|c| c.parse::<u64>().ok())
+            .filter(|c| (cov.chunks.0..cov.chunks.1).contains(c));
+        let whole = chunk.is_some_and(|c| {
+            let (start, end) = chunk_range(c);
+            table::read_metadata(&entry.path()).is_ok_and(|(_, n)| n == end - start)
+        });
+        match chunk {
+            Some(c) if whole => {
                 done.insert(c);
             }
+            _ if name != "manifest.json" => {
+                let _ = std::fs::remove_file(entry.path());
+            }
+            _ => {}
         }
     }
-    let chunk_range =
-        |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
-    let resumed: u64 = (cov.chunks.0..cov.chunks.1)
-        .filter(|c| done.contains(c))
-        .map(|c| chunk_range(c).1 - chunk_range(c).0)
-        .sum();
+    let resumed: u64 =
+        done.iter().map(|&c| chunk_range(c).1 - chunk_range(c).0).sum();
 
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = opts.threads {
-        builder = builder.num_threads(t);
-    }
-    let threads = opts.threads.unwrap_or(0);
-    let pool =
-        builder.build().map_err(|e| SweepError::Threads { threads, reason: e.to_string() })?;
-
+    let pool = pool(opts.threads)?;
     progress.begin(rows, resumed);
+    let schema = table::frame(spec.grid(), 0, &[])
+        .map_err(SweepError::parquet("building the schema of", &path))?
+        .schema()
+        .clone();
+
+    // The pool computes chunk after chunk; a writer thread checkpoints each one and appends it to
+    // the results file (written beside it, renamed into place at the end), so writing overlaps
+    // with computing and no chunk is read back unless an earlier run computed it.
+    let tmp = table::tmp_path(&path);
     let mut computed = 0;
-    for c in cov.chunks.0..cov.chunks.1 {
-        if done.contains(&c) {
-            continue;
+    std::thread::scope(|scope| -> Result<(), SweepError> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(u64, Vec<Outcome>)>(2);
+        let (partial, tmp, done, schema) = (&partial, &tmp, &done, &schema);
+        let writer = scope.spawn(move || -> Result<(), SweepError> {
+            let mut out = TableWriter::create(tmp, schema, kv)?;
+            for c in cov.chunks.0..cov.chunks.1 {
+                let df = if done.contains(&c) {
+                    table::read(&chunk_path(partial, c))?
+                } else {
+                    let Ok((got, outcomes)) = rx.recv() else {
+                        return Ok(()); // the computing side stopped early; it reports why
+                    };
+                    debug_assert_eq!(got, c, "chunks arrive in order");
+                    let df = table::frame(spec.grid(), chunk_range(c).0, &outcomes)
+                        .map_err(SweepError::parquet("building rows for", chunk_path(partial, c)))?;
+                    table::write_checkpoint(&chunk_path(partial, c), &df)?;
+                    df
+                };
+                out.write(&df)?;
+            }
+            out.finish()
+        });
+        for c in (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains(c)) {
+            let (start, end) = chunk_range(c);
+            let outcomes = pool.install(|| compute_on_pool(spec, start, end, progress));
+            computed += end - start;
+            if tx.send((c, outcomes)).is_err() {
+                break; // the writer failed: its error is returned below
+            }
         }
-        let (start, end) = chunk_range(c);
-        let outcomes = pool.install(|| compute(spec, start, end, progress));
-        let df = table::frame(spec.grid(), start, &outcomes)
-            .map_err(SweepError::parquet("building rows for", chunk_path(&partial, c)))?;
-        table::write_frame_atomic(&chunk_path(&partial, c), &df, Vec::new())?;
-        computed += end - start;
-    }
+        drop(tx);
+        writer.join().unwrap_or_else(|_| {
+            Err(SweepError::Io {
+                action: "writing",
+                path: path.clone(),
+                source: std::io::Error::other("the writer thread panicked"),
+            })
+        })
+    })
+    .inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })?;
 
     progress.assembling();
-    assemble(&path, &partial, cov, spec, kv)?;
+    table::commit(&tmp, &path)?;
     std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
     Ok(Summary { path, rows, computed, resumed, already_complete: false })
 }
 
+/// A pool of `threads` workers (`None`: rayon's default, all cores or `RAYON_NUM_THREADS`).
+pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t);
+    }
+    builder
+        .build()
+        .map_err(|e| SweepError::Threads { threads: threads.unwrap_or(0), reason: e.to_string() })
+}
+
 /// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool.
-fn compute(spec: &Spec, start: u64, end: u64, progress: &dyn Progress) -> Vec<Outcome> {
+pub(crate) fn compute_on_pool(spec: &Spec, start: u64, end: u64, progress: &dyn Progress) -> Vec<Outcome> {
     let blocks = (end - start).div_ceil(BLOCK);
     let parts: Vec<Vec<Outcome>> = (0..blocks)
         .into_par_iter()
@@ -298,25 +351,4 @@ fn compute(spec: &Spec, start: u64, end: u64, progress: &dyn Progress) -> Vec<Ou
         })
         .collect();
     parts.into_iter().flatten().collect()
-}
-
-/// Writes `path` from the chunk files of `cov`, one row group per chunk, atomically.
-fn assemble(
-    path: &Path,
-    partial: &Path,
-    cov: Coverage,
-    spec: &Spec,
-    kv: Vec<(String, String)>,
-) -> Result<(), SweepError> {
-    let schema = table::frame(spec.grid(), 0, &[])
-        .map_err(SweepError::parquet("building the schema of", path))?
-        .schema()
-        .clone();
-    table::atomic(path, |tmp| {
-        let mut w = TableWriter::create(tmp, &schema, kv)?;
-        for c in cov.chunks.0..cov.chunks.1 {
-            w.write(&table::read(&chunk_path(partial, c))?)?;
-        }
-        w.finish()
-    })
 }

@@ -196,10 +196,30 @@ pub fn atomic(
     write: impl FnOnce(&Path) -> Result<(), SweepError>,
 ) -> Result<(), SweepError> {
     let tmp = tmp_path(path);
-    let result = write(&tmp).and_then(|()| {
-        File::open(&tmp).and_then(|f| f.sync_all()).map_err(SweepError::io("syncing", &tmp))?;
+    let result = write(&tmp).and_then(|()| commit(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Syncs the finished file `tmp` to disk and renames it over `path`.
+pub fn commit(tmp: &Path, path: &Path) -> Result<(), SweepError> {
+    File::open(tmp).and_then(|f| f.sync_all()).map_err(SweepError::io("syncing", tmp))?;
+    std::fs::rename(tmp, path).map_err(SweepError::io("renaming into place", path))
+}
+
+/// Writes a checkpoint chunk: atomic against a killed process (temporary file, then rename), but
+/// not synced to disk; a resume re-reads each chunk's footer and recomputes one that did not
+/// survive an OS crash.
+pub fn write_checkpoint(path: &Path, df: &DataFrame) -> Result<(), SweepError> {
+    let tmp = tmp_path(path);
+    let result = (|| {
+        let mut w = TableWriter::create(&tmp, df.schema(), Vec::new())?;
+        w.write(df)?;
+        w.finish()?;
         std::fs::rename(&tmp, path).map_err(SweepError::io("renaming into place", path))
-    });
+    })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }

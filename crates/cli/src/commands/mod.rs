@@ -1,6 +1,7 @@
 //! One module per subcommand; `run` dispatches. Flags are validated into library inputs here,
 //! before any work starts.
 
+mod bench;
 mod single;
 mod sweep;
 
@@ -22,6 +23,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
+        Command::Bench { designs, repeat } => bench::bench(designs, repeat),
     }
 }
 

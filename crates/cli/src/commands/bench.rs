@@ -1,0 +1,96 @@
+//! `csea bench`: designs/s of the Fig. 5 grid at 1 thread and all threads, and the cost of
+//! writing, progress and bookkeeping in a whole sweep of many designs.
+
+use anyhow::Result;
+use csea_sweep::Spec;
+use csea_sweep::bench::{Timing, compute_only, full_run};
+
+/// The shipped Fig. 5 sweep file.
+const FIG5: &str = include_str!("../../../../sweeps/fig5.toml");
+
+/// A grid over the Fig. 5 ranges with `2 · m · k` designs.
+fn large_spec(m: u64, k: u64) -> String {
+    format!(
+        "name = \"bench\"\n[base]\nhorizon = 0.2\n[axes]\ntransmission = {{ values = [\"cvt\", \"sea\"] }}\n\
+         m2 = {{ spacing = \"geometric\", from = 0.001, to = 0.1, points = {m} }}\n\
+         km = {{ spacing = \"geometric\", from = 0.01, to = 5.0, points = {}, include_zero = true }}\n",
+        k - 1
+    )
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cores} cores")
+}
+
+fn line(label: &str, t: &Timing) {
+    println!(
+        "  {label:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  {:>6.1} ns/step",
+        t.designs,
+        t.seconds,
+        t.designs_per_second(),
+        t.ns_per_step()
+    );
+}
+
+pub fn bench(large: u64, repeat: usize) -> Result<()> {
+    println!("csea bench on {} (csea {})", machine(), env!("CARGO_PKG_VERSION"));
+    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
+    let best = |threads: Option<usize>, spec: &Spec| -> Result<Timing> {
+        let mut best: Option<Timing> = None;
+        for _ in 0..repeat.max(1) {
+            let t = compute_only(spec, threads)?;
+            if best.is_none_or(|b| t.seconds < b.seconds) {
+                best = Some(t);
+            }
+        }
+        Ok(best.expect("at least one repeat"))
+    };
+    println!("Fig. 5 grid ({} designs), compute only, best of {repeat}:", fig5.grid().len());
+    let one = best(Some(1), &fig5)?;
+    let all = best(None, &fig5)?;
+    line("1 thread", &one);
+    line(&format!("all threads ({})", rayon_threads()), &all);
+    println!("  thread scaling                     {:.2}x", one.seconds / all.seconds);
+
+    if large > 0 {
+        let k = 1000.min(large.div_ceil(2)).max(1);
+        let m = large.div_ceil(2 * k).max(1);
+        let spec = Spec::parse("bench", &large_spec(m, k))?;
+        println!("Whole sweep of {} designs (Fig. 5 ranges), all threads:", spec.grid().len());
+        let compute = compute_only(&spec, None)?;
+        let dir = tempfile_dir()?;
+        let out = dir.join("bench.parquet");
+        let full = full_run(&spec, &out, None)?;
+        let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+        let _ = std::fs::remove_dir_all(&dir);
+        line("compute only", &compute);
+        println!(
+            "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet)",
+            "csea sweep (write, progress, resume)",
+            full.designs,
+            full.seconds,
+            full.designs_per_second(),
+            size as f64 / 1e6
+        );
+        println!(
+            "  writing, progress and bookkeeping  {:+.1}% of the compute time",
+            100.0 * (full.seconds - compute.seconds) / compute.seconds
+        );
+    }
+    Ok(())
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn tempfile_dir() -> Result<std::path::PathBuf> {
+    let dir = std::env::temp_dir().join(format!("csea-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    Ok(dir)
+}
