@@ -34,20 +34,20 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Write the time series of one stroke (Figs. 3 and 4) to CSV.
+    /// Write the time series of one stroke (Figs. 3 and 4) to CSV (or parquet: FILE.parquet).
     Trace {
         #[command(flatten)]
         design: DesignArgs,
-        /// Output file (.csv).
+        /// Output file (.csv, or .parquet).
         #[arg(long)]
         out: PathBuf,
         /// Overwrite an existing output file.
         #[arg(long)]
         force: bool,
     },
-    /// Write the kinematic CVT profile of Fig. 2 (x_u held at x_max) to CSV.
+    /// Write the kinematic CVT profile of Fig. 2 (x_u held at x_max) to CSV (or FILE.parquet).
     Kinematic {
-        /// Output file (.csv).
+        /// Output file (.csv, or .parquet).
         #[arg(long)]
         out: PathBuf,
         /// Number of x_in points over [0, stroke].

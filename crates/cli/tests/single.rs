@@ -151,3 +151,18 @@ fn trace_and_kinematic_write_csv_with_named_columns() {
     assert!((first[5] - 4.905).abs() < 1e-12, "F_out(0) = k·x_max/G0");
     csea().args(["kinematic", "--set", "r=11", "--force", "--out"]).arg(&kin).assert().code(2);
 }
+
+#[test]
+fn trace_and_kinematic_write_parquet_by_extension() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let dir = tempfile::tempdir().unwrap();
+    for (cmd, rows, first) in [("trace", 1175, "time"), ("kinematic", 401, "x_in")] {
+        let path = dir.path().join(format!("{cmd}.parquet"));
+        csea().args([cmd, "--out"]).arg(&path).assert().success();
+        let r = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap();
+        assert_eq!(r.metadata().file_metadata().num_rows(), rows, "{cmd}");
+        let schema = r.metadata().file_metadata().schema_descr();
+        assert_eq!(schema.column(0).name(), first);
+        assert!((0..schema.num_columns()).any(|i| schema.column(i).name() == "F_out"));
+    }
+}

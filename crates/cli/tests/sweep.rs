@@ -44,9 +44,13 @@ fn spawn(spec: &Path, out: &Path, extra: &[&str]) -> Child {
 }
 
 fn chunks(out: &Path) -> usize {
-    let partial = out.with_file_name(format!(".{}.partial", out.file_name().unwrap().to_string_lossy()));
+    let partial =
+        out.with_file_name(format!(".{}.partial", out.file_name().unwrap().to_string_lossy()));
     fs::read_dir(partial)
-        .map(|d| d.filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("chunk-")).count())
+        .map(|d| {
+            d.filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("chunk-"))
+                .count()
+        })
         .unwrap_or(0)
 }
 
@@ -56,7 +60,10 @@ fn interrupt(spec: &Path, out: &Path, signal: &str) {
     let t0 = Instant::now();
     while chunks(out) < 2 {
         assert!(t0.elapsed() < Duration::from_secs(120), "no checkpoint appeared");
-        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before it could be interrupted");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before it could be interrupted"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
     Std::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
@@ -82,11 +89,22 @@ fn a_killed_sweep_resumes_to_exactly_the_uninterrupted_table() {
         assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
         // Killed again during the resume, then resumed to the end.
         interrupt_resume(&spec, &out);
-        let o = csea().arg("sweep").arg(&spec).arg("--out").arg(&out).args(["--resume", "--quiet"]).output().unwrap();
+        let o = csea()
+            .arg("sweep")
+            .arg(&spec)
+            .arg("--out")
+            .arg(&out)
+            .args(["--resume", "--quiet"])
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let msg = String::from_utf8_lossy(&o.stderr).to_string();
         assert!(!msg.contains(" 0 from checkpoints"), "the resume reused checkpoints: {msg}");
-        assert_eq!(fs::read(&out).unwrap(), expected, "{signal}: resumed table equals the clean one");
+        assert_eq!(
+            fs::read(&out).unwrap(),
+            expected,
+            "{signal}: resumed table equals the clean one"
+        );
     }
 }
 
@@ -125,11 +143,18 @@ fn a_bad_spec_exits_2_and_touches_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("keep.parquet");
     fs::write(&out, b"precious").unwrap();
-    let spec = write_spec(dir.path(), "bad.toml", "name = \"bad\"\n[axes]\nm2 = { spacing = \"geometric\", from = 0.0, to = 0.1, points = 5 }\n");
+    let spec = write_spec(
+        dir.path(),
+        "bad.toml",
+        "name = \"bad\"\n[axes]\nm2 = { spacing = \"geometric\", from = 0.0, to = 0.1, points = 5 }\n",
+    );
     let o = csea().arg("sweep").arg(&spec).arg("--out").arg(&out).arg("--force").output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let msg = String::from_utf8_lossy(&o.stderr);
-    assert!(msg.contains("bad.toml:3") && msg.contains("axes.m2.from") && msg.contains("> 0"), "{msg}");
+    assert!(
+        msg.contains("bad.toml:3") && msg.contains("axes.m2.from") && msg.contains("> 0"),
+        "{msg}"
+    );
     assert_eq!(fs::read(&out).unwrap(), b"precious");
     let o = csea().args(["sweep", "no/such/file.toml"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -147,11 +172,23 @@ fn plain_progress_is_a_few_lines_and_info_summarises() {
     assert!((2..=7).contains(&lines), "{lines} lines of progress");
     let o = csea().arg("info").arg(&out).output().unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("120000 of 120000") && text.contains("lift_off") && text.contains("spec sha256"), "{text}");
+    assert!(
+        text.contains("120000 of 120000")
+            && text.contains("lift_off")
+            && text.contains("spec sha256"),
+        "{text}"
+    );
     // Sharded into a directory, merged back: same bytes.
     let shards = dir.path().join("shards");
     for i in 0..3 {
-        csea().arg("sweep").arg(&spec).arg("--out").arg(&shards).args(["--quiet", "--shard", &format!("{i}/3")]).assert().success();
+        csea()
+            .arg("sweep")
+            .arg(&spec)
+            .arg("--out")
+            .arg(&shards)
+            .args(["--quiet", "--shard", &format!("{i}/3")])
+            .assert()
+            .success();
     }
     let merged = dir.path().join("merged.parquet");
     csea().arg("merge").arg(&shards).arg("--out").arg(&merged).assert().success();

@@ -42,7 +42,11 @@ pub fn compute_only(spec: &Spec, threads: Option<usize>) -> Result<Timing, Sweep
 }
 
 /// A whole `run` of `spec` into `out` (replaced), on `threads` threads.
-pub fn full_run(spec: &Spec, out: &std::path::Path, threads: Option<usize>) -> Result<Timing, SweepError> {
+pub fn full_run(
+    spec: &Spec,
+    out: &std::path::Path,
+    threads: Option<usize>,
+) -> Result<Timing, SweepError> {
     let opts = RunOptions { threads, force: true, ..RunOptions::default() };
     let engine = Engine { version: env!("CARGO_PKG_VERSION").into(), git_commit: None };
     let t0 = Instant::now();

@@ -255,8 +255,7 @@ pub fn run(
             _ => {}
         }
     }
-    let resumed: u64 =
-        done.iter().map(|&c| chunk_range(c).1 - chunk_range(c).0).sum();
+    let resumed: u64 = done.iter().map(|&c| chunk_range(c).1 - chunk_range(c).0).sum();
 
     let pool = pool(opts.threads)?;
     progress.begin(rows, resumed);
@@ -283,8 +282,9 @@ pub fn run(
                         return Ok(()); // the computing side stopped early; it reports why
                     };
                     debug_assert_eq!(got, c, "chunks arrive in order");
-                    let df = table::frame(spec.grid(), chunk_range(c).0, &outcomes)
-                        .map_err(SweepError::parquet("building rows for", chunk_path(partial, c)))?;
+                    let df = table::frame(spec.grid(), chunk_range(c).0, &outcomes).map_err(
+                        SweepError::parquet("building rows for", chunk_path(partial, c)),
+                    )?;
                     table::write_checkpoint(&chunk_path(partial, c), &df)?;
                     df
                 };
@@ -331,7 +331,12 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepErr
 }
 
 /// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool.
-pub(crate) fn compute_on_pool(spec: &Spec, start: u64, end: u64, progress: &dyn Progress) -> Vec<Outcome> {
+pub(crate) fn compute_on_pool(
+    spec: &Spec,
+    start: u64,
+    end: u64,
+    progress: &dyn Progress,
+) -> Vec<Outcome> {
     let blocks = (end - start).div_ceil(BLOCK);
     let parts: Vec<Vec<Outcome>> = (0..blocks)
         .into_par_iter()

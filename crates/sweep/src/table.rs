@@ -269,3 +269,44 @@ pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), SweepError> {
         f.write_all(text.as_bytes()).map_err(SweepError::io("writing", tmp))
     })
 }
+
+/// A stroke's trace (see `csea_dynamics::Sample`) as a data frame, columns named as in the CSV.
+pub fn trace_frame(samples: &[csea_dynamics::Sample]) -> PolarsResult<DataFrame> {
+    let col = |name: &str, f: fn(&csea_dynamics::Sample) -> f64| {
+        Column::new(name.into(), samples.iter().map(f).collect::<Vec<f64>>())
+    };
+    DataFrame::new(
+        samples.len(),
+        vec![
+            col("time", |s| s.time),
+            col("x_u", |s| s.x_u),
+            col("v_u", |s| s.v_u),
+            col("x_in", |s| s.x_in),
+            col("x_out", |s| s.x_out),
+            col("v_body", |s| s.v_body),
+            col("a_body", |s| s.a_body),
+            col("F_in", |s| s.f_in),
+            col("F_out", |s| s.f_out),
+            col("Gr", |s| s.gr),
+            col("F_act", |s| s.f_act),
+        ],
+    )
+}
+
+/// The kinematic profile of Fig. 2 as a data frame, columns named as in the CSV.
+pub fn kinematic_frame(points: &[csea_dynamics::KinematicPoint]) -> PolarsResult<DataFrame> {
+    let col = |name: &str, f: fn(&csea_dynamics::KinematicPoint) -> f64| {
+        Column::new(name.into(), points.iter().map(f).collect::<Vec<f64>>())
+    };
+    DataFrame::new(
+        points.len(),
+        vec![
+            col("x_in", |p| p.x_in),
+            col("F_in", |p| p.f_in),
+            col("Gr", |p| p.gr),
+            col("MA", |p| p.ma),
+            col("x_out", |p| p.x_out),
+            col("F_out", |p| p.f_out),
+        ],
+    )
+}

@@ -8,6 +8,8 @@ use csea_dynamics::paper::table1_comparison;
 use csea_dynamics::{Design, Outcome, ParamName, ParamValue, Params, kinematic_profile, simulate};
 use serde_json::{Map, Value, json};
 
+use csea_sweep::table;
+
 use crate::output::{check_overwrite, write_atomic};
 
 /// The parameters of a design as JSON values, keyed by their names.
@@ -111,14 +113,29 @@ pub fn table1(dt: f64, as_json: bool) -> Result<()> {
     Ok(())
 }
 
+/// Whether `path` asks for parquet (by its extension); anything else is CSV.
+fn is_parquet(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+}
+
+/// Rows as CSV, a header of their field names first.
+fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).context("encoding CSV")?;
+    }
+    w.into_inner().context("encoding CSV")
+}
+
 pub fn trace(design: &Design, out: &Path, force: bool) -> Result<()> {
     check_overwrite(out, force)?;
     let (outcome, samples) = csea_dynamics::simulate_traced(design);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for s in &samples {
-        w.serialize(s).context("encoding the trace as CSV")?;
+    if is_parquet(out) {
+        let df = table::trace_frame(&samples)?;
+        table::write_frame_atomic(out, &df, Vec::new())?;
+    } else {
+        write_atomic(out, &csv_bytes(&samples)?)?;
     }
-    write_atomic(out, &w.into_inner().context("encoding the trace as CSV")?)?;
     eprintln!("wrote {} states ({}) to {}", samples.len(), outcome.status.as_str(), out.display());
     Ok(())
 }
@@ -126,11 +143,11 @@ pub fn trace(design: &Design, out: &Path, force: bool) -> Result<()> {
 pub fn kinematic(params: &Params, points: usize, out: &Path, force: bool) -> Result<()> {
     check_overwrite(out, force)?;
     let profile = kinematic_profile(params, points)?;
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for p in &profile {
-        w.serialize(p).context("encoding the profile as CSV")?;
+    if is_parquet(out) {
+        table::write_frame_atomic(out, &table::kinematic_frame(&profile)?, Vec::new())?;
+    } else {
+        write_atomic(out, &csv_bytes(&profile)?)?;
     }
-    write_atomic(out, &w.into_inner().context("encoding the profile as CSV")?)?;
     eprintln!("wrote {} points to {}", profile.len(), out.display());
     Ok(())
 }

@@ -1,0 +1,176 @@
+//! Zero isolines of a field sampled on a rectilinear grid, by marching squares (the `contour`
+//! crate), as open polylines in data coordinates.
+//!
+//! Marching squares runs in index space (sample (i, j) at (i, j)), where the grid is uniform, and
+//! each vertex is then mapped to data coordinates by piecewise-linear interpolation of the axis
+//! values. The `contour` crate places sample i at i + ½ and closes every ring along the padded
+//! border of the grid; those border vertices are dropped here, which splits rings into the open
+//! polylines that lie inside the domain.
+
+use contour::ContourBuilder;
+use serde::Serialize;
+
+/// A field on the grid `xs × ys`; `values[j * xs.len() + i]` is the value at (xs\[i\], ys\[j\]).
+/// `log_x`/`log_y`: between two samples the axis is interpolated geometrically (for axes spaced
+/// evenly in log, all values > 0), otherwise linearly.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridField {
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub values: Vec<f64>,
+    pub log_x: bool,
+    pub log_y: bool,
+}
+
+/// A polyline of (x, y) points.
+pub type Polyline = Vec<(f64, f64)>;
+
+/// Piecewise map from a fractional index into the axis values (linear, or geometric with `log`).
+fn at_index(axis: &[f64], u: f64, log: bool) -> f64 {
+    let last = axis.len() - 1;
+    let u = u.clamp(0.0, last as f64);
+    let i = (u.floor() as usize).min(last.saturating_sub(1));
+    let t = u - i as f64;
+    if last == 0 {
+        axis[0]
+    } else if log {
+        axis[i] * (axis[i + 1] / axis[i]).powf(t)
+    } else {
+        axis[i] + t * (axis[i + 1] - axis[i])
+    }
+}
+
+/// The isolines where the field crosses `level` (the region `value >= level` lies on one side).
+/// A grid smaller than 2 × 2 has none.
+pub fn isolines(field: &GridField, level: f64) -> Vec<Polyline> {
+    let (nx, ny) = (field.xs.len(), field.ys.len());
+    if nx < 2 || ny < 2 || field.values.len() != nx * ny {
+        return Vec::new();
+    }
+    let builder = ContourBuilder::new(nx, ny, true);
+    let Ok(lines) = builder.lines(&field.values, &[level]) else {
+        return Vec::new();
+    };
+    let (wx, wy) = (nx as f64, ny as f64);
+    let on_border = |x: f64, y: f64| x <= 0.0 || y <= 0.0 || x >= wx || y >= wy;
+    let mut out = Vec::new();
+    for line in lines {
+        for ring in line.geometry().0.iter() {
+            let pts: Vec<(f64, f64)> = ring.0.iter().map(|c| (c.x, c.y)).collect();
+            let closed = pts.len() > 2 && pts.first() == pts.last();
+            let mut pieces: Vec<Polyline> = vec![Vec::new()];
+            for &(x, y) in &pts {
+                if on_border(x, y) {
+                    if !pieces.last().is_some_and(Vec::is_empty) {
+                        pieces.push(Vec::new());
+                    }
+                } else {
+                    // Sample i sits at i + ½ in the crate's coordinates.
+                    let p = (
+                        at_index(&field.xs, x - 0.5, field.log_x),
+                        at_index(&field.ys, y - 0.5, field.log_y),
+                    );
+                    pieces.last_mut().expect("never empty").push(p);
+                }
+            }
+            pieces.retain(|p| p.len() >= 2);
+            // A closed ring cut at the border: its last and first pieces are one polyline.
+            let cut = pts.iter().any(|&(x, y)| on_border(x, y));
+            if closed && cut && pieces.len() >= 2 {
+                let first_open = !on_border(pts[0].0, pts[0].1);
+                if first_open {
+                    let head = pieces.remove(0);
+                    let tail = pieces.last_mut().expect("two pieces");
+                    tail.extend(head.into_iter().skip(1));
+                }
+            }
+            out.extend(pieces);
+        }
+    }
+    out
+}
+
+/// A straight-line summary y = intercept + slope·x of a set of polylines (least squares through
+/// their vertices), or None with fewer than two distinct x.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Line {
+    pub intercept: f64,
+    pub slope: f64,
+}
+
+impl Line {
+    /// Least squares through the points (x, g(y)).
+    pub fn fit(lines: &[Polyline], g: impl Fn(f64) -> f64) -> Option<Line> {
+        let pts: Vec<(f64, f64)> = lines.iter().flatten().map(|&(x, y)| (x, g(y))).collect();
+        let n = pts.len() as f64;
+        if pts.len() < 2 {
+            return None;
+        }
+        let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+        let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+        let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        if sxx <= 0.0 {
+            return None;
+        }
+        let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let slope = sxy / sxx;
+        Some(Line { intercept: my - slope * mx, slope })
+    }
+
+    /// The line through two points.
+    pub fn through(a: (f64, f64), b: (f64, f64)) -> Line {
+        let slope = (b.1 - a.1) / (b.0 - a.0);
+        Line { intercept: a.1 - slope * a.0, slope }
+    }
+
+    pub fn at(&self, x: f64) -> f64 {
+        self.intercept + self.slope * x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A linear field's zero line is recovered exactly (marching squares is exact on linear data).
+    #[test]
+    fn a_known_straight_zero_line_is_recovered() {
+        // f = y − (0.8 − 0.5·x) on a non-uniform grid; zero line y = 0.8 − 0.5·x.
+        let xs: Vec<f64> = (0..21).map(|i| (i as f64 / 20.0).powi(2)).collect();
+        let ys: Vec<f64> = (0..31).map(|j| j as f64 / 30.0).collect();
+        let mut values = Vec::new();
+        for &y in &ys {
+            for &x in &xs {
+                values.push(y - (0.8 - 0.5 * x));
+            }
+        }
+        let field = GridField { xs: xs.clone(), ys, values, log_x: false, log_y: false };
+        let lines = isolines(&field, 0.0);
+        assert_eq!(lines.len(), 1, "one open polyline: {lines:?}");
+        let line = &lines[0];
+        assert!(line.len() >= 20);
+        // Interpolation along y is exact for a field linear in y; along x the grid is non-uniform,
+        // where a vertex on a cell's x edge is exact too.
+        for &(x, y) in line {
+            assert!((0.0..=1.0).contains(&x) && (0.0..=1.0).contains(&y), "inside the domain");
+            let on_x_node = xs.iter().any(|&g| (g - x).abs() < 1e-12);
+            if on_x_node {
+                assert!((y - (0.8 - 0.5 * x)).abs() < 1e-12, "({x}, {y})");
+            }
+        }
+        let fit = Line::fit(&lines, |y| y).unwrap();
+        assert!((fit.slope + 0.5).abs() < 0.02 && (fit.intercept - 0.8).abs() < 0.01, "{fit:?}");
+    }
+
+    #[test]
+    fn a_field_without_a_crossing_has_no_line() {
+        let field = GridField {
+            xs: vec![0.0, 1.0, 2.0],
+            ys: vec![0.0, 1.0],
+            values: vec![1.0; 6],
+            log_x: false,
+            log_y: false,
+        };
+        assert!(isolines(&field, 0.0).is_empty());
+    }
+}
