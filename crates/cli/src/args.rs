@@ -102,6 +102,26 @@ pub enum Command {
         #[arg(long)]
         spec: bool,
     },
+    /// Fit polynomial surfaces to a Fig. 5-style sweep and locate the C-SEA/SEA crossover.
+    Fit {
+        /// A results file with both transmissions over a km × m2 grid.
+        results: PathBuf,
+        /// Surface model, polyIJ (MATLAB semantics).
+        #[arg(long, default_value = "poly23")]
+        model: String,
+        /// Second predictor: `m2` or `log10_m2`.
+        #[arg(long, default_value = "m2")]
+        y: String,
+        /// Print the full JSON instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// Also write the full JSON to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite an existing --out file.
+        #[arg(long)]
+        force: bool,
+    },
     /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
     Bench {
         /// Designs in the whole-sweep measurement (0 skips it).

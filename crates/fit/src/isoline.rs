@@ -51,8 +51,10 @@ pub fn isolines(field: &GridField, level: f64) -> Vec<Polyline> {
     let Ok(lines) = builder.lines(&field.values, &[level]) else {
         return Vec::new();
     };
-    let (wx, wy) = (nx as f64, ny as f64);
-    let on_border = |x: f64, y: f64| x <= 0.0 || y <= 0.0 || x >= wx || y >= wy;
+    // Samples span [½, n − ½] in the crate's coordinates; vertices outside run along the padding.
+    let eps = 1e-9;
+    let (hx, hy) = (nx as f64 - 0.5 + eps, ny as f64 - 0.5 + eps);
+    let on_border = |x: f64, y: f64| x < 0.5 - eps || y < 0.5 - eps || x > hx || y > hy;
     let mut out = Vec::new();
     for line in lines {
         for ring in line.geometry().0.iter() {
@@ -73,17 +75,15 @@ pub fn isolines(field: &GridField, level: f64) -> Vec<Polyline> {
                     pieces.last_mut().expect("never empty").push(p);
                 }
             }
-            pieces.retain(|p| p.len() >= 2);
-            // A closed ring cut at the border: its last and first pieces are one polyline.
+            // A closed ring cut at the border: its last piece (ending at the closing vertex) and
+            // its first piece (starting there) are one polyline.
             let cut = pts.iter().any(|&(x, y)| on_border(x, y));
-            if closed && cut && pieces.len() >= 2 {
-                let first_open = !on_border(pts[0].0, pts[0].1);
-                if first_open {
-                    let head = pieces.remove(0);
-                    let tail = pieces.last_mut().expect("two pieces");
-                    tail.extend(head.into_iter().skip(1));
-                }
+            if closed && cut && pieces.len() >= 2 && !on_border(pts[0].0, pts[0].1) {
+                let head = pieces.remove(0);
+                let tail = pieces.last_mut().expect("two pieces");
+                tail.extend(head.into_iter().skip(1));
             }
+            pieces.retain(|p| p.len() >= 2);
             out.extend(pieces);
         }
     }
@@ -172,5 +172,35 @@ mod tests {
             log_y: false,
         };
         assert!(isolines(&field, 0.0).is_empty());
+    }
+}
+
+#[cfg(test)]
+mod border_tests {
+    use super::*;
+
+    /// Two separate crossings that each meet the border stay two polylines (a ring running along
+    /// the padding between them must not join them).
+    #[test]
+    fn separate_crossings_are_not_joined_along_the_border() {
+        let xs: Vec<f64> = (0..30).map(|i| i as f64).collect();
+        let ys = xs.clone();
+        let mut values = Vec::new();
+        for &y in &ys {
+            for &x in &xs {
+                // Positive in a band between the lines x + y = 10 and x + y = 40.
+                values.push(((x + y - 10.0) * (40.0 - x - y)).signum());
+            }
+        }
+        let lines = isolines(&GridField { xs, ys, values, log_x: false, log_y: false }, 0.0);
+        assert_eq!(lines.len(), 2, "{lines:?}");
+        for l in &lines {
+            let s: Vec<f64> = l.iter().map(|(x, y)| x + y).collect();
+            let (lo, hi) = s.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+            assert!(hi - lo < 1.01, "each line stays on its own diagonal: {lo}..{hi}");
+            for &(x, y) in l {
+                assert!((0.0..=29.0).contains(&x) && (0.0..=29.0).contains(&y));
+            }
+        }
     }
 }

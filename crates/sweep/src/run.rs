@@ -319,6 +319,12 @@ pub fn run(
     Ok(Summary { path, rows, computed, resumed, already_complete: false })
 }
 
+/// Every design's outcome, in id order, computed in memory on `threads` threads (no files).
+pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Outcome>, SweepError> {
+    let pool = pool(threads)?;
+    Ok(pool.install(|| compute_on_pool(spec, 0, spec.grid().len(), &NoProgress)))
+}
+
 /// A pool of `threads` workers (`None`: rayon's default, all cores or `RAYON_NUM_THREADS`).
 pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
     let mut builder = rayon::ThreadPoolBuilder::new();

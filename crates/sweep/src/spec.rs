@@ -350,6 +350,34 @@ impl Spec {
         })
     }
 
+    /// The same sweep with other point counts on ranged axes (e.g. a coarser or finer grid for a
+    /// resolution study). The text is rewritten and parsed again, so every check applies.
+    pub fn with_axis_points(&self, changes: &[(ParamName, usize)]) -> Result<Spec, SpecError> {
+        let file = format!("{} (resampled)", self.file);
+        let err = |key: String, message: String| SpecError {
+            file: file.clone(),
+            line: None,
+            key: Some(key),
+            message,
+        };
+        let mut doc: toml::Table =
+            toml::from_str(&self.text).map_err(|e| err("".into(), e.message().to_string()))?;
+        for &(name, points) in changes {
+            let key = format!("axes.{name}.points");
+            let axis = doc
+                .get_mut("axes")
+                .and_then(|a| a.get_mut(name.as_str()))
+                .and_then(|a| a.as_table_mut())
+                .filter(|a| a.contains_key("points"))
+                .ok_or_else(|| {
+                    err(key.clone(), format!("`{key}`: not a ranged axis of this sweep"))
+                })?;
+            axis.insert("points".into(), toml::Value::Integer(points as i64));
+        }
+        let text = toml::to_string(&doc).map_err(|e| err("".into(), e.to_string()))?;
+        Spec::parse(&file, &text)
+    }
+
     /// Reads and parses a sweep file.
     pub fn read(path: &std::path::Path) -> Result<Spec, SpecError> {
         let file = path.display().to_string();

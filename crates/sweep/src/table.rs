@@ -310,3 +310,33 @@ pub fn kinematic_frame(points: &[csea_dynamics::KinematicPoint]) -> PolarsResult
         ],
     )
 }
+
+/// Named columns of a results file: numbers (null as None) and strings. A missing column, or one
+/// of another type, is an error naming it.
+pub fn read_columns(
+    path: &Path,
+    numbers: &[&str],
+    strings: &[&str],
+) -> Result<(Vec<Vec<Option<f64>>>, Vec<Vec<String>>), SweepError> {
+    let df = read(path)?;
+    let not = |name: &str, what: &str| SweepError::NotResults {
+        path: path.to_path_buf(),
+        reason: format!("no {what} column `{name}` (columns: {})", column_names(&df)),
+    };
+    let mut nums = Vec::new();
+    for &n in numbers {
+        let c = df.column(n).map_err(|_| not(n, "numeric"))?;
+        let c = c.cast(&DataType::Float64).map_err(|_| not(n, "numeric"))?;
+        nums.push(c.f64().map_err(|_| not(n, "numeric"))?.iter().collect());
+    }
+    let mut strs = Vec::new();
+    for &n in strings {
+        let c = df.column(n).and_then(|c| c.str().cloned()).map_err(|_| not(n, "string"))?;
+        strs.push(c.iter().map(|s| s.unwrap_or("").to_string()).collect());
+    }
+    Ok((nums, strs))
+}
+
+fn column_names(df: &DataFrame) -> String {
+    df.get_column_names().iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ")
+}

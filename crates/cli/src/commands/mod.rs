@@ -2,6 +2,7 @@
 //! before any work starts.
 
 mod bench;
+mod fit;
 mod single;
 mod sweep;
 
@@ -23,6 +24,9 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
+        Command::Fit { results, model, y, json, out, force } => {
+            fit::fit(&results, &model, &y, json, out.as_deref(), force)
+        }
         Command::Bench { designs, repeat } => bench::bench(designs, repeat),
     }
 }
