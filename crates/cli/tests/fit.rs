@@ -65,9 +65,21 @@ fn the_fig5_crossover_exists_by_both_methods_and_is_compared_with_the_paper() {
 #[test]
 fn results_the_fit_cannot_use_exit_2_saying_what_is_missing() {
     let dir = tempfile::tempdir().unwrap();
-    let only_cvt = sweep(dir.path(), "cvt", "name = \"cvt\"\n[axes]\nm2 = { values = [0.01, 0.02, 0.03] }\nkm = { values = [0.0, 1.0, 2.0, 3.0] }\n");
-    let tiny = sweep(dir.path(), "tiny", "name = \"tiny\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\nm2 = { values = [0.01, 0.02] }\nkm = { values = [0.0, 1.0] }\n");
-    let flat = sweep(dir.path(), "flat", "name = \"flat\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\nkm = { values = [0.0, 1.0, 2.0] }\n");
+    let only_cvt = sweep(
+        dir.path(),
+        "cvt",
+        "name = \"cvt\"\n[axes]\nm2 = { values = [0.01, 0.02, 0.03] }\nkm = { values = [0.0, 1.0, 2.0, 3.0] }\n",
+    );
+    let tiny = sweep(
+        dir.path(),
+        "tiny",
+        "name = \"tiny\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\nm2 = { values = [0.01, 0.02] }\nkm = { values = [0.0, 1.0] }\n",
+    );
+    let flat = sweep(
+        dir.path(),
+        "flat",
+        "name = \"flat\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\nkm = { values = [0.0, 1.0, 2.0] }\n",
+    );
     for (path, words) in [
         (&only_cvt, &["both transmissions", "sea"][..]),
         (&tiny, &["4 points", "9 terms"][..]),

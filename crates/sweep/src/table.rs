@@ -270,46 +270,55 @@ pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), SweepError> {
     })
 }
 
+/// A named f64 column of rows of `T`.
+type FieldColumn<'a, T> = (&'a str, fn(&T) -> f64);
+
+/// Rows of `T` as a data frame of f64 columns, one per (name, field).
+fn f64_frame<T>(rows: &[T], columns: &[FieldColumn<'_, T>]) -> PolarsResult<DataFrame> {
+    let cols = columns
+        .iter()
+        .map(|(name, f)| Column::new((*name).into(), rows.iter().map(f).collect::<Vec<f64>>()))
+        .collect();
+    DataFrame::new(rows.len(), cols)
+}
+
 /// A stroke's trace (see `csea_dynamics::Sample`) as a data frame, columns named as in the CSV.
 pub fn trace_frame(samples: &[csea_dynamics::Sample]) -> PolarsResult<DataFrame> {
-    let col = |name: &str, f: fn(&csea_dynamics::Sample) -> f64| {
-        Column::new(name.into(), samples.iter().map(f).collect::<Vec<f64>>())
-    };
-    DataFrame::new(
-        samples.len(),
-        vec![
-            col("time", |s| s.time),
-            col("x_u", |s| s.x_u),
-            col("v_u", |s| s.v_u),
-            col("x_in", |s| s.x_in),
-            col("x_out", |s| s.x_out),
-            col("v_body", |s| s.v_body),
-            col("a_body", |s| s.a_body),
-            col("F_in", |s| s.f_in),
-            col("F_out", |s| s.f_out),
-            col("Gr", |s| s.gr),
-            col("F_act", |s| s.f_act),
+    f64_frame(
+        samples,
+        &[
+            ("time", |s| s.time),
+            ("x_u", |s| s.x_u),
+            ("v_u", |s| s.v_u),
+            ("x_in", |s| s.x_in),
+            ("x_out", |s| s.x_out),
+            ("v_body", |s| s.v_body),
+            ("a_body", |s| s.a_body),
+            ("F_in", |s| s.f_in),
+            ("F_out", |s| s.f_out),
+            ("Gr", |s| s.gr),
+            ("F_act", |s| s.f_act),
         ],
     )
 }
 
 /// The kinematic profile of Fig. 2 as a data frame, columns named as in the CSV.
 pub fn kinematic_frame(points: &[csea_dynamics::KinematicPoint]) -> PolarsResult<DataFrame> {
-    let col = |name: &str, f: fn(&csea_dynamics::KinematicPoint) -> f64| {
-        Column::new(name.into(), points.iter().map(f).collect::<Vec<f64>>())
-    };
-    DataFrame::new(
-        points.len(),
-        vec![
-            col("x_in", |p| p.x_in),
-            col("F_in", |p| p.f_in),
-            col("Gr", |p| p.gr),
-            col("MA", |p| p.ma),
-            col("x_out", |p| p.x_out),
-            col("F_out", |p| p.f_out),
+    f64_frame(
+        points,
+        &[
+            ("x_in", |p| p.x_in),
+            ("F_in", |p| p.f_in),
+            ("Gr", |p| p.gr),
+            ("MA", |p| p.ma),
+            ("x_out", |p| p.x_out),
+            ("F_out", |p| p.f_out),
         ],
     )
 }
+
+/// Numeric columns (null as None) and string columns, in the order asked for.
+pub type Columns = (Vec<Vec<Option<f64>>>, Vec<Vec<String>>);
 
 /// Named columns of a results file: numbers (null as None) and strings. A missing column, or one
 /// of another type, is an error naming it.
@@ -317,7 +326,7 @@ pub fn read_columns(
     path: &Path,
     numbers: &[&str],
     strings: &[&str],
-) -> Result<(Vec<Vec<Option<f64>>>, Vec<Vec<String>>), SweepError> {
+) -> Result<Columns, SweepError> {
     let df = read(path)?;
     let not = |name: &str, what: &str| SweepError::NotResults {
         path: path.to_path_buf(),
