@@ -122,6 +122,15 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Reproduce the paper: every table and figure beside this engine's, and REPORT.md.
+    Reproduce {
+        /// Output directory (its files are replaced).
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// The Fig. 5 sweep file.
+        #[arg(long, default_value = "sweeps/fig5.toml")]
+        spec: PathBuf,
+    },
     /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
     Bench {
         /// Designs in the whole-sweep measurement (0 skips it).

@@ -36,7 +36,8 @@ impl YVar {
         }
     }
 
-    fn of(self, m2: f64) -> f64 {
+    /// The predictor's value for m2 \[kg\].
+    pub fn of(self, m2: f64) -> f64 {
         match self {
             YVar::M2 => m2,
             YVar::Log10M2 => m2.log10(),

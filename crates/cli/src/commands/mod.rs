@@ -3,6 +3,7 @@
 
 mod bench;
 mod fit;
+mod reproduce;
 mod single;
 mod sweep;
 
@@ -27,6 +28,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Fit { results, model, y, json, out, force } => {
             fit::fit(&results, &model, &y, json, out.as_deref(), force)
         }
+        Command::Reproduce { out, spec } => reproduce::reproduce(&out, &spec),
         Command::Bench { designs, repeat } => bench::bench(designs, repeat),
     }
 }

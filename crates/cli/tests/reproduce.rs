@@ -1,0 +1,125 @@
+//! `csea reproduce`: every file is written, the figures decode and are not blank, and REPORT.md's
+//! numbers are the ones the library computes.
+
+use std::path::Path;
+use std::time::Instant;
+
+use assert_cmd::Command;
+use csea_dynamics::paper::table1_comparison;
+use serde_json::Value;
+
+const FILES: &[&str] = &[
+    "REPORT.md",
+    "table1.json",
+    "fig2.png",
+    "fig2.svg",
+    "fig2_kinematic_r9.9.parquet",
+    "fig2_kinematic_rcrit.parquet",
+    "fig3.png",
+    "fig3.svg",
+    "fig3_trace_cvt.parquet",
+    "fig3_trace_sea.parquet",
+    "fig4.png",
+    "fig4.svg",
+    "fig4_trace_cvt.parquet",
+    "fig4_trace_sea.parquet",
+    "fig5.parquet",
+    "fit.json",
+    "fig5.png",
+    "fig5.svg",
+];
+
+/// Decodes a PNG and returns (width, height, distinct colours, share of non-white pixels).
+fn png_stats(path: &Path) -> (u32, u32, usize, f64) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let bytes = &buf[..info.buffer_size()];
+    let channels = info.color_type.samples();
+    let mut colours = std::collections::HashSet::new();
+    let mut ink = 0usize;
+    let pixels = bytes.chunks(channels);
+    let n = pixels.len();
+    for p in pixels {
+        colours.insert(p.to_vec());
+        if p.iter().take(3).any(|&c| c < 250) {
+            ink += 1;
+        }
+    }
+    (info.width, info.height, colours.len(), ink as f64 / n as f64)
+}
+
+#[test]
+fn reproduce_writes_every_file_with_the_librarys_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5.toml");
+    let t0 = Instant::now();
+    let o = Command::cargo_bin("csea")
+        .unwrap()
+        .arg("reproduce")
+        .arg("--out")
+        .arg(&out)
+        .arg("--spec")
+        .arg(&spec)
+        .output()
+        .unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(secs < 30.0, "reproduce took {secs:.1} s");
+    let stages = String::from_utf8_lossy(&o.stderr);
+    assert!(stages.contains("[7/7"), "progress per stage: {stages}");
+
+    for f in FILES {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png"] {
+        let (w, h, colours, ink) = png_stats(&out.join(f));
+        assert!(w >= 1000 && h >= 800, "{f}: {w}×{h}");
+        assert!(colours > 20, "{f}: only {colours} colours");
+        assert!(ink > 0.02, "{f}: {:.1}% drawn", 100.0 * ink);
+    }
+    for f in ["fig2.svg", "fig5.svg"] {
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("<text"), "{f}");
+    }
+
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    // Table I, Simulation 2 and the claims: the library's values, as printed in the report.
+    for r in table1_comparison(1e-4).unwrap() {
+        let row = format!(
+            "| {} | {} | {} | {:.d$} | {:.4} | {:+.4} |",
+            r.case,
+            r.quantity,
+            r.unit,
+            r.paper,
+            r.engine,
+            r.difference,
+            d = r.paper_decimals as usize
+        );
+        assert!(report.contains(&row), "missing or different: {row}");
+    }
+    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png"] {
+        assert!(report.contains(&format!("]({f})")), "{f} inline");
+    }
+    // The crossover: what `csea fit` computes from the same results.
+    let fit = Command::cargo_bin("csea")
+        .unwrap()
+        .arg("fit")
+        .arg(out.join("fig5.parquet"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    let fit: Value = serde_json::from_slice(&fit.stdout).unwrap();
+    for method in ["from_grid", "from_fit", "paper"] {
+        let share = fit["primary"][method]["csea_wins_share"].as_f64().unwrap();
+        assert!(report.contains(&format!("{:.1} % |", 100.0 * share)), "{method} share {share}");
+    }
+    let verdict = fit["verdict"].as_str().unwrap();
+    assert!(report.contains(verdict), "the verdict");
+    assert!(
+        report.contains("csea 0.1.0")
+            || report.contains(&format!("csea {}", env!("CARGO_PKG_VERSION")))
+    );
+}

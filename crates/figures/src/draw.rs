@@ -1,0 +1,480 @@
+//! Drawing on any plotters backend; `lib.rs` runs each figure on a PNG and an SVG backend.
+
+use contour::ContourBuilder;
+use csea_dynamics::{KinematicPoint, Sample};
+use csea_fit::Polyline;
+use csea_fit::crossover::{Analysis, Fig5Grid};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+type R = Result<(), Box<dyn std::error::Error>>;
+
+const CVT: RGBColor = RGBColor(31, 119, 180);
+const SEA: RGBColor = RGBColor(214, 39, 40);
+const FONT: &str = "sans-serif";
+
+/// One stroke of each transmission, for Figs. 3 and 4.
+pub struct TracePair {
+    pub cvt: Vec<Sample>,
+    pub sea: Vec<Sample>,
+    /// Lift-off times \[s\] (None without lift-off).
+    pub t_liftoff_cvt: Option<f64>,
+    pub t_liftoff_sea: Option<f64>,
+}
+
+/// One panel of a trace figure: what to plot against time.
+pub struct Panel {
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub value: fn(&Sample) -> f64,
+}
+
+/// The data behind Fig. 5.
+pub struct Fig5Maps<'a> {
+    pub grid: &'a Fig5Grid,
+    pub analysis: &'a Analysis,
+}
+
+struct Series<'a> {
+    name: String,
+    color: RGBColor,
+    dashed: bool,
+    points: &'a [(f64, f64)],
+}
+
+fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for s in series {
+        for &(x, y) in s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+    }
+    if x0 > x1 {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = ((y1 - y0) * 0.06).max(1e-9);
+    ((x0, x1.max(x0 + 1e-12)), (y0 - pad, y1 + pad))
+}
+
+/// A line chart of several series, with a legend and optional vertical markers.
+fn line_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    markers: &[(f64, RGBColor, String)],
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let ((x0, x1), (y0, y1)) = bounds(series);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 22))
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for s in series {
+        let pts: Vec<(f64, f64)> =
+            s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+        let color = s.color;
+        let style = color.stroke_width(if s.dashed { 2 } else { 3 });
+        let anno = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
+        } else {
+            chart.draw_series(LineSeries::new(pts, style))?
+        };
+        anno.label(s.name.clone()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+        });
+    }
+    for (t, color, label) in markers {
+        let c = *color;
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(*t, y0), (*t, y1)],
+                4,
+                4,
+                c.mix(0.7).stroke_width(1),
+            ))?
+            .label(label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], c.mix(0.7).stroke_width(1))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font((FONT, 15))
+        .draw()?;
+    Ok(())
+}
+
+pub fn fig2<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    used: &[KinematicPoint],
+    crit: &[KinematicPoint],
+    labels: (&str, &str),
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled("Fig. 2: kinematic CVT, x_u held at x_max", (FONT, 26))?;
+    let panels = root.split_evenly((2, 2));
+    type Quantity = (&'static str, &'static str, fn(&KinematicPoint) -> f64);
+    let quantities: [Quantity; 4] = [
+        ("input force F_in", "F_in [N]", |p| p.f_in),
+        ("mechanical advantage MA = 1/Gr", "MA [-]", |p| p.ma),
+        ("end-effector position x_out", "x_out [m]", |p| p.x_out),
+        ("output force F_out", "F_out [N]", |p| p.f_out),
+    ];
+    for (area, (title, unit, f)) in panels.iter().zip(quantities) {
+        let a: Vec<(f64, f64)> = used.iter().map(|p| (p.x_in, f(p))).collect();
+        let b: Vec<(f64, f64)> = crit.iter().map(|p| (p.x_in, f(p))).collect();
+        // MA grows without bound at the critical slope: show both on the used slope's scale.
+        let b = if title.starts_with("mechanical") {
+            let top = a.iter().map(|p| p.1).filter(|v| v.is_finite()).fold(0.0, f64::max);
+            b.into_iter().filter(|p| p.1 <= top).collect()
+        } else {
+            b
+        };
+        let series = [
+            Series { name: labels.0.to_string(), color: CVT, dashed: false, points: &a },
+            Series { name: labels.1.to_string(), color: BLACK, dashed: true, points: &b },
+        ];
+        line_panel(area, title, "x_in [m]", unit, &series, &[])?;
+    }
+    Ok(())
+}
+
+pub fn traces<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    data: &TracePair,
+    panels: &[Panel; 4],
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled(title, (FONT, 26))?;
+    let areas = root.split_evenly((2, 2));
+    for (area, panel) in areas.iter().zip(panels) {
+        let c: Vec<(f64, f64)> = data.cvt.iter().map(|s| (s.time, (panel.value)(s))).collect();
+        let s: Vec<(f64, f64)> = data.sea.iter().map(|s| (s.time, (panel.value)(s))).collect();
+        let series = [
+            Series { name: "C-SEA".into(), color: CVT, dashed: false, points: &c },
+            Series { name: "SEA".into(), color: SEA, dashed: false, points: &s },
+        ];
+        let mut markers = Vec::new();
+        if let Some(t) = data.t_liftoff_cvt {
+            markers.push((t, CVT, format!("lift-off C-SEA {t:.4} s")));
+        }
+        if let Some(t) = data.t_liftoff_sea {
+            markers.push((t, SEA, format!("lift-off SEA {t:.4} s")));
+        }
+        let y = format!("{} [{}]", panel.label, panel.unit);
+        line_panel(area, panel.label, "time [s]", &y, &series, &markers)?;
+    }
+    Ok(())
+}
+
+/// Linear interpolation between colour stops, t in [0, 1].
+fn ramp(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let k = stops.windows(2).position(|w| t <= w[1].0).unwrap_or(stops.len() - 2);
+    let (a, b) = (stops[k], stops[k + 1]);
+    let u = if b.0 > a.0 { (t - a.0) / (b.0 - a.0) } else { 0.0 };
+    let mix = |x: u8, y: u8| (x as f64 + u * (y as f64 - x as f64)).round() as u8;
+    RGBColor(mix(a.1.0, b.1.0), mix(a.1.1, b.1.1), mix(a.1.2, b.1.2))
+}
+
+/// A viridis-like sequential map.
+fn sequential(t: f64) -> RGBColor {
+    ramp(
+        &[
+            (0.0, (68, 1, 84)),
+            (0.25, (59, 82, 139)),
+            (0.5, (33, 145, 140)),
+            (0.75, (94, 201, 98)),
+            (1.0, (253, 231, 37)),
+        ],
+        t,
+    )
+}
+
+/// Blue below zero, white at zero, red above (symmetric about 0).
+fn diverging(t: f64) -> RGBColor {
+    ramp(&[(0.0, (33, 102, 172)), (0.5, (247, 247, 247)), (1.0, (178, 24, 43))], t)
+}
+
+/// A field on a grid uniform in km and in log10 m2, with its axes.
+struct Field {
+    km: Vec<f64>,
+    lm: Vec<f64>,
+    values: Vec<f64>,
+}
+
+const FINE: usize = 121;
+
+fn field(grid: &Fig5Grid, f: impl Fn(f64, f64) -> f64) -> Field {
+    let (k0, k1) = (grid.km[0], *grid.km.last().expect("a grid"));
+    let (l0, l1) = (grid.m2[0].log10(), grid.m2.last().expect("a grid").log10());
+    let km: Vec<f64> = (0..FINE).map(|i| k0 + (k1 - k0) * i as f64 / (FINE - 1) as f64).collect();
+    let lm: Vec<f64> = (0..FINE).map(|j| l0 + (l1 - l0) * j as f64 / (FINE - 1) as f64).collect();
+    let mut values = Vec::with_capacity(FINE * FINE);
+    for &l in &lm {
+        for &k in &km {
+            values.push(f(k, 10f64.powf(l)));
+        }
+    }
+    Field { km, lm, values }
+}
+
+/// A filled contour map on (km, log m2) with lines drawn over it, and a colour bar beside it.
+#[allow(clippy::too_many_arguments)]
+fn contour_map<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    field: &Field,
+    levels: &[f64],
+    colors: fn(f64) -> RGBColor,
+    bar_desc: &str,
+    lines: &[(String, RGBColor, bool, &[Polyline])],
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let (w, _) = area.dim_in_pixel();
+    let (map_area, bar_area) = area.split_horizontally(w * 82 / 100);
+    let (k0, k1) = (field.km[0], *field.km.last().expect("a field"));
+    let (l0, l1) = (field.lm[0], *field.lm.last().expect("a field"));
+    let mut chart = ChartBuilder::on(&map_area)
+        .caption(title, (FONT, 20))
+        .margin(10)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(k0..k1, (10f64.powf(l0)..10f64.powf(l1)).log_scale())?;
+    let (lo, hi) = (levels[0], *levels.last().expect("levels"));
+    let t = |v: f64| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+    // Filled regions value >= level, in ascending order: each covers the one below.
+    let (nx, ny) = (field.km.len(), field.lm.len());
+    let to_data = |x: f64, y: f64| {
+        let u = (x - 0.5).clamp(0.0, (nx - 1) as f64);
+        let v = (y - 0.5).clamp(0.0, (ny - 1) as f64);
+        (k0 + (k1 - k0) * u / (nx - 1) as f64, 10f64.powf(l0 + (l1 - l0) * v / (ny - 1) as f64))
+    };
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(k0, 10f64.powf(l0)), (k1, 10f64.powf(l1))],
+        colors(0.0).filled(),
+    )))?;
+    let builder = ContourBuilder::new(nx, ny, true);
+    let bands = builder.contours(&field.values, &levels[1..]).map_err(|e| format!("{e:?}"))?;
+    for (k, band) in bands.iter().enumerate() {
+        let color = colors(t(levels[k + 1]));
+        for poly in band.geometry().0.iter() {
+            let pts: Vec<(f64, f64)> =
+                poly.exterior().0.iter().map(|c| to_data(c.x, c.y)).collect();
+            chart.draw_series(std::iter::once(Polygon::new(pts, color.filled())))?;
+        }
+    }
+    chart
+        .configure_mesh()
+        .x_desc("km [N·s/m]")
+        .y_desc("m2 [kg] (log scale)")
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.15))
+        .draw()?;
+    for (name, color, dashed, polylines) in lines {
+        let c = *color;
+        let mut first = true;
+        for pl in polylines.iter() {
+            let style = c.stroke_width(3);
+            let anno = if *dashed {
+                chart.draw_series(DashedLineSeries::new(pl.clone(), 10, 6, style))?
+            } else {
+                chart.draw_series(LineSeries::new(pl.clone(), style))?
+            };
+            if first {
+                anno.label(name.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
+                first = false;
+            }
+        }
+    }
+    if !lines.is_empty() {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font((FONT, 14))
+            .draw()?;
+    }
+    // The colour bar: a small second chart.
+    let mut bar = ChartBuilder::on(&bar_area)
+        .margin_top(40)
+        .margin_bottom(55)
+        .margin_right(8)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+    bar.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .y_desc(bar_desc)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    bar.draw_series(
+        levels
+            .windows(2)
+            .map(|w| Rectangle::new([(0.0, w[0]), (1.0, w[1])], colors(t(w[0])).filled())),
+    )?;
+    Ok(())
+}
+
+fn levels(values: &[f64], n: usize) -> Vec<f64> {
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect()
+}
+
+/// A fitted surface in 3-D over (km, log10 m2) with the simulated points.
+fn surface<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    f: &dyn Fn(f64, f64) -> f64,
+    points: &[(f64, f64, f64)],
+    (k0, k1, l0, l1): (f64, f64, f64, f64),
+    color: RGBColor,
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let (z0, z1) = points.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.2), b.max(p.2)));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 20))
+        .margin(12)
+        .build_cartesian_3d(k0..k1, z0..z1, l0..l1)?;
+    chart.with_projection(|mut pb| {
+        pb.yaw = 0.65;
+        pb.pitch = 0.35;
+        pb.scale = 0.8;
+        pb.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style((FONT, 12))
+        .light_grid_style(BLACK.mix(0.1))
+        .max_light_lines(3)
+        .draw()?;
+    let n = 24;
+    let ks: Vec<f64> = (0..=n).map(|i| k0 + (k1 - k0) * i as f64 / n as f64).collect();
+    let ls: Vec<f64> = (0..=n).map(|j| l0 + (l1 - l0) * j as f64 / n as f64).collect();
+    chart.draw_series(
+        SurfaceSeries::xoz(ks.iter().copied(), ls.iter().copied(), |k, l| {
+            f(k, 10f64.powf(l)).clamp(z0, z1)
+        })
+        .style(color.mix(0.35).filled()),
+    )?;
+    chart.draw_series(
+        points.iter().map(|&(k, l, v)| Circle::new((k, v, l), 1, BLACK.mix(0.6).filled())),
+    )?;
+    Ok(())
+}
+
+pub fn fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, maps: &Fig5Maps) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let a = maps.analysis;
+    let g = maps.grid;
+    let title = format!(
+        "Fig. 5: v_max of C-SEA and SEA over km × m2, {} fits (y = {})",
+        a.model,
+        a.y.name()
+    );
+    let root = root.titled(&title, (FONT, 24))?;
+    let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 * 45 / 100);
+    let tops = top.split_evenly((1, 2));
+    let bottoms = bottom.split_evenly((1, 3));
+    let y = a.y;
+    let f_cvt = |k: f64, m: f64| a.fit_cvt.eval(k, y.of(m));
+    let f_sea = |k: f64, m: f64| a.fit_sea.eval(k, y.of(m));
+    let pts = |v: &[Option<f64>]| -> Vec<(f64, f64, f64)> {
+        let nx = g.km.len();
+        v.iter()
+            .enumerate()
+            .filter_map(|(idx, z)| z.map(|z| (g.km[idx % nx], g.m2[idx / nx].log10(), z)))
+            .collect()
+    };
+    let dom =
+        (g.km[0], *g.km.last().expect("grid"), g.m2[0].log10(), g.m2.last().expect("grid").log10());
+    surface(
+        &tops[0],
+        "C-SEA: fitted v_max [m/s] and simulated points (x: km, depth: log10 m2)",
+        &f_cvt,
+        &pts(&g.cvt),
+        dom,
+        CVT,
+    )?;
+    surface(
+        &tops[1],
+        "SEA: fitted v_max [m/s] and simulated points (x: km, depth: log10 m2)",
+        &f_sea,
+        &pts(&g.sea),
+        dom,
+        SEA,
+    )?;
+
+    let fc = field(g, f_cvt);
+    let fs = field(g, f_sea);
+    let mut both = fc.values.clone();
+    both.extend(&fs.values);
+    let lv = levels(&both, 12);
+    let lines: Vec<(String, RGBColor, bool, &[Polyline])> = vec![
+        (format!("crossover, {} fits", a.model), BLACK, false, &a.from_fit.polylines),
+        (
+            "crossover, simulated grid".into(),
+            RGBColor(255, 255, 255),
+            false,
+            &a.from_grid.polylines,
+        ),
+        ("paper's red line".into(), RGBColor(255, 0, 0), true, &a.paper.polylines),
+    ];
+    contour_map(&bottoms[0], "C-SEA fitted v_max", &fc, &lv, sequential, "v_max [m/s]", &lines)?;
+    contour_map(&bottoms[1], "SEA fitted v_max", &fs, &lv, sequential, "v_max [m/s]", &lines)?;
+    let fd = field(g, |k, m| f_cvt(k, m) - f_sea(k, m));
+    let span = fd.values.iter().filter(|v| v.is_finite()).fold(0.0f64, |a, v| a.max(v.abs()));
+    let dl: Vec<f64> = (0..=12).map(|i| -span + 2.0 * span * i as f64 / 12.0).collect();
+    contour_map(
+        &bottoms[2],
+        "Δ = C-SEA − SEA (fits); red: C-SEA wins",
+        &fd,
+        &dl,
+        diverging,
+        "Δ v_max [m/s]",
+        &lines,
+    )?;
+    Ok(())
+}
