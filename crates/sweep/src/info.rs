@@ -34,7 +34,8 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
             reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
         });
     }
-    let df = table::read(path)?;
+    let columns = table::read_schema_names(path)?;
+    let df = table::read_projection(path, &["status", "transmission", "v_max"])?;
     let not = |what: &str| SweepError::NotResults {
         path: path.to_path_buf(),
         reason: format!("column {what}"),
@@ -64,10 +65,5 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
             g.v_max = Some(g.v_max.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
         }
     }
-    Ok(Info {
-        metadata,
-        rows,
-        columns: df.get_column_names().iter().map(|c| c.to_string()).collect(),
-        groups,
-    })
+    Ok(Info { metadata, rows, columns, groups })
 }

@@ -238,6 +238,24 @@ pub fn read(path: &Path) -> Result<DataFrame, SweepError> {
     ParquetReader::new(file).finish().map_err(SweepError::parquet("reading", path))
 }
 
+/// Reads only the named columns of a parquet file (the others are not decoded).
+pub fn read_projection(path: &Path, columns: &[&str]) -> Result<DataFrame, SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    ParquetReader::new(file)
+        .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
+        .finish()
+        .map_err(SweepError::parquet("reading", path))
+}
+
+/// The column names of a parquet file, from its schema alone.
+pub fn read_schema_names(path: &Path) -> Result<Vec<String>, SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    let schema = ParquetReader::new(file)
+        .schema()
+        .map_err(SweepError::parquet("reading the schema of", path))?;
+    Ok(schema.iter_names().map(|n| n.to_string()).collect())
+}
+
 /// Reads rows `offset..offset + len` of a parquet file.
 pub fn read_slice(path: &Path, offset: usize, len: usize) -> Result<DataFrame, SweepError> {
     let file = File::open(path).map_err(SweepError::io("opening", path))?;
