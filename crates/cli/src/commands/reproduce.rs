@@ -40,8 +40,20 @@ fn traces(sim: fn(Transmission) -> Params) -> Result<TracePair> {
     Ok(TracePair { cvt, sea, t_liftoff_cvt, t_liftoff_sea })
 }
 
-fn write_trace(out: &Path, name: &str, samples: &[Sample]) -> Result<()> {
-    table::write_frame_atomic(&out.join(name), &table::trace_frame(samples)?, Vec::new())?;
+/// Both strokes of a simulation: their traces as `STEM_trace_{cvt,sea}.parquet`, and the figure.
+fn trace_figure(
+    out: &Path,
+    stem: &str,
+    title: &str,
+    sim: fn(Transmission) -> Params,
+    panels: &[Panel; 4],
+) -> Result<()> {
+    let pair = traces(sim)?;
+    for (t, samples) in [("cvt", &pair.cvt), ("sea", &pair.sea)] {
+        let path = out.join(format!("{stem}_trace_{t}.parquet"));
+        table::write_frame_atomic(&path, &table::trace_frame(samples)?, Vec::new())?;
+    }
+    csea_figures::traces(&out.join(stem), title, &pair, panels)?;
     Ok(())
 }
 
@@ -168,38 +180,24 @@ pub fn reproduce(out: &Path, spec_path: &Path) -> Result<()> {
     )?;
 
     st.stage("Fig. 3: Simulation 1 traces (ideal actuator)");
-    let sim1 = traces(paper::simulation1)?;
-    write_trace(out, "fig3_trace_cvt.parquet", &sim1.cvt)?;
-    write_trace(out, "fig3_trace_sea.parquet", &sim1.sea)?;
     let p3 = [
         Panel { label: "output force F_out", unit: "N", value: |s| s.f_out },
         Panel { label: "body acceleration", unit: "m/s²", value: |s| s.a_body },
         Panel { label: "body velocity", unit: "m/s", value: |s| s.v_body },
         Panel { label: "actuator velocity", unit: "m/s", value: |s| s.v_u },
     ];
-    csea_figures::traces(
-        &out.join("fig3"),
-        "Fig. 3: Simulation 1, ideal actuator (km = 0, m2 = 10 g)",
-        &sim1,
-        &p3,
-    )?;
+    let title = "Fig. 3: Simulation 1, ideal actuator (km = 0, m2 = 10 g)";
+    trace_figure(out, "fig3", title, paper::simulation1, &p3)?;
 
     st.stage("Fig. 4: Simulation 2 traces (motor model, km = 2)");
-    let sim2 = traces(paper::simulation2)?;
-    write_trace(out, "fig4_trace_cvt.parquet", &sim2.cvt)?;
-    write_trace(out, "fig4_trace_sea.parquet", &sim2.sea)?;
     let p4 = [
         Panel { label: "input (spring) force F_in", unit: "N", value: |s| s.f_in },
         Panel { label: "output force F_out", unit: "N", value: |s| s.f_out },
         Panel { label: "actuator velocity", unit: "m/s", value: |s| s.v_u },
         Panel { label: "end-effector velocity", unit: "m/s", value: |s| s.v_body },
     ];
-    csea_figures::traces(
-        &out.join("fig4"),
-        "Fig. 4: Simulation 2, linear motor (km = 2 N·s/m, m2 = 10 g)",
-        &sim2,
-        &p4,
-    )?;
+    let title = "Fig. 4: Simulation 2, linear motor (km = 2 N·s/m, m2 = 10 g)";
+    trace_figure(out, "fig4", title, paper::simulation2, &p4)?;
 
     st.stage(&format!("Fig. 5 sweep: {} ({} designs)", spec_path.display(), spec.grid().len()));
     let results = out.join("fig5.parquet");
