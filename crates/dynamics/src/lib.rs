@@ -14,6 +14,7 @@
 //! assert!((lift_off.v_max - 3.5688).abs() < 5e-5); // MODEL.md, Simulation 2, SEA
 //! ```
 
+pub mod adaptive;
 mod error;
 pub mod kinematic;
 pub mod paper;
@@ -21,6 +22,7 @@ mod params;
 pub mod stroke;
 pub mod transmission;
 
+pub use adaptive::{AdaptiveOutcome, Tolerances, simulate_adaptive};
 pub use error::ParamError;
 pub use kinematic::{KinematicPoint, kinematic_profile};
 pub use params::{Design, ParamName, ParamValue, Params, Transmission};

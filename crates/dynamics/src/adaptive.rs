@@ -1,0 +1,334 @@
+//! An event-located adaptive integrator for the same hybrid model: Dormand–Prince 5(4) with error
+//! control, and every switch of the model located as a root in time.
+//!
+//! Between switches the model is a smooth ODE in (x_u, v_u, x_b, v_b) (MODEL.md's equations of
+//! motion, eqs. 1–4 and 11). Its switches are events: the body leaving the ground (F_out = M·g),
+//! touching it again (x_b = 0), the actuator reaching the hard stop (x_u = x_max; its velocity is
+//! lost, as in the Euler scheme) and leaving it (net force F0 − F_in − m2·g falling below 0),
+//! lift-off (x_b = x_max), and the maxima of v_b (a_b = 0) and v_u (a_u = 0), so v_max and the
+//! peak actuator velocity are true maxima, not samples. An event is located by the Illinois
+//! variant of regula falsi on g(y(t0 + τ)), where y(t0 + τ) is a Dormand–Prince step of size τ
+//! from the step's start, until τ is known to 1e-13 s.
+//!
+//! Butcher tableau: J. R. Dormand and P. J. Prince, "A family of embedded Runge–Kutta formulae",
+//! J. Comp. Appl. Math. 6 (1980) 19–26; coefficients as in Hairer, Nørsett & Wanner, Solving
+//! Ordinary Differential Equations I, Table 5.2 (DOPRI5).
+
+use crate::params::{Design, Transmission};
+use crate::stroke::{LiftOff, Outcome, Status};
+use crate::transmission::{gearing, input_force};
+
+/// Error-control settings of the adaptive integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance per state component.
+    pub rtol: f64,
+    /// Absolute tolerance per state component (m or m/s).
+    pub atol: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances { rtol: 1e-10, atol: 1e-12 }
+    }
+}
+
+/// An adaptive stroke's outcome and its cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveOutcome {
+    /// As for Euler; `steps` counts accepted steps.
+    pub outcome: Outcome,
+    /// Right-hand-side evaluations, event location included.
+    pub rhs_evals: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+}
+
+type State = [f64; 4];
+
+/// Which one-sided constraints hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Mode {
+    ground: bool,
+    stopped: bool,
+}
+
+struct Model {
+    transmission: Transmission,
+    g0: f64,
+    r: f64,
+    k: f64,
+    f0: f64,
+    km: f64,
+    m2: f64,
+    m: f64,
+    g: f64,
+    x_max: f64,
+}
+
+/// Forces at a state: (F_in, F_out, F_act).
+impl Model {
+    fn forces(&self, y: &State) -> (f64, f64, f64) {
+        let gear = gearing(self.transmission, self.g0, self.r, y[2].max(0.0));
+        let f_in = input_force(self.k, y[0], gear.x_in);
+        (f_in, f_in / gear.gr, self.f0 - self.km * y[1])
+    }
+
+    /// Unconstrained accelerations (a_u, a_b).
+    fn accelerations(&self, y: &State) -> (f64, f64) {
+        let (f_in, f_out, f_act) = self.forces(y);
+        ((f_act - f_in - self.m2 * self.g) / self.m2, f_out / self.m - self.g)
+    }
+
+    fn rhs(&self, y: &State, mode: Mode) -> State {
+        let (a_u, a_b) = self.accelerations(y);
+        let (dxu, dvu) = if mode.stopped { (0.0, 0.0) } else { (y[1], a_u) };
+        let (dxb, dvb) = if mode.ground { (0.0, 0.0) } else { (y[3], a_b) };
+        [dxu, dvu, dxb, dvb]
+    }
+
+    /// Event functions in the current mode; each event fires when its value crosses 0 upwards.
+    /// 0: leave the ground, 1: touch the ground, 2: hard stop, 3: leave the stop, 4: lift-off,
+    /// 5: maximum of v_b, 6: maximum of v_u. Inactive events are −1.
+    fn events(&self, y: &State, mode: Mode) -> [f64; 7] {
+        let (f_in, f_out, _) = self.forces(y);
+        let (a_u, a_b) = self.accelerations(y);
+        let off = -1.0;
+        [
+            if mode.ground { f_out / self.m - self.g } else { off },
+            if mode.ground { off } else { -y[2] },
+            if mode.stopped { off } else { y[0] - self.x_max },
+            if mode.stopped { -(self.f0 - f_in - self.m2 * self.g) } else { off },
+            y[2] - self.x_max,
+            if mode.ground { off } else { -a_b },
+            if mode.stopped { off } else { -a_u },
+        ]
+    }
+}
+
+// Dormand–Prince 5(4) coefficients (the nodes c = 0, 1/5, 3/10, 4/5, 8/9, 1, 1 are implicit:
+// the right-hand side does not depend on time).
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+/// 5th-order weights (= the last row of A: the method is FSAL).
+const B5: [f64; 7] =
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+/// 4th-order weights, for the error estimate.
+const B4: [f64; 7] = [
+    5179.0 / 57600.0,
+    0.0,
+    7571.0 / 16695.0,
+    393.0 / 640.0,
+    -92097.0 / 339200.0,
+    187.0 / 2100.0,
+    1.0 / 40.0,
+];
+
+/// One Dormand–Prince step of size h: (5th-order state, error estimate). Seven RHS evaluations.
+fn dp_step(model: &Model, y: &State, mode: Mode, h: f64, evals: &mut u64) -> (State, State) {
+    let mut k = [[0.0; 4]; 7];
+    for s in 0..7 {
+        let mut ys = *y;
+        for (j, kj) in k.iter().enumerate().take(s) {
+            for i in 0..4 {
+                ys[i] += h * A[s][j] * kj[i];
+            }
+        }
+        k[s] = model.rhs(&ys, mode);
+    }
+    *evals += 7;
+    let mut y5 = *y;
+    let mut err = [0.0; 4];
+    for i in 0..4 {
+        for s in 0..7 {
+            y5[i] += h * B5[s] * k[s][i];
+            err[i] += h * (B5[s] - B4[s]) * k[s][i];
+        }
+    }
+    (y5, err)
+}
+
+fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..4 {
+        let sc = tol.atol + tol.rtol * y0[i].abs().max(y1[i].abs());
+        sum += (err[i] / sc).powi(2);
+    }
+    (sum / 4.0).sqrt()
+}
+
+/// Runs one stroke with the adaptive integrator (the design's `dt` is ignored; its `horizon`
+/// holds).
+pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
+    let p = design.params();
+    let model = Model {
+        transmission: p.transmission,
+        g0: p.g0,
+        r: p.r,
+        k: p.spring_k,
+        f0: p.stall_force,
+        km: p.km,
+        m2: p.m2,
+        m: p.body_mass,
+        g: p.gravity,
+        x_max: p.stroke,
+    };
+    let mut y: State = [0.0; 4];
+    let mut t = 0.0;
+    let mut mode = Mode { ground: true, stopped: false };
+    let (mut evals, mut rejected, mut steps) = (0u64, 0u64, 0u64);
+    let mut h: f64 = 1e-6;
+    let (mut v_max, mut peak_vu, mut peak_force) = (0.0f64, 0.0f64, 0.0f64);
+    let record =
+        |y: &State, mode: Mode, v_max: &mut f64, peak_vu: &mut f64, peak_force: &mut f64| {
+            *v_max = v_max.max(y[3]);
+            *peak_vu = peak_vu.max(y[1]);
+            let (_, f_out, _) = model.forces(y);
+            if (mode.ground || y[2] < model.x_max) && f_out.is_finite() {
+                *peak_force = peak_force.max(f_out);
+            }
+        };
+    // A cap on work, so that no input can loop for ever.
+    let max_steps = 50_000_000u64;
+    while t < p.horizon && steps < max_steps {
+        let h_try = h.min(p.horizon - t);
+        let (y1, err) = dp_step(&model, &y, mode, h_try, &mut evals);
+        let e = error_norm(&y, &y1, &err, tol);
+        if !e.is_finite() {
+            if h_try < 1e-15 {
+                break;
+            }
+            h = h_try * 0.1;
+            rejected += 1;
+            continue;
+        }
+        if e > 1.0 {
+            rejected += 1;
+            h = h_try * (0.9 * e.powf(-0.2)).clamp(0.2, 1.0);
+            continue;
+        }
+        // Accepted: look for the earliest event in (t, t + h_try].
+        let g0 = model.events(&y, mode);
+        let g1 = model.events(&y1, mode);
+        let mut first: Option<(f64, usize)> = None;
+        for j in 0..7 {
+            if g0[j] < 0.0 && g1[j] >= 0.0 {
+                let tau = locate(&model, &y, mode, h_try, j, g0[j], g1[j], &mut evals);
+                if first.is_none_or(|(best, _)| tau < best) {
+                    first = Some((tau, j));
+                }
+            }
+        }
+        steps += 1;
+        let Some((tau, j)) = first else {
+            t += h_try;
+            y = y1;
+            record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
+            h = h_try * (0.9 * e.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
+            continue;
+        };
+        let (ye, _) = dp_step(&model, &y, mode, tau, &mut evals);
+        t += tau;
+        y = ye;
+        record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
+        match j {
+            0 => mode.ground = false,
+            1 => {
+                mode.ground = true;
+                y[2] = 0.0;
+                y[3] = 0.0;
+            }
+            2 => {
+                mode.stopped = true;
+                y[0] = model.x_max;
+                y[1] = 0.0;
+                let (f_in, _, _) = model.forces(&y);
+                if model.f0 - f_in - model.m2 * model.g < 0.0 {
+                    mode.stopped = false;
+                }
+            }
+            3 => mode.stopped = false,
+            4 => {
+                let lift = LiftOff {
+                    v_max,
+                    t_liftoff: t,
+                    height: v_max * v_max / (2.0 * p.gravity),
+                    peak_output_force: peak_force,
+                    peak_actuator_velocity: peak_vu,
+                };
+                return AdaptiveOutcome {
+                    outcome: Outcome { status: Status::LiftOff, steps, lift_off: Some(lift) },
+                    rhs_evals: evals,
+                    rejected,
+                };
+            }
+            _ => {} // maxima of v_b and v_u: recorded above
+        }
+        h = h_try.max(1e-9);
+    }
+    let finite = y.iter().all(|v| v.is_finite());
+    AdaptiveOutcome {
+        outcome: Outcome {
+            status: if finite { Status::NoLiftOff } else { Status::Diverged },
+            steps,
+            lift_off: None,
+        },
+        rhs_evals: evals,
+        rejected,
+    }
+}
+
+/// The time τ in (0, h] at which event `j` crosses zero, to 1e-13 s (Illinois regula falsi on
+/// Dormand–Prince steps of size τ from y).
+#[allow(clippy::too_many_arguments)]
+fn locate(
+    model: &Model,
+    y: &State,
+    mode: Mode,
+    h: f64,
+    j: usize,
+    g_lo: f64,
+    g_hi: f64,
+    evals: &mut u64,
+) -> f64 {
+    let (mut a, mut b) = (0.0, h);
+    let (mut fa, mut fb) = (g_lo, g_hi);
+    let mut side = 0;
+    for _ in 0..200 {
+        if b - a <= 1e-13 {
+            break;
+        }
+        let mut c = if fb != fa { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let (yc, _) = dp_step(model, y, mode, c, evals);
+        let fc = model.events(&yc, mode)[j];
+        if fc >= 0.0 {
+            b = c;
+            fb = fc;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        } else {
+            a = c;
+            fa = fc;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        }
+        if fc == 0.0 {
+            return c;
+        }
+    }
+    b
+}

@@ -1,0 +1,74 @@
+//! The adaptive integrator against MODEL.md's converged values, and Euler's first-order
+//! convergence to it.
+
+use csea_dynamics::paper::{simulation1, simulation2};
+use csea_dynamics::{
+    LiftOff, Params, Status, Tolerances, Transmission, simulate, simulate_adaptive,
+};
+
+fn adaptive(p: Params, tol: Tolerances) -> LiftOff {
+    let out = simulate_adaptive(&p.validate().unwrap(), tol);
+    assert_eq!(out.outcome.status, Status::LiftOff);
+    assert!(out.rhs_evals > 0);
+    out.outcome.lift_off.unwrap()
+}
+
+fn euler(p: Params, dt: f64) -> LiftOff {
+    simulate(&Params { dt, ..p }.validate().unwrap()).lift_off.unwrap()
+}
+
+fn cases() -> [(&'static str, Params); 4] {
+    [
+        ("Sim. 1 C-SEA", simulation1(Transmission::Cvt)),
+        ("Sim. 1 SEA", simulation1(Transmission::Sea)),
+        ("Sim. 2 C-SEA", simulation2(Transmission::Cvt)),
+        ("Sim. 2 SEA", simulation2(Transmission::Sea)),
+    ]
+}
+
+/// MODEL.md, "Reference values", column "converged (dt → 0)": 3.9384, 3.9672, 3.8123, 3.5692
+/// (given to 4 decimals; the SEA's 3.96725 is printed there as 3.9672, hence 1e-4).
+#[test]
+fn adaptive_matches_model_md_converged_values() {
+    let expected = [3.9384, 3.9672, 3.8123, 3.5692];
+    for ((name, p), v) in cases().into_iter().zip(expected) {
+        let got = adaptive(p, Tolerances::default()).v_max;
+        assert!((got - v).abs() < 1e-4, "{name}: {got} vs {v}");
+    }
+}
+
+/// Tightening the tolerances by 100× moves v_max by less than 1e-9 m/s.
+#[test]
+fn adaptive_is_converged_in_its_tolerances() {
+    for (name, p) in cases() {
+        let a = adaptive(p, Tolerances::default()).v_max;
+        let b = adaptive(p, Tolerances { rtol: 1e-12, atol: 1e-14 }).v_max;
+        assert!((a - b).abs() < 1e-9, "{name}: {a} vs {b}");
+    }
+}
+
+/// Euler's v_max converges to the adaptive one at first order: ×10 smaller dt, about ×10
+/// smaller error, once in the asymptotic range. (Sim. 1 C-SEA has a plateau between 1e-5 and
+/// 1e-6, 1.19e-5 and 1.17e-5 m/s, where two O(dt) parts of its error cancel at the coarser step;
+/// from 1e-6 to 1e-7 it falls ×10.)
+#[test]
+fn euler_converges_to_the_adaptive_result_at_first_order() {
+    for (name, p) in cases() {
+        let exact = adaptive(p, Tolerances::default());
+        let err = |dt: f64| (euler(p, dt).v_max - exact.v_max).abs();
+        let (e5, e6, e7) = (err(1e-5), err(1e-6), err(1e-7));
+        let ratio = e6 / e7;
+        if e6 > 1e-8 {
+            assert!((6.0..16.0).contains(&ratio), "{name}: {e6:e} / {e7:e} = {ratio}");
+        } else {
+            // Sim. 1 SEA: v_max is an interior maximum (a_b = 0) and Euler's error there is
+            // below 1e-9 m/s already at dt = 1e-6: nothing left to resolve above the tolerances.
+            assert!(e7 < 1e-9, "{name}: {e7:e}");
+        }
+        assert!(e6 <= e5 * 1.01, "{name}: the error does not grow ({e5:e}, {e6:e})");
+        assert!(e7 < 2e-6, "{name}: {e7:e}");
+        // The lift-off time, an event located in time, agrees with Euler's to within its step.
+        let t7 = euler(p, 1e-7).t_liftoff;
+        assert!((t7 - exact.t_liftoff).abs() < 3e-7, "{name}: {t7} vs {}", exact.t_liftoff);
+    }
+}
