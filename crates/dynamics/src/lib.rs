@@ -25,7 +25,31 @@ pub mod transmission;
 pub use adaptive::{AdaptiveOutcome, Tolerances, simulate_adaptive};
 pub use error::ParamError;
 pub use kinematic::{KinematicPoint, kinematic_profile};
-pub use params::{Design, ParamName, ParamValue, Params, Transmission};
+pub use params::{Design, Integrator, ParamName, ParamValue, Params, Transmission};
 pub use stroke::{
     LiftOff, Outcome, Recorder, Sample, Status, Stop, simulate, simulate_traced, simulate_with,
 };
+
+/// One stroke by the design's integrator, and the right-hand-side evaluations it cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integrated {
+    pub outcome: Outcome,
+    /// Evaluations of the model's forces: one per Euler step; all stages and event location
+    /// for the adaptive integrator.
+    pub rhs_evals: u64,
+}
+
+/// Runs one stroke with the integrator the design names (`integrator = euler | adaptive`).
+pub fn integrate(design: &Design) -> Integrated {
+    match design.params().integrator {
+        Integrator::Euler => {
+            let outcome = simulate(design);
+            Integrated { outcome, rhs_evals: outcome.steps }
+        }
+        Integrator::Adaptive => {
+            let p = design.params();
+            let a = simulate_adaptive(design, Tolerances { rtol: p.rtol, atol: p.atol });
+            Integrated { outcome: a.outcome, rhs_evals: a.rhs_evals }
+        }
+    }
+}

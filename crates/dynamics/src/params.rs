@@ -49,6 +49,33 @@ impl fmt::Display for Transmission {
     }
 }
 
+/// Which integrator runs a stroke.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// The paper's semi-implicit Euler at fixed `dt` (MODEL.md), the default.
+    Euler,
+    /// Dormand–Prince 5(4) with error control (`rtol`, `atol`) and located events
+    /// ([`crate::adaptive`]); `dt` is not used.
+    Adaptive,
+}
+
+impl Integrator {
+    /// The name used on the command line, in sweep files and in result columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Euler => "euler",
+            Integrator::Adaptive => "adaptive",
+        }
+    }
+}
+
+impl fmt::Display for Integrator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The raw parameters of one design, in SI units. Defaults are MODEL.md's (Sun & Zhou, Sec. III-B).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Params {
@@ -77,6 +104,13 @@ pub struct Params {
     pub horizon: f64,
     /// C-SEA (`cvt`) or SEA (`sea`). Default `cvt`.
     pub transmission: Transmission,
+    /// `euler` (the paper's, default) or `adaptive`.
+    pub integrator: Integrator,
+    /// Relative tolerance of the adaptive integrator \[-\]. Default 1e-10.
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive integrator (m for positions, m/s for velocities).
+    /// Default 1e-12.
+    pub atol: f64,
 }
 
 impl Default for Params {
@@ -94,6 +128,9 @@ impl Default for Params {
             dt: 1e-4,
             horizon: 1.0,
             transmission: Transmission::Cvt,
+            integrator: Integrator::Euler,
+            rtol: 1e-10,
+            atol: 1e-12,
         }
     }
 }
@@ -113,6 +150,9 @@ pub enum ParamName {
     Dt,
     Horizon,
     Transmission,
+    Integrator,
+    Rtol,
+    Atol,
 }
 
 /// The value of one parameter: a number, or the transmission kind.
@@ -120,6 +160,18 @@ pub enum ParamName {
 pub enum ParamValue {
     Number(f64),
     Transmission(Transmission),
+    Integrator(Integrator),
+}
+
+impl ParamValue {
+    /// The text of a choice value (`cvt`, `sea`, `euler`, `adaptive`); None for a number.
+    pub fn text(&self) -> Option<&'static str> {
+        match self {
+            ParamValue::Number(_) => None,
+            ParamValue::Transmission(t) => Some(t.name()),
+            ParamValue::Integrator(i) => Some(i.name()),
+        }
+    }
 }
 
 impl fmt::Display for ParamValue {
@@ -127,13 +179,14 @@ impl fmt::Display for ParamValue {
         match self {
             ParamValue::Number(x) => write!(f, "{x}"),
             ParamValue::Transmission(t) => write!(f, "{t}"),
+            ParamValue::Integrator(i) => write!(f, "{i}"),
         }
     }
 }
 
 impl ParamName {
     /// Every parameter, in the order used for result columns.
-    pub const ALL: [ParamName; 12] = [
+    pub const ALL: [ParamName; 15] = [
         ParamName::Transmission,
         ParamName::M2,
         ParamName::Km,
@@ -146,6 +199,9 @@ impl ParamName {
         ParamName::Gravity,
         ParamName::Dt,
         ParamName::Horizon,
+        ParamName::Integrator,
+        ParamName::Rtol,
+        ParamName::Atol,
     ];
 
     /// The parameter's name as written on the CLI, in sweep files and as a column.
@@ -163,6 +219,9 @@ impl ParamName {
             ParamName::Dt => "dt",
             ParamName::Horizon => "horizon",
             ParamName::Transmission => "transmission",
+            ParamName::Integrator => "integrator",
+            ParamName::Rtol => "rtol",
+            ParamName::Atol => "atol",
         }
     }
 
@@ -178,7 +237,9 @@ impl ParamName {
             ParamName::R => "1/m",
             ParamName::Gravity => "m/s²",
             ParamName::Dt | ParamName::Horizon => "s",
-            ParamName::Transmission => "",
+            ParamName::Transmission | ParamName::Integrator => "",
+            ParamName::Rtol => "-",
+            ParamName::Atol => "m or m/s",
         }
     }
 
@@ -195,9 +256,18 @@ impl ParamName {
         ParamName::ALL.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(", ")
     }
 
-    /// Whether the parameter holds a number (all but `transmission`).
+    /// Whether the parameter holds a number (all but `transmission` and `integrator`).
     pub fn is_numeric(self) -> bool {
-        self != ParamName::Transmission
+        self.choices().is_empty()
+    }
+
+    /// The allowed values of a choice parameter (empty for a numeric one).
+    pub fn choices(self) -> &'static [&'static str] {
+        match self {
+            ParamName::Transmission => &["cvt", "sea"],
+            ParamName::Integrator => &["euler", "adaptive"],
+            _ => &[],
+        }
     }
 
     /// Parses a textual value for this parameter (a number, or `cvt`/`sea`). Range checks are
@@ -205,6 +275,17 @@ impl ParamName {
     pub fn parse_value(self, text: &str) -> Result<ParamValue, ParamError> {
         if self == ParamName::Transmission {
             return Transmission::parse(text.trim()).map(ParamValue::Transmission);
+        }
+        if self == ParamName::Integrator {
+            return match text.trim() {
+                "euler" => Ok(ParamValue::Integrator(Integrator::Euler)),
+                "adaptive" => Ok(ParamValue::Integrator(Integrator::Adaptive)),
+                other => Err(ParamError::Invalid {
+                    name: "integrator",
+                    value: other.to_string(),
+                    allowed: "`euler` or `adaptive`".to_string(),
+                }),
+            };
         }
         text.trim().parse::<f64>().map(ParamValue::Number).map_err(|_| ParamError::Invalid {
             name: self.as_str(),
@@ -237,32 +318,35 @@ impl Params {
             ParamName::Dt => N(self.dt),
             ParamName::Horizon => N(self.horizon),
             ParamName::Transmission => ParamValue::Transmission(self.transmission),
+            ParamName::Integrator => ParamValue::Integrator(self.integrator),
+            ParamName::Rtol => N(self.rtol),
+            ParamName::Atol => N(self.atol),
         }
     }
 
     /// Sets one parameter. A number given for `transmission`, or a kind given for a numeric
     /// parameter, is an error naming both.
     pub fn set(&mut self, name: ParamName, value: ParamValue) -> Result<(), ParamError> {
+        let wrong = |value: String| ParamError::Invalid {
+            name: name.as_str(),
+            value,
+            allowed: if name.is_numeric() {
+                format!("a number in {}", name.unit())
+            } else {
+                name.choices().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(" or ")
+            },
+        };
         let x = match (name, value) {
             (ParamName::Transmission, ParamValue::Transmission(t)) => {
                 self.transmission = t;
                 return Ok(());
             }
-            (ParamName::Transmission, ParamValue::Number(x)) => {
-                return Err(ParamError::Invalid {
-                    name: name.as_str(),
-                    value: x.to_string(),
-                    allowed: "`cvt` or `sea`".to_string(),
-                });
+            (ParamName::Integrator, ParamValue::Integrator(i)) => {
+                self.integrator = i;
+                return Ok(());
             }
-            (_, ParamValue::Transmission(t)) => {
-                return Err(ParamError::Invalid {
-                    name: name.as_str(),
-                    value: t.to_string(),
-                    allowed: format!("a number in {}", name.unit()),
-                });
-            }
-            (_, ParamValue::Number(x)) => x,
+            (_, ParamValue::Number(x)) if name.is_numeric() => x,
+            (_, v) => return Err(wrong(v.to_string())),
         };
         let slot = match name {
             ParamName::M2 => &mut self.m2,
@@ -276,7 +360,9 @@ impl Params {
             ParamName::Gravity => &mut self.gravity,
             ParamName::Dt => &mut self.dt,
             ParamName::Horizon => &mut self.horizon,
-            ParamName::Transmission => unreachable!("handled above"),
+            ParamName::Rtol => &mut self.rtol,
+            ParamName::Atol => &mut self.atol,
+            ParamName::Transmission | ParamName::Integrator => unreachable!("handled above"),
         };
         *slot = x;
         Ok(())
@@ -328,6 +414,8 @@ impl Params {
             (ParamName::Dt, self.dt),
             (ParamName::Horizon, self.horizon),
             (ParamName::Gravity, self.gravity),
+            (ParamName::Rtol, self.rtol),
+            (ParamName::Atol, self.atol),
         ];
         for (name, x) in positive {
             if x <= 0.0 {

@@ -36,7 +36,7 @@ pub fn compute_only(spec: &Spec, threads: Option<usize>) -> Result<Timing, Sweep
     for start in (0..n).step_by(CHUNK_DESIGNS as usize) {
         let end = (start + CHUNK_DESIGNS).min(n);
         let outcomes = pool.install(|| compute_on_pool(spec, start, end, &NoProgress));
-        steps += outcomes.iter().map(|o| o.steps).sum::<u64>();
+        steps += outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
     }
     Ok(Timing { designs: n, seconds: t0.elapsed().as_secs_f64(), steps })
 }

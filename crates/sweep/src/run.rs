@@ -12,7 +12,7 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use csea_dynamics::{Outcome, simulate};
+use csea_dynamics::{Integrated, integrate};
 use rayon::prelude::*;
 
 use crate::error::SweepError;
@@ -270,7 +270,7 @@ pub fn run(
     let tmp = table::tmp_path(&path);
     let mut computed = 0;
     std::thread::scope(|scope| -> Result<(), SweepError> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(u64, Vec<Outcome>)>(2);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(u64, Vec<Integrated>)>(2);
         let (partial, tmp, done, schema) = (&partial, &tmp, &done, &schema);
         let writer = scope.spawn(move || -> Result<(), SweepError> {
             let mut out = TableWriter::create(tmp, schema, kv)?;
@@ -320,7 +320,7 @@ pub fn run(
 }
 
 /// Every design's outcome, in id order, computed in memory on `threads` threads (no files).
-pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Outcome>, SweepError> {
+pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Integrated>, SweepError> {
     let pool = pool(threads)?;
     Ok(pool.install(|| compute_on_pool(spec, 0, spec.grid().len(), &NoProgress)))
 }
@@ -342,19 +342,19 @@ pub(crate) fn compute_on_pool(
     start: u64,
     end: u64,
     progress: &dyn Progress,
-) -> Vec<Outcome> {
+) -> Vec<Integrated> {
     let blocks = (end - start).div_ceil(BLOCK);
-    let parts: Vec<Vec<Outcome>> = (0..blocks)
+    let parts: Vec<Vec<Integrated>> = (0..blocks)
         .into_par_iter()
         .map(|b| {
             let lo = start + b * BLOCK;
             let hi = (lo + BLOCK).min(end);
-            let v: Vec<Outcome> = (lo..hi)
+            let v: Vec<Integrated> = (lo..hi)
                 .map(|id| {
                     // Every design was validated when the spec was parsed.
                     let design =
                         spec.grid().params(id).validate().expect("validated in Spec::parse");
-                    simulate(&design)
+                    integrate(&design)
                 })
                 .collect();
             progress.advance(hi - lo);

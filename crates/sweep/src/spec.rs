@@ -119,10 +119,15 @@ fn param_value(
         (true, toml::Value::Integer(i)) => Ok(ParamValue::Number(*i as f64)),
         (true, _) => Err(bad(&format!("a number in {}", name.unit()))),
         (false, toml::Value::String(s)) => {
-            name.parse_value(s).map_err(|_| bad("\"cvt\" or \"sea\""))
+            name.parse_value(s).map_err(|_| bad(&quoted_choices(name)))
         }
-        (false, _) => Err(bad("\"cvt\" or \"sea\"")),
+        (false, _) => Err(bad(&quoted_choices(name))),
     }
+}
+
+/// `"cvt" or "sea"`: a choice parameter's values as TOML strings.
+fn quoted_choices(name: ParamName) -> String {
+    name.choices().iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(" or ")
 }
 
 fn parse_name(ctx: &Ctx, key: &Spanned<String>, section: &str) -> Result<ParamName, SpecError> {
@@ -170,7 +175,7 @@ fn parse_axis(
         return Err(ctx.err(
             Some(&span),
             &key,
-            "a transmission axis takes `values = [\"cvt\", \"sea\"]` (or one of them)".to_string(),
+            format!("a `{name}` axis takes `values = [...]` with {}", quoted_choices(name)),
         ));
     }
     let missing = |field: &str| {

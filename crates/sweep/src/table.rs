@@ -2,15 +2,15 @@
 //!
 //! One row per design, in design-id order: `design` (u64), one column per axis (in axis order),
 //! the outcomes `v_max`, `t_liftoff`, `height`, `peak_output_force`, `peak_actuator_velocity`
-//! (f64, null without lift-off), `steps` (u64), `status` (string), then every parameter that is not
-//! an axis (its constant value). Numbers are SI (see `csea_dynamics::ParamName::unit`).
+//! (f64, null without lift-off), `steps` (u64), `status` (string), `rhs_evals` (u64), then every
+//! parameter that is not an axis (its constant value). Numbers are SI (see `csea_dynamics::ParamName::unit`).
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;
 
-use csea_dynamics::{Outcome, ParamName, ParamValue};
+use csea_dynamics::{Integrated, ParamName, ParamValue};
 use polars::prelude::*;
 
 use crate::error::SweepError;
@@ -19,7 +19,7 @@ use crate::grid::Grid;
 /// Version of the table layout; bumped when columns or metadata keys change meaning.
 pub const SCHEMA_VERSION: &str = "1";
 
-/// The outcome columns, in order, after the axis columns.
+/// The outcome columns, in order, after the axis columns (then `rhs_evals`).
 pub const OUTCOME_COLUMNS: [&str; 7] = [
     "v_max",
     "t_liftoff",
@@ -83,7 +83,8 @@ pub fn provenance(
 }
 
 /// The rows of designs `start..start + outcomes.len()` as a data frame.
-pub fn frame(grid: &Grid, start: u64, outcomes: &[Outcome]) -> PolarsResult<DataFrame> {
+pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<DataFrame> {
+    let outcomes: Vec<_> = results.iter().map(|r| r.outcome).collect();
     let n = outcomes.len();
     let ids: Vec<u64> = (start..start + n as u64).collect();
     let mut columns: Vec<Column> = Vec::with_capacity(8 + ParamName::ALL.len());
@@ -110,6 +111,10 @@ pub fn frame(grid: &Grid, start: u64, outcomes: &[Outcome]) -> PolarsResult<Data
         "status".into(),
         outcomes.iter().map(|o| o.status.as_str()).collect::<Vec<&str>>(),
     ));
+    columns.push(Column::new(
+        "rhs_evals".into(),
+        results.iter().map(|r| r.rhs_evals).collect::<Vec<u64>>(),
+    ));
     for name in ParamName::ALL {
         if grid.axes().iter().any(|a| a.name == name) {
             continue;
@@ -125,16 +130,13 @@ fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: us
         let xs: Vec<f64> = values
             .map(|v| match v {
                 ParamValue::Number(x) => x,
-                ParamValue::Transmission(_) => f64::NAN,
+                _ => f64::NAN,
             })
             .collect();
         Column::new(name.as_str().into(), xs)
     } else {
         let mut xs: Vec<&'static str> = Vec::with_capacity(n);
-        xs.extend(values.map(|v| match v {
-            ParamValue::Transmission(t) => t.name(),
-            ParamValue::Number(_) => "",
-        }));
+        xs.extend(values.map(|v| v.text().unwrap_or("")));
         Column::new(name.as_str().into(), xs)
     }
 }

@@ -221,3 +221,47 @@ fn shard_arguments_are_checked() {
         assert!(e.is_input() && e.to_string().contains(bad), "{e}");
     }
 }
+
+/// The integrator is a parameter like any other: an axis here, recorded per row with its
+/// tolerances and its right-hand-side evaluations.
+#[test]
+fn the_integrator_can_be_an_axis() {
+    let s = Spec::parse(
+        "integrators.toml",
+        "name = \"i\"\n[base]\nrtol = 1e-9\n[axes]\nintegrator = { values = [\"euler\", \"adaptive\"] }\nkm = { values = [0.0, 2.0] }\n",
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("i.parquet");
+    run(&s, &path, &opts(1), &engine(), &NoProgress).unwrap();
+    let reader = SerializedFileReader::new(fs::File::open(&path).unwrap()).unwrap();
+    let rows: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 4);
+    let get = |r: &parquet::record::Row, name: &str| {
+        r.get_column_iter().find(|(n, _)| n.as_str() == name).unwrap().1.clone()
+    };
+    for (i, r) in rows.iter().enumerate() {
+        let adaptive = i >= 2;
+        assert_eq!(
+            get(r, "integrator"),
+            Field::Str(if adaptive { "adaptive" } else { "euler" }.into())
+        );
+        assert_eq!(get(r, "rtol"), Field::Double(1e-9));
+        let Field::ULong(evals) = get(r, "rhs_evals") else { panic!("rhs_evals is u64") };
+        let Field::ULong(steps) = get(r, "steps") else { panic!("steps is u64") };
+        if adaptive {
+            assert!(evals > 6 * steps, "seven stages a step, plus event location");
+        } else {
+            assert_eq!(evals, steps, "one evaluation per Euler step");
+        }
+    }
+    // Euler at the paper's dt and the adaptive integrator agree to Euler's O(dt) error.
+    for k in 0..2 {
+        let (Field::Double(e), Field::Double(a)) =
+            (get(&rows[k], "v_max"), get(&rows[k + 2], "v_max"))
+        else {
+            panic!("v_max")
+        };
+        assert!((e - a).abs() < 2e-3, "{e} vs {a}");
+    }
+}

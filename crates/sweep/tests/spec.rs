@@ -76,6 +76,12 @@ fn bad_files_are_refused_with_file_line_key_value_and_what_is_allowed() {
             3,
             &["belt", "\"cvt\" or \"sea\""],
         ),
+        (
+            "name = \"t\"\n[base]\nintegrator = \"rk4\"\n",
+            3,
+            &["base.integrator", "rk4", "\"euler\" or \"adaptive\""],
+        ),
+        ("name = \"t\"\n[base]\nrtol = 0\n", 3, &["base.rtol", "> 0"]),
         // missing keys
         ("[axes]\nm2 = { values = [0.01] }\n", 1, &["name"]),
         (

@@ -170,7 +170,7 @@ pub fn report(results: &Path, model: PolyModel, y: YVar) -> Result<FitReport> {
                 t.push(p.transmission.name().to_string());
                 k.push(Some(p.km));
                 m.push(Some(p.m2));
-                v.push(o.lift_off.map(|l| l.v_max));
+                v.push(o.outcome.lift_off.map(|l| l.v_max));
             }
             let Ok(rg) = grid_from_rows(&t, &k, &m, &v) else { break };
             let a = analyse(&rg, model, y)?;

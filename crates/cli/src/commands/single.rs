@@ -5,12 +5,14 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use csea_dynamics::paper::table1_comparison;
-use csea_dynamics::{Design, Outcome, ParamName, ParamValue, Params, kinematic_profile, simulate};
+use csea_dynamics::{
+    Design, Integrator, Outcome, ParamName, ParamValue, Params, integrate, kinematic_profile,
+};
 use serde_json::{Map, Value, json};
 
 use csea_sweep::table;
 
-use crate::output::{check_overwrite, write_atomic};
+use crate::output::{InputError, check_overwrite, write_atomic};
 
 /// The parameters of a design as JSON values, keyed by their names.
 fn params_json(p: &Params) -> Map<String, Value> {
@@ -19,7 +21,7 @@ fn params_json(p: &Params) -> Map<String, Value> {
         .map(|n| {
             let v = match p.get(n) {
                 ParamValue::Number(x) => json!(x),
-                ParamValue::Transmission(t) => json!(t.name()),
+                other => json!(other.text()),
             };
             (n.as_str().to_string(), v)
         })
@@ -41,11 +43,13 @@ fn outcome_json(o: &Outcome) -> Map<String, Value> {
 }
 
 pub fn stroke(design: &Design, as_json: bool) -> Result<()> {
-    let outcome = simulate(design);
+    let run = integrate(design);
+    let outcome = run.outcome;
     let p = design.params();
     if as_json {
         let mut m = params_json(p);
         m.extend(outcome_json(&outcome));
+        m.insert("rhs_evals".into(), json!(run.rhs_evals));
         println!("{}", Value::Object(m));
         return Ok(());
     }
@@ -57,6 +61,7 @@ pub fn stroke(design: &Design, as_json: bool) -> Result<()> {
     writeln!(s, "outcome")?;
     writeln!(s, "  {:<24} {}", "status", outcome.status.as_str())?;
     writeln!(s, "  {:<24} {}", "steps", outcome.steps)?;
+    writeln!(s, "  {:<24} {}", "rhs_evals", run.rhs_evals)?;
     let rows: [(&str, Option<f64>, &str); 5] = {
         let lo = outcome.lift_off;
         [
@@ -128,6 +133,13 @@ fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>> {
 }
 
 pub fn trace(design: &Design, out: &Path, force: bool) -> Result<()> {
+    if design.params().integrator != Integrator::Euler {
+        return Err(InputError(
+            "trace records the states of the Euler scheme; use integrator=euler (the default)"
+                .into(),
+        )
+        .into());
+    }
     check_overwrite(out, force)?;
     let (outcome, samples) = csea_dynamics::simulate_traced(design);
     if is_parquet(out) {
