@@ -25,6 +25,18 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// How v_max, t_liftoff and peak force converge: Euler at several dt against the adaptive
+    /// integrator, for one design (default: Simulation 1, C-SEA).
+    Converge {
+        #[command(flatten)]
+        design: DesignArgs,
+        /// Euler time steps [s].
+        #[arg(long, value_delimiter = ',', default_values_t = [1e-4, 1e-5, 1e-6, 1e-7])]
+        dts: Vec<f64>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// The paper's Table I and Simulation 2, side by side with this engine.
     Table1 {
         /// Time step [s] of the strokes (the paper's is 1e-4).

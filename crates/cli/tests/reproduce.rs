@@ -69,14 +69,14 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(secs < 30.0, "reproduce took {secs:.1} s");
     let stages = String::from_utf8_lossy(&o.stderr);
-    assert!(stages.contains("[7/7"), "progress per stage: {stages}");
+    assert!(stages.contains("[8/8"), "progress per stage: {stages}");
 
     for f in FILES {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png"] {
+    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig5_euler_error.png"] {
         let (w, h, colours, ink) = png_stats(&out.join(f));
-        assert!(w >= 1000 && h >= 800, "{f}: {w}×{h}");
+        assert!(w >= 1000 && h >= 600, "{f}: {w}×{h}");
         assert!(colours > 20, "{f}: only {colours} colours");
         assert!(ink > 0.02, "{f}: {:.1}% drawn", 100.0 * ink);
     }

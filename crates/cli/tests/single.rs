@@ -166,3 +166,26 @@ fn trace_and_kinematic_write_parquet_by_extension() {
         assert!((0..schema.num_columns()).any(|i| schema.column(i).name() == "F_out"));
     }
 }
+
+/// `csea converge`: Euler rows at each dt and the adaptive reference (MODEL.md: Sim. 2 SEA
+/// converges to 3.5692 m/s).
+#[test]
+fn converge_lists_euler_rows_and_the_adaptive_reference() {
+    let v =
+        json(&["converge", "--transmission", "sea", "--km", "2", "--dts", "1e-4,1e-5", "--json"]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    assert_eq!(rows[2]["integrator"], "adaptive");
+    assert!((rows[2]["v_max"].as_f64().unwrap() - 3.5692).abs() < 1e-4);
+    let (e4, e5) =
+        (rows[0]["v_max_error"].as_f64().unwrap(), rows[1]["v_max_error"].as_f64().unwrap());
+    assert!((e4 / e5 - 10.0).abs() < 1.0, "first order: {e4} / {e5}");
+    let v = json(&["stroke", "--set", "integrator=adaptive", "--json"]);
+    assert_eq!(v["integrator"], "adaptive");
+    assert!(v["rhs_evals"].as_u64().unwrap() > 7 * v["steps"].as_u64().unwrap() - 1);
+    let o = csea()
+        .args(["trace", "--set", "integrator=adaptive", "--out", "/tmp/never.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

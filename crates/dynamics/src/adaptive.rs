@@ -219,8 +219,24 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
         let g1 = model.events(&y1, mode);
         let mut first: Option<(f64, usize)> = None;
         for j in 0..7 {
-            if g0[j] < 0.0 && g1[j] >= 0.0 {
-                let tau = locate(&model, &y, mode, h_try, j, g0[j], g1[j], &mut evals);
+            if g0[j] <= 0.0 && g1[j] > 0.0 {
+                // A step that starts on an event's boundary (g = 0, e.g. the actuator just released
+                // at the stop) brackets from just after its start, so a root at τ = 0 is not taken
+                // for the crossing, and a crossing back within the step is not missed.
+                let (mut a, mut ga) = (0.0, g0[j]);
+                let mut probe = h_try * 1e-9;
+                while ga == 0.0 && probe < h_try {
+                    // Move off the boundary until g is distinguishable from 0 in floating point.
+                    a = probe;
+                    let (ya, _) = dp_step(&model, &y, mode, a, &mut evals);
+                    ga = model.events(&ya, mode)[j];
+                    probe *= 16.0;
+                }
+                let tau = if ga > 0.0 {
+                    a
+                } else {
+                    locate(&model, &y, mode, (a, h_try), j, (ga, g1[j]), &mut evals)
+                };
                 if first.is_none_or(|(best, _)| tau < best) {
                     first = Some((tau, j));
                 }
@@ -285,21 +301,18 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
     }
 }
 
-/// The time τ in (0, h] at which event `j` crosses zero, to 1e-13 s (Illinois regula falsi on
-/// Dormand–Prince steps of size τ from y).
-#[allow(clippy::too_many_arguments)]
+/// The time τ in (a, b] at which event `j` crosses zero (g(a) < 0 < g(b)), to 1e-13 s (Illinois
+/// regula falsi on Dormand–Prince steps of size τ from y).
 fn locate(
     model: &Model,
     y: &State,
     mode: Mode,
-    h: f64,
+    (a, b): (f64, f64),
     j: usize,
-    g_lo: f64,
-    g_hi: f64,
+    (fa, fb): (f64, f64),
     evals: &mut u64,
 ) -> f64 {
-    let (mut a, mut b) = (0.0, h);
-    let (mut fa, mut fb) = (g_lo, g_hi);
+    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
     let mut side = 0;
     for _ in 0..200 {
         if b - a <= 1e-13 {
@@ -331,4 +344,49 @@ fn locate(
         }
     }
     b
+}
+
+/// One row of a convergence study: a stroke by one integrator setting.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ConvergenceRow {
+    /// `euler` or `adaptive`.
+    pub integrator: &'static str,
+    /// Euler's time step \[s\] (None for the adaptive integrator).
+    pub dt: Option<f64>,
+    pub v_max: Option<f64>,
+    pub t_liftoff: Option<f64>,
+    pub peak_output_force: Option<f64>,
+    /// v_max − the adaptive integrator's v_max \[m/s\].
+    pub v_max_error: Option<f64>,
+    pub rhs_evals: u64,
+}
+
+/// The design by Euler at each of `dts` and by the adaptive integrator at `tol` (the reference).
+pub fn convergence(
+    design: &Design,
+    dts: &[f64],
+    tol: Tolerances,
+) -> Result<Vec<ConvergenceRow>, crate::ParamError> {
+    let reference = simulate_adaptive(design, tol);
+    let ref_v = reference.outcome.lift_off.map(|l| l.v_max);
+    let row = |integrator, dt, o: &Outcome, rhs_evals| {
+        let lo = o.lift_off;
+        ConvergenceRow {
+            integrator,
+            dt,
+            v_max: lo.map(|l| l.v_max),
+            t_liftoff: lo.map(|l| l.t_liftoff),
+            peak_output_force: lo.map(|l| l.peak_output_force),
+            v_max_error: lo.and_then(|l| ref_v.map(|r| l.v_max - r)),
+            rhs_evals,
+        }
+    };
+    let mut rows = Vec::new();
+    for &dt in dts {
+        let d = crate::Params { dt, ..*design.params() }.validate()?;
+        let o = crate::simulate(&d);
+        rows.push(row("euler", Some(dt), &o, o.steps));
+    }
+    rows.push(row("adaptive", None, &reference.outcome, reference.rhs_evals));
+    Ok(rows)
 }

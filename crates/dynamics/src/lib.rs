@@ -22,7 +22,7 @@ mod params;
 pub mod stroke;
 pub mod transmission;
 
-pub use adaptive::{AdaptiveOutcome, Tolerances, simulate_adaptive};
+pub use adaptive::{AdaptiveOutcome, ConvergenceRow, Tolerances, convergence, simulate_adaptive};
 pub use error::ParamError;
 pub use kinematic::{KinematicPoint, kinematic_profile};
 pub use params::{Design, Integrator, ParamName, ParamValue, Params, Transmission};

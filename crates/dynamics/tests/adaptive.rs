@@ -72,3 +72,48 @@ fn euler_converges_to_the_adaptive_result_at_first_order() {
         assert!((t7 - exact.t_liftoff).abs() < 3e-7, "{name}: {t7} vs {}", exact.t_liftoff);
     }
 }
+
+/// Over the Fig. 5 ranges the adaptive result agrees with Euler at dt = 1e-5 to Euler's O(dt)
+/// error, never beats the energy bound, and stays cheap. Regression: at km = 0.375 N·s/m,
+/// m2 = 3.1 g the C-SEA's actuator is released at the stop with a net force of about −5e-4 N;
+/// an earlier event test took the boundary itself for a crossing (167,000 events, 4.7 million
+/// evaluations), or missed the actuator's return (v_max 5.16 m/s, beyond the bound).
+#[test]
+fn adaptive_agrees_with_fine_euler_over_the_fig5_ranges() {
+    let bound = Params::default().stroke
+        * (Params::default().spring_k / Params::default().body_mass).sqrt();
+    let mut designs: Vec<(f64, f64)> = Vec::new();
+    for i in 0..12 {
+        for j in 0..12 {
+            let km = if i == 0 { 0.0 } else { 0.01 * 500f64.powf((i - 1) as f64 / 10.0) };
+            designs.push((km, 0.001 * 100f64.powf(j as f64 / 11.0)));
+        }
+    }
+    designs.push((0.37502, 0.0031));
+    for (km, m2) in designs {
+        for transmission in [Transmission::Cvt, Transmission::Sea] {
+            let p = Params { km, m2, transmission, horizon: 0.2, ..Params::default() };
+            let a = simulate_adaptive(&p.validate().unwrap(), Tolerances::default());
+            let e = simulate(&Params { dt: 1e-5, ..p }.validate().unwrap());
+            assert_eq!(a.outcome.status, e.status, "km {km} m2 {m2} {transmission}");
+            assert!(
+                a.rhs_evals < 50_000,
+                "km {km} m2 {m2} {transmission}: {} evaluations",
+                a.rhs_evals
+            );
+            if let (Some(a), Some(e)) = (a.outcome.lift_off, e.lift_off) {
+                assert!(
+                    a.v_max < bound,
+                    "km {km} m2 {m2} {transmission}: {} beyond {bound}",
+                    a.v_max
+                );
+                assert!(
+                    (a.v_max - e.v_max).abs() < 3e-4,
+                    "km {km} m2 {m2} {transmission}: {} vs {}",
+                    a.v_max,
+                    e.v_max
+                );
+            }
+        }
+    }
+}

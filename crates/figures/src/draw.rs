@@ -478,3 +478,121 @@ where
     )?;
     Ok(())
 }
+
+/// Cell edges around increasing sample positions: midpoints, extended by half a cell at the ends
+/// (geometric midpoints when `log`).
+fn edges(v: &[f64], log: bool) -> Vec<f64> {
+    let mid = |a: f64, b: f64| if log { (a * b).sqrt() } else { 0.5 * (a + b) };
+    let n = v.len();
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(if n > 1 {
+        if log { v[0] * (v[0] / v[1]).sqrt() } else { (v[0] - 0.5 * (v[1] - v[0])).max(0.0) }
+    } else {
+        v[0]
+    });
+    for w in v.windows(2) {
+        e.push(mid(w[0], w[1]));
+    }
+    e.push(if n > 1 {
+        if log {
+            v[n - 1] * (v[n - 1] / v[n - 2]).sqrt()
+        } else {
+            v[n - 1] + 0.5 * (v[n - 1] - v[n - 2])
+        }
+    } else {
+        v[0]
+    });
+    e
+}
+
+/// One panel of cells coloured by log10 |error| on the simulated (km, m2) grid.
+fn cell_map<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    km: &[f64],
+    m2: &[f64],
+    err: &[Option<f64>],
+    (lo, hi): (f64, f64),
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let (w, _) = area.dim_in_pixel();
+    let (map_area, bar_area) = area.split_horizontally(w * 82 / 100);
+    let (ek, em) = (edges(km, false), edges(m2, true));
+    let mut chart = ChartBuilder::on(&map_area)
+        .caption(title, (FONT, 20))
+        .margin(10)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(ek[0]..ek[km.len()], (em[0]..em[m2.len()]).log_scale())?;
+    let t = |e: f64| (e.max(1e-300).log10() - lo) / (hi - lo);
+    let nx = km.len();
+    chart.draw_series(err.iter().enumerate().map(|(idx, e)| {
+        let (i, j) = (idx % nx, idx / nx);
+        let color = e.map_or(RGBColor(200, 200, 200), |e| sequential(t(e.abs())));
+        Rectangle::new([(ek[i], em[j]), (ek[i + 1], em[j + 1])], color.filled())
+    }))?;
+    chart
+        .configure_mesh()
+        .x_desc("km [N·s/m]")
+        .y_desc("m2 [kg] (log scale)")
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.15))
+        .draw()?;
+    let mut bar = ChartBuilder::on(&bar_area)
+        .margin_top(40)
+        .margin_bottom(55)
+        .margin_right(8)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+    bar.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .y_desc("log10 |v_max error| [m/s]")
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    let n = 48;
+    bar.draw_series((0..n).map(|k| {
+        let (a, b) =
+            (lo + (hi - lo) * k as f64 / n as f64, lo + (hi - lo) * (k + 1) as f64 / n as f64);
+        Rectangle::new([(0.0, a), (1.0, b)], sequential(k as f64 / (n - 1) as f64).filled())
+    }))?;
+    Ok(())
+}
+
+/// The Euler error at the paper's dt of every Fig. 5 design, against the adaptive integrator.
+pub struct ErrorMap<'a> {
+    pub km: &'a [f64],
+    pub m2: &'a [f64],
+    /// Euler v_max − adaptive v_max per design \[m/s\], index j·km.len() + i; None without lift-off.
+    pub cvt: &'a [Option<f64>],
+    pub sea: &'a [Option<f64>],
+    pub dt: f64,
+}
+
+pub fn error_map<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, m: &ErrorMap) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let title = format!(
+        "Euler (dt = {:e} s) against the adaptive integrator: |error in v_max| per design",
+        m.dt
+    );
+    let root = root.titled(&title, (FONT, 24))?;
+    let panels = root.split_evenly((1, 2));
+    let all: Vec<f64> =
+        m.cvt.iter().chain(m.sea).flatten().map(|e| e.abs().max(1e-300).log10()).collect();
+    let lo = all.iter().copied().fold(f64::MAX, f64::min).max(-12.0);
+    let hi = all.iter().copied().fold(f64::MIN, f64::max);
+    let range = if hi > lo { (lo.floor(), hi.ceil()) } else { (lo - 1.0, lo + 1.0) };
+    cell_map(&panels[0], "C-SEA (grey: no lift-off)", m.km, m.m2, m.cvt, range)?;
+    cell_map(&panels[1], "SEA (grey: no lift-off)", m.km, m.m2, m.sea, range)?;
+    Ok(())
+}

@@ -8,7 +8,7 @@ mod draw;
 
 use std::path::{Path, PathBuf};
 
-pub use draw::{Fig5Maps, TracePair};
+pub use draw::{ErrorMap, Fig5Maps, TracePair};
 
 /// Why a figure could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
@@ -94,3 +94,8 @@ pub fn fig5(stem: &Path, maps: &Fig5Maps) -> Result<(), FigureError> {
 }
 
 pub use draw::Panel;
+
+/// The Euler error of every Fig. 5 design (two panels, C-SEA and SEA).
+pub fn error_map(stem: &Path, map: &ErrorMap) -> Result<(), FigureError> {
+    both!(stem, (1600, 700), |root| draw::error_map(root, map))
+}

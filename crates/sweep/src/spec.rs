@@ -383,6 +383,29 @@ impl Spec {
         Spec::parse(&file, &text)
     }
 
+    /// The same sweep with `[base]` entries set (replacing any there), e.g. another integrator.
+    pub fn with_base(&self, changes: &[(ParamName, ParamValue)]) -> Result<Spec, SpecError> {
+        let file = format!("{} (modified)", self.file);
+        let err =
+            |message: String| SpecError { file: file.clone(), line: None, key: None, message };
+        let mut doc: toml::Table =
+            toml::from_str(&self.text).map_err(|e| err(e.message().to_string()))?;
+        let base = doc
+            .entry("base")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| err("`base` is not a table".into()))?;
+        for (name, value) in changes {
+            let v = match value {
+                ParamValue::Number(x) => toml::Value::Float(*x),
+                other => toml::Value::String(other.text().unwrap_or_default().to_string()),
+            };
+            base.insert(name.as_str().to_string(), v);
+        }
+        let text = toml::to_string(&doc).map_err(|e| err(e.to_string()))?;
+        Spec::parse(&file, &text)
+    }
+
     /// Reads and parses a sweep file.
     pub fn read(path: &std::path::Path) -> Result<Spec, SpecError> {
         let file = path.display().to_string();

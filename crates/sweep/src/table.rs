@@ -369,3 +369,11 @@ pub fn read_columns(
 fn column_names(df: &DataFrame) -> String {
     df.get_column_names().iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ")
 }
+
+/// Writes named f64 columns (equal lengths) as a parquet file, atomically.
+pub fn write_f64_columns(path: &Path, columns: &[(&str, Vec<f64>)]) -> Result<(), SweepError> {
+    let n = columns.first().map_or(0, |c| c.1.len());
+    let cols = columns.iter().map(|(name, v)| Column::new((*name).into(), v.clone())).collect();
+    let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", path))?;
+    write_frame_atomic(path, &df, Vec::new())
+}

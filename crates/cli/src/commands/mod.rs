@@ -16,6 +16,9 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Stroke { design, json } => single::stroke(&design_from(&design)?, json),
         Command::Table1 { dt, json } => single::table1(dt, json),
+        Command::Converge { design, dts, json } => {
+            single::converge(&design_from(&design)?, &dts, json)
+        }
         Command::Trace { design, out, force } => single::trace(&design_from(&design)?, &out, force),
         Command::Kinematic { out, points, set, force } => {
             single::kinematic(&params_from(&set, Params::default())?, points, &out, force)

@@ -17,6 +17,9 @@ use super::fit::{FitReport, grid_from_rows, report};
 use super::sweep::engine;
 use crate::output::{InputError, write_atomic};
 
+/// Number of stages of `reproduce`.
+const STAGES: usize = 8;
+
 /// Prints one stage line to stderr.
 struct Stages {
     start: Instant,
@@ -26,7 +29,7 @@ struct Stages {
 impl Stages {
     fn stage(&mut self, what: &str) {
         self.n += 1;
-        eprintln!("[{}/7 {:>5.1} s] {what}", self.n, self.start.elapsed().as_secs_f64());
+        eprintln!("[{}/{STAGES} {:>5.1} s] {what}", self.n, self.start.elapsed().as_secs_f64());
     }
 }
 
@@ -211,6 +214,9 @@ pub fn reproduce(out: &Path, spec_path: &Path) -> Result<()> {
     let grid = grid_from_rows(&strs[0], &nums[0], &nums[1], &nums[2]).map_err(InputError)?;
     csea_figures::fig5(&out.join("fig5"), &Fig5Maps { grid: &grid, analysis: &fit.primary })?;
 
+    st.stage("Convergence: Euler against the adaptive integrator");
+    let conv = convergence_section(out, &spec)?;
+
     st.stage("REPORT.md");
     let e = engine();
     let mut r = String::new();
@@ -239,6 +245,7 @@ pub fn reproduce(out: &Path, spec_path: &Path) -> Result<()> {
     )?;
     r.push_str(&fit_tables(&fit)?);
     writeln!(r, "\n![Fig. 5](fig5.png)\n")?;
+    r.push_str(&conv);
     writeln!(r, "## Files\n")?;
     for f in FILES {
         writeln!(r, "- `{f}`")?;
@@ -272,4 +279,132 @@ pub const FILES: &[&str] = &[
     "fit.json",
     "fig5.png",
     "fig5.svg",
+    "fig5_euler_error.parquet",
+    "fig5_euler_error.png",
+    "fig5_euler_error.svg",
 ];
+
+/// Euler at several dt against the adaptive integrator for the paper's four strokes, and the
+/// Euler error of every Fig. 5 design at the paper's dt: the REPORT.md section, and its figure.
+fn convergence_section(out: &Path, spec: &Spec) -> Result<String> {
+    use csea_dynamics::{Integrator, ParamName, ParamValue, Tolerances, convergence};
+    let mut s = String::new();
+    writeln!(s, "## Converged answers: the paper's Euler step against an adaptive integrator\n")?;
+    let tol = Tolerances::default();
+    writeln!(
+        s,
+        "Reference: Dormand–Prince 5(4), rtol {:e}, atol {:e}, every switch of the hybrid model located \
+         as an event (`csea converge`).\n",
+        tol.rtol, tol.atol
+    )?;
+    writeln!(
+        s,
+        "| case | integrator | dt [s] | v_max [m/s] | t_liftoff [s] | peak F_out [N] | v_max error [m/s] | RHS evaluations |"
+    )?;
+    writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|")?;
+    let cases = [
+        ("Sim. 1 C-SEA", paper::simulation1(Transmission::Cvt)),
+        ("Sim. 1 SEA", paper::simulation1(Transmission::Sea)),
+        ("Sim. 2 C-SEA", paper::simulation2(Transmission::Cvt)),
+        ("Sim. 2 SEA", paper::simulation2(Transmission::Sea)),
+    ];
+    let f = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
+    for (name, p) in cases {
+        for row in convergence(&p.validate()?, &[1e-4, 1e-5, 1e-6], tol)? {
+            writeln!(
+                s,
+                "| {name} | {} | {} | {} | {} | {} | {} | {} |",
+                row.integrator,
+                row.dt.map_or("-".into(), |d| format!("{d:e}")),
+                f(row.v_max, 6),
+                f(row.t_liftoff, 6),
+                f(row.peak_output_force, 4),
+                row.v_max_error.map_or("-".into(), |e| format!("{e:+.2e}")),
+                row.rhs_evals
+            )?;
+        }
+    }
+    writeln!(
+        s,
+        "\nThe adaptive peak F_out is the largest at its step ends and events, not a located maximum.\n"
+    )?;
+
+    // Every Fig. 5 design, both ways.
+    let euler = csea_sweep::run::compute_all(spec, None)?;
+    let adaptive_spec =
+        spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
+    let adaptive = csea_sweep::run::compute_all(&adaptive_spec, None)?;
+    let g = spec.grid();
+    let (mut t, mut k, mut m, mut ve, mut va) = (vec![], vec![], vec![], vec![], vec![]);
+    for (id, (e, a)) in euler.iter().zip(&adaptive).enumerate() {
+        let p = g.params(id as u64);
+        t.push(p.transmission.name().to_string());
+        k.push(Some(p.km));
+        m.push(Some(p.m2));
+        ve.push(e.outcome.lift_off.map(|l| l.v_max));
+        va.push(a.outcome.lift_off.map(|l| l.v_max));
+    }
+    let ge = grid_from_rows(&t, &k, &m, &ve).map_err(InputError)?;
+    let ga = grid_from_rows(&t, &k, &m, &va).map_err(InputError)?;
+    let err = |e: &[Option<f64>], a: &[Option<f64>]| -> Vec<Option<f64>> {
+        e.iter().zip(a).map(|(e, a)| e.zip(*a).map(|(e, a)| e - a)).collect()
+    };
+    let (ec, es) = (err(&ge.cvt, &ga.cvt), err(&ge.sea, &ga.sea));
+    let max_abs = |v: &[Option<f64>]| v.iter().flatten().fold(0.0f64, |a, e| a.max(e.abs()));
+    let status_changes = ge
+        .cvt
+        .iter()
+        .zip(&ga.cvt)
+        .chain(ge.sea.iter().zip(&ga.sea))
+        .filter(|(e, a)| e.is_some() != a.is_some())
+        .count();
+    let mut side_changes = Vec::new();
+    for idx in 0..ge.cvt.len() {
+        if let (Some(ec_), Some(es_), Some(ac), Some(as_)) =
+            (ge.cvt[idx], ge.sea[idx], ga.cvt[idx], ga.sea[idx])
+        {
+            if (ec_ > es_) != (ac > as_) {
+                let (i, j) = (idx % ge.km.len(), idx / ge.km.len());
+                side_changes.push(format!(
+                    "(km {:.3}, m2 {:.4} kg: Δ {:+.2e} → {:+.2e} m/s)",
+                    ge.km[i],
+                    ge.m2[j],
+                    ec_ - es_,
+                    ac - as_
+                ));
+            }
+        }
+    }
+    let nan = |v: &[Option<f64>]| v.iter().map(|x| x.unwrap_or(f64::NAN)).collect::<Vec<f64>>();
+    let nx = ge.km.len();
+    let cols = [
+        ("km", (0..ge.cvt.len()).map(|i| ge.km[i % nx]).collect::<Vec<f64>>()),
+        ("m2", (0..ge.cvt.len()).map(|i| ge.m2[i / nx]).collect()),
+        ("v_max_cvt_euler", nan(&ge.cvt)),
+        ("v_max_cvt_adaptive", nan(&ga.cvt)),
+        ("v_max_sea_euler", nan(&ge.sea)),
+        ("v_max_sea_adaptive", nan(&ga.sea)),
+    ];
+    table::write_f64_columns(&out.join("fig5_euler_error.parquet"), &cols)?;
+    csea_figures::error_map(
+        &out.join("fig5_euler_error"),
+        &csea_figures::ErrorMap { km: &ge.km, m2: &ge.m2, cvt: &ec, sea: &es, dt: g.base().dt },
+    )?;
+    writeln!(s, "### Every Fig. 5 design at the paper's dt = {:e} s\n", g.base().dt)?;
+    writeln!(
+        s,
+        "Largest |Euler − adaptive| in v_max: C-SEA {:.2e} m/s, SEA {:.2e} m/s. Designs whose lift-off \
+         status differs between the integrators: {status_changes}. Designs that change side of the \
+         crossover because of the step size: {}{}.\n",
+        max_abs(&ec),
+        max_abs(&es),
+        side_changes.len(),
+        if side_changes.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", side_changes.join(", "))
+        }
+    )?;
+    writeln!(s, "![Euler error map](fig5_euler_error.png)\n")?;
+    Ok(s)
+}

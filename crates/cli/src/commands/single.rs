@@ -163,3 +163,47 @@ pub fn kinematic(params: &Params, points: usize, out: &Path, force: bool) -> Res
     eprintln!("wrote {} points to {}", profile.len(), out.display());
     Ok(())
 }
+
+/// The convergence table of one design, as text.
+pub fn convergence_text(rows: &[csea_dynamics::ConvergenceRow]) -> String {
+    let f = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
+    let mut s = format!(
+        "{:<9} {:>8} {:>14} {:>14} {:>14} {:>12} {:>10}\n",
+        "integrator",
+        "dt [s]",
+        "v_max [m/s]",
+        "t_liftoff [s]",
+        "peak F_out [N]",
+        "v_max error",
+        "rhs evals"
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{:<9} {:>8} {:>14} {:>14} {:>14} {:>12} {:>10}\n",
+            r.integrator,
+            r.dt.map_or("-".to_string(), |d| format!("{d:e}")),
+            f(r.v_max, 9),
+            f(r.t_liftoff, 9),
+            f(r.peak_output_force, 6),
+            r.v_max_error.map_or("-".to_string(), |e| format!("{e:+.2e}")),
+            r.rhs_evals
+        ));
+    }
+    s
+}
+
+pub fn converge(design: &Design, dts: &[f64], as_json: bool) -> Result<()> {
+    let p = design.params();
+    let tol = csea_dynamics::Tolerances { rtol: p.rtol, atol: p.atol };
+    let rows = csea_dynamics::convergence(design, dts, tol)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{} stroke, m2 = {} kg, km = {} N·s/m; reference: adaptive, rtol {:e}, atol {:e}",
+            p.transmission, p.m2, p.km, p.rtol, p.atol
+        );
+        print!("{}", convergence_text(&rows));
+    }
+    Ok(())
+}
