@@ -151,6 +151,12 @@ pub enum Command {
         /// Repeats of each Fig. 5 measurement (the best is shown).
         #[arg(long, default_value_t = 3)]
         repeat: usize,
+        /// Instead: designs/s of the Fig. 5 grid at |error in v_max| <= this [m/s], adaptive vs Euler.
+        #[arg(long, value_name = "M_PER_S")]
+        accuracy: Option<f64>,
+        /// With --accuracy: time Euler on every N-th design only (it needs dt near 1e-7).
+        #[arg(long, default_value_t = 25)]
+        euler_stride: usize,
     },
 }
 

@@ -53,3 +53,63 @@ pub fn full_run(
     let s = crate::run::run(spec, out, &opts, &engine, &NoProgress)?;
     Ok(Timing { designs: s.rows, seconds: t0.elapsed().as_secs_f64(), steps: 0 })
 }
+
+/// One integrator setting's accuracy and speed on a grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accuracy {
+    /// e.g. `adaptive rtol 1e-8` or `euler dt 1e-7`.
+    pub label: String,
+    /// Designs computed (a sample of the grid for slow settings).
+    pub designs: u64,
+    pub seconds: f64,
+    /// Largest |v_max − reference| over the designs computed \[m/s\].
+    pub max_error: f64,
+    pub rhs_evals: u64,
+}
+
+impl Accuracy {
+    pub fn designs_per_second(&self) -> f64 {
+        self.designs as f64 / self.seconds
+    }
+}
+
+/// Computes `ids` of `spec` with the integrator settings `base` on the pool, against `reference`
+/// v_max values (by id); returns the accuracy and the time taken.
+pub fn accuracy(
+    spec: &Spec,
+    base: &[(csea_dynamics::ParamName, csea_dynamics::ParamValue)],
+    ids: &[u64],
+    reference: &[Option<f64>],
+    label: String,
+    threads: Option<usize>,
+) -> Result<Accuracy, SweepError> {
+    use rayon::prelude::*;
+    let pool = pool(threads)?;
+    let designs: Vec<csea_dynamics::Design> = ids
+        .iter()
+        .map(|&id| {
+            let mut p = spec.grid().params(id);
+            for &(n, v) in base {
+                let _ = p.set(n, v);
+            }
+            p.validate().map_err(|e| SweepError::Shards(format!("benchmark setting {label}: {e}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let t0 = Instant::now();
+    let runs: Vec<csea_dynamics::Integrated> =
+        pool.install(|| designs.par_iter().map(csea_dynamics::integrate).collect());
+    let seconds = t0.elapsed().as_secs_f64();
+    let mut max_error = 0.0f64;
+    for (r, &id) in runs.iter().zip(ids) {
+        if let (Some(l), Some(v)) = (r.outcome.lift_off, reference[id as usize]) {
+            max_error = max_error.max((l.v_max - v).abs());
+        }
+    }
+    Ok(Accuracy {
+        label,
+        designs: ids.len() as u64,
+        seconds,
+        max_error,
+        rhs_evals: runs.iter().map(|r| r.rhs_evals).sum(),
+    })
+}

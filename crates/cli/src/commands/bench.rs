@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use csea_sweep::Spec;
-use csea_sweep::bench::{Timing, compute_only, full_run};
+use csea_sweep::bench::{Accuracy, Timing, accuracy, compute_only, full_run};
 
 /// The shipped Fig. 5 sweep file.
 const FIG5: &str = include_str!("../../../../sweeps/fig5.toml");
@@ -39,6 +39,82 @@ fn line(label: &str, t: &Timing) {
         t.designs_per_second(),
         t.ns_per_step()
     );
+}
+
+/// Designs/s of the Fig. 5 grid at |error in v_max| ≤ `target` against a tight adaptive reference,
+/// for the adaptive integrator (whole grid) and Euler (a sample of every `stride`-th design).
+pub fn equal_accuracy(target: f64, stride: usize) -> Result<()> {
+    use csea_dynamics::{Integrator, ParamName as N, ParamValue as V};
+    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
+    let all: Vec<u64> = (0..fig5.grid().len()).collect();
+    let adaptive = |rtol: f64, atol: f64| {
+        vec![
+            (N::Integrator, V::Integrator(Integrator::Adaptive)),
+            (N::Rtol, V::Number(rtol)),
+            (N::Atol, V::Number(atol)),
+        ]
+    };
+    // The reference: the tightest adaptive setting.
+    let ref_runs = csea_sweep::run::compute_all(&fig5.with_base(&adaptive(1e-13, 1e-15))?, None)?;
+    let reference: Vec<Option<f64>> =
+        ref_runs.iter().map(|r| r.outcome.lift_off.map(|l| l.v_max)).collect();
+    println!(
+        "Fig. 5 grid ({} designs) at |error in v_max| <= {target:e} m/s against adaptive rtol 1e-13, atol 1e-15:",
+        all.len()
+    );
+    let show = |a: &Accuracy| {
+        println!(
+            "  {:<28} {:>5} designs {:>9.3} s {:>10.1} designs/s  max error {:.2e} m/s  {:>8.0} evals/design",
+            a.label,
+            a.designs,
+            a.seconds,
+            a.designs_per_second(),
+            a.max_error,
+            a.rhs_evals as f64 / a.designs as f64
+        )
+    };
+    let mut best_adaptive: Option<Accuracy> = None;
+    for rtol in [1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10] {
+        let a = accuracy(
+            &fig5,
+            &adaptive(rtol, rtol * 1e-2),
+            &all,
+            &reference,
+            format!("adaptive rtol {rtol:e}"),
+            None,
+        )?;
+        show(&a);
+        if a.max_error <= target {
+            best_adaptive = Some(a);
+            break;
+        }
+    }
+    let sample: Vec<u64> = all.iter().copied().step_by(stride.max(1)).collect();
+    let mut best_euler: Option<Accuracy> = None;
+    for dt in [1e-6, 3e-7, 1e-7, 5e-8, 2e-8] {
+        let base = vec![(N::Dt, V::Number(dt))];
+        let a = accuracy(
+            &fig5,
+            &base,
+            &sample,
+            &reference,
+            format!("euler dt {dt:e} (1 in {stride})"),
+            None,
+        )?;
+        show(&a);
+        if a.max_error <= target {
+            best_euler = Some(a);
+            break;
+        }
+    }
+    match (best_adaptive, best_euler) {
+        (Some(a), Some(e)) => println!(
+            "  adaptive is {:.0}x faster than Euler at equal accuracy (designs/s ratio)",
+            a.designs_per_second() / e.designs_per_second()
+        ),
+        _ => println!("  one of the integrators did not reach the target in the settings tried"),
+    }
+    Ok(())
 }
 
 pub fn bench(large: u64, repeat: usize) -> Result<()> {

@@ -32,7 +32,10 @@ pub fn run(cli: Cli) -> Result<()> {
             fit::fit(&results, &model, &y, json, out.as_deref(), force)
         }
         Command::Reproduce { out, spec } => reproduce::reproduce(&out, &spec),
-        Command::Bench { designs, repeat } => bench::bench(designs, repeat),
+        Command::Bench { designs, repeat, accuracy, euler_stride } => match accuracy {
+            Some(target) => bench::equal_accuracy(target, euler_stride),
+            None => bench::bench(designs, repeat),
+        },
     }
 }
 
