@@ -73,28 +73,7 @@ pub enum Command {
         force: bool,
     },
     /// Run a grid sweep from a sweep file and write its results as parquet.
-    Sweep {
-        /// The sweep file (TOML; see sweeps/).
-        spec: PathBuf,
-        /// Output file (default results/<name>.parquet); with --shard, a directory.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Continue an interrupted run of the same sweep file.
-        #[arg(long)]
-        resume: bool,
-        /// Replace an existing output and any checkpoints.
-        #[arg(long)]
-        force: bool,
-        /// Compute only shard I of N (0 <= I < N) into the directory given by --out.
-        #[arg(long, value_name = "I/N")]
-        shard: Option<String>,
-        /// No progress bar; a final summary line only.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Sweep(SweepArgs),
     /// Merge the shard files in a directory into one results file.
     Merge {
         /// Directory holding the shard files.
@@ -158,6 +137,42 @@ pub enum Command {
         #[arg(long, default_value_t = 25)]
         euler_stride: usize,
     },
+}
+
+/// `csea sweep`'s arguments.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML; see sweeps/).
+    pub spec: PathBuf,
+    /// Output file (default results/<name>.parquet); with --shard, a directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Continue an interrupted run of the same sweep file.
+    #[arg(long)]
+    pub resume: bool,
+    /// Replace an existing output and any checkpoints.
+    #[arg(long)]
+    pub force: bool,
+    /// Compute only shard I of N (0 <= I < N) into the directory given by --out.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// No progress bar; a final summary line only.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Euler kernel: `batched` (SIMD lanes, the default) or `scalar` (one design at a time, the
+    /// reference). The results are the same bit for bit.
+    #[arg(long, value_enum, default_value_t = KernelArg::Batched)]
+    pub kernel: KernelArg,
+}
+
+/// The Euler kernel of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KernelArg {
+    Batched,
+    Scalar,
 }
 
 /// The parameters of one design: the model defaults, changed by the flags given.

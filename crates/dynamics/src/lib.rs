@@ -15,6 +15,7 @@
 //! ```
 
 pub mod adaptive;
+pub mod batch;
 mod error;
 pub mod kinematic;
 pub mod paper;
@@ -23,6 +24,7 @@ pub mod stroke;
 pub mod transmission;
 
 pub use adaptive::{AdaptiveOutcome, ConvergenceRow, Tolerances, convergence, simulate_adaptive};
+pub use batch::{SimdLevel, divider_probe, simulate_batch, simulate_batch_on};
 pub use error::ParamError;
 pub use kinematic::{KinematicPoint, kinematic_profile};
 pub use params::{Design, Integrator, ParamName, ParamValue, Params, Transmission};

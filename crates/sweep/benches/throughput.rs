@@ -2,8 +2,8 @@
 //! `cargo bench -p csea-sweep --bench throughput`; see benches/README.md.
 
 use csea_dynamics::{Params, Transmission, simulate};
-use csea_sweep::Spec;
 use csea_sweep::bench::compute_only;
+use csea_sweep::{Kernel, Spec};
 
 fn main() {
     divan::main();
@@ -18,9 +18,16 @@ fn stroke_sim2(transmission: Transmission) -> u64 {
 
 const FIG5: &str = include_str!("../../../sweeps/fig5.toml");
 
-/// The 5,000 designs of the Fig. 5 grid, compute only, on 1 and 2 threads.
+/// The 5,000 designs of the Fig. 5 grid, compute only, scalar kernel, on 1 and 2 threads.
 #[divan::bench(args = [1, 2], sample_count = 10, sample_size = 1)]
-fn fig5_grid(threads: usize) -> u64 {
+fn fig5_grid_scalar(threads: usize) -> u64 {
     let spec = Spec::parse("fig5.toml", FIG5).unwrap();
-    compute_only(&spec, Some(threads)).unwrap().steps
+    compute_only(&spec, Some(threads), Kernel::Scalar).unwrap().steps
+}
+
+/// The same with the batched SIMD kernel (the sweep's default).
+#[divan::bench(args = [1, 2], sample_count = 10, sample_size = 1)]
+fn fig5_grid_batched(threads: usize) -> u64 {
+    let spec = Spec::parse("fig5.toml", FIG5).unwrap();
+    compute_only(&spec, Some(threads), Kernel::Batched).unwrap().steps
 }

@@ -4,7 +4,9 @@
 use std::time::Instant;
 
 use crate::error::SweepError;
-use crate::run::{CHUNK_DESIGNS, NoProgress, RunOptions, compute_on_pool, pool};
+use crate::run::{
+    CHUNK_DESIGNS, Kernel, NoProgress, RunOptions, WINDOW_CHUNKS, compute_on_pool, pool,
+};
 use crate::spec::Spec;
 use crate::table::Engine;
 
@@ -27,27 +29,35 @@ impl Timing {
     }
 }
 
-/// Computes every design of `spec` chunk by chunk on `threads` threads, keeping nothing.
-pub fn compute_only(spec: &Spec, threads: Option<usize>) -> Result<Timing, SweepError> {
+/// Computes every design of `spec` chunk by chunk on `threads` threads with `kernel`, keeping
+/// nothing.
+pub fn compute_only(
+    spec: &Spec,
+    threads: Option<usize>,
+    kernel: Kernel,
+) -> Result<Timing, SweepError> {
     let pool = pool(threads)?;
     let n = spec.grid().len();
     let t0 = Instant::now();
     let mut steps = 0;
-    for start in (0..n).step_by(CHUNK_DESIGNS as usize) {
-        let end = (start + CHUNK_DESIGNS).min(n);
-        let outcomes = pool.install(|| compute_on_pool(spec, start, end, &NoProgress));
+    // As `run` does: a window of chunks per call into the pool.
+    let window = CHUNK_DESIGNS * WINDOW_CHUNKS as u64;
+    for start in (0..n).step_by(window as usize) {
+        let end = (start + window).min(n);
+        let outcomes = pool.install(|| compute_on_pool(spec, start, end, kernel, &NoProgress));
         steps += outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
     }
     Ok(Timing { designs: n, seconds: t0.elapsed().as_secs_f64(), steps })
 }
 
-/// A whole `run` of `spec` into `out` (replaced), on `threads` threads.
+/// A whole `run` of `spec` into `out` (replaced), on `threads` threads with `kernel`.
 pub fn full_run(
     spec: &Spec,
     out: &std::path::Path,
     threads: Option<usize>,
+    kernel: Kernel,
 ) -> Result<Timing, SweepError> {
-    let opts = RunOptions { threads, force: true, ..RunOptions::default() };
+    let opts = RunOptions { threads, force: true, kernel, ..RunOptions::default() };
     let engine = Engine { version: env!("CARGO_PKG_VERSION").into(), git_commit: None };
     let t0 = Instant::now();
     let s = crate::run::run(spec, out, &opts, &engine, &NoProgress)?;
@@ -112,4 +122,20 @@ pub fn accuracy(
         max_error,
         rhs_evals: runs.iter().map(|r| r.rhs_evals).sum(),
     })
+}
+
+/// The divider-bound floor of the batched kernel on this CPU: ns per design-step of a loop that
+/// does only a step's square root and two divisions, in independent lanes, on one thread.
+pub fn divider_floor_ns() -> f64 {
+    let level = csea_dynamics::SimdLevel::detect();
+    let iters = 200_000;
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t0 = Instant::now();
+        let (sum, lanes) = csea_dynamics::divider_probe(level, std::hint::black_box(iters));
+        let s = t0.elapsed().as_secs_f64();
+        std::hint::black_box(sum);
+        best = best.min(s * 1e9 / (iters as f64 * lanes as f64));
+    }
+    best
 }

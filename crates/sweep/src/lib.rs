@@ -6,6 +6,7 @@
 //! outcome. It writes only the results files (and their checkpoints) it is asked to write.
 
 pub mod bench;
+pub mod checkpoint;
 mod error;
 pub mod grid;
 pub mod info;
@@ -17,6 +18,6 @@ pub mod table;
 pub use error::{SpecError, SweepError};
 pub use grid::{Axis, Grid, Spacing};
 pub use merge::{MergeSummary, merge};
-pub use run::{NoProgress, Progress, RunOptions, Shard, Summary, run};
+pub use run::{Kernel, NoProgress, Progress, RunOptions, Shard, Summary, run};
 pub use spec::Spec;
 pub use table::Engine;

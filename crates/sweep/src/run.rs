@@ -12,9 +12,10 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use csea_dynamics::{Integrated, integrate};
+use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
 use rayon::prelude::*;
 
+use crate::checkpoint;
 use crate::error::SweepError;
 use crate::spec::Spec;
 use crate::table::{self, Engine, TableWriter, keys};
@@ -22,8 +23,46 @@ use crate::table::{self, Engine, TableWriter, keys};
 /// Designs per chunk: the unit of checkpointing and one row group of the results.
 pub const CHUNK_DESIGNS: u64 = 8192;
 
-/// Designs per unit of parallel work (and per progress report).
-const BLOCK: u64 = 256;
+/// Most designs per unit of parallel work (and per progress report): large enough that the batched
+/// kernel's lanes idle only for the last few strokes of a block (about 1.5 % of its work).
+const BLOCK: u64 = 1024;
+
+/// Fewest designs per unit of parallel work, for small ranges split finer so every thread has
+/// several blocks.
+const MIN_BLOCK: u64 = 256;
+
+/// Chunks computed per call into the pool (and held in memory at once, about 0.5 MB each).
+pub(crate) const WINDOW_CHUNKS: usize = 4;
+
+/// Which kernel computes a sweep's Euler designs. Both give the same results bit for bit; designs
+/// with `integrator = "adaptive"` always run one at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// Many designs side by side in SIMD lanes ([`csea_dynamics::simulate_batch`]): the default.
+    #[default]
+    Batched,
+    /// One design at a time ([`csea_dynamics::simulate`]), the reference.
+    Scalar,
+}
+
+impl Kernel {
+    /// Parses `batched` or `scalar`.
+    pub fn parse(text: &str) -> Option<Kernel> {
+        match text {
+            "batched" => Some(Kernel::Batched),
+            "scalar" => Some(Kernel::Scalar),
+            _ => None,
+        }
+    }
+
+    /// `batched` or `scalar`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kernel::Batched => "batched",
+            Kernel::Scalar => "scalar",
+        }
+    }
+}
 
 /// Shard `index` of `count` (0-based): a contiguous run of whole chunks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,6 +107,8 @@ pub struct RunOptions {
     pub force: bool,
     /// Compute only this shard.
     pub shard: Option<Shard>,
+    /// The Euler kernel (results do not depend on it).
+    pub kernel: Kernel,
 }
 
 /// Told about progress; called from worker threads.
@@ -136,7 +177,7 @@ fn partial_dir(path: &Path) -> PathBuf {
 }
 
 fn chunk_path(dir: &Path, chunk: u64) -> PathBuf {
-    dir.join(format!("chunk-{chunk:010}.parquet"))
+    dir.join(format!("chunk-{chunk:010}.bin"))
 }
 
 /// The identity a checkpoint must match to be resumed.
@@ -228,7 +269,7 @@ pub fn run(
     std::fs::create_dir_all(&partial).map_err(SweepError::io("creating directory", &partial))?;
     table::write_text_atomic(&partial.join("manifest.json"), &want)?;
 
-    // What earlier runs finished: chunk files whose footer reads back with the expected row count
+    // What earlier runs finished: chunk files that read back whole, for the expected designs
     // (temporary files, and a chunk an OS crash may have left unwritten, are recomputed).
     let chunk_range =
         |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
@@ -238,12 +279,12 @@ pub fn run(
         let name = entry.file_name().to_string_lossy().into_owned();
         let chunk = name
             .strip_prefix("chunk-")
-            .and_then(|s| s.strip_suffix(".parquet"))
+            .and_then(|s| s.strip_suffix(".bin"))
             .and_then(|c| c.parse::<u64>().ok())
             .filter(|c| (cov.chunks.0..cov.chunks.1).contains(c));
         let whole = chunk.is_some_and(|c| {
             let (start, end) = chunk_range(c);
-            table::read_metadata(&entry.path()).is_ok_and(|(_, n)| n == end - start)
+            checkpoint::read(&entry.path(), start, end - start).is_some()
         });
         match chunk {
             Some(c) if whole => {
@@ -275,29 +316,46 @@ pub fn run(
         let writer = scope.spawn(move || -> Result<(), SweepError> {
             let mut out = TableWriter::create(tmp, schema, kv)?;
             for c in cov.chunks.0..cov.chunks.1 {
-                let df = if done.contains(&c) {
-                    table::read(&chunk_path(partial, c))?
+                let (start, end) = chunk_range(c);
+                let outcomes = if done.contains(&c) {
+                    checkpoint::read(&chunk_path(partial, c), start, end - start).ok_or_else(
+                        || SweepError::Io {
+                            action: "reading the checkpoint",
+                            path: chunk_path(partial, c),
+                            source: std::io::Error::other("it changed since the run started"),
+                        },
+                    )?
                 } else {
                     let Ok((got, outcomes)) = rx.recv() else {
                         return Ok(()); // the computing side stopped early; it reports why
                     };
                     debug_assert_eq!(got, c, "chunks arrive in order");
-                    let df = table::frame(spec.grid(), chunk_range(c).0, &outcomes).map_err(
-                        SweepError::parquet("building rows for", chunk_path(partial, c)),
-                    )?;
-                    table::write_checkpoint(&chunk_path(partial, c), &df)?;
-                    df
+                    checkpoint::write(&chunk_path(partial, c), start, &outcomes)?;
+                    outcomes
                 };
+                let df = table::frame(spec.grid(), start, &outcomes)
+                    .map_err(SweepError::parquet("building rows for", tmp))?;
                 out.write(&df)?;
             }
             out.finish()
         });
-        for c in (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains(c)) {
-            let (start, end) = chunk_range(c);
-            let outcomes = pool.install(|| compute_on_pool(spec, start, end, progress));
-            computed += end - start;
-            if tx.send((c, outcomes)).is_err() {
-                break; // the writer failed: its error is returned below
+        // A few chunks per pool call, so that no core waits for the slowest block of each chunk.
+        let todo: Vec<u64> = (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains(c)).collect();
+        'compute: for window in todo.chunks(WINDOW_CHUNKS) {
+            let results: Vec<(u64, Vec<Integrated>)> = pool.install(|| {
+                window
+                    .par_iter()
+                    .map(|&c| {
+                        let (start, end) = chunk_range(c);
+                        (c, compute_on_pool(spec, start, end, opts.kernel, progress))
+                    })
+                    .collect()
+            });
+            for (c, outcomes) in results {
+                computed += outcomes.len() as u64;
+                if tx.send((c, outcomes)).is_err() {
+                    break 'compute; // the writer failed: its error is returned below
+                }
             }
         }
         drop(tx);
@@ -322,7 +380,7 @@ pub fn run(
 /// Every design's outcome, in id order, computed in memory on `threads` threads (no files).
 pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Integrated>, SweepError> {
     let pool = pool(threads)?;
-    Ok(pool.install(|| compute_on_pool(spec, 0, spec.grid().len(), &NoProgress)))
+    Ok(pool.install(|| compute_on_pool(spec, 0, spec.grid().len(), Kernel::Batched, &NoProgress)))
 }
 
 /// A pool of `threads` workers (`None`: rayon's default, all cores or `RAYON_NUM_THREADS`).
@@ -336,30 +394,51 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepErr
         .map_err(|e| SweepError::Threads { threads: threads.unwrap_or(0), reason: e.to_string() })
 }
 
-/// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool.
+/// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool: the one
+/// place where a sweep picks its kernel.
 pub(crate) fn compute_on_pool(
     spec: &Spec,
     start: u64,
     end: u64,
+    kernel: Kernel,
     progress: &dyn Progress,
 ) -> Vec<Integrated> {
-    let blocks = (end - start).div_ceil(BLOCK);
+    let threads = rayon::current_num_threads() as u64;
+    let block = ((end - start) / (8 * threads)).clamp(MIN_BLOCK, BLOCK);
+    let blocks = (end - start).div_ceil(block);
     let parts: Vec<Vec<Integrated>> = (0..blocks)
         .into_par_iter()
         .map(|b| {
-            let lo = start + b * BLOCK;
-            let hi = (lo + BLOCK).min(end);
-            let v: Vec<Integrated> = (lo..hi)
-                .map(|id| {
-                    // Every design was validated when the spec was parsed.
-                    let design =
-                        spec.grid().params(id).validate().expect("validated in Spec::parse");
-                    integrate(&design)
-                })
+            let lo = start + b * block;
+            let hi = (lo + block).min(end);
+            // Every design was validated when the spec was parsed.
+            let designs: Vec<Design> = (lo..hi)
+                .map(|id| spec.grid().params(id).validate().expect("validated in Spec::parse"))
                 .collect();
+            let v = compute_block(&designs, kernel);
             progress.advance(hi - lo);
             v
         })
         .collect();
     parts.into_iter().flatten().collect()
+}
+
+/// One block of designs by `kernel`: the Euler designs batched, any adaptive ones one by one.
+fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrated> {
+    let euler = |d: &Design| d.params().integrator == Integrator::Euler;
+    if kernel == Kernel::Scalar || !designs.iter().any(euler) {
+        return designs.iter().map(integrate).collect();
+    }
+    let batch: Vec<Design> = designs.iter().copied().filter(euler).collect();
+    let mut batched = simulate_batch(&batch).into_iter();
+    designs
+        .iter()
+        .map(|d| match euler(d) {
+            true => {
+                let outcome = batched.next().expect("one outcome per Euler design");
+                Integrated { outcome, rhs_evals: outcome.steps }
+            }
+            false => integrate(d),
+        })
+        .collect()
 }

@@ -211,23 +211,6 @@ pub fn commit(tmp: &Path, path: &Path) -> Result<(), SweepError> {
     std::fs::rename(tmp, path).map_err(SweepError::io("renaming into place", path))
 }
 
-/// Writes a checkpoint chunk: atomic against a killed process (temporary file, then rename), but
-/// not synced to disk; a resume re-reads each chunk's footer and recomputes one that did not
-/// survive an OS crash.
-pub fn write_checkpoint(path: &Path, df: &DataFrame) -> Result<(), SweepError> {
-    let tmp = tmp_path(path);
-    let result = (|| {
-        let mut w = TableWriter::create(&tmp, df.schema(), Vec::new())?;
-        w.write(df)?;
-        w.finish()?;
-        std::fs::rename(&tmp, path).map_err(SweepError::io("renaming into place", path))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
 /// The temporary sibling of `path` used while writing it: `.NAME.tmp`.
 pub fn tmp_path(path: &Path) -> std::path::PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();

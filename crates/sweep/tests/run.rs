@@ -6,7 +6,7 @@ use std::path::Path;
 
 use csea_dynamics::{Params, Status, Transmission, simulate};
 use csea_sweep::run::CHUNK_DESIGNS;
-use csea_sweep::{Engine, NoProgress, RunOptions, Shard, Spec, SweepError, merge, run};
+use csea_sweep::{Engine, Kernel, NoProgress, RunOptions, Shard, Spec, SweepError, merge, run};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
 
@@ -45,6 +45,11 @@ fn files_are_identical_whatever_the_thread_count_or_sharding() {
     run(&s, &two, &opts(2), &engine(), &NoProgress).unwrap();
     let bytes = fs::read(&one).unwrap();
     assert_eq!(bytes, fs::read(&two).unwrap(), "1 vs 2 threads");
+    // The scalar reference kernel writes the same file, byte for byte.
+    let scalar = dir.path().join("scalar.parquet");
+    let o = RunOptions { kernel: Kernel::Scalar, ..opts(2) };
+    run(&s, &scalar, &o, &engine(), &NoProgress).unwrap();
+    assert_eq!(bytes, fs::read(&scalar).unwrap(), "batched vs scalar kernel");
 
     for n in [2, 3, 5] {
         let shards = dir.path().join(format!("shards{n}"));

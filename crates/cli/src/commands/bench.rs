@@ -2,8 +2,9 @@
 //! writing, progress and bookkeeping in a whole sweep of many designs.
 
 use anyhow::Result;
+use csea_sweep::Kernel;
 use csea_sweep::Spec;
-use csea_sweep::bench::{Accuracy, Timing, accuracy, compute_only, full_run};
+use csea_sweep::bench::{Accuracy, Timing, accuracy, compute_only, divider_floor_ns, full_run};
 
 /// The shipped Fig. 5 sweep file.
 const FIG5: &str = include_str!("../../../../sweeps/fig5.toml");
@@ -118,48 +119,92 @@ pub fn equal_accuracy(target: f64, stride: usize) -> Result<()> {
 }
 
 pub fn bench(large: u64, repeat: usize) -> Result<()> {
-    println!("csea bench on {} (csea {})", machine(), env!("CARGO_PKG_VERSION"));
+    let level = csea_dynamics::SimdLevel::detect();
+    println!(
+        "csea bench on {} (csea {}; batched kernel: {}, {} lanes)",
+        machine(),
+        env!("CARGO_PKG_VERSION"),
+        level.as_str(),
+        level.lanes()
+    );
     let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
-    let best = |threads: Option<usize>, spec: &Spec| -> Result<Timing> {
+    let best = |threads: Option<usize>, spec: &Spec, kernel: Kernel| -> Result<Timing> {
+        // Each measurement repeats the grid until it has run for at least 0.3 s, so a grid
+        // that takes milliseconds is not timed by the clock's and the scheduler's noise.
+        let first = compute_only(spec, threads, kernel)?;
+        let passes = (0.3 / first.seconds.max(1e-6)).ceil().clamp(1.0, 1000.0) as u64;
         let mut best: Option<Timing> = None;
         for _ in 0..repeat.max(1) {
-            let t = compute_only(spec, threads)?;
+            let mut t = Timing { designs: 0, seconds: 0.0, steps: 0 };
+            for _ in 0..passes {
+                let p = compute_only(spec, threads, kernel)?;
+                t = Timing {
+                    designs: t.designs + p.designs,
+                    seconds: t.seconds + p.seconds,
+                    steps: t.steps + p.steps,
+                };
+            }
             if best.is_none_or(|b| t.seconds < b.seconds) {
                 best = Some(t);
             }
         }
         Ok(best.expect("at least one repeat"))
     };
-    println!("Fig. 5 grid ({} designs), compute only, best of {repeat}:", fig5.grid().len());
-    let one = best(Some(1), &fig5)?;
-    let all = best(None, &fig5)?;
-    line("1 thread", &one);
-    line(&format!("all threads ({})", rayon_threads()), &all);
-    println!("  thread scaling                     {:.2}x", one.seconds / all.seconds);
+    let threads = rayon_threads();
+    println!(
+        "Fig. 5 grid ({} designs, repeated to >= 0.3 s per measurement), compute only, best of {repeat}:",
+        fig5.grid().len()
+    );
+    let s1 = best(Some(1), &fig5, Kernel::Scalar)?;
+    let b1 = best(Some(1), &fig5, Kernel::Batched)?;
+    let sa = best(None, &fig5, Kernel::Scalar)?;
+    let ba = best(None, &fig5, Kernel::Batched)?;
+    line("scalar, 1 thread", &s1);
+    line("batched, 1 thread", &b1);
+    line(&format!("scalar, all threads ({threads})"), &sa);
+    line(&format!("batched, all threads ({threads})"), &ba);
+    let ratio = |a: &Timing, b: &Timing| a.designs_per_second() / b.designs_per_second();
+    println!("  batched / scalar, 1 thread         {:.2}x", ratio(&b1, &s1));
+    println!("  batched / scalar, all threads      {:.2}x", ratio(&ba, &sa));
+    println!("  thread scaling, scalar             {:.2}x", ratio(&sa, &s1));
+    println!("  thread scaling, batched            {:.2}x", ratio(&ba, &b1));
+    let floor = divider_floor_ns();
+    println!(
+        "  divider-bound floor ({}, 1 thread) {floor:>6.2} ns/step: one sqrt and two divisions \
+         per design-step, nothing else; batched reaches {:.0}% of it",
+        level.as_str(),
+        100.0 * floor / b1.ns_per_step()
+    );
 
     if large > 0 {
         let k = 1000.min(large.div_ceil(2)).max(1);
         let m = large.div_ceil(2 * k).max(1);
         let spec = Spec::parse("bench", &large_spec(m, k))?;
-        println!("Whole sweep of {} designs (Fig. 5 ranges), all threads:", spec.grid().len());
-        let compute = compute_only(&spec, None)?;
+        println!("Grid of {} designs (Fig. 5 ranges), all threads:", spec.grid().len());
         let dir = tempfile_dir()?;
         let out = dir.join("bench.parquet");
-        let full = full_run(&spec, &out, None)?;
-        let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+        let mut sweeps = Vec::new();
+        for kernel in [Kernel::Scalar, Kernel::Batched] {
+            let compute = compute_only(&spec, None, kernel)?;
+            let full = full_run(&spec, &out, None, kernel)?;
+            let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+            line(&format!("{}, compute only", kernel.as_str()), &compute);
+            println!(
+                "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
+                 writing and bookkeeping {:+.1}% of the compute)",
+                format!("{}, whole csea sweep", kernel.as_str()),
+                full.designs,
+                full.seconds,
+                full.designs_per_second(),
+                size as f64 / 1e6,
+                100.0 * (full.seconds - compute.seconds) / compute.seconds
+            );
+            sweeps.push(full);
+        }
         let _ = std::fs::remove_dir_all(&dir);
-        line("compute only", &compute);
         println!(
-            "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet)",
-            "csea sweep (write, progress, resume)",
-            full.designs,
-            full.seconds,
-            full.designs_per_second(),
-            size as f64 / 1e6
-        );
-        println!(
-            "  writing, progress and bookkeeping  {:+.1}% of the compute time",
-            100.0 * (full.seconds - compute.seconds) / compute.seconds
+            "  whole sweep, batched / scalar      {:.2}x",
+            sweeps[0].seconds / sweeps[1].seconds
         );
     }
     Ok(())

@@ -23,9 +23,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Kinematic { out, points, set, force } => {
             single::kinematic(&params_from(&set, Params::default())?, points, &out, force)
         }
-        Command::Sweep { spec, out, threads, resume, force, shard, quiet } => {
-            sweep::sweep(&spec, out, threads, resume, force, shard.as_deref(), quiet)
-        }
+        Command::Sweep(args) => sweep::sweep(&args),
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
         Command::Fit { results, model, y, json, out, force } => {

@@ -9,9 +9,10 @@ use std::time::Instant;
 use anyhow::Result;
 use csea_sweep::info::info as read_info;
 use csea_sweep::table::keys;
-use csea_sweep::{Engine, Progress, RunOptions, Shard, Spec};
+use csea_sweep::{Engine, Kernel, Progress, RunOptions, Shard, Spec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::args::{KernelArg, SweepArgs};
 use crate::output::InputError;
 
 /// The engine that is running: this binary's version and the commit it was built from.
@@ -79,17 +80,11 @@ impl Progress for Lines {
     }
 }
 
-pub fn sweep(
-    spec_path: &Path,
-    out: Option<PathBuf>,
-    threads: Option<usize>,
-    resume: bool,
-    force: bool,
-    shard: Option<&str>,
-    quiet: bool,
-) -> Result<()> {
-    let spec = Spec::read(spec_path)?;
-    let shard = shard.map(Shard::parse).transpose()?;
+pub fn sweep(args: &SweepArgs) -> Result<()> {
+    let SweepArgs { ref spec, ref out, threads, resume, force, ref shard, quiet, kernel } = *args;
+    let spec = Spec::read(spec)?;
+    let shard = shard.as_deref().map(Shard::parse).transpose()?;
+    let out = out.clone();
     if threads == Some(0) {
         return Err(InputError(
             "--threads 0: give at least 1 (or leave it out for all cores)".into(),
@@ -113,7 +108,11 @@ pub fn sweep(
         ))
         .into());
     }
-    let opts = RunOptions { threads, resume, force, shard };
+    let kernel = match kernel {
+        KernelArg::Batched => Kernel::Batched,
+        KernelArg::Scalar => Kernel::Scalar,
+    };
+    let opts = RunOptions { threads, resume, force, shard, kernel };
     let started = Instant::now();
     let summary = if !quiet && std::io::stderr().is_terminal() {
         let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());

@@ -1,0 +1,423 @@
+//! Many Euler strokes at once: the scheme of [`crate::stroke`] advanced in lockstep over a block of
+//! designs held in SIMD lanes.
+//!
+//! Each lane carries one design: its constants and its state (x_u, v_u, x_b, v_b and the running
+//! maxima). Every step applies, lane by lane, exactly the operations of the scalar kernel
+//! ([`crate::simulate`]) in the same order — eqs. 1–4 and 11, the contact rule, the semi-implicit
+//! update, the hard stop, the ground, the maxima — written without branches (selects), so the
+//! compiler turns the loop over lanes into vector instructions. IEEE 754 makes each of those
+//! operations (+, −, ×, ÷, √, min, max, compare) correctly rounded per lane, and Rust never fuses a
+//! multiply and an add on its own, so every lane's numbers are bit for bit the scalar kernel's.
+//!
+//! A lane whose design lifts off (or runs out of steps) is written out and refilled with the next
+//! design at once, so lanes never idle while the slowest design of a block runs on; only the last
+//! few designs of a call share their block with idle lanes.
+//!
+//! The width is chosen at run time: 32 lanes of AVX-512 (four 8-wide registers per quantity, enough
+//! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 16 lanes of
+//! AVX2, or 8 lanes of the baseline (SSE2 on x86-64), each compiled from the same source with
+//! `#[target_feature]`. No special build flags are needed; a machine without AVX2 runs the
+//! baseline.
+
+use crate::params::{Design, Transmission};
+use crate::stroke::{LiftOff, Outcome, Status};
+
+/// The instruction set a batched call runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SimdLevel {
+    /// 8 lanes with the target's baseline vectors (SSE2 on x86-64, NEON on aarch64).
+    Baseline,
+    /// 16 lanes of AVX2 (4 f64 per register).
+    Avx2,
+    /// 32 lanes of AVX-512F (8 f64 per register).
+    Avx512,
+}
+
+impl SimdLevel {
+    /// The best level this CPU supports.
+    pub fn detect() -> SimdLevel {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return SimdLevel::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return SimdLevel::Avx2;
+            }
+        }
+        SimdLevel::Baseline
+    }
+
+    /// Whether this CPU can run the level.
+    pub fn supported(self) -> bool {
+        match self {
+            SimdLevel::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// Designs advanced side by side.
+    pub fn lanes(self) -> usize {
+        match self {
+            SimdLevel::Baseline => 8,
+            SimdLevel::Avx2 => 16,
+            SimdLevel::Avx512 => 32,
+        }
+    }
+
+    /// `baseline`, `avx2` or `avx512`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SimdLevel::Baseline => "baseline",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+}
+
+/// Euler strokes of `designs` on the best SIMD level of this CPU: `simulate_batch(ds)[i] ==
+/// simulate(&ds[i])` for every i, bit for bit. Like [`crate::simulate`], it ignores the
+/// `integrator` parameter.
+pub fn simulate_batch(designs: &[Design]) -> Vec<Outcome> {
+    simulate_batch_on(SimdLevel::detect(), designs)
+}
+
+/// [`simulate_batch`] on a given level; a level this CPU lacks falls back to the baseline.
+pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
+    let mut out =
+        vec![Outcome { status: Status::NoLiftOff, steps: 0, lift_off: None }; designs.len()];
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 if level.supported() => {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            unsafe { run_avx512(designs, &mut out) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 | SimdLevel::Avx512 if SimdLevel::Avx2.supported() => {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { run_avx2(designs, &mut out) }
+        }
+        _ => run_both::<8>(designs, &mut out),
+    }
+    out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {
+    run_both::<32>(designs, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
+    run_both::<16>(designs, out)
+}
+
+/// The SEA designs and the CVT designs in blocks of their own: an SEA lane needs no square root and
+/// no division (x_in = x_out and F_out = F_in/1 = F_in exactly), so SEA blocks skip them.
+#[inline(always)]
+fn run_both<const L: usize>(designs: &[Design], out: &mut [Outcome]) {
+    let (sea, cvt): (Vec<usize>, Vec<usize>) =
+        (0..designs.len()).partition(|&i| designs[i].params().transmission == Transmission::Sea);
+    run::<L, false>(designs, &sea, out);
+    run::<L, true>(designs, &cvt, out);
+}
+
+/// No design: the slot of an idle lane.
+const IDLE: usize = usize::MAX;
+
+/// `L` designs side by side, structure of arrays: lane j of every field belongs to one design.
+struct Lanes<const L: usize> {
+    // Constants of each lane's design (as the scalar kernel's `Model` holds them).
+    g0: [f64; L],
+    g0_sq: [f64; L],
+    two_r: [f64; L],
+    k: [f64; L],
+    f0: [f64; L],
+    km: [f64; L],
+    m2_g: [f64; L],
+    inv_m2: [f64; L],
+    inv_m: [f64; L],
+    g: [f64; L],
+    dt: [f64; L],
+    x_max: [f64; L],
+    n: [u64; L],
+    // State.
+    x_u: [f64; L],
+    v_u: [f64; L],
+    x_b: [f64; L],
+    v_b: [f64; L],
+    v_max: [f64; L],
+    peak_force: [f64; L],
+    peak_vu: [f64; L],
+    steps: [u64; L],
+    lifted: [bool; L],
+    /// Index of the design in lane j, or [`IDLE`].
+    slot: [usize; L],
+}
+
+impl<const L: usize> Lanes<L> {
+    fn new(template: &Design) -> Self {
+        let mut lanes = Lanes {
+            g0: [0.0; L],
+            g0_sq: [0.0; L],
+            two_r: [0.0; L],
+            k: [0.0; L],
+            f0: [0.0; L],
+            km: [0.0; L],
+            m2_g: [0.0; L],
+            inv_m2: [0.0; L],
+            inv_m: [0.0; L],
+            g: [0.0; L],
+            dt: [0.0; L],
+            x_max: [0.0; L],
+            n: [0; L],
+            x_u: [0.0; L],
+            v_u: [0.0; L],
+            x_b: [0.0; L],
+            v_b: [0.0; L],
+            v_max: [0.0; L],
+            peak_force: [0.0; L],
+            peak_vu: [0.0; L],
+            steps: [0; L],
+            lifted: [false; L],
+            slot: [IDLE; L],
+        };
+        for j in 0..L {
+            lanes.load(j, template, IDLE);
+        }
+        lanes
+    }
+
+    /// Puts design `d` (index `slot`, or [`IDLE`] to keep the lane busy on a copy that is never
+    /// written out) into lane j, at rest on the ground.
+    #[inline]
+    fn load(&mut self, j: usize, d: &Design, slot: usize) {
+        let p = d.params();
+        self.g0[j] = p.g0;
+        // The scalar kernel computes g0·g0, 2·r and m2·g each step from the same operands: the
+        // same correctly rounded products, computed once here.
+        self.g0_sq[j] = p.g0 * p.g0;
+        self.two_r[j] = 2.0 * p.r;
+        self.k[j] = p.spring_k;
+        self.f0[j] = p.stall_force;
+        self.km[j] = p.km;
+        self.m2_g[j] = p.m2 * p.gravity;
+        self.inv_m2[j] = 1.0 / p.m2;
+        self.inv_m[j] = 1.0 / p.body_mass;
+        self.g[j] = p.gravity;
+        self.dt[j] = p.dt;
+        self.x_max[j] = p.stroke;
+        self.n[j] = if slot == IDLE { u64::MAX } else { d.max_steps() };
+        self.x_u[j] = 0.0;
+        self.v_u[j] = 0.0;
+        self.x_b[j] = 0.0;
+        self.v_b[j] = 0.0;
+        self.v_max[j] = 0.0;
+        self.peak_force[j] = 0.0;
+        self.peak_vu[j] = 0.0;
+        self.steps[j] = 0;
+        self.lifted[j] = false;
+        self.slot[j] = slot;
+    }
+
+    /// One Euler step of every lane (the numbered steps of [`crate::stroke`]); true if some lane
+    /// lifted off or took its last step. `CVT`: whether the lanes hold CVT designs (all of them) or
+    /// SEA designs (all of them).
+    #[inline(always)]
+    fn step<const CVT: bool>(&mut self) -> bool {
+        let mut any = false;
+        for j in 0..L {
+            let (x_u, v_u, x_b, v_b) = (self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]);
+            // 1. Gearing (eq. 4 inverted, see `transmission::gearing`; SEA: x_in = x_out, Gr = 1),
+            //    spring force (eq. 1), output force (eq. 4), actuator force (eq. 11), accelerations.
+            let (f_in, f_out) = if CVT {
+                let s = (self.g0_sq[j] - self.two_r[j] * x_b).sqrt();
+                let x_in = 2.0 * x_b / (self.g0[j] + s);
+                let f_in = self.k[j] * (x_u - x_in);
+                (f_in, f_in / s)
+            } else {
+                let f_in = self.k[j] * (x_u - x_b);
+                (f_in, f_in)
+            };
+            let f_act = self.f0[j] - self.km[j] * v_u;
+            let a_u = (f_act - f_in - self.m2_g[j]) * self.inv_m2[j];
+            let a_body = f_out * self.inv_m[j] - self.g[j];
+            // Ground contact: resting on the ground and pushed into it.
+            let rest = (x_b <= 0.0) & (v_b <= 0.0) & (a_body < 0.0);
+            let a_body = if rest { 0.0 } else { a_body };
+            let v_b = if rest { 0.0 } else { v_b };
+            let peak_force = self.peak_force[j].max(f_out);
+            // 2. Semi-implicit Euler.
+            let dt = self.dt[j];
+            let v_u = v_u + a_u * dt;
+            let x_u = x_u + v_u * dt;
+            let v_b = v_b + a_body * dt;
+            let x_b = x_b + v_b * dt;
+            // 3. Hard stop.
+            let x_max = self.x_max[j];
+            let hit = x_u >= x_max;
+            let x_u = if hit { x_max } else { x_u };
+            let v_u = if hit { v_u.min(0.0) } else { v_u };
+            // 4. Ground.
+            let x_b = x_b.max(0.0);
+            // 5. Maxima; 6. lift-off.
+            self.v_max[j] = self.v_max[j].max(v_b);
+            self.peak_vu[j] = self.peak_vu[j].max(v_u);
+            self.peak_force[j] = peak_force;
+            self.x_u[j] = x_u;
+            self.v_u[j] = v_u;
+            self.x_b[j] = x_b;
+            self.v_b[j] = v_b;
+            let steps = self.steps[j] + 1;
+            self.steps[j] = steps;
+            let lifted = x_b >= x_max;
+            self.lifted[j] = lifted;
+            any |= lifted | (steps == self.n[j]);
+        }
+        any
+    }
+
+    /// The outcome of lane j, finished (lifted off or out of steps): as the scalar kernel builds it.
+    fn outcome(&self, j: usize) -> Outcome {
+        let steps = self.steps[j];
+        if self.lifted[j] {
+            let v_max = self.v_max[j];
+            return Outcome {
+                status: Status::LiftOff,
+                steps,
+                lift_off: Some(LiftOff {
+                    v_max,
+                    t_liftoff: steps as f64 * self.dt[j],
+                    height: v_max * v_max / (2.0 * self.g[j]),
+                    peak_output_force: self.peak_force[j],
+                    peak_actuator_velocity: self.peak_vu[j],
+                }),
+            };
+        }
+        let finite =
+            [self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]].iter().all(|x| x.is_finite());
+        Outcome {
+            status: if finite { Status::NoLiftOff } else { Status::Diverged },
+            steps,
+            lift_off: None,
+        }
+    }
+}
+
+/// The lane loop over the designs `order` (all SEA or all CVT, as `CVT` says): fill L lanes, step,
+/// write out and refill finished lanes, until all are idle.
+#[inline(always)]
+fn run<const L: usize, const CVT: bool>(designs: &[Design], order: &[usize], out: &mut [Outcome]) {
+    let Some(&first) = order.first() else { return };
+    let mut lanes = Lanes::<L>::new(&designs[first]);
+    let mut next = 0;
+    let mut active = 0;
+    for j in 0..L {
+        if let Some(i) = take(designs, order, out, &mut next) {
+            lanes.load(j, &designs[i], i);
+            active += 1;
+        }
+    }
+    while active > 0 {
+        if !lanes.step::<CVT>() {
+            continue;
+        }
+        for j in 0..L {
+            let finished = lanes.lifted[j] || lanes.steps[j] == lanes.n[j];
+            if !finished {
+                continue;
+            }
+            let slot = lanes.slot[j];
+            if slot == IDLE {
+                lanes.load(j, &designs[first], IDLE); // an idle copy lifted off: restart it
+                continue;
+            }
+            out[slot] = lanes.outcome(j);
+            match take(designs, order, out, &mut next) {
+                Some(i) => lanes.load(j, &designs[i], i),
+                None => {
+                    lanes.load(j, &designs[slot], IDLE);
+                    active -= 1;
+                }
+            }
+        }
+    }
+}
+
+/// The next design to load, from `*next` on; designs with no steps at all (N = 0) are finished on
+/// the way, at rest, as the scalar kernel's empty loop leaves them.
+fn take(
+    designs: &[Design],
+    order: &[usize],
+    out: &mut [Outcome],
+    next: &mut usize,
+) -> Option<usize> {
+    while *next < order.len() {
+        let i = order[*next];
+        *next += 1;
+        if designs[i].max_steps() == 0 {
+            out[i] = crate::simulate(&designs[i]);
+        } else {
+            return Some(i);
+        }
+    }
+    None
+}
+
+/// Lanes of the divider probe: enough independent chains to keep the divider busy at any width.
+const PROBE_LANES: usize = 64;
+
+/// The divider work of `iters` Euler steps of [`PROBE_LANES`] designs with nothing else: per lane
+/// and iteration one square root and two divisions (what a CVT step needs), in independent
+/// chains, on `level`. Timing it gives the divider-bound floor of the batched kernel in ns per
+/// design-step. Returns a checksum so the work cannot be optimised away.
+pub fn divider_probe(level: SimdLevel, iters: u64) -> (f64, usize) {
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 if level.supported() => {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            (unsafe { probe_avx512(iters) }, PROBE_LANES)
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 | SimdLevel::Avx512 if SimdLevel::Avx2.supported() => {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            (unsafe { probe_avx2(iters) }, PROBE_LANES)
+        }
+        _ => (probe(iters), PROBE_LANES),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn probe_avx512(iters: u64) -> f64 {
+    probe(iters)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn probe_avx2(iters: u64) -> f64 {
+    probe(iters)
+}
+
+#[inline(always)]
+fn probe(iters: u64) -> f64 {
+    let mut x = [1.0f64; PROBE_LANES];
+    for (j, v) in x.iter_mut().enumerate() {
+        *v += j as f64 * 1e-3;
+    }
+    for _ in 0..iters {
+        for v in x.iter_mut() {
+            let s = (*v + 1.0).sqrt();
+            let q = 2.0 / (s + 1.0);
+            *v = (q + 1.0) / s;
+        }
+    }
+    x.iter().sum()
+}
