@@ -61,7 +61,7 @@ impl SimdLevel {
         }
     }
 
-    /// Designs advanced side by side.
+    /// C-SEA designs advanced side by side (SEA designs: half as many).
     pub fn lanes(self) -> usize {
         match self {
             SimdLevel::Baseline => 8,
@@ -102,7 +102,7 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
             // SAFETY: the CPU supports AVX2 (checked just above).
             unsafe { run_avx2(designs, &mut out) }
         }
-        _ => run_both::<8>(designs, &mut out),
+        _ => run_both::<8, 4>(designs, &mut out),
     }
     out
 }
@@ -110,22 +110,24 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<32>(designs, out)
+    run_both::<32, 16>(designs, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<16>(designs, out)
+    run_both::<16, 8>(designs, out)
 }
 
 /// The SEA designs and the CVT designs in blocks of their own: an SEA lane needs no square root and
-/// no division (x_in = x_out and F_out = F_in/1 = F_in exactly), so SEA blocks skip them.
+/// no division (x_in = x_out and F_out = F_in/1 = F_in exactly), so SEA blocks skip them. `L` lanes
+/// for CVT designs, whose steps wait on the divider; `S` for SEA designs, whose steps are short
+/// (half as many measured fastest on AVX-512: more lanes only add bookkeeping there).
 #[inline(always)]
-fn run_both<const L: usize>(designs: &[Design], out: &mut [Outcome]) {
+fn run_both<const L: usize, const S: usize>(designs: &[Design], out: &mut [Outcome]) {
     let (sea, cvt): (Vec<usize>, Vec<usize>) =
         (0..designs.len()).partition(|&i| designs[i].params().transmission == Transmission::Sea);
-    run::<L, false>(designs, &sea, out);
+    run::<S, false>(designs, &sea, out);
     run::<L, true>(designs, &cvt, out);
 }
 

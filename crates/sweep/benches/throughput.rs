@@ -22,12 +22,12 @@ const FIG5: &str = include_str!("../../../sweeps/fig5.toml");
 #[divan::bench(args = [1, 2], sample_count = 10, sample_size = 1)]
 fn fig5_grid_scalar(threads: usize) -> u64 {
     let spec = Spec::parse("fig5.toml", FIG5).unwrap();
-    compute_only(&spec, Some(threads), Kernel::Scalar).unwrap().steps
+    compute_only(&spec, Some(threads), Kernel::Scalar, 1).unwrap().steps
 }
 
 /// The same with the batched SIMD kernel (the sweep's default).
 #[divan::bench(args = [1, 2], sample_count = 10, sample_size = 1)]
 fn fig5_grid_batched(threads: usize) -> u64 {
     let spec = Spec::parse("fig5.toml", FIG5).unwrap();
-    compute_only(&spec, Some(threads), Kernel::Batched).unwrap().steps
+    compute_only(&spec, Some(threads), Kernel::Batched, 1).unwrap().steps
 }

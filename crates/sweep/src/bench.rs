@@ -29,25 +29,27 @@ impl Timing {
     }
 }
 
-/// Computes every design of `spec` chunk by chunk on `threads` threads with `kernel`, keeping
-/// nothing.
+/// Computes every design of `spec` `passes` times, window by window as `run` does, on one pool of
+/// `threads` threads with `kernel`, keeping nothing.
 pub fn compute_only(
     spec: &Spec,
     threads: Option<usize>,
     kernel: Kernel,
+    passes: u64,
 ) -> Result<Timing, SweepError> {
     let pool = pool(threads)?;
     let n = spec.grid().len();
+    let window = CHUNK_DESIGNS * WINDOW_CHUNKS as u64;
     let t0 = Instant::now();
     let mut steps = 0;
-    // As `run` does: a window of chunks per call into the pool.
-    let window = CHUNK_DESIGNS * WINDOW_CHUNKS as u64;
-    for start in (0..n).step_by(window as usize) {
-        let end = (start + window).min(n);
-        let outcomes = pool.install(|| compute_on_pool(spec, start, end, kernel, &NoProgress));
-        steps += outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
+    for _ in 0..passes.max(1) {
+        for start in (0..n).step_by(window as usize) {
+            let end = (start + window).min(n);
+            let outcomes = pool.install(|| compute_on_pool(spec, start, end, kernel, &NoProgress));
+            steps += outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
+        }
     }
-    Ok(Timing { designs: n, seconds: t0.elapsed().as_secs_f64(), steps })
+    Ok(Timing { designs: n * passes.max(1), seconds: t0.elapsed().as_secs_f64(), steps })
 }
 
 /// A whole `run` of `spec` into `out` (replaced), on `threads` threads with `kernel`.

@@ -131,19 +131,11 @@ pub fn bench(large: u64, repeat: usize) -> Result<()> {
     let best = |threads: Option<usize>, spec: &Spec, kernel: Kernel| -> Result<Timing> {
         // Each measurement repeats the grid until it has run for at least 0.3 s, so a grid
         // that takes milliseconds is not timed by the clock's and the scheduler's noise.
-        let first = compute_only(spec, threads, kernel)?;
+        let first = compute_only(spec, threads, kernel, 1)?;
         let passes = (0.3 / first.seconds.max(1e-6)).ceil().clamp(1.0, 1000.0) as u64;
         let mut best: Option<Timing> = None;
         for _ in 0..repeat.max(1) {
-            let mut t = Timing { designs: 0, seconds: 0.0, steps: 0 };
-            for _ in 0..passes {
-                let p = compute_only(spec, threads, kernel)?;
-                t = Timing {
-                    designs: t.designs + p.designs,
-                    seconds: t.seconds + p.seconds,
-                    steps: t.steps + p.steps,
-                };
-            }
+            let t = compute_only(spec, threads, kernel, passes)?;
             if best.is_none_or(|b| t.seconds < b.seconds) {
                 best = Some(t);
             }
@@ -170,10 +162,9 @@ pub fn bench(large: u64, repeat: usize) -> Result<()> {
     println!("  thread scaling, batched            {:.2}x", ratio(&ba, &b1));
     let floor = divider_floor_ns();
     println!(
-        "  divider-bound floor ({}, 1 thread) {floor:>6.2} ns/step: one sqrt and two divisions \
-         per design-step, nothing else; batched reaches {:.0}% of it",
-        level.as_str(),
-        100.0 * floor / b1.ns_per_step()
+        "  divider-bound floor of a C-SEA step {floor:.2} ns/step ({}, 1 thread: one sqrt and two \
+         divisions, nothing else; SEA steps need neither)",
+        level.as_str()
     );
 
     if large > 0 {
@@ -185,7 +176,7 @@ pub fn bench(large: u64, repeat: usize) -> Result<()> {
         let out = dir.join("bench.parquet");
         let mut sweeps = Vec::new();
         for kernel in [Kernel::Scalar, Kernel::Batched] {
-            let compute = compute_only(&spec, None, kernel)?;
+            let compute = compute_only(&spec, None, kernel, 1)?;
             let full = full_run(&spec, &out, None, kernel)?;
             let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
             line(&format!("{}, compute only", kernel.as_str()), &compute);
