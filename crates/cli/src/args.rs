@@ -74,6 +74,9 @@ pub enum Command {
     },
     /// Run a grid sweep from a sweep file and write its results as parquet.
     Sweep(SweepArgs),
+    /// Write (and with --submit, submit) a SLURM job array that runs a sweep in shards, and a
+    /// dependent job that merges them.
+    Slurm(SlurmArgs),
     /// Merge the shard files in a directory into one results file.
     Merge {
         /// Directory holding the shard files.
@@ -156,8 +159,10 @@ pub struct SweepArgs {
     /// Replace an existing output and any checkpoints.
     #[arg(long)]
     pub force: bool,
-    /// Compute only shard I of N (0 <= I < N) into the directory given by --out.
-    #[arg(long, value_name = "I/N")]
+    /// Compute only shard I of N (0 <= I < N) into the directory given by --out; `slurm` takes
+    /// I and N from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT (`slurm/N`: N fixed), and the
+    /// threads from SLURM_CPUS_PER_TASK.
+    #[arg(long, value_name = "I/N|slurm|slurm/N")]
     pub shard: Option<String>,
     /// No progress bar; a final summary line only.
     #[arg(long)]
@@ -166,6 +171,35 @@ pub struct SweepArgs {
     /// reference). The results are the same bit for bit.
     #[arg(long, value_enum, default_value_t = KernelArg::Batched)]
     pub kernel: KernelArg,
+}
+
+/// `csea slurm`'s arguments.
+#[derive(Debug, Args)]
+pub struct SlurmArgs {
+    /// The sweep file (TOML; see sweeps/). It is copied into the run directory.
+    pub spec: PathBuf,
+    /// Array tasks, one shard each (at most the grid's number of 8192-design chunks).
+    #[arg(long)]
+    pub tasks: u64,
+    /// SLURM partition (default: the cluster's default partition).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task, in a SLURM time format such as 30, 2:00:00 or 1-00:00:00.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task: each task's sweep runs this many threads.
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: u64,
+    /// The run directory: scripts, shards, logs and the merged results (default
+    /// results/<name>.slurm).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Submit the array and the merge job with sbatch.
+    #[arg(long)]
+    pub submit: bool,
+    /// Rewrite the scripts of an existing run directory (its shards are kept).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The Euler kernel of a sweep.

@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod checkpoint;
+pub mod cluster;
 mod error;
 pub mod grid;
 pub mod info;

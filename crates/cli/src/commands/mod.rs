@@ -5,6 +5,7 @@ mod bench;
 mod fit;
 mod reproduce;
 mod single;
+mod slurm;
 mod sweep;
 
 use anyhow::Result;
@@ -24,6 +25,7 @@ pub fn run(cli: Cli) -> Result<()> {
             single::kinematic(&params_from(&set, Params::default())?, points, &out, force)
         }
         Command::Sweep(args) => sweep::sweep(&args),
+        Command::Slurm(args) => slurm::slurm(&args),
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
         Command::Fit { results, model, y, json, out, force } => {

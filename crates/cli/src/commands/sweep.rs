@@ -9,7 +9,7 @@ use std::time::Instant;
 use anyhow::Result;
 use csea_sweep::info::info as read_info;
 use csea_sweep::table::keys;
-use csea_sweep::{Engine, Kernel, Progress, RunOptions, Shard, Spec};
+use csea_sweep::{Engine, Kernel, Progress, RunOptions, Shard, Spec, cluster};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::args::{KernelArg, SweepArgs};
@@ -81,9 +81,28 @@ impl Progress for Lines {
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
-    let SweepArgs { ref spec, ref out, threads, resume, force, ref shard, quiet, kernel } = *args;
+    let SweepArgs { ref spec, ref out, mut threads, resume, force, ref shard, quiet, kernel } =
+        *args;
     let spec = Spec::read(spec)?;
-    let shard = shard.as_deref().map(Shard::parse).transpose()?;
+    let env = |k: &str| std::env::var(k).ok();
+    let shard = match shard.as_deref() {
+        None => None,
+        Some("slurm") => Some(cluster::slurm_shard(env, None)?),
+        Some(text) => match text.strip_prefix("slurm/") {
+            Some(n) => {
+                let count = n.trim().parse::<u64>().map_err(|_| {
+                    InputError(format!(
+                        "--shard {text}: expected slurm/N with a whole number N >= 1"
+                    ))
+                })?;
+                Some(cluster::slurm_shard(env, Some(count))?)
+            }
+            None => Some(Shard::parse(text)?),
+        },
+    };
+    if shard.is_some() && args.shard.as_deref().is_some_and(|s| s.starts_with("slurm")) {
+        threads = threads.or(cluster::slurm_threads(env)?);
+    }
     let out = out.clone();
     if threads == Some(0) {
         return Err(InputError(
