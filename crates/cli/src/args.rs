@@ -74,6 +74,9 @@ pub enum Command {
     },
     /// Run a grid sweep from a sweep file and write its results as parquet.
     Sweep(SweepArgs),
+    /// The best CVT (G0, R) for a motor: the largest v_max, or the least peak output force at a
+    /// required v_max; for one design, every design of a sweep file, or as a Pareto front.
+    Optimize(OptimizeArgs),
     /// Write (and with --submit, submit) a SLURM job array that runs a sweep in shards, and a
     /// dependent job that merges them.
     Slurm(SlurmArgs),
@@ -124,6 +127,9 @@ pub enum Command {
         /// The Fig. 5 sweep file.
         #[arg(long, default_value = "sweeps/fig5.toml")]
         spec: PathBuf,
+        /// The grid of motors for the best-CVT section (m2 and km axes).
+        #[arg(long, default_value = "sweeps/fig5_optimize.toml")]
+        optimize_spec: PathBuf,
     },
     /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
     Bench {
@@ -171,6 +177,60 @@ pub struct SweepArgs {
     /// reference). The results are the same bit for bit.
     #[arg(long, value_enum, default_value_t = KernelArg::Batched)]
     pub kernel: KernelArg,
+}
+
+/// `csea optimize`'s arguments.
+#[derive(Debug, Args)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub design: DesignArgs,
+    /// What to optimise: `max-v` (largest v_max) or `min-peak-force` (least peak output force,
+    /// with a `v_max>=V` constraint).
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::MaxV)]
+    pub objective: ObjectiveArg,
+    /// A constraint: `v_max>=V` (m/s, the velocity `min-peak-force` must keep) or `equal-stroke`
+    /// (the paper's equal input and output stroke, R = 2·(G0 − 1)/stroke). Repeatable.
+    #[arg(long = "constraint", value_name = "C")]
+    pub constraints: Vec<String>,
+    /// Lower bound of G0 [-].
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub g0_min: f64,
+    /// Upper bound of G0 [-].
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub g0_max: f64,
+    /// Lower bound of R [1/m].
+    #[arg(long, default_value_t = -10.0, allow_negative_numbers = true)]
+    pub r_min: f64,
+    /// Upper bound of R [1/m] (default: 0.999 of g0²/(2·stroke), where the gear ratio reaches 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub r_max: Option<f64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Optimise every design of this sweep file's grid (a transmission axis is dropped: the CVT
+    /// is what is optimised) into a parquet table.
+    #[arg(long, value_name = "SPEC.toml", conflicts_with = "pareto")]
+    pub sweep: Option<PathBuf>,
+    /// The Pareto front of v_max against peak output force with N points, as CSV and a figure.
+    #[arg(long, value_name = "N")]
+    pub pareto: Option<usize>,
+    /// Output: with --sweep the parquet file (default results/<name>.optimize.parquet); with
+    /// --pareto the path stem of STEM.csv, STEM.png, STEM.svg (default results/pareto).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite existing outputs.
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads for --sweep and --pareto (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// `csea optimize --objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObjectiveArg {
+    MaxV,
+    MinPeakForce,
 }
 
 /// `csea slurm`'s arguments.

@@ -19,6 +19,8 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
             || e.is::<csea_dynamics::ParamError>()
             || e.is::<csea_sweep::SpecError>()
             || e.is::<csea_fit::FitError>()
+            || e.downcast_ref::<csea_optimize::OptimizeError>()
+                .is_some_and(|e| !matches!(e, csea_optimize::OptimizeError::Solver(_)))
             || e.downcast_ref::<csea_sweep::SweepError>().is_some_and(|e| e.is_input())
     });
     if input { 2 } else { 1 }

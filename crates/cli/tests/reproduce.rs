@@ -27,6 +27,13 @@ const FILES: &[&str] = &[
     "fit.json",
     "fig5.png",
     "fig5.svg",
+    "optimum.parquet",
+    "optimum_equal_stroke.parquet",
+    "optimum_maps.png",
+    "optimum_maps.svg",
+    "pareto_sim2.csv",
+    "pareto_sim2.png",
+    "pareto_sim2.svg",
 ];
 
 /// Decodes a PNG and returns (width, height, distinct colours, share of non-white pixels).
@@ -55,6 +62,8 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("results");
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5.toml");
+    let optimize_spec =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5_optimize.toml");
     let t0 = Instant::now();
     let o = Command::cargo_bin("csea")
         .unwrap()
@@ -63,18 +72,28 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         .arg(&out)
         .arg("--spec")
         .arg(&spec)
+        .arg("--optimize-spec")
+        .arg(&optimize_spec)
         .output()
         .unwrap();
     let secs = t0.elapsed().as_secs_f64();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(secs < 30.0, "reproduce took {secs:.1} s");
     let stages = String::from_utf8_lossy(&o.stderr);
-    assert!(stages.contains("[8/8"), "progress per stage: {stages}");
+    assert!(stages.contains("[9/9"), "progress per stage: {stages}");
 
     for f in FILES {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig5_euler_error.png"] {
+    for f in [
+        "fig2.png",
+        "fig3.png",
+        "fig4.png",
+        "fig5.png",
+        "fig5_euler_error.png",
+        "optimum_maps.png",
+        "pareto_sim2.png",
+    ] {
         let (w, h, colours, ink) = png_stats(&out.join(f));
         assert!(w >= 1000 && h >= 600, "{f}: {w}×{h}");
         assert!(colours > 20, "{f}: only {colours} colours");
@@ -100,9 +119,12 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         );
         assert!(report.contains(&row), "missing or different: {row}");
     }
-    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png"] {
+    for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png", "optimum_maps.png", "pareto_sim2.png"]
+    {
         assert!(report.contains(&format!("]({f})")), "{f} inline");
     }
+    // The best-CVT section: never worse than the paper's CVT at any motor of the map.
+    assert!(report.contains("worse than the paper's at 0 motors"), "best CVT vs the paper's");
     // The crossover: what `csea fit` computes from the same results.
     let fit = Command::cargo_bin("csea")
         .unwrap()

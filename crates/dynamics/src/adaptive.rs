@@ -5,8 +5,9 @@
 //! motion, eqs. 1–4 and 11). Its switches are events: the body leaving the ground (F_out = M·g),
 //! touching it again (x_b = 0), the actuator reaching the hard stop (x_u = x_max; its velocity is
 //! lost, as in the Euler scheme) and leaving it (net force F0 − F_in − m2·g falling below 0),
-//! lift-off (x_b = x_max), and the maxima of v_b (a_b = 0) and v_u (a_u = 0), so v_max and the
-//! peak actuator velocity are true maxima, not samples. An event is located by the Illinois
+//! lift-off (x_b = x_max), and the maxima of v_b (a_b = 0), v_u (a_u = 0) and F_out (dF_out/dt =
+//! 0), so v_max, the peak actuator velocity and the peak output force are true maxima, not
+//! samples. An event is located by the Illinois
 //! variant of regula falsi on g(y(t0 + τ)), where y(t0 + τ) is a Dormand–Prince step of size τ
 //! from the step's start, until τ is known to 1e-13 s.
 //!
@@ -87,10 +88,26 @@ impl Model {
         [dxu, dvu, dxb, dvb]
     }
 
+    /// dF_out/dt at a state, in the current mode: with v_in = v_b/Gr (eq. 2) and dGr/dt =
+    /// −R·v_b/Gr, dF_out/dt = (dF_in/dt·Gr − F_in·dGr/dt)/Gr², dF_in/dt = k·(v_u − v_in) (eq. 1).
+    fn output_force_rate(&self, y: &State, mode: Mode) -> f64 {
+        let d = self.rhs(y, mode);
+        let (vu, vb) = (d[0], d[2]);
+        match self.transmission {
+            Transmission::Sea => self.k * (vu - vb),
+            Transmission::Cvt => {
+                let gear = gearing(self.transmission, self.g0, self.r, y[2].max(0.0));
+                let (s, f_in) = (gear.gr, input_force(self.k, y[0], gear.x_in));
+                let df_in = self.k * (vu - vb / s);
+                (df_in * s + f_in * self.r * vb / s) / (s * s)
+            }
+        }
+    }
+
     /// Event functions in the current mode; each event fires when its value crosses 0 upwards.
     /// 0: leave the ground, 1: touch the ground, 2: hard stop, 3: leave the stop, 4: lift-off,
-    /// 5: maximum of v_b, 6: maximum of v_u. Inactive events are −1.
-    fn events(&self, y: &State, mode: Mode) -> [f64; 7] {
+    /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out. Inactive events are −1.
+    fn events(&self, y: &State, mode: Mode) -> [f64; EVENTS] {
         let (f_in, f_out, _) = self.forces(y);
         let (a_u, a_b) = self.accelerations(y);
         let off = -1.0;
@@ -102,9 +119,13 @@ impl Model {
             y[2] - self.x_max,
             if mode.ground { off } else { -a_b },
             if mode.stopped { off } else { -a_u },
+            -self.output_force_rate(y, mode),
         ]
     }
 }
+
+/// Number of event functions.
+const EVENTS: usize = 8;
 
 // Dormand–Prince 5(4) coefficients (the nodes c = 0, 1/5, 3/10, 4/5, 8/9, 1, 1 are implicit:
 // the right-hand side does not depend on time).
@@ -218,7 +239,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
         let g0 = model.events(&y, mode);
         let g1 = model.events(&y1, mode);
         let mut first: Option<(f64, usize)> = None;
-        for j in 0..7 {
+        for j in 0..EVENTS {
             if g0[j] <= 0.0 && g1[j] > 0.0 {
                 // A step that starts on an event's boundary (g = 0, e.g. the actuator just released
                 // at the stop) brackets from just after its start, so a root at τ = 0 is not taken
@@ -272,6 +293,13 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
             }
             3 => mode.stopped = false,
             4 => {
+                // The contact phase ends here: F_out's supremum over it includes its limit at
+                // x_b = x_max (where F_out is often largest: Gr is smallest at the end of the
+                // stroke), which Euler's last contact state approaches as dt → 0.
+                let (_, f_out, _) = model.forces(&[y[0], y[1], y[2].min(model.x_max), y[3]]);
+                if f_out.is_finite() {
+                    peak_force = peak_force.max(f_out);
+                }
                 let lift = LiftOff {
                     v_max,
                     t_liftoff: t,
@@ -285,7 +313,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
                     rejected,
                 };
             }
-            _ => {} // maxima of v_b and v_u: recorded above
+            _ => {} // maxima of v_b, v_u and F_out: recorded above
         }
         h = h_try.max(1e-9);
     }

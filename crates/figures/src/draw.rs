@@ -506,13 +506,28 @@ fn edges(v: &[f64], log: bool) -> Vec<f64> {
 }
 
 /// One panel of cells coloured by log10 |error| on the simulated (km, m2) grid.
+/// How a cell map colours its values.
+#[derive(Clone, Copy)]
+enum CellScale {
+    /// log10 |value|, sequential colours, over `range` (in log10 units).
+    LogAbs,
+    /// The value itself, sequential colours.
+    Linear,
+    /// The value itself, blue below zero and red above (give a range symmetric about 0).
+    Signed,
+}
+
+/// A map of one value per (km, m2) cell, grey where there is none, with a colour bar.
+#[allow(clippy::too_many_arguments)]
 fn cell_map<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     km: &[f64],
     m2: &[f64],
-    err: &[Option<f64>],
+    values: &[Option<f64>],
     (lo, hi): (f64, f64),
+    scale: CellScale,
+    bar_label: &str,
 ) -> R
 where
     DB::ErrorType: 'static,
@@ -526,12 +541,20 @@ where
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(ek[0]..ek[km.len()], (em[0]..em[m2.len()]).log_scale())?;
-    let t = |e: f64| (e.max(1e-300).log10() - lo) / (hi - lo);
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let color = |t: f64| match scale {
+        CellScale::Signed => diverging(t),
+        _ => sequential(t),
+    };
+    let t = |e: f64| match scale {
+        CellScale::LogAbs => (e.abs().max(1e-300).log10() - lo) / span,
+        _ => (e - lo) / span,
+    };
     let nx = km.len();
-    chart.draw_series(err.iter().enumerate().map(|(idx, e)| {
+    chart.draw_series(values.iter().enumerate().map(|(idx, e)| {
         let (i, j) = (idx % nx, idx / nx);
-        let color = e.map_or(RGBColor(200, 200, 200), |e| sequential(t(e.abs())));
-        Rectangle::new([(ek[i], em[j]), (ek[i + 1], em[j + 1])], color.filled())
+        let c = e.map_or(RGBColor(200, 200, 200), |e| color(t(e)));
+        Rectangle::new([(ek[i], em[j]), (ek[i + 1], em[j + 1])], c.filled())
     }))?;
     chart
         .configure_mesh()
@@ -543,26 +566,166 @@ where
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.15))
         .draw()?;
+    let (bar_lo, bar_hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
     let mut bar = ChartBuilder::on(&bar_area)
         .margin_top(40)
         .margin_bottom(55)
         .margin_right(8)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+        .build_cartesian_2d(0.0..1.0, bar_lo..bar_hi)?;
     bar.configure_mesh()
         .disable_x_mesh()
         .disable_x_axis()
-        .y_desc("log10 |v_max error| [m/s]")
+        .y_desc(bar_label)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
     let n = 48;
     bar.draw_series((0..n).map(|k| {
-        let (a, b) =
-            (lo + (hi - lo) * k as f64 / n as f64, lo + (hi - lo) * (k + 1) as f64 / n as f64);
-        Rectangle::new([(0.0, a), (1.0, b)], sequential(k as f64 / (n - 1) as f64).filled())
+        let (a, b) = (
+            bar_lo + (bar_hi - bar_lo) * k as f64 / n as f64,
+            bar_lo + (bar_hi - bar_lo) * (k + 1) as f64 / n as f64,
+        );
+        Rectangle::new([(0.0, a), (1.0, b)], color(k as f64 / (n - 1) as f64).filled())
     }))?;
+    Ok(())
+}
+
+/// The range of the present values, or (0, 1) if there are none.
+fn value_range(values: &[Option<f64>]) -> (f64, f64) {
+    let present: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    let lo = present.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = present.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) }
+}
+
+/// The best CVT for every (km, m2) of a grid: four maps.
+pub struct OptimumMaps<'a> {
+    pub km: &'a [f64],
+    pub m2: &'a [f64],
+    /// Per cell, index j·km.len() + i (None: no optimum).
+    pub g0: &'a [Option<f64>],
+    pub r: &'a [Option<f64>],
+    /// v_max of the best CVT minus that of the paper's CVT (G0 = 2, R = 9.9) \[m/s\].
+    pub gain_over_paper: &'a [Option<f64>],
+    /// v_max of the best CVT minus that of the SEA \[m/s\]; negative where the SEA still wins.
+    pub gain_over_sea: &'a [Option<f64>],
+}
+
+pub fn optimum_maps<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, m: &OptimumMaps) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled("The best CVT for every motor (maximum v_max)", (FONT, 24))?;
+    let panels = root.split_evenly((2, 2));
+    cell_map(
+        &panels[0],
+        "optimal G0",
+        m.km,
+        m.m2,
+        m.g0,
+        value_range(m.g0),
+        CellScale::Linear,
+        "G0 [-]",
+    )?;
+    cell_map(
+        &panels[1],
+        "optimal R",
+        m.km,
+        m.m2,
+        m.r,
+        value_range(m.r),
+        CellScale::Linear,
+        "R [1/m]",
+    )?;
+    cell_map(
+        &panels[2],
+        "gain in v_max over the paper's CVT (G0 = 2, R = 9.9)",
+        m.km,
+        m.m2,
+        m.gain_over_paper,
+        value_range(m.gain_over_paper),
+        CellScale::Linear,
+        "Δv_max [m/s]",
+    )?;
+    let (lo, hi) = value_range(m.gain_over_sea);
+    let a = lo.abs().max(hi.abs()).max(1e-9);
+    cell_map(
+        &panels[3],
+        "gain in v_max over the SEA (blue: the SEA still wins)",
+        m.km,
+        m.m2,
+        m.gain_over_sea,
+        (-a, a),
+        CellScale::Signed,
+        "Δv_max [m/s]",
+    )?;
+    Ok(())
+}
+
+/// The Pareto front of one design: least peak output force for each required v_max.
+pub struct ParetoFront<'a> {
+    pub title: &'a str,
+    /// (v_max \[m/s\], peak output force \[N\]) along the front, v_max increasing.
+    pub front: &'a [(f64, f64)],
+    /// The paper's CVT and the SEA for comparison, if they lift off.
+    pub paper_cvt: Option<(f64, f64)>,
+    pub sea: Option<(f64, f64)>,
+}
+
+pub fn pareto<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &ParetoFront) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let pts: Vec<(f64, f64)> = p.front.iter().copied().chain(p.paper_cvt).chain(p.sea).collect();
+    let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |a, q| (a.0.min(q.0), a.1.max(q.0)));
+    let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |a, q| (a.0.min(q.1), a.1.max(q.1)));
+    let pad = |a: f64, b: f64| {
+        let d = (b - a).abs().max(1e-6) * 0.08;
+        (a - d, b + d)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let mut chart = ChartBuilder::on(root)
+        .caption(p.title, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc("v_max [m/s] (jump height v_max²/2g)")
+        .y_desc("peak output force [N] (structural load)")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    chart
+        .draw_series(LineSeries::new(p.front.to_vec(), CVT.stroke_width(3)))?
+        .label("best CVT (Pareto front)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], CVT.stroke_width(3)));
+    chart.draw_series(p.front.iter().map(|&q| Circle::new(q, 4, CVT.filled())))?;
+    if let Some(q) = p.paper_cvt {
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(q, 8, BLACK.filled())))?
+            .label("paper's CVT (G0 = 2, R = 9.9)")
+            .legend(|(x, y)| TriangleMarker::new((x + 12, y), 6, BLACK.filled()));
+    }
+    if let Some(q) = p.sea {
+        chart
+            .draw_series(std::iter::once(Cross::new(q, 8, SEA.stroke_width(3))))?
+            .label("SEA")
+            .legend(|(x, y)| Cross::new((x + 12, y), 6, SEA.stroke_width(3)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font((FONT, 15))
+        .draw()?;
     Ok(())
 }
 
@@ -592,7 +755,26 @@ where
     let lo = all.iter().copied().fold(f64::MAX, f64::min).max(-12.0);
     let hi = all.iter().copied().fold(f64::MIN, f64::max);
     let range = if hi > lo { (lo.floor(), hi.ceil()) } else { (lo - 1.0, lo + 1.0) };
-    cell_map(&panels[0], "C-SEA (grey: no lift-off)", m.km, m.m2, m.cvt, range)?;
-    cell_map(&panels[1], "SEA (grey: no lift-off)", m.km, m.m2, m.sea, range)?;
+    let label = "log10 |v_max error| [m/s]";
+    cell_map(
+        &panels[0],
+        "C-SEA (grey: no lift-off)",
+        m.km,
+        m.m2,
+        m.cvt,
+        range,
+        CellScale::LogAbs,
+        label,
+    )?;
+    cell_map(
+        &panels[1],
+        "SEA (grey: no lift-off)",
+        m.km,
+        m.m2,
+        m.sea,
+        range,
+        CellScale::LogAbs,
+        label,
+    )?;
     Ok(())
 }

@@ -8,7 +8,7 @@ mod draw;
 
 use std::path::{Path, PathBuf};
 
-pub use draw::{ErrorMap, Fig5Maps, TracePair};
+pub use draw::{ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, TracePair};
 
 /// Why a figure could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
@@ -98,4 +98,15 @@ pub use draw::Panel;
 /// The Euler error of every Fig. 5 design (two panels, C-SEA and SEA).
 pub fn error_map(stem: &Path, map: &ErrorMap) -> Result<(), FigureError> {
     both!(stem, (1600, 700), |root| draw::error_map(root, map))
+}
+
+/// The best CVT over a (km, m2) grid: optimal G0 and R, and the gains over the paper's CVT and
+/// over the SEA (four panels).
+pub fn optimum_maps(stem: &Path, maps: &OptimumMaps) -> Result<(), FigureError> {
+    both!(stem, (1600, 1200), |root| draw::optimum_maps(root, maps))
+}
+
+/// The Pareto front of v_max against peak output force for one design.
+pub fn pareto(stem: &Path, front: &ParetoFront) -> Result<(), FigureError> {
+    both!(stem, SIZE, |root| draw::pareto(root, front))
 }

@@ -360,3 +360,42 @@ pub fn write_f64_columns(path: &Path, columns: &[(&str, Vec<f64>)]) -> Result<()
     let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", path))?;
     write_frame_atomic(path, &df, Vec::new())
 }
+
+/// One column of a table built outside a sweep (e.g. `csea optimize --sweep`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnData {
+    F64(Vec<f64>),
+    /// Nullable f64 (null where there is no value).
+    OptF64(Vec<Option<f64>>),
+    U64(Vec<u64>),
+    Bool(Vec<bool>),
+    Str(Vec<String>),
+}
+
+/// Writes named columns (all of one length) as a parquet file with file metadata `kv`,
+/// atomically.
+pub fn write_columns(
+    path: &Path,
+    columns: Vec<(String, ColumnData)>,
+    kv: Vec<(String, String)>,
+) -> Result<(), SweepError> {
+    let n = columns.first().map_or(0, |c| match &c.1 {
+        ColumnData::F64(v) => v.len(),
+        ColumnData::OptF64(v) => v.len(),
+        ColumnData::U64(v) => v.len(),
+        ColumnData::Bool(v) => v.len(),
+        ColumnData::Str(v) => v.len(),
+    });
+    let cols = columns
+        .into_iter()
+        .map(|(name, data)| match data {
+            ColumnData::F64(v) => Column::new(name.into(), v),
+            ColumnData::OptF64(v) => Column::new(name.into(), v),
+            ColumnData::U64(v) => Column::new(name.into(), v),
+            ColumnData::Bool(v) => Column::new(name.into(), v),
+            ColumnData::Str(v) => Column::new(name.into(), v),
+        })
+        .collect();
+    let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", path))?;
+    write_frame_atomic(path, &df, kv)
+}

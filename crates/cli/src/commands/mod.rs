@@ -3,6 +3,7 @@
 
 mod bench;
 mod fit;
+pub(crate) mod optimize;
 mod reproduce;
 mod single;
 mod slurm;
@@ -26,12 +27,15 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Sweep(args) => sweep::sweep(&args),
         Command::Slurm(args) => slurm::slurm(&args),
+        Command::Optimize(args) => optimize::optimize(&args),
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
         Command::Fit { results, model, y, json, out, force } => {
             fit::fit(&results, &model, &y, json, out.as_deref(), force)
         }
-        Command::Reproduce { out, spec } => reproduce::reproduce(&out, &spec),
+        Command::Reproduce { out, spec, optimize_spec } => {
+            reproduce::reproduce(&out, &spec, &optimize_spec)
+        }
         Command::Bench { designs, repeat, accuracy, euler_stride } => match accuracy {
             Some(target) => bench::equal_accuracy(target, euler_stride),
             None => bench::bench(designs, repeat),

@@ -18,7 +18,7 @@ use super::sweep::engine;
 use crate::output::{InputError, write_atomic};
 
 /// Number of stages of `reproduce`.
-const STAGES: usize = 8;
+const STAGES: usize = 9;
 
 /// Prints one stage line to stderr.
 struct Stages {
@@ -148,12 +148,31 @@ fn fit_tables(r: &FitReport) -> Result<String> {
     Ok(s)
 }
 
-pub fn reproduce(out: &Path, spec_path: &Path) -> Result<()> {
+pub fn reproduce(out: &Path, spec_path: &Path, optimize_path: &Path) -> Result<()> {
     let mut st = Stages { start: Instant::now(), n: 0 };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let spec = Spec::read(spec_path).map_err(|e| {
         InputError(format!("{e} (run from the repository root, or pass --spec sweeps/fig5.toml)"))
     })?;
+    let optimize_spec = Spec::read(optimize_path).map_err(|e| {
+        InputError(format!(
+            "{e} (run from the repository root, or pass --optimize-spec sweeps/fig5_optimize.toml)"
+        ))
+    })?;
+    {
+        use csea_dynamics::ParamName;
+        let names: Vec<ParamName> =
+            super::optimize::cvt_grid(&optimize_spec).axes().iter().map(|a| a.name).collect();
+        if names.len() != 2 || !names.contains(&ParamName::M2) || !names.contains(&ParamName::Km) {
+            return Err(InputError(format!(
+                "{}: the best-CVT grid needs exactly the axes m2 and km (besides an optional \
+                 transmission axis); it has {:?}",
+                optimize_path.display(),
+                names.iter().map(|n| n.as_str()).collect::<Vec<_>>()
+            ))
+            .into());
+        }
+    }
 
     st.stage("Table I and Simulation 2");
     let rows = table1_comparison(1e-4)?;
@@ -217,6 +236,13 @@ pub fn reproduce(out: &Path, spec_path: &Path) -> Result<()> {
     st.stage("Convergence: Euler against the adaptive integrator");
     let conv = convergence_section(out, &spec)?;
 
+    st.stage(&format!(
+        "Beyond the paper: the best CVT for {} motors ({})",
+        optimize_spec.grid().len(),
+        optimize_path.display()
+    ));
+    let best = best_cvt_section(out, &optimize_spec, optimize_path)?;
+
     st.stage("REPORT.md");
     let e = engine();
     let mut r = String::new();
@@ -246,6 +272,7 @@ pub fn reproduce(out: &Path, spec_path: &Path) -> Result<()> {
     r.push_str(&fit_tables(&fit)?);
     writeln!(r, "\n![Fig. 5](fig5.png)\n")?;
     r.push_str(&conv);
+    r.push_str(&best);
     writeln!(r, "## Files\n")?;
     for f in FILES {
         writeln!(r, "- `{f}`")?;
@@ -282,6 +309,13 @@ pub const FILES: &[&str] = &[
     "fig5_euler_error.parquet",
     "fig5_euler_error.png",
     "fig5_euler_error.svg",
+    "optimum.parquet",
+    "optimum_equal_stroke.parquet",
+    "optimum_maps.png",
+    "optimum_maps.svg",
+    "pareto_sim2.csv",
+    "pareto_sim2.png",
+    "pareto_sim2.svg",
 ];
 
 /// Euler at several dt against the adaptive integrator for the paper's four strokes, and the
@@ -326,7 +360,8 @@ fn convergence_section(out: &Path, spec: &Spec) -> Result<String> {
     }
     writeln!(
         s,
-        "\nThe adaptive peak F_out is the largest at its step ends and events, not a located maximum.\n"
+        "\nThe adaptive peak F_out is a located maximum (an event at dF_out/dt = 0) or its value at \
+         lift-off, whichever is larger.\n"
     )?;
 
     // Every Fig. 5 design, both ways.
@@ -407,4 +442,279 @@ fn convergence_section(out: &Path, spec: &Spec) -> Result<String> {
     )?;
     writeln!(s, "![Euler error map](fig5_euler_error.png)\n")?;
     Ok(s)
+}
+
+/// The best CVT (largest v_max) for every motor of `spec`, the Pareto front of Simulation 2's
+/// motor, and their REPORT.md section.
+fn best_cvt_section(out: &Path, spec: &Spec, spec_path: &Path) -> Result<String> {
+    use csea_dynamics::Integrator;
+    use csea_optimize::{Objective, PAPER_G0, PAPER_R, Problem, SearchBox};
+
+    use super::optimize::{cvt_grid, optimum_map, write_map, write_pareto};
+    let mut s = String::new();
+    writeln!(s, "## Beyond the paper: the best CVT for every motor\n")?;
+    let search = SearchBox::default();
+    let template = |base: Params| Problem {
+        base: Params { transmission: Transmission::Cvt, integrator: Integrator::Adaptive, ..base },
+        objective: Objective::MaxV,
+        search,
+        equal_stroke: false,
+    };
+    writeln!(
+        s,
+        "The paper fixes G0 = {PAPER_G0}, R = {PAPER_R}. Here (G0, R) is chosen per motor to maximise \
+         v_max (`csea optimize`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), where the gear \
+         ratio would reach zero at the end of the stroke; a 7 × 7 scan, then argmin's Nelder–Mead from \
+         the three best scan points and from the paper's CVT; strokes by the adaptive integrator \
+         (rtol {:e}), whose v_max is smooth in (G0, R).\n",
+        search.g0.0,
+        search.g0.1,
+        search.r_min,
+        search.r_limit_fraction,
+        Params::default().rtol
+    )?;
+
+    // Simulation 2's motor: the optimum, the equal-stroke optimum, the Pareto front.
+    let sim2 = template(paper::simulation2(Transmission::Cvt));
+    let opt = csea_optimize::optimize(&sim2)?;
+    let eq = csea_optimize::optimize(&Problem { equal_stroke: true, ..sim2 })?;
+    let at =
+        |p: Params| p.validate().ok().and_then(|d| csea_dynamics::integrate(&d).outcome.lift_off);
+    let paper_l = at(Params { g0: PAPER_G0, r: PAPER_R, ..sim2.base });
+    let sea_l = at(Params { transmission: Transmission::Sea, ..sim2.base });
+    writeln!(s, "### Simulation 2's motor (km = 2 N·s/m, m2 = 10 g)\n")?;
+    writeln!(s, "| CVT | G0 | R [1/m] | v_max [m/s] | height [m] | peak F_out [N] |")?;
+    writeln!(s, "|---|---:|---:|---:|---:|---:|")?;
+    let g = sim2.base.gravity;
+    let row = |s: &mut String, name: &str, g0: String, r: String, v: f64, f: f64| {
+        writeln!(s, "| {name} | {g0} | {r} | {v:.4} | {:.4} | {f:.4} |", v * v / (2.0 * g))
+    };
+    if let Some(l) = paper_l {
+        row(
+            &mut s,
+            "paper's",
+            format!("{PAPER_G0}"),
+            format!("{PAPER_R}"),
+            l.v_max,
+            l.peak_output_force,
+        )?;
+    }
+    row(
+        &mut s,
+        "best (max v_max)",
+        format!("{:.4}", opt.g0),
+        format!("{:.4}", opt.r),
+        opt.v_max,
+        opt.peak_output_force,
+    )?;
+    row(
+        &mut s,
+        "best with equal input/output stroke",
+        format!("{:.4}", eq.g0),
+        format!("{:.4}", eq.r),
+        eq.v_max,
+        eq.peak_output_force,
+    )?;
+    if let Some(l) = sea_l {
+        row(&mut s, "none (SEA)", "-".into(), "-".into(), l.v_max, l.peak_output_force)?;
+    }
+    let limit = search.r_limit_fraction * opt.g0 * opt.g0 / (2.0 * sim2.base.stroke);
+    if eq.r_at_bound {
+        writeln!(
+            s,
+            "\nWith equal input and output stroke (R = 2·(G0 − 1)/stroke) the best CVT is where that \
+             curve meets the gear-ratio bound (G0 = {:.4}; at G0 = 2 the curve reaches R_crit = 10, \
+             where the ratio would be zero at the end of the stroke).",
+            eq.g0
+        )?;
+    }
+    writeln!(
+        s,
+        "\nThe best CVT sits {} (R = {:.4} against the bound {:.4} 1/m there); it converged in {} \
+         Nelder–Mead iterations ({} strokes in all).{}\n",
+        if opt.r_at_bound { "on the gear-ratio limit" } else { "inside the box" },
+        opt.r,
+        limit,
+        opt.iterations,
+        opt.evaluations,
+        paper_l.map_or(String::new(), |l| format!(
+            " It raises v_max by {:+.4} m/s over the paper's CVT, at {:+.1} % peak output force.",
+            opt.v_max - l.v_max,
+            100.0 * (opt.peak_output_force / l.peak_output_force - 1.0)
+        ))
+    )?;
+    let extra: Vec<f64> = paper_l.map(|l| l.v_max).into_iter().collect();
+    let front = csea_optimize::pareto(&sim2, 10, &extra)?;
+    let pair = |l: Option<csea_dynamics::LiftOff>| l.map(|l| (l.v_max, l.peak_output_force));
+    write_pareto(&out.join("pareto_sim2"), &sim2, &front, pair(paper_l), pair(sea_l))?;
+    writeln!(
+        s,
+        "Pareto front (`csea optimize --km 2 --pareto 10`): the least peak output force for each \
+         required v_max, one CVT per point (`pareto_sim2.csv`).\n"
+    )?;
+    writeln!(s, "| required v_max [m/s] | G0 | R [1/m] | v_max [m/s] | peak F_out [N] |")?;
+    writeln!(s, "|---:|---:|---:|---:|---:|")?;
+    for p in &front {
+        let o = &p.optimum;
+        writeln!(
+            s,
+            "| {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |",
+            p.min_v, o.g0, o.r, o.v_max, o.peak_output_force
+        )?;
+    }
+    if let Some(l) = paper_l
+        && let Some(p) = front.iter().find(|p| (p.min_v - l.v_max).abs() < 1e-12)
+    {
+        writeln!(
+            s,
+            "\nAt the paper's v_max ({:.4} m/s) the least peak force is {:.4} N (G0 = {:.4}, R = {:.4}), \
+             against {:.4} N for the paper's CVT.",
+            l.v_max, p.optimum.peak_output_force, p.optimum.g0, p.optimum.r, l.peak_output_force
+        )?;
+    }
+    writeln!(s, "\n![Pareto front](pareto_sim2.png)\n")?;
+
+    // Every motor of the grid.
+    let grid = cvt_grid(spec);
+    let template_all = template(*grid.base());
+    let rows = optimum_map(&grid, &template_all);
+    write_map(&out.join("optimum.parquet"), spec, &grid, &template_all, &rows)?;
+    let ok: Vec<_> = rows.iter().filter_map(|r| r.optimum.as_ref().ok().map(|o| (r, o))).collect();
+    let failed = rows.len() - ok.len();
+    let converged = ok.iter().filter(|(_, o)| o.converged).count();
+    let at_limit = ok.iter().filter(|(_, o)| o.r_at_bound).count();
+    let g0_edge = ok.iter().filter(|(_, o)| o.g0_at_bound).count();
+    let gains_paper: Vec<f64> =
+        ok.iter().filter_map(|(r, o)| r.v_paper.map(|v| o.v_max - v)).collect();
+    let gains_sea: Vec<(f64, &super::optimize::MapRow)> =
+        ok.iter().filter_map(|(r, o)| r.v_sea.map(|v| (o.v_max - v, *r))).collect();
+    let worse_than_paper = gains_paper.iter().filter(|&&d| d < 0.0).count();
+    let sea_wins: Vec<&(f64, &super::optimize::MapRow)> =
+        gains_sea.iter().filter(|(d, _)| *d < 0.0).collect();
+    let stats = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            return "-".to_string();
+        }
+        format!("min {:+.4}, median {:+.4}, max {:+.4} m/s", v[0], v[v.len() / 2], v[v.len() - 1])
+    };
+    writeln!(s, "### Every motor of `{}` ({} designs)\n", spec_path.display(), rows.len())?;
+    writeln!(
+        s,
+        "Optimised: {} ({converged} converged; {failed} without an optimum). The optimum lies on the \
+         gear-ratio limit at {at_limit} motors and at a bound of G0 at {g0_edge}.\n",
+        ok.len()
+    )?;
+    writeln!(
+        s,
+        "- Gain in v_max over the paper's CVT (where both lift off): {}; worse than the paper's at \
+         {worse_than_paper} motors.",
+        stats(&gains_paper)
+    )?;
+    let gs: Vec<f64> = gains_sea.iter().map(|(d, _)| *d).collect();
+    writeln!(s, "- Gain in v_max over the SEA: {}.", stats(&gs))?;
+    let beyond = ok
+        .iter()
+        .filter(|(r, o)| {
+            csea_optimize::input_travel(o.g0, o.r, r.params.stroke) > r.params.stroke * (1.0 + 1e-9)
+        })
+        .count();
+    writeln!(
+        s,
+        "- At {beyond} of them the best CVT needs a gearbox input travel x_in at lift-off beyond the \
+         actuator's stroke x_max (G0 + Gr at the end of the stroke below 2): the spring then ends \
+         the stroke stretched past the actuator's end stop and the body completes it on momentum. \
+         The model allows this; a designer who does not adds `--constraint equal-stroke` \
+         (x_in = x_out = x_max at the end, as the paper assumes), below."
+    )?;
+    // The same map with the paper's equal input and output stroke.
+    let template_eq = Problem { equal_stroke: true, ..template_all };
+    let rows_eq = optimum_map(&grid, &template_eq);
+    write_map(&out.join("optimum_equal_stroke.parquet"), spec, &grid, &template_eq, &rows_eq)?;
+    let ok_eq: Vec<_> =
+        rows_eq.iter().filter_map(|r| r.optimum.as_ref().ok().map(|o| (r, o))).collect();
+    let gp_eq: Vec<f64> =
+        ok_eq.iter().filter_map(|(r, o)| r.v_paper.map(|v| o.v_max - v)).collect();
+    let gs_eq: Vec<f64> = ok_eq.iter().filter_map(|(r, o)| r.v_sea.map(|v| o.v_max - v)).collect();
+    writeln!(
+        s,
+        "- With equal input and output stroke (`optimum_equal_stroke.parquet`, {} of {} optimised): \
+         gain over the paper's CVT {} (the paper's R = 9.9 is just off that curve, which has R = 10 \
+         at G0 = 2); over the SEA {} (G0 = 1, R = 0 on the curve is the SEA itself, so this best \
+         CVT is never worse than the SEA); the SEA beats it at {} motors.",
+        ok_eq.len(),
+        rows_eq.len(),
+        stats(&gp_eq),
+        stats(&gs_eq),
+        gs_eq.iter().filter(|&&d| d < 0.0).count()
+    )?;
+    if sea_wins.is_empty() {
+        writeln!(s, "- The SEA beats the best CVT at none of the {} motors.\n", gains_sea.len())?;
+    } else {
+        let list: Vec<String> = sea_wins
+            .iter()
+            .take(10)
+            .map(|(d, r)| {
+                format!("(km {:.3}, m2 {:.4} kg: {:+.2e} m/s)", r.params.km, r.params.m2, d)
+            })
+            .collect();
+        writeln!(
+            s,
+            "- The SEA still beats the best CVT at {} motors: {}{}.\n",
+            sea_wins.len(),
+            list.join(", "),
+            if sea_wins.len() > 10 { ", …" } else { "" }
+        )?;
+    }
+    // The maps (cells in the order of the grid: km fastest when it is the last axis).
+    let km_axis: Vec<f64> = axis_values(&grid, csea_dynamics::ParamName::Km);
+    let m2_axis: Vec<f64> = axis_values(&grid, csea_dynamics::ParamName::M2);
+    if km_axis.len() * m2_axis.len() == rows.len() {
+        let cell = |f: &dyn Fn(&super::optimize::MapRow) -> Option<f64>| -> Vec<Option<f64>> {
+            let mut v = vec![None; rows.len()];
+            for r in &rows {
+                let i = km_axis.iter().position(|&k| k == r.params.km);
+                let j = m2_axis.iter().position(|&m| m == r.params.m2);
+                if let (Some(i), Some(j)) = (i, j) {
+                    v[j * km_axis.len() + i] = f(r);
+                }
+            }
+            v
+        };
+        let g0 = cell(&|r| r.optimum.as_ref().ok().map(|o| o.g0));
+        let rr = cell(&|r| r.optimum.as_ref().ok().map(|o| o.r));
+        let gp = cell(&|r| r.optimum.as_ref().ok().zip(r.v_paper).map(|(o, v)| o.v_max - v));
+        let gsea = cell(&|r| r.optimum.as_ref().ok().zip(r.v_sea).map(|(o, v)| o.v_max - v));
+        csea_figures::optimum_maps(
+            &out.join("optimum_maps"),
+            &csea_figures::OptimumMaps {
+                km: &km_axis,
+                m2: &m2_axis,
+                g0: &g0,
+                r: &rr,
+                gain_over_paper: &gp,
+                gain_over_sea: &gsea,
+            },
+        )?;
+        writeln!(s, "![Best CVT maps](optimum_maps.png)\n")?;
+    }
+    Ok(s)
+}
+
+/// The numeric values of one axis of `grid` (empty if it is not an axis).
+fn axis_values(grid: &csea_sweep::Grid, name: csea_dynamics::ParamName) -> Vec<f64> {
+    grid.axes()
+        .iter()
+        .find(|a| a.name == name)
+        .map(|a| {
+            a.values
+                .iter()
+                .filter_map(|v| match v {
+                    csea_dynamics::ParamValue::Number(x) => Some(*x),
+                    _ => None,
+                })
+                .collect()
+        })
+        .unwrap_or_default()
 }

@@ -15,7 +15,7 @@ use csea_sweep::table;
 use crate::output::{InputError, check_overwrite, write_atomic};
 
 /// The parameters of a design as JSON values, keyed by their names.
-fn params_json(p: &Params) -> Map<String, Value> {
+pub(crate) fn params_json(p: &Params) -> Map<String, Value> {
     ParamName::ALL
         .into_iter()
         .map(|n| {

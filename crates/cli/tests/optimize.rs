@@ -1,0 +1,144 @@
+//! `csea optimize` as a user runs it: one design (checked against `csea stroke` of the CVT it
+//! reports), refusals with exit code 2, the sweep mode's parquet table, and the Pareto front.
+
+use std::fs;
+
+use assert_cmd::Command;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::record::Field;
+use serde_json::Value;
+
+fn csea() -> Command {
+    Command::cargo_bin("csea").unwrap()
+}
+
+fn json(args: &[&str]) -> Value {
+    let o = csea().args(args).output().unwrap();
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn one_design_reports_a_cvt_that_csea_stroke_confirms() {
+    let opt = json(&["optimize", "--km", "2", "--json"]);
+    for key in ["g0", "r", "v_max", "peak_output_force", "converged"] {
+        assert!(!opt[key].is_null(), "{key} missing: {opt}");
+    }
+    assert_eq!(opt["converged"], Value::Bool(true));
+    let (g0, r) = (opt["g0"].as_f64().unwrap(), opt["r"].as_f64().unwrap());
+    assert!((0.5..=4.0).contains(&g0) && r >= -10.0 && r < g0 * g0 / 0.4, "{g0}, {r}");
+    // The same CVT simulated on its own gives the same numbers.
+    let stroke = json(&[
+        "stroke",
+        "--km",
+        "2",
+        "--set",
+        &format!("g0={g0:e}"),
+        "--set",
+        &format!("r={r:e}"),
+        "--set",
+        "integrator=adaptive",
+        "--json",
+    ]);
+    let v = opt["v_max"].as_f64().unwrap();
+    assert!((stroke["v_max"].as_f64().unwrap() - v).abs() < 1e-9, "{stroke} vs {opt}");
+    // Better than the paper's CVT and than the SEA, which it reports beside it.
+    assert!(v > opt["paper_cvt"]["v_max"].as_f64().unwrap());
+    assert!(v > opt["sea"]["v_max"].as_f64().unwrap());
+}
+
+#[test]
+fn impossible_or_malformed_requests_exit_2_and_say_why() {
+    for (args, says) in [
+        (
+            &["optimize", "--km", "2", "--objective", "min-peak-force", "--constraint", "v_max>=9"]
+                [..],
+            "the constraint v_max >= 9 m/s cannot be met",
+        ),
+        (&["optimize", "--objective", "min-peak-force"][..], "needs --constraint v_max>=V"),
+        (&["optimize", "--constraint", "v_max>=3"][..], "goes with --objective min-peak-force"),
+        (&["optimize", "--constraint", "lighter"][..], "allowed are `v_max>=V`"),
+        (&["optimize", "--g0-min", "0"][..], "g0 lower bound = 0"),
+        (&["optimize", "--r-min", "50"][..], "positive gear ratio over the stroke"),
+        (&["optimize", "--pareto", "1"][..], "at least 2"),
+    ] {
+        let o = csea().args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("motors.toml");
+    // A transmission axis is dropped (the CVT is what is optimised): 4 × 4 motors.
+    fs::write(
+        &spec,
+        "name = \"motors\"\n[base]\nhorizon = 0.2\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
+         m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 4 }\n\
+         km = { spacing = \"linear\", from = 0.0, to = 5.0, points = 4 }\n",
+    )
+    .unwrap();
+    let out = dir.path().join("motors.optimize.parquet");
+    let o =
+        csea().arg("optimize").arg("--sweep").arg(&spec).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reader = SerializedFileReader::new(fs::File::open(&out).unwrap()).unwrap();
+    let rows: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 16);
+    let get = |r: &parquet::record::Row, name: &str| -> Field {
+        r.get_column_iter()
+            .find(|(n, _)| n.as_str() == name)
+            .unwrap_or_else(|| panic!("{name}"))
+            .1
+            .clone()
+    };
+    let mut compared = 0;
+    for r in &rows {
+        assert_eq!(get(r, "status"), Field::Str("ok".into()));
+        assert_eq!(get(r, "converged"), Field::Bool(true));
+        let (Field::Double(v), Field::Double(g0)) = (get(r, "v_max"), get(r, "g0")) else {
+            panic!("v_max, g0")
+        };
+        assert!((0.5..=4.0).contains(&g0));
+        if let Field::Double(paper) = get(r, "v_max_paper_cvt") {
+            assert!(v >= paper, "worse than the paper's CVT: {v} < {paper}");
+            let Field::Double(gain) = get(r, "gain_over_paper_cvt") else { panic!("gain") };
+            assert!((gain - (v - paper)).abs() < 1e-12);
+            compared += 1;
+        }
+    }
+    assert!(compared >= 14, "the paper's CVT lifts off at most motors ({compared})");
+    // An existing output is not replaced without --force.
+    let again =
+        csea().arg("optimize").arg("--sweep").arg(&spec).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(again.status.code(), Some(2));
+}
+
+#[test]
+fn the_pareto_front_is_written_as_csv_and_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let stem = dir.path().join("front");
+    let o = csea()
+        .args(["optimize", "--km", "2", "--pareto", "6", "--out"])
+        .arg(&stem)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut r = csv::Reader::from_path(stem.with_extension("csv")).unwrap();
+    let rows: Vec<(f64, f64)> = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            (rec[3].parse().unwrap(), rec[4].parse().unwrap())
+        })
+        .collect();
+    assert!(rows.len() >= 4, "{rows:?}");
+    for w in rows.windows(2) {
+        assert!(w[1].0 > w[0].0 && w[1].1 > w[0].1, "a trade-off: {rows:?}");
+    }
+    assert!(fs::metadata(stem.with_extension("png")).unwrap().len() > 10_000);
+    assert!(fs::read_to_string(stem.with_extension("svg")).unwrap().contains("<svg"));
+}

@@ -1,0 +1,552 @@
+//! The best CVT for a motor — the paper's "parameter optimization for the CVT" (Sun & Zhou, TAROS
+//! 2024, Sec. V): the (G0, R) of eqs. 2 and 4 that maximise the lift-off velocity v_max, or that
+//! minimise the peak output force F_out (eq. 4) subject to v_max ≥ a required value, for one design
+//! of the rest of the powertrain. Pure: no IO.
+//!
+//! **Search box.** g0 ∈ [0.5, 4] and r from −10 up to 0.999 of the slope at which the gear ratio
+//! reaches zero at the end of the stroke, g0²/(2·stroke) (so Gr = sqrt(g0² − 2·r·x_out) > 0 over
+//! the stroke); all bounds can be changed. The upper bound of r depends on g0, so the search runs
+//! in normalised coordinates (a, b) ∈ [0, 1]²: g0 = g0_lo + a·(g0_hi − g0_lo), r = r_lo + b·(r_hi(g0)
+//! − r_lo).
+//!
+//! **Method.** The landscape has its optima on the box's edges and near the r limit, so a local
+//! method alone is not enough: a 7 × 7 scan of the box, then argmin's Nelder–Mead from the three
+//! best scan points and from the paper's CVT (G0 = 2, R = 9.9, when inside the box), each on the
+//! objective evaluated at the point clamped into the box (so a simplex pressing against an edge
+//! converges onto it). With the paper's equal input/output stroke (x_out(x_max) = x_max, i.e.
+//! r = 2·(g0 − 1)/stroke) the search is one-dimensional: argmin's bounded Brent on each feasible
+//! interval of g0, around the best of a scan, with the interval's ends compared too.
+//!
+//! **Objective.** Strokes run with the integrator the base design names; `csea optimize` uses the
+//! adaptive one, whose v_max is a smooth function of (G0, R) (Euler's changes in steps of dt). The
+//! required v_max of `min-peak-force` enters as a penalty: a point short of it costs F_out + 1 N +
+//! 10⁴ N·s/m · (v_req − v_max), so every point that meets it is preferred; the result is checked
+//! against the requirement.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
+use argmin::solver::brent::BrentOpt;
+use argmin::solver::neldermead::NelderMead;
+use csea_dynamics::{Design, Integrated, ParamError, Params, Transmission, integrate};
+use rayon::prelude::*;
+
+/// The paper's CVT: G0 = 2, R = 9.9 (MODEL.md).
+pub const PAPER_G0: f64 = 2.0;
+/// The paper's CVT slope R \[1/m\].
+pub const PAPER_R: f64 = 9.9;
+
+/// Penalty per m/s of missing v_max in `min-peak-force` \[N·s/m\].
+const PENALTY: f64 = 1e4;
+
+/// Where the optimum is looked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchBox {
+    /// Range of G0 \[-\].
+    pub g0: (f64, f64),
+    /// Smallest R \[1/m\].
+    pub r_min: f64,
+    /// Largest R \[1/m\], if any besides the gear-ratio limit.
+    pub r_max: Option<f64>,
+    /// R stays below this fraction of g0²/(2·stroke), where the gear ratio reaches zero.
+    pub r_limit_fraction: f64,
+}
+
+impl Default for SearchBox {
+    fn default() -> Self {
+        SearchBox { g0: (0.5, 4.0), r_min: -10.0, r_max: None, r_limit_fraction: 0.999 }
+    }
+}
+
+impl SearchBox {
+    /// The largest R allowed at `g0` for a stroke of `stroke` metres.
+    pub fn r_hi(&self, g0: f64, stroke: f64) -> f64 {
+        let limit = self.r_limit_fraction * g0 * g0 / (2.0 * stroke);
+        self.r_max.map_or(limit, |m| m.min(limit))
+    }
+
+    /// Whether (g0, r) is inside the box.
+    pub fn contains(&self, g0: f64, r: f64, stroke: f64) -> bool {
+        (self.g0.0..=self.g0.1).contains(&g0) && r >= self.r_min && r <= self.r_hi(g0, stroke)
+    }
+}
+
+/// What is optimised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Objective {
+    /// The largest lift-off velocity v_max.
+    MaxV,
+    /// The smallest peak output force, with v_max at least `min_v` \[m/s\].
+    MinPeakForce { min_v: f64 },
+}
+
+/// One optimisation: a base design (its G0 and R are what is searched), the objective, the box
+/// and the optional equal-stroke constraint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Problem {
+    pub base: Params,
+    pub objective: Objective,
+    pub search: SearchBox,
+    /// Require x_out(x_max) = x_max: r = 2·(g0 − 1)/stroke (the paper's equal input and output
+    /// stroke, which gave it G0 = 2, R = 10).
+    pub equal_stroke: bool,
+}
+
+/// Why an optimisation cannot run or has no answer.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimizeError {
+    /// A bound of the search box is not usable.
+    #[error("{key} = {value}: {allowed}")]
+    Box { key: &'static str, value: String, allowed: String },
+    /// No design in the box meets a constraint.
+    #[error("the constraint {constraint} cannot be met: {reason}")]
+    Infeasible { constraint: String, reason: String },
+    /// The base design is invalid.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The optimiser itself failed (not expected).
+    #[error("the optimiser failed: {0}")]
+    Solver(String),
+}
+
+/// A CVT and what it achieves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    pub g0: f64,
+    pub r: f64,
+    /// None: no lift-off within the horizon.
+    pub v_max: Option<f64>,
+    pub peak_output_force: Option<f64>,
+}
+
+/// The result of one optimisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Optimum {
+    pub g0: f64,
+    pub r: f64,
+    /// v_max at the optimum \[m/s\].
+    pub v_max: f64,
+    /// Peak output force at the optimum \[N\].
+    pub peak_output_force: f64,
+    /// The objective's value: v_max for `max-v`, the peak output force for `min-peak-force`.
+    pub objective: f64,
+    /// Iterations of the local method from the winning start.
+    pub iterations: u64,
+    /// Strokes simulated in all (scan and every start).
+    pub evaluations: u64,
+    /// The local method from the winning start stopped on its tolerance, not its iteration cap.
+    pub converged: bool,
+    /// G0 is at a bound of its range.
+    pub g0_at_bound: bool,
+    /// R is at its lower bound or its upper bound (the gear-ratio limit or `r_max`).
+    pub r_at_bound: bool,
+}
+
+/// The gearbox input travel x_in at the end of the stroke, 2·x_max/(G0 + sqrt(G0² − 2·R·x_max))
+/// (eq. 4 inverted) \[m\]. Above the actuator's stroke x_max the spring must stretch past the
+/// actuator's end stop: the body then finishes its stroke on momentum (the paper's equal input and
+/// output stroke makes it exactly x_max).
+pub fn input_travel(g0: f64, r: f64, stroke: f64) -> f64 {
+    2.0 * stroke / (g0 + (g0 * g0 - 2.0 * r * stroke).sqrt())
+}
+
+/// Evaluates CVT designs and counts the strokes.
+struct Evaluator<'a> {
+    problem: &'a Problem,
+    strokes: AtomicU64,
+}
+
+impl Evaluator<'_> {
+    fn stroke_len(&self) -> f64 {
+        self.problem.base.stroke
+    }
+
+    fn point(&self, g0: f64, r: f64) -> Point {
+        self.strokes.fetch_add(1, Ordering::Relaxed);
+        let p = Params { transmission: Transmission::Cvt, g0, r, ..self.problem.base };
+        let outcome = p
+            .validate()
+            .ok()
+            .map(|d: Design| integrate(&d))
+            .and_then(|Integrated { outcome, .. }| outcome.lift_off);
+        Point {
+            g0,
+            r,
+            v_max: outcome.map(|l| l.v_max),
+            peak_output_force: outcome.map(|l| l.peak_output_force),
+        }
+    }
+
+    /// The cost to minimise at a point.
+    fn cost_of(&self, p: &Point) -> f64 {
+        match (self.problem.objective, p.v_max, p.peak_output_force) {
+            (Objective::MaxV, Some(v), _) => -v,
+            (Objective::MaxV, None, _) => 0.0,
+            (Objective::MinPeakForce { min_v }, Some(v), Some(f)) if v >= min_v => f,
+            // Short of the requirement: worse than any feasible point near it by a step of 1 N,
+            // and the more so the further it falls short.
+            (Objective::MinPeakForce { min_v }, Some(v), Some(f)) => {
+                f + 1.0 + PENALTY * (min_v - v)
+            }
+            (Objective::MinPeakForce { .. }, _, _) => 1e9,
+        }
+    }
+
+    /// (g0, r) of normalised coordinates, clamped into the box.
+    fn map(&self, a: f64, b: f64) -> (f64, f64) {
+        let s = &self.problem.search;
+        let (a, b) = (a.clamp(0.0, 1.0), b.clamp(0.0, 1.0));
+        let g0 = s.g0.0 + a * (s.g0.1 - s.g0.0);
+        let r_hi = s.r_hi(g0, self.stroke_len());
+        (g0, s.r_min + b * (r_hi - s.r_min))
+    }
+
+    fn unmap(&self, g0: f64, r: f64) -> (f64, f64) {
+        let s = &self.problem.search;
+        let a = if s.g0.1 > s.g0.0 { (g0 - s.g0.0) / (s.g0.1 - s.g0.0) } else { 0.0 };
+        let r_hi = s.r_hi(g0, self.stroke_len());
+        let b = if r_hi > s.r_min { (r - s.r_min) / (r_hi - s.r_min) } else { 0.0 };
+        (a, b)
+    }
+
+    fn equal_stroke_r(&self, g0: f64) -> f64 {
+        2.0 * (g0 - 1.0) / self.stroke_len()
+    }
+}
+
+/// Nelder–Mead's view: cost at normalised (a, b).
+struct Plane<'a, 'b>(&'a Evaluator<'b>);
+
+impl CostFunction for Plane<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
+        let (g0, r) = self.0.map(x[0], x[1]);
+        Ok(self.0.cost_of(&self.0.point(g0, r)))
+    }
+}
+
+/// Brent's view: cost at g0 on the equal-stroke curve.
+struct Curve<'a, 'b>(&'a Evaluator<'b>);
+
+impl CostFunction for Curve<'_, '_> {
+    type Param = f64;
+    type Output = f64;
+    fn cost(&self, g0: &f64) -> Result<f64, ArgminError> {
+        let r = self.0.equal_stroke_r(*g0);
+        Ok(self.0.cost_of(&self.0.point(*g0, r)))
+    }
+}
+
+fn check_box(problem: &Problem) -> Result<(), OptimizeError> {
+    let s = &problem.search;
+    let bad = |key: &'static str, value: f64, allowed: &str| {
+        Err(OptimizeError::Box { key, value: value.to_string(), allowed: allowed.to_string() })
+    };
+    if !(s.g0.0.is_finite() && s.g0.0 > 0.0) {
+        return bad("g0 lower bound", s.g0.0, "a number > 0 (the CVT's ratio at x_in = 0)");
+    }
+    if !(s.g0.1.is_finite() && s.g0.1 >= s.g0.0) {
+        return bad("g0 upper bound", s.g0.1, "a number >= the lower bound");
+    }
+    if !s.r_min.is_finite() {
+        return bad("r lower bound", s.r_min, "a finite number [1/m]");
+    }
+    if let Some(m) = s.r_max
+        && !(m.is_finite() && m >= s.r_min)
+    {
+        return bad("r upper bound", m, "a number >= the lower bound [1/m]");
+    }
+    if !(s.r_limit_fraction > 0.0 && s.r_limit_fraction < 1.0) {
+        return bad(
+            "r limit fraction",
+            s.r_limit_fraction,
+            "between 0 and 1 (exclusive): r stays below this fraction of g0²/(2·stroke)",
+        );
+    }
+    let stroke = problem.base.stroke;
+    if s.r_hi(s.g0.1, stroke) < s.r_min {
+        return Err(OptimizeError::Infeasible {
+            constraint: "positive gear ratio over the stroke".into(),
+            reason: format!(
+                "r must stay below {} · g0²/(2·stroke) = {:.6} 1/m even at g0 = {}, which is \
+                 below the lower bound r = {}",
+                s.r_limit_fraction,
+                s.r_hi(s.g0.1, stroke),
+                s.g0.1,
+                s.r_min
+            ),
+        });
+    }
+    if let Objective::MinPeakForce { min_v } = problem.objective
+        && !(min_v.is_finite() && min_v >= 0.0)
+    {
+        return bad("min-v", min_v, "a velocity >= 0 [m/s]");
+    }
+    Ok(())
+}
+
+/// Finds the CVT that optimises `problem.objective` (see the crate docs for the method).
+pub fn optimize(problem: &Problem) -> Result<Optimum, OptimizeError> {
+    check_box(problem)?;
+    // The base design must be valid apart from its CVT (checked with a CVT inside the box).
+    let probe = Params {
+        transmission: Transmission::Cvt,
+        g0: problem.search.g0.1,
+        r: problem.search.r_min,
+        ..problem.base
+    };
+    probe.validate()?;
+    let ev = Evaluator { problem, strokes: AtomicU64::new(0) };
+    let (best, iterations, converged) =
+        if problem.equal_stroke { along_curve(&ev)? } else { over_plane(&ev)? };
+    finish(&ev, best, iterations, converged)
+}
+
+fn finish(
+    ev: &Evaluator,
+    best: Point,
+    iterations: u64,
+    converged: bool,
+) -> Result<Optimum, OptimizeError> {
+    let problem = ev.problem;
+    let (Some(v_max), Some(f)) = (best.v_max, best.peak_output_force) else {
+        return Err(OptimizeError::Infeasible {
+            constraint: "lift-off within the horizon".into(),
+            reason: format!(
+                "no CVT tried in the box lifts off within {} s ({} strokes)",
+                problem.base.horizon,
+                ev.strokes.load(Ordering::Relaxed)
+            ),
+        });
+    };
+    let objective = match problem.objective {
+        Objective::MaxV => v_max,
+        Objective::MinPeakForce { min_v } => {
+            if v_max < min_v * (1.0 - 1e-9) {
+                return Err(OptimizeError::Infeasible {
+                    constraint: format!("v_max >= {min_v} m/s"),
+                    reason: format!(
+                        "the best CVT found keeps v_max at {v_max:.6} m/s (G0 = {:.6}, R = {:.6})",
+                        best.g0, best.r
+                    ),
+                });
+            }
+            f
+        }
+    };
+    let s = &problem.search;
+    let near = |x: f64, y: f64| (x - y).abs() <= 1e-6 * (1.0 + y.abs());
+    let r_hi = s.r_hi(best.g0, problem.base.stroke);
+    Ok(Optimum {
+        g0: best.g0,
+        r: best.r,
+        v_max,
+        peak_output_force: f,
+        objective,
+        iterations,
+        evaluations: ev.strokes.load(Ordering::Relaxed),
+        converged,
+        g0_at_bound: near(best.g0, s.g0.0) || near(best.g0, s.g0.1),
+        r_at_bound: near(best.r, s.r_min) || near(best.r, r_hi),
+    })
+}
+
+const SCAN: usize = 7;
+
+fn over_plane(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
+    // The scan.
+    let mut scanned: Vec<((f64, f64), f64)> = Vec::with_capacity(SCAN * SCAN + 1);
+    for i in 0..SCAN {
+        for j in 0..SCAN {
+            let (a, b) = (i as f64 / (SCAN - 1) as f64, j as f64 / (SCAN - 1) as f64);
+            let (g0, r) = ev.map(a, b);
+            scanned.push(((a, b), ev.cost_of(&ev.point(g0, r))));
+        }
+    }
+    scanned.sort_by(|x, y| x.1.total_cmp(&y.1));
+    let mut starts: Vec<(f64, f64)> = scanned.iter().take(3).map(|s| s.0).collect();
+    let stroke = ev.stroke_len();
+    if ev.problem.search.contains(PAPER_G0, PAPER_R, stroke) {
+        starts.push(ev.unmap(PAPER_G0, PAPER_R));
+    }
+    let mut best: Option<(f64, Vec<f64>, u64, bool)> = None;
+    for (a, b) in starts {
+        let h = 0.08;
+        let step = |x: f64| if x + h <= 1.0 { x + h } else { x - h };
+        let simplex = vec![vec![a, b], vec![step(a), b], vec![a, step(b)]];
+        let solver = NelderMead::new(simplex)
+            .with_sd_tolerance(1e-11)
+            .map_err(|e| OptimizeError::Solver(e.to_string()))?;
+        let res = Executor::new(Plane(ev), solver)
+            .configure(|s| s.max_iters(400))
+            .run()
+            .map_err(|e| OptimizeError::Solver(e.to_string()))?;
+        let state = res.state();
+        let cost = state.get_best_cost();
+        let param = state.get_best_param().cloned().unwrap_or_else(|| vec![a, b]);
+        let converged =
+            matches!(state.get_termination_reason(), Some(TerminationReason::SolverConverged));
+        if best.as_ref().is_none_or(|b| cost < b.0) {
+            best = Some((cost, param, state.get_iter(), converged));
+        }
+    }
+    let (_, param, iters, converged) = best.expect("at least one start");
+    let (g0, r) = ev.map(param[0], param[1]);
+    Ok((ev.point(g0, r), iters, converged))
+}
+
+/// The feasible intervals of g0 on the equal-stroke curve: r = 2(g0 − 1)/stroke within
+/// [r_min, r_hi(g0)], found on a fine sample of g0 and refined by bisection.
+fn curve_intervals(ev: &Evaluator) -> Vec<(f64, f64)> {
+    let s = &ev.problem.search;
+    let stroke = ev.stroke_len();
+    let ok = |g0: f64| s.contains(g0, ev.equal_stroke_r(g0), stroke);
+    let n = 2000;
+    let at = |i: usize| s.g0.0 + (s.g0.1 - s.g0.0) * i as f64 / n as f64;
+    let refine = |mut inside: f64, mut outside: f64| {
+        for _ in 0..60 {
+            let mid = 0.5 * (inside + outside);
+            if ok(mid) { inside = mid } else { outside = mid }
+        }
+        inside
+    };
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    for i in 0..=n {
+        let g = at(i);
+        match (ok(g), start) {
+            (true, None) => start = Some(if i == 0 { g } else { refine(g, at(i - 1)) }),
+            (false, Some(a)) => {
+                out.push((a, refine(at(i - 1), g)));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(a) = start {
+        out.push((a, s.g0.1));
+    }
+    out
+}
+
+fn along_curve(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
+    let intervals = curve_intervals(ev);
+    if intervals.is_empty() {
+        let s = &ev.problem.search;
+        return Err(OptimizeError::Infeasible {
+            constraint: "equal input and output stroke (r = 2·(g0 − 1)/stroke)".into(),
+            reason: format!(
+                "for no g0 in [{}, {}] is that r inside [{}, {} · g0²/(2·stroke)]",
+                s.g0.0, s.g0.1, s.r_min, s.r_limit_fraction
+            ),
+        });
+    }
+    let mut best: Option<(f64, f64, u64, bool)> = None;
+    let mut consider = |cost: f64, g0: f64, iters: u64, conv: bool| {
+        if best.is_none_or(|b| cost < b.0) {
+            best = Some((cost, g0, iters, conv));
+        }
+    };
+    for (lo, hi) in intervals {
+        let m = 9;
+        let gs: Vec<f64> = (0..m).map(|i| lo + (hi - lo) * i as f64 / (m - 1) as f64).collect();
+        let costs: Vec<f64> = gs.iter().map(|&g| Curve(ev).cost(&g).unwrap_or(f64::MAX)).collect();
+        let k = (0..m).min_by(|&x, &y| costs[x].total_cmp(&costs[y])).expect("points");
+        consider(costs[0], gs[0], 0, true);
+        consider(costs[m - 1], gs[m - 1], 0, true);
+        if hi > lo {
+            let (a, b) = (gs[k.saturating_sub(1)], gs[(k + 1).min(m - 1)]);
+            let solver = BrentOpt::new(a, b).set_tolerance(1e-10, 1e-10);
+            let res = Executor::new(Curve(ev), solver)
+                .configure(|s| s.max_iters(200))
+                .run()
+                .map_err(|e| OptimizeError::Solver(e.to_string()))?;
+            let state = res.state();
+            let g = *state.get_best_param().unwrap_or(&gs[k]);
+            let conv =
+                matches!(state.get_termination_reason(), Some(TerminationReason::SolverConverged));
+            consider(state.get_best_cost(), g, state.get_iter(), conv);
+        }
+    }
+    let (_, g0, iters, conv) = best.expect("an interval");
+    Ok((ev.point(g0, ev.equal_stroke_r(g0)), iters, conv))
+}
+
+/// One point of the Pareto front of v_max against peak output force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParetoPoint {
+    /// The v_max required \[m/s\].
+    pub min_v: f64,
+    /// The least-force CVT meeting it.
+    pub optimum: Optimum,
+}
+
+/// The Pareto front of (v_max ↑, peak output force ↓) over the box: least-force CVTs for `n ≥ 2`
+/// required velocities from the v_max of the unconstrained least-force CVT up to the largest v_max,
+/// at v_lo + (v_hi − v_lo)·(1 − (1 − i/(n − 1))³), denser where the front is steep (that last point is the fastest CVT itself), computed in parallel. A target the
+/// least-force search cannot meet (just below the fastest CVT, within the optimiser's accuracy) and
+/// dominated points (force not below that of a faster point) are left out.
+///
+/// `extra` adds required velocities of interest (e.g. the v_max of a reference design, so that the
+/// front has a point at exactly that velocity; a spaced target within 0.1 % of the range of one is
+/// replaced by it); those outside the front's range are ignored.
+pub fn pareto(
+    problem: &Problem,
+    n: usize,
+    extra: &[f64],
+) -> Result<Vec<ParetoPoint>, OptimizeError> {
+    let n = n.max(2);
+    let fastest = optimize(&Problem { objective: Objective::MaxV, ..*problem })?;
+    let lightest =
+        optimize(&Problem { objective: Objective::MinPeakForce { min_v: 0.0 }, ..*problem })?;
+    let (lo, hi) = (lightest.v_max.min(fastest.v_max), fastest.v_max);
+    // Denser towards the fastest CVT, where the least force rises steeply with v_max.
+    let extra: Vec<f64> = extra.iter().copied().filter(|v| (lo..hi).contains(v)).collect();
+    let near_extra = |v: f64| extra.iter().any(|e| (e - v).abs() < 1e-3 * (hi - lo));
+    let targets: Vec<f64> = (0..n - 1)
+        .map(|i| lo + (hi - lo) * (1.0 - (1.0 - i as f64 / (n - 1) as f64).powi(3)))
+        .filter(|&v| !near_extra(v))
+        .chain(extra.iter().copied())
+        .collect();
+    let found: Vec<Result<ParetoPoint, OptimizeError>> = targets
+        .par_iter()
+        .map(|&v| {
+            optimize(&Problem { objective: Objective::MinPeakForce { min_v: v }, ..*problem })
+                .map(|optimum| ParetoPoint { min_v: v, optimum })
+        })
+        .collect();
+    let mut points = vec![ParetoPoint { min_v: hi, optimum: fastest }];
+    for f in found {
+        match f {
+            Ok(p) => points.push(p),
+            Err(OptimizeError::Infeasible { .. }) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    points.sort_by(|a, b| a.optimum.v_max.total_cmp(&b.optimum.v_max));
+    // Keep the non-dominated points: walking down from the fastest, force must fall.
+    let mut front: Vec<ParetoPoint> = Vec::new();
+    for p in points.into_iter().rev() {
+        if front.last().is_none_or(|q| p.optimum.peak_output_force < q.optimum.peak_output_force) {
+            front.push(p);
+        }
+    }
+    front.reverse();
+    Ok(front)
+}
+
+/// [`optimize`] for many base designs in parallel, in order.
+pub fn optimize_all(
+    problems: &[Problem],
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<Result<Optimum, OptimizeError>> {
+    problems
+        .par_iter()
+        .map(|p| {
+            let r = optimize(p);
+            progress(1);
+            r
+        })
+        .collect()
+}
