@@ -131,6 +131,29 @@ fn run_both<const L: usize, const S: usize>(designs: &[Design], out: &mut [Outco
     run::<L, true>(designs, &cvt, out);
 }
 
+/// A running maximum updated with `x`: `f64::max(acc, x)` as one compare-and-select (one
+/// `vmaxpd`). They agree on every input a stroke produces: `acc` is never NaN (it starts at 0 and
+/// only takes values that compared greater), a NaN `x` leaves `acc` (as `f64::max` does), and a
+/// tie keeps `acc`, as x86's lowering of `f64::max` does. The bit-for-bit tests check it.
+#[inline(always)]
+fn running_max(acc: f64, x: f64) -> f64 {
+    if x > acc { x } else { acc }
+}
+
+/// `f64::max(x, floor)` for a constant `floor`, as one compare-and-select: a NaN `x` gives
+/// `floor`, as `f64::max` does.
+#[inline(always)]
+fn at_least(x: f64, floor: f64) -> f64 {
+    if x > floor { x } else { floor }
+}
+
+/// `f64::min(x, ceiling)` for a constant `ceiling`, as one compare-and-select: a NaN `x` gives
+/// `ceiling`, as `f64::min` does.
+#[inline(always)]
+fn at_most(x: f64, ceiling: f64) -> f64 {
+    if x < ceiling { x } else { ceiling }
+}
+
 /// No design: the slot of an idle lane.
 const IDLE: usize = usize::MAX;
 
@@ -255,7 +278,7 @@ impl<const L: usize> Lanes<L> {
             let rest = (x_b <= 0.0) & (v_b <= 0.0) & (a_body < 0.0);
             let a_body = if rest { 0.0 } else { a_body };
             let v_b = if rest { 0.0 } else { v_b };
-            let peak_force = self.peak_force[j].max(f_out);
+            let peak_force = running_max(self.peak_force[j], f_out);
             // 2. Semi-implicit Euler.
             let dt = self.dt[j];
             let v_u = v_u + a_u * dt;
@@ -266,12 +289,12 @@ impl<const L: usize> Lanes<L> {
             let x_max = self.x_max[j];
             let hit = x_u >= x_max;
             let x_u = if hit { x_max } else { x_u };
-            let v_u = if hit { v_u.min(0.0) } else { v_u };
+            let v_u = if hit { at_most(v_u, 0.0) } else { v_u };
             // 4. Ground.
-            let x_b = x_b.max(0.0);
+            let x_b = at_least(x_b, 0.0);
             // 5. Maxima; 6. lift-off.
-            self.v_max[j] = self.v_max[j].max(v_b);
-            self.peak_vu[j] = self.peak_vu[j].max(v_u);
+            self.v_max[j] = running_max(self.v_max[j], v_b);
+            self.peak_vu[j] = running_max(self.peak_vu[j], v_u);
             self.peak_force[j] = peak_force;
             self.x_u[j] = x_u;
             self.v_u[j] = v_u;

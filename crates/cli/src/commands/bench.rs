@@ -171,15 +171,28 @@ pub fn bench(large: u64, repeat: usize) -> Result<()> {
         let k = 1000.min(large.div_ceil(2)).max(1);
         let m = large.div_ceil(2 * k).max(1);
         let spec = Spec::parse("bench", &large_spec(m, k))?;
-        println!("Grid of {} designs (Fig. 5 ranges), all threads:", spec.grid().len());
+        println!(
+            "Grid of {} designs (Fig. 5 ranges), best of {repeat} for every kernel and measurement:",
+            spec.grid().len()
+        );
         let dir = tempfile_dir()?;
         let out = dir.join("bench.parquet");
+        let best_of = |f: &dyn Fn() -> Result<Timing>| -> Result<Timing> {
+            let mut best: Option<Timing> = None;
+            for _ in 0..repeat.max(1) {
+                let t = f()?;
+                if best.is_none_or(|b| t.seconds < b.seconds) {
+                    best = Some(t);
+                }
+            }
+            Ok(best.expect("at least one repeat"))
+        };
         let mut sweeps = Vec::new();
         for kernel in [Kernel::Scalar, Kernel::Batched] {
-            let compute = compute_only(&spec, None, kernel, 1)?;
-            let full = full_run(&spec, &out, None, kernel)?;
+            let compute = best_of(&|| Ok(compute_only(&spec, None, kernel, 1)?))?;
+            let full = best_of(&|| Ok(full_run(&spec, &out, None, kernel)?))?;
             let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
-            line(&format!("{}, compute only", kernel.as_str()), &compute);
+            line(&format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
             println!(
                 "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
                  writing and bookkeeping {:+.1}% of the compute)",
@@ -190,12 +203,22 @@ pub fn bench(large: u64, repeat: usize) -> Result<()> {
                 size as f64 / 1e6,
                 100.0 * (full.seconds - compute.seconds) / compute.seconds
             );
-            sweeps.push(full);
+            sweeps.push((compute, full));
         }
         let _ = std::fs::remove_dir_all(&dir);
         println!(
+            "  compute only, batched / scalar     {:.2}x",
+            sweeps[0].0.seconds / sweeps[1].0.seconds
+        );
+        println!(
             "  whole sweep, batched / scalar      {:.2}x",
-            sweeps[0].seconds / sweeps[1].seconds
+            sweeps[0].1.seconds / sweeps[1].1.seconds
+        );
+        let one = best_of(&|| Ok(compute_only(&spec, Some(1), Kernel::Batched, 1)?))?;
+        line("batched, compute only, 1 thread", &one);
+        println!(
+            "  thread scaling, batched            {:.2}x (compute only, {threads} threads)",
+            one.seconds / sweeps[1].0.seconds
         );
     }
     Ok(())
