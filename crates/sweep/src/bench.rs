@@ -108,8 +108,13 @@ pub fn accuracy(
         })
         .collect::<Result<_, _>>()?;
     let t0 = Instant::now();
-    let runs: Vec<csea_dynamics::Integrated> =
-        pool.install(|| designs.par_iter().map(csea_dynamics::integrate).collect());
+    // As a sweep computes them: Euler designs on the batched kernel, in blocks across the pool.
+    let runs: Vec<csea_dynamics::Integrated> = pool.install(|| {
+        designs
+            .par_chunks(64)
+            .flat_map_iter(|block| crate::run::compute_block(block, Kernel::Batched))
+            .collect()
+    });
     let seconds = t0.elapsed().as_secs_f64();
     let mut max_error = 0.0f64;
     for (r, &id) in runs.iter().zip(ids) {

@@ -424,7 +424,7 @@ pub(crate) fn compute_on_pool(
 }
 
 /// One block of designs by `kernel`: the Euler designs batched, any adaptive ones one by one.
-fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrated> {
+pub(crate) fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrated> {
     let euler = |d: &Design| d.params().integrator == Integrator::Euler;
     if kernel == Kernel::Scalar || !designs.iter().any(euler) {
         return designs.iter().map(integrate).collect();
