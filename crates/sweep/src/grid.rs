@@ -99,6 +99,31 @@ impl Grid {
         }
     }
 
+    /// The parameters of designs `lo..hi`, in order: one mixed-radix decode for `lo`, then an
+    /// odometer that sets only the axes that change from one design to the next.
+    pub fn params_range(&self, lo: u64, hi: u64) -> impl Iterator<Item = Params> + '_ {
+        let mut idx = Vec::new();
+        self.indices(lo, &mut idx);
+        let mut p = self.params(lo);
+        let mut first = true;
+        (lo..hi).map(move |_| {
+            if !first {
+                // Advance the last axis, carrying into the ones before it.
+                for (k, axis) in self.axes.iter().enumerate().rev() {
+                    idx[k] += 1;
+                    if idx[k] < axis.values.len() {
+                        let _ = p.set(axis.name, axis.values[idx[k]]);
+                        break;
+                    }
+                    idx[k] = 0;
+                    let _ = p.set(axis.name, axis.values[0]);
+                }
+            }
+            first = false;
+            p
+        })
+    }
+
     /// The parameters of design `id` (`id < len`).
     pub fn params(&self, id: u64) -> Params {
         let mut p = self.base;
@@ -118,6 +143,31 @@ impl Grid {
 mod tests {
     use super::*;
     use csea_dynamics::Transmission;
+
+    #[test]
+    fn params_range_walks_the_grid_like_params() {
+        use csea_dynamics::ParamValue as V;
+        let axes = vec![
+            Axis {
+                name: ParamName::Transmission,
+                values: vec![
+                    V::Transmission(Transmission::Cvt),
+                    V::Transmission(Transmission::Sea),
+                ],
+            },
+            Axis {
+                name: ParamName::M2,
+                values: vec![V::Number(0.01), V::Number(0.02), V::Number(0.03)],
+            },
+            Axis { name: ParamName::Km, values: vec![V::Number(0.0), V::Number(1.0)] },
+        ];
+        let g = Grid::new(Params::default(), axes).unwrap();
+        for lo in 0..g.len() {
+            let walked: Vec<Params> = g.params_range(lo, g.len()).collect();
+            let direct: Vec<Params> = (lo..g.len()).map(|id| g.params(id)).collect();
+            assert_eq!(walked, direct, "from {lo}");
+        }
+    }
 
     #[test]
     fn endpoints_are_exact_and_geometric_points_are_log_even() {

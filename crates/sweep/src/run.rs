@@ -412,8 +412,10 @@ pub(crate) fn compute_on_pool(
             let lo = start + b * block;
             let hi = (lo + block).min(end);
             // Every design was validated when the spec was parsed.
-            let designs: Vec<Design> = (lo..hi)
-                .map(|id| spec.grid().params(id).validate().expect("validated in Spec::parse"))
+            let designs: Vec<Design> = spec
+                .grid()
+                .params_range(lo, hi)
+                .map(|p| p.validate().expect("validated in Spec::parse"))
                 .collect();
             let v = compute_block(&designs, kernel);
             progress.advance(hi - lo);

@@ -89,13 +89,10 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
     let ids: Vec<u64> = (start..start + n as u64).collect();
     let mut columns: Vec<Column> = Vec::with_capacity(8 + ParamName::ALL.len());
     columns.push(Column::new("design".into(), ids.clone()));
-    let mut idx = Vec::new();
-    for (k, axis) in grid.axes().iter().enumerate() {
-        let values = ids.iter().map(|&id| {
-            grid.indices(id, &mut idx);
-            axis.values[idx[k]]
-        });
-        columns.push(param_column(axis.name, values.collect::<Vec<_>>().into_iter(), n));
+    let rows: Vec<csea_dynamics::Params> = grid.params_range(start, start + n as u64).collect();
+    for axis in grid.axes() {
+        let values = rows.iter().map(|p| p.get(axis.name));
+        columns.push(param_column(axis.name, values, n));
     }
     let out = |f: fn(&csea_dynamics::LiftOff) -> f64| -> Vec<Option<f64>> {
         outcomes.iter().map(|o| o.lift_off.as_ref().map(f)).collect()
