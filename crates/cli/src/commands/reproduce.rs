@@ -499,22 +499,10 @@ fn best_cvt_section(out: &Path, spec: &Spec, spec_path: &Path) -> Result<String>
             l.peak_output_force,
         )?;
     }
-    row(
-        &mut s,
-        "best (max v_max)",
-        format!("{:.4}", opt.g0),
-        format!("{:.4}", opt.r),
-        opt.v_max,
-        opt.peak_output_force,
-    )?;
-    row(
-        &mut s,
-        "best with equal input/output stroke",
-        format!("{:.4}", eq.g0),
-        format!("{:.4}", eq.r),
-        eq.v_max,
-        eq.peak_output_force,
-    )?;
+    for (name, o) in [("best (max v_max)", &opt), ("best with equal input/output stroke", &eq)] {
+        let (g0, r) = (format!("{:.4}", o.g0), format!("{:.4}", o.r));
+        row(&mut s, name, g0, r, o.v_max, o.peak_output_force)?;
+    }
     if let Some(l) = sea_l {
         row(&mut s, "none (SEA)", "-".into(), "-".into(), l.v_max, l.peak_output_force)?;
     }
