@@ -61,6 +61,8 @@ fn impossible_or_malformed_requests_exit_2_and_say_why() {
         (&["optimize", "--g0-min", "0"][..], "g0 lower bound = 0"),
         (&["optimize", "--r-min", "50"][..], "positive gear ratio over the stroke"),
         (&["optimize", "--pareto", "1"][..], "at least 2"),
+        (&["optimize", "--transmission", "sea"][..], "the SEA has none"),
+        (&["optimize", "--set", "g0=3"][..], "optimize chooses g0 itself"),
     ] {
         let o = csea().args(args).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");

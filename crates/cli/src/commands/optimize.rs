@@ -17,6 +17,24 @@ use crate::output::{InputError, check_overwrite, write_atomic};
 
 /// The problem the flags describe, for the base design they give (its G0 and R are searched).
 fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
+    if matches!(args.design.transmission, Some(crate::args::TransmissionArg::Sea)) {
+        return Err(InputError(
+            "--transmission sea: optimize searches the CVT's (G0, R); the SEA has none (its v_max \
+             is reported beside the optimum)"
+                .into(),
+        )
+        .into());
+    }
+    for a in &args.design.set {
+        let name = a.split('=').next().unwrap_or("").trim();
+        if name == "g0" || name == "r" || name == "transmission" {
+            return Err(InputError(format!(
+                "--set {a}: optimize chooses {name} itself; bound the search with --g0-min, \
+                 --g0-max, --r-min, --r-max instead"
+            ))
+            .into());
+        }
+    }
     base.transmission = Transmission::Cvt;
     // The adaptive integrator (smooth v_max) unless the user chose one.
     if !args.design.set.iter().any(|a| a.trim_start().starts_with("integrator")) {
@@ -80,8 +98,20 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 }
 
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
-    if let Some(spec) = &args.sweep {
-        let spec = Spec::read(spec)?;
+    if let Some(path) = &args.sweep {
+        let spec = Spec::read(path)?;
+        use csea_dynamics::ParamName;
+        if let Some(a) =
+            spec.grid().axes().iter().find(|a| matches!(a.name, ParamName::G0 | ParamName::R))
+        {
+            return Err(InputError(format!(
+                "{}: axis {}: optimize chooses g0 and r itself, so they cannot be axes of the \
+                 grid; bound the search with --g0-min, --g0-max, --r-min, --r-max",
+                path.display(),
+                a.name.as_str()
+            ))
+            .into());
+        }
         let problem = problem_from(args, spec.grid().base().to_owned())?;
         return sweep(&spec, &problem, args);
     }
