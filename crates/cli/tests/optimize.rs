@@ -113,6 +113,14 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
         }
     }
     assert!(compared >= 14, "the paper's CVT lifts off at most motors ({compared})");
+    // `csea info` summarises it like any results file.
+    let info = csea().arg("info").arg(&out).output().unwrap();
+    assert!(info.status.success(), "{}", String::from_utf8_lossy(&info.stderr));
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        text.contains("optimised    the best CVT per design") && text.contains("best cvt"),
+        "{text}"
+    );
     // An existing output is not replaced without --force.
     let again =
         csea().arg("optimize").arg("--sweep").arg(&spec).arg("--out").arg(&out).output().unwrap();

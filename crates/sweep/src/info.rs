@@ -21,7 +21,7 @@ pub struct Info {
     pub metadata: BTreeMap<String, String>,
     pub rows: u64,
     pub columns: Vec<String>,
-    /// Keyed by transmission (`cvt`, `sea`).
+    /// Keyed by transmission (`cvt`, `sea`); one group (`best cvt`) for an optimised grid.
     pub groups: BTreeMap<String, Group>,
 }
 
@@ -35,7 +35,11 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
         });
     }
     let columns = table::read_schema_names(path)?;
-    let df = table::read_projection(path, &["status", "transmission", "v_max"])?;
+    // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
+    let by_transmission = columns.iter().any(|c| c == "transmission");
+    let wanted: &[&str] =
+        if by_transmission { &["status", "transmission", "v_max"] } else { &["status", "v_max"] };
+    let df = table::read_projection(path, wanted)?;
     let not = |what: &str| SweepError::NotResults {
         path: path.to_path_buf(),
         reason: format!("column {what}"),
@@ -44,21 +48,27 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
         .column("status")
         .and_then(|c| c.str().cloned())
         .map_err(|_| not("status (string) missing"))?;
-    let trans = df
-        .column("transmission")
-        .and_then(|c| c.str().cloned())
-        .map_err(|_| not("transmission (string) missing"))?;
+    let trans = match by_transmission {
+        true => Some(
+            df.column("transmission")
+                .and_then(|c| c.str().cloned())
+                .map_err(|_| not("transmission (string) missing"))?,
+        ),
+        false => None,
+    };
     let vmax = df
         .column("v_max")
         .and_then(|c| c.f64().cloned())
         .map_err(|_| not("v_max (f64) missing"))?;
+    let single = if metadata.contains_key(keys::OPTIMIZE) { "best cvt" } else { "all" };
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
-    for ((s, t), v) in status.iter().zip(trans.iter()).zip(vmax.iter()) {
-        let g = groups.entry(t.unwrap_or("?").to_string()).or_insert(Group {
-            rows: 0,
-            status: BTreeMap::new(),
-            v_max: None,
-        });
+    for (i, (s, v)) in status.iter().zip(vmax.iter()).enumerate() {
+        let key = match &trans {
+            Some(t) => t.get(i).unwrap_or("?").to_string(),
+            None => single.to_string(),
+        };
+        let g =
+            groups.entry(key).or_insert(Group { rows: 0, status: BTreeMap::new(), v_max: None });
         g.rows += 1;
         *g.status.entry(s.unwrap_or("?").to_string()).or_default() += 1;
         if let Some(v) = v {

@@ -52,6 +52,8 @@ pub mod keys {
     pub const SHARD: &str = "csea.shard";
     /// Only in shard files: the first design id and the number of rows, `FIRST+ROWS`.
     pub const SHARD_RANGE: &str = "csea.shard_range";
+    /// An optimised grid (`csea optimize --sweep`): the search, objective and constraints.
+    pub const OPTIMIZE: &str = "csea.optimize";
 }
 
 /// Who computed a table: the engine version and, where known, its git commit.

@@ -133,7 +133,7 @@ pub fn optimize(args: &OptimizeArgs) -> Result<()> {
         Objective::MaxV => ("largest v_max", "m/s"),
         Objective::MinPeakForce { .. } => ("least peak output force", "N"),
     };
-    println!("best CVT ({what}; {})", describe(&problem));
+    println!("best CVT ({what}): {}", describe(&problem));
     println!("  g0                     {:.6}", opt.g0);
     println!("  r                      {:.6} 1/m", opt.r);
     println!("  v_max                  {:.6} m/s", opt.v_max);
@@ -179,10 +179,11 @@ fn describe(p: &Problem) -> String {
         Some(m) => format!("min({m}, {} g0²/(2·stroke))", s.r_limit_fraction),
         None => format!("{} g0²/(2·stroke)", s.r_limit_fraction),
     };
-    let mut text = format!("g0 in [{}, {}], r in [{}, {r_hi}]", s.g0.0, s.g0.1, s.r_min);
-    if let Objective::MinPeakForce { min_v } = p.objective {
-        text.push_str(&format!(", v_max >= {min_v} m/s"));
-    }
+    let mut text = match p.objective {
+        Objective::MaxV => "max-v".to_string(),
+        Objective::MinPeakForce { min_v } => format!("min-peak-force with v_max >= {min_v} m/s"),
+    };
+    text.push_str(&format!("; g0 in [{}, {}], r in [{}, {r_hi}]", s.g0.0, s.g0.1, s.r_min));
     if p.equal_stroke {
         text.push_str(", equal stroke");
     }
@@ -465,7 +466,7 @@ pub(crate) fn write_map(
     ));
     let engine = super::sweep::engine();
     let mut kv = csea_sweep::table::provenance(&spec.text, &spec.sha256, grid, &engine, 0);
-    kv.push(("csea.optimize".into(), describe(problem)));
+    kv.push((csea_sweep::table::keys::OPTIMIZE.into(), describe(problem)));
     write_columns(out, cols, kv).with_context(|| format!("writing {}", out.display()))?;
     Ok(())
 }

@@ -193,6 +193,9 @@ pub fn info(path: &Path, show_spec: bool) -> Result<()> {
     println!("spec sha256  {}", m(keys::SPEC_SHA256));
     println!("engine       csea {} (git {})", m(keys::ENGINE_VERSION), m(keys::GIT_COMMIT));
     println!("axes         {}", m(keys::AXES));
+    if let Some(o) = i.metadata.get(keys::OPTIMIZE) {
+        println!("optimised    the best CVT per design: {o}");
+    }
     println!("columns      {}", i.columns.join(", "));
     for (t, g) in &i.groups {
         let status: Vec<String> = g.status.iter().map(|(s, n)| format!("{s} {n}")).collect();
