@@ -327,8 +327,22 @@ where
             .label_font((FONT, 14))
             .draw()?;
     }
-    // The colour bar: a small second chart.
-    let mut bar = ChartBuilder::on(&bar_area)
+    let bands: Vec<(f64, f64, RGBColor)> =
+        levels.windows(2).map(|w| (w[0], w[1], colors(t(w[0])))).collect();
+    colour_bar(&bar_area, (lo, hi), bar_desc, &bands)
+}
+
+/// A colour bar: a small chart of coloured bands from `lo` to `hi`, titled `label`.
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (lo, hi): (f64, f64),
+    label: &str,
+    bands: &[(f64, f64, RGBColor)],
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let mut bar = ChartBuilder::on(area)
         .margin_top(40)
         .margin_bottom(55)
         .margin_right(8)
@@ -337,15 +351,13 @@ where
     bar.configure_mesh()
         .disable_x_mesh()
         .disable_x_axis()
-        .y_desc(bar_desc)
+        .y_desc(label)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
     bar.draw_series(
-        levels
-            .windows(2)
-            .map(|w| Rectangle::new([(0.0, w[0]), (1.0, w[1])], colors(t(w[0])).filled())),
+        bands.iter().map(|&(a, b, c)| Rectangle::new([(0.0, a), (1.0, b)], c.filled())),
     )?;
     Ok(())
 }
@@ -505,7 +517,6 @@ fn edges(v: &[f64], log: bool) -> Vec<f64> {
     e
 }
 
-/// One panel of cells coloured by log10 |error| on the simulated (km, m2) grid.
 /// How a cell map colours its values.
 #[derive(Clone, Copy)]
 enum CellScale {
@@ -567,29 +578,14 @@ where
         .bold_line_style(BLACK.mix(0.15))
         .draw()?;
     let (bar_lo, bar_hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
-    let mut bar = ChartBuilder::on(&bar_area)
-        .margin_top(40)
-        .margin_bottom(55)
-        .margin_right(8)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, bar_lo..bar_hi)?;
-    bar.configure_mesh()
-        .disable_x_mesh()
-        .disable_x_axis()
-        .y_desc(bar_label)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
     let n = 48;
-    bar.draw_series((0..n).map(|k| {
-        let (a, b) = (
-            bar_lo + (bar_hi - bar_lo) * k as f64 / n as f64,
-            bar_lo + (bar_hi - bar_lo) * (k + 1) as f64 / n as f64,
-        );
-        Rectangle::new([(0.0, a), (1.0, b)], color(k as f64 / (n - 1) as f64).filled())
-    }))?;
-    Ok(())
+    let bands: Vec<(f64, f64, RGBColor)> = (0..n)
+        .map(|k| {
+            let at = |k: usize| bar_lo + (bar_hi - bar_lo) * k as f64 / n as f64;
+            (at(k), at(k + 1), color(k as f64 / (n - 1) as f64))
+        })
+        .collect();
+    colour_bar(&bar_area, (bar_lo, bar_hi), bar_label, &bands)
 }
 
 /// The range of the present values, or (0, 1) if there are none.
