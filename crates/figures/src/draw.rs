@@ -290,16 +290,7 @@ where
             chart.draw_series(std::iter::once(Polygon::new(pts, color.filled())))?;
         }
     }
-    chart
-        .configure_mesh()
-        .x_desc("km [N·s/m]")
-        .y_desc("m2 [kg] (log scale)")
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .y_label_formatter(&|v| format!("{v:.3}"))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.15))
-        .draw()?;
+    km_m2_mesh(&mut chart)?;
     for (name, color, dashed, polylines) in lines {
         let c = *color;
         let mut first = true;
@@ -330,6 +321,30 @@ where
     let bands: Vec<(f64, f64, RGBColor)> =
         levels.windows(2).map(|w| (w[0], w[1], colors(t(w[0])))).collect();
     colour_bar(&bar_area, (lo, hi), bar_desc, &bands)
+}
+
+/// The axes of a map over (km, m2 on a log scale): titles, labels, faint grid.
+fn km_m2_mesh<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, LogCoord<f64>>,
+    >,
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_mesh()
+        .x_desc("km [N·s/m]")
+        .y_desc("m2 [kg] (log scale)")
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.15))
+        .draw()?;
+    Ok(())
 }
 
 /// A colour bar: a small chart of coloured bands from `lo` to `hi`, titled `label`.
@@ -567,16 +582,7 @@ where
         let c = e.map_or(RGBColor(200, 200, 200), |e| color(t(e)));
         Rectangle::new([(ek[i], em[j]), (ek[i + 1], em[j + 1])], c.filled())
     }))?;
-    chart
-        .configure_mesh()
-        .x_desc("km [N·s/m]")
-        .y_desc("m2 [kg] (log scale)")
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .y_label_formatter(&|v| format!("{v:.3}"))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.15))
-        .draw()?;
+    km_m2_mesh(&mut chart)?;
     let (bar_lo, bar_hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
     let n = 48;
     let bands: Vec<(f64, f64, RGBColor)> = (0..n)

@@ -431,7 +431,12 @@ pub(crate) fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrate
     if kernel == Kernel::Scalar || !designs.iter().any(euler) {
         return designs.iter().map(integrate).collect();
     }
-    let batch: Vec<Design> = designs.iter().copied().filter(euler).collect();
+    // The usual block is all Euler: batch it in place, copying only for a mixed block.
+    let batch: std::borrow::Cow<[Design]> = if designs.iter().all(euler) {
+        designs.into()
+    } else {
+        designs.iter().copied().filter(euler).collect::<Vec<_>>().into()
+    };
     let mut batched = simulate_batch(&batch).into_iter();
     designs
         .iter()
