@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Shows that the batched Euler kernel is vectorised: emits the assembly of csea-dynamics and counts,
 # in each runtime-dispatched entry point, the packed (SIMD) divisions and square roots of the step
-# loop and any fused multiply-adds (there must be none: the scalar reference has none).
+# loop, any fused multiply-adds (there must be none: the scalar reference has none) and AVX2 masked
+# stores (vmaskmovpd, microcoded and slow on AMD Zen: the AVX2 build avoids them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo rustc --release -q -p csea-dynamics --lib -- --emit asm -C codegen-units=1
@@ -11,7 +12,7 @@ for f in run_avx512 run_avx2; do
   count() { grep -cE "$1" <<<"$body" || true; }
   echo "$f: $(count 'vdivpd.*zmm') vdivpd zmm, $(count 'vsqrtpd.*zmm') vsqrtpd zmm," \
     "$(count 'vdivpd.*ymm') vdivpd ymm, $(count 'vsqrtpd.*ymm') vsqrtpd ymm," \
-    "$(count 'vfmadd|vfmsub|vfnmadd') fused multiply-adds"
+    "$(count 'vfmadd|vfmsub|vfnmadd') fused multiply-adds, $(count 'vmaskmovpd') vmaskmovpd"
 done
 # The .s file came from a different codegen-units setting: make the next normal build relink it.
 touch crates/dynamics/src/lib.rs

@@ -14,10 +14,12 @@
 //! few designs of a call share their block with idle lanes.
 //!
 //! The width is chosen at run time: 32 lanes of AVX-512 (four 8-wide registers per quantity, enough
-//! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 16 lanes of
-//! AVX2, or 8 lanes of the baseline (SSE2 on x86-64), each compiled from the same source with
+//! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 8 lanes of
+//! AVX2 (measured fastest on an AMD Zen machine, whose cores split each 4-wide operation in two), or
+//! 8 lanes of the baseline (SSE2 on x86-64), each compiled from the same source with
 //! `#[target_feature]`. No special build flags are needed; a machine without AVX2 runs the
-//! baseline.
+//! baseline. A C-SEA lane's gearing for the next step is computed at the end of each step, so the
+//! divider works on one lane's √ and ÷ while the next lanes' steps run.
 
 use crate::params::{Design, Transmission};
 use crate::stroke::{LiftOff, Outcome, Status};
@@ -27,7 +29,7 @@ use crate::stroke::{LiftOff, Outcome, Status};
 pub enum SimdLevel {
     /// 8 lanes with the target's baseline vectors (SSE2 on x86-64, NEON on aarch64).
     Baseline,
-    /// 16 lanes of AVX2 (4 f64 per register).
+    /// 8 lanes of AVX2 (4 f64 per register).
     Avx2,
     /// 32 lanes of AVX-512F (8 f64 per register).
     Avx512,
@@ -65,7 +67,7 @@ impl SimdLevel {
     pub fn lanes(self) -> usize {
         match self {
             SimdLevel::Baseline => 8,
-            SimdLevel::Avx2 => 16,
+            SimdLevel::Avx2 => 8,
             SimdLevel::Avx512 => 32,
         }
     }
@@ -102,7 +104,7 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
             // SAFETY: the CPU supports AVX2 (checked just above).
             unsafe { run_avx2(designs, &mut out) }
         }
-        _ => run_both::<8, 4>(designs, &mut out),
+        _ => run_both::<8, 4, false>(designs, &mut out),
     }
     out
 }
@@ -110,34 +112,49 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<32, 16>(designs, out)
+    run_both::<32, 16, false>(designs, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<16, 8>(designs, out)
+    run_both::<8, 4, true>(designs, out)
 }
 
 /// The SEA designs and the CVT designs in blocks of their own: an SEA lane needs no square root and
 /// no division (x_in = x_out and F_out = F_in/1 = F_in exactly), so SEA blocks skip them. `L` lanes
 /// for CVT designs, whose steps wait on the divider; `S` for SEA designs, whose steps are short
-/// (half as many measured fastest on AVX-512: more lanes only add bookkeeping there).
+/// (half as many measured fastest on AVX-512 and, on an AMD Zen machine, on AVX2: more lanes only
+/// add bookkeeping there).
 #[inline(always)]
-fn run_both<const L: usize, const S: usize>(designs: &[Design], out: &mut [Outcome]) {
+fn run_both<const L: usize, const S: usize, const MAXNUM: bool>(
+    designs: &[Design],
+    out: &mut [Outcome],
+) {
     let (sea, cvt): (Vec<usize>, Vec<usize>) =
         (0..designs.len()).partition(|&i| designs[i].params().transmission == Transmission::Sea);
-    run::<S, false>(designs, &sea, out);
-    run::<L, true>(designs, &cvt, out);
+    run::<S, false, MAXNUM>(designs, &sea, out);
+    run::<L, true, MAXNUM>(designs, &cvt, out);
 }
 
-/// A running maximum updated with `x`: `f64::max(acc, x)` as one compare-and-select (one
-/// `vmaxpd`). They agree on every input a stroke produces: `acc` is never NaN (it starts at 0 and
-/// only takes values that compared greater), a NaN `x` leaves `acc` (as `f64::max` does), and a
-/// tie keeps `acc`, as x86's lowering of `f64::max` does. The bit-for-bit tests check it.
+/// A running maximum updated with `x`, equal to the scalar kernel's `f64::max(acc, x)` either way:
+/// `MAXNUM` computes exactly that (`vmaxpd` plus a NaN fix-up, three instructions); otherwise one
+/// compare-and-select (one `vmaxpd`), which agrees on every input a stroke produces: `acc` is never
+/// NaN (it starts at 0 and only takes values that compared greater), a NaN `x` leaves `acc` (as
+/// `f64::max` does), and a tie keeps `acc`, as x86's lowering of `f64::max` does. The bit-for-bit
+/// tests check both. The select is what LLVM turns into a masked store of the maximum (the stored
+/// value is the loaded one where the compare fails): one instruction with AVX-512, but on AVX2 a
+/// `vmaskmovpd` store, which AMD's Zen cores run as a long microcoded sequence (on this project's
+/// Zen machine it cost a third of the step), so the AVX2 build takes `MAXNUM`.
 #[inline(always)]
-fn running_max(acc: f64, x: f64) -> f64 {
-    if x > acc { x } else { acc }
+fn running_max<const MAXNUM: bool>(acc: f64, x: f64) -> f64 {
+    if MAXNUM {
+        acc.max(x)
+    } else if x > acc {
+        x
+    } else {
+        acc
+    }
 }
 
 /// `f64::max(x, floor)` for a constant `floor`, as one compare-and-select: a NaN `x` gives
@@ -182,7 +199,9 @@ struct Lanes<const L: usize> {
     peak_force: [f64; L],
     peak_vu: [f64; L],
     steps: [u64; L],
-    lifted: [bool; L],
+    /// CVT lanes: F_in and F_out at the current state, computed at the end of the previous step.
+    f_in: [f64; L],
+    f_out: [f64; L],
     /// Index of the design in lane j, or [`IDLE`].
     slot: [usize; L],
 }
@@ -211,7 +230,8 @@ impl<const L: usize> Lanes<L> {
             peak_force: [0.0; L],
             peak_vu: [0.0; L],
             steps: [0; L],
-            lifted: [false; L],
+            f_in: [0.0; L],
+            f_out: [0.0; L],
             slot: [IDLE; L],
         };
         for j in 0..L {
@@ -248,7 +268,9 @@ impl<const L: usize> Lanes<L> {
         self.peak_force[j] = 0.0;
         self.peak_vu[j] = 0.0;
         self.steps[j] = 0;
-        self.lifted[j] = false;
+        let (f_in, f_out) = self.gearing(j, 0.0, 0.0);
+        self.f_in[j] = f_in;
+        self.f_out[j] = f_out;
         self.slot[j] = slot;
     }
 
@@ -256,17 +278,18 @@ impl<const L: usize> Lanes<L> {
     /// lifted off or took its last step. `CVT`: whether the lanes hold CVT designs (all of them) or
     /// SEA designs (all of them).
     #[inline(always)]
-    fn step<const CVT: bool>(&mut self) -> bool {
+    fn step<const CVT: bool, const MAXNUM: bool>(&mut self) -> bool {
         let mut any = false;
         for j in 0..L {
             let (x_u, v_u, x_b, v_b) = (self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]);
             // 1. Gearing (eq. 4 inverted, see `transmission::gearing`; SEA: x_in = x_out, Gr = 1),
             //    spring force (eq. 1), output force (eq. 4), actuator force (eq. 11), accelerations.
+            //    A CVT lane's forces were computed from this state at the end of the previous step
+            //    (or by `load`): the same operations on the same operands as the scalar kernel's at
+            //    the start of this one, moved so that their √ → ÷ → ÷ chain overlaps the work of
+            //    the lanes after it instead of stalling its own lane's step.
             let (f_in, f_out) = if CVT {
-                let s = (self.g0_sq[j] - self.two_r[j] * x_b).sqrt();
-                let x_in = 2.0 * x_b / (self.g0[j] + s);
-                let f_in = self.k[j] * (x_u - x_in);
-                (f_in, f_in / s)
+                (self.f_in[j], self.f_out[j])
             } else {
                 let f_in = self.k[j] * (x_u - x_b);
                 (f_in, f_in)
@@ -278,7 +301,7 @@ impl<const L: usize> Lanes<L> {
             let rest = (x_b <= 0.0) & (v_b <= 0.0) & (a_body < 0.0);
             let a_body = if rest { 0.0 } else { a_body };
             let v_b = if rest { 0.0 } else { v_b };
-            let peak_force = running_max(self.peak_force[j], f_out);
+            let peak_force = running_max::<MAXNUM>(self.peak_force[j], f_out);
             // 2. Semi-implicit Euler.
             let dt = self.dt[j];
             let v_u = v_u + a_u * dt;
@@ -293,26 +316,45 @@ impl<const L: usize> Lanes<L> {
             // 4. Ground.
             let x_b = at_least(x_b, 0.0);
             // 5. Maxima; 6. lift-off.
-            self.v_max[j] = running_max(self.v_max[j], v_b);
-            self.peak_vu[j] = running_max(self.peak_vu[j], v_u);
+            self.v_max[j] = running_max::<MAXNUM>(self.v_max[j], v_b);
+            self.peak_vu[j] = running_max::<MAXNUM>(self.peak_vu[j], v_u);
             self.peak_force[j] = peak_force;
             self.x_u[j] = x_u;
             self.v_u[j] = v_u;
             self.x_b[j] = x_b;
             self.v_b[j] = v_b;
+            if CVT {
+                let (f_in, f_out) = self.gearing(j, x_u, x_b);
+                self.f_in[j] = f_in;
+                self.f_out[j] = f_out;
+            }
             let steps = self.steps[j] + 1;
             self.steps[j] = steps;
-            let lifted = x_b >= x_max;
-            self.lifted[j] = lifted;
-            any |= lifted | (steps == self.n[j]);
+            any |= (x_b >= x_max) | (steps == self.n[j]);
         }
         any
+    }
+
+    /// Spring force F_in (eq. 1) and output force F_out (eq. 4) of a CVT lane at (x_u, x_b): eq. 4
+    /// inverted for x_in as in `transmission::gearing`.
+    #[inline(always)]
+    fn gearing(&self, j: usize, x_u: f64, x_b: f64) -> (f64, f64) {
+        let s = (self.g0_sq[j] - self.two_r[j] * x_b).sqrt();
+        let x_in = 2.0 * x_b / (self.g0[j] + s);
+        let f_in = self.k[j] * (x_u - x_in);
+        (f_in, f_in / s)
+    }
+
+    /// Whether lane j lifted off: the body reached the stroke's end (step 6 of [`crate::stroke`]).
+    #[inline(always)]
+    fn lifted(&self, j: usize) -> bool {
+        self.x_b[j] >= self.x_max[j]
     }
 
     /// The outcome of lane j, finished (lifted off or out of steps): as the scalar kernel builds it.
     fn outcome(&self, j: usize) -> Outcome {
         let steps = self.steps[j];
-        if self.lifted[j] {
+        if self.lifted(j) {
             let v_max = self.v_max[j];
             return Outcome {
                 status: Status::LiftOff,
@@ -339,7 +381,11 @@ impl<const L: usize> Lanes<L> {
 /// The lane loop over the designs `order` (all SEA or all CVT, as `CVT` says): fill L lanes, step,
 /// write out and refill finished lanes, until all are idle.
 #[inline(always)]
-fn run<const L: usize, const CVT: bool>(designs: &[Design], order: &[usize], out: &mut [Outcome]) {
+fn run<const L: usize, const CVT: bool, const MAXNUM: bool>(
+    designs: &[Design],
+    order: &[usize],
+    out: &mut [Outcome],
+) {
     let Some(&first) = order.first() else { return };
     let mut lanes = Lanes::<L>::new(&designs[first]);
     let mut next = 0;
@@ -351,11 +397,11 @@ fn run<const L: usize, const CVT: bool>(designs: &[Design], order: &[usize], out
         }
     }
     while active > 0 {
-        if !lanes.step::<CVT>() {
+        if !lanes.step::<CVT, MAXNUM>() {
             continue;
         }
         for j in 0..L {
-            let finished = lanes.lifted[j] || lanes.steps[j] == lanes.n[j];
+            let finished = lanes.lifted(j) || lanes.steps[j] == lanes.n[j];
             if !finished {
                 continue;
             }

@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod checkpoint;
 pub mod cluster;
+pub mod encode;
 mod error;
 pub mod grid;
 pub mod info;

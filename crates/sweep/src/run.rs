@@ -16,6 +16,7 @@ use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
 use rayon::prelude::*;
 
 use crate::checkpoint;
+use crate::encode::RowGroup;
 use crate::error::SweepError;
 use crate::spec::Spec;
 use crate::table::{self, Engine, TableWriter, keys};
@@ -206,6 +207,9 @@ fn metadata(
     kv
 }
 
+/// A computed chunk: its index, its outcomes (for the checkpoint) and its encoded row group.
+type Done = (u64, Vec<Integrated>, RowGroup);
+
 /// Runs (or resumes) a sweep and writes its results file. See the module docs for the layout.
 pub fn run(
     spec: &Spec,
@@ -305,67 +309,89 @@ pub fn run(
         .schema()
         .clone();
 
-    // The pool computes chunk after chunk; a writer thread checkpoints each one and appends it to
-    // the results file (written beside it, renamed into place at the end), so writing overlaps
-    // with computing and no chunk is read back unless an earlier run computed it.
+    // The pool computes chunk after chunk and encodes each one's row group on the worker that
+    // computed it; a writer thread checkpoints each chunk and appends its row group to the results
+    // file (written beside it, renamed into place at the end), so writing overlaps with computing
+    // and no chunk is read back unless an earlier run computed it.
     let tmp = table::tmp_path(&path);
     let mut computed = 0;
+    let mut out = TableWriter::create(&tmp, &schema, kv).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })?;
+    let encoder = out.encoder().clone();
+    let encode = |start: u64, outcomes: &[Integrated]| -> Result<RowGroup, SweepError> {
+        let df = table::frame(spec.grid(), start, outcomes)
+            .map_err(SweepError::parquet("building rows for", &tmp))?;
+        encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &tmp))
+    };
     std::thread::scope(|scope| -> Result<(), SweepError> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(u64, Vec<Integrated>)>(2);
-        let (partial, tmp, done, schema) = (&partial, &tmp, &done, &schema);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2);
+        let (partial, done, encode) = (&partial, &done, &encode);
         let writer = scope.spawn(move || -> Result<(), SweepError> {
-            let mut out = TableWriter::create(tmp, schema, kv)?;
             for c in cov.chunks.0..cov.chunks.1 {
                 let (start, end) = chunk_range(c);
-                let outcomes = if done.contains(&c) {
-                    checkpoint::read(&chunk_path(partial, c), start, end - start).ok_or_else(
-                        || SweepError::Io {
+                let group = if done.contains(&c) {
+                    let outcomes = checkpoint::read(&chunk_path(partial, c), start, end - start)
+                        .ok_or_else(|| SweepError::Io {
                             action: "reading the checkpoint",
                             path: chunk_path(partial, c),
                             source: std::io::Error::other("it changed since the run started"),
-                        },
-                    )?
+                        })?;
+                    encode(start, &outcomes)?
                 } else {
-                    let Ok((got, outcomes)) = rx.recv() else {
+                    let Ok((got, outcomes, group)) = rx.recv() else {
                         return Ok(()); // the computing side stopped early; it reports why
                     };
                     debug_assert_eq!(got, c, "chunks arrive in order");
                     checkpoint::write(&chunk_path(partial, c), start, &outcomes)?;
-                    outcomes
+                    group
                 };
-                let df = table::frame(spec.grid(), start, &outcomes)
-                    .map_err(SweepError::parquet("building rows for", tmp))?;
-                out.write(&df)?;
+                out.append(&group)?;
             }
             out.finish()
         });
         // A few chunks per pool call, so that no core waits for the slowest block of each chunk.
         let todo: Vec<u64> = (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains(c)).collect();
+        let mut failed = None;
         'compute: for window in todo.chunks(WINDOW_CHUNKS) {
-            let results: Vec<(u64, Vec<Integrated>)> = pool.install(|| {
+            let results: Vec<Result<Done, SweepError>> = pool.install(|| {
                 window
                     .par_iter()
                     .map(|&c| {
                         let (start, end) = chunk_range(c);
-                        (c, compute_on_pool(spec, start, end, opts.kernel, progress))
+                        let outcomes = compute_on_pool(spec, start, end, opts.kernel, progress);
+                        let group = encode(start, &outcomes)?;
+                        Ok((c, outcomes, group))
                     })
                     .collect()
             });
-            for (c, outcomes) in results {
-                computed += outcomes.len() as u64;
-                if tx.send((c, outcomes)).is_err() {
-                    break 'compute; // the writer failed: its error is returned below
+            for result in results {
+                match result {
+                    Ok((c, outcomes, group)) => {
+                        computed += outcomes.len() as u64;
+                        if tx.send((c, outcomes, group)).is_err() {
+                            break 'compute; // the writer failed: its error is returned below
+                        }
+                    }
+                    Err(e) => {
+                        failed = Some(e);
+                        break 'compute;
+                    }
                 }
             }
         }
         drop(tx);
-        writer.join().unwrap_or_else(|_| {
+        let written = writer.join().unwrap_or_else(|_| {
             Err(SweepError::Io {
                 action: "writing",
                 path: path.clone(),
                 source: std::io::Error::other("the writer thread panicked"),
             })
-        })
+        });
+        match failed {
+            Some(e) => Err(e),
+            None => written,
+        }
     })
     .inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);

@@ -13,6 +13,7 @@ use std::path::Path;
 use csea_dynamics::{Integrated, ParamName, ParamValue};
 use polars::prelude::*;
 
+use crate::encode::{Encoder, RowGroup};
 use crate::error::SweepError;
 use crate::grid::Grid;
 
@@ -140,9 +141,11 @@ fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: us
     }
 }
 
-/// Streams data frames into one parquet file, one row group per frame.
+/// Streams data frames into one parquet file, one row group per frame, each encoded by an
+/// [`Encoder`] (see [`crate::encode`]).
 pub struct TableWriter {
     inner: polars::io::parquet::write::BatchedWriter<File>,
+    encoder: Encoder,
     path: std::path::PathBuf,
 }
 
@@ -154,20 +157,35 @@ impl TableWriter {
         kv: Vec<(String, String)>,
     ) -> Result<Self, SweepError> {
         let file = File::create(path).map_err(SweepError::io("creating", path))?;
-        let inner = ParquetWriter::new(file)
+        let mut inner = ParquetWriter::new(file)
             .with_compression(ParquetCompression::Snappy)
             .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
             .set_parallel(false)
             .batched(schema)
             .map_err(SweepError::parquet("writing", path))?;
-        Ok(TableWriter { inner, path: path.to_path_buf() })
+        let encoder = Encoder::new(schema, inner.parquet_schema().fields());
+        Ok(TableWriter { inner, encoder, path: path.to_path_buf() })
+    }
+
+    /// The encoder of this file's row groups, to encode them elsewhere (e.g. on worker threads).
+    pub fn encoder(&self) -> &Encoder {
+        &self.encoder
     }
 
     /// Appends one frame as one row group.
     pub fn write(&mut self, df: &DataFrame) -> Result<(), SweepError> {
-        let mut df = df.clone();
-        df.rechunk_mut();
-        self.inner.write_batch(&df).map_err(SweepError::parquet("writing", &self.path))
+        let group = self.encoder.encode(df).map_err(SweepError::parquet("encoding", &self.path))?;
+        self.append(&group)
+    }
+
+    /// Appends a row group made by [`TableWriter::encoder`] (an empty one writes nothing).
+    pub fn append(&mut self, group: &RowGroup) -> Result<(), SweepError> {
+        if group.rows == 0 {
+            return Ok(());
+        }
+        self.inner
+            .write_row_group(group.rows, &group.columns)
+            .map_err(SweepError::parquet("writing", &self.path))
     }
 
     /// Writes the footer. (The file is unbuffered; [`atomic`] syncs it to disk.)

@@ -1,0 +1,212 @@
+//! Row groups encoded and compressed as parquet pages before they reach the file.
+//!
+//! polars' own writer picks each column's encoding anew for every row group: for each float or
+//! string column it first estimates the number of distinct values (a HyperLogLog pass over the
+//! column), then, where they are few, hashes every value again to build a dictionary. In a csea
+//! table the answer is known from the column's role, so [`Encoder`] decides once, per column:
+//!
+//! - parameter columns (the axes and the constant parameters, named as [`ParamName`]) and string
+//!   columns (`status`, `transmission`, ...): dictionary-encoded, the dictionary built in one pass
+//!   that compares each value with the one before it (runs are the rule in a grid) and looks it up
+//!   in a hash map only when it changes; if more than 3/4 of a row group's values are distinct the
+//!   column is written plain instead, as polars does;
+//! - `design` (the id, one per row) and every other float column (the outcomes, one value per
+//!   design): plain;
+//! - everything else (integers, booleans): polars' own choice.
+//!
+//! Physical types, statistics (min, max, null count per column chunk), compression (Snappy), page
+//! sizes and the arrow schema in the footer are those of polars' writer, which writes the file
+//! ([`crate::table::TableWriter`]); a reader sees the same columns and values either way. An
+//! [`Encoder`] is `Sync` and needs no file, so a sweep encodes each chunk on the worker thread that
+//! computed it and the writer thread only appends bytes.
+
+use std::collections::HashMap;
+
+use csea_dynamics::ParamName;
+use polars::prelude::*;
+use polars_arrow::array::{Array, DictionaryArray, PrimitiveArray, Utf8ViewArray};
+use polars_arrow::datatypes::{ArrowDataType, IntegerType};
+use polars_parquet::write::{
+    CompressedPage, CompressionOptions, Encoding, ParquetType, StatisticsOptions, Version,
+    WriteOptions, array_to_columns, compress, get_dtype_encoding,
+};
+
+/// One row group, encoded and compressed: one list of pages per column.
+pub struct RowGroup {
+    pub(crate) rows: u64,
+    pub(crate) columns: Vec<Vec<CompressedPage>>,
+}
+
+/// How one column is encoded.
+#[derive(Debug, Clone, PartialEq)]
+enum Plan {
+    /// A dictionary built here (plain if most values are distinct).
+    Dictionary,
+    /// Plain values.
+    Plain,
+    /// polars' choice for the type.
+    Polars(Vec<Encoding>),
+}
+
+/// Encodes data frames of one schema into [`RowGroup`]s.
+#[derive(Debug, Clone)]
+pub struct Encoder {
+    fields: Vec<ParquetType>,
+    plans: Vec<Plan>,
+    options: WriteOptions,
+}
+
+/// The options polars' `ParquetWriter` materialises for this project's tables (Snappy, default
+/// statistics, format version 1, default page size).
+pub(crate) fn write_options() -> WriteOptions {
+    WriteOptions {
+        statistics: StatisticsOptions::default(),
+        compression: CompressionOptions::Snappy,
+        version: Version::V1,
+        data_page_size: None,
+    }
+}
+
+impl Encoder {
+    /// An encoder for frames of `schema`, whose parquet columns are `fields` (as the file writer
+    /// derived them from the same schema).
+    pub(crate) fn new(schema: &Schema, fields: &[ParquetType]) -> Encoder {
+        let plans = schema
+            .iter()
+            .map(|(name, dtype)| {
+                let param = ParamName::parse(name.as_str()).is_ok();
+                match dtype {
+                    _ if name.as_str() == "design" => Plan::Plain,
+                    DataType::String => Plan::Dictionary,
+                    DataType::Float64 if param => Plan::Dictionary,
+                    DataType::Float64 => Plan::Plain,
+                    other => {
+                        Plan::Polars(get_dtype_encoding(&other.to_arrow(CompatLevel::newest())))
+                    }
+                }
+            })
+            .collect();
+        Encoder { fields: fields.to_vec(), plans, options: write_options() }
+    }
+
+    /// The rows of `df` (of this encoder's schema) as one row group.
+    pub fn encode(&self, df: &DataFrame) -> PolarsResult<RowGroup> {
+        let mut df = df.clone();
+        df.rechunk_mut();
+        let rows = df.height() as u64;
+        let mut columns = Vec::with_capacity(self.fields.len());
+        let Some(batch) = df.iter_chunks(CompatLevel::newest(), false).next() else {
+            return Ok(RowGroup { rows, columns });
+        };
+        polars_ensure!(
+            batch.columns().len() == self.plans.len(),
+            SchemaMismatch: "{} columns for an encoder of {}", batch.columns().len(), self.plans.len()
+        );
+        for ((array, field), plan) in batch.columns().iter().zip(&self.fields).zip(&self.plans) {
+            let (array, encoding): (Box<dyn Array>, Vec<Encoding>) = match plan {
+                Plan::Dictionary => match dictionary(array.as_ref()) {
+                    Some(d) => (Box::new(d), vec![Encoding::RleDictionary]),
+                    None => (array.clone(), vec![Encoding::Plain]),
+                },
+                Plan::Plain => (array.clone(), vec![Encoding::Plain]),
+                Plan::Polars(e) => (array.clone(), e.clone()),
+            };
+            for pages in array_to_columns(array, field.clone(), self.options, &encoding)? {
+                let mut compressed = Vec::new();
+                for page in pages {
+                    compressed.push(compress(page?, Vec::new(), self.options.compression)?);
+                }
+                columns.push(compressed);
+            }
+        }
+        Ok(RowGroup { rows, columns })
+    }
+}
+
+/// Most distinct values, as a fraction of the rows, for which a dictionary is written (polars'
+/// own threshold): 3/4.
+fn worth_it(distinct: usize, rows: usize) -> bool {
+    rows <= 128 || 4 * distinct <= 3 * rows
+}
+
+/// `array` (f64 or string, without nulls) as a dictionary array, or `None` if it has nulls, is of
+/// another type or has too many distinct values. Dictionary entries are in order of first
+/// appearance; f64 values are told apart by their bits, so -0.0, 0.0 and NaNs come back exactly.
+fn dictionary(array: &dyn Array) -> Option<DictionaryArray<u32>> {
+    if array.null_count() > 0 {
+        return None;
+    }
+    let any = array.as_any();
+    if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
+        let (keys, values) = keys_and_values(a.values().iter().map(|x| x.to_bits()))?;
+        let values: Vec<f64> = values.into_iter().map(f64::from_bits).collect();
+        return finish(keys, Box::new(PrimitiveArray::from_vec(values)));
+    }
+    if let Some(a) = any.downcast_ref::<Utf8ViewArray>() {
+        let (keys, values) = keys_and_values(a.values_iter())?;
+        return finish(keys, Box::new(Utf8ViewArray::from_slice_values(values)));
+    }
+    None
+}
+
+/// Keys (indices into the distinct values, in order of first appearance) and the distinct values,
+/// or `None` if a dictionary is not worth it.
+fn keys_and_values<T: Copy + Eq + std::hash::Hash>(
+    items: impl ExactSizeIterator<Item = T>,
+) -> Option<(Vec<u32>, Vec<T>)> {
+    let rows = items.len();
+    let mut keys = Vec::with_capacity(rows);
+    let mut values: Vec<T> = Vec::new();
+    let mut index: HashMap<T, u32> = HashMap::new();
+    let mut last: Option<(T, u32)> = None;
+    for item in items {
+        let key = match last {
+            Some((v, k)) if v == item => k,
+            _ => {
+                let k = *index.entry(item).or_insert_with(|| {
+                    values.push(item);
+                    (values.len() - 1) as u32
+                });
+                last = Some((item, k));
+                k
+            }
+        };
+        keys.push(key);
+    }
+    worth_it(values.len(), rows).then_some((keys, values))
+}
+
+fn finish(keys: Vec<u32>, values: Box<dyn Array>) -> Option<DictionaryArray<u32>> {
+    let dtype =
+        ArrowDataType::Dictionary(IntegerType::UInt32, Box::new(values.dtype().clone()), false);
+    DictionaryArray::try_new(dtype, PrimitiveArray::from_vec(keys), values).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dictionaries_keep_first_appearance_order_and_exact_bits() {
+        let xs = [0.5, 0.5, -0.0, 0.0, 0.5, f64::NAN, -0.0];
+        let d = dictionary(&PrimitiveArray::from_vec(xs.to_vec())).unwrap();
+        let keys: Vec<u32> = d.keys().values().iter().copied().collect();
+        assert_eq!(keys, [0, 0, 1, 2, 0, 3, 1]);
+        let values = d.values().as_any().downcast_ref::<PrimitiveArray<f64>>().unwrap();
+        let bits: Vec<u64> = values.values().iter().map(|x| x.to_bits()).collect();
+        assert_eq!(
+            bits,
+            [0.5f64.to_bits(), (-0.0f64).to_bits(), 0.0f64.to_bits(), f64::NAN.to_bits()]
+        );
+    }
+
+    #[test]
+    fn mostly_distinct_columns_get_no_dictionary() {
+        let distinct: Vec<f64> = (0..1000).map(f64::from).collect();
+        assert!(dictionary(&PrimitiveArray::from_vec(distinct)).is_none());
+        let few: Vec<f64> = (0..1000).map(|i| f64::from(i % 10)).collect();
+        assert_eq!(dictionary(&PrimitiveArray::from_vec(few)).unwrap().values().len(), 10);
+        let strings = Utf8ViewArray::from_slice_values(["lift_off", "lift_off", "no_lift_off"]);
+        assert_eq!(dictionary(&strings).unwrap().values().len(), 2);
+    }
+}

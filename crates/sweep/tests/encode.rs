@@ -1,0 +1,101 @@
+//! The results table's own encoder (`csea_sweep::encode`) against polars' writer: the same columns,
+//! types and values read back, with the encodings and statistics it promises, checked by an
+//! independent reader (arrow-rs `parquet`).
+
+use std::fs::File;
+
+use csea_sweep::run::compute_all;
+use csea_sweep::table::{self, TableWriter};
+use csea_sweep::{NoProgress, RunOptions, Spec};
+use parquet::basic::Encoding;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use polars::prelude::*;
+
+/// 2 × 12 × 30 = 720 designs, with strokes that lift off and strokes that do not (km up to 20
+/// N·s/m times out within 0.2 s), so the outcome columns hold nulls.
+const SPEC: &str = r#"
+name = "enc"
+[base]
+horizon = 0.2
+dt = 5e-4
+[axes]
+transmission = { values = ["cvt", "sea"] }
+m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 12 }
+km = { spacing = "linear", from = 0.0, to = 20.0, points = 30 }
+"#;
+
+fn frame() -> (Spec, DataFrame) {
+    let spec = Spec::parse("enc.toml", SPEC).unwrap();
+    let outcomes = compute_all(&spec, Some(2)).unwrap();
+    let df = table::frame(spec.grid(), 0, &outcomes).unwrap();
+    (spec, df)
+}
+
+#[test]
+fn tables_read_back_as_polars_own_writer_writes_them() {
+    let (_, df) = frame();
+    let nulls = df.column("v_max").unwrap().null_count();
+    assert!(nulls > 0 && nulls < df.height(), "the grid needs both outcomes ({nulls} nulls)");
+    let dir = tempfile::tempdir().unwrap();
+    let ours = dir.path().join("ours.parquet");
+    let theirs = dir.path().join("theirs.parquet");
+    let mut w = TableWriter::create(&ours, df.schema(), vec![("k".into(), "v".into())]).unwrap();
+    // Two row groups, as a sweep writes one per chunk.
+    w.write(&df.slice(0, 500)).unwrap();
+    w.write(&df.slice(500, df.height() - 500)).unwrap();
+    w.finish().unwrap();
+    ParquetWriter::new(File::create(&theirs).unwrap()).finish(&mut df.clone()).unwrap();
+
+    let a = table::read(&ours).unwrap();
+    let b = table::read(&theirs).unwrap();
+    assert_eq!(a.schema(), b.schema());
+    assert!(a.equals_missing(&b), "the same rows");
+    assert!(a.equals_missing(&df), "the rows written");
+    let (meta, rows) = table::read_metadata(&ours).unwrap();
+    assert_eq!((meta.get("k").map(String::as_str), rows), (Some("v"), df.height() as u64));
+}
+
+#[test]
+fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics() {
+    let (_, df) = frame();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.parquet");
+    let mut w = TableWriter::create(&path, df.schema(), Vec::new()).unwrap();
+    w.write(&df).unwrap();
+    w.finish().unwrap();
+
+    let reader = SerializedFileReader::new(File::open(&path).unwrap()).unwrap();
+    let group = reader.metadata().row_group(0);
+    let mut seen = 0;
+    for c in group.columns() {
+        let name = c.column_path().string();
+        let dictionary = c.encodings().any(|e| e == Encoding::RLE_DICTIONARY);
+        match name.as_str() {
+            // An axis, a constant parameter, and the strings: dictionaries.
+            "km" | "m2" | "body_mass" | "transmission" | "integrator" | "status" => {
+                assert!(dictionary, "{name} should be dictionary-encoded");
+                seen += 1;
+            }
+            // One value per design: plain.
+            "v_max" | "t_liftoff" | "height" | "peak_output_force" | "design" => {
+                assert!(!dictionary, "{name} should be plain");
+                seen += 1;
+            }
+            _ => {}
+        }
+        let stats = c.statistics().unwrap_or_else(|| panic!("{name} has no statistics"));
+        assert!(stats.min_bytes_opt().is_some() && stats.max_bytes_opt().is_some(), "{name}");
+        assert!(stats.null_count_opt().is_some(), "{name}");
+    }
+    assert_eq!(seen, 11, "every column the test names is in the table");
+}
+
+#[test]
+fn a_sweep_file_holds_the_rows_computed_in_memory() {
+    let (spec, df) = frame();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("enc.parquet");
+    let engine = csea_sweep::Engine { version: "test".into(), git_commit: None };
+    csea_sweep::run(&spec, &out, &RunOptions::default(), &engine, &NoProgress).unwrap();
+    assert!(table::read(&out).unwrap().equals_missing(&df));
+}
