@@ -166,6 +166,23 @@ pub fn bench(large: u64, repeat: usize) -> Result<()> {
          divisions, nothing else; SEA steps need neither)",
         level.as_str()
     );
+    // The two transmissions apart: C-SEA steps against the floor above, SEA steps without it.
+    for (t, label) in [("cvt", "C-SEA"), ("sea", "SEA")] {
+        let text = FIG5.replace(
+            r#"transmission = { values = ["cvt", "sea"] }"#,
+            &format!(r#"transmission = {{ values = ["{t}"] }}"#),
+        );
+        anyhow::ensure!(text != FIG5, "sweeps/fig5.toml no longer has the transmission axis");
+        let only = Spec::parse("sweeps/fig5.toml", &text)?;
+        let (s, b) =
+            (best(Some(1), &only, Kernel::Scalar)?, best(Some(1), &only, Kernel::Batched)?);
+        println!(
+            "  {label} designs only, 1 thread: scalar {:.1} ns/step, batched {:.2} ns/step ({:.2}x)",
+            s.ns_per_step(),
+            b.ns_per_step(),
+            ratio(&b, &s)
+        );
+    }
 
     if large > 0 {
         let k = 1000.min(large.div_ceil(2)).max(1);
