@@ -110,6 +110,23 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
     out
 }
 
+/// The lane configurations of the AVX-512 and AVX2 builds (lane counts and form of the maxima)
+/// compiled for the baseline instruction set, by name: they give the same results as those builds,
+/// so a CPU without AVX-512 or AVX2 still tests their logic. For tests.
+#[doc(hidden)]
+pub fn simulate_batch_configurations(designs: &[Design]) -> Vec<(&'static str, Vec<Outcome>)> {
+    let with = |f: fn(&[Design], &mut [Outcome])| {
+        let mut out =
+            vec![Outcome { status: Status::NoLiftOff, steps: 0, lift_off: None }; designs.len()];
+        f(designs, &mut out);
+        out
+    };
+    vec![
+        ("the avx512 lanes on the baseline", with(run_both::<32, 16, false>)),
+        ("the avx2 lanes on the baseline", with(run_both::<8, 4, true>)),
+    ]
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {

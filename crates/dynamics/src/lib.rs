@@ -24,7 +24,9 @@ pub mod stroke;
 pub mod transmission;
 
 pub use adaptive::{AdaptiveOutcome, ConvergenceRow, Tolerances, convergence, simulate_adaptive};
-pub use batch::{SimdLevel, divider_probe, simulate_batch, simulate_batch_on};
+pub use batch::{
+    SimdLevel, divider_probe, simulate_batch, simulate_batch_configurations, simulate_batch_on,
+};
 pub use error::ParamError;
 pub use kinematic::{KinematicPoint, kinematic_profile};
 pub use params::{Design, Integrator, ParamName, ParamValue, Params, Transmission};

@@ -1,9 +1,11 @@
 //! The batched Euler kernel against the scalar reference: every output field of every design equal
 //! bit for bit (`to_bits`, so even the sign of a zero and the payload of a NaN would count), on
-//! every SIMD level this CPU runs.
+//! every SIMD level this CPU runs, and with the lane configurations of the other levels compiled for
+//! the baseline.
 
 use csea_dynamics::{
-    Design, Outcome, Params, SimdLevel, Transmission, simulate, simulate_batch, simulate_batch_on,
+    Design, Outcome, Params, SimdLevel, Transmission, simulate, simulate_batch,
+    simulate_batch_configurations, simulate_batch_on,
 };
 use proptest::prelude::*;
 
@@ -37,6 +39,12 @@ fn check(designs: &[Design]) -> Result<(), TestCaseError> {
         prop_assert_eq!(batched.len(), designs.len());
         for (i, (b, r)) in batched.iter().zip(&reference).enumerate() {
             prop_assert_eq!(&bits(b), r, "design {} on {}: {:?}", i, level.as_str(), designs[i]);
+        }
+    }
+    for (name, batched) in simulate_batch_configurations(designs) {
+        prop_assert_eq!(batched.len(), designs.len());
+        for (i, (b, r)) in batched.iter().zip(&reference).enumerate() {
+            prop_assert_eq!(&bits(b), r, "design {} with {}: {:?}", i, name, designs[i]);
         }
     }
     Ok(())
