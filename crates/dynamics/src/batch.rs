@@ -295,62 +295,78 @@ impl<const L: usize> Lanes<L> {
     /// One Euler step of every lane (the numbered steps of [`crate::stroke`]); true if some lane
     /// lifted off or took its last step. `CVT`: whether the lanes hold CVT designs (all of them) or
     /// SEA designs (all of them).
+    ///
+    /// With 8 lanes or more, each pass of the loop steps lane j of both halves of the block: the
+    /// compiler vectorises over j, so every pass carries two independent vectors whose long
+    /// √ → ÷ → ÷ chains sit side by side in the instruction stream, and the core overlaps them
+    /// without needing a window over two passes (on this project's AMD Zen machine: C-SEA steps
+    /// 1.1× faster with AVX2, 1.3× with SSE2).
     #[inline(always)]
     fn step<const CVT: bool, const MAXNUM: bool>(&mut self) -> bool {
         let mut any = false;
-        for j in 0..L {
-            let (x_u, v_u, x_b, v_b) = (self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]);
-            // 1. Gearing (eq. 4 inverted, see `transmission::gearing`; SEA: x_in = x_out, Gr = 1),
-            //    spring force (eq. 1), output force (eq. 4), actuator force (eq. 11), accelerations.
-            //    A CVT lane's forces were computed from this state at the end of the previous step
-            //    (or by `load`): the same operations on the same operands as the scalar kernel's at
-            //    the start of this one, moved so that their √ → ÷ → ÷ chain overlaps the work of
-            //    the lanes after it instead of stalling its own lane's step.
-            let (f_in, f_out) = if CVT {
-                (self.f_in[j], self.f_out[j])
-            } else {
-                let f_in = self.k[j] * (x_u - x_b);
-                (f_in, f_in)
-            };
-            let f_act = self.f0[j] - self.km[j] * v_u;
-            let a_u = (f_act - f_in - self.m2_g[j]) * self.inv_m2[j];
-            let a_body = f_out * self.inv_m[j] - self.g[j];
-            // Ground contact: resting on the ground and pushed into it.
-            let rest = (x_b <= 0.0) & (v_b <= 0.0) & (a_body < 0.0);
-            let a_body = if rest { 0.0 } else { a_body };
-            let v_b = if rest { 0.0 } else { v_b };
-            let peak_force = running_max::<MAXNUM>(self.peak_force[j], f_out);
-            // 2. Semi-implicit Euler.
-            let dt = self.dt[j];
-            let v_u = v_u + a_u * dt;
-            let x_u = x_u + v_u * dt;
-            let v_b = v_b + a_body * dt;
-            let x_b = x_b + v_b * dt;
-            // 3. Hard stop.
-            let x_max = self.x_max[j];
-            let hit = x_u >= x_max;
-            let x_u = if hit { x_max } else { x_u };
-            let v_u = if hit { at_most(v_u, 0.0) } else { v_u };
-            // 4. Ground.
-            let x_b = at_least(x_b, 0.0);
-            // 5. Maxima; 6. lift-off.
-            self.v_max[j] = running_max::<MAXNUM>(self.v_max[j], v_b);
-            self.peak_vu[j] = running_max::<MAXNUM>(self.peak_vu[j], v_u);
-            self.peak_force[j] = peak_force;
-            self.x_u[j] = x_u;
-            self.v_u[j] = v_u;
-            self.x_b[j] = x_b;
-            self.v_b[j] = v_b;
-            if CVT {
-                let (f_in, f_out) = self.gearing(j, x_u, x_b);
-                self.f_in[j] = f_in;
-                self.f_out[j] = f_out;
+        let halves = if L >= 8 { 2 } else { 1 };
+        let h = L / halves;
+        for j in 0..h {
+            for k in 0..halves {
+                any |= self.lane::<CVT, MAXNUM>(j + k * h);
             }
-            let steps = self.steps[j] + 1;
-            self.steps[j] = steps;
-            any |= (x_b >= x_max) | (steps == self.n[j]);
         }
         any
+    }
+
+    /// One Euler step of lane j; true if it lifted off or took its last step.
+    #[inline(always)]
+    fn lane<const CVT: bool, const MAXNUM: bool>(&mut self, j: usize) -> bool {
+        let (x_u, v_u, x_b, v_b) = (self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]);
+        // 1. Gearing (eq. 4 inverted, see `transmission::gearing`; SEA: x_in = x_out, Gr = 1),
+        //    spring force (eq. 1), output force (eq. 4), actuator force (eq. 11), accelerations.
+        //    A CVT lane's forces were computed from this state at the end of the previous step
+        //    (or by `load`): the same operations on the same operands as the scalar kernel's at
+        //    the start of this one, moved so that their √ → ÷ → ÷ chain overlaps the work of
+        //    the lanes after it instead of stalling its own lane's step.
+        let (f_in, f_out) = if CVT {
+            (self.f_in[j], self.f_out[j])
+        } else {
+            let f_in = self.k[j] * (x_u - x_b);
+            (f_in, f_in)
+        };
+        let f_act = self.f0[j] - self.km[j] * v_u;
+        let a_u = (f_act - f_in - self.m2_g[j]) * self.inv_m2[j];
+        let a_body = f_out * self.inv_m[j] - self.g[j];
+        // Ground contact: resting on the ground and pushed into it.
+        let rest = (x_b <= 0.0) & (v_b <= 0.0) & (a_body < 0.0);
+        let a_body = if rest { 0.0 } else { a_body };
+        let v_b = if rest { 0.0 } else { v_b };
+        let peak_force = running_max::<MAXNUM>(self.peak_force[j], f_out);
+        // 2. Semi-implicit Euler.
+        let dt = self.dt[j];
+        let v_u = v_u + a_u * dt;
+        let x_u = x_u + v_u * dt;
+        let v_b = v_b + a_body * dt;
+        let x_b = x_b + v_b * dt;
+        // 3. Hard stop.
+        let x_max = self.x_max[j];
+        let hit = x_u >= x_max;
+        let x_u = if hit { x_max } else { x_u };
+        let v_u = if hit { at_most(v_u, 0.0) } else { v_u };
+        // 4. Ground.
+        let x_b = at_least(x_b, 0.0);
+        // 5. Maxima; 6. lift-off.
+        self.v_max[j] = running_max::<MAXNUM>(self.v_max[j], v_b);
+        self.peak_vu[j] = running_max::<MAXNUM>(self.peak_vu[j], v_u);
+        self.peak_force[j] = peak_force;
+        self.x_u[j] = x_u;
+        self.v_u[j] = v_u;
+        self.x_b[j] = x_b;
+        self.v_b[j] = v_b;
+        if CVT {
+            let (f_in, f_out) = self.gearing(j, x_u, x_b);
+            self.f_in[j] = f_in;
+            self.f_out[j] = f_out;
+        }
+        let steps = self.steps[j] + 1;
+        self.steps[j] = steps;
+        (x_b >= x_max) | (steps == self.n[j])
     }
 
     /// Spring force F_in (eq. 1) and output force F_out (eq. 4) of a CVT lane at (x_u, x_b): eq. 4
