@@ -92,8 +92,7 @@ pub fn simulate_batch(designs: &[Design]) -> Vec<Outcome> {
 
 /// [`simulate_batch`] on a given level; a level this CPU lacks falls back to the baseline.
 pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
-    let mut out =
-        vec![Outcome { status: Status::NoLiftOff, steps: 0, lift_off: None }; designs.len()];
+    let mut out = blank(designs.len());
     match level {
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 if level.supported() => {
@@ -110,14 +109,18 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
     out
 }
 
+/// `n` outcomes to be overwritten by a batched run.
+fn blank(n: usize) -> Vec<Outcome> {
+    vec![Outcome { status: Status::NoLiftOff, steps: 0, lift_off: None }; n]
+}
+
 /// The lane configurations of the AVX-512 and AVX2 builds (lane counts and form of the maxima)
 /// compiled for the baseline instruction set, by name: they give the same results as those builds,
 /// so a CPU without AVX-512 or AVX2 still tests their logic. For tests.
 #[doc(hidden)]
 pub fn simulate_batch_configurations(designs: &[Design]) -> Vec<(&'static str, Vec<Outcome>)> {
     let with = |f: fn(&[Design], &mut [Outcome])| {
-        let mut out =
-            vec![Outcome { status: Status::NoLiftOff, steps: 0, lift_off: None }; designs.len()];
+        let mut out = blank(designs.len());
         f(designs, &mut out);
         out
     };
