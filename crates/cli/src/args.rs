@@ -1,15 +1,19 @@
-//! Raw command-line flags (clap derive). Validation into library inputs happens in `commands`.
+//! The definition of the CLI (clap derive). Every flag is parsed into its type here, once (see
+//! `values.rs`); `commands` turns them into library inputs.
 
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use csea_dynamics::Assignment;
+use csea_fit::PolyModel;
+use csea_fit::crossover::YVar;
 
+pub use crate::values::{Constraint, ShardArg};
+use crate::values::{at_least_one, parameter_help, pareto_points};
+
+/// Simulate, sweep and compare C-SEA and SEA jumping actuators (Sun & Zhou, TAROS 2024).
 #[derive(Debug, Parser)]
-#[command(
-    name = "csea",
-    version,
-    about = "Simulate, sweep and compare C-SEA and SEA jumping actuators (Sun & Zhou, TAROS 2024)"
-)]
+#[command(name = "csea", version)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -18,6 +22,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Simulate one stroke and print its outcome.
+    #[command(after_long_help = parameter_help())]
     Stroke {
         #[command(flatten)]
         design: DesignArgs,
@@ -67,7 +72,7 @@ pub enum Command {
         points: usize,
         /// Set a parameter (spring_k, stroke, g0, r are used), e.g. --set r=10.
         #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
+        set: Vec<Assignment>,
         /// Overwrite an existing output file.
         #[arg(long)]
         force: bool,
@@ -105,10 +110,10 @@ pub enum Command {
         results: PathBuf,
         /// Surface model, polyIJ (MATLAB semantics).
         #[arg(long, default_value = "poly23")]
-        model: String,
+        model: PolyModel,
         /// Second predictor: `m2` or `log10_m2`.
         #[arg(long, default_value = "m2")]
-        y: String,
+        y: YVar,
         /// Print the full JSON instead of the summary.
         #[arg(long)]
         json: bool,
@@ -157,7 +162,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = at_least_one())]
     pub threads: Option<usize>,
     /// Continue an interrupted run of the same sweep file.
     #[arg(long)]
@@ -169,7 +174,7 @@ pub struct SweepArgs {
     /// I and N from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT (`slurm/N`: N fixed), and the
     /// threads from SLURM_CPUS_PER_TASK.
     #[arg(long, value_name = "I/N|slurm|slurm/N")]
-    pub shard: Option<String>,
+    pub shard: Option<ShardArg>,
     /// No progress bar; a final summary line only.
     #[arg(long)]
     pub quiet: bool,
@@ -191,7 +196,7 @@ pub struct OptimizeArgs {
     /// A constraint: `v_max>=V` (m/s, the velocity `min-peak-force` must keep) or `equal-stroke`
     /// (the paper's equal input and output stroke, R = 2·(G0 − 1)/stroke). Repeatable.
     #[arg(long = "constraint", value_name = "C")]
-    pub constraints: Vec<String>,
+    pub constraints: Vec<Constraint>,
     /// Lower bound of G0 [-].
     #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub g0_min: f64,
@@ -212,7 +217,7 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "SPEC.toml", conflicts_with = "pareto")]
     pub sweep: Option<PathBuf>,
     /// The Pareto front of v_max against peak output force with N points, as CSV and a figure.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = pareto_points)]
     pub pareto: Option<usize>,
     /// Output: with --sweep the parquet file (default results/<name>.optimize.parquet); with
     /// --pareto the path stem of STEM.csv, STEM.png, STEM.svg (default results/pareto).
@@ -222,7 +227,7 @@ pub struct OptimizeArgs {
     #[arg(long)]
     pub force: bool,
     /// Worker threads for --sweep and --pareto (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = at_least_one())]
     pub threads: Option<usize>,
 }
 
@@ -281,9 +286,10 @@ pub struct DesignArgs {
     /// Viscous damping coefficient of the motor [N·s/m].
     #[arg(long, value_name = "NS_PER_M", allow_negative_numbers = true)]
     pub km: Option<f64>,
-    /// Set any parameter, e.g. --set r=9.5 --set horizon=0.2 (repeatable).
+    /// Set any parameter, e.g. --set r=9.5 --set horizon=0.2 (repeatable; the parameters are
+    /// listed below).
     #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
+    pub set: Vec<Assignment>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

@@ -32,6 +32,18 @@ pub struct KinematicPoint {
     pub f_out: f64,
 }
 
+impl KinematicPoint {
+    /// The columns of a kinematic-profile table (CSV and parquet), in order.
+    pub const COLUMNS: &'static [crate::Column<KinematicPoint>] = &[
+        ("x_in", |p| p.x_in),
+        ("F_in", |p| p.f_in),
+        ("Gr", |p| p.gr),
+        ("MA", |p| p.ma),
+        ("x_out", |p| p.x_out),
+        ("F_out", |p| p.f_out),
+    ];
+}
+
 /// The Fig. 2 profile at `points` evenly spaced x_in in [0, stroke] (endpoints exact).
 ///
 /// Uses `spring_k`, `stroke`, `g0` and `r` of `params`. Unlike a dynamic stroke (which only reaches

@@ -76,83 +76,177 @@ impl fmt::Display for Integrator {
     }
 }
 
-/// The raw parameters of one design, in SI units. Defaults are MODEL.md's (Sun & Zhou, Sec. III-B).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Params {
-    /// Moving mass of the actuator, m2 \[kg\]. Default 0.010 (Simulations 1 and 2).
-    pub m2: f64,
-    /// Viscous damping coefficient of the motor, km \[N·s/m\] (eq. 11). Default 0 (ideal actuator).
-    pub km: f64,
-    /// Body mass M \[kg\]. Default 0.100.
-    pub body_mass: f64,
-    /// Spring constant k \[N/m\], from M·g·h = ½·k·x_max² (eq. 5). Default 49.05.
-    pub spring_k: f64,
-    /// Stroke length x_max \[m\]: the actuator's limit and the lift-off displacement. Default 0.2.
-    pub stroke: f64,
-    /// Motor stall force F0 \[N\] (eq. 11), equal to the full spring force k·x_max. Default 9.81.
-    pub stall_force: f64,
-    /// CVT gear ratio at x_in = 0, G0 \[-\] (eq. 2). Default 2.
-    pub g0: f64,
-    /// CVT slope R \[1/m\] (eq. 2). Default 9.9, just below the critical 10 (eq. 7).
-    pub r: f64,
-    /// Gravitational acceleration g \[m/s²\] on both masses. Default 9.81.
-    pub gravity: f64,
-    /// Time step \[s\] of the semi-implicit Euler integrator. Default 1e-4 (the paper's 0.1 ms).
-    pub dt: f64,
-    /// Longest simulated stroke \[s\]; a stroke that has not lifted off by then is `no_lift_off`.
-    /// Default 1.0.
-    pub horizon: f64,
-    /// C-SEA (`cvt`) or SEA (`sea`). Default `cvt`.
-    pub transmission: Transmission,
-    /// `euler` (the paper's, default) or `adaptive`.
-    pub integrator: Integrator,
-    /// Relative tolerance of the adaptive integrator \[-\]. Default 1e-10.
-    pub rtol: f64,
-    /// Absolute tolerance of the adaptive integrator (m for positions, m/s for velocities).
-    /// Default 1e-12.
-    pub atol: f64,
+/// A parameter's value type: a number, or one of the choice enums.
+pub trait ParamType: Copy {
+    /// The allowed texts of a choice type (empty for a number).
+    const CHOICES: &'static [&'static str];
+    fn into_value(self) -> ParamValue;
+    fn from_value(value: ParamValue) -> Option<Self>;
 }
 
-impl Default for Params {
-    fn default() -> Self {
-        Params {
-            m2: 0.010,
-            km: 0.0,
-            body_mass: 0.100,
-            spring_k: 49.05,
-            stroke: 0.2,
-            stall_force: 9.81,
-            g0: 2.0,
-            r: 9.9,
-            gravity: 9.81,
-            dt: 1e-4,
-            horizon: 1.0,
-            transmission: Transmission::Cvt,
-            integrator: Integrator::Euler,
-            rtol: 1e-10,
-            atol: 1e-12,
-        }
+impl ParamType for f64 {
+    const CHOICES: &'static [&'static str] = &[];
+    fn into_value(self) -> ParamValue {
+        ParamValue::Number(self)
+    }
+    fn from_value(value: ParamValue) -> Option<Self> {
+        if let ParamValue::Number(x) = value { Some(x) } else { None }
     }
 }
 
-/// The name of one parameter. `ParamName::ALL` lists them in the order of result columns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ParamName {
-    M2,
-    Km,
-    BodyMass,
-    SpringK,
-    Stroke,
-    StallForce,
-    G0,
-    R,
-    Gravity,
-    Dt,
-    Horizon,
-    Transmission,
-    Integrator,
-    Rtol,
-    Atol,
+impl ParamType for Transmission {
+    const CHOICES: &'static [&'static str] = &["cvt", "sea"];
+    fn into_value(self) -> ParamValue {
+        ParamValue::Transmission(self)
+    }
+    fn from_value(value: ParamValue) -> Option<Self> {
+        if let ParamValue::Transmission(t) = value { Some(t) } else { None }
+    }
+}
+
+impl ParamType for Integrator {
+    const CHOICES: &'static [&'static str] = &["euler", "adaptive"];
+    fn into_value(self) -> ParamValue {
+        ParamValue::Integrator(self)
+    }
+    fn from_value(value: ParamValue) -> Option<Self> {
+        if let ParamValue::Integrator(i) = value { Some(i) } else { None }
+    }
+}
+
+/// The range check [`Params::validate`] applies to a number (besides being finite, and the rules
+/// that couple parameters: `dt ≤ horizon`, the CVT's `g0` and `r`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Check {
+    /// > 0.
+    Positive,
+    /// ≥ 0.
+    NonNegative,
+    /// Any finite value (or a choice).
+    Any,
+}
+
+/// Declares every parameter once: its `Params` field and type, its `ParamName`, the name used on
+/// the CLI, in sweep files and as a column, its SI unit, its default (MODEL.md), its range check,
+/// what is allowed (for documents and help), and its meaning. Everything else — `Params` access,
+/// `ParamName::ALL` (in result-column order), parsing, validation messages, CLI help and the
+/// README's parameter table ([`markdown_table`]) — comes from here.
+macro_rules! parameters {
+    ($(
+        $(#[$attr:meta])*
+        $variant:ident $field:ident: $ty:ty = $default:expr,
+            $name:literal, $unit:literal, $check:ident, $allowed:literal, $meaning:literal;
+    )*) => {
+        /// The raw parameters of one design, in SI units. Defaults are MODEL.md's (Sun & Zhou,
+        /// Sec. III-B).
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        pub struct Params {
+            $( $(#[$attr])* pub $field: $ty, )*
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { $( $field: $default, )* }
+            }
+        }
+
+        /// The name of one parameter. `ParamName::ALL` lists them in the order of result columns.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum ParamName { $( $variant, )* }
+
+        impl ParamName {
+            /// Every parameter, in the order used for result columns.
+            pub const ALL: [ParamName; [$( stringify!($variant) ),*].len()] =
+                [ $( ParamName::$variant, )* ];
+
+            /// The parameter's name as written on the CLI, in sweep files and as a column.
+            pub fn as_str(self) -> &'static str {
+                match self { $( ParamName::$variant => $name, )* }
+            }
+
+            /// The SI unit of the parameter (`–` for dimensionless, empty for a choice).
+            pub fn unit(self) -> &'static str {
+                match self { $( ParamName::$variant => $unit, )* }
+            }
+
+            /// What the parameter is, in a few words.
+            pub fn meaning(self) -> &'static str {
+                match self { $( ParamName::$variant => $meaning, )* }
+            }
+
+            /// The allowed values, as documents and help show them.
+            pub fn allowed(self) -> &'static str {
+                match self { $( ParamName::$variant => $allowed, )* }
+            }
+
+            /// The range check of a number.
+            pub fn check(self) -> Check {
+                match self { $( ParamName::$variant => Check::$check, )* }
+            }
+
+            /// The allowed values of a choice parameter (empty for a numeric one).
+            pub fn choices(self) -> &'static [&'static str] {
+                match self { $( ParamName::$variant => <$ty as ParamType>::CHOICES, )* }
+            }
+        }
+
+        impl Params {
+            /// The value of one parameter.
+            pub fn get(&self, name: ParamName) -> ParamValue {
+                match name { $( ParamName::$variant => self.$field.into_value(), )* }
+            }
+
+            /// Sets one parameter. A number given for a choice, or a choice given for a numeric
+            /// parameter, is an error naming both.
+            pub fn set(&mut self, name: ParamName, value: ParamValue) -> Result<(), ParamError> {
+                match name {
+                    $( ParamName::$variant => {
+                        self.$field = <$ty as ParamType>::from_value(value)
+                            .ok_or_else(|| wrong_kind(name, value))?;
+                    } )*
+                }
+                Ok(())
+            }
+        }
+    };
+}
+
+parameters! {
+    /// C-SEA (`cvt`) or SEA (`sea`). Default `cvt`.
+    Transmission transmission: Transmission = Transmission::Cvt,
+        "transmission", "", Any, "`cvt`, `sea`", "`cvt` (C-SEA) or `sea`";
+    /// Moving mass of the actuator, m2 \[kg\]. Default 0.010 (Simulations 1 and 2).
+    M2 m2: f64 = 0.010, "m2", "kg", Positive, "> 0", "moving mass of the actuator";
+    /// Viscous damping coefficient of the motor, km \[N·s/m\] (eq. 11). Default 0 (ideal actuator).
+    Km km: f64 = 0.0, "km", "N·s/m", NonNegative, "≥ 0", "motor viscous damping (F = F0 − km·v)";
+    /// Body mass M \[kg\]. Default 0.100.
+    BodyMass body_mass: f64 = 0.100, "body_mass", "kg", Positive, "> 0", "body mass M";
+    /// Spring constant k \[N/m\], from M·g·h = ½·k·x_max² (eq. 5). Default 49.05.
+    SpringK spring_k: f64 = 49.05, "spring_k", "N/m", Positive, "> 0", "spring constant k";
+    /// Stroke length x_max \[m\]: the actuator's limit and the lift-off displacement. Default 0.2.
+    Stroke stroke: f64 = 0.2, "stroke", "m", Positive, "> 0", "stroke length x_max";
+    /// Motor stall force F0 \[N\] (eq. 11), equal to the full spring force k·x_max. Default 9.81.
+    StallForce stall_force: f64 = 9.81, "stall_force", "N", Positive, "> 0", "motor stall force F0";
+    /// CVT gear ratio at x_in = 0, G0 \[-\] (eq. 2). Default 2.
+    G0 g0: f64 = 2.0, "g0", "–", Any, "> 0 (CVT)", "CVT gear ratio at x_in = 0";
+    /// CVT slope R \[1/m\] (eq. 2). Default 9.9, just below the critical 10 (eq. 7).
+    R r: f64 = 9.9, "r", "1/m", Any, "< g0²/(2·stroke) (CVT); any sign", "CVT slope R";
+    /// Gravitational acceleration g \[m/s²\] on both masses. Default 9.81.
+    Gravity gravity: f64 = 9.81, "gravity", "m/s²", Positive, "> 0", "g";
+    /// Time step \[s\] of the semi-implicit Euler integrator. Default 1e-4 (the paper's 0.1 ms).
+    Dt dt: f64 = 1e-4, "dt", "s", Positive, "> 0, ≤ horizon", "time step";
+    /// Longest simulated stroke \[s\]; a stroke that has not lifted off by then is `no_lift_off`.
+    /// Default 1.0.
+    Horizon horizon: f64 = 1.0, "horizon", "s", Positive, "> 0", "longest stroke simulated";
+    /// `euler` (the paper's, default) or `adaptive`.
+    Integrator integrator: Integrator = Integrator::Euler,
+        "integrator", "", Any, "`euler`, `adaptive`",
+        "`euler` (the paper's semi-implicit Euler at `dt`) or `adaptive` (Dormand–Prince 5(4), events located)";
+    /// Relative tolerance of the adaptive integrator \[-\]. Default 1e-10.
+    Rtol rtol: f64 = 1e-10, "rtol", "–", Positive, "> 0", "relative tolerance of `adaptive`";
+    /// Absolute tolerance of the adaptive integrator (m for positions, m/s for velocities).
+    /// Default 1e-12.
+    Atol atol: f64 = 1e-12, "atol", "m or m/s", Positive, "> 0", "absolute tolerance of `adaptive`";
 }
 
 /// The value of one parameter: a number, or the transmission kind.
@@ -184,65 +278,11 @@ impl fmt::Display for ParamValue {
     }
 }
 
+fn wrong_kind(name: ParamName, value: ParamValue) -> ParamError {
+    ParamError::Invalid { name: name.as_str(), value: value.to_string(), allowed: name.expected() }
+}
+
 impl ParamName {
-    /// Every parameter, in the order used for result columns.
-    pub const ALL: [ParamName; 15] = [
-        ParamName::Transmission,
-        ParamName::M2,
-        ParamName::Km,
-        ParamName::BodyMass,
-        ParamName::SpringK,
-        ParamName::Stroke,
-        ParamName::StallForce,
-        ParamName::G0,
-        ParamName::R,
-        ParamName::Gravity,
-        ParamName::Dt,
-        ParamName::Horizon,
-        ParamName::Integrator,
-        ParamName::Rtol,
-        ParamName::Atol,
-    ];
-
-    /// The parameter's name as written on the CLI, in sweep files and as a column.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ParamName::M2 => "m2",
-            ParamName::Km => "km",
-            ParamName::BodyMass => "body_mass",
-            ParamName::SpringK => "spring_k",
-            ParamName::Stroke => "stroke",
-            ParamName::StallForce => "stall_force",
-            ParamName::G0 => "g0",
-            ParamName::R => "r",
-            ParamName::Gravity => "gravity",
-            ParamName::Dt => "dt",
-            ParamName::Horizon => "horizon",
-            ParamName::Transmission => "transmission",
-            ParamName::Integrator => "integrator",
-            ParamName::Rtol => "rtol",
-            ParamName::Atol => "atol",
-        }
-    }
-
-    /// The SI unit of the parameter (`-` for dimensionless, empty for the transmission kind).
-    pub fn unit(self) -> &'static str {
-        match self {
-            ParamName::M2 | ParamName::BodyMass => "kg",
-            ParamName::Km => "N·s/m",
-            ParamName::SpringK => "N/m",
-            ParamName::Stroke => "m",
-            ParamName::StallForce => "N",
-            ParamName::G0 => "-",
-            ParamName::R => "1/m",
-            ParamName::Gravity => "m/s²",
-            ParamName::Dt | ParamName::Horizon => "s",
-            ParamName::Transmission | ParamName::Integrator => "",
-            ParamName::Rtol => "-",
-            ParamName::Atol => "m or m/s",
-        }
-    }
-
     /// Looks a parameter up by name; the error lists the known names.
     pub fn parse(name: &str) -> Result<Self, ParamError> {
         ParamName::ALL.into_iter().find(|p| p.as_str() == name).ok_or_else(|| ParamError::Unknown {
@@ -256,42 +296,50 @@ impl ParamName {
         ParamName::ALL.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(", ")
     }
 
-    /// Whether the parameter holds a number (all but `transmission` and `integrator`).
+    /// Whether the parameter holds a number (all but the choices).
     pub fn is_numeric(self) -> bool {
         self.choices().is_empty()
     }
 
-    /// The allowed values of a choice parameter (empty for a numeric one).
-    pub fn choices(self) -> &'static [&'static str] {
-        match self {
-            ParamName::Transmission => &["cvt", "sea"],
-            ParamName::Integrator => &["euler", "adaptive"],
-            _ => &[],
+    /// What a value must look like: `a number in UNIT`, or the choices.
+    fn expected(self) -> String {
+        if self.is_numeric() {
+            format!("a number in {}", self.unit())
+        } else {
+            self.choices().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(" or ")
         }
     }
 
-    /// Parses a textual value for this parameter (a number, or `cvt`/`sea`). Range checks are
-    /// [`Params::validate`]'s job.
+    /// Parses a textual value for this parameter (a number, or one of its choices). Range checks
+    /// are [`Params::validate`]'s job.
     pub fn parse_value(self, text: &str) -> Result<ParamValue, ParamError> {
-        if self == ParamName::Transmission {
-            return Transmission::parse(text.trim()).map(ParamValue::Transmission);
-        }
-        if self == ParamName::Integrator {
-            return match text.trim() {
-                "euler" => Ok(ParamValue::Integrator(Integrator::Euler)),
-                "adaptive" => Ok(ParamValue::Integrator(Integrator::Adaptive)),
-                other => Err(ParamError::Invalid {
-                    name: "integrator",
-                    value: other.to_string(),
-                    allowed: "`euler` or `adaptive`".to_string(),
-                }),
-            };
-        }
-        text.trim().parse::<f64>().map(ParamValue::Number).map_err(|_| ParamError::Invalid {
+        let invalid = || ParamError::Invalid {
             name: self.as_str(),
             value: text.to_string(),
-            allowed: format!("a number in {}", self.unit()),
-        })
+            allowed: self.expected(),
+        };
+        match self {
+            ParamName::Transmission => match text.trim() {
+                "cvt" => Ok(ParamValue::Transmission(Transmission::Cvt)),
+                "sea" => Ok(ParamValue::Transmission(Transmission::Sea)),
+                _ => Err(invalid()),
+            },
+            ParamName::Integrator => match text.trim() {
+                "euler" => Ok(ParamValue::Integrator(Integrator::Euler)),
+                "adaptive" => Ok(ParamValue::Integrator(Integrator::Adaptive)),
+                _ => Err(invalid()),
+            },
+            _ => text.trim().parse::<f64>().map(ParamValue::Number).map_err(|_| invalid()),
+        }
+    }
+
+    /// The default value, as the parameter table shows it.
+    pub fn default_text(self) -> String {
+        match Params::default().get(self) {
+            ParamValue::Number(x) if x != 0.0 && x.abs() < 1e-3 => format!("{x:e}"),
+            v @ ParamValue::Number(_) => v.to_string(),
+            v => format!("`{v}`"),
+        }
     }
 }
 
@@ -301,82 +349,50 @@ impl fmt::Display for ParamName {
     }
 }
 
-impl Params {
-    /// The value of one parameter.
-    pub fn get(&self, name: ParamName) -> ParamValue {
-        use ParamValue::Number as N;
-        match name {
-            ParamName::M2 => N(self.m2),
-            ParamName::Km => N(self.km),
-            ParamName::BodyMass => N(self.body_mass),
-            ParamName::SpringK => N(self.spring_k),
-            ParamName::Stroke => N(self.stroke),
-            ParamName::StallForce => N(self.stall_force),
-            ParamName::G0 => N(self.g0),
-            ParamName::R => N(self.r),
-            ParamName::Gravity => N(self.gravity),
-            ParamName::Dt => N(self.dt),
-            ParamName::Horizon => N(self.horizon),
-            ParamName::Transmission => ParamValue::Transmission(self.transmission),
-            ParamName::Integrator => ParamValue::Integrator(self.integrator),
-            ParamName::Rtol => N(self.rtol),
-            ParamName::Atol => N(self.atol),
-        }
+/// The parameter table of the README (and of `csea stroke --help`), made from the declarations:
+/// name, meaning, unit, default, allowed.
+pub fn markdown_table() -> String {
+    let mut s = String::from(
+        "| name | meaning | unit | default (MODEL.md) | allowed |\n|---|---|---|---|---|\n",
+    );
+    for n in ParamName::ALL {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            n.as_str(),
+            n.meaning(),
+            n.unit(),
+            n.default_text(),
+            n.allowed()
+        ));
     }
+    s
+}
 
-    /// Sets one parameter. A number given for `transmission`, or a kind given for a numeric
-    /// parameter, is an error naming both.
-    pub fn set(&mut self, name: ParamName, value: ParamValue) -> Result<(), ParamError> {
-        let wrong = |value: String| ParamError::Invalid {
-            name: name.as_str(),
-            value,
-            allowed: if name.is_numeric() {
-                format!("a number in {}", name.unit())
-            } else {
-                name.choices().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(" or ")
-            },
-        };
-        let x = match (name, value) {
-            (ParamName::Transmission, ParamValue::Transmission(t)) => {
-                self.transmission = t;
-                return Ok(());
-            }
-            (ParamName::Integrator, ParamValue::Integrator(i)) => {
-                self.integrator = i;
-                return Ok(());
-            }
-            (_, ParamValue::Number(x)) if name.is_numeric() => x,
-            (_, v) => return Err(wrong(v.to_string())),
-        };
-        let slot = match name {
-            ParamName::M2 => &mut self.m2,
-            ParamName::Km => &mut self.km,
-            ParamName::BodyMass => &mut self.body_mass,
-            ParamName::SpringK => &mut self.spring_k,
-            ParamName::Stroke => &mut self.stroke,
-            ParamName::StallForce => &mut self.stall_force,
-            ParamName::G0 => &mut self.g0,
-            ParamName::R => &mut self.r,
-            ParamName::Gravity => &mut self.gravity,
-            ParamName::Dt => &mut self.dt,
-            ParamName::Horizon => &mut self.horizon,
-            ParamName::Rtol => &mut self.rtol,
-            ParamName::Atol => &mut self.atol,
-            ParamName::Transmission | ParamName::Integrator => unreachable!("handled above"),
-        };
-        *slot = x;
-        Ok(())
-    }
+/// A parameter assignment `NAME=VALUE` (as given to `--set`), parsed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assignment {
+    pub name: ParamName,
+    pub value: ParamValue,
+}
 
-    /// Parses `NAME=VALUE` (as given to `--set`) and applies it.
-    pub fn set_assignment(&mut self, assignment: &str) -> Result<(), ParamError> {
-        let (name, value) = assignment.split_once('=').ok_or_else(|| ParamError::Syntax {
-            text: assignment.to_string(),
+impl std::str::FromStr for Assignment {
+    type Err = ParamError;
+
+    fn from_str(text: &str) -> Result<Assignment, ParamError> {
+        let (name, value) = text.split_once('=').ok_or_else(|| ParamError::Syntax {
+            text: text.to_string(),
             expected: "NAME=VALUE, e.g. m2=0.01".to_string(),
         })?;
         let name = ParamName::parse(name.trim())?;
-        let value = name.parse_value(value)?;
-        self.set(name, value)
+        Ok(Assignment { name, value: name.parse_value(value)? })
+    }
+}
+
+impl Params {
+    /// Parses `NAME=VALUE` (as given to `--set`) and applies it.
+    pub fn set_assignment(&mut self, assignment: &str) -> Result<(), ParamError> {
+        let a: Assignment = assignment.parse()?;
+        self.set(a.name, a.value)
     }
 
     /// The largest CVT slope R \[1/m\] for which the gear ratio stays positive over the whole
@@ -399,31 +415,19 @@ impl Params {
     /// the stroke). The SEA ignores `g0` and `r` but still requires them finite.
     pub fn validate(&self) -> Result<Design, ParamError> {
         for name in ParamName::ALL {
-            if let ParamValue::Number(x) = self.get(name)
-                && !x.is_finite()
-            {
+            let ParamValue::Number(x) = self.get(name) else { continue };
+            if !x.is_finite() {
                 return Err(invalid(name, x, "a finite number".to_string()));
             }
-        }
-        let positive = [
-            (ParamName::M2, self.m2),
-            (ParamName::BodyMass, self.body_mass),
-            (ParamName::SpringK, self.spring_k),
-            (ParamName::Stroke, self.stroke),
-            (ParamName::StallForce, self.stall_force),
-            (ParamName::Dt, self.dt),
-            (ParamName::Horizon, self.horizon),
-            (ParamName::Gravity, self.gravity),
-            (ParamName::Rtol, self.rtol),
-            (ParamName::Atol, self.atol),
-        ];
-        for (name, x) in positive {
-            if x <= 0.0 {
-                return Err(invalid(name, x, format!("> 0 {}", name.unit())));
+            match name.check() {
+                Check::Positive if x <= 0.0 => {
+                    return Err(invalid(name, x, format!("> 0 {}", name.unit())));
+                }
+                Check::NonNegative if x < 0.0 => {
+                    return Err(invalid(name, x, format!(">= 0 {}", name.unit())));
+                }
+                _ => {}
             }
-        }
-        if self.km < 0.0 {
-            return Err(invalid(ParamName::Km, self.km, ">= 0 N·s/m".to_string()));
         }
         if self.dt > self.horizon {
             return Err(invalid(

@@ -96,6 +96,23 @@ pub struct Sample {
     pub f_act: f64,
 }
 
+impl Sample {
+    /// The columns of a trace table (CSV and parquet), in order, named as the CSV header.
+    pub const COLUMNS: &'static [crate::Column<Sample>] = &[
+        ("time", |s| s.time),
+        ("x_u", |s| s.x_u),
+        ("v_u", |s| s.v_u),
+        ("x_in", |s| s.x_in),
+        ("x_out", |s| s.x_out),
+        ("v_body", |s| s.v_body),
+        ("a_body", |s| s.a_body),
+        ("F_in", |s| s.f_in),
+        ("F_out", |s| s.f_out),
+        ("Gr", |s| s.gr),
+        ("F_act", |s| s.f_act),
+    ];
+}
+
 /// Where a velocity was reset by a one-sided constraint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stop {

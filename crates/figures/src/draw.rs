@@ -7,7 +7,7 @@ use csea_fit::crossover::{Analysis, Fig5Grid};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-type R = Result<(), Box<dyn std::error::Error>>;
+pub(crate) type R = Result<(), Box<dyn std::error::Error>>;
 
 const CVT: RGBColor = RGBColor(31, 119, 180);
 const SEA: RGBColor = RGBColor(214, 39, 40);

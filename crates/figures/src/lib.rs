@@ -1,21 +1,30 @@
-//! The paper's figures, drawn with plotters and written as PNG (for viewing) and SVG (for papers).
+//! The paper's figures, drawn with plotters into memory: each figure comes back as PNG bytes (for
+//! viewing) and SVG text (for papers); the caller decides where they are written.
 //!
 //! Text uses DejaVu Sans, committed in `assets/fonts` and registered with plotters' `ab_glyph`
-//! backend, so no system font library is needed. Each `figN` function takes the data behind the
-//! figure (computed elsewhere) and the path stem; it writes `STEM.png` and `STEM.svg`.
+//! backend, so no system font library is needed. Each function takes the data behind the figure
+//! (computed elsewhere) and returns a [`Figure`]. No path is opened here.
 
 mod draw;
 
-use std::path::{Path, PathBuf};
-
 pub use draw::{ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, TracePair};
 
-/// Why a figure could not be drawn or written.
+/// Why a figure could not be drawn or encoded.
 #[derive(Debug, thiserror::Error)]
-#[error("drawing {path}: {reason}")]
+#[error("drawing {figure} ({format}): {reason}")]
 pub struct FigureError {
-    pub path: PathBuf,
+    /// Which figure (`fig2`, `pareto`, ...).
+    pub figure: &'static str,
+    /// `png` or `svg`.
+    pub format: &'static str,
     pub reason: String,
+}
+
+/// One figure, rendered: the PNG file's bytes and the SVG document.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    pub png: Vec<u8>,
+    pub svg: String,
 }
 
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
@@ -35,78 +44,88 @@ pub const SIZE: (u32, u32) = (1200, 900);
 /// Size of Fig. 5 (five panels).
 pub const FIG5_SIZE: (u32, u32) = (1800, 1250);
 
-/// The files a figure was written to.
-pub fn outputs(stem: &Path) -> [PathBuf; 2] {
-    [stem.with_extension("png"), stem.with_extension("svg")]
+/// Draws `draw` on an RGB buffer (PNG-encoded) and on an SVG string.
+fn render(
+    figure: &'static str,
+    size: (u32, u32),
+    draw: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> draw::R,
+    draw_svg: impl Fn(&DrawingArea<SVGBackend, Shift>) -> draw::R,
+) -> Result<Figure, FigureError> {
+    register_font();
+    let err = |format| {
+        move |e: Box<dyn std::error::Error>| FigureError { figure, format, reason: e.to_string() }
+    };
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(&root).map_err(err("png"))?;
+        root.present().map_err(|e| err("png")(Box::new(e)))?;
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        draw_svg(&root).map_err(err("svg"))?;
+        root.present().map_err(|e| err("svg")(Box::new(e)))?;
+    }
+    let mut png = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut png, size.0, size.1);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(|e| err("png")(Box::new(e)))?;
+        writer.write_image_data(&rgb).map_err(|e| err("png")(Box::new(e)))?;
+    }
+    Ok(Figure { png, svg })
 }
 
+/// Renders one figure with the same drawing function on both backends.
 macro_rules! both {
-    ($stem:expr, $size:expr, $draw:expr) => {{
-        register_font();
-        let [png, svg] = outputs($stem);
-        let err = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: Box<dyn std::error::Error>| FigureError {
-                path: path.clone(),
-                reason: e.to_string(),
-            }
-        };
-        {
-            let root = plotters::prelude::BitMapBackend::new(&png, $size).into_drawing_area();
-            $draw(&root).map_err(err(&png))?;
-            root.present().map_err(|e| FigureError { path: png.clone(), reason: e.to_string() })?;
-        }
-        {
-            let root = plotters::prelude::SVGBackend::new(&svg, $size).into_drawing_area();
-            $draw(&root).map_err(err(&svg))?;
-            root.present().map_err(|e| FigureError { path: svg.clone(), reason: e.to_string() })?;
-        }
-        Ok(())
-    }};
+    ($name:expr, $size:expr, $draw:expr) => {
+        render($name, $size, |root| $draw(root), |root| $draw(root))
+    };
 }
 
-use plotters::prelude::IntoDrawingArea;
+use plotters::coord::Shift;
+use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, SVGBackend};
 
 /// Fig. 2: the kinematic CVT — F_in, MA, x_out, F_out against x_in, for R = 9.9 and R = R_crit.
 pub fn fig2(
-    stem: &Path,
     r_used: &[csea_dynamics::KinematicPoint],
     r_crit: &[csea_dynamics::KinematicPoint],
     labels: (&str, &str),
-) -> Result<(), FigureError> {
-    both!(stem, SIZE, |root| draw::fig2(root, r_used, r_crit, labels))
+) -> Result<Figure, FigureError> {
+    both!("fig2", SIZE, |root| draw::fig2(root, r_used, r_crit, labels))
 }
 
 /// Figs. 3 and 4: four time series of one stroke, C-SEA against SEA, lift-off marked.
 pub fn traces(
-    stem: &Path,
     title: &str,
     data: &TracePair,
     panels: &[draw::Panel; 4],
-) -> Result<(), FigureError> {
-    both!(stem, SIZE, |root| draw::traces(root, title, data, panels))
+) -> Result<Figure, FigureError> {
+    both!("traces", SIZE, |root| draw::traces(root, title, data, panels))
 }
 
 /// Fig. 5: fitted surfaces in 3-D with the simulated points, their contour maps with the
 /// crossover lines and the paper's line, and the map of Δ with its zero contour.
-pub fn fig5(stem: &Path, maps: &Fig5Maps) -> Result<(), FigureError> {
-    both!(stem, FIG5_SIZE, |root| draw::fig5(root, maps))
+pub fn fig5(maps: &Fig5Maps) -> Result<Figure, FigureError> {
+    both!("fig5", FIG5_SIZE, |root| draw::fig5(root, maps))
 }
 
 pub use draw::Panel;
 
 /// The Euler error of every Fig. 5 design (two panels, C-SEA and SEA).
-pub fn error_map(stem: &Path, map: &ErrorMap) -> Result<(), FigureError> {
-    both!(stem, (1600, 700), |root| draw::error_map(root, map))
+pub fn error_map(map: &ErrorMap) -> Result<Figure, FigureError> {
+    both!("error_map", (1600, 700), |root| draw::error_map(root, map))
 }
 
 /// The best CVT over a (km, m2) grid: optimal G0 and R, and the gains over the paper's CVT and
 /// over the SEA (four panels).
-pub fn optimum_maps(stem: &Path, maps: &OptimumMaps) -> Result<(), FigureError> {
-    both!(stem, (1600, 1200), |root| draw::optimum_maps(root, maps))
+pub fn optimum_maps(maps: &OptimumMaps) -> Result<Figure, FigureError> {
+    both!("optimum_maps", (1600, 1200), |root| draw::optimum_maps(root, maps))
 }
 
 /// The Pareto front of v_max against peak output force for one design.
-pub fn pareto(stem: &Path, front: &ParetoFront) -> Result<(), FigureError> {
-    both!(stem, SIZE, |root| draw::pareto(root, front))
+pub fn pareto(front: &ParetoFront) -> Result<Figure, FigureError> {
+    both!("pareto", SIZE, |root| draw::pareto(root, front))
 }

@@ -20,6 +20,15 @@ pub enum YVar {
     Log10M2,
 }
 
+impl std::str::FromStr for YVar {
+    type Err = String;
+
+    /// `m2` or `log10_m2`.
+    fn from_str(s: &str) -> Result<YVar, String> {
+        YVar::parse(s).ok_or_else(|| format!("`{s}`: expected `m2` or `log10_m2`"))
+    }
+}
+
 impl YVar {
     pub fn parse(s: &str) -> Option<YVar> {
         match s {

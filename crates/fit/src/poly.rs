@@ -40,6 +40,22 @@ pub enum FitError {
     Degenerate(f64),
 }
 
+impl std::str::FromStr for PolyModel {
+    type Err = FitError;
+
+    /// `polyIJ` with I, J from 0 to 5 (MATLAB's names).
+    fn from_str(name: &str) -> Result<PolyModel, FitError> {
+        PolyModel::parse(name)
+    }
+}
+
+impl FitError {
+    /// Every fit error comes from the data or the model asked for (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+}
+
 impl PolyModel {
     /// Parses `polyIJ`, e.g. `poly23`.
     pub fn parse(name: &str) -> Result<PolyModel, FitError> {

@@ -109,6 +109,13 @@ pub enum OptimizeError {
     Solver(String),
 }
 
+impl OptimizeError {
+    /// Whether the error is in the user's input (exit code 2): everything but a solver failure.
+    pub fn is_input(&self) -> bool {
+        !matches!(self, OptimizeError::Solver(_))
+    }
+}
+
 /// A CVT and what it achieves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point {
@@ -534,19 +541,4 @@ pub fn pareto(
     }
     front.reverse();
     Ok(front)
-}
-
-/// [`optimize`] for many base designs in parallel, in order.
-pub fn optimize_all(
-    problems: &[Problem],
-    progress: &(dyn Fn(usize) + Sync),
-) -> Vec<Result<Optimum, OptimizeError>> {
-    problems
-        .par_iter()
-        .map(|p| {
-            let r = optimize(p);
-            progress(1);
-            r
-        })
-        .collect()
 }

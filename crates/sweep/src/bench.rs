@@ -104,7 +104,7 @@ pub fn accuracy(
             for &(n, v) in base {
                 let _ = p.set(n, v);
             }
-            p.validate().map_err(|e| SweepError::Shards(format!("benchmark setting {label}: {e}")))
+            p.validate().map_err(|source| SweepError::BenchSetting { label: label.clone(), source })
         })
         .collect::<Result<_, _>>()?;
     let t0 = Instant::now();

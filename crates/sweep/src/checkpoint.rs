@@ -99,16 +99,7 @@ pub fn decode(bytes: &[u8], first: u64, rows: u64) -> Option<Vec<Integrated>> {
 /// synced to disk: a resume checks every chunk's size and hash and recomputes one that did not
 /// survive an OS crash.
 pub fn write(path: &Path, first: u64, rows: &[Integrated]) -> Result<(), SweepError> {
-    let tmp = crate::table::tmp_path(path);
-    let result = std::fs::write(&tmp, encode(first, rows))
-        .map_err(SweepError::io("writing", &tmp))
-        .and_then(|()| {
-            std::fs::rename(&tmp, path).map_err(SweepError::io("renaming into place", path))
-        });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::atomic::write_unsynced(path, &encode(first, rows))
 }
 
 /// Reads a checkpoint of designs `first..first + rows`; `None` if the file is missing or not a

@@ -30,18 +30,9 @@ pub fn slurm_shard(
     env: impl Fn(&str) -> Option<String>,
     count: Option<u64>,
 ) -> Result<Shard, SweepError> {
-    let read = |name: &str| -> Result<u64, SweepError> {
-        let text = env(name).ok_or_else(|| {
-            SweepError::Shards(format!(
-                "--shard slurm: {name} is not set; run this inside a SLURM job array \
-                 (sbatch --array=0-<N-1>, e.g. the script `csea slurm` writes), or give --shard I/N"
-            ))
-        })?;
-        text.trim().parse::<u64>().map_err(|_| {
-            SweepError::Shards(format!(
-                "--shard slurm: {name} = {text:?} is not a whole number >= 0"
-            ))
-        })
+    let read = |name: &'static str| -> Result<u64, SweepError> {
+        let text = env(name).ok_or(SweepError::SlurmUnset { name })?;
+        text.trim().parse::<u64>().map_err(|_| SweepError::SlurmValue { name, value: text, min: 0 })
     };
     let index = read("SLURM_ARRAY_TASK_ID")?;
     let count = match count {
@@ -49,11 +40,7 @@ pub fn slurm_shard(
         None => read("SLURM_ARRAY_TASK_COUNT")?,
     };
     if count == 0 || index >= count {
-        return Err(SweepError::Shards(format!(
-            "--shard slurm: task id {index} is not below the shard count {count}; the array must \
-             count from 0 (--array=0-{}), or give the count with --shard slurm/N",
-            count.saturating_sub(1)
-        )));
+        return Err(SweepError::SlurmTaskId { index, count });
     }
     Ok(Shard { index, count })
 }
@@ -63,9 +50,7 @@ pub fn slurm_threads(env: impl Fn(&str) -> Option<String>) -> Result<Option<usiz
     let Some(text) = env("SLURM_CPUS_PER_TASK") else { return Ok(None) };
     match text.trim().parse::<usize>() {
         Ok(n) if n >= 1 => Ok(Some(n)),
-        _ => Err(SweepError::Shards(format!(
-            "SLURM_CPUS_PER_TASK = {text:?} is not a whole number >= 1"
-        ))),
+        _ => Err(SweepError::SlurmValue { name: "SLURM_CPUS_PER_TASK", value: text, min: 1 }),
     }
 }
 
@@ -88,36 +73,44 @@ impl ArrayJob {
     /// Checks the job against a grid of `chunks` chunks: every task must get at least one chunk,
     /// and the partition and time must be something `sbatch` can take.
     pub fn validate(&self, chunks: u64) -> Result<(), SweepError> {
-        let bad = |msg: String| Err(SweepError::Shards(msg));
+        let bad = |flag, value: String, allowed: String| {
+            Err(SweepError::BadFlag { flag, value, allowed })
+        };
         if self.tasks == 0 {
-            return bad("--tasks 0: give at least 1".into());
+            return bad("--tasks", "0".into(), "give at least 1".into());
         }
         if self.tasks > chunks {
-            return bad(format!(
-                "--tasks {}: the grid has {chunks} chunk(s) of {} designs, and a task computes \
-                 whole chunks; give at most {chunks}",
-                self.tasks,
-                crate::run::CHUNK_DESIGNS
-            ));
+            return bad(
+                "--tasks",
+                self.tasks.to_string(),
+                format!(
+                    "the grid has {chunks} chunk(s) of {} designs, and a task computes whole \
+                     chunks; give at most {chunks}",
+                    crate::run::CHUNK_DESIGNS
+                ),
+            );
         }
         if self.cpus_per_task == 0 {
-            return bad("--cpus-per-task 0: give at least 1".into());
+            return bad("--cpus-per-task", "0".into(), "give at least 1".into());
         }
         if let Some(p) = &self.partition
             && (p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || "-_.,".contains(c)))
         {
-            return bad(format!(
-                "--partition {p:?}: a partition name is letters, digits, '-', '_', '.' \
-                 (',' between several)"
-            ));
+            return bad(
+                "--partition",
+                format!("{p:?}"),
+                "a partition name is letters, digits, '-', '_', '.' (',' between several)".into(),
+            );
         }
         if let Some(t) = &self.time
             && !valid_time(t)
         {
-            return bad(format!(
-                "--time {t:?}: use a SLURM time: MINUTES, MM:SS, HH:MM:SS, DAYS-HH, DAYS-HH:MM \
-                 or DAYS-HH:MM:SS"
-            ));
+            return bad(
+                "--time",
+                format!("{t:?}"),
+                "use a SLURM time: MINUTES, MM:SS, HH:MM:SS, DAYS-HH, DAYS-HH:MM or DAYS-HH:MM:SS"
+                    .into(),
+            );
         }
         Ok(())
     }

@@ -35,9 +35,63 @@ pub enum SweepError {
          --force to start over"
     )]
     Interrupted { path: PathBuf },
-    /// A bad `--shard` or an inconsistent set of shards.
-    #[error("{0}")]
-    Shards(String),
+    /// A `--shard` that is not `I/N` with 0 ≤ I < N.
+    #[error(
+        "--shard {text}: expected I/N with whole numbers 0 <= I < N (shards count from 0), e.g. 0/4"
+    )]
+    BadShard { text: String },
+    /// `--shard slurm` outside a job array.
+    #[error(
+        "--shard slurm: {name} is not set; run this inside a SLURM job array \
+         (sbatch --array=0-<N-1>, e.g. the script `csea slurm` writes), or give --shard I/N"
+    )]
+    SlurmUnset { name: &'static str },
+    /// A SLURM variable that is not a whole number in range.
+    #[error("{name} = {value:?} is not a whole number >= {min}")]
+    SlurmValue { name: &'static str, value: String, min: u64 },
+    /// A SLURM task id not below the shard count.
+    #[error(
+        "--shard slurm: task id {index} is not below the shard count {count}; the array must \
+         count from 0 (--array=0-{}), or give the count with --shard slurm/N",
+        count.saturating_sub(1)
+    )]
+    SlurmTaskId { index: u64, count: u64 },
+    /// A flag of a cluster job (`csea slurm`) out of its range.
+    #[error("{flag} {value}: {allowed}")]
+    BadFlag { flag: &'static str, value: String, allowed: String },
+    /// A directory without shard files.
+    #[error("{dir}: no shard files (*.parquet) to merge")]
+    NoShards { dir: PathBuf },
+    /// Two shard files of different sweeps or engines.
+    #[error(
+        "{a} and {b} differ in {key} ({value_a} vs {value_b}): shards of different sweeps or engines"
+    )]
+    ShardsDiffer { a: PathBuf, b: PathBuf, key: &'static str, value_a: String, value_b: String },
+    /// Shard files of different shard counts.
+    #[error("{path} is shard {shard} but {other} is of {other_count} shards")]
+    ShardCounts { path: PathBuf, shard: crate::run::Shard, other: PathBuf, other_count: u64 },
+    /// One shard index in two files.
+    #[error("shard {index} appears twice: {a} and {b}")]
+    DuplicateShard { index: u64, a: PathBuf, b: PathBuf },
+    /// Shards that are not there.
+    #[error(
+        "{dir}: missing shard(s) {} of {count}; rerun them with `csea sweep SPEC --shard I/N --out {dir}`",
+        missing.iter().map(|i| format!("{i}/{count}")).collect::<Vec<_>>().join(", ")
+    )]
+    MissingShards { dir: PathBuf, missing: Vec<u64>, count: u64 },
+    /// A shard whose designs do not follow the ones before it.
+    #[error("{path} starts at design {first} but the shards before it end at {expected}")]
+    ShardGap { path: PathBuf, first: u64, expected: u64 },
+    /// Shards that do not add up to the grid.
+    #[error("the shards hold {rows} designs but the sweep has {designs}")]
+    ShardTotal { rows: u64, designs: u64 },
+    /// A benchmark's own setting that does not validate.
+    #[error("benchmark setting {label}: {source}")]
+    BenchSetting {
+        label: String,
+        #[source]
+        source: csea_dynamics::ParamError,
+    },
     /// A results file that is not what csea writes.
     #[error("{path}: {reason}")]
     NotResults { path: PathBuf, reason: String },
@@ -62,17 +116,19 @@ pub enum SweepError {
     Threads { threads: usize, reason: String },
 }
 
+impl SpecError {
+    /// A bad sweep file is always the user's input (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+}
+
 impl SweepError {
     /// Whether the error is in the user's input (exit code 2) rather than the environment.
     pub fn is_input(&self) -> bool {
-        matches!(
+        !matches!(
             self,
-            SweepError::OutputExists { .. }
-                | SweepError::ResumeMismatch { .. }
-                | SweepError::Interrupted { .. }
-                | SweepError::Shards(_)
-                | SweepError::NotResults { .. }
-                | SweepError::Threads { .. }
+            SweepError::Io { .. } | SweepError::Parquet { .. } | SweepError::BenchSetting { .. }
         )
     }
 

@@ -5,6 +5,7 @@
 //! The physics is `csea_dynamics`'; this crate decides which designs run where and records every
 //! outcome. It writes only the results files (and their checkpoints) it is asked to write.
 
+pub mod atomic;
 pub mod bench;
 pub mod checkpoint;
 pub mod cluster;
@@ -20,6 +21,8 @@ pub mod table;
 pub use error::{SpecError, SweepError};
 pub use grid::{Axis, Grid, Spacing};
 pub use merge::{MergeSummary, merge};
-pub use run::{Kernel, NoProgress, Progress, RunOptions, Shard, Summary, run};
+pub use run::{
+    Kernel, Manifest, NoProgress, Progress, RunOptions, Shard, ShardRange, Summary, run,
+};
 pub use spec::Spec;
 pub use table::Engine;

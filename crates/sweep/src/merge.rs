@@ -3,8 +3,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::atomic::AtomicFile;
 use crate::error::SweepError;
-use crate::run::CHUNK_DESIGNS;
+use crate::run::{CHUNK_DESIGNS, Shard, ShardRange};
 use crate::spec::Spec;
 use crate::table::{self, Engine, TableWriter, keys};
 
@@ -23,23 +24,25 @@ fn shard_file(path: &Path) -> Result<ShardFile, SweepError> {
     let (meta, rows) = table::read_metadata(path)?;
     let not =
         |reason: &str| SweepError::NotResults { path: path.to_path_buf(), reason: reason.into() };
-    let shard = meta
+    let shard: Shard = meta
         .get(keys::SHARD)
-        .ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?;
-    let (i, n) = shard.split_once('/').ok_or_else(|| not("malformed csea.shard metadata"))?;
-    let range = meta.get(keys::SHARD_RANGE).ok_or_else(|| not("no csea.shard_range metadata"))?;
-    let (first, len) =
-        range.split_once('+').ok_or_else(|| not("malformed csea.shard_range metadata"))?;
-    let parse = |s: &str| s.parse::<u64>().map_err(|_| not("malformed shard metadata"));
+        .ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?
+        .parse()
+        .map_err(|_| not("malformed csea.shard metadata"))?;
+    let range: ShardRange = meta
+        .get(keys::SHARD_RANGE)
+        .ok_or_else(|| not("no csea.shard_range metadata"))?
+        .parse()
+        .map_err(|()| not("malformed csea.shard_range metadata"))?;
     let f = ShardFile {
         path: path.to_path_buf(),
-        index: parse(i)?,
-        count: parse(n)?,
-        first: parse(first)?,
+        index: shard.index,
+        count: shard.count,
+        first: range.first,
         rows,
         meta: meta.clone(),
     };
-    if parse(len)? != rows {
+    if range.rows != rows {
         return Err(not("its row count differs from its csea.shard_range: a truncated file?"));
     }
     Ok(f)
@@ -66,59 +69,49 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         files.push(shard_file(&path)?);
     }
     if files.is_empty() {
-        return Err(SweepError::Shards(format!(
-            "{}: no shard files (*.parquet) to merge",
-            dir.display()
-        )));
+        return Err(SweepError::NoShards { dir: dir.to_path_buf() });
     }
     files.sort_by_key(|f| (f.index, f.path.clone()));
     let first = &files[0];
     for f in &files {
         for key in [keys::SPEC_SHA256, keys::ENGINE_VERSION, keys::GIT_COMMIT] {
             if f.meta.get(key) != first.meta.get(key) {
-                return Err(SweepError::Shards(format!(
-                    "{} and {} differ in {key} ({} vs {}): shards of different sweeps or engines",
-                    first.path.display(),
-                    f.path.display(),
-                    first.meta.get(key).map_or("none", String::as_str),
-                    f.meta.get(key).map_or("none", String::as_str),
-                )));
+                let value = |f: &ShardFile| f.meta.get(key).cloned().unwrap_or("none".into());
+                return Err(SweepError::ShardsDiffer {
+                    a: first.path.clone(),
+                    b: f.path.clone(),
+                    key,
+                    value_a: value(first),
+                    value_b: value(f),
+                });
             }
         }
         if f.count != first.count {
-            return Err(SweepError::Shards(format!(
-                "{} is shard {}/{} but {} is of {} shards",
-                f.path.display(),
-                f.index,
-                f.count,
-                first.path.display(),
-                first.count
-            )));
+            return Err(SweepError::ShardCounts {
+                path: f.path.clone(),
+                shard: Shard { index: f.index, count: f.count },
+                other: first.path.clone(),
+                other_count: first.count,
+            });
         }
     }
     for w in files.windows(2) {
         if w[0].index == w[1].index {
-            return Err(SweepError::Shards(format!(
-                "shard {} appears twice: {} and {}",
-                w[0].index,
-                w[0].path.display(),
-                w[1].path.display()
-            )));
+            return Err(SweepError::DuplicateShard {
+                index: w[0].index,
+                a: w[0].path.clone(),
+                b: w[1].path.clone(),
+            });
         }
     }
     let present: Vec<u64> = files.iter().map(|f| f.index).collect();
-    let missing: Vec<String> = (0..first.count)
-        .filter(|i| !present.contains(i))
-        .map(|i| format!("{i}/{}", first.count))
-        .collect();
+    let missing: Vec<u64> = (0..first.count).filter(|i| !present.contains(i)).collect();
     if !missing.is_empty() {
-        return Err(SweepError::Shards(format!(
-            "{}: missing shard(s) {} of {}; rerun them with `csea sweep SPEC --shard I/N --out {}`",
-            dir.display(),
-            missing.join(", "),
-            first.count,
-            dir.display()
-        )));
+        return Err(SweepError::MissingShards {
+            dir: dir.to_path_buf(),
+            missing,
+            count: first.count,
+        });
     }
     // The spec stored in the shards: the grid it describes must be covered exactly.
     let text = first.meta.get(keys::SPEC).ok_or_else(|| SweepError::NotResults {
@@ -130,19 +123,16 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
     let mut next = 0;
     for f in &files {
         if f.first != next {
-            return Err(SweepError::Shards(format!(
-                "{} starts at design {} but the shards before it end at {next}",
-                f.path.display(),
-                f.first
-            )));
+            return Err(SweepError::ShardGap {
+                path: f.path.clone(),
+                first: f.first,
+                expected: next,
+            });
         }
         next += f.rows;
     }
     if next != spec.grid().len() {
-        return Err(SweepError::Shards(format!(
-            "the shards hold {next} designs but the sweep has {}",
-            spec.grid().len()
-        )));
+        return Err(SweepError::ShardTotal { rows: next, designs: spec.grid().len() });
     }
     if out.exists() && !force {
         return Err(SweepError::OutputExists { path: out.to_path_buf(), hint: "" });
@@ -157,21 +147,18 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         .map_err(SweepError::parquet("building the schema of", out))?
         .schema()
         .clone();
-    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
-    }
-    table::atomic(out, |tmp| {
-        let mut w = TableWriter::create(tmp, &schema, kv)?;
-        for f in &files {
-            // Shards hold whole chunks, so reading chunk-sized slices reproduces the row groups.
-            let mut offset = 0;
-            while offset < f.rows {
-                let len = CHUNK_DESIGNS.min(f.rows - offset);
-                w.write(&table::read_slice(&f.path, offset as usize, len as usize)?)?;
-                offset += len;
-            }
+    let mut target = AtomicFile::create(out)?;
+    let mut w = TableWriter::new(&mut target, out, &schema, kv)?;
+    for f in &files {
+        // Shards hold whole chunks, so reading chunk-sized slices reproduces the row groups.
+        let mut offset = 0;
+        while offset < f.rows {
+            let len = CHUNK_DESIGNS.min(f.rows - offset);
+            w.write(&table::read_slice(&f.path, offset as usize, len as usize)?)?;
+            offset += len;
         }
-        w.finish()
-    })?;
+    }
+    w.finish()?;
+    target.commit()?;
     Ok(MergeSummary { path: out.to_path_buf(), shards: first.count, rows: next })
 }

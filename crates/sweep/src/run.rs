@@ -2,8 +2,8 @@
 //! one results file assembled from the chunks.
 //!
 //! Layout while running `OUT` (a file): checkpoints live in the hidden directory `.OUT.partial/`
-//! beside it: `manifest.json` (spec hash, engine version, chunk size) and one
-//! `chunk-NNNNNNNNNN.parquet` per finished chunk of [`CHUNK_DESIGNS`] designs, each written
+//! beside it: `manifest.json` ([`Manifest`]: spec hash, engine version, chunk size, chunk range)
+//! and one `chunk-NNNNNNNNNN.bin` ([`crate::checkpoint`]) per finished chunk of [`CHUNK_DESIGNS`] designs, each written
 //! atomically. A run killed at any moment leaves only whole chunk files; `--resume` computes the
 //! missing chunks and assembles `OUT` (atomically: a reader never sees a half-written file). The
 //! chunk layout is a function of the grid alone, so thread count, sharding and resume history
@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
 use rayon::prelude::*;
 
+use crate::atomic::{self, AtomicFile};
 use crate::checkpoint;
 use crate::encode::RowGroup;
 use crate::error::SweepError;
@@ -47,15 +48,6 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    /// Parses `batched` or `scalar`.
-    pub fn parse(text: &str) -> Option<Kernel> {
-        match text {
-            "batched" => Some(Kernel::Batched),
-            "scalar" => Some(Kernel::Scalar),
-            _ => None,
-        }
-    }
-
     /// `batched` or `scalar`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -75,11 +67,21 @@ pub struct Shard {
 impl Shard {
     /// Parses `I/N` with 0 ≤ I < N.
     pub fn parse(text: &str) -> Result<Shard, SweepError> {
-        let bad = || {
-            SweepError::Shards(format!(
-                "--shard {text}: expected I/N with whole numbers 0 <= I < N (shards count from 0), e.g. 0/4"
-            ))
-        };
+        text.parse()
+    }
+
+    /// The file name of this shard's results for sweep `name`.
+    pub fn file_name(&self, name: &str) -> String {
+        format!("{name}.shard-{:05}-of-{:05}.parquet", self.index, self.count)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = SweepError;
+
+    /// `I/N` with whole numbers 0 ≤ I < N: the form of `--shard` and of the `csea.shard` metadata.
+    fn from_str(text: &str) -> Result<Shard, SweepError> {
+        let bad = || SweepError::BadShard { text: text.to_string() };
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
         let (index, count) = (
             i.trim().parse::<u64>().map_err(|_| bad())?,
@@ -90,11 +92,50 @@ impl Shard {
         }
         Ok(Shard { index, count })
     }
+}
 
-    /// The file name of this shard's results for sweep `name`.
-    pub fn file_name(&self, name: &str) -> String {
-        format!("{name}.shard-{:05}-of-{:05}.parquet", self.index, self.count)
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
     }
+}
+
+/// The designs a shard file holds: `FIRST+ROWS`, the form of the `csea.shard_range` metadata.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShardRange {
+    /// The first design id.
+    pub first: u64,
+    /// The number of rows.
+    pub rows: u64,
+}
+
+impl std::str::FromStr for ShardRange {
+    type Err = ();
+
+    fn from_str(text: &str) -> Result<ShardRange, ()> {
+        let (first, rows) = text.split_once('+').ok_or(())?;
+        Ok(ShardRange {
+            first: first.parse().map_err(|_| ())?,
+            rows: rows.parse().map_err(|_| ())?,
+        })
+    }
+}
+
+impl std::fmt::Display for ShardRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}+{}", self.first, self.rows)
+    }
+}
+
+/// The identity a run's checkpoints must match to be resumed: `manifest.json` in the checkpoint
+/// directory.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Manifest {
+    pub spec_sha256: String,
+    pub engine_version: String,
+    pub chunk_designs: u64,
+    /// First and one-past-last chunk index of the run.
+    pub chunks: [u64; 2],
 }
 
 /// What a run is asked to do.
@@ -181,12 +222,13 @@ fn chunk_path(dir: &Path, chunk: u64) -> PathBuf {
     dir.join(format!("chunk-{chunk:010}.bin"))
 }
 
-/// The identity a checkpoint must match to be resumed.
-fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> String {
-    format!(
-        "{{\"spec_sha256\":\"{}\",\"engine_version\":\"{}\",\"chunk_designs\":{},\"chunks\":[{},{}]}}\n",
-        spec.sha256, engine.version, CHUNK_DESIGNS, cov.chunks.0, cov.chunks.1
-    )
+fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> Manifest {
+    Manifest {
+        spec_sha256: spec.sha256.clone(),
+        engine_version: engine.version.clone(),
+        chunk_designs: CHUNK_DESIGNS,
+        chunks: [cov.chunks.0, cov.chunks.1],
+    }
 }
 
 /// The file metadata of this run's results.
@@ -198,11 +240,9 @@ fn metadata(
 ) -> Vec<(String, String)> {
     let mut kv = table::provenance(&spec.text, &spec.sha256, spec.grid(), engine, CHUNK_DESIGNS);
     if let Some(s) = shard {
-        kv.push((keys::SHARD.into(), format!("{}/{}", s.index, s.count)));
-        kv.push((
-            keys::SHARD_RANGE.into(),
-            format!("{}+{}", cov.designs.0, cov.designs.1 - cov.designs.0),
-        ));
+        let range = ShardRange { first: cov.designs.0, rows: cov.designs.1 - cov.designs.0 };
+        kv.push((keys::SHARD.into(), s.to_string()));
+        kv.push((keys::SHARD_RANGE.into(), range.to_string()));
     }
     kv
 }
@@ -251,12 +291,14 @@ pub fn run(
     }
     let want = manifest(spec, engine, cov);
     if partial.exists() {
-        let found = std::fs::read_to_string(partial.join("manifest.json")).unwrap_or_default();
+        let found: Option<Manifest> = std::fs::read_to_string(partial.join("manifest.json"))
+            .ok()
+            .and_then(|text| serde_json::from_str(&text).ok());
         if opts.force && !opts.resume {
             std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
         } else if !opts.resume {
             return Err(SweepError::Interrupted { path: partial });
-        } else if found != want {
+        } else if found.as_ref() != Some(&want) {
             return Err(SweepError::ResumeMismatch {
                 path: path.clone(),
                 reason: format!(
@@ -271,7 +313,8 @@ pub fn run(
         std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
     }
     std::fs::create_dir_all(&partial).map_err(SweepError::io("creating directory", &partial))?;
-    table::write_text_atomic(&partial.join("manifest.json"), &want)?;
+    let text = serde_json::to_string(&want).expect("a manifest serialises");
+    atomic::write(&partial.join("manifest.json"), text.as_bytes())?;
 
     // What earlier runs finished: chunk files that read back whole, for the expected designs
     // (temporary files, and a chunk an OS crash may have left unwritten, are recomputed).
@@ -313,16 +356,14 @@ pub fn run(
     // computed it; a writer thread checkpoints each chunk and appends its row group to the results
     // file (written beside it, renamed into place at the end), so writing overlaps with computing
     // and no chunk is read back unless an earlier run computed it.
-    let tmp = table::tmp_path(&path);
+    let mut target = AtomicFile::create(&path)?;
     let mut computed = 0;
-    let mut out = TableWriter::create(&tmp, &schema, kv).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })?;
+    let mut out = TableWriter::new(&mut target, &path, &schema, kv)?;
     let encoder = out.encoder().clone();
     let encode = |start: u64, outcomes: &[Integrated]| -> Result<RowGroup, SweepError> {
         let df = table::frame(spec.grid(), start, outcomes)
-            .map_err(SweepError::parquet("building rows for", &tmp))?;
-        encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &tmp))
+            .map_err(SweepError::parquet("building rows for", &path))?;
+        encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &path))
     };
     std::thread::scope(|scope| -> Result<(), SweepError> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2);
@@ -392,15 +433,37 @@ pub fn run(
             Some(e) => Err(e),
             None => written,
         }
-    })
-    .inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
     })?;
 
     progress.assembling();
-    table::commit(&tmp, &path)?;
+    target.commit()?;
     std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
     Ok(Summary { path, rows, computed, resumed, already_complete: false })
+}
+
+/// The results file of `spec` from outcomes computed elsewhere (e.g. by [`compute_all`]), as
+/// bytes: the same bytes [`run`] writes for the same spec and engine.
+pub fn results_bytes(
+    spec: &Spec,
+    engine: &Engine,
+    outcomes: &[Integrated],
+) -> Result<Vec<u8>, SweepError> {
+    let grid = spec.grid();
+    let what = PathBuf::from(format!("{}.parquet", spec.name));
+    let cov = coverage(grid.len(), None);
+    let schema = table::frame(grid, 0, &[])
+        .map_err(SweepError::parquet("building the schema of", &what))?
+        .schema()
+        .clone();
+    let mut bytes = Vec::new();
+    let mut w = TableWriter::new(&mut bytes, &what, &schema, metadata(spec, engine, None, cov))?;
+    for c in cov.chunks.0..cov.chunks.1 {
+        let (start, end) = (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(grid.len()));
+        let rows = &outcomes[start as usize..end as usize];
+        w.write(&table::frame(grid, start, rows).map_err(SweepError::parquet("building", &what))?)?;
+    }
+    w.finish()?;
+    Ok(bytes)
 }
 
 /// Every design's outcome, in id order, computed in memory on `threads` threads (no files).
@@ -410,7 +473,7 @@ pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Integrated
 }
 
 /// A pool of `threads` workers (`None`: rayon's default, all cores or `RAYON_NUM_THREADS`).
-pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
         builder = builder.num_threads(t);
@@ -418,6 +481,48 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepErr
     builder
         .build()
         .map_err(|e| SweepError::Threads { threads: threads.unwrap_or(0), reason: e.to_string() })
+}
+
+/// The executor of every grid run: designs `start..end` in blocks across the current rayon pool,
+/// `work(lo, hi)` giving the results of designs `lo..hi`, progress told after each block; the
+/// results in id order.
+pub fn execute<T: Send>(
+    start: u64,
+    end: u64,
+    progress: &dyn Progress,
+    work: impl Fn(u64, u64) -> Vec<T> + Sync,
+) -> Vec<T> {
+    let threads = rayon::current_num_threads() as u64;
+    let block = ((end - start) / (8 * threads)).clamp(MIN_BLOCK, BLOCK);
+    let blocks = (end - start).div_ceil(block);
+    let parts: Vec<Vec<T>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let lo = start + b * block;
+            let hi = (lo + block).min(end);
+            let v = work(lo, hi);
+            progress.advance(hi - lo);
+            v
+        })
+        .collect();
+    parts.into_iter().flatten().collect()
+}
+
+/// `f` of every design of `grid`, in id order, on `threads` threads (`None`: all cores), with
+/// progress: how grid runs other than sweeps (e.g. the best CVT per motor) use the executor.
+pub fn map_grid<T: Send>(
+    grid: &crate::Grid,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+    f: impl Fn(csea_dynamics::Params) -> T + Sync,
+) -> Result<Vec<T>, SweepError> {
+    let pool = pool(threads)?;
+    progress.begin(grid.len(), 0);
+    let out = pool.install(|| {
+        execute(0, grid.len(), progress, |lo, hi| grid.params_range(lo, hi).map(&f).collect())
+    });
+    progress.assembling();
+    Ok(out)
 }
 
 /// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool: the one
@@ -429,26 +534,15 @@ pub(crate) fn compute_on_pool(
     kernel: Kernel,
     progress: &dyn Progress,
 ) -> Vec<Integrated> {
-    let threads = rayon::current_num_threads() as u64;
-    let block = ((end - start) / (8 * threads)).clamp(MIN_BLOCK, BLOCK);
-    let blocks = (end - start).div_ceil(block);
-    let parts: Vec<Vec<Integrated>> = (0..blocks)
-        .into_par_iter()
-        .map(|b| {
-            let lo = start + b * block;
-            let hi = (lo + block).min(end);
-            // Every design was validated when the spec was parsed.
-            let designs: Vec<Design> = spec
-                .grid()
-                .params_range(lo, hi)
-                .map(|p| p.validate().expect("validated in Spec::parse"))
-                .collect();
-            let v = compute_block(&designs, kernel);
-            progress.advance(hi - lo);
-            v
-        })
-        .collect();
-    parts.into_iter().flatten().collect()
+    execute(start, end, progress, |lo, hi| {
+        // Every design was validated when the spec was parsed.
+        let designs: Vec<Design> = spec
+            .grid()
+            .params_range(lo, hi)
+            .map(|p| p.validate().expect("validated in Spec::parse"))
+            .collect();
+        compute_block(&designs, kernel)
+    })
 }
 
 /// One block of designs by `kernel`: the Euler designs batched, any adaptive ones one by one.

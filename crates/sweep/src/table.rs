@@ -20,17 +20,6 @@ use crate::grid::Grid;
 /// Version of the table layout; bumped when columns or metadata keys change meaning.
 pub const SCHEMA_VERSION: &str = "1";
 
-/// The outcome columns, in order, after the axis columns (then `rhs_evals`).
-pub const OUTCOME_COLUMNS: [&str; 7] = [
-    "v_max",
-    "t_liftoff",
-    "height",
-    "peak_output_force",
-    "peak_actuator_velocity",
-    "steps",
-    "status",
-];
-
 /// Metadata keys written into every results file (parquet key-value metadata).
 pub mod keys {
     /// The sweep file's text.
@@ -141,23 +130,24 @@ fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: us
     }
 }
 
-/// Streams data frames into one parquet file, one row group per frame, each encoded by an
-/// [`Encoder`] (see [`crate::encode`]).
-pub struct TableWriter {
-    inner: polars::io::parquet::write::BatchedWriter<File>,
+/// Streams data frames into one parquet stream (a file, or bytes in memory), one row group per
+/// frame, each encoded by an [`Encoder`] (see [`crate::encode`]).
+pub struct TableWriter<W: Write> {
+    inner: polars::io::parquet::write::BatchedWriter<W>,
     encoder: Encoder,
     path: std::path::PathBuf,
 }
 
-impl TableWriter {
-    /// Creates `path` (truncating it) for frames of `schema`, with file metadata `kv`.
-    pub fn create(
+impl<W: Write> TableWriter<W> {
+    /// Starts a parquet stream on `sink` for frames of `schema`, with file metadata `kv`; `path`
+    /// names the destination in errors.
+    pub fn new(
+        sink: W,
         path: &Path,
         schema: &Schema,
         kv: Vec<(String, String)>,
     ) -> Result<Self, SweepError> {
-        let file = File::create(path).map_err(SweepError::io("creating", path))?;
-        let mut inner = ParquetWriter::new(file)
+        let mut inner = ParquetWriter::new(sink)
             .with_compression(ParquetCompression::Snappy)
             .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
             .set_parallel(false)
@@ -167,7 +157,7 @@ impl TableWriter {
         Ok(TableWriter { inner, encoder, path: path.to_path_buf() })
     }
 
-    /// The encoder of this file's row groups, to encode them elsewhere (e.g. on worker threads).
+    /// The encoder of this stream's row groups, to encode them elsewhere (e.g. on worker threads).
     pub fn encoder(&self) -> &Encoder {
         &self.encoder
     }
@@ -188,50 +178,25 @@ impl TableWriter {
             .map_err(SweepError::parquet("writing", &self.path))
     }
 
-    /// Writes the footer. (The file is unbuffered; [`atomic`] syncs it to disk.)
+    /// Writes the footer.
     pub fn finish(self) -> Result<(), SweepError> {
         self.inner.finish().map_err(SweepError::parquet("writing", &self.path))?;
         Ok(())
     }
 }
 
-/// Writes one data frame to `path` atomically (a temporary file beside it, synced, then renamed).
-pub fn write_frame_atomic(
-    path: &Path,
+/// One data frame as the bytes of a parquet file with file metadata `kv` (`what` names it in
+/// errors).
+pub fn frame_bytes(
     df: &DataFrame,
     kv: Vec<(String, String)>,
-) -> Result<(), SweepError> {
-    atomic(path, |tmp| {
-        let mut w = TableWriter::create(tmp, df.schema(), kv)?;
-        w.write(df)?;
-        w.finish()
-    })
-}
-
-/// Runs `write` on a temporary path beside `path`, syncs it, and renames it over `path`. On
-/// failure the temporary file is removed and `path` is untouched.
-pub fn atomic(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), SweepError>,
-) -> Result<(), SweepError> {
-    let tmp = tmp_path(path);
-    let result = write(&tmp).and_then(|()| commit(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Syncs the finished file `tmp` to disk and renames it over `path`.
-pub fn commit(tmp: &Path, path: &Path) -> Result<(), SweepError> {
-    File::open(tmp).and_then(|f| f.sync_all()).map_err(SweepError::io("syncing", tmp))?;
-    std::fs::rename(tmp, path).map_err(SweepError::io("renaming into place", path))
-}
-
-/// The temporary sibling of `path` used while writing it: `.NAME.tmp`.
-pub fn tmp_path(path: &Path) -> std::path::PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp"))
+    what: &str,
+) -> Result<Vec<u8>, SweepError> {
+    let mut bytes = Vec::new();
+    let mut w = TableWriter::new(&mut bytes, Path::new(what), df.schema(), kv)?;
+    w.write(df)?;
+    w.finish()?;
+    Ok(bytes)
 }
 
 /// Reads a whole parquet file.
@@ -282,59 +247,22 @@ pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), Swe
     Ok((kv, meta.num_rows as u64))
 }
 
-/// Writes a small text file atomically.
-pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), SweepError> {
-    atomic(path, |tmp| {
-        let mut f = File::create(tmp).map_err(SweepError::io("creating", tmp))?;
-        f.write_all(text.as_bytes()).map_err(SweepError::io("writing", tmp))
-    })
-}
+/// A named f64 column of rows of `T`: how a table that is not a sweep result declares its schema
+/// beside the type of its rows (e.g. `csea_dynamics::Sample::COLUMNS`).
+pub type FieldColumn<T> = csea_dynamics::Column<T>;
 
-/// A named f64 column of rows of `T`.
-type FieldColumn<'a, T> = (&'a str, fn(&T) -> f64);
-
-/// Rows of `T` as a data frame of f64 columns, one per (name, field).
-fn f64_frame<T>(rows: &[T], columns: &[FieldColumn<'_, T>]) -> PolarsResult<DataFrame> {
+/// Rows of `T` as the bytes of a parquet file of f64 columns, one per (name, field).
+pub fn rows_bytes<T>(
+    rows: &[T],
+    columns: &[FieldColumn<T>],
+    what: &str,
+) -> Result<Vec<u8>, SweepError> {
     let cols = columns
         .iter()
         .map(|(name, f)| Column::new((*name).into(), rows.iter().map(f).collect::<Vec<f64>>()))
         .collect();
-    DataFrame::new(rows.len(), cols)
-}
-
-/// A stroke's trace (see `csea_dynamics::Sample`) as a data frame, columns named as in the CSV.
-pub fn trace_frame(samples: &[csea_dynamics::Sample]) -> PolarsResult<DataFrame> {
-    f64_frame(
-        samples,
-        &[
-            ("time", |s| s.time),
-            ("x_u", |s| s.x_u),
-            ("v_u", |s| s.v_u),
-            ("x_in", |s| s.x_in),
-            ("x_out", |s| s.x_out),
-            ("v_body", |s| s.v_body),
-            ("a_body", |s| s.a_body),
-            ("F_in", |s| s.f_in),
-            ("F_out", |s| s.f_out),
-            ("Gr", |s| s.gr),
-            ("F_act", |s| s.f_act),
-        ],
-    )
-}
-
-/// The kinematic profile of Fig. 2 as a data frame, columns named as in the CSV.
-pub fn kinematic_frame(points: &[csea_dynamics::KinematicPoint]) -> PolarsResult<DataFrame> {
-    f64_frame(
-        points,
-        &[
-            ("x_in", |p| p.x_in),
-            ("F_in", |p| p.f_in),
-            ("Gr", |p| p.gr),
-            ("MA", |p| p.ma),
-            ("x_out", |p| p.x_out),
-            ("F_out", |p| p.f_out),
-        ],
-    )
+    let df = DataFrame::new(rows.len(), cols).map_err(SweepError::parquet("building", what))?;
+    frame_bytes(&df, Vec::new(), what)
 }
 
 /// Numeric columns (null as None) and string columns, in the order asked for.
@@ -370,14 +298,6 @@ fn column_names(df: &DataFrame) -> String {
     df.get_column_names().iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ")
 }
 
-/// Writes named f64 columns (equal lengths) as a parquet file, atomically.
-pub fn write_f64_columns(path: &Path, columns: &[(&str, Vec<f64>)]) -> Result<(), SweepError> {
-    let n = columns.first().map_or(0, |c| c.1.len());
-    let cols = columns.iter().map(|(name, v)| Column::new((*name).into(), v.clone())).collect();
-    let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", path))?;
-    write_frame_atomic(path, &df, Vec::new())
-}
-
 /// One column of a table built outside a sweep (e.g. `csea optimize --sweep`).
 #[derive(Debug, Clone, PartialEq)]
 pub enum ColumnData {
@@ -389,13 +309,12 @@ pub enum ColumnData {
     Str(Vec<String>),
 }
 
-/// Writes named columns (all of one length) as a parquet file with file metadata `kv`,
-/// atomically.
-pub fn write_columns(
-    path: &Path,
+/// Named columns (all of one length) as the bytes of a parquet file with file metadata `kv`.
+pub fn columns_bytes(
     columns: Vec<(String, ColumnData)>,
     kv: Vec<(String, String)>,
-) -> Result<(), SweepError> {
+    what: &str,
+) -> Result<Vec<u8>, SweepError> {
     let n = columns.first().map_or(0, |c| match &c.1 {
         ColumnData::F64(v) => v.len(),
         ColumnData::OptF64(v) => v.len(),
@@ -413,6 +332,6 @@ pub fn write_columns(
             ColumnData::Str(v) => Column::new(name.into(), v),
         })
         .collect();
-    let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", path))?;
-    write_frame_atomic(path, &df, kv)
+    let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", what))?;
+    frame_bytes(&df, kv, what)
 }

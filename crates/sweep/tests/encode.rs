@@ -39,7 +39,8 @@ fn tables_read_back_as_polars_own_writer_writes_them() {
     let dir = tempfile::tempdir().unwrap();
     let ours = dir.path().join("ours.parquet");
     let theirs = dir.path().join("theirs.parquet");
-    let mut w = TableWriter::create(&ours, df.schema(), vec![("k".into(), "v".into())]).unwrap();
+    let kv = vec![("k".into(), "v".into())];
+    let mut w = TableWriter::new(File::create(&ours).unwrap(), &ours, df.schema(), kv).unwrap();
     // Two row groups, as a sweep writes one per chunk.
     w.write(&df.slice(0, 500)).unwrap();
     w.write(&df.slice(500, df.height() - 500)).unwrap();
@@ -60,7 +61,7 @@ fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics
     let (_, df) = frame();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.parquet");
-    let mut w = TableWriter::create(&path, df.schema(), Vec::new()).unwrap();
+    let mut w = TableWriter::new(File::create(&path).unwrap(), &path, df.schema(), vec![]).unwrap();
     w.write(&df).unwrap();
     w.finish().unwrap();
 

@@ -1,18 +1,18 @@
-//! One module per subcommand; `run` dispatches. Flags are validated into library inputs here,
-//! before any work starts.
+//! One module per subcommand; `run` dispatches. Flags become library inputs here, before any work
+//! starts.
 
 mod bench;
 mod fit;
-pub(crate) mod optimize;
+mod optimize;
 mod reproduce;
 mod single;
 mod slurm;
 mod sweep;
 
-use anyhow::Result;
-use csea_dynamics::{Design, ParamName, ParamValue, Params, Transmission};
+use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
 
 use crate::args::{Cli, Command, DesignArgs, TransmissionArg};
+use crate::output::Result;
 
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
@@ -23,7 +23,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Trace { design, out, force } => single::trace(&design_from(&design)?, &out, force),
         Command::Kinematic { out, points, set, force } => {
-            single::kinematic(&params_from(&set, Params::default())?, points, &out, force)
+            single::kinematic(&apply(&set, Params::default())?, points, &out, force)
         }
         Command::Sweep(args) => sweep::sweep(&args),
         Command::Slurm(args) => slurm::slurm(&args),
@@ -31,7 +31,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
         Command::Fit { results, model, y, json, out, force } => {
-            fit::fit(&results, &model, &y, json, out.as_deref(), force)
+            fit::fit(&results, model, y, json, out.as_deref(), force)
         }
         Command::Reproduce { out, spec, optimize_spec } => {
             reproduce::reproduce(&out, &spec, &optimize_spec)
@@ -52,18 +52,17 @@ pub fn params_from_design_args(args: &DesignArgs) -> Result<Params> {
             TransmissionArg::Sea => Transmission::Sea,
         };
     }
-    if let Some(m2) = args.m2 {
-        p.set(ParamName::M2, ParamValue::Number(m2))?;
+    for (name, value) in [(ParamName::M2, args.m2), (ParamName::Km, args.km)] {
+        if let Some(x) = value {
+            p.set(name, ParamValue::Number(x))?;
+        }
     }
-    if let Some(km) = args.km {
-        p.set(ParamName::Km, ParamValue::Number(km))?;
-    }
-    params_from(&args.set, p)
+    apply(&args.set, p)
 }
 
-fn params_from(assignments: &[String], mut p: Params) -> Result<Params> {
+fn apply(assignments: &[Assignment], mut p: Params) -> Result<Params> {
     for a in assignments {
-        p.set_assignment(a)?;
+        p.set(a.name, a.value)?;
     }
     Ok(p)
 }

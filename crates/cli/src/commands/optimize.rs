@@ -1,80 +1,65 @@
-//! `csea optimize`: the best CVT for one design, for every design of a grid, or as a Pareto front.
+//! `csea optimize`: the best CVT for one design, for every design of a grid, or as a Pareto front
+//! (`csea_study::optimum`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use csea_dynamics::{Integrator, ParamValue, Params, Transmission, integrate};
-use csea_optimize::{
-    Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, optimize_all,
-};
-use csea_sweep::table::{ColumnData, write_columns};
-use csea_sweep::{Grid, Spec};
+use csea_dynamics::{Integrator, ParamName, Params, Transmission};
+use csea_optimize::{Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox};
+use csea_study::Error;
+use csea_study::optimum::{at, cvt_grid, describe, map_bytes, optimum_map, pareto_files};
+use csea_sweep::Spec;
 use serde_json::{Value, json};
 
 use super::params_from_design_args;
-use crate::args::{ObjectiveArg, OptimizeArgs};
-use crate::output::{InputError, check_overwrite, write_atomic};
+use crate::args::{Constraint, ObjectiveArg, OptimizeArgs, TransmissionArg};
+use crate::output::{Result, check_overwrite, engine, write, write_all};
+use crate::progress::progress;
 
 /// The problem the flags describe, for the base design they give (its G0 and R are searched).
 fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
-    if matches!(args.design.transmission, Some(crate::args::TransmissionArg::Sea)) {
-        return Err(InputError(
-            "--transmission sea: optimize searches the CVT's (G0, R); the SEA has none (its v_max \
-             is reported beside the optimum)"
-                .into(),
-        )
-        .into());
+    if matches!(args.design.transmission, Some(TransmissionArg::Sea)) {
+        return Err(Error::input(
+            "--transmission sea",
+            "optimize searches the CVT's (G0, R); the SEA has none (its v_max is reported beside \
+             the optimum)",
+        ));
     }
-    for a in &args.design.set {
-        let name = a.split('=').next().unwrap_or("").trim();
-        if name == "g0" || name == "r" || name == "transmission" {
-            return Err(InputError(format!(
-                "--set {a}: optimize chooses {name} itself; bound the search with --g0-min, \
-                 --g0-max, --r-min, --r-max instead"
-            ))
-            .into());
-        }
+    let chosen = [ParamName::G0, ParamName::R, ParamName::Transmission];
+    if let Some(a) = args.design.set.iter().find(|a| chosen.contains(&a.name)) {
+        return Err(Error::input(
+            format!("--set {}={}", a.name, a.value),
+            format!(
+                "optimize chooses {} itself; bound the search with --g0-min, --g0-max, --r-min, \
+                 --r-max instead",
+                a.name
+            ),
+        ));
     }
     base.transmission = Transmission::Cvt;
     // The adaptive integrator (smooth v_max) unless the user chose one.
-    if !args.design.set.iter().any(|a| a.trim_start().starts_with("integrator")) {
+    if !args.design.set.iter().any(|a| a.name == ParamName::Integrator) {
         base.integrator = Integrator::Adaptive;
     }
-    let mut min_v = None;
-    let mut equal_stroke = false;
-    for c in &args.constraints {
-        let text: String = c.chars().filter(|ch| !ch.is_whitespace()).collect();
-        if text == "equal-stroke" {
-            equal_stroke = true;
-        } else if let Some(v) = text.strip_prefix("v_max>=") {
-            let v: f64 = v.parse().map_err(|_| {
-                InputError(format!("--constraint {c}: expected v_max>=V with V a number in m/s"))
-            })?;
-            min_v = Some(v);
-        } else {
-            return Err(InputError(format!(
-                "--constraint {c}: unknown; allowed are `v_max>=V` (m/s) and `equal-stroke`"
-            ))
-            .into());
-        }
-    }
+    let min_v = args.constraints.iter().find_map(|c| match c {
+        Constraint::MinV(v) => Some(*v),
+        Constraint::EqualStroke => None,
+    });
+    let equal_stroke = args.constraints.contains(&Constraint::EqualStroke);
     let objective = match (args.objective, min_v) {
         (ObjectiveArg::MaxV, None) => Objective::MaxV,
-        (ObjectiveArg::MaxV, Some(_)) => {
-            return Err(InputError(
-                "--constraint v_max>=V goes with --objective min-peak-force (max-v maximises v_max)"
-                    .into(),
-            )
-            .into());
-        }
         (ObjectiveArg::MinPeakForce, Some(v)) => Objective::MinPeakForce { min_v: v },
+        (ObjectiveArg::MaxV, Some(v)) => {
+            return Err(Error::input(
+                format!("--constraint v_max>={v}"),
+                "goes with --objective min-peak-force (max-v maximises v_max)",
+            ));
+        }
         (ObjectiveArg::MinPeakForce, None) => {
-            return Err(InputError(
-                "--objective min-peak-force needs --constraint v_max>=V: the velocity to keep \
-                 (without one, the least force is a CVT that barely lifts off)"
-                    .into(),
-            )
-            .into());
+            return Err(Error::input(
+                "--objective min-peak-force",
+                "needs --constraint v_max>=V: the velocity to keep (without one, the least force \
+                 is a CVT that barely lifts off)",
+            ));
         }
     };
     let search = SearchBox {
@@ -86,40 +71,15 @@ fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
     Ok(Problem { base, objective, search, equal_stroke })
 }
 
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    if threads == Some(0) {
-        return Err(InputError("--threads 0: give at least 1".into()).into());
-    }
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        b = b.num_threads(t);
-    }
-    Ok(b.build()?)
-}
-
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     if let Some(path) = &args.sweep {
         let spec = Spec::read(path)?;
-        use csea_dynamics::ParamName;
-        if let Some(a) =
-            spec.grid().axes().iter().find(|a| matches!(a.name, ParamName::G0 | ParamName::R))
-        {
-            return Err(InputError(format!(
-                "{}: axis {}: optimize chooses g0 and r itself, so they cannot be axes of the \
-                 grid; bound the search with --g0-min, --g0-max, --r-min, --r-max",
-                path.display(),
-                a.name.as_str()
-            ))
-            .into());
-        }
-        let problem = problem_from(args, spec.grid().base().to_owned())?;
-        return sweep(&spec, &problem, args);
+        let grid = cvt_grid(&spec, &path.display().to_string())?;
+        let problem = problem_from(args, *spec.grid().base())?;
+        return sweep(&spec, &grid, &problem, args);
     }
     let problem = problem_from(args, params_from_design_args(&args.design)?)?;
     if let Some(n) = args.pareto {
-        if n < 2 {
-            return Err(InputError(format!("--pareto {n}: give at least 2 points")).into());
-        }
         return pareto(&problem, n, args);
     }
     let opt = csea_optimize::optimize(&problem)?;
@@ -163,34 +123,6 @@ pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     Ok(())
 }
 
-/// (v_max, peak force) of the base design with the CVT (g0, r), or as an SEA (`None`).
-fn at(base: &Params, cvt: Option<(f64, f64)>) -> Option<(f64, f64)> {
-    let p = match cvt {
-        Some((g0, r)) => Params { transmission: Transmission::Cvt, g0, r, ..*base },
-        None => Params { transmission: Transmission::Sea, ..*base },
-    };
-    let l = integrate(&p.validate().ok()?).outcome.lift_off?;
-    Some((l.v_max, l.peak_output_force))
-}
-
-fn describe(p: &Problem) -> String {
-    let s = &p.search;
-    let r_hi = match s.r_max {
-        Some(m) => format!("min({m}, {} g0²/(2·stroke))", s.r_limit_fraction),
-        None => format!("{} g0²/(2·stroke)", s.r_limit_fraction),
-    };
-    let mut text = match p.objective {
-        Objective::MaxV => "max-v".to_string(),
-        Objective::MinPeakForce { min_v } => format!("min-peak-force with v_max >= {min_v} m/s"),
-    };
-    text.push_str(&format!("; g0 in [{}, {}], r in [{}, {r_hi}]", s.g0.0, s.g0.1, s.r_min));
-    if p.equal_stroke {
-        text.push_str(", equal stroke");
-    }
-    text.push_str(&format!(", integrator {}", p.base.integrator.name()));
-    text
-}
-
 fn optimum_json(
     problem: &Problem,
     o: &Optimum,
@@ -200,32 +132,20 @@ fn optimum_json(
     let pair = |x: Option<(f64, f64)>| {
         x.map_or(Value::Null, |(v, f)| json!({ "v_max": v, "peak_output_force": f }))
     };
+    let (objective, min_v) = match problem.objective {
+        Objective::MaxV => ("max-v", Value::Null),
+        Objective::MinPeakForce { min_v } => ("min-peak-force", json!(min_v)),
+    };
+    let s = &problem.search;
     json!({
-        "g0": o.g0,
-        "r": o.r,
-        "v_max": o.v_max,
-        "peak_output_force": o.peak_output_force,
-        "converged": o.converged,
-        "objective": match problem.objective {
-            Objective::MaxV => "max-v",
-            Objective::MinPeakForce { .. } => "min-peak-force",
-        },
-        "objective_value": o.objective,
-        "iterations": o.iterations,
-        "evaluations": o.evaluations,
-        "g0_at_bound": o.g0_at_bound,
-        "r_at_bound": o.r_at_bound,
-        "min_v": match problem.objective {
-            Objective::MinPeakForce { min_v } => json!(min_v),
-            Objective::MaxV => Value::Null,
-        },
+        "g0": o.g0, "r": o.r, "v_max": o.v_max, "peak_output_force": o.peak_output_force,
+        "converged": o.converged, "objective": objective, "objective_value": o.objective,
+        "iterations": o.iterations, "evaluations": o.evaluations,
+        "g0_at_bound": o.g0_at_bound, "r_at_bound": o.r_at_bound, "min_v": min_v,
         "equal_stroke": problem.equal_stroke,
         "search": {
-            "g0_min": problem.search.g0.0,
-            "g0_max": problem.search.g0.1,
-            "r_min": problem.search.r_min,
-            "r_max": problem.search.r_max,
-            "r_limit_fraction": problem.search.r_limit_fraction,
+            "g0_min": s.g0.0, "g0_max": s.g0.1, "r_min": s.r_min, "r_max": s.r_max,
+            "r_limit_fraction": s.r_limit_fraction,
         },
         "paper_cvt": pair(paper),
         "sea": pair(sea),
@@ -235,140 +155,63 @@ fn optimum_json(
 
 fn pareto(problem: &Problem, n: usize, args: &OptimizeArgs) -> Result<()> {
     let stem = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join("pareto"));
-    let csv_path = stem.with_extension("csv");
-    for p in [csv_path.clone(), stem.with_extension("png"), stem.with_extension("svg")] {
-        check_overwrite(&p, args.force)?;
+    let name = stem.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = stem.parent().map(PathBuf::from).unwrap_or_default();
+    for ext in ["csv", "png", "svg"] {
+        check_overwrite(&stem.with_extension(ext), args.force)?;
     }
     let paper = at(&problem.base, Some((PAPER_G0, PAPER_R)));
     let extra: Vec<f64> = paper.map(|p| p.0).into_iter().collect();
-    let front = pool(args.threads)?.install(|| csea_optimize::pareto(problem, n, &extra))?;
+    let front = csea_sweep::run::pool(args.threads)?
+        .install(|| csea_optimize::pareto(problem, n, &extra))?;
     let sea = at(&problem.base, None);
-    write_pareto(&stem, problem, &front, paper, sea)?;
+    let (csv, figure) = pareto_files(problem, &front, paper, sea)?;
+    write(&stem.with_extension("csv"), &csv)?;
+    write_all(&dir, &csea_study::Artefact::figure(&name, figure))?;
     if args.json {
         let pts: Vec<Value> = front
             .iter()
             .map(|p| {
-                json!({"min_v": p.min_v, "g0": p.optimum.g0, "r": p.optimum.r,
-                       "v_max": p.optimum.v_max, "peak_output_force": p.optimum.peak_output_force,
-                       "converged": p.optimum.converged})
+                let o = &p.optimum;
+                json!({"min_v": p.min_v, "g0": o.g0, "r": o.r, "v_max": o.v_max,
+                       "peak_output_force": o.peak_output_force, "converged": o.converged})
             })
             .collect();
         println!("{}", Value::Array(pts));
-    } else {
-        println!("Pareto front of v_max against peak output force ({})", describe(problem));
-        println!(
-            "  {:>10} {:>10} {:>12} {:>12} {:>10}",
-            "g0", "r [1/m]", "v_max [m/s]", "F_peak [N]", "converged"
-        );
-        for p in &front {
-            let o = &p.optimum;
-            println!(
-                "  {:>10.5} {:>10.5} {:>12.6} {:>12.6} {:>10}",
-                o.g0, o.r, o.v_max, o.peak_output_force, o.converged
-            );
-        }
-        eprintln!("wrote {}, {}.png, {}.svg", csv_path.display(), stem.display(), stem.display());
+        return Ok(());
     }
-    Ok(())
-}
-
-/// STEM.csv (one row per front point) and the figure STEM.png / STEM.svg.
-pub(crate) fn write_pareto(
-    stem: &Path,
-    problem: &Problem,
-    front: &[csea_optimize::ParetoPoint],
-    paper: Option<(f64, f64)>,
-    sea: Option<(f64, f64)>,
-) -> Result<()> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["min_v", "g0", "r", "v_max", "peak_output_force", "converged"])?;
-    for p in front {
-        let o = &p.optimum;
-        w.write_record([
-            p.min_v.to_string(),
-            o.g0.to_string(),
-            o.r.to_string(),
-            o.v_max.to_string(),
-            o.peak_output_force.to_string(),
-            o.converged.to_string(),
-        ])?;
-    }
-    write_atomic(&stem.with_extension("csv"), &w.into_inner()?)?;
-    let pts: Vec<(f64, f64)> =
-        front.iter().map(|p| (p.optimum.v_max, p.optimum.peak_output_force)).collect();
-    let title = format!(
-        "Best CVT: v_max against peak output force (m2 = {} kg, km = {} N·s/m)",
-        problem.base.m2, problem.base.km
+    println!("Pareto front of v_max against peak output force ({})", describe(problem));
+    println!(
+        "  {:>10} {:>10} {:>12} {:>12} {:>10}",
+        "g0", "r [1/m]", "v_max [m/s]", "F_peak [N]", "converged"
     );
-    csea_figures::pareto(
-        stem,
-        &csea_figures::ParetoFront { title: &title, front: &pts, paper_cvt: paper, sea },
-    )?;
+    for p in &front {
+        let o = &p.optimum;
+        println!(
+            "  {:>10.5} {:>10.5} {:>12.6} {:>12.6} {:>10}",
+            o.g0, o.r, o.v_max, o.peak_output_force, o.converged
+        );
+    }
+    eprintln!("wrote {}.csv, {}.png, {}.svg", stem.display(), stem.display(), stem.display());
     Ok(())
 }
 
-/// One design of an optimised grid.
-pub(crate) struct MapRow {
-    pub params: Params,
-    pub optimum: Result<Optimum, OptimizeError>,
-    /// v_max with the paper's CVT and as an SEA (None: no lift-off).
-    pub v_paper: Option<f64>,
-    pub v_sea: Option<f64>,
-}
-
-/// The grid of `spec` without its transmission axis (the CVT is what is optimised).
-pub(crate) fn cvt_grid(spec: &Spec) -> Grid {
-    let axes = spec
-        .grid()
-        .axes()
-        .iter()
-        .filter(|a| a.name != csea_dynamics::ParamName::Transmission)
-        .cloned()
-        .collect();
-    Grid::new(*spec.grid().base(), axes).expect("a sub-grid of a valid grid")
-}
-
-/// The optimum of every design of `grid`, in parallel (on the current rayon pool).
-pub(crate) fn optimum_map(grid: &Grid, template: &Problem) -> Vec<MapRow> {
-    let problems: Vec<Problem> = (0..grid.len())
-        .map(|id| {
-            let mut base = grid.params(id);
-            base.transmission = Transmission::Cvt;
-            base.integrator = template.base.integrator;
-            Problem { base, ..*template }
-        })
-        .collect();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let total = problems.len();
-    let report = |n: usize| {
-        let d = done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
-        if d % (total / 4).max(1) == 0 || d == total {
-            eprintln!("optimize: {d}/{total} designs");
-        }
-    };
-    let optima = optimize_all(&problems, &report);
-    use rayon::prelude::*;
-    problems
-        .par_iter()
-        .zip(optima)
-        .map(|(p, optimum)| MapRow {
-            params: p.base,
-            optimum,
-            v_paper: at(&p.base, Some((PAPER_G0, PAPER_R))).map(|x| x.0),
-            v_sea: at(&p.base, None).map(|x| x.0),
-        })
-        .collect()
-}
-
-fn sweep(spec: &Spec, problem: &Problem, args: &OptimizeArgs) -> Result<()> {
+fn sweep(
+    spec: &Spec,
+    grid: &csea_sweep::Grid,
+    problem: &Problem,
+    args: &OptimizeArgs,
+) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("results").join(format!("{}.optimize.parquet", spec.name))
     });
     check_overwrite(&out, args.force)?;
-    let grid = cvt_grid(spec);
     let started = std::time::Instant::now();
-    let rows = pool(args.threads)?.install(|| optimum_map(&grid, problem));
-    write_map(&out, spec, &grid, problem, &rows)?;
+    let rows = {
+        let bar = progress("optimize", false);
+        optimum_map(grid, problem, args.threads, bar.as_ref())?
+    };
+    write(&out, &map_bytes(spec, grid, problem, &rows, &engine())?)?;
     let ok: Vec<&Optimum> = rows.iter().filter_map(|r| r.optimum.as_ref().ok()).collect();
     let sea_wins = rows
         .iter()
@@ -384,89 +227,5 @@ fn sweep(spec: &Spec, problem: &Problem, args: &OptimizeArgs) -> Result<()> {
         ok.iter().filter(|o| o.converged).count(),
         rows.len() - ok.len(),
     );
-    Ok(())
-}
-
-/// The parquet table of an optimised grid (columns in the README, "Optimising the CVT").
-pub(crate) fn write_map(
-    out: &Path,
-    spec: &Spec,
-    grid: &Grid,
-    problem: &Problem,
-    rows: &[MapRow],
-) -> Result<()> {
-    let mut cols: Vec<(String, ColumnData)> = Vec::new();
-    cols.push(("design".into(), ColumnData::U64((0..rows.len() as u64).collect())));
-    for axis in grid.axes() {
-        let vals: Vec<ParamValue> = rows.iter().map(|r| r.params.get(axis.name)).collect();
-        let data = if axis.name.is_numeric() {
-            ColumnData::F64(
-                vals.iter()
-                    .map(|v| if let ParamValue::Number(x) = v { *x } else { f64::NAN })
-                    .collect(),
-            )
-        } else {
-            ColumnData::Str(vals.iter().map(|v| v.text().unwrap_or("").to_string()).collect())
-        };
-        cols.push((axis.name.as_str().into(), data));
-    }
-    let opt = |f: fn(&Optimum) -> f64| -> ColumnData {
-        ColumnData::OptF64(rows.iter().map(|r| r.optimum.as_ref().ok().map(f)).collect())
-    };
-    let flag = |f: fn(&Optimum) -> bool| -> ColumnData {
-        ColumnData::Bool(rows.iter().map(|r| r.optimum.as_ref().is_ok_and(f)).collect())
-    };
-    cols.push(("g0".into(), opt(|o| o.g0)));
-    cols.push(("r".into(), opt(|o| o.r)));
-    cols.push(("v_max".into(), opt(|o| o.v_max)));
-    cols.push(("peak_output_force".into(), opt(|o| o.peak_output_force)));
-    cols.push(("objective".into(), opt(|o| o.objective)));
-    cols.push((
-        "iterations".into(),
-        ColumnData::U64(
-            rows.iter().map(|r| r.optimum.as_ref().map_or(0, |o| o.iterations)).collect(),
-        ),
-    ));
-    cols.push((
-        "evaluations".into(),
-        ColumnData::U64(
-            rows.iter().map(|r| r.optimum.as_ref().map_or(0, |o| o.evaluations)).collect(),
-        ),
-    ));
-    cols.push(("converged".into(), flag(|o| o.converged)));
-    cols.push(("g0_at_bound".into(), flag(|o| o.g0_at_bound)));
-    cols.push(("r_at_bound".into(), flag(|o| o.r_at_bound)));
-    cols.push((
-        "v_max_paper_cvt".into(),
-        ColumnData::OptF64(rows.iter().map(|r| r.v_paper).collect()),
-    ));
-    cols.push(("v_max_sea".into(), ColumnData::OptF64(rows.iter().map(|r| r.v_sea).collect())));
-    let gain = |other: fn(&MapRow) -> Option<f64>| -> ColumnData {
-        ColumnData::OptF64(
-            rows.iter()
-                .map(|r| match (&r.optimum, other(r)) {
-                    (Ok(o), Some(v)) => Some(o.v_max - v),
-                    _ => None,
-                })
-                .collect(),
-        )
-    };
-    cols.push(("gain_over_paper_cvt".into(), gain(|r| r.v_paper)));
-    cols.push(("gain_over_sea".into(), gain(|r| r.v_sea)));
-    cols.push((
-        "status".into(),
-        ColumnData::Str(
-            rows.iter()
-                .map(|r| match &r.optimum {
-                    Ok(_) => "ok".to_string(),
-                    Err(e) => e.to_string(),
-                })
-                .collect(),
-        ),
-    ));
-    let engine = super::sweep::engine();
-    let mut kv = csea_sweep::table::provenance(&spec.text, &spec.sha256, grid, &engine, 0);
-    kv.push((csea_sweep::table::keys::OPTIMIZE.into(), describe(problem)));
-    write_columns(out, cols, kv).with_context(|| format!("writing {}", out.display()))?;
     Ok(())
 }

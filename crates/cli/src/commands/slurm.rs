@@ -4,13 +4,18 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use anyhow::{Context, Result};
+use csea_study::Error;
 use csea_sweep::Spec;
 use csea_sweep::cluster::{ArrayJob, scripts};
 use csea_sweep::run::CHUNK_DESIGNS;
 
 use crate::args::SlurmArgs;
-use crate::output::{InputError, write_atomic};
+use crate::output::{Result, write};
+
+fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> Error {
+    let path = path.to_path_buf();
+    move |source| Error::Io { action, path, source }
+}
 
 pub fn slurm(args: &SlurmArgs) -> Result<()> {
     let spec = Spec::read(&args.spec)?;
@@ -28,26 +33,27 @@ pub fn slurm(args: &SlurmArgs) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from("results").join(format!("{}.slurm", spec.name)));
     let array_path = dir.join("array.sbatch");
     if array_path.exists() && !args.force {
-        return Err(InputError(format!(
-            "{} exists; pass --force to rewrite the scripts (shards already in {} are kept)",
-            array_path.display(),
-            dir.join("shards").display()
-        ))
-        .into());
+        return Err(Error::input(
+            format!("{} exists", array_path.display()),
+            format!(
+                "pass --force to rewrite the scripts (shards already in {} are kept)",
+                dir.join("shards").display()
+            ),
+        ));
     }
     if args.submit {
         which("sbatch")?;
     }
     for d in [dir.clone(), dir.join("shards"), dir.join("logs")] {
-        std::fs::create_dir_all(&d).with_context(|| format!("creating {}", d.display()))?;
+        std::fs::create_dir_all(&d).map_err(io("creating", &d))?;
     }
-    let dir = dir.canonicalize().with_context(|| format!("resolving {}", dir.display()))?;
-    let csea = std::env::current_exe().context("finding the csea binary")?;
+    let dir = dir.canonicalize().map_err(io("resolving", &dir))?;
+    let csea = std::env::current_exe().map_err(io("finding the csea binary", Path::new("csea")))?;
     let (array, merge, submit) = scripts(&job, &csea, &dir, env!("CARGO_PKG_VERSION"));
-    write_atomic(&dir.join(format!("{}.toml", spec.name)), spec.text.as_bytes())?;
-    write_atomic(&dir.join("array.sbatch"), array.as_bytes())?;
-    write_atomic(&dir.join("merge.sbatch"), merge.as_bytes())?;
-    write_atomic(&dir.join("submit.sh"), submit.as_bytes())?;
+    write(&dir.join(format!("{}.toml", spec.name)), spec.text.as_bytes())?;
+    write(&dir.join("array.sbatch"), array.as_bytes())?;
+    write(&dir.join("merge.sbatch"), merge.as_bytes())?;
+    write(&dir.join("submit.sh"), submit.as_bytes())?;
     executable(&dir.join("submit.sh"))?;
     eprintln!(
         "wrote {}/{{array.sbatch, merge.sbatch, submit.sh, {}.toml}}: {} tasks over {} designs",
@@ -79,11 +85,10 @@ fn which(program: &str) -> Result<()> {
     if found {
         Ok(())
     } else {
-        Err(InputError(format!(
-            "--submit: {program} is not on PATH (run this on a SLURM login node, or leave out \
-             --submit and submit the scripts yourself)"
+        Err(Error::input(
+            format!("--submit: {program} is not on PATH"),
+            "run this on a SLURM login node, or leave out --submit and submit the scripts yourself",
         ))
-        .into())
     }
 }
 
@@ -94,19 +99,20 @@ fn sbatch(extra: &[String], script: &Path) -> Result<String> {
         .args(extra)
         .arg(script)
         .output()
-        .context("running sbatch")?;
+        .map_err(io("running sbatch on", script))?;
+    let failed = |what: String| Error::Io {
+        action: "submitting",
+        path: script.to_path_buf(),
+        source: std::io::Error::other(what),
+    };
     if !out.status.success() {
-        anyhow::bail!(
-            "sbatch {} failed ({}): {}",
-            script.display(),
-            out.status,
-            String::from_utf8_lossy(&out.stderr).trim()
-        );
+        let stderr = String::from_utf8_lossy(&out.stderr).trim().to_string();
+        return Err(failed(format!("sbatch failed ({}): {stderr}", out.status)));
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let id = text.trim().split(';').next().unwrap_or("").to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-        anyhow::bail!("sbatch {} printed {:?}, not a job id", script.display(), text.trim());
+        return Err(failed(format!("sbatch printed {:?}, not a job id", text.trim())));
     }
     Ok(id)
 }
@@ -115,7 +121,7 @@ fn sbatch(extra: &[String], script: &Path) -> Result<String> {
 fn executable(path: &Path) -> Result<()> {
     use std::os::unix::fs::PermissionsExt;
     std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755))
-        .with_context(|| format!("making {} executable", path.display()))
+        .map_err(io("making executable", path))
 }
 
 #[cfg(not(unix))]

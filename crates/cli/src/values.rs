@@ -1,0 +1,73 @@
+//! Typed values of flags (clap value parsers): parsed once, never looked at as strings again.
+
+use csea_sweep::Shard;
+
+/// `--shard`: `I/N`, or the shard of a SLURM array task (`slurm`, `slurm/N` with N fixed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShardArg {
+    Index(Shard),
+    Slurm(Option<u64>),
+}
+
+impl std::str::FromStr for ShardArg {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<ShardArg, String> {
+        match text.strip_prefix("slurm") {
+            Some("") => Ok(ShardArg::Slurm(None)),
+            Some(n) => match n.strip_prefix('/').map(|n| n.trim().parse::<u64>()) {
+                Some(Ok(n)) if n >= 1 => Ok(ShardArg::Slurm(Some(n))),
+                _ => Err("expected slurm/N with a whole number N >= 1".into()),
+            },
+            None => {
+                text.parse().map(ShardArg::Index).map_err(|e: csea_sweep::SweepError| e.to_string())
+            }
+        }
+    }
+}
+
+/// `--constraint`: `v_max>=V` (m/s) or `equal-stroke`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Constraint {
+    MinV(f64),
+    EqualStroke,
+}
+
+impl std::str::FromStr for Constraint {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Constraint, String> {
+        let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
+        if t == "equal-stroke" {
+            return Ok(Constraint::EqualStroke);
+        }
+        match t.strip_prefix("v_max>=") {
+            Some(v) => v
+                .parse()
+                .map(Constraint::MinV)
+                .map_err(|_| "expected v_max>=V with V a number in m/s".into()),
+            None => Err("unknown; allowed are `v_max>=V` (m/s) and `equal-stroke`".into()),
+        }
+    }
+}
+
+/// A count of at least 1 (threads).
+pub fn at_least_one() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
+}
+
+/// `--pareto N`: at least 2 points.
+pub fn pareto_points(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if n >= 2 => Ok(n),
+        _ => Err("give at least 2 points".into()),
+    }
+}
+
+/// The parameter table shown after `--help` of the commands that take design flags.
+pub fn parameter_help() -> String {
+    format!(
+        "Parameters (--set NAME=VALUE, sweep files, result columns):\n{}",
+        csea_dynamics::markdown_table()
+    )
+}

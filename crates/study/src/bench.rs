@@ -1,0 +1,283 @@
+//! `csea bench` as a library: designs/s of the Fig. 5 grid at 1 thread and all threads, and the cost of
+//! writing, progress and bookkeeping in a whole sweep of many designs.
+
+use crate::Error;
+
+type Result<T> = std::result::Result<T, Error>;
+
+/// Prints one line of the benchmark's report (the caller decides where).
+macro_rules! say {
+    ($out:expr, $($t:tt)*) => { $out(&format!($($t)*)) };
+}
+use csea_sweep::Kernel;
+use csea_sweep::Spec;
+use csea_sweep::bench::{Accuracy, Timing, accuracy, compute_only, divider_floor_ns, full_run};
+
+/// The shipped Fig. 5 sweep file.
+const FIG5: &str = include_str!("../../../sweeps/fig5.toml");
+
+/// A grid over the Fig. 5 ranges with `2 · m · k` designs.
+fn large_spec(m: u64, k: u64) -> String {
+    format!(
+        "name = \"bench\"\n[base]\nhorizon = 0.2\n[axes]\ntransmission = {{ values = [\"cvt\", \"sea\"] }}\n\
+         m2 = {{ spacing = \"geometric\", from = 0.001, to = 0.1, points = {m} }}\n\
+         km = {{ spacing = \"geometric\", from = 0.01, to = 5.0, points = {}, include_zero = true }}\n",
+        k - 1
+    )
+}
+
+/// The CPU (name, family and model) and the number of cores.
+pub fn machine() -> String {
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |key: &str| {
+        info.lines()
+            .find(|l| l.split(':').next().is_some_and(|k| k.trim() == key))
+            .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+    };
+    let cpu = field("model name").unwrap_or_else(|| "unknown CPU".into());
+    // Family and model tell CPU generations apart where the name does not (e.g. "AMD EPYC").
+    let generation = match (field("cpu family"), field("model")) {
+        (Some(f), Some(m)) => format!(" (family {f}, model {m})"),
+        _ => String::new(),
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}{generation}, {cores} cores")
+}
+
+fn line(out: &dyn Fn(&str), label: &str, t: &Timing) {
+    say!(
+        out,
+        "  {label:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  {:>6.1} ns/step",
+        t.designs,
+        t.seconds,
+        t.designs_per_second(),
+        t.ns_per_step()
+    );
+}
+
+/// Designs/s of the Fig. 5 grid at |error in v_max| ≤ `target` against a tight adaptive reference,
+/// for the adaptive integrator (whole grid) and Euler (a sample of every `stride`-th design).
+pub fn equal_accuracy(target: f64, stride: usize, out: &dyn Fn(&str)) -> Result<()> {
+    use csea_dynamics::{Integrator, ParamName as N, ParamValue as V};
+    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
+    let all: Vec<u64> = (0..fig5.grid().len()).collect();
+    let adaptive = |rtol: f64, atol: f64| {
+        vec![
+            (N::Integrator, V::Integrator(Integrator::Adaptive)),
+            (N::Rtol, V::Number(rtol)),
+            (N::Atol, V::Number(atol)),
+        ]
+    };
+    // The reference: the tightest adaptive setting.
+    let ref_runs = csea_sweep::run::compute_all(&fig5.with_base(&adaptive(1e-13, 1e-15))?, None)?;
+    let reference: Vec<Option<f64>> =
+        ref_runs.iter().map(|r| r.outcome.lift_off.map(|l| l.v_max)).collect();
+    say!(
+        out,
+        "Fig. 5 grid ({} designs) at |error in v_max| <= {target:e} m/s against adaptive rtol 1e-13, atol 1e-15:",
+        all.len()
+    );
+    let show = |a: &Accuracy| {
+        say!(
+            out,
+            "  {:<28} {:>5} designs {:>9.3} s {:>10.1} designs/s  max error {:.2e} m/s  {:>8.0} evals/design",
+            a.label,
+            a.designs,
+            a.seconds,
+            a.designs_per_second(),
+            a.max_error,
+            a.rhs_evals as f64 / a.designs as f64
+        )
+    };
+    let mut best_adaptive: Option<Accuracy> = None;
+    for rtol in [1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10] {
+        let a = accuracy(
+            &fig5,
+            &adaptive(rtol, rtol * 1e-2),
+            &all,
+            &reference,
+            format!("adaptive rtol {rtol:e}"),
+            None,
+        )?;
+        show(&a);
+        if a.max_error <= target {
+            best_adaptive = Some(a);
+            break;
+        }
+    }
+    let sample: Vec<u64> = all.iter().copied().step_by(stride.max(1)).collect();
+    let mut best_euler: Option<Accuracy> = None;
+    for dt in [1e-6, 3e-7, 1e-7, 5e-8, 2e-8] {
+        let base = vec![(N::Dt, V::Number(dt))];
+        let a = accuracy(
+            &fig5,
+            &base,
+            &sample,
+            &reference,
+            format!("euler dt {dt:e} (1 in {stride})"),
+            None,
+        )?;
+        show(&a);
+        if a.max_error <= target {
+            best_euler = Some(a);
+            break;
+        }
+    }
+    match (best_adaptive, best_euler) {
+        (Some(a), Some(e)) => say!(
+            out,
+            "  adaptive is {:.0}x faster than Euler at equal accuracy (designs/s ratio)",
+            a.designs_per_second() / e.designs_per_second()
+        ),
+        _ => say!(out, "  one of the integrators did not reach the target in the settings tried"),
+    }
+    Ok(())
+}
+
+pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
+    let level = csea_dynamics::SimdLevel::detect();
+    say!(
+        out,
+        "csea bench on {} (csea {}; batched kernel: {}, {} lanes)",
+        machine(),
+        env!("CARGO_PKG_VERSION"),
+        level.as_str(),
+        level.lanes()
+    );
+    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
+    let best = |threads: Option<usize>, spec: &Spec, kernel: Kernel| -> Result<Timing> {
+        // Each measurement repeats the grid until it has run for at least 0.3 s, so a grid
+        // that takes milliseconds is not timed by the clock's and the scheduler's noise.
+        let first = compute_only(spec, threads, kernel, 1)?;
+        let passes = (0.3 / first.seconds.max(1e-6)).ceil().clamp(1.0, 1000.0) as u64;
+        let mut best: Option<Timing> = None;
+        for _ in 0..repeat.max(1) {
+            let t = compute_only(spec, threads, kernel, passes)?;
+            if best.is_none_or(|b| t.seconds < b.seconds) {
+                best = Some(t);
+            }
+        }
+        Ok(best.expect("at least one repeat"))
+    };
+    let threads = rayon_threads();
+    say!(
+        out,
+        "Fig. 5 grid ({} designs, repeated to >= 0.3 s per measurement), compute only, best of {repeat}:",
+        fig5.grid().len()
+    );
+    let s1 = best(Some(1), &fig5, Kernel::Scalar)?;
+    let b1 = best(Some(1), &fig5, Kernel::Batched)?;
+    let sa = best(None, &fig5, Kernel::Scalar)?;
+    let ba = best(None, &fig5, Kernel::Batched)?;
+    line(out, "scalar, 1 thread", &s1);
+    line(out, "batched, 1 thread", &b1);
+    line(out, &format!("scalar, all threads ({threads})"), &sa);
+    line(out, &format!("batched, all threads ({threads})"), &ba);
+    let ratio = |a: &Timing, b: &Timing| a.designs_per_second() / b.designs_per_second();
+    say!(out, "  batched / scalar, 1 thread         {:.2}x", ratio(&b1, &s1));
+    say!(out, "  batched / scalar, all threads      {:.2}x", ratio(&ba, &sa));
+    say!(out, "  thread scaling, scalar             {:.2}x", ratio(&sa, &s1));
+    say!(out, "  thread scaling, batched            {:.2}x", ratio(&ba, &b1));
+    let floor = divider_floor_ns();
+    say!(
+        out,
+        "  divider-bound floor of a C-SEA step {floor:.2} ns/step ({}, 1 thread: one sqrt and two \
+         divisions, nothing else; SEA steps need neither)",
+        level.as_str()
+    );
+    // The two transmissions apart: C-SEA steps against the floor above, SEA steps without it.
+    for (t, label) in [("cvt", "C-SEA"), ("sea", "SEA")] {
+        let text = FIG5.replace(
+            r#"transmission = { values = ["cvt", "sea"] }"#,
+            &format!(r#"transmission = {{ values = ["{t}"] }}"#),
+        );
+        if text == FIG5 {
+            return Err(Error::input("sweeps/fig5.toml", "needs its transmission axis"));
+        }
+        let only = Spec::parse("sweeps/fig5.toml", &text)?;
+        let (s, b) =
+            (best(Some(1), &only, Kernel::Scalar)?, best(Some(1), &only, Kernel::Batched)?);
+        say!(
+            out,
+            "  {label} designs only, 1 thread: scalar {:.1} ns/step, batched {:.2} ns/step ({:.2}x)",
+            s.ns_per_step(),
+            b.ns_per_step(),
+            ratio(&b, &s)
+        );
+    }
+
+    if large > 0 {
+        let k = 1000.min(large.div_ceil(2)).max(1);
+        let m = large.div_ceil(2 * k).max(1);
+        let spec = Spec::parse("bench", &large_spec(m, k))?;
+        say!(
+            out,
+            "Grid of {} designs (Fig. 5 ranges), best of {repeat} for every kernel and measurement:",
+            spec.grid().len()
+        );
+        let dir = tempfile_dir()?;
+        let file = dir.join("bench.parquet");
+        let best_of = |f: &dyn Fn() -> Result<Timing>| -> Result<Timing> {
+            let mut best: Option<Timing> = None;
+            for _ in 0..repeat.max(1) {
+                let t = f()?;
+                if best.is_none_or(|b| t.seconds < b.seconds) {
+                    best = Some(t);
+                }
+            }
+            Ok(best.expect("at least one repeat"))
+        };
+        let mut sweeps = Vec::new();
+        for kernel in [Kernel::Scalar, Kernel::Batched] {
+            let compute = best_of(&|| Ok(compute_only(&spec, None, kernel, 1)?))?;
+            let full = best_of(&|| Ok(full_run(&spec, &file, None, kernel)?))?;
+            let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
+            line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
+            say!(
+                out,
+                "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
+                 writing and bookkeeping {:+.1}% of the compute)",
+                format!("{}, whole csea sweep", kernel.as_str()),
+                full.designs,
+                full.seconds,
+                full.designs_per_second(),
+                size as f64 / 1e6,
+                100.0 * (full.seconds - compute.seconds) / compute.seconds
+            );
+            sweeps.push((compute, full));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        say!(
+            out,
+            "  compute only, batched / scalar     {:.2}x",
+            sweeps[0].0.seconds / sweeps[1].0.seconds
+        );
+        say!(
+            out,
+            "  whole sweep, batched / scalar      {:.2}x",
+            sweeps[0].1.seconds / sweeps[1].1.seconds
+        );
+        let one = best_of(&|| Ok(compute_only(&spec, Some(1), Kernel::Batched, 1)?))?;
+        line(out, "batched, compute only, 1 thread", &one);
+        say!(
+            out,
+            "  thread scaling, batched            {:.2}x (compute only, {threads} threads)",
+            one.seconds / sweeps[1].0.seconds
+        );
+    }
+    Ok(())
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn tempfile_dir() -> Result<std::path::PathBuf> {
+    let dir = std::env::temp_dir().join(format!("csea-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+        action: "creating",
+        path: dir.clone(),
+        source,
+    })?;
+    Ok(dir)
+}

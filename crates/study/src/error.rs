@@ -1,0 +1,103 @@
+//! The one error type of the application layer: every library error, plus the input errors of the
+//! studies themselves, each knowing whether it is the user's input (exit code 2) or not (1).
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Why the rows of a results file do not form a Fig. 5 grid (km × m2 per transmission).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum GridError {
+    #[error("the results need at least 2 km and 2 m2 values (found {km} and {m2})")]
+    TooFewPoints { km: usize, m2: usize },
+    #[error("km or m2 is null")]
+    Null,
+    #[error("unknown transmission `{0}`")]
+    UnknownTransmission(String),
+    #[error("no `{0}` rows: a crossover needs both transmissions (cvt and sea)")]
+    Missing(&'static str),
+    #[error("the `{transmission}` rows cover {covered} of the {total} (km, m2) grid points")]
+    Incomplete { transmission: &'static str, covered: usize, total: usize },
+    #[error(
+        "some (transmission, km, m2) appear more than once: the results vary another parameter \
+         too; fit needs one km × m2 grid per transmission"
+    )]
+    Repeated,
+}
+
+/// What can go wrong in a study or a command built on the libraries.
+#[derive(Debug, Error)]
+pub enum Error {
+    #[error(transparent)]
+    Param(#[from] csea_dynamics::ParamError),
+    #[error(transparent)]
+    Spec(#[from] csea_sweep::SpecError),
+    #[error(transparent)]
+    Sweep(#[from] csea_sweep::SweepError),
+    #[error(transparent)]
+    Fit(#[from] csea_fit::FitError),
+    #[error(transparent)]
+    Optimize(#[from] csea_optimize::OptimizeError),
+    #[error(transparent)]
+    Figure(#[from] csea_figures::FigureError),
+    /// The rows of a results file are not a Fig. 5 grid.
+    #[error("{results}: {problem}")]
+    Grid { results: String, problem: GridError },
+    /// A flag or a file of the user's that the command cannot use.
+    #[error("{what}: {allowed}")]
+    Input { what: String, allowed: String },
+    /// A spec file that a study cannot use, with the hint how to run it.
+    #[error("{source} ({hint})")]
+    StudySpec {
+        #[source]
+        source: csea_sweep::SpecError,
+        hint: String,
+    },
+    /// Encoding JSON or CSV failed (not expected).
+    #[error("encoding {what}: {reason}")]
+    Encode { what: &'static str, reason: String },
+    /// Writing an output (standard output, or a file outside the atomic writer).
+    #[error("{action} {path}: {source}")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// A flag or input the user must change: `what` names it with its value, `allowed` says what
+    /// would do.
+    pub fn input(what: impl Into<String>, allowed: impl Into<String>) -> Error {
+        Error::Input { what: what.into(), allowed: allowed.into() }
+    }
+
+    /// Whether the error is in the user's input (flags, parameters, sweep and results files).
+    pub fn is_input(&self) -> bool {
+        match self {
+            Error::Param(_) | Error::Spec(_) | Error::Fit(_) => true,
+            Error::Grid { .. } | Error::Input { .. } | Error::StudySpec { .. } => true,
+            Error::Sweep(e) => e.is_input(),
+            Error::Optimize(e) => e.is_input(),
+            Error::Figure(_) | Error::Encode { .. } | Error::Io { .. } => false,
+        }
+    }
+
+    /// The process exit code of this error: 2 for bad input, 1 for anything else.
+    pub fn exit_code(&self) -> u8 {
+        if self.is_input() { 2 } else { 1 }
+    }
+}
+
+impl From<serde_json::Error> for Error {
+    fn from(e: serde_json::Error) -> Error {
+        Error::Encode { what: "JSON", reason: e.to_string() }
+    }
+}
+
+impl From<csv::Error> for Error {
+    fn from(e: csv::Error) -> Error {
+        Error::Encode { what: "CSV", reason: e.to_string() }
+    }
+}

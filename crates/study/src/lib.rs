@@ -1,0 +1,33 @@
+//! The studies `csea` runs on top of its libraries, as values: the paper reproduced
+//! ([`paper::reproduce`]: every stage typed, the report rendered to a string, every file as
+//! bytes), the Fig. 5 fit report of a results table ([`fig5`]), and the best CVT over a grid of
+//! motors ([`optimum`]). Nothing here writes a file or prints: the caller decides where the
+//! [`Artefact`]s go.
+
+pub mod bench;
+pub mod best_cvt;
+pub mod error;
+pub mod fig5;
+pub mod optimum;
+pub mod paper;
+pub mod table;
+
+pub use error::{Error, GridError};
+
+/// One file of a study: its path relative to the output directory, and its bytes.
+#[derive(Debug, Clone)]
+pub struct Artefact {
+    pub path: String,
+    pub bytes: Vec<u8>,
+}
+
+impl Artefact {
+    pub fn new(path: impl Into<String>, bytes: impl Into<Vec<u8>>) -> Artefact {
+        Artefact { path: path.into(), bytes: bytes.into() }
+    }
+
+    /// A figure's two files, `STEM.png` and `STEM.svg`.
+    pub fn figure(stem: &str, f: csea_figures::Figure) -> [Artefact; 2] {
+        [Artefact::new(format!("{stem}.png"), f.png), Artefact::new(format!("{stem}.svg"), f.svg)]
+    }
+}

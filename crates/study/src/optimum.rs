@@ -1,0 +1,181 @@
+//! The best CVT over a grid of motors (`csea optimize --sweep`, and `reproduce`'s maps): one
+//! optimisation per design through the sweep crate's executor, and the tables and figures made of
+//! them, as bytes.
+
+use csea_dynamics::{ParamName, ParamValue, Params, Transmission, integrate};
+use csea_optimize::{Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem};
+use csea_sweep::table::{self, ColumnData, Engine, keys};
+use csea_sweep::{Grid, Progress, Spec};
+
+use crate::error::Error;
+
+/// (v_max, peak output force) of `base` with the CVT (g0, r), or as an SEA (`None`); `None`
+/// without lift-off.
+pub fn at(base: &Params, cvt: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    let p = match cvt {
+        Some((g0, r)) => Params { transmission: Transmission::Cvt, g0, r, ..*base },
+        None => Params { transmission: Transmission::Sea, ..*base },
+    };
+    let l = integrate(&p.validate().ok()?).outcome.lift_off?;
+    Some((l.v_max, l.peak_output_force))
+}
+
+/// The search, objective and constraints of a problem, in one line (the `csea.optimize`
+/// metadata, and `csea optimize`'s heading).
+pub fn describe(p: &Problem) -> String {
+    let s = &p.search;
+    let r_hi = match s.r_max {
+        Some(m) => format!("min({m}, {} g0²/(2·stroke))", s.r_limit_fraction),
+        None => format!("{} g0²/(2·stroke)", s.r_limit_fraction),
+    };
+    let mut text = match p.objective {
+        Objective::MaxV => "max-v".to_string(),
+        Objective::MinPeakForce { min_v } => format!("min-peak-force with v_max >= {min_v} m/s"),
+    };
+    text.push_str(&format!("; g0 in [{}, {}], r in [{}, {r_hi}]", s.g0.0, s.g0.1, s.r_min));
+    if p.equal_stroke {
+        text.push_str(", equal stroke");
+    }
+    text.push_str(&format!(", integrator {}", p.base.integrator.name()));
+    text
+}
+
+/// One design of an optimised grid.
+#[derive(Debug)]
+pub struct MapRow {
+    pub params: Params,
+    pub optimum: Result<Optimum, OptimizeError>,
+    /// v_max \[m/s\] with the paper's CVT and as an SEA (None: no lift-off).
+    pub v_paper: Option<f64>,
+    pub v_sea: Option<f64>,
+}
+
+/// The grid of `spec` without its transmission axis (the CVT is what is optimised). Refuses g0
+/// and r axes: the optimiser chooses them.
+pub fn cvt_grid(spec: &Spec, file: &str) -> Result<Grid, Error> {
+    let axes = spec.grid().axes();
+    if let Some(a) = axes.iter().find(|a| matches!(a.name, ParamName::G0 | ParamName::R)) {
+        return Err(Error::input(
+            format!("{file}: axis {}", a.name),
+            "optimize chooses g0 and r itself, so they cannot be axes of the grid; bound the \
+             search with --g0-min, --g0-max, --r-min, --r-max",
+        ));
+    }
+    let axes = axes.iter().filter(|a| a.name != ParamName::Transmission).cloned().collect();
+    Ok(Grid::new(*spec.grid().base(), axes).expect("a sub-grid of a valid grid"))
+}
+
+/// The optimum of every design of `grid` (each a copy of `template` with that design as its
+/// base), with the paper's CVT and the SEA beside it.
+pub fn optimum_map(
+    grid: &Grid,
+    template: &Problem,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<MapRow>, Error> {
+    Ok(csea_sweep::run::map_grid(grid, threads, progress, |mut base| {
+        base.transmission = Transmission::Cvt;
+        base.integrator = template.base.integrator;
+        MapRow {
+            params: base,
+            optimum: csea_optimize::optimize(&Problem { base, ..*template }),
+            v_paper: at(&base, Some((PAPER_G0, PAPER_R))).map(|x| x.0),
+            v_sea: at(&base, None).map(|x| x.0),
+        }
+    })?)
+}
+
+/// The parquet table of an optimised grid (columns in the README, "Optimising the CVT").
+pub fn map_bytes(
+    spec: &Spec,
+    grid: &Grid,
+    problem: &Problem,
+    rows: &[MapRow],
+    engine: &Engine,
+) -> Result<Vec<u8>, Error> {
+    let mut cols: Vec<(String, ColumnData)> = Vec::new();
+    cols.push(("design".into(), ColumnData::U64((0..rows.len() as u64).collect())));
+    for axis in grid.axes() {
+        let vals = rows.iter().map(|r| r.params.get(axis.name));
+        let data = if axis.name.is_numeric() {
+            ColumnData::F64(
+                vals.map(|v| if let ParamValue::Number(x) = v { x } else { f64::NAN }).collect(),
+            )
+        } else {
+            ColumnData::Str(vals.map(|v| v.text().unwrap_or("").to_string()).collect())
+        };
+        cols.push((axis.name.as_str().into(), data));
+    }
+    let ok = |r: &MapRow| r.optimum.as_ref().ok().copied();
+    let opt = |f: fn(&Optimum) -> f64| {
+        ColumnData::OptF64(rows.iter().map(|r| ok(r).map(|o| f(&o))).collect())
+    };
+    let count = |f: fn(&Optimum) -> u64| {
+        ColumnData::U64(rows.iter().map(|r| ok(r).map_or(0, |o| f(&o))).collect())
+    };
+    let flag = |f: fn(&Optimum) -> bool| {
+        ColumnData::Bool(rows.iter().map(|r| ok(r).is_some_and(|o| f(&o))).collect())
+    };
+    let gain = |other: fn(&MapRow) -> Option<f64>| {
+        ColumnData::OptF64(rows.iter().map(|r| Some(ok(r)?.v_max - other(r)?)).collect())
+    };
+    let named: Vec<(&str, ColumnData)> = vec![
+        ("g0", opt(|o| o.g0)),
+        ("r", opt(|o| o.r)),
+        ("v_max", opt(|o| o.v_max)),
+        ("peak_output_force", opt(|o| o.peak_output_force)),
+        ("objective", opt(|o| o.objective)),
+        ("iterations", count(|o| o.iterations)),
+        ("evaluations", count(|o| o.evaluations)),
+        ("converged", flag(|o| o.converged)),
+        ("g0_at_bound", flag(|o| o.g0_at_bound)),
+        ("r_at_bound", flag(|o| o.r_at_bound)),
+        ("v_max_paper_cvt", ColumnData::OptF64(rows.iter().map(|r| r.v_paper).collect())),
+        ("v_max_sea", ColumnData::OptF64(rows.iter().map(|r| r.v_sea).collect())),
+        ("gain_over_paper_cvt", gain(|r| r.v_paper)),
+        ("gain_over_sea", gain(|r| r.v_sea)),
+        (
+            "status",
+            ColumnData::Str(
+                rows.iter()
+                    .map(|r| r.optimum.as_ref().map_or_else(|e| e.to_string(), |_| "ok".into()))
+                    .collect(),
+            ),
+        ),
+    ];
+    cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
+    let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
+    kv.push((keys::OPTIMIZE.into(), describe(problem)));
+    Ok(table::columns_bytes(cols, kv, "the optimum table")?)
+}
+
+/// The Pareto front as CSV (one row per point) and as a figure, beside the paper's CVT and the SEA
+/// ((v_max, peak force) each, None without lift-off).
+pub fn pareto_files(
+    problem: &Problem,
+    front: &[ParetoPoint],
+    paper: Option<(f64, f64)>,
+    sea: Option<(f64, f64)>,
+) -> Result<(Vec<u8>, csea_figures::Figure), Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["min_v", "g0", "r", "v_max", "peak_output_force", "converged"])?;
+    for p in front {
+        let o = &p.optimum;
+        let cells = [p.min_v, o.g0, o.r, o.v_max, o.peak_output_force].map(|x| x.to_string());
+        w.write_record(cells.iter().map(String::as_str).chain([o.converged.to_string().as_str()]))?;
+    }
+    let csv = w.into_inner().map_err(|e| Error::Encode { what: "CSV", reason: e.to_string() })?;
+    let pts: Vec<(f64, f64)> =
+        front.iter().map(|p| (p.optimum.v_max, p.optimum.peak_output_force)).collect();
+    let title = format!(
+        "Best CVT: v_max against peak output force (m2 = {} kg, km = {} N·s/m)",
+        problem.base.m2, problem.base.km
+    );
+    let figure = csea_figures::pareto(&csea_figures::ParetoFront {
+        title: &title,
+        front: &pts,
+        paper_cvt: paper,
+        sea,
+    })?;
+    Ok((csv, figure))
+}

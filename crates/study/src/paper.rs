@@ -1,0 +1,335 @@
+//! The paper reproduced: every stage of `csea reproduce` as a function returning typed results and
+//! its files as [`Artefact`]s, and REPORT.md rendered from the computed values.
+
+use csea_dynamics::paper::{self, Comparison, table1_comparison};
+use csea_dynamics::{
+    Integrator, KinematicPoint, ParamName, ParamValue, Params, Sample, Tolerances, Transmission,
+    convergence, kinematic_profile, simulate_traced,
+};
+use csea_figures::{Fig5Maps, Panel, TracePair};
+use csea_fit::PolyModel;
+use csea_fit::crossover::YVar;
+use csea_sweep::table::{self, ColumnData, Engine};
+use csea_sweep::{Progress, Spec};
+
+use crate::error::Error;
+use crate::fig5::{FitInput, FitReport, fit_report, grid_of, v_max};
+use crate::table::{comparison_table, convergence_table};
+use crate::{Artefact, optimum};
+
+/// Number of stages of [`reproduce`].
+pub const STAGES: usize = 9;
+
+/// What [`reproduce`] runs on.
+pub struct Inputs<'a> {
+    /// How the output directory is named in the report.
+    pub out_label: String,
+    /// The Fig. 5 sweep, and how its file is named in the report.
+    pub spec: Spec,
+    pub spec_label: String,
+    /// The grid of motors of the best-CVT section (axes m2 and km), and its file's name.
+    pub optimize_spec: Spec,
+    pub optimize_label: String,
+    /// The engine that runs (provenance of every table).
+    pub engine: Engine,
+    /// Told when each stage starts (`what`, 1-based number).
+    pub stage: &'a dyn Fn(usize, &str),
+    /// Progress of the best-CVT grids.
+    pub progress: &'a dyn Progress,
+}
+
+/// The whole study: REPORT.md and every other file.
+pub struct Study {
+    pub report: String,
+    pub artefacts: Vec<Artefact>,
+}
+
+impl Study {
+    /// The relative paths of the artefacts, REPORT.md first.
+    pub fn files(&self) -> Vec<&str> {
+        std::iter::once("REPORT.md").chain(self.artefacts.iter().map(|a| a.path.as_str())).collect()
+    }
+}
+
+/// Checks that the best-CVT grid has exactly the axes m2 and km (and optionally transmission).
+fn check_optimize_grid(spec: &Spec, file: &str) -> Result<csea_sweep::Grid, Error> {
+    let grid = optimum::cvt_grid(spec, file)?;
+    let names: Vec<ParamName> = grid.axes().iter().map(|a| a.name).collect();
+    if names.len() != 2 || !names.contains(&ParamName::M2) || !names.contains(&ParamName::Km) {
+        let axes: Vec<&str> = names.iter().map(|n| n.as_str()).collect();
+        return Err(Error::input(
+            format!("{file}: axes {axes:?}"),
+            "the best-CVT grid needs exactly the axes m2 and km (besides an optional \
+             transmission axis)",
+        ));
+    }
+    Ok(grid)
+}
+
+/// Both strokes of a simulation as traces.
+pub fn traces(sim: fn(Transmission) -> Params) -> Result<TracePair, Error> {
+    let run = |t| -> Result<(Vec<Sample>, Option<f64>), Error> {
+        let (o, s) = simulate_traced(&sim(t).validate()?);
+        Ok((s, o.lift_off.map(|l| l.t_liftoff)))
+    };
+    let (cvt, t_liftoff_cvt) = run(Transmission::Cvt)?;
+    let (sea, t_liftoff_sea) = run(Transmission::Sea)?;
+    Ok(TracePair { cvt, sea, t_liftoff_cvt, t_liftoff_sea })
+}
+
+/// A trace as a parquet table (columns [`Sample::COLUMNS`]).
+pub fn trace_bytes(samples: &[Sample]) -> Result<Vec<u8>, Error> {
+    Ok(table::rows_bytes(samples, Sample::COLUMNS, "a trace")?)
+}
+
+/// A kinematic profile as a parquet table (columns [`KinematicPoint::COLUMNS`]).
+pub fn kinematic_bytes(points: &[KinematicPoint]) -> Result<Vec<u8>, Error> {
+    Ok(table::rows_bytes(points, KinematicPoint::COLUMNS, "a kinematic profile")?)
+}
+
+/// Figs. 3 and 4: both strokes' traces (`STEM_trace_{cvt,sea}.parquet`) and the figure.
+fn trace_figure(
+    stem: &str,
+    title: &str,
+    sim: fn(Transmission) -> Params,
+    panels: &[Panel; 4],
+) -> Result<Vec<Artefact>, Error> {
+    let pair = traces(sim)?;
+    let mut files = vec![
+        Artefact::new(format!("{stem}_trace_cvt.parquet"), trace_bytes(&pair.cvt)?),
+        Artefact::new(format!("{stem}_trace_sea.parquet"), trace_bytes(&pair.sea)?),
+    ];
+    files.extend(Artefact::figure(stem, csea_figures::traces(title, &pair, panels)?));
+    Ok(files)
+}
+
+/// Fig. 2: the kinematic profile at the paper's R and at R_crit.
+fn fig2() -> Result<Vec<Artefact>, Error> {
+    let used = Params::default();
+    let crit = Params { r: used.r_critical().min(used.g0 / used.stroke), ..used };
+    let p_used = kinematic_profile(&used, paper::FIG2_POINTS)?;
+    let p_crit = kinematic_profile(&crit, paper::FIG2_POINTS)?;
+    let labels = (format!("R = {}", used.r), format!("R = R_crit = {:.4}", crit.r));
+    let mut files = vec![
+        Artefact::new("fig2_kinematic_r9.9.parquet", kinematic_bytes(&p_used)?),
+        Artefact::new("fig2_kinematic_rcrit.parquet", kinematic_bytes(&p_crit)?),
+    ];
+    let figure = csea_figures::fig2(&p_used, &p_crit, (&labels.0, &labels.1))?;
+    files.extend(Artefact::figure("fig2", figure));
+    Ok(files)
+}
+
+/// Runs every stage and renders the report.
+pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
+    let stage = |n: usize, what: &str| (inp.stage)(n, what);
+    let opt_grid = check_optimize_grid(&inp.optimize_spec, &inp.optimize_label)?;
+    let mut files = Vec::new();
+
+    stage(1, "Table I and Simulation 2");
+    let rows = table1_comparison(1e-4)?;
+    files.push(Artefact::new("table1.json", serde_json::to_string_pretty(&rows)?));
+
+    stage(2, "Fig. 2: kinematic CVT profile");
+    files.extend(fig2()?);
+
+    stage(3, "Fig. 3: Simulation 1 traces (ideal actuator)");
+    let p3 = [
+        Panel { label: "output force F_out", unit: "N", value: |s| s.f_out },
+        Panel { label: "body acceleration", unit: "m/s²", value: |s| s.a_body },
+        Panel { label: "body velocity", unit: "m/s", value: |s| s.v_body },
+        Panel { label: "actuator velocity", unit: "m/s", value: |s| s.v_u },
+    ];
+    let title = "Fig. 3: Simulation 1, ideal actuator (km = 0, m2 = 10 g)";
+    files.extend(trace_figure("fig3", title, paper::simulation1, &p3)?);
+
+    stage(4, "Fig. 4: Simulation 2 traces (motor model, km = 2)");
+    let p4 = [
+        Panel { label: "input (spring) force F_in", unit: "N", value: |s| s.f_in },
+        Panel { label: "output force F_out", unit: "N", value: |s| s.f_out },
+        Panel { label: "actuator velocity", unit: "m/s", value: |s| s.v_u },
+        Panel { label: "end-effector velocity", unit: "m/s", value: |s| s.v_body },
+    ];
+    let title = "Fig. 4: Simulation 2, linear motor (km = 2 N·s/m, m2 = 10 g)";
+    files.extend(trace_figure("fig4", title, paper::simulation2, &p4)?);
+
+    let spec = &inp.spec;
+    stage(5, &format!("Fig. 5 sweep: {} ({} designs)", inp.spec_label, spec.grid().len()));
+    let euler = csea_sweep::run::compute_all(spec, None)?;
+    files.push(Artefact::new(
+        "fig5.parquet",
+        csea_sweep::run::results_bytes(spec, &inp.engine, &euler)?,
+    ));
+
+    stage(6, "Fig. 5 fits and crossover");
+    let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
+    let grid = grid_of(spec.grid(), &euler, v_max)
+        .map_err(|problem| Error::Grid { results: results.clone(), problem })?;
+    let input = FitInput {
+        results,
+        grid: grid.clone(),
+        spec_text: Some(spec.text.clone()),
+        spec_sha256: Some(spec.sha256.clone()),
+    };
+    let fit = fit_report(input, PolyModel::parse("poly23")?, YVar::M2)?;
+    files.push(Artefact::new("fit.json", serde_json::to_string_pretty(&fit)?));
+    let fig5 = csea_figures::fig5(&Fig5Maps { grid: &grid, analysis: &fit.primary })?;
+    files.extend(Artefact::figure("fig5", fig5));
+
+    stage(7, "Convergence: Euler against the adaptive integrator");
+    let (conv, conv_files) = convergence_section(spec, &euler)?;
+    files.extend(conv_files);
+
+    let what = format!(
+        "Beyond the paper: the best CVT for {} motors ({})",
+        inp.optimize_spec.grid().len(),
+        inp.optimize_label
+    );
+    stage(8, &what);
+    let (best, best_files) = crate::best_cvt::section(inp, &opt_grid)?;
+    files.extend(best_files);
+
+    stage(9, "REPORT.md");
+    let report = render(inp, &rows, &fit, &conv, &best, &files);
+    Ok(Study { report, artefacts: files })
+}
+
+/// REPORT.md from the computed sections.
+fn render(
+    inp: &Inputs,
+    rows: &[Comparison],
+    fit: &FitReport,
+    conv: &str,
+    best: &str,
+    files: &[Artefact],
+) -> String {
+    let e = &inp.engine;
+    let mut r = format!(
+        "# Sun & Zhou (TAROS 2024), reproduced by csea\n\nMade by `csea reproduce --out {}` (csea \
+         {}, git {}), from the model of MODEL.md with the paper's semi-implicit Euler step dt = \
+         1e-4 s. Every number below was computed in that run.\n\n",
+        inp.out_label,
+        e.version,
+        e.git_commit.as_deref().unwrap_or("unknown")
+    );
+    r.push_str("## Table I, Simulation 2 and the Sec. IV-A claims\n\n");
+    r.push_str("\"agrees\": within one unit in the paper's last printed place.\n\n");
+    r.push_str(&comparison_table(rows).markdown());
+    r.push_str("\n## Fig. 2: the kinematic CVT\n\n![Fig. 2](fig2.png)\n\n");
+    r.push_str("## Fig. 3: Simulation 1\n\n![Fig. 3](fig3.png)\n\n");
+    r.push_str("## Fig. 4: Simulation 2\n\n![Fig. 4](fig4.png)\n\n");
+    r.push_str("## Fig. 5: where C-SEA beats SEA\n\n");
+    r.push_str(&format!(
+        "Sweep `{}` ({} designs, spec sha256 `{}`).\n\n",
+        inp.spec_label,
+        inp.spec.grid().len(),
+        inp.spec.sha256
+    ));
+    r.push_str(&crate::fig5::markdown(fit));
+    r.push_str("\n![Fig. 5](fig5.png)\n\n");
+    r.push_str(conv);
+    r.push_str(best);
+    r.push_str("## Files\n\n- `REPORT.md`\n");
+    for f in files {
+        r.push_str(&format!("- `{}`\n", f.path));
+    }
+    r
+}
+
+/// Euler at several dt against the adaptive integrator for the paper's four strokes, and the
+/// Euler error of every Fig. 5 design at the paper's dt: the REPORT.md section, and its files.
+fn convergence_section(
+    spec: &Spec,
+    euler: &[csea_dynamics::Integrated],
+) -> Result<(String, Vec<Artefact>), Error> {
+    let tol = Tolerances::default();
+    let mut s = String::from(
+        "## Converged answers: the paper's Euler step against an adaptive integrator\n\n",
+    );
+    s.push_str(&format!(
+        "Reference: Dormand–Prince 5(4), rtol {:e}, atol {:e}, every switch of the hybrid model \
+         located as an event (`csea converge`).\n\n",
+        tol.rtol, tol.atol
+    ));
+    let cases = [
+        ("Sim. 1 C-SEA", paper::simulation1(Transmission::Cvt)),
+        ("Sim. 1 SEA", paper::simulation1(Transmission::Sea)),
+        ("Sim. 2 C-SEA", paper::simulation2(Transmission::Cvt)),
+        ("Sim. 2 SEA", paper::simulation2(Transmission::Sea)),
+    ];
+    let mut rows = Vec::new();
+    for (name, p) in cases {
+        rows.push((name, convergence(&p.validate()?, &[1e-4, 1e-5, 1e-6], tol)?));
+    }
+    let refs: Vec<(&str, &[csea_dynamics::ConvergenceRow])> =
+        rows.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+    s.push_str(&convergence_table(&refs).markdown());
+    s.push_str(
+        "\nThe adaptive peak F_out is a located maximum (an event at dF_out/dt = 0) or its value \
+         at lift-off, whichever is larger.\n\n",
+    );
+
+    // Every Fig. 5 design, both ways.
+    let adaptive_spec =
+        spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
+    let adaptive = csea_sweep::run::compute_all(&adaptive_spec, None)?;
+    let grid_err = |problem| Error::Grid { results: "the Fig. 5 sweep".into(), problem };
+    let ge = grid_of(spec.grid(), euler, v_max).map_err(grid_err)?;
+    let ga = grid_of(spec.grid(), &adaptive, v_max).map_err(grid_err)?;
+    let err = |e: &[Option<f64>], a: &[Option<f64>]| -> Vec<Option<f64>> {
+        e.iter().zip(a).map(|(e, a)| Some(e.as_ref()? - a.as_ref()?)).collect()
+    };
+    let (ec, es) = (err(&ge.cvt, &ga.cvt), err(&ge.sea, &ga.sea));
+    let max_abs = |v: &[Option<f64>]| v.iter().flatten().fold(0.0f64, |a, e| a.max(e.abs()));
+    let pairs = || ge.cvt.iter().zip(&ga.cvt).chain(ge.sea.iter().zip(&ga.sea));
+    let status_changes = pairs().filter(|(e, a)| e.is_some() != a.is_some()).count();
+    let nx = ge.km.len();
+    let mut side_changes = Vec::new();
+    for idx in 0..ge.cvt.len() {
+        if let (Some(ec_), Some(es_), Some(ac), Some(as_)) =
+            (ge.cvt[idx], ge.sea[idx], ga.cvt[idx], ga.sea[idx])
+            && (ec_ > es_) != (ac > as_)
+        {
+            side_changes.push(format!(
+                "(km {:.3}, m2 {:.4} kg: Δ {:+.2e} → {:+.2e} m/s)",
+                ge.km[idx % nx],
+                ge.m2[idx / nx],
+                ec_ - es_,
+                ac - as_
+            ));
+        }
+    }
+    let nan =
+        |v: &[Option<f64>]| ColumnData::F64(v.iter().map(|x| x.unwrap_or(f64::NAN)).collect());
+    let n = ge.cvt.len();
+    let cols = vec![
+        ("km".into(), ColumnData::F64((0..n).map(|i| ge.km[i % nx]).collect())),
+        ("m2".into(), ColumnData::F64((0..n).map(|i| ge.m2[i / nx]).collect())),
+        ("v_max_cvt_euler".into(), nan(&ge.cvt)),
+        ("v_max_cvt_adaptive".into(), nan(&ga.cvt)),
+        ("v_max_sea_euler".into(), nan(&ge.sea)),
+        ("v_max_sea_adaptive".into(), nan(&ga.sea)),
+    ];
+    let dt = spec.grid().base().dt;
+    let map = csea_figures::ErrorMap { km: &ge.km, m2: &ge.m2, cvt: &ec, sea: &es, dt };
+    let mut files = vec![Artefact::new(
+        "fig5_euler_error.parquet",
+        table::columns_bytes(cols, Vec::new(), "fig5_euler_error.parquet")?,
+    )];
+    files.extend(Artefact::figure("fig5_euler_error", csea_figures::error_map(&map)?));
+    s.push_str(&format!("### Every Fig. 5 design at the paper's dt = {dt:e} s\n\n"));
+    s.push_str(&format!(
+        "Largest |Euler − adaptive| in v_max: C-SEA {:.2e} m/s, SEA {:.2e} m/s. Designs whose \
+         lift-off status differs between the integrators: {status_changes}. Designs that change \
+         side of the crossover because of the step size: {}{}.\n\n",
+        max_abs(&ec),
+        max_abs(&es),
+        side_changes.len(),
+        if side_changes.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", side_changes.join(", "))
+        }
+    ));
+    s.push_str("![Euler error map](fig5_euler_error.png)\n\n");
+    Ok((s, files))
+}

@@ -1,0 +1,71 @@
+//! The paper study as a library function: every file it returns, and REPORT.md pinned as a
+//! snapshot (the engine is fixed here, so the report holds no run-dependent line).
+
+use csea_study::paper::{Inputs, STAGES, reproduce};
+use csea_sweep::{Engine, NoProgress, Spec};
+
+const FILES: &[&str] = &[
+    "REPORT.md",
+    "table1.json",
+    "fig2_kinematic_r9.9.parquet",
+    "fig2_kinematic_rcrit.parquet",
+    "fig2.png",
+    "fig2.svg",
+    "fig3_trace_cvt.parquet",
+    "fig3_trace_sea.parquet",
+    "fig3.png",
+    "fig3.svg",
+    "fig4_trace_cvt.parquet",
+    "fig4_trace_sea.parquet",
+    "fig4.png",
+    "fig4.svg",
+    "fig5.parquet",
+    "fit.json",
+    "fig5.png",
+    "fig5.svg",
+    "fig5_euler_error.parquet",
+    "fig5_euler_error.png",
+    "fig5_euler_error.svg",
+    "pareto_sim2.csv",
+    "pareto_sim2.png",
+    "pareto_sim2.svg",
+    "optimum.parquet",
+    "optimum_equal_stroke.parquet",
+    "optimum_maps.png",
+    "optimum_maps.svg",
+];
+
+#[test]
+fn the_paper_study_returns_every_file_and_its_report() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../sweeps/");
+    let spec = Spec::read(format!("{root}fig5.toml").as_ref()).unwrap();
+    let optimize_spec = Spec::read(format!("{root}fig5_optimize.toml").as_ref()).unwrap();
+    let engine = Engine { version: "0.1.0".into(), git_commit: None };
+    let stages = std::sync::Mutex::new(Vec::new());
+    let record = |n: usize, what: &str| stages.lock().unwrap().push((n, what.to_string()));
+    let inputs = Inputs {
+        out_label: "results".into(),
+        spec: spec.clone(),
+        spec_label: "sweeps/fig5.toml".into(),
+        optimize_spec,
+        optimize_label: "sweeps/fig5_optimize.toml".into(),
+        engine: engine.clone(),
+        stage: &record,
+        progress: &NoProgress,
+    };
+    let study = reproduce(&inputs).unwrap();
+    assert_eq!(study.files(), FILES);
+    let stages = stages.into_inner().unwrap();
+    assert_eq!(stages.iter().map(|s| s.0).collect::<Vec<_>>(), (1..=STAGES).collect::<Vec<_>>());
+    // The Fig. 5 table is the one `csea sweep` writes for the same spec and engine.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fig5.parquet");
+    let opts = csea_sweep::RunOptions::default();
+    csea_sweep::run(&spec, &out, &opts, &engine, &NoProgress).unwrap();
+    let fig5 = study.artefacts.iter().find(|a| a.path == "fig5.parquet").unwrap();
+    assert!(std::fs::read(&out).unwrap() == fig5.bytes, "fig5.parquet differs from csea sweep's");
+    for a in &study.artefacts {
+        assert!(!a.bytes.is_empty(), "{} is empty", a.path);
+    }
+    insta::assert_snapshot!("report", study.report);
+}

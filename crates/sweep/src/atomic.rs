@@ -1,0 +1,118 @@
+//! The one place where the project puts files into place. Every file `csea` writes — results
+//! tables streamed row group by row group, checkpoints, reports, figures, scripts — is written to
+//! a temporary sibling `.NAME.tmp-PID`, synced, and renamed over `NAME`, so a reader (or a run
+//! killed half-way) never sees a half-written file. A temporary file that is dropped without
+//! [`AtomicFile::commit`] is removed.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::error::SweepError;
+
+/// The temporary sibling of `path` while it is written: `.NAME.tmp-PID` in the same directory
+/// (so the rename stays on one file system).
+pub fn tmp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// A file being written: bytes go to its temporary sibling until [`AtomicFile::commit`].
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<File>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path` (its parent directory is created if needed; `path` itself is not
+    /// touched until the commit).
+    pub fn create(path: &Path) -> Result<AtomicFile, SweepError> {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)
+                .map_err(SweepError::io("creating directory", parent))?;
+        }
+        let tmp = tmp_path(path);
+        let file = File::create(&tmp).map_err(SweepError::io("creating", &tmp))?;
+        Ok(AtomicFile { path: path.to_path_buf(), tmp, file: Some(file) })
+    }
+
+    /// The file this will become.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Syncs the bytes to disk and renames the temporary file over the target.
+    pub fn commit(self) -> Result<(), SweepError> {
+        self.finish(true)
+    }
+
+    /// Renames without syncing: safe against a killed process, not against an OS crash (for
+    /// checkpoints, which a resume verifies by their hash).
+    pub fn commit_unsynced(self) -> Result<(), SweepError> {
+        self.finish(false)
+    }
+
+    fn finish(mut self, sync: bool) -> Result<(), SweepError> {
+        let file = self.file.take().expect("an uncommitted file");
+        if sync {
+            file.sync_all().map_err(SweepError::io("syncing", &self.tmp))?;
+        }
+        drop(file);
+        std::fs::rename(&self.tmp, &self.path)
+            .map_err(SweepError::io("renaming into place", &self.path))
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("an uncommitted file").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("an uncommitted file").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically (synced).
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(SweepError::io("writing", f.tmp.clone()))?;
+    f.commit()
+}
+
+/// Writes `bytes` to `path` atomically without syncing (see [`AtomicFile::commit_unsynced`]).
+pub fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(SweepError::io("writing", f.tmp.clone()))?;
+    f.commit_unsynced()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dropped_file_leaves_nothing_and_a_committed_one_replaces_the_target() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub").join("a.txt");
+        {
+            let mut f = AtomicFile::create(&path).unwrap();
+            f.write_all(b"half").unwrap();
+        }
+        assert!(!path.exists());
+        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 0);
+        write(&path, b"one").unwrap();
+        write(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 1);
+    }
+}
