@@ -16,7 +16,7 @@
 //! Ordinary Differential Equations I, Table 5.2 (DOPRI5).
 
 use crate::params::{Design, Transmission};
-use crate::stroke::{LiftOff, Outcome, Status};
+use crate::stroke::{Model, Outcome};
 use crate::transmission::{gearing, input_force};
 
 /// Error-control settings of the adaptive integrator.
@@ -52,19 +52,6 @@ type State = [f64; 4];
 struct Mode {
     ground: bool,
     stopped: bool,
-}
-
-struct Model {
-    transmission: Transmission,
-    g0: f64,
-    r: f64,
-    k: f64,
-    f0: f64,
-    km: f64,
-    m2: f64,
-    m: f64,
-    g: f64,
-    x_max: f64,
 }
 
 /// Forces at a state: (F_in, F_out, F_act).
@@ -189,18 +176,7 @@ fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
 /// holds).
 pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
     let p = design.params();
-    let model = Model {
-        transmission: p.transmission,
-        g0: p.g0,
-        r: p.r,
-        k: p.spring_k,
-        f0: p.stall_force,
-        km: p.km,
-        m2: p.m2,
-        m: p.body_mass,
-        g: p.gravity,
-        x_max: p.stroke,
-    };
+    let model = Model::new(p);
     let mut y: State = [0.0; 4];
     let mut t = 0.0;
     let mut mode = Mode { ground: true, stopped: false };
@@ -300,15 +276,8 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
                 if f_out.is_finite() {
                     peak_force = peak_force.max(f_out);
                 }
-                let lift = LiftOff {
-                    v_max,
-                    t_liftoff: t,
-                    height: v_max * v_max / (2.0 * p.gravity),
-                    peak_output_force: peak_force,
-                    peak_actuator_velocity: peak_vu,
-                };
                 return AdaptiveOutcome {
-                    outcome: Outcome { status: Status::LiftOff, steps, lift_off: Some(lift) },
+                    outcome: Outcome::lifted(steps, t, v_max, peak_force, peak_vu, p.gravity),
                     rhs_evals: evals,
                     rejected,
                 };
@@ -317,16 +286,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
         }
         h = h_try.max(1e-9);
     }
-    let finite = y.iter().all(|v| v.is_finite());
-    AdaptiveOutcome {
-        outcome: Outcome {
-            status: if finite { Status::NoLiftOff } else { Status::Diverged },
-            steps,
-            lift_off: None,
-        },
-        rhs_evals: evals,
-        rejected,
-    }
+    AdaptiveOutcome { outcome: Outcome::ended(steps, &y), rhs_evals: evals, rejected }
 }
 
 /// The time τ in (a, b] at which event `j` crosses zero (g(a) < 0 < g(b)), to 1e-13 s (Illinois

@@ -23,7 +23,7 @@
 //! machine: C-SEA steps 1.5× faster with SSE2, 1.3× with AVX2).
 
 use crate::params::{Design, Transmission};
-use crate::stroke::{LiftOff, Outcome, Status};
+use crate::stroke::{Outcome, Status};
 
 /// The instruction set a batched call runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -392,26 +392,11 @@ impl<const L: usize> Lanes<L> {
     fn outcome(&self, j: usize) -> Outcome {
         let steps = self.steps[j];
         if self.lifted(j) {
-            let v_max = self.v_max[j];
-            return Outcome {
-                status: Status::LiftOff,
-                steps,
-                lift_off: Some(LiftOff {
-                    v_max,
-                    t_liftoff: steps as f64 * self.dt[j],
-                    height: v_max * v_max / (2.0 * self.g[j]),
-                    peak_output_force: self.peak_force[j],
-                    peak_actuator_velocity: self.peak_vu[j],
-                }),
-            };
+            let t = steps as f64 * self.dt[j];
+            let (v, f, u) = (self.v_max[j], self.peak_force[j], self.peak_vu[j]);
+            return Outcome::lifted(steps, t, v, f, u, self.g[j]);
         }
-        let finite =
-            [self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]].iter().all(|x| x.is_finite());
-        Outcome {
-            status: if finite { Status::NoLiftOff } else { Status::Diverged },
-            steps,
-            lift_off: None,
-        }
+        Outcome::ended(steps, &[self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]])
     }
 }
 

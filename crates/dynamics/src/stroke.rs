@@ -65,6 +65,39 @@ pub struct Outcome {
     pub lift_off: Option<LiftOff>,
 }
 
+impl Outcome {
+    /// A stroke that lifted off after `steps` steps at `t_liftoff` \[s\], with its maxima; its
+    /// height is v_max²/(2·g) (eq. 5).
+    pub(crate) fn lifted(
+        steps: u64,
+        t_liftoff: f64,
+        v_max: f64,
+        peak_output_force: f64,
+        peak_actuator_velocity: f64,
+        gravity: f64,
+    ) -> Outcome {
+        Outcome {
+            status: Status::LiftOff,
+            steps,
+            lift_off: Some(LiftOff {
+                v_max,
+                t_liftoff,
+                height: v_max * v_max / (2.0 * gravity),
+                peak_output_force,
+                peak_actuator_velocity,
+            }),
+        }
+    }
+
+    /// A stroke that ran out of steps: `no_lift_off`, or `diverged` where the final `state` is not
+    /// finite.
+    pub(crate) fn ended(steps: u64, state: &[f64]) -> Outcome {
+        let finite = state.iter().all(|x| x.is_finite());
+        let status = if finite { Status::NoLiftOff } else { Status::Diverged };
+        Outcome { status, steps, lift_off: None }
+    }
+}
+
 /// Everything known at one state of a stroke: one row of a trace.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sample {
@@ -154,21 +187,42 @@ pub fn simulate_traced(design: &Design) -> (Outcome, Vec<Sample>) {
     (outcome, trace)
 }
 
-/// Constants of one design, hoisted out of the step loop.
-struct Model {
-    transmission: Transmission,
-    g0: f64,
-    r: f64,
-    k: f64,
-    f0: f64,
-    km: f64,
-    m2: f64,
-    inv_m2: f64,
-    inv_m: f64,
-    g: f64,
+/// Constants of one design, hoisted out of the step loop (the Euler scheme's and, with its own
+/// methods in `adaptive.rs`, the adaptive integrator's).
+pub(crate) struct Model {
+    pub(crate) transmission: Transmission,
+    pub(crate) g0: f64,
+    pub(crate) r: f64,
+    pub(crate) k: f64,
+    pub(crate) f0: f64,
+    pub(crate) km: f64,
+    pub(crate) m2: f64,
+    pub(crate) inv_m2: f64,
+    pub(crate) m: f64,
+    pub(crate) inv_m: f64,
+    pub(crate) g: f64,
+    pub(crate) x_max: f64,
 }
 
 impl Model {
+    /// The constants of a design's parameters.
+    pub(crate) fn new(p: &crate::Params) -> Model {
+        Model {
+            transmission: p.transmission,
+            g0: p.g0,
+            r: p.r,
+            k: p.spring_k,
+            f0: p.stall_force,
+            km: p.km,
+            m2: p.m2,
+            inv_m2: 1.0 / p.m2,
+            m: p.body_mass,
+            inv_m: 1.0 / p.body_mass,
+            g: p.gravity,
+            x_max: p.stroke,
+        }
+    }
+
     /// Step 1 of the scheme at state (x_u, v_u, x_b, v_b): the forces (eqs. 1–4, 11), the
     /// accelerations a_u = (F_act − F_in − m2·g)/m2 and a_b = F_out/M − g, and the ground-contact
     /// rule (while x_b ≤ 0, v_b ≤ 0 and a_b < 0: a_b = 0 and v_b = 0). Returns the sample and a_u.
@@ -205,18 +259,7 @@ impl Model {
 /// Runs one stroke, reporting every state and constraint reset to `recorder`.
 pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome {
     let p = design.params();
-    let model = Model {
-        transmission: p.transmission,
-        g0: p.g0,
-        r: p.r,
-        k: p.spring_k,
-        f0: p.stall_force,
-        km: p.km,
-        m2: p.m2,
-        inv_m2: 1.0 / p.m2,
-        inv_m: 1.0 / p.body_mass,
-        g: p.gravity,
-    };
+    let model = Model::new(p);
     let dt = p.dt;
     let x_max = p.stroke;
     let n = design.max_steps();
@@ -257,25 +300,11 @@ pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome 
             let steps = i + 1;
             let (last, _) = model.evaluate(steps as f64 * dt, x_u, v_u, x_b, v_b);
             recorder.state(&last);
-            return Outcome {
-                status: Status::LiftOff,
-                steps,
-                lift_off: Some(LiftOff {
-                    v_max,
-                    t_liftoff: steps as f64 * dt,
-                    height: v_max * v_max / (2.0 * p.gravity),
-                    peak_output_force: peak_force,
-                    peak_actuator_velocity: peak_vu,
-                }),
-            };
+            let t_liftoff = steps as f64 * dt;
+            return Outcome::lifted(steps, t_liftoff, v_max, peak_force, peak_vu, p.gravity);
         }
     }
     let (last, _) = model.evaluate(n as f64 * dt, x_u, v_u, x_b, v_b);
     recorder.state(&last);
-    let finite = [x_u, v_u, x_b, v_b].iter().all(|x| x.is_finite());
-    Outcome {
-        status: if finite { Status::NoLiftOff } else { Status::Diverged },
-        steps: n,
-        lift_off: None,
-    }
+    Outcome::ended(n, &[x_u, v_u, x_b, v_b])
 }
