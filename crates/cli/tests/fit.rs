@@ -81,9 +81,9 @@ fn results_the_fit_cannot_use_exit_2_saying_what_is_missing() {
         "name = \"flat\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\nkm = { values = [0.0, 1.0, 2.0] }\n",
     );
     for (path, words) in [
-        (&only_cvt, &["both transmissions", "sea"][..]),
-        (&tiny, &["4 points", "9 terms"][..]),
-        (&flat, &["2 m2 values"][..]),
+        (&only_cvt, &["no axis `transmission`", "its axes are: m2, km"][..]),
+        (&tiny, &["km (2 points)", "at least 3 points"][..]),
+        (&flat, &["no axis `m2`", "its axes are: transmission, km"][..]),
     ] {
         let o = csea().arg("fit").arg(path).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{path:?}");

@@ -3,7 +3,7 @@
 use contour::ContourBuilder;
 use csea_dynamics::{KinematicPoint, Sample};
 use csea_fit::Polyline;
-use csea_fit::crossover::{Analysis, Fig5Grid};
+use csea_fit::crossover::{Analysis, Plane};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -31,7 +31,8 @@ pub struct Panel {
 
 /// The data behind Fig. 5.
 pub struct Fig5Maps<'a> {
-    pub grid: &'a Fig5Grid,
+    /// The simulated plane: x = km, y = m2, A = C-SEA, B = SEA.
+    pub grid: &'a Plane<'a>,
     pub analysis: &'a Analysis,
 }
 
@@ -229,9 +230,9 @@ struct Field {
 
 const FINE: usize = 121;
 
-fn field(grid: &Fig5Grid, f: impl Fn(f64, f64) -> f64) -> Field {
-    let (k0, k1) = (grid.km[0], *grid.km.last().expect("a grid"));
-    let (l0, l1) = (grid.m2[0].log10(), grid.m2.last().expect("a grid").log10());
+fn field(grid: &Plane, f: impl Fn(f64, f64) -> f64) -> Field {
+    let (k0, k1) = (grid.x[0], *grid.x.last().expect("a grid"));
+    let (l0, l1) = (grid.y[0].log10(), grid.y.last().expect("a grid").log10());
     let km: Vec<f64> = (0..FINE).map(|i| k0 + (k1 - k0) * i as f64 / (FINE - 1) as f64).collect();
     let lm: Vec<f64> = (0..FINE).map(|j| l0 + (l1 - l0) * j as f64 / (FINE - 1) as f64).collect();
     let mut values = Vec::with_capacity(FINE * FINE);
@@ -448,20 +449,19 @@ where
     let y = a.y;
     let f_cvt = |k: f64, m: f64| a.fit_cvt.eval(k, y.of(m));
     let f_sea = |k: f64, m: f64| a.fit_sea.eval(k, y.of(m));
-    let pts = |v: &[Option<f64>]| -> Vec<(f64, f64, f64)> {
-        let nx = g.km.len();
-        v.iter()
-            .enumerate()
-            .filter_map(|(idx, z)| z.map(|z| (g.km[idx % nx], g.m2[idx / nx].log10(), z)))
+    let pts = |v: &ndarray::ArrayView2<f64>| -> Vec<(f64, f64, f64)> {
+        v.indexed_iter()
+            .filter(|(_, z)| !z.is_nan())
+            .map(|((j, i), &z)| (g.x[i], g.y[j].log10(), z))
             .collect()
     };
     let dom =
-        (g.km[0], *g.km.last().expect("grid"), g.m2[0].log10(), g.m2.last().expect("grid").log10());
+        (g.x[0], *g.x.last().expect("grid"), g.y[0].log10(), g.y.last().expect("grid").log10());
     surface(
         &tops[0],
         "C-SEA: fitted v_max [m/s] and simulated points (x: km, depth: log10 m2)",
         &f_cvt,
-        &pts(&g.cvt),
+        &pts(&g.a),
         dom,
         CVT,
     )?;
@@ -469,7 +469,7 @@ where
         &tops[1],
         "SEA: fitted v_max [m/s] and simulated points (x: km, depth: log10 m2)",
         &f_sea,
-        &pts(&g.sea),
+        &pts(&g.b),
         dom,
         SEA,
     )?;
@@ -479,7 +479,7 @@ where
     let mut both = fc.values.clone();
     both.extend(&fs.values);
     let lv = levels(&both, 12);
-    let lines: Vec<(String, RGBColor, bool, &[Polyline])> = vec![
+    let mut lines: Vec<(String, RGBColor, bool, &[Polyline])> = vec![
         (format!("crossover, {} fits", a.model), BLACK, false, &a.from_fit.polylines),
         (
             "crossover, simulated grid".into(),
@@ -487,8 +487,10 @@ where
             false,
             &a.from_grid.polylines,
         ),
-        ("paper's red line".into(), RGBColor(255, 0, 0), true, &a.paper.polylines),
     ];
+    if let Some(p) = &a.paper {
+        lines.push(("paper's red line".into(), RGBColor(255, 0, 0), true, &p.polylines));
+    }
     contour_map(&bottoms[0], "C-SEA fitted v_max", &fc, &lv, sequential, "v_max [m/s]", &lines)?;
     contour_map(&bottoms[1], "SEA fitted v_max", &fs, &lv, sequential, "v_max [m/s]", &lines)?;
     let fd = field(g, |k, m| f_cvt(k, m) - f_sea(k, m));

@@ -1,7 +1,9 @@
-//! Where C-SEA beats SEA: the zero isoline of Δ = v_max(C-SEA) − v_max(SEA) over (km, m2), from
-//! the fitted surfaces and from the simulated grid itself, with straight-line summaries beside the
-//! paper's red line (Fig. 5: from (km, m2) = (0, 0.1 kg) to (3 N·s/m, 0.001 kg)).
+//! Where design A beats design B (Fig. 5: C-SEA against SEA): the zero isoline of
+//! Δ = v_max(A) − v_max(B) over a plane (x, y) of a results cube (Fig. 5: (km, m2)), from the
+//! fitted surfaces and from the simulated grid itself, with straight-line summaries, and on the
+//! Fig. 5 plane beside the paper's red line (from (km, m2) = (0, 0.1 kg) to (3 N·s/m, 0.001 kg)).
 
+use ndarray::ArrayView2;
 use serde::Serialize;
 
 use crate::isoline::{GridField, Line, Polyline, isolines};
@@ -54,17 +56,20 @@ impl YVar {
     }
 }
 
-/// v_max of both transmissions on the simulated grid `km × m2`; index `j * km.len() + i` is
-/// (km\[i\], m2\[j\]). `None` where the stroke did not lift off. The m2 axis is taken to be
-/// spaced evenly in log (the paper's "exponential manner"; between samples it is interpolated so).
+/// v_max of designs A and B over one plane of a results cube: `a[[j, i]]` is v_max of A at
+/// (x\[i\], y\[j\]), NaN where its stroke did not lift off. `log_x`/`log_y`: the axis is spaced
+/// evenly in log (the paper's "exponential manner" for m2): between samples it is interpolated so,
+/// and the fitted surfaces are contoured on a grid uniform in log.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Fig5Grid {
-    /// km values \[N·s/m\], increasing.
-    pub km: Vec<f64>,
-    /// m2 values \[kg\], increasing.
-    pub m2: Vec<f64>,
-    pub cvt: Vec<Option<f64>>,
-    pub sea: Vec<Option<f64>>,
+pub struct Plane<'a> {
+    /// x values, increasing (Fig. 5: km \[N·s/m\]).
+    pub x: &'a [f64],
+    /// y values, increasing (Fig. 5: m2 \[kg\]).
+    pub y: &'a [f64],
+    pub a: ArrayView2<'a, f64>,
+    pub b: ArrayView2<'a, f64>,
+    pub log_x: bool,
+    pub log_y: bool,
 }
 
 /// Straight-line summaries of one crossover polyline set.
@@ -109,8 +114,9 @@ pub struct Analysis {
     /// (b) from the simulated grid (marching squares on Δ; a stroke that did not lift off counts
     /// as v_max = 0, i.e. the other transmission wins there).
     pub from_grid: Crossover,
-    /// The paper's red line.
-    pub paper: Crossover,
+    /// The paper's red line (on the Fig. 5 plane only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper: Option<Crossover>,
     /// Share of designs on which the fit's and the grid's verdicts differ.
     pub disagreement_share: f64,
     /// RMS of Δ_fit − Δ_sim over the designs next to the simulated crossover \[m/s\].
@@ -122,55 +128,64 @@ pub struct Analysis {
 /// Resolution of the fine grid on which fitted surfaces are contoured.
 const FINE: usize = 201;
 
-/// Runs the Fig. 5 analysis for `model` with second predictor `y`.
-pub fn analyse(grid: &Fig5Grid, model: PolyModel, y: YVar) -> Result<Analysis, FitError> {
-    let (nx, ny) = (grid.km.len(), grid.m2.len());
-    let points = |v: &[Option<f64>]| {
-        let (mut xs, mut ys, mut zs) = (Vec::new(), Vec::new(), Vec::new());
-        for j in 0..ny {
-            for i in 0..nx {
-                if let Some(z) = v[j * nx + i] {
-                    xs.push(grid.km[i]);
-                    ys.push(y.of(grid.m2[j]));
-                    zs.push(z);
-                }
+/// Runs the crossover analysis of `plane` for `model` with second predictor `y` (`y` itself, or
+/// its log10); with `paper`, the plane is Fig. 5's (km, m2) and the paper's line is compared too.
+pub fn analyse(
+    plane: &Plane,
+    model: PolyModel,
+    y: YVar,
+    paper: bool,
+) -> Result<Analysis, FitError> {
+    let (xs, ys) = (plane.x, plane.y);
+    let (nx, ny) = (xs.len(), ys.len());
+    let points = |v: &ArrayView2<f64>| {
+        let (mut px, mut py, mut pz) = (Vec::new(), Vec::new(), Vec::new());
+        for ((j, i), &z) in v.indexed_iter() {
+            if !z.is_nan() {
+                px.push(xs[i]);
+                py.push(y.of(ys[j]));
+                pz.push(z);
             }
         }
-        (xs, ys, zs)
+        (px, py, pz)
     };
-    let (xc, yc, zc) = points(&grid.cvt);
-    let (xs_, ys_, zs_) = points(&grid.sea);
-    let fit_cvt = fit(model, &xc, &yc, &zc)?;
-    let fit_sea = fit(model, &xs_, &ys_, &zs_)?;
-    let delta_fit = |km: f64, m2: f64| fit_cvt.eval(km, y.of(m2)) - fit_sea.eval(km, y.of(m2));
+    let (xa, ya, za) = points(&plane.a);
+    let (xb, yb, zb) = points(&plane.b);
+    let fit_cvt = fit(model, &xa, &ya, &za)?;
+    let fit_sea = fit(model, &xb, &yb, &zb)?;
+    let delta_fit = |x: f64, v: f64| fit_cvt.eval(x, y.of(v)) - fit_sea.eval(x, y.of(v));
 
-    // (b) The simulated grid.
-    let delta_sim: Vec<f64> =
-        (0..nx * ny).map(|k| grid.cvt[k].unwrap_or(0.0) - grid.sea[k].unwrap_or(0.0)).collect();
-    let grid_field = GridField {
-        xs: grid.km.clone(),
-        ys: grid.m2.clone(),
-        values: delta_sim.clone(),
-        log_x: false,
-        log_y: true,
-    };
+    // (b) The simulated grid; a stroke that did not lift off counts as v_max = 0.
+    let or0 = |v: f64| if v.is_nan() { 0.0 } else { v };
+    let delta_sim =
+        ndarray::Zip::from(&plane.a).and(&plane.b).map_collect(|&a, &b| or0(a) - or0(b));
+    let lifted = |j: usize, i: usize| !plane.a[[j, i]].is_nan() && !plane.b[[j, i]].is_nan();
+    let grid_field =
+        GridField { xs, ys, values: delta_sim.view(), log_x: plane.log_x, log_y: plane.log_y };
     let grid_lines = isolines(&grid_field, 0.0);
 
-    // (a) The fitted surfaces, on a fine grid uniform in km and in log10 m2.
-    let (k0, k1) = (grid.km[0], grid.km[nx - 1]);
-    let (l0, l1) = (grid.m2[0].log10(), grid.m2[ny - 1].log10());
-    let fine_km: Vec<f64> =
-        (0..FINE).map(|i| k0 + (k1 - k0) * i as f64 / (FINE - 1) as f64).collect();
-    let fine_m2: Vec<f64> =
-        (0..FINE).map(|j| 10f64.powf(l0 + (l1 - l0) * j as f64 / (FINE - 1) as f64)).collect();
-    let mut fine = Vec::with_capacity(FINE * FINE);
-    for &m2 in &fine_m2 {
-        for &km in &fine_km {
-            fine.push(delta_fit(km, m2));
+    // (a) The fitted surfaces, on a fine grid uniform in each axis (in log where it is spaced so).
+    let fine_axis = |v: &[f64], log: bool| -> Vec<f64> {
+        let (lo, hi) = (v[0], v[v.len() - 1]);
+        let n = (FINE - 1) as f64;
+        if log {
+            let (l0, l1) = (lo.log10(), hi.log10());
+            (0..FINE).map(|k| 10f64.powf(l0 + (l1 - l0) * k as f64 / n)).collect()
+        } else {
+            (0..FINE).map(|k| lo + (hi - lo) * k as f64 / n).collect()
         }
-    }
+    };
+    let (fine_x, fine_y) = (fine_axis(xs, plane.log_x), fine_axis(ys, plane.log_y));
+    let fine =
+        ndarray::Array2::from_shape_fn((FINE, FINE), |(j, i)| delta_fit(fine_x[i], fine_y[j]));
     let fit_lines = isolines(
-        &GridField { xs: fine_km, ys: fine_m2, values: fine, log_x: false, log_y: true },
+        &GridField {
+            xs: &fine_x,
+            ys: &fine_y,
+            values: fine.view(),
+            log_x: plane.log_x,
+            log_y: plane.log_y,
+        },
         0.0,
     );
 
@@ -182,16 +197,15 @@ pub fn analyse(grid: &Fig5Grid, model: PolyModel, y: YVar) -> Result<Analysis, F
     let (mut n, mut wins_sim, mut wins_fit, mut wins_paper, mut differ) = (0usize, 0, 0, 0, 0);
     for j in 0..ny {
         for i in 0..nx {
-            let k = j * nx + i;
-            if grid.cvt[k].is_none() || grid.sea[k].is_none() {
+            if !lifted(j, i) {
                 continue;
             }
             n += 1;
-            let sim = delta_sim[k] > 0.0;
-            let fitted = delta_fit(grid.km[i], grid.m2[j]) > 0.0;
+            let sim = delta_sim[[j, i]] > 0.0;
+            let fitted = delta_fit(xs[i], ys[j]) > 0.0;
             wins_sim += sim as usize;
             wins_fit += fitted as usize;
-            wins_paper += (grid.m2[j].log10() > paper_line.at(grid.km[i])) as usize;
+            wins_paper += (ys[j].log10() > paper_line.at(xs[i])) as usize;
             differ += (sim != fitted) as usize;
         }
     }
@@ -201,13 +215,12 @@ pub fn analyse(grid: &Fig5Grid, model: PolyModel, y: YVar) -> Result<Analysis, F
     let mut near = Vec::new();
     for j in 0..ny {
         for i in 0..nx {
-            let k = j * nx + i;
-            let s = delta_sim[k] > 0.0;
+            let s = delta_sim[[j, i]] > 0.0;
             let flips = [(i + 1, j), (i, j + 1)]
                 .iter()
-                .any(|&(a, b)| a < nx && b < ny && (delta_sim[b * nx + a] > 0.0) != s);
-            if flips && grid.cvt[k].is_some() && grid.sea[k].is_some() {
-                near.push((delta_fit(grid.km[i], grid.m2[j]) - delta_sim[k]).powi(2));
+                .any(|&(a, b)| a < nx && b < ny && (delta_sim[[b, a]] > 0.0) != s);
+            if flips && lifted(j, i) {
+                near.push((delta_fit(xs[i], ys[j]) - delta_sim[[j, i]]).powi(2));
             }
         }
     }
@@ -218,20 +231,22 @@ pub fn analyse(grid: &Fig5Grid, model: PolyModel, y: YVar) -> Result<Analysis, F
     };
 
     let grid_summary = LineSummary::of(&grid_lines);
-    let paper_vs_grid = {
-        let d: Vec<f64> = grid_lines
-            .iter()
-            .flatten()
-            .map(|&(km, m2)| (m2.log10() - paper_line.at(km)).abs())
-            .collect();
-        (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
-    };
+    let paper_vs_grid = paper
+        .then(|| {
+            let d: Vec<f64> = grid_lines
+                .iter()
+                .flatten()
+                .map(|&(km, m2)| (m2.log10() - paper_line.at(km)).abs())
+                .collect();
+            (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+        })
+        .flatten();
     let paper_poly = vec![PAPER_LINE.to_vec()];
     Ok(Analysis {
         model: model.name(),
         y,
-        left_out_cvt: grid.cvt.iter().filter(|v| v.is_none()).count(),
-        left_out_sea: grid.sea.iter().filter(|v| v.is_none()).count(),
+        left_out_cvt: plane.a.iter().filter(|v| v.is_nan()).count(),
+        left_out_sea: plane.b.iter().filter(|v| v.is_nan()).count(),
         fit_cvt,
         fit_sea,
         from_fit: Crossover {
@@ -246,12 +261,12 @@ pub fn analyse(grid: &Fig5Grid, model: PolyModel, y: YVar) -> Result<Analysis, F
             polylines: grid_lines,
             csea_wins_share: share(wins_sim),
         },
-        paper: Crossover {
+        paper: paper.then(|| Crossover {
             method: "paper".into(),
             summary: LineSummary::of(&paper_poly),
             polylines: paper_poly,
             csea_wins_share: share(wins_paper),
-        },
+        }),
         disagreement_share: share(differ),
         fit_residual_near_line: rms,
         paper_vs_grid_log10_distance: paper_vs_grid,

@@ -8,16 +8,17 @@
 //! polylines that lie inside the domain.
 
 use contour::ContourBuilder;
+use ndarray::ArrayView2;
 use serde::Serialize;
 
-/// A field on the grid `xs × ys`; `values[j * xs.len() + i]` is the value at (xs\[i\], ys\[j\]).
+/// A field on the grid `xs × ys`; `values[[j, i]]` is the value at (xs\[i\], ys\[j\]).
 /// `log_x`/`log_y`: between two samples the axis is interpolated geometrically (for axes spaced
 /// evenly in log, all values > 0), otherwise linearly.
 #[derive(Debug, Clone, PartialEq)]
-pub struct GridField {
-    pub xs: Vec<f64>,
-    pub ys: Vec<f64>,
-    pub values: Vec<f64>,
+pub struct GridField<'a> {
+    pub xs: &'a [f64],
+    pub ys: &'a [f64],
+    pub values: ArrayView2<'a, f64>,
     pub log_x: bool,
     pub log_y: bool,
 }
@@ -44,11 +45,16 @@ fn at_index(axis: &[f64], u: f64, log: bool) -> f64 {
 /// A grid smaller than 2 × 2 has none.
 pub fn isolines(field: &GridField, level: f64) -> Vec<Polyline> {
     let (nx, ny) = (field.xs.len(), field.ys.len());
-    if nx < 2 || ny < 2 || field.values.len() != nx * ny {
+    if nx < 2 || ny < 2 || field.values.dim() != (ny, nx) {
         return Vec::new();
     }
+    // The crate takes the samples row by row: the view itself where it is laid out so.
+    let values: std::borrow::Cow<[f64]> = match field.values.as_slice() {
+        Some(s) => s.into(),
+        None => field.values.iter().copied().collect::<Vec<f64>>().into(),
+    };
     let builder = ContourBuilder::new(nx, ny, true);
-    let Ok(lines) = builder.lines(&field.values, &[level]) else {
+    let Ok(lines) = builder.lines(&values, &[level]) else {
         return Vec::new();
     };
     // Samples span [½, n − ½] in the crate's coordinates; vertices outside run along the padding.
@@ -69,8 +75,8 @@ pub fn isolines(field: &GridField, level: f64) -> Vec<Polyline> {
                 } else {
                     // Sample i sits at i + ½ in the crate's coordinates.
                     let p = (
-                        at_index(&field.xs, x - 0.5, field.log_x),
-                        at_index(&field.ys, y - 0.5, field.log_y),
+                        at_index(field.xs, x - 0.5, field.log_x),
+                        at_index(field.ys, y - 0.5, field.log_y),
                     );
                     pieces.last_mut().expect("never empty").push(p);
                 }
@@ -144,7 +150,9 @@ mod tests {
                 values.push(y - (0.8 - 0.5 * x));
             }
         }
-        let field = GridField { xs: xs.clone(), ys, values, log_x: false, log_y: false };
+        let values = ndarray::Array2::from_shape_vec((ys.len(), xs.len()), values).unwrap();
+        let field =
+            GridField { xs: &xs, ys: &ys, values: values.view(), log_x: false, log_y: false };
         let lines = isolines(&field, 0.0);
         assert_eq!(lines.len(), 1, "one open polyline: {lines:?}");
         let line = &lines[0];
@@ -164,10 +172,11 @@ mod tests {
 
     #[test]
     fn a_field_without_a_crossing_has_no_line() {
+        let values = ndarray::Array2::from_elem((2, 3), 1.0);
         let field = GridField {
-            xs: vec![0.0, 1.0, 2.0],
-            ys: vec![0.0, 1.0],
-            values: vec![1.0; 6],
+            xs: &[0.0, 1.0, 2.0],
+            ys: &[0.0, 1.0],
+            values: values.view(),
             log_x: false,
             log_y: false,
         };
@@ -192,7 +201,10 @@ mod border_tests {
                 values.push(((x + y - 10.0) * (40.0 - x - y)).signum());
             }
         }
-        let lines = isolines(&GridField { xs, ys, values, log_x: false, log_y: false }, 0.0);
+        let values = ndarray::Array2::from_shape_vec((ys.len(), xs.len()), values).unwrap();
+        let field =
+            GridField { xs: &xs, ys: &ys, values: values.view(), log_x: false, log_y: false };
+        let lines = isolines(&field, 0.0);
         assert_eq!(lines.len(), 2, "{lines:?}");
         for l in &lines {
             let s: Vec<f64> = l.iter().map(|(x, y)| x + y).collect();

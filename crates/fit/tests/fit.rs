@@ -1,8 +1,9 @@
 //! Surface fits against closed forms and an independent least-squares computation.
 
-use csea_fit::crossover::{Fig5Grid, YVar, analyse};
+use csea_fit::crossover::{Plane, YVar, analyse};
 use csea_fit::{PolyModel, fit};
 use faer::Mat;
+use ndarray::Array2;
 
 /// A pseudo-random but fixed scatter of points over the Fig. 5 domain (a linear congruential
 /// sequence, so the test data is the same on every machine).
@@ -123,13 +124,15 @@ fn the_crossover_of_a_known_field_is_the_known_line() {
     for &m in &m2 {
         for &k in &km {
             let d = m.log10() + 1.0 + (2.0 / 3.0) * k; // > 0 top-right of the paper's line
-            sea.push(Some(3.5 + 0.1 * k));
-            cvt.push(Some(3.5 + 0.1 * k + 0.05 * d));
+            sea.push(3.5 + 0.1 * k);
+            cvt.push(3.5 + 0.1 * k + 0.05 * d);
         }
     }
-    let a =
-        analyse(&Fig5Grid { km, m2, cvt, sea }, PolyModel::parse("poly23").unwrap(), YVar::Log10M2)
-            .unwrap();
+    let shape = (m2.len(), km.len());
+    let (a, b) =
+        (Array2::from_shape_vec(shape, cvt).unwrap(), Array2::from_shape_vec(shape, sea).unwrap());
+    let plane = Plane { x: &km, y: &m2, a: a.view(), b: b.view(), log_x: false, log_y: true };
+    let a = analyse(&plane, PolyModel::parse("poly23").unwrap(), YVar::Log10M2, true).unwrap();
     for c in [&a.from_grid, &a.from_fit] {
         let l = c.summary.log10_m2.unwrap();
         assert!(
@@ -138,6 +141,6 @@ fn the_crossover_of_a_known_field_is_the_known_line() {
             c.method
         );
     }
-    assert!((a.from_grid.csea_wins_share - a.paper.csea_wins_share).abs() < 0.02);
+    assert!((a.from_grid.csea_wins_share - a.paper.as_ref().unwrap().csea_wins_share).abs() < 0.02);
     assert!(a.paper_vs_grid_log10_distance.unwrap() < 1e-6);
 }

@@ -1,86 +1,63 @@
-//! The Fig. 5 analysis of a results table: the rows as a km × m2 grid per transmission, both
-//! crossovers (`csea_fit::crossover`), their sensitivity to the fit model, the second predictor and
-//! the grid resolution, and the verdict against the paper's line. `csea fit` and `reproduce` both
-//! call [`fit_report`]; its two renderings are [`text`] (terminal) and [`markdown`] (REPORT.md).
+//! The Fig. 5 analysis of a results table (x = km, y = m2, C-SEA against SEA, no other axis):
+//! both crossovers (`csea_fit::crossover`), their sensitivity to the fit model, the second
+//! predictor and the grid resolution, and the verdict against the paper's line. `csea fit` and
+//! `reproduce` both call [`fit_report`]; its two renderings are [`text`] (terminal) and
+//! [`markdown`] (REPORT.md).
 
-use std::collections::BTreeMap;
-use std::path::Path;
-
-use csea_dynamics::{Integrated, ParamName, ParamValue};
-use csea_fit::crossover::{Analysis, Fig5Grid, LineSummary, PAPER_LINE, YVar, analyse};
+use csea_dynamics::{ParamName, ParamValue};
+use csea_fit::crossover::{Analysis, LineSummary, PAPER_LINE, Plane, YVar, analyse};
 use csea_fit::{Line, PolyModel};
-use csea_sweep::table::{self, keys};
-use csea_sweep::{Grid, Spec};
+use csea_sweep::{Cube, Spec};
+use ndarray::Array2;
 use serde::Serialize;
 
+use crate::analysis::{Request, planes, resolve};
 use crate::error::{Error, GridError};
 use crate::table::{Align, Table};
 
-/// Rows (transmission, km, m2, v_max) into the km × m2 grid of both transmissions.
-pub fn grid_from_rows(
-    transmission: &[&str],
-    km: &[Option<f64>],
-    m2: &[Option<f64>],
-    v_max: &[Option<f64>],
-) -> Result<Fig5Grid, GridError> {
-    let axis = |v: &[Option<f64>]| {
-        let mut v: Vec<f64> = v.iter().flatten().copied().collect();
-        v.sort_by(f64::total_cmp);
-        v.dedup();
-        v
-    };
-    let (kms, m2s) = (axis(km), axis(m2));
-    let (nx, ny) = (kms.len(), m2s.len());
-    if nx < 2 || ny < 2 {
-        return Err(GridError::TooFewPoints { km: nx, m2: ny });
-    }
-    let mut cvt = vec![None; nx * ny];
-    let mut sea = vec![None; nx * ny];
-    let mut seen: BTreeMap<(&str, usize), u32> = BTreeMap::new();
-    for r in 0..transmission.len() {
-        let (Some(k), Some(m)) = (km[r], m2[r]) else { return Err(GridError::Null) };
-        let i = kms.binary_search_by(|x| x.total_cmp(&k)).expect("from the same values");
-        let j = m2s.binary_search_by(|x| x.total_cmp(&m)).expect("from the same values");
-        let (t, slot) = match transmission[r] {
-            "cvt" => ("cvt", &mut cvt),
-            "sea" => ("sea", &mut sea),
-            other => return Err(GridError::UnknownTransmission(other.to_string())),
-        };
-        *seen.entry((t, j * nx + i)).or_default() += 1;
-        slot[j * nx + i] = v_max[r];
-    }
-    for t in ["cvt", "sea"] {
-        let covered = seen.keys().filter(|(tt, _)| *tt == t).count();
-        if covered == 0 {
-            return Err(GridError::Missing(t));
-        }
-        if covered != nx * ny {
-            return Err(GridError::Incomplete { transmission: t, covered, total: nx * ny });
-        }
-    }
-    if seen.values().any(|&c| c > 1) {
-        return Err(GridError::Repeated);
-    }
-    Ok(Fig5Grid { km: kms, m2: m2s, cvt, sea })
+/// The Fig. 5 plane of a cube: km and m2 values, and v_max of C-SEA and SEA as (m2, km) arrays
+/// (NaN without lift-off). A cube with any other axis is not Fig. 5-shaped.
+pub struct Fig5Plane {
+    pub km: Vec<f64>,
+    pub m2: Vec<f64>,
+    pub cvt: Array2<f64>,
+    pub sea: Array2<f64>,
+    pub log_km: bool,
+    pub log_m2: bool,
 }
 
-/// The Fig. 5 grid of one outcome (`value` of each design's result) over the designs of `grid`.
-pub fn grid_of<T>(
-    grid: &Grid,
-    results: &[T],
-    value: impl Fn(&T) -> Option<f64>,
-) -> Result<Fig5Grid, GridError> {
-    let params: Vec<_> = grid.params_range(0, grid.len()).collect();
-    let t: Vec<&str> = params.iter().map(|p| p.transmission.name()).collect();
-    let km: Vec<Option<f64>> = params.iter().map(|p| Some(p.km)).collect();
-    let m2: Vec<Option<f64>> = params.iter().map(|p| Some(p.m2)).collect();
-    let v: Vec<Option<f64>> = results.iter().map(value).collect();
-    grid_from_rows(&t, &km, &m2, &v)
-}
+impl Fig5Plane {
+    /// The plane of `cube`'s `column` (it must hold the column).
+    pub fn of(cube: &Cube, column: &str) -> Result<Fig5Plane, Error> {
+        let grid_err = |problem| Error::Grid { results: cube.path.display().to_string(), problem };
+        let req = Request::fig5(PolyModel::parse("poly11")?, YVar::M2);
+        let r = resolve(&cube.path.display().to_string(), &cube.axes, &req)?;
+        if !r.slices.is_empty() {
+            return Err(grid_err(GridError::Repeated));
+        }
+        let values = cube.column(column).expect("the cube holds the column").view();
+        let (_, a, b) = planes(&values, &cube.axes, &r).pop().expect("one plane");
+        Ok(Fig5Plane {
+            km: cube.axes[r.x].numbers(),
+            m2: cube.axes[r.y].numbers(),
+            cvt: a.to_owned(),
+            sea: b.to_owned(),
+            log_km: cube.axes[r.x].log,
+            log_m2: cube.axes[r.y].log,
+        })
+    }
 
-/// v_max of a stroke, where it lifted off.
-pub fn v_max(r: &Integrated) -> Option<f64> {
-    r.outcome.lift_off.map(|l| l.v_max)
+    /// The view the fit and the figures take.
+    pub fn plane(&self) -> Plane<'_> {
+        Plane {
+            x: &self.km,
+            y: &self.m2,
+            a: self.cvt.view(),
+            b: self.sea.view(),
+            log_x: self.log_km,
+            log_y: self.log_m2,
+        }
+    }
 }
 
 /// One row of the sensitivity table.
@@ -110,31 +87,21 @@ pub struct FitReport {
     pub verdict: String,
 }
 
-/// A results table as the fit needs it: its name, the grid of v_max, and its stored sweep file.
+/// A results table as the fit needs it: its name, the Fig. 5 plane of v_max, and its sweep file.
 pub struct FitInput {
     /// How the results are named in the report (their path).
     pub results: String,
-    pub grid: Fig5Grid,
-    /// The sweep file stored in the results, and its hash, if any.
-    pub spec_text: Option<String>,
-    pub spec_sha256: Option<String>,
+    pub plane: Fig5Plane,
+    pub spec: Spec,
 }
 
 impl FitInput {
-    /// Reads the columns the fit needs (transmission, km, m2, v_max) and the provenance of a
-    /// results file.
-    pub fn read(results: &Path) -> Result<FitInput, Error> {
-        let (nums, strs) = table::read_columns(results, &["km", "m2", "v_max"], &["transmission"])?;
-        let t: Vec<&str> = strs[0].iter().map(String::as_str).collect();
-        let name = results.display().to_string();
-        let grid = grid_from_rows(&t, &nums[0], &nums[1], &nums[2])
-            .map_err(|problem| Error::Grid { results: name.clone(), problem })?;
-        let (meta, _) = table::read_metadata(results)?;
+    /// The Fig. 5 plane of a cube of v_max.
+    pub fn of(cube: &Cube) -> Result<FitInput, Error> {
         Ok(FitInput {
-            results: name,
-            grid,
-            spec_text: meta.get(keys::SPEC).cloned(),
-            spec_sha256: meta.get(keys::SPEC_SHA256).cloned(),
+            results: cube.path.display().to_string(),
+            plane: Fig5Plane::of(cube, "v_max")?,
+            spec: cube.spec.clone(),
         })
     }
 }
@@ -170,21 +137,21 @@ fn rows(a: &Analysis, grid: &str) -> [SensitivityRow; 2] {
 /// resolution (the stored sweep file resampled at 10², 25², 50², 100² designs per transmission
 /// and computed in memory).
 pub fn fit_report(input: FitInput, model: PolyModel, y: YVar) -> Result<FitReport, Error> {
-    let grid = &input.grid;
+    let grid = &input.plane.plane();
     let other = if y == YVar::M2 { YVar::Log10M2 } else { YVar::M2 };
-    let primary = analyse(grid, model, y)?;
-    let other_y = analyse(grid, model, other)?;
-    let size = format!("{}×{}", grid.km.len(), grid.m2.len());
+    let primary = analyse(grid, model, y, true)?;
+    let other_y = analyse(grid, model, other, true)?;
+    let size = format!("{}×{}", grid.x.len(), grid.y.len());
     let mut sensitivity: Vec<SensitivityRow> = rows(&primary, &size).into();
     sensitivity.extend(rows(&other_y, &size).into_iter().skip(1));
     for alt in ["poly23", "poly33"] {
         if alt != model.name() {
-            let a = analyse(grid, PolyModel::parse(alt)?, y)?;
+            let a = analyse(grid, PolyModel::parse(alt)?, y, true)?;
             sensitivity.extend(rows(&a, &size).into_iter().skip(1));
         }
     }
-    if let Some(text) = &input.spec_text {
-        let spec = Spec::parse(&input.results, text)?;
+    {
+        let spec = &input.spec;
         let km_axis = spec.grid().axes().iter().find(|a| a.name == ParamName::Km);
         let zero = km_axis.is_some_and(|a| a.values.first() == Some(&ParamValue::Number(0.0)));
         for n in [10usize, 25, 50, 100] {
@@ -194,13 +161,15 @@ pub fn fit_report(input: FitInput, model: PolyModel, y: YVar) -> Result<FitRepor
                 break; // not a ranged km × m2 sweep: no resolution study
             };
             let outcomes = csea_sweep::run::compute_all(&s, None)?;
-            let Ok(rg) = grid_of(s.grid(), &outcomes, v_max) else { break };
-            let a = analyse(&rg, model, y)?;
+            let cube = Cube::from_outcomes(&s, &outcomes, &["v_max"])?;
+            let Ok(rg) = Fig5Plane::of(&cube, "v_max") else { break };
+            let a = analyse(&rg.plane(), model, y, true)?;
             sensitivity.extend(rows(&a, &format!("{}×{}", rg.km.len(), rg.m2.len())));
         }
     }
     let d = primary.paper_vs_grid_log10_distance;
-    let share_gap = (primary.from_grid.csea_wins_share - primary.paper.csea_wins_share).abs();
+    let paper_share = primary.paper.as_ref().map_or(f64::NAN, |p| p.csea_wins_share);
+    let share_gap = (primary.from_grid.csea_wins_share - paper_share).abs();
     let reproduced = d.is_some_and(|d| d < 0.1) && share_gap < 0.05;
     let verdict = match d {
         None => {
@@ -213,12 +182,12 @@ pub fn fit_report(input: FitInput, model: PolyModel, y: YVar) -> Result<FitRepor
              Sim. 2's design, where C-SEA wins, lies top-right of it).",
             if reproduced { "reproduces" } else { "does not reproduce" },
             100.0 * primary.from_grid.csea_wins_share,
-            100.0 * primary.paper.csea_wins_share,
+            100.0 * paper_share,
         ),
     };
     Ok(FitReport {
         results: input.results,
-        spec_sha256: input.spec_sha256,
+        spec_sha256: Some(input.spec.sha256.clone()),
         primary,
         other_y,
         sensitivity,
@@ -272,7 +241,7 @@ fn crossover_table(a: &Analysis) -> Table {
         ("m2 [kg] = a + b·km", Align::Left),
         ("C-SEA wins (share of designs)", Align::Right),
     ]);
-    for c in [&a.from_grid, &a.from_fit, &a.paper] {
+    for c in [Some(&a.from_grid), Some(&a.from_fit), a.paper.as_ref()].into_iter().flatten() {
         t.row(vec![
             c.method.clone(),
             line(c.summary.log10_m2, 3),

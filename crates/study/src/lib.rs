@@ -4,6 +4,7 @@
 //! motors ([`optimum`]). Nothing here writes a file or prints: the caller decides where the
 //! [`Artefact`]s go.
 
+pub mod analysis;
 pub mod bench;
 pub mod best_cvt;
 pub mod error;

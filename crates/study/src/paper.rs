@@ -13,7 +13,7 @@ use csea_sweep::table::{self, ColumnData, Engine};
 use csea_sweep::{Progress, Spec};
 
 use crate::error::Error;
-use crate::fig5::{FitInput, FitReport, fit_report, grid_of, v_max};
+use crate::fig5::{Fig5Plane, FitInput, FitReport, fit_report};
 use crate::table::{comparison_table, convergence_table};
 use crate::{Artefact, optimum};
 
@@ -162,17 +162,16 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     stage(6, "Fig. 5 fits and crossover");
     let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
-    let grid = grid_of(spec.grid(), &euler, v_max)
-        .map_err(|problem| Error::Grid { results: results.clone(), problem })?;
-    let input = FitInput {
-        results,
-        grid: grid.clone(),
-        spec_text: Some(spec.text.clone()),
-        spec_sha256: Some(spec.sha256.clone()),
-    };
-    let fit = fit_report(input, PolyModel::parse("poly23")?, YVar::M2)?;
+    let cube = csea_sweep::Cube::from_outcomes(spec, &euler, &["v_max"])?;
+    let input = FitInput { results, plane: Fig5Plane::of(&cube, "v_max")?, spec: spec.clone() };
+    let plane = input.plane.plane();
+    let fit = fit_report(
+        FitInput { plane: Fig5Plane::of(&cube, "v_max")?, ..input },
+        PolyModel::parse("poly23")?,
+        YVar::M2,
+    )?;
     files.push(Artefact::new("fit.json", serde_json::to_string_pretty(&fit)?));
-    let fig5 = csea_figures::fig5(&Fig5Maps { grid: &grid, analysis: &fit.primary })?;
+    let fig5 = csea_figures::fig5(&Fig5Maps { grid: &plane, analysis: &fit.primary })?;
     files.extend(Artefact::figure("fig5", fig5));
 
     stage(7, "Convergence: Euler against the adaptive integrator");
@@ -272,44 +271,48 @@ fn convergence_section(
     let adaptive_spec =
         spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
     let adaptive = csea_sweep::run::compute_all(&adaptive_spec, None)?;
-    let grid_err = |problem| Error::Grid { results: "the Fig. 5 sweep".into(), problem };
-    let ge = grid_of(spec.grid(), euler, v_max).map_err(grid_err)?;
-    let ga = grid_of(spec.grid(), &adaptive, v_max).map_err(grid_err)?;
-    let err = |e: &[Option<f64>], a: &[Option<f64>]| -> Vec<Option<f64>> {
-        e.iter().zip(a).map(|(e, a)| Some(e.as_ref()? - a.as_ref()?)).collect()
+    let ge = Fig5Plane::of(&csea_sweep::Cube::from_outcomes(spec, euler, &["v_max"])?, "v_max")?;
+    let ga =
+        Fig5Plane::of(&csea_sweep::Cube::from_outcomes(spec, &adaptive, &["v_max"])?, "v_max")?;
+    let ec = &ge.cvt - &ga.cvt;
+    let es = &ge.sea - &ga.sea;
+    let max_abs = |v: &ndarray::Array2<f64>| {
+        v.iter().filter(|x| !x.is_nan()).fold(0.0f64, |a, e| a.max(e.abs()))
     };
-    let (ec, es) = (err(&ge.cvt, &ga.cvt), err(&ge.sea, &ga.sea));
-    let max_abs = |v: &[Option<f64>]| v.iter().flatten().fold(0.0f64, |a, e| a.max(e.abs()));
-    let pairs = || ge.cvt.iter().zip(&ga.cvt).chain(ge.sea.iter().zip(&ga.sea));
-    let status_changes = pairs().filter(|(e, a)| e.is_some() != a.is_some()).count();
-    let nx = ge.km.len();
+    let lifted = |v: &ndarray::Array2<f64>| v.mapv(|x| !x.is_nan());
+    let status_changes = (lifted(&ge.cvt) ^ lifted(&ga.cvt)).iter().filter(|&&c| c).count()
+        + (lifted(&ge.sea) ^ lifted(&ga.sea)).iter().filter(|&&c| c).count();
     let mut side_changes = Vec::new();
-    for idx in 0..ge.cvt.len() {
-        if let (Some(ec_), Some(es_), Some(ac), Some(as_)) =
-            (ge.cvt[idx], ge.sea[idx], ga.cvt[idx], ga.sea[idx])
-            && (ec_ > es_) != (ac > as_)
+    for ((j, i), &e_cvt) in ge.cvt.indexed_iter() {
+        let (e_sea, a_cvt, a_sea) = (ge.sea[[j, i]], ga.cvt[[j, i]], ga.sea[[j, i]]);
+        if [e_cvt, e_sea, a_cvt, a_sea].iter().all(|v| !v.is_nan())
+            && (e_cvt > e_sea) != (a_cvt > a_sea)
         {
             side_changes.push(format!(
                 "(km {:.3}, m2 {:.4} kg: Δ {:+.2e} → {:+.2e} m/s)",
-                ge.km[idx % nx],
-                ge.m2[idx / nx],
-                ec_ - es_,
-                ac - as_
+                ge.km[i],
+                ge.m2[j],
+                e_cvt - e_sea,
+                a_cvt - a_sea
             ));
         }
     }
-    let nan =
-        |v: &[Option<f64>]| ColumnData::F64(v.iter().map(|x| x.unwrap_or(f64::NAN)).collect());
-    let n = ge.cvt.len();
+    let flat = |v: &ndarray::Array2<f64>| ColumnData::F64(v.iter().copied().collect());
+    let (ny, nx) = ge.cvt.dim();
     let cols = vec![
-        ("km".into(), ColumnData::F64((0..n).map(|i| ge.km[i % nx]).collect())),
-        ("m2".into(), ColumnData::F64((0..n).map(|i| ge.m2[i / nx]).collect())),
-        ("v_max_cvt_euler".into(), nan(&ge.cvt)),
-        ("v_max_cvt_adaptive".into(), nan(&ga.cvt)),
-        ("v_max_sea_euler".into(), nan(&ge.sea)),
-        ("v_max_sea_adaptive".into(), nan(&ga.sea)),
+        ("km".into(), ColumnData::F64((0..nx * ny).map(|k| ge.km[k % nx]).collect())),
+        ("m2".into(), ColumnData::F64((0..nx * ny).map(|k| ge.m2[k / nx]).collect())),
+        ("v_max_cvt_euler".into(), flat(&ge.cvt)),
+        ("v_max_cvt_adaptive".into(), flat(&ga.cvt)),
+        ("v_max_sea_euler".into(), flat(&ge.sea)),
+        ("v_max_sea_adaptive".into(), flat(&ga.sea)),
     ];
     let dt = spec.grid().base().dt;
+    let opt = |v: &ndarray::Array2<f64>| -> Vec<Option<f64>> {
+        v.iter().map(|x| (!x.is_nan()).then_some(*x)).collect()
+    };
+    let (largest_cvt, largest_sea) = (max_abs(&ec), max_abs(&es));
+    let (ec, es) = (opt(&ec), opt(&es));
     let map = csea_figures::ErrorMap { km: &ge.km, m2: &ge.m2, cvt: &ec, sea: &es, dt };
     let mut files = vec![Artefact::new(
         "fig5_euler_error.parquet",
@@ -321,8 +324,8 @@ fn convergence_section(
         "Largest |Euler − adaptive| in v_max: C-SEA {:.2e} m/s, SEA {:.2e} m/s. Designs whose \
          lift-off status differs between the integrators: {status_changes}. Designs that change \
          side of the crossover because of the step size: {}{}.\n\n",
-        max_abs(&ec),
-        max_abs(&es),
+        largest_cvt,
+        largest_sea,
         side_changes.len(),
         if side_changes.is_empty() {
             String::new()

@@ -95,6 +95,9 @@ pub enum SweepError {
     /// A results file that is not what csea writes.
     #[error("{path}: {reason}")]
     NotResults { path: PathBuf, reason: String },
+    /// A column asked for that a results file does not have (or that is not numeric).
+    #[error("{path}: no numeric column `{column}`; the numeric columns are: {}", columns.join(", "))]
+    UnknownColumn { path: PathBuf, column: String, columns: Vec<String> },
     /// A file-system operation failed.
     #[error("{action} {path}: {source}")]
     Io {

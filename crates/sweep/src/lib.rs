@@ -9,6 +9,7 @@ pub mod atomic;
 pub mod bench;
 pub mod checkpoint;
 pub mod cluster;
+pub mod cube;
 pub mod encode;
 mod error;
 pub mod grid;
@@ -18,6 +19,7 @@ pub mod run;
 pub mod spec;
 pub mod table;
 
+pub use cube::{Cube, CubeAxis};
 pub use error::{SpecError, SweepError};
 pub use grid::{Axis, Grid, Spacing};
 pub use merge::{MergeSummary, merge};

@@ -11,12 +11,12 @@ use crate::table::{self, Engine, TableWriter, keys};
 
 /// One shard file found in a directory.
 #[derive(Debug, Clone)]
-struct ShardFile {
-    path: PathBuf,
+pub(crate) struct ShardFile {
+    pub(crate) path: PathBuf,
     index: u64,
     count: u64,
     first: u64,
-    rows: u64,
+    pub(crate) rows: u64,
     meta: BTreeMap<String, String>,
 }
 
@@ -56,14 +56,18 @@ pub struct MergeSummary {
     pub rows: u64,
 }
 
-/// Merges every shard file in `dir` into `out`. Refuses shards of different specs or engines,
-/// duplicate or missing shards, and an existing `out` without `force`.
-pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepError> {
+/// The shard files of one sweep in `dir` (other than `skip`), in order, with the sweep they hold.
+/// Refuses shards of different specs or engines, duplicate or missing shards, and shards that do
+/// not cover the grid exactly.
+pub(crate) fn shards(
+    dir: &Path,
+    skip: Option<&Path>,
+) -> Result<(Vec<ShardFile>, Spec), SweepError> {
     let mut files = Vec::new();
     for entry in std::fs::read_dir(dir).map_err(SweepError::io("listing", dir))? {
         let path = entry.map_err(SweepError::io("listing", dir))?.path();
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        if name.starts_with('.') || !name.ends_with(".parquet") || path == out {
+        if name.starts_with('.') || !name.ends_with(".parquet") || Some(path.as_path()) == skip {
             continue;
         }
         files.push(shard_file(&path)?);
@@ -134,6 +138,15 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
     if next != spec.grid().len() {
         return Err(SweepError::ShardTotal { rows: next, designs: spec.grid().len() });
     }
+    Ok((files, spec))
+}
+
+/// Merges every shard file in `dir` into `out`. Refuses shards of different specs or engines,
+/// duplicate or missing shards, and an existing `out` without `force`.
+pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepError> {
+    let (files, spec) = shards(dir, Some(out))?;
+    let first = &files[0];
+    let next: u64 = files.iter().map(|f| f.rows).sum();
     if out.exists() && !force {
         return Err(SweepError::OutputExists { path: out.to_path_buf(), hint: "" });
     }

@@ -10,6 +10,8 @@ mod slurm;
 mod sweep;
 
 use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
+use csea_fit::crossover::YVar;
+use csea_study::analysis::Request;
 
 use crate::args::{Cli, Command, DesignArgs, TransmissionArg};
 use crate::output::Result;
@@ -30,8 +32,11 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Optimize(args) => optimize::optimize(&args),
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
-        Command::Fit { results, model, y, json, out, force } => {
-            fit::fit(&results, model, y, json, out.as_deref(), force)
+        Command::Fit { results, x, y, compare, model, exact, json, out, force } => {
+            let y_var = if y.starts_with("log10_") { YVar::Log10M2 } else { YVar::M2 };
+            let y = y.strip_prefix("log10_").unwrap_or(&y).to_string();
+            let req = Request { x, y, y_var, compare, model, exact };
+            fit::fit(&results, &req, json, out.as_deref(), force)
         }
         Command::Reproduce { out, spec, optimize_spec } => {
             reproduce::reproduce(&out, &spec, &optimize_spec)

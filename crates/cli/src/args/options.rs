@@ -1,0 +1,153 @@
+//! The argument groups of `sweep`, `optimize`, `slurm`, and the design flags.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use csea_dynamics::Assignment;
+
+use crate::values::{Constraint, ShardArg, at_least_one, pareto_points};
+
+/// `csea sweep`'s arguments.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML; see sweeps/).
+    pub spec: PathBuf,
+    /// Output file (default results/<name>.parquet); with --shard, a directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = at_least_one())]
+    pub threads: Option<usize>,
+    /// Continue an interrupted run of the same sweep file.
+    #[arg(long)]
+    pub resume: bool,
+    /// Replace an existing output and any checkpoints.
+    #[arg(long)]
+    pub force: bool,
+    /// Compute only shard I of N (0 <= I < N) into the directory given by --out; `slurm` takes
+    /// I and N from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT (`slurm/N`: N fixed), and the
+    /// threads from SLURM_CPUS_PER_TASK.
+    #[arg(long, value_name = "I/N|slurm|slurm/N")]
+    pub shard: Option<ShardArg>,
+    /// No progress bar; a final summary line only.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Euler kernel: `batched` (SIMD lanes, the default) or `scalar` (one design at a time, the
+    /// reference). The results are the same bit for bit.
+    #[arg(long, value_enum, default_value_t = KernelArg::Batched)]
+    pub kernel: KernelArg,
+}
+
+/// `csea optimize`'s arguments.
+#[derive(Debug, Args)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub design: DesignArgs,
+    /// What to optimise: `max-v` (largest v_max) or `min-peak-force` (least peak output force,
+    /// with a `v_max>=V` constraint).
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::MaxV)]
+    pub objective: ObjectiveArg,
+    /// A constraint: `v_max>=V` (m/s, the velocity `min-peak-force` must keep) or `equal-stroke`
+    /// (the paper's equal input and output stroke, R = 2·(G0 − 1)/stroke). Repeatable.
+    #[arg(long = "constraint", value_name = "C")]
+    pub constraints: Vec<Constraint>,
+    /// Lower bound of G0 [-].
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub g0_min: f64,
+    /// Upper bound of G0 [-].
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub g0_max: f64,
+    /// Lower bound of R [1/m].
+    #[arg(long, default_value_t = -10.0, allow_negative_numbers = true)]
+    pub r_min: f64,
+    /// Upper bound of R [1/m] (default: 0.999 of g0²/(2·stroke), where the gear ratio reaches 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub r_max: Option<f64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Optimise every design of this sweep file's grid (a transmission axis is dropped: the CVT
+    /// is what is optimised) into a parquet table.
+    #[arg(long, value_name = "SPEC.toml", conflicts_with = "pareto")]
+    pub sweep: Option<PathBuf>,
+    /// The Pareto front of v_max against peak output force with N points, as CSV and a figure.
+    #[arg(long, value_name = "N", value_parser = pareto_points)]
+    pub pareto: Option<usize>,
+    /// Output: with --sweep the parquet file (default results/<name>.optimize.parquet); with
+    /// --pareto the path stem of STEM.csv, STEM.png, STEM.svg (default results/pareto).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite existing outputs.
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads for --sweep and --pareto (default: all cores).
+    #[arg(long, value_parser = at_least_one())]
+    pub threads: Option<usize>,
+}
+
+/// `csea optimize --objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObjectiveArg {
+    MaxV,
+    MinPeakForce,
+}
+
+/// `csea slurm`'s arguments.
+#[derive(Debug, Args)]
+pub struct SlurmArgs {
+    /// The sweep file (TOML; see sweeps/). It is copied into the run directory.
+    pub spec: PathBuf,
+    /// Array tasks, one shard each (at most the grid's number of 8192-design chunks).
+    #[arg(long)]
+    pub tasks: u64,
+    /// SLURM partition (default: the cluster's default partition).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task, in a SLURM time format such as 30, 2:00:00 or 1-00:00:00.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task: each task's sweep runs this many threads.
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: u64,
+    /// The run directory: scripts, shards, logs and the merged results (default
+    /// results/<name>.slurm).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Submit the array and the merge job with sbatch.
+    #[arg(long)]
+    pub submit: bool,
+    /// Rewrite the scripts of an existing run directory (its shards are kept).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The Euler kernel of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KernelArg {
+    Batched,
+    Scalar,
+}
+
+/// The parameters of one design: the model defaults, changed by the flags given.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// C-SEA (`cvt`) or regular SEA (`sea`).
+    #[arg(long, value_enum)]
+    pub transmission: Option<TransmissionArg>,
+    /// Moving mass of the actuator [kg].
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    pub m2: Option<f64>,
+    /// Viscous damping coefficient of the motor [N·s/m].
+    #[arg(long, value_name = "NS_PER_M", allow_negative_numbers = true)]
+    pub km: Option<f64>,
+    /// Set any parameter, e.g. --set r=9.5 --set horizon=0.2 (repeatable; the parameters are
+    /// listed below).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<Assignment>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TransmissionArg {
+    Cvt,
+    Sea,
+}

@@ -1,0 +1,442 @@
+//! Analysis of any sweep: a results cube cut into (x, y) planes, one per combination of the other
+//! axes' values (the slice axes), with design A against design B on each (`--compare AXIS=A,B`,
+//! default `transmission=cvt,sea`): both fitted surfaces, Δ = v_max(A) − v_max(B), the crossover
+//! from the fit and from the grid, and with `exact` the crossover refined on the simulator.
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor};
+use argmin::solver::brent::BrentRoot;
+use csea_dynamics::{Integrator, ParamName, ParamValue, Params};
+use csea_fit::crossover::{Analysis, Plane, YVar, analyse};
+use csea_fit::{Fit, Gof, PolyModel, Polyline};
+use csea_sweep::{Cube, CubeAxis};
+use ndarray::{ArrayView2, ArrayViewD, Axis, Dimension};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use crate::error::Error;
+
+/// Which two values of an axis are compared: v_max(A) − v_max(B).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Compare {
+    pub axis: String,
+    pub a: String,
+    pub b: String,
+}
+
+impl Default for Compare {
+    fn default() -> Compare {
+        Compare { axis: "transmission".into(), a: "cvt".into(), b: "sea".into() }
+    }
+}
+
+/// What `csea fit` is asked for.
+#[derive(Debug, Clone)]
+pub struct Request {
+    pub x: String,
+    pub y: String,
+    /// The second predictor: y itself, or log10 y.
+    pub y_var: YVar,
+    pub compare: Compare,
+    pub model: PolyModel,
+    /// Refine the crossover on the simulator (adaptive integrator, root finder per edge).
+    pub exact: bool,
+}
+
+impl Request {
+    /// The paper's Fig. 5 analysis: x = km, y = m2, C-SEA against SEA.
+    pub fn fig5(model: PolyModel, y_var: YVar) -> Request {
+        Request {
+            x: "km".into(),
+            y: "m2".into(),
+            y_var,
+            compare: Compare::default(),
+            model,
+            exact: false,
+        }
+    }
+}
+
+impl std::str::FromStr for Compare {
+    type Err = String;
+
+    /// `AXIS=A,B`.
+    fn from_str(text: &str) -> Result<Compare, String> {
+        let bad = || "expected AXIS=A,B, e.g. transmission=cvt,sea or r=0,9.9".to_string();
+        let (axis, values) = text.split_once('=').ok_or_else(bad)?;
+        let (a, b) = values.split_once(',').ok_or_else(bad)?;
+        let t = |s: &str| s.trim().to_string();
+        if [axis, a, b].iter().any(|s| s.trim().is_empty()) {
+            return Err(bad());
+        }
+        Ok(Compare { axis: t(axis), a: t(a), b: t(b) })
+    }
+}
+
+/// A request checked against a cube's axes: the array axes of x, y, the compare axis and the
+/// slice axes, and the indices of A and B.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    pub x: usize,
+    pub y: usize,
+    pub compare: usize,
+    pub a: usize,
+    pub b: usize,
+    pub slices: Vec<usize>,
+    /// Whether this is the paper's Fig. 5 plane (km × m2, C-SEA against SEA).
+    pub fig5: bool,
+}
+
+/// Checks a request against the axes of a results file before any work: every problem named.
+pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved, Error> {
+    let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+    let find = |flag: &str, name: &str| {
+        names.iter().position(|n| *n == name).ok_or_else(|| {
+            Error::input(
+                format!("{flag} {name}"),
+                format!("{file} has no axis `{name}`; its axes are: {}", names.join(", ")),
+            )
+        })
+    };
+    let (x, y) = (find("--x", &req.x)?, find("--y", &req.y)?);
+    if x == y {
+        return Err(Error::input(
+            format!("--x {} --y {}", req.x, req.y),
+            "give two different axes",
+        ));
+    }
+    for (flag, i) in [("--x", x), ("--y", y)] {
+        let a = &axes[i];
+        if !a.is_numeric() {
+            return Err(Error::input(
+                format!("{flag} {}", a.name),
+                "a categorical axis cannot be x or y; compare its values with --compare",
+            ));
+        }
+        if a.values.len() < 3 {
+            return Err(Error::input(
+                format!("{flag} {} ({} points)", a.name, a.values.len()),
+                "x and y need at least 3 points each",
+            ));
+        }
+    }
+    let c = &req.compare;
+    let compare = find("--compare", &c.axis)?;
+    if compare == x || compare == y {
+        return Err(Error::input(
+            format!("--compare {}", c.axis),
+            "compare along an axis that is neither x nor y",
+        ));
+    }
+    let labels = axes[compare].labels();
+    let at = |v: &str| {
+        axes[compare].position(v).ok_or_else(|| {
+            Error::input(
+                format!("--compare {}={v}", c.axis),
+                format!("`{v}` is not on the axis; its values are: {}", labels.join(", ")),
+            )
+        })
+    };
+    let (a, b) = (at(&c.a)?, at(&c.b)?);
+    if a == b {
+        return Err(Error::input(
+            format!("--compare {}={},{}", c.axis, c.a, c.b),
+            "give two different values",
+        ));
+    }
+    let terms = req.model.terms().len();
+    let points = axes[x].values.len() * axes[y].values.len();
+    if terms >= points {
+        return Err(Error::input(
+            format!("--model {}", req.model.name()),
+            format!("{terms} terms need more than the {points} points of an (x, y) plane"),
+        ));
+    }
+    let slices = (0..axes.len()).filter(|&i| i != x && i != y && i != compare).collect();
+    let fig5 = req.x == "km" && req.y == "m2" && *c == Compare::default();
+    Ok(Resolved { x, y, compare, a, b, slices, fig5 })
+}
+
+/// The planes of A and B for every combination of the slice axes' values, in order (the last
+/// slice axis fastest), each with the values it is at.
+pub fn planes<'a>(
+    v_max: &'a ArrayViewD<'a, f64>,
+    axes: &[CubeAxis],
+    r: &Resolved,
+) -> Vec<(Vec<usize>, ArrayView2<'a, f64>, ArrayView2<'a, f64>)> {
+    // Axis order [slice axes…, compare, y, x]: each slice is then a (y, x) plane of A and of B.
+    let mut order = r.slices.clone();
+    order.extend([r.compare, r.y, r.x]);
+    let cube = v_max.clone().permuted_axes(order);
+    let shape: Vec<usize> = r.slices.iter().map(|&i| axes[i].values.len()).collect();
+    let mut out = Vec::new();
+    for at in ndarray::indices(shape.as_slice()) {
+        let at: Vec<usize> = at.slice().to_vec();
+        let mut view = cube.clone();
+        for &k in &at {
+            view = view.index_axis_move(Axis(0), k);
+        }
+        let plane = |i: usize| {
+            view.clone().index_axis_move(Axis(0), i).into_dimensionality().expect("a (y, x) plane")
+        };
+        out.push((at, plane(r.a), plane(r.b)));
+    }
+    out
+}
+
+/// One slice's result, as `csea fit --json` writes it.
+#[derive(Debug, Serialize)]
+pub struct Slice {
+    /// The values of the slice axes.
+    pub at: Map<String, Value>,
+    pub grid: GridCrossover,
+    pub fit: FitCrossover,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact: Option<Exact>,
+    /// The full analysis (both fits with coefficients, line summaries, agreement).
+    #[serde(skip)]
+    pub analysis: Analysis,
+}
+
+#[derive(Debug, Serialize)]
+pub struct GridCrossover {
+    /// Share of the slice's (x, y) points where both strokes lifted off and Δ > 0.
+    pub share_a: f64,
+    pub polylines: Vec<Polyline>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct FitCrossover {
+    pub gof_a: Gof,
+    pub gof_b: Gof,
+    /// Share of the slice's (x, y) points where both strokes lifted off and the fitted Δ > 0.
+    pub share_a: f64,
+    pub polylines: Vec<Polyline>,
+}
+
+/// The crossover refined on the simulator (adaptive integrator), one point per grid edge where Δ
+/// changes sign.
+#[derive(Debug, Clone, Serialize)]
+pub struct Exact {
+    /// Converged crossover points, in the axes' units.
+    pub points: Vec<(f64, f64)>,
+    /// Edges where the grid's Δ changes sign, and those of them where the converged Δ does not.
+    pub edges: usize,
+    pub unbracketed: usize,
+    /// Largest |Δ| at a converged point \[m/s\].
+    pub max_abs_delta: f64,
+    /// Mean and largest distance of the grid's crossover (marching squares) and of the fit's from
+    /// the converged point along each edge, in cells of the grid.
+    pub grid_distance: (f64, f64),
+    pub fit_distance: Option<(f64, f64)>,
+}
+
+/// Everything `csea fit` computes for a cube.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    pub results: String,
+    pub x: String,
+    pub y: String,
+    pub y_predictor: String,
+    pub model: String,
+    pub compare: Compare,
+    pub slices: Vec<Slice>,
+}
+
+fn share(points: usize, wins: f64, lifted: usize) -> f64 {
+    // `wins` is a share of the `lifted` points; counted again, over all points.
+    if points == 0 { f64::NAN } else { (wins * lifted as f64).round() / points as f64 }
+}
+
+fn fit_of(f: &Fit) -> Gof {
+    f.gof
+}
+
+/// Runs the analysis of every slice of `cube` (its `v_max` column).
+pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
+    let file = cube.path.display().to_string();
+    let r = resolve(&file, &cube.axes, req)?;
+    let v_max = cube.column("v_max").expect("the cube holds v_max").view();
+    let xs = cube.axes[r.x].numbers();
+    let ys = cube.axes[r.y].numbers();
+    let (log_x, log_y) = (cube.axes[r.x].log, cube.axes[r.y].log);
+    let mut slices = Vec::new();
+    for (at, a, b) in planes(&v_max, &cube.axes, &r) {
+        let plane = Plane { x: &xs, y: &ys, a, b, log_x, log_y };
+        let analysis = analyse(&plane, req.model, req.y_var, r.fig5)?;
+        let points = xs.len() * ys.len();
+        let lifted = ndarray::Zip::from(&a)
+            .and(&b)
+            .fold(0, |n, a, b| n + usize::from(!a.is_nan() && !b.is_nan()));
+        let at_map: Map<String, Value> = r
+            .slices
+            .iter()
+            .zip(&at)
+            .map(|(&k, &i)| {
+                let v = &cube.axes[k].values[i];
+                let json = match v {
+                    ParamValue::Number(x) => Value::from(*x),
+                    other => Value::from(other.to_string()),
+                };
+                (cube.axes[k].name.to_string(), json)
+            })
+            .collect();
+        let exact = if req.exact {
+            Some(exact(cube, &r, &at, &plane, &analysis, req.y_var)?)
+        } else {
+            None
+        };
+        slices.push(Slice {
+            at: at_map,
+            grid: GridCrossover {
+                share_a: share(points, analysis.from_grid.csea_wins_share, lifted),
+                polylines: analysis.from_grid.polylines.clone(),
+            },
+            fit: FitCrossover {
+                gof_a: fit_of(&analysis.fit_cvt),
+                gof_b: fit_of(&analysis.fit_sea),
+                share_a: share(points, analysis.from_fit.csea_wins_share, lifted),
+                polylines: analysis.from_fit.polylines.clone(),
+            },
+            exact,
+            analysis,
+        });
+    }
+    Ok(Report {
+        results: file,
+        x: req.x.clone(),
+        y: req.y.clone(),
+        y_predictor: if req.y_var == YVar::M2 { req.y.clone() } else { format!("log10_{}", req.y) },
+        model: req.model.name(),
+        compare: req.compare.clone(),
+        slices,
+    })
+}
+
+/// The parameters of the design at (x, y) of a slice, with the compare axis at `value`, by the
+/// adaptive integrator.
+fn params_at(cube: &Cube, r: &Resolved, at: &[usize], value: usize, x: f64, y: f64) -> Params {
+    let mut p = *cube.spec.grid().base();
+    let set = |p: &mut Params, axis: usize, v: ParamValue| {
+        p.set(cube.axes[axis].name, v).expect("a value of the axis's own kind");
+    };
+    for (&k, &i) in r.slices.iter().zip(at) {
+        set(&mut p, k, cube.axes[k].values[i]);
+    }
+    set(&mut p, r.compare, cube.axes[r.compare].values[value]);
+    set(&mut p, r.x, ParamValue::Number(x));
+    set(&mut p, r.y, ParamValue::Number(y));
+    p.set(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive)).expect("a choice");
+    p
+}
+
+/// v_max by the adaptive integrator; 0 without lift-off (as the grid's crossover counts it).
+fn v_max_adaptive(p: &Params) -> f64 {
+    p.validate()
+        .ok()
+        .and_then(|d| csea_dynamics::integrate(&d).outcome.lift_off)
+        .map_or(0.0, |l| l.v_max)
+}
+
+/// Δ along one edge, as a function of the moving coordinate.
+struct EdgeDelta<'a> {
+    f: &'a (dyn Fn(f64) -> f64 + Sync),
+}
+
+impl CostFunction for EdgeDelta<'_> {
+    type Param = f64;
+    type Output = f64;
+    fn cost(&self, u: &f64) -> Result<f64, ArgminError> {
+        Ok((self.f)(*u))
+    }
+}
+
+/// The root of `f` on [lo, hi] to 1e-9 relative in the coordinate (Brent), if f changes sign.
+fn root(f: &(dyn Fn(f64) -> f64 + Sync), lo: f64, hi: f64) -> Option<f64> {
+    let (flo, fhi) = (f(lo), f(hi));
+    if flo == 0.0 {
+        return Some(lo);
+    }
+    if fhi == 0.0 {
+        return Some(hi);
+    }
+    if (flo > 0.0) == (fhi > 0.0) {
+        return None;
+    }
+    let tol = 2e-9 * lo.abs().max(hi.abs()).max(1e-300);
+    let res = Executor::new(EdgeDelta { f }, BrentRoot::new(lo, hi, tol))
+        .configure(|s| s.param((lo + hi) / 2.0).max_iters(200))
+        .run()
+        .ok()?;
+    res.state().best_param
+}
+
+/// The crossover of one slice refined on the simulator: each grid edge where Δ changes sign,
+/// solved with Brent's method on the converged Δ along it, in parallel over edges.
+fn exact(
+    cube: &Cube,
+    r: &Resolved,
+    at: &[usize],
+    plane: &Plane,
+    analysis: &Analysis,
+    y_var: YVar,
+) -> Result<Exact, Error> {
+    let or0 = |v: f64| if v.is_nan() { 0.0 } else { v };
+    let delta = |j: usize, i: usize| or0(plane.a[[j, i]]) - or0(plane.b[[j, i]]);
+    let (nx, ny) = (plane.x.len(), plane.y.len());
+    // Edges: (j, i) to (j, i + 1) along x, and (j, i) to (j + 1, i) along y.
+    let mut edges = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            for (dj, di) in [(0, 1), (1, 0)] {
+                let (j1, i1) = (j + dj, i + di);
+                if j1 < ny && i1 < nx && (delta(j, i) > 0.0) != (delta(j1, i1) > 0.0) {
+                    edges.push(((j, i), (j1, i1)));
+                }
+            }
+        }
+    }
+    let fit_delta = |x: f64, y: f64| {
+        analysis.fit_cvt.eval(x, y_var.of(y)) - analysis.fit_sea.eval(x, y_var.of(y))
+    };
+    type Found = Option<((f64, f64), f64, f64, Option<f64>)>;
+    let found: Vec<Found> = edges
+        .par_iter()
+        .map(|&((j, i), (j1, i1))| {
+            let along_x = j1 == j;
+            let (lo, hi) =
+                if along_x { (plane.x[i], plane.x[i1]) } else { (plane.y[j], plane.y[j1]) };
+            let point = |u: f64| if along_x { (u, plane.y[j]) } else { (plane.x[i], u) };
+            let f = |u: f64| {
+                let (x, y) = point(u);
+                v_max_adaptive(&params_at(cube, r, at, r.a, x, y))
+                    - v_max_adaptive(&params_at(cube, r, at, r.b, x, y))
+            };
+            let u = root(&f, lo, hi)?;
+            let cell = |v: f64| (v - lo) / (hi - lo);
+            // The grid's crossover on this edge: Δ interpolated linearly in index space.
+            let (d0, d1) = (delta(j, i), delta(j1, i1));
+            let t_grid = d0 / (d0 - d1);
+            let fit = |v: f64| {
+                let (x, y) = point(v);
+                fit_delta(x, y)
+            };
+            let t_fit = root(&fit, lo, hi).map(|v| (cell(v) - cell(u)).abs());
+            Some((point(u), f(u).abs(), (t_grid - cell(u)).abs(), t_fit))
+        })
+        .collect();
+    let ok: Vec<_> = found.iter().flatten().collect();
+    let stats = |v: Vec<f64>| -> Option<(f64, f64)> {
+        (!v.is_empty()).then(|| {
+            (v.iter().sum::<f64>() / v.len() as f64, v.iter().fold(0.0f64, |a, &b| a.max(b)))
+        })
+    };
+    Ok(Exact {
+        points: ok.iter().map(|f| f.0).collect(),
+        edges: edges.len(),
+        unbracketed: edges.len() - ok.len(),
+        max_abs_delta: ok.iter().map(|f| f.1).fold(0.0, f64::max),
+        grid_distance: stats(ok.iter().map(|f| f.2).collect()).unwrap_or((f64::NAN, f64::NAN)),
+        fit_distance: stats(ok.iter().filter_map(|f| f.3).collect()),
+    })
+}

@@ -1,0 +1,227 @@
+//! A results table as an N-D cube: one `ndarray::ArrayD<f64>` per requested outcome column, one
+//! array axis per sweep axis in the file's axis order, `NaN` where the stroke did not lift off
+//! (and a lift-off mask). Rows are in design-id order and the id is the mixed-radix index over
+//! the axes, last fastest, so the column in row order *is* the array in C order: no index
+//! arithmetic, no copies beyond the decoded column.
+
+use std::path::{Path, PathBuf};
+
+use csea_dynamics::{ParamName, ParamValue};
+use ndarray::{ArrayD, IxDyn};
+use polars::prelude::{DataType, ParquetReader, SerReader};
+
+use crate::error::SweepError;
+use crate::spec::Spec;
+use crate::table::{self, keys};
+
+/// One axis of a cube: its parameter and its points (numbers, or labels of a choice).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CubeAxis {
+    pub name: ParamName,
+    pub values: Vec<ParamValue>,
+    /// The points are spaced evenly in log (all > 0, constant ratio): interpolate geometrically.
+    pub log: bool,
+}
+
+impl CubeAxis {
+    fn new(name: ParamName, values: Vec<ParamValue>) -> CubeAxis {
+        let xs: Vec<f64> = values
+            .iter()
+            .filter_map(|v| if let ParamValue::Number(x) = v { Some(*x) } else { None })
+            .collect();
+        let ratio = |w: &[f64]| w[1] / w[0];
+        let log = xs.len() >= 3
+            && xs.iter().all(|&x| x > 0.0)
+            && xs.windows(2).all(|w| (ratio(w) / ratio(&xs[..2]) - 1.0).abs() < 1e-9);
+        CubeAxis { name, values, log }
+    }
+
+    /// Whether the axis holds numbers (not `transmission`, `integrator`, …).
+    pub fn is_numeric(&self) -> bool {
+        self.name.is_numeric()
+    }
+
+    /// The points as numbers (NaN for a label).
+    pub fn numbers(&self) -> Vec<f64> {
+        let number = |v: &ParamValue| if let ParamValue::Number(x) = v { *x } else { f64::NAN };
+        self.values.iter().map(number).collect()
+    }
+
+    /// The points as text (`cvt`, or the number as written).
+    pub fn labels(&self) -> Vec<String> {
+        self.values.iter().map(ParamValue::to_string).collect()
+    }
+
+    /// The index of the point whose text is `label` (or whose number equals it).
+    pub fn position(&self, label: &str) -> Option<usize> {
+        let number = label.trim().parse::<f64>().ok();
+        self.values.iter().position(|v| match (v, number) {
+            (ParamValue::Number(x), Some(y)) => *x == y,
+            (v, _) => v.to_string() == label.trim(),
+        })
+    }
+}
+
+/// A results file (or shard directory) opened as a cube.
+#[derive(Debug, Clone)]
+pub struct Cube {
+    /// The file or directory, as given.
+    pub path: PathBuf,
+    /// The sweep the results hold (from their metadata).
+    pub spec: Spec,
+    pub axes: Vec<CubeAxis>,
+    /// The requested columns, each with one array axis per sweep axis.
+    pub columns: Vec<(String, ArrayD<f64>)>,
+    /// Whether each design's stroke lifted off.
+    pub lifted: ArrayD<bool>,
+}
+
+impl Cube {
+    /// Opens `path` (a results file, or a directory of the shard files of one sweep) and decodes
+    /// only the requested numeric `columns` (and `v_max`, for the lift-off mask).
+    pub fn open(path: &Path, columns: &[&str]) -> Result<Cube, SweepError> {
+        let not = |reason: String| SweepError::NotResults { path: path.to_path_buf(), reason };
+        let (files, spec) = if path.is_dir() {
+            let (files, spec) = crate::merge::shards(path, None)?;
+            (files.into_iter().map(|f| f.path).collect::<Vec<_>>(), spec)
+        } else {
+            let (meta, rows) = table::read_metadata(path)?;
+            if meta.contains_key(keys::SHARD) {
+                return Err(not("a shard file; open its directory (all shards) instead".into()));
+            }
+            let text = meta.get(keys::SPEC).ok_or_else(|| not("no csea.spec metadata".into()))?;
+            let spec = Spec::parse(&path.display().to_string(), text)
+                .map_err(|e| not(format!("its stored sweep file: {e}")))?;
+            if rows != spec.grid().len() {
+                return Err(not(format!(
+                    "{rows} rows where the sweep has {} designs",
+                    spec.grid().len()
+                )));
+            }
+            (vec![path.to_path_buf()], spec)
+        };
+        let numeric = numeric_columns(&files[0])?;
+        let mut wanted: Vec<&str> = columns.to_vec();
+        if !wanted.contains(&"v_max") {
+            wanted.push("v_max");
+        }
+        for c in &wanted {
+            if !numeric.iter().any(|n| n == c) {
+                return Err(SweepError::UnknownColumn {
+                    path: path.to_path_buf(),
+                    column: c.to_string(),
+                    columns: numeric.clone(),
+                });
+            }
+        }
+        let n = spec.grid().len() as usize;
+        let mut data: Vec<Vec<f64>> = wanted.iter().map(|_| Vec::with_capacity(n)).collect();
+        for f in &files {
+            let df = table::read_projection(f, &wanted)?;
+            for (c, out) in wanted.iter().zip(&mut data) {
+                let col = df
+                    .column(c)
+                    .and_then(|s| s.cast(&DataType::Float64))
+                    .map_err(SweepError::parquet("decoding", f))?;
+                let ca = col.f64().map_err(SweepError::parquet("decoding", f))?;
+                out.extend(ca.iter().map(|x| x.unwrap_or(f64::NAN)));
+            }
+        }
+        let axes = axes_of(&spec);
+        let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
+        let array = |v: Vec<f64>| {
+            ArrayD::from_shape_vec(IxDyn(&shape), v).map_err(|e| not(format!("shape: {e}")))
+        };
+        let v_max = data.last().expect("v_max is read").iter().map(|x| !x.is_nan()).collect();
+        let lifted =
+            ArrayD::from_shape_vec(IxDyn(&shape), v_max).map_err(|e| not(format!("shape: {e}")))?;
+        let mut out = Vec::new();
+        for (c, v) in wanted.iter().zip(data).take(columns.len()) {
+            out.push((c.to_string(), array(v)?));
+        }
+        Ok(Cube { path: path.to_path_buf(), spec, axes, columns: out, lifted })
+    }
+
+    /// The cube of outcomes computed in memory (e.g. by `run::compute_all`): columns `v_max`
+    /// and any of the other outcome columns named in `columns`.
+    pub fn from_outcomes(
+        spec: &Spec,
+        outcomes: &[csea_dynamics::Integrated],
+        columns: &[&str],
+    ) -> Result<Cube, SweepError> {
+        let axes = axes_of(spec);
+        let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
+        let path = PathBuf::from(&spec.file);
+        let not = |reason: String| SweepError::NotResults { path: path.clone(), reason };
+        let value = |o: &csea_dynamics::Integrated, c: &str| -> Result<f64, SweepError> {
+            let l = o.outcome.lift_off;
+            Ok(match c {
+                "v_max" => l.map(|l| l.v_max),
+                "t_liftoff" => l.map(|l| l.t_liftoff),
+                "height" => l.map(|l| l.height),
+                "peak_output_force" => l.map(|l| l.peak_output_force),
+                "peak_actuator_velocity" => l.map(|l| l.peak_actuator_velocity),
+                "steps" => Some(o.outcome.steps as f64),
+                "rhs_evals" => Some(o.rhs_evals as f64),
+                other => {
+                    return Err(SweepError::UnknownColumn {
+                        path: path.clone(),
+                        column: other.to_string(),
+                        columns: vec![],
+                    });
+                }
+            }
+            .unwrap_or(f64::NAN))
+        };
+        let mut out = Vec::new();
+        for &c in columns {
+            let v = outcomes.iter().map(|o| value(o, c)).collect::<Result<Vec<f64>, _>>()?;
+            let a = ArrayD::from_shape_vec(IxDyn(&shape), v).map_err(|e| not(e.to_string()))?;
+            out.push((c.to_string(), a));
+        }
+        let lifted: Vec<bool> = outcomes.iter().map(|o| o.outcome.lift_off.is_some()).collect();
+        let lifted =
+            ArrayD::from_shape_vec(IxDyn(&shape), lifted).map_err(|e| not(e.to_string()))?;
+        Ok(Cube { path, spec: spec.clone(), axes, columns: out, lifted })
+    }
+
+    /// The index of the axis of parameter `name`.
+    pub fn axis(&self, name: &str) -> Option<usize> {
+        self.axes.iter().position(|a| a.name.as_str() == name)
+    }
+
+    /// A requested column's array.
+    pub fn column(&self, name: &str) -> Option<&ArrayD<f64>> {
+        self.columns.iter().find(|(c, _)| c == name).map(|(_, a)| a)
+    }
+}
+
+/// The axes of a sweep, as a cube has them.
+pub fn axes_of(spec: &Spec) -> Vec<CubeAxis> {
+    spec.grid().axes().iter().map(|a| CubeAxis::new(a.name, a.values.clone())).collect()
+}
+
+/// The sweep a results file or shard directory holds, from its metadata alone (no rows decoded).
+pub fn spec_of(path: &Path) -> Result<Spec, SweepError> {
+    if path.is_dir() {
+        return Ok(crate::merge::shards(path, None)?.1);
+    }
+    let not = |reason: String| SweepError::NotResults { path: path.to_path_buf(), reason };
+    let (meta, _) = table::read_metadata(path)?;
+    let text = meta.get(keys::SPEC).ok_or_else(|| not("no csea.spec metadata".into()))?;
+    Spec::parse(&path.display().to_string(), text)
+        .map_err(|e| not(format!("its stored sweep file: {e}")))
+}
+
+/// The names of the numeric columns of a parquet file (from its schema alone).
+fn numeric_columns(path: &Path) -> Result<Vec<String>, SweepError> {
+    let file = std::fs::File::open(path).map_err(SweepError::io("opening", path))?;
+    let schema = ParquetReader::new(file)
+        .schema()
+        .map_err(SweepError::parquet("reading the schema of", path))?;
+    Ok(schema
+        .iter()
+        .filter(|(_, f)| DataType::from_arrow_field(f).is_primitive_numeric())
+        .map(|(n, _)| n.to_string())
+        .collect())
+}
