@@ -218,8 +218,11 @@ pub struct FitCrossover {
 /// changes sign.
 #[derive(Debug, Clone, Serialize)]
 pub struct Exact {
-    /// Converged crossover points, in the axes' units.
+    /// Converged crossover points, in the axes' units: |Δ| ≤ 1e-6 m/s there.
     pub points: Vec<(f64, f64)>,
+    /// Where Δ changes sign by a jump instead (one of the strokes stops lifting off there, so Δ
+    /// jumps by its v_max): located to the same precision, not a crossing of two v_max curves.
+    pub jumps: Vec<(f64, f64)>,
     /// Edges where the grid's Δ changes sign, and those of them where the converged Δ does not.
     pub edges: usize,
     pub unbracketed: usize,
@@ -425,7 +428,9 @@ fn exact(
             Some((point(u), f(u).abs(), (t_grid - cell(u)).abs(), t_fit))
         })
         .collect();
-    let ok: Vec<_> = found.iter().flatten().collect();
+    let all: Vec<_> = found.iter().flatten().collect();
+    let ok: Vec<_> = all.iter().filter(|f| f.1 <= 1e-6).copied().collect();
+    let jumps = all.iter().filter(|f| f.1 > 1e-6).map(|f| f.0).collect();
     let stats = |v: Vec<f64>| -> Option<(f64, f64)> {
         (!v.is_empty()).then(|| {
             (v.iter().sum::<f64>() / v.len() as f64, v.iter().fold(0.0f64, |a, &b| a.max(b)))
@@ -433,8 +438,9 @@ fn exact(
     };
     Ok(Exact {
         points: ok.iter().map(|f| f.0).collect(),
+        jumps,
         edges: edges.len(),
-        unbracketed: edges.len() - ok.len(),
+        unbracketed: edges.len() - all.len(),
         max_abs_delta: ok.iter().map(|f| f.1).fold(0.0, f64::max),
         grid_distance: stats(ok.iter().map(|f| f.2).collect()).unwrap_or((f64::NAN, f64::NAN)),
         fit_distance: stats(ok.iter().filter_map(|f| f.3).collect()),
