@@ -192,3 +192,66 @@ fn bad_requests_exit_2_naming_what_there_is() {
     assert_eq!(slices.len(), 2);
     assert_eq!(slices[1]["at"]["transmission"], "sea");
 }
+
+/// (width, height, distinct colours, share of non-white pixels) of a PNG.
+fn png_stats(path: &Path) -> (u32, u32, usize, f64) {
+    let mut reader = png::Decoder::new(std::fs::File::open(path).unwrap()).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let px: Vec<&[u8]> = buf[..info.buffer_size()].chunks(info.color_type.samples()).collect();
+    let colours: std::collections::HashSet<&[u8]> = px.iter().copied().collect();
+    let ink = px.iter().filter(|p| p.iter().take(3).any(|&c| c < 250)).count();
+    (info.width, info.height, colours.len(), ink as f64 / px.len() as f64)
+}
+
+#[test]
+fn map_draws_any_outcome_and_the_crossover_family() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = sweep(dir.path());
+    for (z, compare) in [("v_max", true), ("t_liftoff", false), ("peak_output_force", false)] {
+        let out = dir.path().join(z);
+        let mut cmd = csea();
+        cmd.arg("map").arg(&results).args(["--z", z, "--out"]).arg(&out);
+        if compare {
+            cmd.args(["--compare", "transmission=cvt,sea"]);
+        }
+        let o = cmd.output().unwrap();
+        assert!(o.status.success(), "{z}: {}", String::from_utf8_lossy(&o.stderr));
+        let mut figures = vec!["map.png"];
+        if compare {
+            figures.push("family.png");
+        }
+        for f in figures {
+            let (w, h, colours, ink) = png_stats(&out.join(f));
+            assert!(w >= 1000 && h >= 800, "{z} {f}: {w}×{h}");
+            assert!(
+                colours > 20 && ink > 0.05,
+                "{z} {f}: {colours} colours, {:.0}% ink",
+                100.0 * ink
+            );
+            let svg = std::fs::read_to_string(out.join(f).with_extension("svg")).unwrap();
+            assert!(svg.starts_with("<svg") && svg.contains("<text"), "{z} {f}");
+        }
+        assert_eq!(out.join("family.png").exists(), compare);
+    }
+    for (args, words) in [
+        (&["--z", "speed"][..], &["no numeric column `speed`", "v_max, t_liftoff"][..]),
+        (&["--x", "gravity"][..], &["no axis `gravity`", "spring_k, transmission, m2, km"][..]),
+        (&["--by", "m2"][..], &["--by m2"][..]),
+    ] {
+        let o = csea()
+            .arg("map")
+            .arg(&results)
+            .args(args)
+            .arg("--out")
+            .arg(dir.path().join("bad"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let msg = String::from_utf8_lossy(&o.stderr);
+        for w in words {
+            assert!(msg.contains(w), "{args:?}: `{w}` not in {msg}");
+        }
+        assert!(!dir.path().join("bad").exists(), "nothing written");
+    }
+}

@@ -11,7 +11,7 @@ pub(crate) type R = Result<(), Box<dyn std::error::Error>>;
 
 const CVT: RGBColor = RGBColor(31, 119, 180);
 const SEA: RGBColor = RGBColor(214, 39, 40);
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 /// One stroke of each transmission, for Figs. 3 and 4.
 pub struct TracePair {
@@ -193,7 +193,7 @@ where
 }
 
 /// Linear interpolation between colour stops, t in [0, 1].
-fn ramp(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {
+pub(crate) fn ramp(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
     let k = stops.windows(2).position(|w| t <= w[1].0).unwrap_or(stops.len() - 2);
     let (a, b) = (stops[k], stops[k + 1]);
@@ -203,7 +203,7 @@ fn ramp(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {
 }
 
 /// A viridis-like sequential map.
-fn sequential(t: f64) -> RGBColor {
+pub(crate) fn sequential(t: f64) -> RGBColor {
     ramp(
         &[
             (0.0, (68, 1, 84)),
@@ -217,7 +217,7 @@ fn sequential(t: f64) -> RGBColor {
 }
 
 /// Blue below zero, white at zero, red above (symmetric about 0).
-fn diverging(t: f64) -> RGBColor {
+pub(crate) fn diverging(t: f64) -> RGBColor {
     ramp(&[(0.0, (33, 102, 172)), (0.5, (247, 247, 247)), (1.0, (178, 24, 43))], t)
 }
 
@@ -349,7 +349,7 @@ where
 }
 
 /// A colour bar: a small chart of coloured bands from `lo` to `hi`, titled `label`.
-fn colour_bar<DB: DrawingBackend>(
+pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     (lo, hi): (f64, f64),
     label: &str,

@@ -6,8 +6,10 @@
 //! (computed elsewhere) and returns a [`Figure`]. No path is opened here.
 
 mod draw;
+mod map;
 
 pub use draw::{ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, TracePair};
+pub use map::{Family, MapAxis, MapPanel, Maps};
 
 /// Why a figure could not be drawn or encoded.
 #[derive(Debug, thiserror::Error)]
@@ -128,4 +130,19 @@ pub fn optimum_maps(maps: &OptimumMaps) -> Result<Figure, FigureError> {
 /// The Pareto front of v_max against peak output force for one design.
 pub fn pareto(front: &ParetoFront) -> Result<Figure, FigureError> {
     both!("pareto", SIZE, |root| draw::pareto(root, front))
+}
+
+/// Maps of one outcome (or Δ) over two axes, one panel per slice, a shared colour scale. The
+/// figure grows with the number of panels.
+pub fn maps(m: &Maps) -> Result<Figure, FigureError> {
+    let n = m.panels.len().max(1);
+    let cols = (n as f64).sqrt().ceil() as u32;
+    let rows = (n as u32).div_ceil(cols);
+    let size = (160 + 620 * cols, 80 + 520 * rows);
+    both!("map", size, |root| map::maps(root, m))
+}
+
+/// The crossover lines of every slice on one plane, coloured by the slice axis's value.
+pub fn family(f: &Family) -> Result<Figure, FigureError> {
+    both!("family", SIZE, |root| map::family(root, f))
 }

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod best_cvt;
 pub mod error;
 pub mod fig5;
+pub mod map;
 pub mod optimum;
 pub mod paper;
 pub mod table;

@@ -139,6 +139,34 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Filled contour maps of any outcome (or, with --compare, of Δ between two values of an axis)
+    /// over any two axes, one panel per slice of the other axes; with --compare also the crossover
+    /// family (every slice's crossover on one plane, coloured by --by).
+    Map {
+        /// A results file, or a directory of the shard files of one sweep.
+        results: PathBuf,
+        /// The x axis.
+        #[arg(long, default_value = "km")]
+        x: String,
+        /// The y axis.
+        #[arg(long, default_value = "m2")]
+        y: String,
+        /// The outcome column drawn (v_max, t_liftoff, height, peak_output_force, …).
+        #[arg(long, default_value = "v_max")]
+        z: String,
+        /// Draw Δ = z(A) − z(B) between two values of an axis, with the crossover.
+        #[arg(long, value_name = "AXIS=A,B")]
+        compare: Option<Compare>,
+        /// The slice axis whose value colours the crossover family.
+        #[arg(long)]
+        by: Option<String>,
+        /// The directory the figures go into.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite existing figures.
+        #[arg(long)]
+        force: bool,
+    },
     /// Reproduce the paper: every table and figure beside this engine's, and REPORT.md.
     Reproduce {
         /// Output directory (its files are replaced).

@@ -3,6 +3,7 @@
 
 mod bench;
 mod fit;
+mod map;
 mod optimize;
 mod reproduce;
 mod single;
@@ -12,6 +13,7 @@ mod sweep;
 use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
 use csea_fit::crossover::YVar;
 use csea_study::analysis::Request;
+use csea_study::map::MapRequest;
 
 use crate::args::{Cli, Command, DesignArgs, TransmissionArg};
 use crate::output::Result;
@@ -37,6 +39,9 @@ pub fn run(cli: Cli) -> Result<()> {
             let y = y.strip_prefix("log10_").unwrap_or(&y).to_string();
             let req = Request { x, y, y_var, compare, model, exact };
             fit::fit(&results, &req, json, out.as_deref(), force)
+        }
+        Command::Map { results, x, y, z, compare, by, out, force } => {
+            map::map(&results, &MapRequest { x, y, z, compare, by }, &out, force)
         }
         Command::Reproduce { out, spec, optimize_spec } => {
             reproduce::reproduce(&out, &spec, &optimize_spec)

@@ -1,0 +1,242 @@
+//! `csea map`: any outcome column (or, comparing two values of an axis, its Δ) over any two axes,
+//! one panel per slice of the other axes, the crossover over Δ, and the crossover family.
+
+use csea_figures::{Family, MapAxis, MapPanel, Maps};
+use csea_fit::{GridField, isolines};
+use csea_sweep::{Cube, CubeAxis};
+use ndarray::{ArrayView2, ArrayViewD, Axis, Dimension};
+
+use crate::analysis::Compare;
+use crate::{Artefact, Error};
+
+/// Most panels drawn in one figure; more slices get one file each.
+pub const MAX_PANELS: usize = 12;
+
+/// What `csea map` is asked for.
+#[derive(Debug, Clone)]
+pub struct MapRequest {
+    pub x: String,
+    pub y: String,
+    /// The outcome column.
+    pub z: String,
+    pub compare: Option<Compare>,
+    /// The slice axis that colours the crossover family (default: the only slice axis).
+    pub by: Option<String>,
+}
+
+/// The array axes of x, y, the compare axis (and A, B) and the slices, checked before any work.
+struct Layout {
+    x: usize,
+    y: usize,
+    compare: Option<(usize, usize, usize)>,
+    slices: Vec<usize>,
+    by: Option<usize>,
+}
+
+fn layout(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<Layout, Error> {
+    let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+    let find = |flag: &str, name: &str| {
+        names.iter().position(|n| *n == name).ok_or_else(|| {
+            Error::input(
+                format!("{flag} {name}"),
+                format!("{file} has no axis `{name}`; its axes are: {}", names.join(", ")),
+            )
+        })
+    };
+    let (x, y) = (find("--x", &req.x)?, find("--y", &req.y)?);
+    if x == y {
+        return Err(Error::input(
+            format!("--x {} --y {}", req.x, req.y),
+            "give two different axes",
+        ));
+    }
+    for (flag, i) in [("--x", x), ("--y", y)] {
+        if !axes[i].is_numeric() || axes[i].values.len() < 2 {
+            return Err(Error::input(
+                format!("{flag} {}", axes[i].name),
+                "x and y must be numeric axes with at least 2 points",
+            ));
+        }
+    }
+    let compare = match &req.compare {
+        None => None,
+        Some(c) => {
+            let k = find("--compare", &c.axis)?;
+            if k == x || k == y {
+                return Err(Error::input(
+                    format!("--compare {}", c.axis),
+                    "compare along an axis that is neither x nor y",
+                ));
+            }
+            let at = |v: &str| {
+                axes[k].position(v).ok_or_else(|| {
+                    Error::input(
+                        format!("--compare {}={v}", c.axis),
+                        format!(
+                            "`{v}` is not on the axis; its values are: {}",
+                            axes[k].labels().join(", ")
+                        ),
+                    )
+                })
+            };
+            Some((k, at(&c.a)?, at(&c.b)?))
+        }
+    };
+    let slices: Vec<usize> =
+        (0..axes.len()).filter(|&i| i != x && i != y && Some(i) != compare.map(|c| c.0)).collect();
+    let by = match &req.by {
+        Some(b) => {
+            let k = find("--by", b)?;
+            if !slices.contains(&k) || !axes[k].is_numeric() {
+                return Err(Error::input(
+                    format!("--by {b}"),
+                    "give a numeric axis that is neither x, y nor compared",
+                ));
+            }
+            Some(k)
+        }
+        None => (slices.len() == 1 && axes[slices[0]].is_numeric()).then(|| slices[0]),
+    };
+    Ok(Layout { x, y, compare, slices, by })
+}
+
+/// Checks a request against a file's axes (no rows decoded).
+pub fn check(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<(), Error> {
+    layout(file, axes, req).map(|_| ())
+}
+
+/// Every (y, x) plane of `values` at each slice, with the slice's indices.
+fn slices<'a>(
+    values: &'a ArrayViewD<'a, f64>,
+    l: &Layout,
+    axes: &[CubeAxis],
+) -> Vec<(Vec<usize>, Vec<ArrayView2<'a, f64>>)> {
+    let mut order = l.slices.clone();
+    order.extend(l.compare.map(|c| c.0));
+    order.extend([l.y, l.x]);
+    let cube = values.clone().permuted_axes(order);
+    let shape: Vec<usize> = l.slices.iter().map(|&i| axes[i].values.len()).collect();
+    let mut out = Vec::new();
+    for at in ndarray::indices(shape.as_slice()) {
+        let at: Vec<usize> = at.slice().to_vec();
+        let mut v = cube.clone();
+        for &k in &at {
+            v = v.index_axis_move(Axis(0), k);
+        }
+        let planes = match l.compare {
+            Some((_, a, b)) => [a, b]
+                .iter()
+                .map(|&i| {
+                    v.clone().index_axis_move(Axis(0), i).into_dimensionality().expect("(y, x)")
+                })
+                .collect(),
+            None => vec![v.into_dimensionality().expect("(y, x)")],
+        };
+        out.push((at, planes));
+    }
+    out
+}
+
+fn axis_label(a: &CubeAxis) -> String {
+    let unit = a.name.unit();
+    if unit.is_empty() || unit == "–" {
+        a.name.to_string()
+    } else {
+        format!("{} [{unit}]", a.name)
+    }
+}
+
+/// The figures of a request: `map.{png,svg}` (or `map-NNN.{png,svg}` per slice beyond
+/// [`MAX_PANELS`]) and, comparing with slices, `family.{png,svg}`.
+pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
+    let axes = &cube.axes;
+    let l = layout(&cube.path.display().to_string(), axes, req)?;
+    let z = cube.column(&req.z).expect("the cube holds the column").view();
+    let (xs, ys) = (axes[l.x].numbers(), axes[l.y].numbers());
+    let (log_x, log_y) = (axes[l.x].log, axes[l.y].log);
+    let z_unit = match req.z.as_str() {
+        "v_max" | "peak_actuator_velocity" => " [m/s]",
+        "t_liftoff" => " [s]",
+        "height" => " [m]",
+        "peak_output_force" => " [N]",
+        _ => "",
+    };
+    let mut panels = Vec::new();
+    let mut family = Vec::new();
+    for (at, planes) in slices(&z, &l, axes) {
+        let title: Vec<String> = l
+            .slices
+            .iter()
+            .zip(&at)
+            .map(|(&k, &i)| format!("{} = {}", axes[k].name, axes[k].values[i]))
+            .collect();
+        let title = if title.is_empty() { "all designs".to_string() } else { title.join(", ") };
+        let (values, lines) = match planes.as_slice() {
+            [a, b] => {
+                let delta = ndarray::Zip::from(a).and(b).map_collect(|&a, &b| a - b);
+                let or0 = ndarray::Zip::from(a).and(b).map_collect(|&a, &b| {
+                    (if a.is_nan() { 0.0 } else { a }) - (if b.is_nan() { 0.0 } else { b })
+                });
+                let field = GridField { xs: &xs, ys: &ys, values: or0.view(), log_x, log_y };
+                (delta, isolines(&field, 0.0))
+            }
+            [v] => (v.to_owned(), Vec::new()),
+            _ => unreachable!("one or two planes"),
+        };
+        if let Some(k) = l.by {
+            let i = l.slices.iter().position(|&s| s == k).expect("a slice axis");
+            family.push((axes[k].numbers()[at[i]], lines.clone()));
+        }
+        panels.push(MapPanel { title, values, lines });
+    }
+    fn map_axis<'v>(a: &CubeAxis, v: &'v [f64]) -> MapAxis<'v> {
+        MapAxis { label: axis_label(a), values: v, log: a.log }
+    }
+    let what = match &req.compare {
+        Some(c) => {
+            format!("Δ {} = {}({}={}) − {}({}={})", req.z, req.z, c.axis, c.a, req.z, c.axis, c.b)
+        }
+        None => req.z.clone(),
+    };
+    let title = format!("{what} over {} × {} ({})", req.x, req.y, cube.path.display());
+    let figure = |panels: Vec<MapPanel>, title: String| {
+        csea_figures::maps(&Maps {
+            title,
+            x: map_axis(&axes[l.x], &xs),
+            y: map_axis(&axes[l.y], &ys),
+            z_label: format!("{what}{z_unit}"),
+            signed: req.compare.is_some(),
+            panels,
+        })
+    };
+    let mut files = Vec::new();
+    if panels.len() <= MAX_PANELS {
+        files.extend(Artefact::figure("map", figure(panels, title)?));
+    } else {
+        for (k, p) in panels.into_iter().enumerate() {
+            let t = format!("{title}: {}", p.title);
+            files.extend(Artefact::figure(&format!("map-{k:03}"), figure(vec![p], t)?));
+        }
+    }
+    if let (Some(k), Some(c)) = (l.by, &req.compare)
+        && family.len() >= 2
+    {
+        let f = csea_figures::family(&Family {
+            title: format!(
+                "Where {}={} and {}={} cross, by {} ({})",
+                c.axis,
+                c.a,
+                c.axis,
+                c.b,
+                axes[k].name,
+                cube.path.display()
+            ),
+            x: map_axis(&axes[l.x], &xs),
+            y: map_axis(&axes[l.y], &ys),
+            by_label: axis_label(&axes[k]),
+            slices: family,
+        })?;
+        files.extend(Artefact::figure("family", f));
+    }
+    Ok(files)
+}
