@@ -33,6 +33,10 @@ const FILES: &[&str] = &[
     "pareto_sim2.csv",
     "pareto_sim2.png",
     "pareto_sim2.svg",
+    "crossover_spring_map.png",
+    "crossover_spring_family.png",
+    "crossover_body_mass_map.png",
+    "crossover_body_mass_family.svg",
 ];
 
 /// Decodes a PNG and returns (width, height, distinct colours, share of non-white pixels).
@@ -63,6 +67,12 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5.toml");
     let optimize_spec =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5_optimize.toml");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps");
+    let families = format!(
+        "{},{}",
+        root.join("crossover_spring.toml").display(),
+        root.join("crossover_body_mass.toml").display()
+    );
     let o = Command::cargo_bin("csea")
         .unwrap()
         .arg("reproduce")
@@ -72,11 +82,13 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         .arg(&spec)
         .arg("--optimize-spec")
         .arg(&optimize_spec)
+        .arg("--families")
+        .arg(&families)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stages = String::from_utf8_lossy(&o.stderr);
-    assert!(stages.contains("[9/9"), "progress per stage: {stages}");
+    assert!(stages.contains("[10/10"), "progress per stage: {stages}");
 
     for f in FILES {
         assert!(out.join(f).is_file(), "{f} missing");
@@ -89,6 +101,8 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         "fig5_euler_error.png",
         "optimum_maps.png",
         "pareto_sim2.png",
+        "crossover_spring_family.png",
+        "crossover_body_mass_family.png",
     ] {
         let (w, h, colours, ink) = png_stats(&out.join(f));
         assert!(w >= 1000 && h >= 600, "{f}: {w}×{h}");

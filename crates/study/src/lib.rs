@@ -8,6 +8,7 @@ pub mod analysis;
 pub mod bench;
 pub mod best_cvt;
 pub mod error;
+pub mod families;
 pub mod fig5;
 pub mod map;
 pub mod optimum;

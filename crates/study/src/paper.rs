@@ -12,13 +12,14 @@ use csea_fit::crossover::YVar;
 use csea_sweep::table::{self, ColumnData, Engine};
 use csea_sweep::{Progress, Spec};
 
+use crate::analysis::{Exact, Request};
 use crate::error::Error;
 use crate::fig5::{Fig5Plane, FitInput, FitReport, fit_report};
 use crate::table::{comparison_table, convergence_table};
 use crate::{Artefact, optimum};
 
 /// Number of stages of [`reproduce`].
-pub const STAGES: usize = 9;
+pub const STAGES: usize = 10;
 
 /// What [`reproduce`] runs on.
 pub struct Inputs<'a> {
@@ -30,6 +31,8 @@ pub struct Inputs<'a> {
     /// The grid of motors of the best-CVT section (axes m2 and km), and its file's name.
     pub optimize_spec: Spec,
     pub optimize_label: String,
+    /// The crossover families (Fig. 5's grid along one more axis), with their files' names.
+    pub families: Vec<(Spec, String)>,
     /// The engine that runs (provenance of every table).
     pub engine: Engine,
     /// Told when each stage starts (`what`, 1-based number).
@@ -172,6 +175,9 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     )?;
     files.push(Artefact::new("fit.json", serde_json::to_string_pretty(&fit)?));
     let fig5 = csea_figures::fig5(&Fig5Maps { grid: &plane, analysis: &fit.primary })?;
+    let exact_req = Request { exact: true, ..Request::fig5(PolyModel::parse("poly23")?, YVar::M2) };
+    let exact =
+        crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
     files.extend(Artefact::figure("fig5", fig5));
 
     stage(7, "Convergence: Euler against the adaptive integrator");
@@ -187,8 +193,13 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     let (best, best_files) = crate::best_cvt::section(inp, &opt_grid)?;
     files.extend(best_files);
 
-    stage(9, "REPORT.md");
-    let report = render(inp, &rows, &fit, &conv, &best, &files);
+    stage(9, "Beyond the paper: how the crossover moves");
+    let (moves, moves_files) = crate::families::section(&inp.families)?;
+    files.extend(moves_files);
+
+    stage(10, "REPORT.md");
+    let best = best + &moves;
+    let report = render(inp, &rows, &fit, &exact, &conv, &best, &files);
     Ok(Study { report, artefacts: files })
 }
 
@@ -197,6 +208,7 @@ fn render(
     inp: &Inputs,
     rows: &[Comparison],
     fit: &FitReport,
+    exact: &Exact,
     conv: &str,
     best: &str,
     files: &[Artefact],
@@ -224,6 +236,7 @@ fn render(
         inp.spec.sha256
     ));
     r.push_str(&crate::fig5::markdown(fit));
+    r.push_str(&exact_paragraph(exact));
     r.push_str("\n![Fig. 5](fig5.png)\n\n");
     r.push_str(conv);
     r.push_str(best);
@@ -232,6 +245,32 @@ fn render(
         r.push_str(&format!("- `{}`\n", f.path));
     }
     r
+}
+
+/// The exact crossover of Fig. 5 beside the grid's and the fit's.
+fn exact_paragraph(e: &Exact) -> String {
+    let line = |l: Option<csea_fit::Line>, d: usize| {
+        l.map_or("-".into(), |l| format!("{:+.d$} {:+.d$}·km", l.intercept, l.slope, d = d))
+    };
+    let pts = vec![e.points.clone()];
+    let cells =
+        |d: Option<(f64, f64)>| d.map_or("-".into(), |(m, x)| format!("{m:.3} (largest {x:.3})"));
+    format!(
+        "\nThe exact crossover (`csea fit --exact`): on each of the {} grid edges where Δ changes \
+         sign, Brent's method on Δ by the adaptive integrator: {} crossing points (largest |Δ| \
+         there {:.1e} m/s), {} jumps where a stroke stops lifting off, {} edges where the converged \
+         Δ does not change sign. Its straight lines: log10 m2 = {}, m2 [kg] = {}. Mean distance \
+         along the edge, in cells, of the grid's crossover from it: {}; of the fit's: {}.\n",
+        e.edges,
+        e.points.len(),
+        e.max_abs_delta,
+        e.jumps.len(),
+        e.unbracketed,
+        line(csea_fit::Line::fit(&pts, f64::log10), 3),
+        line(csea_fit::Line::fit(&pts, |y| y), 4),
+        cells(Some(e.grid_distance)),
+        cells(e.fit_distance),
+    )
 }
 
 /// Euler at several dt against the adaptive integrator for the paper's four strokes, and the

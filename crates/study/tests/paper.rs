@@ -33,6 +33,14 @@ const FILES: &[&str] = &[
     "optimum_equal_stroke.parquet",
     "optimum_maps.png",
     "optimum_maps.svg",
+    "crossover_spring_map.png",
+    "crossover_spring_map.svg",
+    "crossover_spring_family.png",
+    "crossover_spring_family.svg",
+    "crossover_body_mass_map.png",
+    "crossover_body_mass_map.svg",
+    "crossover_body_mass_family.png",
+    "crossover_body_mass_family.svg",
 ];
 
 #[test]
@@ -49,6 +57,13 @@ fn the_paper_study_returns_every_file_and_its_report() {
         spec_label: "sweeps/fig5.toml".into(),
         optimize_spec,
         optimize_label: "sweeps/fig5_optimize.toml".into(),
+        families: ["crossover_spring", "crossover_body_mass"]
+            .iter()
+            .map(|n| {
+                let spec = Spec::read(format!("{root}{n}.toml").as_ref()).unwrap();
+                (spec, format!("sweeps/{n}.toml"))
+            })
+            .collect(),
         engine: engine.clone(),
         stage: &record,
         progress: &NoProgress,

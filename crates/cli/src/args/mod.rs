@@ -178,6 +178,13 @@ pub enum Command {
         /// The grid of motors for the best-CVT section (m2 and km axes).
         #[arg(long, default_value = "sweeps/fig5_optimize.toml")]
         optimize_spec: PathBuf,
+        /// The crossover families ("How the crossover moves"): Fig. 5's grid along one more axis.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "sweeps/crossover_spring.toml,sweeps/crossover_body_mass.toml"
+        )]
+        families: Vec<PathBuf>,
     },
     /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
     Bench {

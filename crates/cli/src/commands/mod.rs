@@ -43,8 +43,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Map { results, x, y, z, compare, by, out, force } => {
             map::map(&results, &MapRequest { x, y, z, compare, by }, &out, force)
         }
-        Command::Reproduce { out, spec, optimize_spec } => {
-            reproduce::reproduce(&out, &spec, &optimize_spec)
+        Command::Reproduce { out, spec, optimize_spec, families } => {
+            reproduce::reproduce(&out, &spec, &optimize_spec, &families)
         }
         Command::Bench { designs, repeat, accuracy, euler_stride } => match accuracy {
             Some(target) => bench::equal_accuracy(target, euler_stride),

@@ -18,7 +18,12 @@ fn read(path: &Path, flag: &str, default: &str) -> Result<Spec> {
     })
 }
 
-pub fn reproduce(out: &Path, spec_path: &Path, optimize_path: &Path) -> Result<()> {
+pub fn reproduce(
+    out: &Path,
+    spec_path: &Path,
+    optimize_path: &Path,
+    families: &[std::path::PathBuf],
+) -> Result<()> {
     let start = Instant::now();
     let stage = |n: usize, what: &str| {
         eprintln!("[{n}/{STAGES} {:>5.1} s] {what}", start.elapsed().as_secs_f64());
@@ -30,6 +35,15 @@ pub fn reproduce(out: &Path, spec_path: &Path, optimize_path: &Path) -> Result<(
         spec_label: spec_path.display().to_string(),
         optimize_spec: read(optimize_path, "--optimize-spec", "sweeps/fig5_optimize.toml")?,
         optimize_label: optimize_path.display().to_string(),
+        families: families
+            .iter()
+            .map(|p| {
+                Ok((
+                    read(p, "--families", "sweeps/crossover_spring.toml")?,
+                    p.display().to_string(),
+                ))
+            })
+            .collect::<Result<_>>()?,
         engine: engine(),
         stage: &stage,
         progress: bar.as_ref(),
