@@ -281,3 +281,76 @@ fn tempfile_dir() -> Result<std::path::PathBuf> {
     })?;
     Ok(dir)
 }
+
+/// A field of /proc/self/status in KiB (`VmRSS`, `VmHWM`), where there is one.
+fn status_kib(field: &str) -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with(field))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The analysis of a sweep: `csea fit --exact` on the Fig. 5 grid, and opening a results file of
+/// `designs` designs as a cube of one outcome (time, and the peak memory beyond the array).
+pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
+    use crate::analysis::{Request, report};
+    say!(out, "csea bench --analysis on {} (csea {})", machine(), env!("CARGO_PKG_VERSION"));
+    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
+    let outcomes = csea_sweep::run::compute_all(&fig5, None)?;
+    let cube = csea_sweep::Cube::from_outcomes(&fig5, &outcomes, &["v_max"])?;
+    let model = csea_fit::PolyModel::parse("poly23")?;
+    let req = Request::fig5(model, csea_fit::crossover::YVar::M2);
+    let t0 = std::time::Instant::now();
+    let plain = report(&cube, &req)?;
+    let fit_s = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
+    let exact = report(&cube, &Request { exact: true, ..req })?;
+    let exact_s = t0.elapsed().as_secs_f64();
+    let e = exact.slices[0].exact.as_ref().expect("asked for");
+    say!(
+        out,
+        "  Fig. 5 grid ({} designs): fits and grid crossover {:.3} s; --exact {:.3} s ({} edges: {} crossing points, {} jumps; largest |Δ| {:.1e} m/s)",
+        fig5.grid().len(),
+        fit_s,
+        exact_s,
+        e.edges,
+        e.points.len(),
+        e.jumps.len(),
+        e.max_abs_delta
+    );
+    let _ = plain;
+    if designs == 0 {
+        return Ok(());
+    }
+    let k = 5000.min(designs.div_ceil(2)).max(1);
+    let m = designs.div_ceil(2 * k).max(1);
+    let spec = Spec::parse("bench", &large_spec(m, k))?;
+    let dir = tempfile_dir()?;
+    let file = dir.join("cube.parquet");
+    let t0 = std::time::Instant::now();
+    full_run(&spec, &file, None, Kernel::Batched)?;
+    let sweep_s = t0.elapsed().as_secs_f64();
+    drop(outcomes);
+    // Reset the peak (Linux: writing 5 to clear_refs), so VmHWM is the cube's own.
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let before = status_kib("VmRSS:");
+    let t0 = std::time::Instant::now();
+    let cube = csea_sweep::Cube::open(&file, &["v_max"])?;
+    let open_s = t0.elapsed().as_secs_f64();
+    let peak = status_kib("VmHWM:");
+    let array_mib =
+        (cube.column("v_max").map_or(0, |a| a.len() * 8) + cube.lifted.len()) as f64 / 1048576.0;
+    let beyond = match (before, peak) {
+        (Some(b), Some(p)) => format!("{:.0} MiB", (p - b) / 1024.0 - array_mib),
+        _ => "unknown (no /proc/self/status)".into(),
+    };
+    say!(
+        out,
+        "  cube of {} designs (v_max and the lift-off mask, {:.0} MiB): opened in {:.2} s (sweep written in {:.1} s); peak resident beyond the arrays {beyond}",
+        spec.grid().len(),
+        array_mib,
+        open_s,
+        sweep_s
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}

@@ -188,15 +188,20 @@ pub enum Command {
     },
     /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
     Bench {
-        /// Designs in the whole-sweep measurement (0 skips it).
-        #[arg(long, default_value_t = 1_000_000)]
-        designs: u64,
+        /// Designs in the whole-sweep measurement (default 10^6; 0 skips it), or with --analysis
+        /// in the cube opened (default 10^7).
+        #[arg(long)]
+        designs: Option<u64>,
         /// Repeats of each Fig. 5 measurement (the best is shown).
         #[arg(long, default_value_t = 3)]
         repeat: usize,
         /// Instead: designs/s of the Fig. 5 grid at |error in v_max| <= this [m/s], adaptive vs Euler.
         #[arg(long, value_name = "M_PER_S")]
         accuracy: Option<f64>,
+        /// Instead: the analysis of a sweep, `csea fit --exact` on the Fig. 5 grid and opening a
+        /// cube of --designs designs (default 10^7 here).
+        #[arg(long, conflicts_with = "accuracy")]
+        analysis: bool,
         /// With --accuracy: time Euler on every N-th design only (it needs dt near 1e-7).
         #[arg(long, default_value_t = 25)]
         euler_stride: usize,

@@ -13,3 +13,7 @@ pub fn bench(designs: u64, repeat: usize) -> Result<()> {
 pub fn equal_accuracy(target: f64, stride: usize) -> Result<()> {
     csea_study::bench::equal_accuracy(target, stride, &say)
 }
+
+pub fn analysis(designs: u64) -> Result<()> {
+    csea_study::bench::analysis(designs, &say)
+}

@@ -46,10 +46,13 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce { out, spec, optimize_spec, families } => {
             reproduce::reproduce(&out, &spec, &optimize_spec, &families)
         }
-        Command::Bench { designs, repeat, accuracy, euler_stride } => match accuracy {
-            Some(target) => bench::equal_accuracy(target, euler_stride),
-            None => bench::bench(designs, repeat),
-        },
+        Command::Bench { designs, repeat, accuracy, analysis, euler_stride } => {
+            match (accuracy, analysis) {
+                (Some(target), _) => bench::equal_accuracy(target, euler_stride),
+                (None, true) => bench::analysis(designs.unwrap_or(10_000_000)),
+                (None, false) => bench::bench(designs.unwrap_or(1_000_000), repeat),
+            }
+        }
     }
 }
 
