@@ -7,7 +7,7 @@ use ndarray::ArrayView2;
 use serde::Serialize;
 
 use crate::isoline::{GridField, Line, Polyline, isolines};
-use crate::poly::{Fit, FitError, PolyModel, fit};
+use crate::poly::{Fit, FitError, PolyModel, fit_plane};
 
 /// The paper's red dotted line, in (km \[N·s/m\], m2 \[kg\]): its two end points.
 pub const PAPER_LINE: [(f64, f64); 2] = [(0.0, 0.1), (3.0, 0.001)];
@@ -138,21 +138,8 @@ pub fn analyse(
 ) -> Result<Analysis, FitError> {
     let (xs, ys) = (plane.x, plane.y);
     let (nx, ny) = (xs.len(), ys.len());
-    let points = |v: &ArrayView2<f64>| {
-        let (mut px, mut py, mut pz) = (Vec::new(), Vec::new(), Vec::new());
-        for ((j, i), &z) in v.indexed_iter() {
-            if !z.is_nan() {
-                px.push(xs[i]);
-                py.push(y.of(ys[j]));
-                pz.push(z);
-            }
-        }
-        (px, py, pz)
-    };
-    let (xa, ya, za) = points(&plane.a);
-    let (xb, yb, zb) = points(&plane.b);
-    let fit_cvt = fit(model, &xa, &ya, &za)?;
-    let fit_sea = fit(model, &xb, &yb, &zb)?;
+    let fit_cvt = fit_plane(model, xs, ys, plane.a.view(), |v| y.of(v))?;
+    let fit_sea = fit_plane(model, xs, ys, plane.b.view(), |v| y.of(v))?;
     let delta_fit = |x: f64, v: f64| fit_cvt.eval(x, y.of(v)) - fit_sea.eval(x, y.of(v));
 
     // (b) The simulated grid; a stroke that did not lift off counts as v_max = 0.

@@ -7,4 +7,4 @@ pub mod isoline;
 pub mod poly;
 
 pub use isoline::{GridField, Line, Polyline, isolines};
-pub use poly::{Coefficient, Fit, FitError, Gof, PolyModel, fit};
+pub use poly::{Coefficient, Fit, FitError, Gof, PolyModel, fit, fit_plane};

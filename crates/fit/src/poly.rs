@@ -13,6 +13,8 @@ use thiserror::Error;
 
 use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
+use ndarray::ArrayView2;
+use rayon::prelude::*;
 
 /// A `polyIJ` model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -145,6 +147,126 @@ fn binomial(n: u32, k: u32) -> f64 {
     (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
+/// Rows of a plane per block of the streaming least squares: about 2^16 points each.
+const BLOCK_POINTS: usize = 1 << 16;
+
+/// Fits `model` to the points of a plane: z\[\[j, i\]\] at (x\[i\], g(y\[j\])), NaN values left out.
+///
+/// Up to [`BLOCK_POINTS`] points the points are gathered and fitted by [`fit`]. Beyond, the fit
+/// streams with bounded memory: a first pass over the rows gives MATLAB's normalisation (means,
+/// then standard deviations) and z's mean; then each block of rows becomes its design matrix
+/// augmented by z, whose QR factor R (m + 1 square) is all that is kept (a tall-skinny QR: the
+/// blocks in parallel, stacked in row order, so the result does not depend on the thread count);
+/// the stacked factors are solved by column-pivoted QR, which gives the same least-squares solution
+/// as the whole matrix; SSE and SST come from a last pass over the blocks. Never normal equations.
+pub fn fit_plane(
+    model: PolyModel,
+    x: &[f64],
+    y: &[f64],
+    z: ArrayView2<f64>,
+    g: impl Fn(f64) -> f64 + Sync,
+) -> Result<Fit, FitError> {
+    let n = z.iter().filter(|v| !v.is_nan()).count();
+    if n <= BLOCK_POINTS {
+        let (mut px, mut py, mut pz) = (Vec::new(), Vec::new(), Vec::new());
+        for ((j, i), &v) in z.indexed_iter() {
+            if !v.is_nan() {
+                px.push(x[i]);
+                py.push(g(y[j]));
+                pz.push(v);
+            }
+        }
+        return fit(model, &px, &py, &pz);
+    }
+    let terms = model.terms();
+    let m = terms.len();
+    let (ny, nx) = z.dim();
+    let rows = (BLOCK_POINTS / nx.max(1)).max(1);
+    let blocks: Vec<(usize, usize)> =
+        (0..ny.div_ceil(rows)).map(|b| (b * rows, ((b + 1) * rows).min(ny))).collect();
+    // Each block's points in row order, as (x, predictor y, z).
+    let g = &g;
+    let points = |(j0, j1): (usize, usize)| {
+        (j0..j1).flat_map(move |j| {
+            let gy = g(y[j]);
+            (0..nx).filter_map(move |i| {
+                let v = z[[j, i]];
+                (!v.is_nan()).then_some((x[i], gy, v))
+            })
+        })
+    };
+    // Pass 1: sums, then sums of squared deviations, per block in order.
+    let sums: Vec<[f64; 3]> = blocks
+        .par_iter()
+        .map(|&b| points(b).fold([0.0; 3], |a, (u, v, w)| [a[0] + u, a[1] + v, a[2] + w]))
+        .collect();
+    let total = sums.iter().fold([0.0; 3], |a, s| [a[0] + s[0], a[1] + s[1], a[2] + s[2]]);
+    let (xm, ym, zm) = (total[0] / n as f64, total[1] / n as f64, total[2] / n as f64);
+    let devs: Vec<[f64; 3]> = blocks
+        .par_iter()
+        .map(|&b| {
+            points(b).fold([0.0; 3], |a, (u, v, w)| {
+                [a[0] + (u - xm).powi(2), a[1] + (v - ym).powi(2), a[2] + (w - zm).powi(2)]
+            })
+        })
+        .collect();
+    let dev = devs.iter().fold([0.0; 3], |a, s| [a[0] + s[0], a[1] + s[1], a[2] + s[2]]);
+    let (xs, ys) = ((dev[0] / (n - 1) as f64).sqrt(), (dev[1] / (n - 1) as f64).sqrt());
+    let sst = dev[2];
+    for s in [xs, ys] {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(FitError::Degenerate(s));
+        }
+    }
+    let row = |u: f64, v: f64, c: usize| {
+        let (px, py) = terms[c];
+        ((u - xm) / xs).powi(px as i32) * ((v - ym) / ys).powi(py as i32)
+    };
+    // Pass 2: the R factor of each block's [A | z].
+    let factors: Vec<Mat<f64>> = blocks
+        .par_iter()
+        .map(|&b| {
+            let pts: Vec<(f64, f64, f64)> = points(b).collect();
+            if pts.is_empty() {
+                return Mat::<f64>::zeros(0, m + 1);
+            }
+            let a = Mat::<f64>::from_fn(pts.len(), m + 1, |r, c| {
+                let (u, v, w) = pts[r];
+                if c < m { row(u, v, c) } else { w }
+            });
+            let r = a.qr();
+            let k = pts.len().min(m + 1);
+            Mat::<f64>::from_fn(k, m + 1, |i, j| if j >= i { r.thin_R()[(i, j)] } else { 0.0 })
+        })
+        .collect();
+    let stacked_rows: usize = factors.iter().map(|f| f.nrows()).sum();
+    let mut a = Mat::<f64>::zeros(stacked_rows, m);
+    let mut rhs = Mat::<f64>::zeros(stacked_rows, 1);
+    let mut at = 0;
+    for f in &factors {
+        for i in 0..f.nrows() {
+            for c in 0..m {
+                a[(at + i, c)] = f[(i, c)];
+            }
+            rhs[(at + i, 0)] = f[(i, m)];
+        }
+        at += f.nrows();
+    }
+    let sol = a.col_piv_qr().solve_lstsq(&rhs);
+    let beta: Vec<f64> = (0..m).map(|i| sol[(i, 0)]).collect();
+    // Pass 3: the residuals, block by block.
+    let sse_parts: Vec<f64> = blocks
+        .par_iter()
+        .map(|&b| {
+            points(b)
+                .map(|(u, v, w)| (w - (0..m).map(|c| row(u, v, c) * beta[c]).sum::<f64>()).powi(2))
+                .sum()
+        })
+        .collect();
+    let sse: f64 = sse_parts.iter().sum();
+    Ok(finish(model, n, beta, sse, sst, (xm, xs), (ym, ys)))
+}
+
 /// Fits `model` to the points (x\[k\], y\[k\], z\[k\]).
 pub fn fit(model: PolyModel, x: &[f64], y: &[f64], z: &[f64]) -> Result<Fit, FitError> {
     if x.len() != y.len() || x.len() != z.len() {
@@ -174,6 +296,21 @@ pub fn fit(model: PolyModel, x: &[f64], y: &[f64], z: &[f64]) -> Result<Fit, Fit
     let sse: f64 = (0..n).map(|r| (z[r] - fitted(r)).powi(2)).sum();
     let zm = z.iter().sum::<f64>() / n as f64;
     let sst: f64 = z.iter().map(|v| (v - zm).powi(2)).sum();
+    Ok(finish(model, n, beta, sse, sst, (xm, xs), (ym, ys)))
+}
+
+/// The fit from its normalised coefficients: goodness of fit, coefficients in original units.
+fn finish(
+    model: PolyModel,
+    n: usize,
+    beta: Vec<f64>,
+    sse: f64,
+    sst: f64,
+    (xm, xs): (f64, f64),
+    (ym, ys): (f64, f64),
+) -> Fit {
+    let terms = model.terms();
+    let m = terms.len();
     let dfe = n - m;
     let gof = Gof {
         sse,
@@ -209,16 +346,7 @@ pub fn fit(model: PolyModel, x: &[f64], y: &[f64], z: &[f64]) -> Result<Fit, Fit
             original: original[c],
         })
         .collect();
-    Ok(Fit {
-        model: model.name(),
-        coefficients,
-        gof,
-        n,
-        x_mean: xm,
-        x_std: xs,
-        y_mean: ym,
-        y_std: ys,
-    })
+    Fit { model: model.name(), coefficients, gof, n, x_mean: xm, x_std: xs, y_mean: ym, y_std: ys }
 }
 
 impl Fit {

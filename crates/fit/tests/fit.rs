@@ -144,3 +144,84 @@ fn the_crossover_of_a_known_field_is_the_known_line() {
     assert!((a.from_grid.csea_wins_share - a.paper.as_ref().unwrap().csea_wins_share).abs() < 0.02);
     assert!(a.paper_vs_grid_log10_distance.unwrap() < 1e-6);
 }
+
+/// A plane too large for one block: the streaming fit equals the whole-matrix fit to rounding
+/// (coefficients, SSE, R², adjusted R², RMSE within 1e-10 relative), SSE and R² equal an
+/// independent least-squares solution (thin SVD of the whole design matrix) to 1e-9, and the
+/// result does not depend on the number of threads, bit for bit.
+#[test]
+fn the_streaming_fit_of_a_large_plane_equals_the_whole_matrix_fit() {
+    let (nx, ny) = (600, 400);
+    let xs: Vec<f64> = (0..nx).map(|i| 5.0 * i as f64 / (nx - 1) as f64).collect();
+    let ys: Vec<f64> =
+        (0..ny).map(|j| 10f64.powf(-3.0 + 2.0 * j as f64 / (ny - 1) as f64)).collect();
+    let z = Array2::from_shape_fn((ny, nx), |(j, i)| {
+        let (a, b) = (xs[i], ys[j].log10());
+        // Leave some points out, as strokes that did not lift off.
+        if (i * 7 + j * 3) % 97 == 0 {
+            f64::NAN
+        } else {
+            (3.0 + 0.3 * a).sqrt() * (0.4 * b).exp() + (1.3 * a * b).sin()
+        }
+    });
+    let g = |v: f64| v.log10();
+    let model = PolyModel::parse("poly23").unwrap();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| csea_fit::fit_plane(model, &xs, &ys, z.view(), g).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(format!("{one:?}"), format!("{two:?}"), "thread count changes the fit");
+    let (mut px, mut py, mut pz) = (vec![], vec![], vec![]);
+    for ((j, i), &v) in z.indexed_iter() {
+        if !v.is_nan() {
+            px.push(xs[i]);
+            py.push(g(ys[j]));
+            pz.push(v);
+        }
+    }
+    assert!(pz.len() > 1 << 17, "several blocks");
+    let whole = fit(model, &px, &py, &pz).unwrap();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+    for (a, b) in one.coefficients.iter().zip(&whole.coefficients) {
+        assert!(
+            rel(a.normalized, b.normalized) < 1e-10,
+            "{}: {} vs {}",
+            a.name,
+            a.normalized,
+            b.normalized
+        );
+    }
+    for (a, b) in [
+        (one.gof.sse, whole.gof.sse),
+        (one.gof.r2, whole.gof.r2),
+        (one.gof.adj_r2, whole.gof.adj_r2),
+        (one.gof.rmse, whole.gof.rmse),
+    ] {
+        assert!(rel(a, b) < 1e-10, "{a} vs {b}");
+    }
+    assert_eq!((one.n, one.gof.dfe), (whole.n, whole.gof.dfe));
+    // Independent: the least-squares solution by the SVD of the whole design matrix.
+    let n = px.len();
+    let terms = model.terms();
+    let a = Mat::<f64>::from_fn(n, terms.len(), |r, c| {
+        ((px[r] - one.x_mean) / one.x_std).powi(terms[c].0 as i32)
+            * ((py[r] - one.y_mean) / one.y_std).powi(terms[c].1 as i32)
+    });
+    let svd = a.thin_svd().unwrap();
+    let (u, s) = (svd.U(), svd.S());
+    // SSE = |z|² − Σ (uᵢ·z)² over the singular vectors; SST about the mean.
+    let zz: f64 = pz.iter().map(|v| v * v).sum();
+    let proj: f64 = (0..terms.len())
+        .filter(|&j| s[j] > 1e-12 * s[0])
+        .map(|j| (0..n).map(|r| u[(r, j)] * pz[r]).sum::<f64>().powi(2))
+        .sum();
+    let sse = zz - proj;
+    let zm = pz.iter().sum::<f64>() / n as f64;
+    let sst: f64 = pz.iter().map(|v| (v - zm).powi(2)).sum();
+    assert!(rel(one.gof.sse, sse) < 1e-9, "SSE {} vs {sse}", one.gof.sse);
+    assert!(rel(one.gof.r2, 1.0 - sse / sst) < 1e-9);
+}

@@ -160,14 +160,14 @@ pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved,
 /// The planes of A and B for every combination of the slice axes' values, in order (the last
 /// slice axis fastest), each with the values it is at.
 pub fn planes<'a>(
-    v_max: &'a ArrayViewD<'a, f64>,
+    v_max: ArrayViewD<'a, f64>,
     axes: &[CubeAxis],
     r: &Resolved,
 ) -> Vec<(Vec<usize>, ArrayView2<'a, f64>, ArrayView2<'a, f64>)> {
     // Axis order [slice axes…, compare, y, x]: each slice is then a (y, x) plane of A and of B.
     let mut order = r.slices.clone();
     order.extend([r.compare, r.y, r.x]);
-    let cube = v_max.clone().permuted_axes(order);
+    let cube = v_max.permuted_axes(order);
     let shape: Vec<usize> = r.slices.iter().map(|&i| axes[i].values.len()).collect();
     let mut out = Vec::new();
     for at in ndarray::indices(shape.as_slice()) {
@@ -246,6 +246,44 @@ pub struct Report {
     pub slices: Vec<Slice>,
 }
 
+/// `csea fit`'s summary of every slice, one line each: where it is, both crossovers' shares, the fits' R², the exact crossover.
+pub fn text(r: &Report) -> String {
+    let mut s = format!(
+        "fit of {}: {}, x = {}, y = {}, Δ = v_max({}={}) − v_max({}={})\n",
+        r.results,
+        r.model,
+        r.x,
+        r.y_predictor,
+        r.compare.axis,
+        r.compare.a,
+        r.compare.axis,
+        r.compare.b
+    );
+    for sl in &r.slices {
+        let at: Vec<String> = sl.at.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let at = if at.is_empty() { "the whole grid".to_string() } else { at.join(", ") };
+        s += &format!(
+            "{at}: A wins on {:.1} % of the points (grid), {:.1} % (fit; R² A {:.6}, B {:.6}); {} crossover line(s)",
+            100.0 * sl.grid.share_a,
+            100.0 * sl.fit.share_a,
+            sl.fit.gof_a.r2,
+            sl.fit.gof_b.r2,
+            sl.grid.polylines.len()
+        );
+        if let Some(e) = &sl.exact {
+            s += &format!(
+                "; exact: {} points on {} edges (largest |Δ| {:.1e} m/s), the grid's crossover {:.3} cells off on average",
+                e.points.len(),
+                e.edges,
+                e.max_abs_delta,
+                e.grid_distance.0
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
 fn share(points: usize, wins: f64, lifted: usize) -> f64 {
     // `wins` is a share of the `lifted` points; counted again, over all points.
     if points == 0 { f64::NAN } else { (wins * lifted as f64).round() / points as f64 }
@@ -264,7 +302,7 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
     let ys = cube.axes[r.y].numbers();
     let (log_x, log_y) = (cube.axes[r.x].log, cube.axes[r.y].log);
     let mut slices = Vec::new();
-    for (at, a, b) in planes(&v_max, &cube.axes, &r) {
+    for (at, a, b) in planes(v_max, &cube.axes, &r) {
         let plane = Plane { x: &xs, y: &ys, a, b, log_x, log_y };
         let analysis = analyse(&plane, req.model, req.y_var, r.fig5)?;
         let points = xs.len() * ys.len();

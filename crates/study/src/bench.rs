@@ -351,6 +351,22 @@ pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
         open_s,
         sweep_s
     );
+    // What `csea fit` computes for that file: the slice analysis and the Fig. 5 report.
+    let t0 = std::time::Instant::now();
+    let r = report(&cube, &Request::fig5(model, csea_fit::crossover::YVar::M2))?;
+    let input = crate::fig5::FitInput::of(&cube)?;
+    let f = crate::fig5::fit_report(input, model, csea_fit::crossover::YVar::M2)?;
+    let fit_s = t0.elapsed().as_secs_f64();
+    let peak =
+        status_kib("VmHWM:").map_or("unknown".to_string(), |p| format!("{:.0} MiB", p / 1024.0));
+    say!(
+        out,
+        "  csea fit of that cube (slice analysis and the Fig. 5 report: {} fits of {} points): {:.2} s; peak resident of the process {peak}; C-SEA R² {:.6}",
+        2 * (1 + 3),
+        f.primary.fit_cvt.n,
+        fit_s,
+        r.slices[0].fit.gof_a.r2
+    );
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
 }

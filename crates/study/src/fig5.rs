@@ -8,7 +8,7 @@ use csea_dynamics::{ParamName, ParamValue};
 use csea_fit::crossover::{Analysis, LineSummary, PAPER_LINE, Plane, YVar, analyse};
 use csea_fit::{Line, PolyModel};
 use csea_sweep::{Cube, Spec};
-use ndarray::Array2;
+use ndarray::ArrayView2;
 use serde::Serialize;
 
 use crate::analysis::{Request, planes, resolve};
@@ -17,18 +17,19 @@ use crate::table::{Align, Table};
 
 /// The Fig. 5 plane of a cube: km and m2 values, and v_max of C-SEA and SEA as (m2, km) arrays
 /// (NaN without lift-off). A cube with any other axis is not Fig. 5-shaped.
-pub struct Fig5Plane {
+pub struct Fig5Plane<'a> {
     pub km: Vec<f64>,
     pub m2: Vec<f64>,
-    pub cvt: Array2<f64>,
-    pub sea: Array2<f64>,
+    /// Views of the cube (no copies).
+    pub cvt: ArrayView2<'a, f64>,
+    pub sea: ArrayView2<'a, f64>,
     pub log_km: bool,
     pub log_m2: bool,
 }
 
-impl Fig5Plane {
+impl<'a> Fig5Plane<'a> {
     /// The plane of `cube`'s `column` (it must hold the column).
-    pub fn of(cube: &Cube, column: &str) -> Result<Fig5Plane, Error> {
+    pub fn of(cube: &'a Cube, column: &str) -> Result<Fig5Plane<'a>, Error> {
         let grid_err = |problem| Error::Grid { results: cube.path.display().to_string(), problem };
         let req = Request::fig5(PolyModel::parse("poly11")?, YVar::M2);
         let r = resolve(&cube.path.display().to_string(), &cube.axes, &req)?;
@@ -36,12 +37,12 @@ impl Fig5Plane {
             return Err(grid_err(GridError::Repeated));
         }
         let values = cube.column(column).expect("the cube holds the column").view();
-        let (_, a, b) = planes(&values, &cube.axes, &r).pop().expect("one plane");
+        let (_, a, b) = planes(values, &cube.axes, &r).pop().expect("one plane");
         Ok(Fig5Plane {
             km: cube.axes[r.x].numbers(),
             m2: cube.axes[r.y].numbers(),
-            cvt: a.to_owned(),
-            sea: b.to_owned(),
+            cvt: a,
+            sea: b,
             log_km: cube.axes[r.x].log,
             log_m2: cube.axes[r.y].log,
         })
@@ -52,8 +53,8 @@ impl Fig5Plane {
         Plane {
             x: &self.km,
             y: &self.m2,
-            a: self.cvt.view(),
-            b: self.sea.view(),
+            a: self.cvt,
+            b: self.sea,
             log_x: self.log_km,
             log_y: self.log_m2,
         }
@@ -88,16 +89,16 @@ pub struct FitReport {
 }
 
 /// A results table as the fit needs it: its name, the Fig. 5 plane of v_max, and its sweep file.
-pub struct FitInput {
+pub struct FitInput<'a> {
     /// How the results are named in the report (their path).
     pub results: String,
-    pub plane: Fig5Plane,
+    pub plane: Fig5Plane<'a>,
     pub spec: Spec,
 }
 
-impl FitInput {
+impl<'a> FitInput<'a> {
     /// The Fig. 5 plane of a cube of v_max.
-    pub fn of(cube: &Cube) -> Result<FitInput, Error> {
+    pub fn of(cube: &'a Cube) -> Result<FitInput<'a>, Error> {
         Ok(FitInput {
             results: cube.path.display().to_string(),
             plane: Fig5Plane::of(cube, "v_max")?,

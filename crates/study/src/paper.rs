@@ -310,15 +310,18 @@ fn convergence_section(
     let adaptive_spec =
         spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
     let adaptive = csea_sweep::run::compute_all(&adaptive_spec, None)?;
-    let ge = Fig5Plane::of(&csea_sweep::Cube::from_outcomes(spec, euler, &["v_max"])?, "v_max")?;
-    let ga =
-        Fig5Plane::of(&csea_sweep::Cube::from_outcomes(spec, &adaptive, &["v_max"])?, "v_max")?;
+    let (cube_e, cube_a) = (
+        csea_sweep::Cube::from_outcomes(spec, euler, &["v_max"])?,
+        csea_sweep::Cube::from_outcomes(spec, &adaptive, &["v_max"])?,
+    );
+    let ge = Fig5Plane::of(&cube_e, "v_max")?;
+    let ga = Fig5Plane::of(&cube_a, "v_max")?;
     let ec = &ge.cvt - &ga.cvt;
     let es = &ge.sea - &ga.sea;
     let max_abs = |v: &ndarray::Array2<f64>| {
         v.iter().filter(|x| !x.is_nan()).fold(0.0f64, |a, e| a.max(e.abs()))
     };
-    let lifted = |v: &ndarray::Array2<f64>| v.mapv(|x| !x.is_nan());
+    let lifted = |v: &ndarray::ArrayView2<f64>| v.mapv(|x| !x.is_nan());
     let status_changes = (lifted(&ge.cvt) ^ lifted(&ga.cvt)).iter().filter(|&&c| c).count()
         + (lifted(&ge.sea) ^ lifted(&ga.sea)).iter().filter(|&&c| c).count();
     let mut side_changes = Vec::new();
@@ -336,7 +339,7 @@ fn convergence_section(
             ));
         }
     }
-    let flat = |v: &ndarray::Array2<f64>| ColumnData::F64(v.iter().copied().collect());
+    let flat = |v: &ndarray::ArrayView2<f64>| ColumnData::F64(v.iter().copied().collect());
     let (ny, nx) = ge.cvt.dim();
     let cols = vec![
         ("km".into(), ColumnData::F64((0..nx * ny).map(|k| ge.km[k % nx]).collect())),
