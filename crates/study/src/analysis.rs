@@ -87,63 +87,86 @@ pub struct Resolved {
     pub fig5: bool,
 }
 
-/// Checks a request against the axes of a results file before any work: every problem named.
-pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved, Error> {
-    let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
-    let find = |flag: &str, name: &str| {
-        names.iter().position(|n| *n == name).ok_or_else(|| {
+/// The axes of a results file, as requests name them: every lookup that fails names the file,
+/// the flag, the value and what there is.
+pub struct AxisNames<'a> {
+    pub file: &'a str,
+    pub axes: &'a [CubeAxis],
+}
+
+impl AxisNames<'_> {
+    /// The index of axis `name`, given with `flag`.
+    pub fn find(&self, flag: &str, name: &str) -> Result<usize, Error> {
+        self.axes.iter().position(|a| a.name.as_str() == name).ok_or_else(|| {
+            let names: Vec<&str> = self.axes.iter().map(|a| a.name.as_str()).collect();
             Error::input(
                 format!("{flag} {name}"),
-                format!("{file} has no axis `{name}`; its axes are: {}", names.join(", ")),
+                format!("{} has no axis `{name}`; its axes are: {}", self.file, names.join(", ")),
             )
         })
-    };
-    let (x, y) = (find("--x", &req.x)?, find("--y", &req.y)?);
-    if x == y {
-        return Err(Error::input(
-            format!("--x {} --y {}", req.x, req.y),
-            "give two different axes",
-        ));
     }
-    for (flag, i) in [("--x", x), ("--y", y)] {
-        let a = &axes[i];
-        if !a.is_numeric() {
+
+    /// Two different numeric axes x and y with at least `points` points each.
+    pub fn plane(&self, x: &str, y: &str, points: usize) -> Result<(usize, usize), Error> {
+        let (xi, yi) = (self.find("--x", x)?, self.find("--y", y)?);
+        if xi == yi {
+            return Err(Error::input(format!("--x {x} --y {y}"), "give two different axes"));
+        }
+        for (flag, i) in [("--x", xi), ("--y", yi)] {
+            let a = &self.axes[i];
+            if !a.is_numeric() {
+                return Err(Error::input(
+                    format!("{flag} {}", a.name),
+                    "a categorical axis cannot be x or y; compare its values with --compare",
+                ));
+            }
+            if a.values.len() < points {
+                return Err(Error::input(
+                    format!("{flag} {} ({} points)", a.name, a.values.len()),
+                    format!("x and y need at least {points} points each"),
+                ));
+            }
+        }
+        Ok((xi, yi))
+    }
+
+    /// The compared axis (neither x nor y) and the indices of its values A and B.
+    pub fn compare(&self, c: &Compare, x: usize, y: usize) -> Result<(usize, usize, usize), Error> {
+        let k = self.find("--compare", &c.axis)?;
+        if k == x || k == y {
             return Err(Error::input(
-                format!("{flag} {}", a.name),
-                "a categorical axis cannot be x or y; compare its values with --compare",
+                format!("--compare {}", c.axis),
+                "compare along an axis that is neither x nor y",
             ));
         }
-        if a.values.len() < 3 {
+        let at = |v: &str| {
+            self.axes[k].position(v).ok_or_else(|| {
+                Error::input(
+                    format!("--compare {}={v}", c.axis),
+                    format!(
+                        "`{v}` is not on the axis; its values are: {}",
+                        self.axes[k].labels().join(", ")
+                    ),
+                )
+            })
+        };
+        let (a, b) = (at(&c.a)?, at(&c.b)?);
+        if a == b {
             return Err(Error::input(
-                format!("{flag} {} ({} points)", a.name, a.values.len()),
-                "x and y need at least 3 points each",
+                format!("--compare {}={},{}", c.axis, c.a, c.b),
+                "give two different values",
             ));
         }
+        Ok((k, a, b))
     }
+}
+
+/// Checks a request against the axes of a results file before any work: every problem named.
+pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved, Error> {
+    let names = AxisNames { file, axes };
+    let (x, y) = names.plane(&req.x, &req.y, 3)?;
     let c = &req.compare;
-    let compare = find("--compare", &c.axis)?;
-    if compare == x || compare == y {
-        return Err(Error::input(
-            format!("--compare {}", c.axis),
-            "compare along an axis that is neither x nor y",
-        ));
-    }
-    let labels = axes[compare].labels();
-    let at = |v: &str| {
-        axes[compare].position(v).ok_or_else(|| {
-            Error::input(
-                format!("--compare {}={v}", c.axis),
-                format!("`{v}` is not on the axis; its values are: {}", labels.join(", ")),
-            )
-        })
-    };
-    let (a, b) = (at(&c.a)?, at(&c.b)?);
-    if a == b {
-        return Err(Error::input(
-            format!("--compare {}={},{}", c.axis, c.a, c.b),
-            "give two different values",
-        ));
-    }
+    let (compare, a, b) = names.compare(c, x, y)?;
     let terms = req.model.terms().len();
     let points = axes[x].values.len() * axes[y].values.len();
     if terms >= points {

@@ -1,8 +1,6 @@
 //! The one error type of the application layer: every library error, plus the input errors of the
 //! studies themselves, each knowing whether it is the user's input (exit code 2) or not (1).
 
-use std::path::PathBuf;
-
 use thiserror::Error;
 
 /// Why the rows of a results file do not form a Fig. 5 grid (km × m2 per transmission).
@@ -56,14 +54,6 @@ pub enum Error {
     /// Encoding JSON or CSV failed (not expected).
     #[error("encoding {what}: {reason}")]
     Encode { what: &'static str, reason: String },
-    /// Writing an output (standard output, or a file outside the atomic writer).
-    #[error("{action} {path}: {source}")]
-    Io {
-        action: &'static str,
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
 }
 
 impl Error {
@@ -80,13 +70,24 @@ impl Error {
             Error::Grid { .. } | Error::Input { .. } | Error::StudySpec { .. } => true,
             Error::Sweep(e) => e.is_input(),
             Error::Optimize(e) => e.is_input(),
-            Error::Figure(_) | Error::Encode { .. } | Error::Io { .. } => false,
+            Error::Figure(_) | Error::Encode { .. } => false,
         }
     }
 
     /// The process exit code of this error: 2 for bad input, 1 for anything else.
     pub fn exit_code(&self) -> u8 {
         if self.is_input() { 2 } else { 1 }
+    }
+}
+
+impl Error {
+    /// A file-system operation on `path` that failed (as the sweep crate reports its own).
+    pub fn io(
+        action: &'static str,
+        path: &std::path::Path,
+    ) -> impl FnOnce(std::io::Error) -> Error {
+        let path = path.to_path_buf();
+        move |source| Error::Sweep(csea_sweep::SweepError::Io { action, path, source })
     }
 }
 

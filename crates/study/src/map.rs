@@ -6,7 +6,7 @@ use csea_fit::{GridField, isolines};
 use csea_sweep::{Cube, CubeAxis};
 use ndarray::{ArrayView2, ArrayViewD, Axis, Dimension};
 
-use crate::analysis::Compare;
+use crate::analysis::{AxisNames, Compare};
 use crate::{Artefact, Error};
 
 /// Most panels drawn in one figure; more slices get one file each.
@@ -34,59 +34,14 @@ struct Layout {
 }
 
 fn layout(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<Layout, Error> {
-    let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
-    let find = |flag: &str, name: &str| {
-        names.iter().position(|n| *n == name).ok_or_else(|| {
-            Error::input(
-                format!("{flag} {name}"),
-                format!("{file} has no axis `{name}`; its axes are: {}", names.join(", ")),
-            )
-        })
-    };
-    let (x, y) = (find("--x", &req.x)?, find("--y", &req.y)?);
-    if x == y {
-        return Err(Error::input(
-            format!("--x {} --y {}", req.x, req.y),
-            "give two different axes",
-        ));
-    }
-    for (flag, i) in [("--x", x), ("--y", y)] {
-        if !axes[i].is_numeric() || axes[i].values.len() < 2 {
-            return Err(Error::input(
-                format!("{flag} {}", axes[i].name),
-                "x and y must be numeric axes with at least 2 points",
-            ));
-        }
-    }
-    let compare = match &req.compare {
-        None => None,
-        Some(c) => {
-            let k = find("--compare", &c.axis)?;
-            if k == x || k == y {
-                return Err(Error::input(
-                    format!("--compare {}", c.axis),
-                    "compare along an axis that is neither x nor y",
-                ));
-            }
-            let at = |v: &str| {
-                axes[k].position(v).ok_or_else(|| {
-                    Error::input(
-                        format!("--compare {}={v}", c.axis),
-                        format!(
-                            "`{v}` is not on the axis; its values are: {}",
-                            axes[k].labels().join(", ")
-                        ),
-                    )
-                })
-            };
-            Some((k, at(&c.a)?, at(&c.b)?))
-        }
-    };
+    let names = AxisNames { file, axes };
+    let (x, y) = names.plane(&req.x, &req.y, 2)?;
+    let compare = req.compare.as_ref().map(|c| names.compare(c, x, y)).transpose()?;
     let slices: Vec<usize> =
         (0..axes.len()).filter(|&i| i != x && i != y && Some(i) != compare.map(|c| c.0)).collect();
     let by = match &req.by {
         Some(b) => {
-            let k = find("--by", b)?;
+            let k = names.find("--by", b)?;
             if !slices.contains(&k) || !axes[k].is_numeric() {
                 return Err(Error::input(
                     format!("--by {b}"),

@@ -13,8 +13,7 @@ use crate::args::SlurmArgs;
 use crate::output::{Result, write};
 
 fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> Error {
-    let path = path.to_path_buf();
-    move |source| Error::Io { action, path, source }
+    Error::io(action, path)
 }
 
 pub fn slurm(args: &SlurmArgs) -> Result<()> {
@@ -100,11 +99,7 @@ fn sbatch(extra: &[String], script: &Path) -> Result<String> {
         .arg(script)
         .output()
         .map_err(io("running sbatch on", script))?;
-    let failed = |what: String| Error::Io {
-        action: "submitting",
-        path: script.to_path_buf(),
-        source: std::io::Error::other(what),
-    };
+    let failed = |what: String| io("submitting", script)(std::io::Error::other(what));
     if !out.status.success() {
         let stderr = String::from_utf8_lossy(&out.stderr).trim().to_string();
         return Err(failed(format!("sbatch failed ({}): {stderr}", out.status)));
