@@ -51,6 +51,10 @@ pub enum Error {
         source: csea_sweep::SpecError,
         hint: String,
     },
+    /// A run stopped by a signal: what was done, how to continue, and the exit code (128 + the
+    /// signal: 143 for SIGTERM, 130 for SIGINT).
+    #[error("{message}")]
+    Interrupted { message: String, code: u8 },
     /// Encoding JSON or CSV failed (not expected).
     #[error("encoding {what}: {reason}")]
     Encode { what: &'static str, reason: String },
@@ -70,13 +74,18 @@ impl Error {
             Error::Grid { .. } | Error::Input { .. } | Error::StudySpec { .. } => true,
             Error::Sweep(e) => e.is_input(),
             Error::Optimize(e) => e.is_input(),
-            Error::Figure(_) | Error::Encode { .. } => false,
+            Error::Figure(_) | Error::Encode { .. } | Error::Interrupted { .. } => false,
         }
     }
 
-    /// The process exit code of this error: 2 for bad input, 1 for anything else.
+    /// The process exit code of this error: 2 for bad input, 128 + the signal for a stopped run,
+    /// 1 for anything else.
     pub fn exit_code(&self) -> u8 {
-        if self.is_input() { 2 } else { 1 }
+        match self {
+            Error::Interrupted { code, .. } => *code,
+            e if e.is_input() => 2,
+            _ => 1,
+        }
     }
 }
 

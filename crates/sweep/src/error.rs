@@ -98,6 +98,19 @@ pub enum SweepError {
     /// A column asked for that a results file does not have (or that is not numeric).
     #[error("{path}: no numeric column `{column}`; the numeric columns are: {}", columns.join(", "))]
     UnknownColumn { path: PathBuf, column: String, columns: Vec<String> },
+    /// Another process holds the output's lock.
+    #[error("{path} is being written by {holder}; wait for it to finish (or stop it) first")]
+    Locked { path: PathBuf, holder: String },
+    /// The run was asked to stop (SIGTERM, SIGINT): finished chunks are kept as checkpoints.
+    #[error("interrupted: {done} of {total} designs done")]
+    Stopped { done: u64, total: u64 },
+    /// Not enough free space for what the run will write.
+    #[error(
+        "{path}: the run needs about {} (results and checkpoints) and {} are free there",
+        bytes(*needed),
+        bytes(*free)
+    )]
+    NoSpace { path: PathBuf, needed: u64, free: u64 },
     /// A file-system operation failed.
     #[error("{action} {path}: {source}")]
     Io {
@@ -119,6 +132,18 @@ pub enum SweepError {
     Threads { threads: usize, reason: String },
 }
 
+/// A byte count for people: `12.3 MB`, `45.6 TB`.
+pub fn bytes(n: u64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut x = n as f64;
+    let mut u = 0;
+    while x >= 1000.0 && u + 1 < units.len() {
+        x /= 1000.0;
+        u += 1;
+    }
+    if u == 0 { format!("{n} B") } else { format!("{x:.1} {}", units[u]) }
+}
+
 impl SpecError {
     /// A bad sweep file is always the user's input (exit code 2).
     pub fn is_input(&self) -> bool {
@@ -131,7 +156,10 @@ impl SweepError {
     pub fn is_input(&self) -> bool {
         !matches!(
             self,
-            SweepError::Io { .. } | SweepError::Parquet { .. } | SweepError::BenchSetting { .. }
+            SweepError::Io { .. }
+                | SweepError::Parquet { .. }
+                | SweepError::BenchSetting { .. }
+                | SweepError::Stopped { .. }
         )
     }
 

@@ -144,6 +144,7 @@ pub(crate) fn shards(
 /// Merges every shard file in `dir` into `out`. Refuses shards of different specs or engines,
 /// duplicate or missing shards, and an existing `out` without `force`.
 pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepError> {
+    let lock = crate::lock::lock(out)?;
     let (files, spec) = shards(dir, Some(out))?;
     let first = &files[0];
     let next: u64 = files.iter().map(|f| f.rows).sum();
@@ -173,5 +174,6 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
     }
     w.finish()?;
     target.commit()?;
+    lock.release();
     Ok(MergeSummary { path: out.to_path_buf(), shards: first.count, rows: next })
 }

@@ -151,6 +151,9 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// The Euler kernel (results do not depend on it).
     pub kernel: Kernel,
+    /// Set (to a signal number, say) to stop the run at the next window of chunks: finished
+    /// chunks are kept as checkpoints and the run returns [`SweepError::Stopped`].
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
 }
 
 /// Told about progress; called from worker threads.
@@ -263,6 +266,10 @@ pub fn run(
     let partial = partial_dir(&path);
     let rows = cov.designs.1 - cov.designs.0;
     let kv = metadata(spec, engine, opts.shard, cov);
+    // One writer per output, for the whole run (released when this returns, or the process ends).
+    let lock = crate::lock::lock(&path)?;
+    let stopped =
+        || opts.stop.as_ref().is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed) != 0);
 
     // Decide, before touching anything, whether this run may proceed.
     if path.exists() {
@@ -280,6 +287,7 @@ pub fn run(
             if partial.exists() {
                 std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
             }
+            lock.release();
             return Ok(Summary { path, rows, computed: 0, resumed: rows, already_complete: true });
         }
         if !opts.force {
@@ -308,6 +316,13 @@ pub fn run(
                 ),
             });
         }
+    }
+    // Room for what the run writes, checked before any work.
+    let plan = crate::plan::plan(spec, out, opts)?;
+    if let Some(free) = plan.free_bytes
+        && free < plan.needed_bytes()
+    {
+        return Err(SweepError::NoSpace { path: path.clone(), needed: plan.needed_bytes(), free });
     }
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
@@ -395,6 +410,10 @@ pub fn run(
         let todo: Vec<u64> = (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains(c)).collect();
         let mut failed = None;
         'compute: for window in todo.chunks(WINDOW_CHUNKS) {
+            if stopped() {
+                failed = Some(SweepError::Stopped { done: resumed + computed, total: rows });
+                break 'compute;
+            }
             let results: Vec<Result<Done, SweepError>> = pool.install(|| {
                 window
                     .par_iter()
@@ -438,6 +457,7 @@ pub fn run(
     progress.assembling();
     target.commit()?;
     std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
+    lock.release();
     Ok(Summary { path, rows, computed, resumed, already_complete: false })
 }
 
@@ -546,7 +566,7 @@ pub(crate) fn compute_on_pool(
 }
 
 /// One block of designs by `kernel`: the Euler designs batched, any adaptive ones one by one.
-pub(crate) fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrated> {
+pub fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrated> {
     let euler = |d: &Design| d.params().integrator == Integrator::Euler;
     if kernel == Kernel::Scalar || !designs.iter().any(euler) {
         return designs.iter().map(integrate).collect();

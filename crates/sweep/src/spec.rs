@@ -336,13 +336,10 @@ impl Spec {
                 message: format!("`axes`: the grid has more than {MAX_DESIGNS} designs"),
             })?;
 
-        // Every design must be one the model accepts: find the first that is not.
-        let bad =
-            (0..grid.len()).into_par_iter().find_first(|&id| grid.params(id).validate().is_err());
-        if let Some(id) = bad {
-            let p = grid.params(id);
-            let err = p.validate().expect_err("found invalid above");
-            return Err(design_error(&ctx, &grid, &source, id, &err));
+        // Every design must be one the model accepts: find one that is not, without visiting
+        // every design (see `first_invalid`).
+        if let Some(id) = first_invalid(&grid) {
+            return Err(design_error(&ctx, &grid, &source, id));
         }
 
         Ok(Spec {
@@ -419,14 +416,78 @@ impl Spec {
     }
 }
 
+/// The parameters whose validity depends on each other (`Params::validate`'s rules that involve
+/// more than one parameter): the CVT's gear ratio (eq. 2) over the stroke, and the step count.
+const COUPLED: [&[ParamName]; 2] = [
+    &[ParamName::Transmission, ParamName::G0, ParamName::R, ParamName::Stroke],
+    &[ParamName::Dt, ParamName::Horizon, ParamName::Integrator],
+];
+
+/// Most Euler steps one design of a sweep may take (horizon/dt): beyond, a sweep would silently
+/// start a job of weeks; refused with the number.
+pub const MAX_STEPS: f64 = 1e9;
+
+/// A design of `grid` that the model does not accept, found without an O(designs) pass: every
+/// value of each axis whose checks stand alone, then every combination of the axes of each coupled
+/// group (other axes at their first value). A design is valid iff all of these are, since every
+/// rule of `Params::validate` involves a single parameter or one of the groups alone. Euler
+/// designs of more than [`MAX_STEPS`] steps count as invalid.
+fn first_invalid(grid: &Grid) -> Option<u64> {
+    let axes = grid.axes();
+    let lens: Vec<u64> = axes.iter().map(|a| a.values.len() as u64).collect();
+    let strides: Vec<u64> =
+        (0..axes.len()).map(|k| lens[k + 1..].iter().product::<u64>()).collect();
+    let bad = |id: u64| {
+        let p = grid.params(id);
+        p.validate().is_err()
+            || (p.integrator == csea_dynamics::Integrator::Euler && p.horizon / p.dt > MAX_STEPS)
+    };
+    let coupled = |k: usize| COUPLED.iter().any(|g| g.contains(&axes[k].name));
+    for k in (0..axes.len()).filter(|&k| !coupled(k)) {
+        if let Some(i) = (0..lens[k]).find(|&i| bad(i * strides[k])) {
+            return Some(i * strides[k]);
+        }
+    }
+    for group in COUPLED {
+        let members: Vec<usize> =
+            (0..axes.len()).filter(|&k| group.contains(&axes[k].name)).collect();
+        let n: u64 = members.iter().map(|&k| lens[k]).product();
+        let id_of = |mut c: u64| {
+            let mut id = 0;
+            for &k in members.iter().rev() {
+                id += (c % lens[k]) * strides[k];
+                c /= lens[k];
+            }
+            id
+        };
+        if let Some(c) = (0..n).into_par_iter().find_first(|&c| bad(id_of(c))) {
+            return Some(id_of(c));
+        }
+    }
+    None
+}
+
 fn design_error(
     ctx: &Ctx,
     grid: &Grid,
     source: &[(ParamName, Range<usize>, String)],
     id: u64,
-    err: &ParamError,
 ) -> SpecError {
     let p = grid.params(id);
+    let err = match p.validate() {
+        Err(e) => e,
+        Ok(_) => ParamError::Invalid {
+            name: "dt",
+            value: p.dt.to_string(),
+            allowed: format!(
+                "at most {MAX_STEPS:e} Euler steps per design in a sweep: horizon/dt = {:.3e} \
+                 (horizon {} s); give a larger dt, a shorter horizon, or integrator = \"adaptive\"",
+                p.horizon / p.dt,
+                p.horizon
+            ),
+        },
+    };
+    let err = &err;
     let at: Vec<String> =
         grid.axes().iter().map(|a| format!("{} = {}", a.name, p.get(a.name))).collect();
     let design =

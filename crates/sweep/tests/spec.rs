@@ -181,3 +181,67 @@ fn spacing_and_zero_are_exact() {
         assert!((x - (1.0 + i as f64 / 10.0)).abs() <= 2.3e-16, "{i}: {x}");
     }
 }
+
+mod validation_without_visiting_every_design {
+    use csea_dynamics::Params;
+    use csea_sweep::Spec;
+    use proptest::prelude::*;
+
+    /// An axis line of `values` (some of them invalid on purpose).
+    fn axis(name: &str, values: &[f64]) -> String {
+        let v: Vec<String> = values.iter().map(|x| format!("{x:?}")).collect();
+        format!("{name} = {{ values = [{}] }}\n", v.join(", "))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// The grouped check refuses a grid exactly when some design of it is invalid, as an
+        /// exhaustive pass over the designs finds.
+        #[test]
+        fn refuses_exactly_the_grids_with_an_invalid_design(
+            g0 in prop::collection::vec(prop::sample::select(vec![-1.0, 0.5, 1.0, 2.0, 3.0]), 1..3),
+            r in prop::collection::vec(prop::sample::select(vec![-5.0, 0.0, 2.0, 9.9, 12.0, 30.0]), 1..3),
+            stroke in prop::collection::vec(prop::sample::select(vec![0.1, 0.2, 0.4]), 1..3),
+            dt in prop::collection::vec(prop::sample::select(vec![1e-4, 0.05, 0.3]), 1..3),
+            horizon in prop::collection::vec(prop::sample::select(vec![0.2, 0.25, 1.0]), 1..3),
+            km in prop::collection::vec(prop::sample::select(vec![-0.5, 0.0, 1.0]), 1..3),
+            sea in any::<bool>(),
+        ) {
+            let t = if sea { "[\"cvt\", \"sea\"]" } else { "[\"cvt\"]" };
+            let text = format!(
+                "name = \"p\"\n[axes]\ntransmission = {{ values = {t} }}\n{}{}{}{}{}{}",
+                axis("g0", &g0), axis("km", &km), axis("r", &r), axis("stroke", &stroke),
+                axis("dt", &dt), axis("horizon", &horizon)
+            );
+            let exhaustive_ok = {
+                let mut ok = true;
+                for &t in if sea { &["cvt", "sea"][..] } else { &["cvt"][..] } {
+                    for (&a, &k) in g0.iter().flat_map(|a| km.iter().map(move |k| (a, k))) {
+                        for (&b, &s) in r.iter().flat_map(|b| stroke.iter().map(move |s| (b, s))) {
+                            for (&d, &h) in dt.iter().flat_map(|d| horizon.iter().map(move |h| (d, h))) {
+                                let mut p = Params { g0: a, km: k, r: b, stroke: s, dt: d, horizon: h, ..Params::default() };
+                                p.set_assignment(&format!("transmission={t}")).unwrap();
+                                ok &= p.validate().is_ok();
+                            }
+                        }
+                    }
+                }
+                ok
+            };
+            let parsed = Spec::parse("p.toml", &text);
+            prop_assert_eq!(parsed.is_ok(), exhaustive_ok, "{}: {:?}", text, parsed.err());
+        }
+    }
+
+    #[test]
+    fn a_huge_grid_parses_at_once_and_a_tiny_step_is_refused_with_its_count() {
+        // Parsed at once: an O(designs) pass over 10^12 designs would not end in the test's life.
+        let big = "name = \"big\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
+                   m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 1000000 }\n\
+                   km = { spacing = \"linear\", from = 0.0, to = 5.0, points = 500000 }\n";
+        let spec = Spec::parse("big.toml", big).unwrap();
+        assert_eq!(spec.grid().len(), 1_000_000_000_000);
+        let e = Spec::parse("tiny.toml", "name = \"t\"\n[base]\ndt = 1e-12\n").unwrap_err();
+        assert!(e.to_string().contains("1.000e12"), "{e}");
+    }
+}

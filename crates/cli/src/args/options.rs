@@ -32,6 +32,10 @@ pub struct SweepArgs {
     /// No progress bar; a final summary line only.
     #[arg(long)]
     pub quiet: bool,
+    /// Print the plan (designs, chunks, estimated time from a short calibration, sizes, free
+    /// space) and stop before any work.
+    #[arg(long)]
+    pub dry_run: bool,
     /// Euler kernel: `batched` (SIMD lanes, the default) or `scalar` (one design at a time, the
     /// reference). The results are the same bit for bit.
     #[arg(long, value_enum, default_value_t = KernelArg::Batched)]

@@ -6,7 +6,10 @@ use std::time::Instant;
 use csea_study::Error;
 use csea_sweep::info::info as read_info;
 use csea_sweep::table::keys;
-use csea_sweep::{Kernel, RunOptions, Spec, cluster};
+use csea_sweep::{Kernel, RunOptions, Spec, SweepError, cluster};
+use signal_hook::consts::{SIGINT, SIGTERM};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::args::{KernelArg, ShardArg, SweepArgs};
 use crate::output::{Result, engine};
@@ -42,11 +45,44 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         KernelArg::Batched => Kernel::Batched,
         KernelArg::Scalar => Kernel::Scalar,
     };
-    let opts = RunOptions { threads, resume: args.resume, force: args.force, shard, kernel };
+    // SIGTERM (what SLURM sends before a time limit) and SIGINT stop the run at a clean point.
+    let stop = Arc::new(AtomicUsize::new(0));
+    for sig in [SIGTERM, SIGINT] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
+            .map_err(Error::io("handling signals for", &out))?;
+    }
+    let opts = RunOptions {
+        threads,
+        resume: args.resume,
+        force: args.force,
+        shard,
+        kernel,
+        stop: Some(Arc::clone(&stop)),
+    };
+    if args.dry_run {
+        print!("{}", csea_sweep::plan::plan(&spec, &out, &opts)?);
+        return Ok(());
+    }
     let started = Instant::now();
-    let summary = {
+    let result = {
         let bar = progress("sweep", args.quiet);
-        csea_sweep::run(&spec, &out, &opts, &engine(), bar.as_ref())?
+        csea_sweep::run(&spec, &out, &opts, &engine(), bar.as_ref())
+    };
+    let summary = match result {
+        Err(SweepError::Stopped { done, total }) => {
+            let code = 128 + stop.load(Ordering::Relaxed).min(127) as u8;
+            let again: Vec<String> =
+                std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();
+            return Err(Error::Interrupted {
+                message: format!(
+                    "interrupted: {done} of {total} designs done (kept as checkpoints); continue \
+                     with: csea {} --resume",
+                    again.join(" ")
+                ),
+                code,
+            });
+        }
+        r => r?,
     };
     let secs = started.elapsed().as_secs_f64();
     if summary.already_complete {

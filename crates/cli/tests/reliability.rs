@@ -1,0 +1,189 @@
+//! One writer per output, and clean stops on SIGTERM and SIGINT: a second run on a held output
+//! exits 2 naming the holder, whatever its flags; a signalled run exits 143 / 130 within 2 s,
+//! keeps its checkpoints and says how to resume; the resumed or the held run's table equals the
+//! uninterrupted one byte for byte.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command as Process, Stdio};
+use std::time::{Duration, Instant};
+
+use assert_cmd::Command;
+use assert_cmd::cargo::cargo_bin;
+
+/// Long enough on one thread to be caught running (800,000 designs, about 1 µs to 10 µs each).
+const SPEC: &str = r#"name = "slow"
+[axes]
+transmission = { values = ["cvt", "sea"] }
+m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 400 }
+km = { spacing = "geometric", from = 0.01, to = 5.0, points = 1000 }
+"#;
+
+fn setup(dir: &Path) -> PathBuf {
+    let spec = dir.join("slow.toml");
+    std::fs::write(&spec, SPEC).unwrap();
+    spec
+}
+
+fn start(spec: &Path, out: &Path) -> Child {
+    Process::new(cargo_bin("csea"))
+        .arg("sweep")
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", "1", "--quiet"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits (up to 20 s) until `ready` holds.
+fn wait_for(what: &str, ready: impl Fn() -> bool) {
+    let t0 = Instant::now();
+    while !ready() {
+        assert!(t0.elapsed() < Duration::from_secs(20), "waited 20 s for {what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn uninterrupted(dir: &Path, spec: &Path) -> Vec<u8> {
+    let out = dir.join("reference.parquet");
+    Command::cargo_bin("csea")
+        .unwrap()
+        .arg("sweep")
+        .arg(spec)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .assert()
+        .success();
+    std::fs::read(out).unwrap()
+}
+
+#[test]
+fn a_second_run_on_a_held_output_is_refused_naming_the_holder() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = setup(dir.path());
+    let out = dir.path().join("held.parquet");
+    let mut child = start(&spec, &out);
+    let lock = dir.path().join(".held.parquet.lock");
+    wait_for("the lock", || std::fs::read_to_string(&lock).is_ok_and(|t| t.contains("pid")));
+    for flags in [&[][..], &["--resume"][..], &["--force"][..]] {
+        let o = Command::cargo_bin("csea")
+            .unwrap()
+            .arg("sweep")
+            .arg(&spec)
+            .arg("--out")
+            .arg(&out)
+            .args(flags)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flags:?}");
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            msg.contains(&format!("is being written by pid {}", child.id())),
+            "{flags:?}: {msg}"
+        );
+    }
+    assert!(child.wait().unwrap().success(), "the held run finishes");
+    assert!(
+        std::fs::read(&out).unwrap() == uninterrupted(dir.path(), &spec),
+        "the held run's table"
+    );
+}
+
+#[test]
+fn sigterm_and_sigint_stop_cleanly_and_resume_gives_the_uninterrupted_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = setup(dir.path());
+    let reference = uninterrupted(dir.path(), &spec);
+    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+        let out = dir.path().join(format!("{signal}.parquet"));
+        let mut child = start(&spec, &out);
+        let partial = dir.path().join(format!(".{signal}.parquet.partial"));
+        wait_for("a checkpoint", || {
+            std::fs::read_dir(&partial).is_ok_and(|d| {
+                d.flatten().any(|e| e.file_name().to_string_lossy().ends_with(".bin"))
+            })
+        });
+        let sent = Instant::now();
+        assert!(
+            Process::new("kill")
+                .arg(format!("-{signal}"))
+                .arg(child.id().to_string())
+                .status()
+                .unwrap()
+                .success()
+        );
+        let status = child.wait().unwrap();
+        let took = sent.elapsed();
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(code), "SIG{signal}: {err}");
+        assert!(took < Duration::from_secs(2), "SIG{signal}: stopped after {took:?}");
+        assert!(err.contains("interrupted:") && err.contains("--resume"), "SIG{signal}: {err}");
+        assert!(!out.exists(), "SIG{signal}: no results file before the run is complete");
+        let o = Command::cargo_bin("csea")
+            .unwrap()
+            .arg("sweep")
+            .arg(&spec)
+            .arg("--out")
+            .arg(&out)
+            .args(["--resume", "--quiet"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let resumed = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !resumed.contains(" 0 from checkpoints"),
+            "SIG{signal}: the checkpoints were used: {resumed}"
+        );
+        assert!(std::fs::read(&out).unwrap() == reference, "SIG{signal}: resumed table differs");
+    }
+}
+
+/// A 10^12-design grid: `--dry-run` answers at once (no pass over the designs) with the designs,
+/// the estimated time and sizes and the free space; a real run exits 2 before any work, naming the
+/// space it needs and the space there is, and writes no results.
+#[test]
+fn a_plan_before_work_and_no_run_that_cannot_fit_on_the_disk() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("huge.toml");
+    std::fs::write(
+        &spec,
+        "name = \"huge\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
+         m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 1000000 }\n\
+         km = { spacing = \"linear\", from = 0.0, to = 5.0, points = 500000 }\n",
+    )
+    .unwrap();
+    let out = dir.path().join("huge.parquet");
+    let o = Command::cargo_bin("csea")
+        .unwrap()
+        .arg("sweep")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .arg("--dry-run")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan = String::from_utf8_lossy(&o.stdout);
+    for w in ["1000000000000 designs", "122070313 chunks", "days", "TB", "free space", "not enough"]
+    {
+        assert!(plan.contains(w), "`{w}` not in {plan}");
+    }
+    let o = Command::cargo_bin("csea")
+        .unwrap()
+        .arg("sweep")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        msg.contains("TB (results and checkpoints)") && msg.contains("are free there"),
+        "{msg}"
+    );
+    assert!(!out.exists() && !dir.path().join(".huge.parquet.partial").exists(), "no work done");
+}

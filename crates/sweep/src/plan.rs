@@ -1,0 +1,170 @@
+//! A plan before work (`csea sweep --dry-run`, and the check every run makes): how many designs
+//! and chunks, the compute time estimated from a short calibration run of a few hundred of the
+//! sweep's own designs on this machine's kernel and threads, the results and checkpoint sizes
+//! estimated from encoding a few hundred rows, and the free space where the output goes. Nothing
+//! in it visits every design, so it answers at once for any grid.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use csea_dynamics::Design;
+use rayon::prelude::*;
+
+use crate::error::SweepError;
+use crate::run::{
+    CHUNK_DESIGNS, Kernel, RunOptions, WINDOW_CHUNKS, compute_block, coverage, output_path, pool,
+};
+use crate::spec::Spec;
+use crate::table;
+
+/// Designs computed to calibrate the time estimate (spread evenly over the grid).
+const CALIBRATION: u64 = 256;
+/// Rows encoded to estimate the results' size.
+const SIZE_SAMPLE: u64 = 512;
+/// Bytes of a checkpoint per design (eight 64-bit words; `checkpoint.rs`).
+const CHECKPOINT_BYTES: u64 = 64;
+
+/// What a run will do and need.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The file the run writes.
+    pub path: PathBuf,
+    /// Designs in the grid, and those this run covers (a shard covers fewer).
+    pub designs: u64,
+    pub rows: u64,
+    pub chunks: u64,
+    pub threads: usize,
+    /// Estimated compute time \[s\] and the calibration's designs/s.
+    pub seconds: f64,
+    pub designs_per_second: f64,
+    /// Estimated bytes of the results file, and of the checkpoints at the end of the run.
+    pub results_bytes: u64,
+    pub checkpoint_bytes: u64,
+    /// Estimated memory of the chunks in flight (outcomes and encoded row groups) \[bytes\].
+    pub buffer_bytes: u64,
+    /// Free bytes on the file system of the output, where known.
+    pub free_bytes: Option<u64>,
+}
+
+impl Plan {
+    /// Bytes the run writes: the results and, until the end, its checkpoints.
+    pub fn needed_bytes(&self) -> u64 {
+        self.results_bytes + self.checkpoint_bytes
+    }
+}
+
+/// Free bytes for an unprivileged writer on the file system holding `path` (or its nearest
+/// existing ancestor).
+pub fn free_bytes(path: &Path) -> Option<u64> {
+    let mut dir = path.to_path_buf();
+    while !dir.exists() {
+        dir = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if dir == Path::new(".") {
+            break;
+        }
+    }
+    statvfs(&dir)
+}
+
+#[cfg(unix)]
+fn statvfs(dir: &Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a NUL-terminated path and `st` a properly sized out-parameter.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
+    (rc == 0).then(|| st.f_bavail as u64 * st.f_frsize as u64)
+}
+
+#[cfg(not(unix))]
+fn statvfs(_dir: &Path) -> Option<u64> {
+    None
+}
+
+/// The plan of running `spec` into `out` with `opts`.
+pub fn plan(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepError> {
+    let grid = spec.grid();
+    let n = grid.len();
+    let cov = coverage(n, opts.shard);
+    let rows = cov.designs.1 - cov.designs.0;
+    let path = output_path(spec, out, opts.shard);
+    let pool = pool(opts.threads)?;
+    let threads = pool.current_num_threads();
+    // Calibration: designs spread over the grid, computed as a sweep computes them.
+    let k = CALIBRATION.min(n).max(1);
+    let designs: Vec<Design> = (0..k)
+        .map(|i| grid.params(((i as u128 * n as u128) / k as u128) as u64))
+        .map(|p| p.validate().expect("validated in Spec::parse"))
+        .collect();
+    let t0 = Instant::now();
+    pool.install(|| {
+        designs.par_chunks(64).for_each(|b| {
+            compute_block(b, opts.kernel);
+        })
+    });
+    let rate = k as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+    // Size: the first rows encoded, less the file's fixed part (an empty table).
+    let s = SIZE_SAMPLE.min(n);
+    let sample: Vec<Design> =
+        grid.params_range(0, s).map(|p| p.validate().expect("validated in Spec::parse")).collect();
+    let outcomes = compute_block(&sample, Kernel::Scalar);
+    let encoded = |rows: &[csea_dynamics::Integrated]| -> Result<u64, SweepError> {
+        let df = table::frame(grid, 0, rows).map_err(SweepError::parquet("estimating", &path))?;
+        Ok(table::frame_bytes(&df, Vec::new(), "the size estimate")?.len() as u64)
+    };
+    let (empty, full) = (encoded(&[])?, encoded(&outcomes)?);
+    let per_row = (full.saturating_sub(empty)) as f64 / s.max(1) as f64;
+    let results_bytes = empty + (per_row * rows as f64) as u64;
+    let window = (WINDOW_CHUNKS as u64 + 3) * CHUNK_DESIGNS;
+    Ok(Plan {
+        path: path.clone(),
+        designs: n,
+        rows,
+        chunks: cov.chunks.1 - cov.chunks.0,
+        threads,
+        seconds: rows as f64 / rate,
+        designs_per_second: rate,
+        results_bytes,
+        checkpoint_bytes: rows * CHECKPOINT_BYTES,
+        buffer_bytes: window * (CHECKPOINT_BYTES + per_row as u64),
+        free_bytes: free_bytes(&path),
+    })
+}
+
+/// `csea sweep --dry-run`'s report.
+impl std::fmt::Display for Plan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::error::bytes;
+        let days = self.seconds / 86_400.0;
+        let time =
+            if days >= 2.0 { format!("{days:.1} days") } else { format!("{:.1} s", self.seconds) };
+        let free = self.free_bytes.map_or("unknown".into(), bytes);
+        let verdict = match self.free_bytes {
+            Some(f) if f < self.needed_bytes() => {
+                "not enough: a run stops before any work (exit 2)"
+            }
+            Some(_) => "enough",
+            None => "not checked",
+        };
+        write!(
+            f,
+            "plan: {} designs ({} of them in this run, {} chunks of {}) into {}\n  compute      about {time} \
+             on {} threads ({:.0} designs/s in a calibration run of its own designs)\n  results      \
+             about {}; checkpoints up to {} while running\n  free space   {free} there: {verdict}\n  \
+             memory       about {} for the chunks in flight, plus the program\n",
+            self.designs,
+            self.rows,
+            self.chunks,
+            CHUNK_DESIGNS,
+            self.path.display(),
+            self.threads,
+            self.designs_per_second,
+            bytes(self.results_bytes),
+            bytes(self.checkpoint_bytes),
+            bytes(self.buffer_bytes),
+        )
+    }
+}
