@@ -18,6 +18,19 @@ m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 400 }
 km = { spacing = "geometric", from = 0.01, to = 5.0, points = 1000 }
 "#;
 
+/// `csea sweep SPEC --out OUT FLAGS…`, run to its end.
+fn sweep(spec: &Path, out: &Path, flags: &[&str]) -> std::process::Output {
+    Command::cargo_bin("csea")
+        .unwrap()
+        .arg("sweep")
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .args(flags)
+        .output()
+        .unwrap()
+}
+
 fn setup(dir: &Path) -> PathBuf {
     let spec = dir.join("slow.toml");
     std::fs::write(&spec, SPEC).unwrap();
@@ -47,15 +60,7 @@ fn wait_for(what: &str, ready: impl Fn() -> bool) {
 
 fn uninterrupted(dir: &Path, spec: &Path) -> Vec<u8> {
     let out = dir.join("reference.parquet");
-    Command::cargo_bin("csea")
-        .unwrap()
-        .arg("sweep")
-        .arg(spec)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .assert()
-        .success();
+    assert!(sweep(spec, &out, &["--quiet"]).status.success());
     std::fs::read(out).unwrap()
 }
 
@@ -68,15 +73,7 @@ fn a_second_run_on_a_held_output_is_refused_naming_the_holder() {
     let lock = dir.path().join(".held.parquet.lock");
     wait_for("the lock", || std::fs::read_to_string(&lock).is_ok_and(|t| t.contains("pid")));
     for flags in [&[][..], &["--resume"][..], &["--force"][..]] {
-        let o = Command::cargo_bin("csea")
-            .unwrap()
-            .arg("sweep")
-            .arg(&spec)
-            .arg("--out")
-            .arg(&out)
-            .args(flags)
-            .output()
-            .unwrap();
+        let o = sweep(&spec, &out, flags);
         assert_eq!(o.status.code(), Some(2), "{flags:?}");
         let msg = String::from_utf8_lossy(&o.stderr);
         assert!(
@@ -122,15 +119,7 @@ fn sigterm_and_sigint_stop_cleanly_and_resume_gives_the_uninterrupted_table() {
         assert!(took < Duration::from_secs(2), "SIG{signal}: stopped after {took:?}");
         assert!(err.contains("interrupted:") && err.contains("--resume"), "SIG{signal}: {err}");
         assert!(!out.exists(), "SIG{signal}: no results file before the run is complete");
-        let o = Command::cargo_bin("csea")
-            .unwrap()
-            .arg("sweep")
-            .arg(&spec)
-            .arg("--out")
-            .arg(&out)
-            .args(["--resume", "--quiet"])
-            .output()
-            .unwrap();
+        let o = sweep(&spec, &out, &["--resume", "--quiet"]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let resumed = String::from_utf8_lossy(&o.stderr);
         assert!(
@@ -156,29 +145,14 @@ fn a_plan_before_work_and_no_run_that_cannot_fit_on_the_disk() {
     )
     .unwrap();
     let out = dir.path().join("huge.parquet");
-    let o = Command::cargo_bin("csea")
-        .unwrap()
-        .arg("sweep")
-        .arg(&spec)
-        .arg("--out")
-        .arg(&out)
-        .arg("--dry-run")
-        .output()
-        .unwrap();
+    let o = sweep(&spec, &out, &["--dry-run"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let plan = String::from_utf8_lossy(&o.stdout);
     for w in ["1000000000000 designs", "122070313 chunks", "days", "TB", "free space", "not enough"]
     {
         assert!(plan.contains(w), "`{w}` not in {plan}");
     }
-    let o = Command::cargo_bin("csea")
-        .unwrap()
-        .arg("sweep")
-        .arg(&spec)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = sweep(&spec, &out, &[]);
     assert_eq!(o.status.code(), Some(2));
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
