@@ -187,11 +187,32 @@ pub fn planes<'a>(
     axes: &[CubeAxis],
     r: &Resolved,
 ) -> Vec<(Vec<usize>, ArrayView2<'a, f64>, ArrayView2<'a, f64>)> {
-    // Axis order [slice axes…, compare, y, x]: each slice is then a (y, x) plane of A and of B.
-    let mut order = r.slices.clone();
-    order.extend([r.compare, r.y, r.x]);
-    let cube = v_max.permuted_axes(order);
-    let shape: Vec<usize> = r.slices.iter().map(|&i| axes[i].values.len()).collect();
+    slice_planes(v_max, axes, &r.slices, Some((r.compare, &[r.a, r.b])), r.y, r.x)
+        .into_iter()
+        .map(|(at, mut p)| {
+            let b = p.pop().expect("two planes");
+            (at, p.pop().expect("two planes"), b)
+        })
+        .collect()
+}
+
+/// The (y, x) planes of `values` for every combination of the `slices` axes' values, in order
+/// (the last slice axis fastest): with `compare` (an axis and some of its indices) one plane per
+/// index, otherwise one. The cube is permuted to [slice axes…, compare, y, x] and cut with
+/// `index_axis`: views, no copies.
+pub fn slice_planes<'a>(
+    values: ArrayViewD<'a, f64>,
+    axes: &[CubeAxis],
+    slices: &[usize],
+    compare: Option<(usize, &[usize])>,
+    y: usize,
+    x: usize,
+) -> Vec<(Vec<usize>, Vec<ArrayView2<'a, f64>>)> {
+    let mut order = slices.to_vec();
+    order.extend(compare.map(|c| c.0));
+    order.extend([y, x]);
+    let cube = values.permuted_axes(order);
+    let shape: Vec<usize> = slices.iter().map(|&i| axes[i].values.len()).collect();
     let mut out = Vec::new();
     for at in ndarray::indices(shape.as_slice()) {
         let at: Vec<usize> = at.slice().to_vec();
@@ -199,10 +220,14 @@ pub fn planes<'a>(
         for &k in &at {
             view = view.index_axis_move(Axis(0), k);
         }
-        let plane = |i: usize| {
-            view.clone().index_axis_move(Axis(0), i).into_dimensionality().expect("a (y, x) plane")
+        let plane = |v: ArrayViewD<'a, f64>| v.into_dimensionality().expect("a (y, x) plane");
+        let planes = match compare {
+            Some((_, which)) => {
+                which.iter().map(|&i| plane(view.clone().index_axis_move(Axis(0), i))).collect()
+            }
+            None => vec![plane(view)],
         };
-        out.push((at, plane(r.a), plane(r.b)));
+        out.push((at, planes));
     }
     out
 }

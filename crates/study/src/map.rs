@@ -4,9 +4,8 @@
 use csea_figures::{Family, MapAxis, MapPanel, Maps};
 use csea_fit::{GridField, isolines};
 use csea_sweep::{Cube, CubeAxis};
-use ndarray::{ArrayView2, ArrayViewD, Axis, Dimension};
 
-use crate::analysis::{AxisNames, Compare};
+use crate::analysis::{AxisNames, Compare, slice_planes};
 use crate::{Artefact, Error};
 
 /// Most panels drawn in one figure; more slices get one file each.
@@ -60,38 +59,6 @@ pub fn check(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<(), Erro
     layout(file, axes, req).map(|_| ())
 }
 
-/// Every (y, x) plane of `values` at each slice, with the slice's indices.
-fn slices<'a>(
-    values: &'a ArrayViewD<'a, f64>,
-    l: &Layout,
-    axes: &[CubeAxis],
-) -> Vec<(Vec<usize>, Vec<ArrayView2<'a, f64>>)> {
-    let mut order = l.slices.clone();
-    order.extend(l.compare.map(|c| c.0));
-    order.extend([l.y, l.x]);
-    let cube = values.clone().permuted_axes(order);
-    let shape: Vec<usize> = l.slices.iter().map(|&i| axes[i].values.len()).collect();
-    let mut out = Vec::new();
-    for at in ndarray::indices(shape.as_slice()) {
-        let at: Vec<usize> = at.slice().to_vec();
-        let mut v = cube.clone();
-        for &k in &at {
-            v = v.index_axis_move(Axis(0), k);
-        }
-        let planes = match l.compare {
-            Some((_, a, b)) => [a, b]
-                .iter()
-                .map(|&i| {
-                    v.clone().index_axis_move(Axis(0), i).into_dimensionality().expect("(y, x)")
-                })
-                .collect(),
-            None => vec![v.into_dimensionality().expect("(y, x)")],
-        };
-        out.push((at, planes));
-    }
-    out
-}
-
 fn axis_label(a: &CubeAxis) -> String {
     let unit = a.name.unit();
     if unit.is_empty() || unit == "–" {
@@ -118,7 +85,9 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     };
     let mut panels = Vec::new();
     let mut family = Vec::new();
-    for (at, planes) in slices(&z, &l, axes) {
+    let compare = l.compare.map(|(k, a, b)| (k, [a, b]));
+    let compare = compare.as_ref().map(|(k, ab)| (*k, &ab[..]));
+    for (at, planes) in slice_planes(z, axes, &l.slices, compare, l.y, l.x) {
         let title: Vec<String> = l
             .slices
             .iter()
