@@ -5,7 +5,7 @@
 //! [`AtomicFile::commit`] is removed.
 
 use std::fs::File;
-use std::io::Write;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::SweepError;
@@ -22,8 +22,12 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
-    file: Option<File>,
+    /// Buffered: a parquet writer writes each page header and each page as a write of its own.
+    file: Option<BufWriter<File>>,
 }
+
+/// Bytes gathered before a write to the file.
+const BUFFER: usize = 1 << 20;
 
 impl AtomicFile {
     /// Starts writing `path` (its parent directory is created if needed; `path` itself is not
@@ -35,7 +39,11 @@ impl AtomicFile {
         }
         let tmp = tmp_path(path);
         let file = File::create(&tmp).map_err(SweepError::io("creating", &tmp))?;
-        Ok(AtomicFile { path: path.to_path_buf(), tmp, file: Some(file) })
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(BufWriter::with_capacity(BUFFER, file)),
+        })
     }
 
     /// The file this will become.
@@ -56,6 +64,14 @@ impl AtomicFile {
 
     fn finish(mut self, sync: bool) -> Result<(), SweepError> {
         let file = self.file.take().expect("an uncommitted file");
+        let file = match file.into_inner() {
+            Ok(file) => file,
+            Err(e) => {
+                let _ = std::fs::remove_file(&self.tmp);
+                let source = e.into_error();
+                return Err(SweepError::Io { action: "writing", path: self.tmp.clone(), source });
+            }
+        };
         if sync {
             file.sync_all().map_err(SweepError::io("syncing", &self.tmp))?;
         }

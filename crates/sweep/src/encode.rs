@@ -26,16 +26,14 @@ use csea_dynamics::ParamName;
 use polars::prelude::*;
 use polars_arrow::array::{Array, DictionaryArray, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::datatypes::{ArrowDataType, IntegerType};
+use polars_parquet::parquet::metadata::SchemaDescriptor;
 use polars_parquet::write::{
-    CompressedPage, CompressionOptions, Encoding, ParquetType, StatisticsOptions, Version,
-    WriteOptions, array_to_columns, compress, get_dtype_encoding,
+    CompressionOptions, Encoding, ParquetType, StatisticsOptions, Version, WriteOptions,
+    array_to_columns, compress, get_dtype_encoding,
 };
 
-/// One row group, encoded and compressed: one list of pages per column.
-pub struct RowGroup {
-    pub(crate) rows: u64,
-    pub(crate) columns: Vec<Vec<CompressedPage>>,
-}
+use crate::rowgroup::Layout;
+pub use crate::rowgroup::RowGroup;
 
 /// How one column is encoded.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,6 +52,7 @@ pub struct Encoder {
     fields: Vec<ParquetType>,
     plans: Vec<Plan>,
     options: WriteOptions,
+    layout: Layout,
 }
 
 /// The options polars' `ParquetWriter` materialises for this project's tables (Snappy, default
@@ -68,9 +67,9 @@ pub(crate) fn write_options() -> WriteOptions {
 }
 
 impl Encoder {
-    /// An encoder for frames of `schema`, whose parquet columns are `fields` (as the file writer
+    /// An encoder for frames of `schema`, whose parquet columns are `parquet` (as the file writer
     /// derived them from the same schema).
-    pub(crate) fn new(schema: &Schema, fields: &[ParquetType]) -> Encoder {
+    pub(crate) fn new(schema: &Schema, parquet: &SchemaDescriptor) -> Encoder {
         let plans = schema
             .iter()
             .map(|(name, dtype)| {
@@ -86,7 +85,18 @@ impl Encoder {
                 }
             })
             .collect();
-        Encoder { fields: fields.to_vec(), plans, options: write_options() }
+        Encoder {
+            fields: parquet.fields().to_vec(),
+            plans,
+            options: write_options(),
+            layout: Layout::new(parquet.clone()),
+        }
+    }
+
+    /// The parquet columns of the row groups this encoder makes: how they are written as bytes and
+    /// read back ([`crate::rowgroup`]).
+    pub fn layout(&self) -> &Layout {
+        &self.layout
     }
 
     /// The rows of `df` (of this encoder's schema) as one row group.

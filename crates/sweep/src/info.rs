@@ -25,7 +25,9 @@ pub struct Info {
     pub groups: BTreeMap<String, Group>,
 }
 
-/// Reads the metadata and summarises the rows of a results file.
+/// Reads the metadata and summarises the rows of a results file. The footer gives the metadata,
+/// the row count and the columns; the rows are read one row group at a time, three columns of
+/// it, so memory stays that of one row group whatever the file's size.
 pub fn info(path: &Path) -> Result<Info, SweepError> {
     let (metadata, rows) = table::read_metadata(path)?;
     if !metadata.contains_key(keys::SPEC_SHA256) {
@@ -39,40 +41,52 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
     let by_transmission = columns.iter().any(|c| c == "transmission");
     let wanted: &[&str] =
         if by_transmission { &["status", "transmission", "v_max"] } else { &["status", "v_max"] };
-    let df = table::read_projection(path, wanted)?;
-    let not = |what: &str| SweepError::NotResults {
-        path: path.to_path_buf(),
-        reason: format!("column {what}"),
-    };
-    let status = df
-        .column("status")
-        .and_then(|c| c.str().cloned())
-        .map_err(|_| not("status (string) missing"))?;
-    let trans = match by_transmission {
-        true => Some(
-            df.column("transmission")
-                .and_then(|c| c.str().cloned())
-                .map_err(|_| not("transmission (string) missing"))?,
-        ),
-        false => None,
-    };
-    let vmax = df
-        .column("v_max")
-        .and_then(|c| c.f64().cloned())
-        .map_err(|_| not("v_max (f64) missing"))?;
     let single = if metadata.contains_key(keys::OPTIMIZE) { "best cvt" } else { "all" };
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
-    for (i, (s, v)) in status.iter().zip(vmax.iter()).enumerate() {
-        let key = match &trans {
-            Some(t) => t.get(i).unwrap_or("?").to_string(),
-            None => single.to_string(),
+    for df in table::row_groups(path, wanted)? {
+        let df = df?;
+        let not = |what: &str| SweepError::NotResults {
+            path: path.to_path_buf(),
+            reason: format!("column {what}"),
         };
-        let g =
-            groups.entry(key).or_insert(Group { rows: 0, status: BTreeMap::new(), v_max: None });
-        g.rows += 1;
-        *g.status.entry(s.unwrap_or("?").to_string()).or_default() += 1;
-        if let Some(v) = v {
-            g.v_max = Some(g.v_max.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+        let status = df
+            .column("status")
+            .and_then(|c| c.str().cloned())
+            .map_err(|_| not("status (string) missing"))?;
+        let trans = match by_transmission {
+            true => Some(
+                df.column("transmission")
+                    .and_then(|c| c.str().cloned())
+                    .map_err(|_| not("transmission (string) missing"))?,
+            ),
+            false => None,
+        };
+        let vmax = df
+            .column("v_max")
+            .and_then(|c| c.f64().cloned())
+            .map_err(|_| not("v_max (f64) missing"))?;
+        for (i, (s, v)) in status.iter().zip(vmax.iter()).enumerate() {
+            let key = match &trans {
+                Some(t) => t.get(i).unwrap_or("?"),
+                None => single,
+            };
+            if !groups.contains_key(key) {
+                groups.insert(
+                    key.to_string(),
+                    Group { rows: 0, status: BTreeMap::new(), v_max: None },
+                );
+            }
+            let g = groups.get_mut(key).expect("inserted above");
+            g.rows += 1;
+            match g.status.get_mut(s.unwrap_or("?")) {
+                Some(n) => *n += 1,
+                None => {
+                    g.status.insert(s.unwrap_or("?").to_string(), 1);
+                }
+            }
+            if let Some(v) = v {
+                g.v_max = Some(g.v_max.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+            }
         }
     }
     Ok(Info { metadata, rows, columns, groups })

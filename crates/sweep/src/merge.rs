@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::atomic::AtomicFile;
 use crate::error::SweepError;
+use crate::rowgroup::FileRowGroups;
 use crate::run::{CHUNK_DESIGNS, Shard, ShardRange};
 use crate::spec::Spec;
 use crate::table::{self, Engine, TableWriter, keys};
@@ -163,13 +164,26 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         .clone();
     let mut target = AtomicFile::create(out)?;
     let mut w = TableWriter::new(&mut target, out, &schema, kv)?;
+    let layout = w.encoder().layout().clone();
     for f in &files {
-        // Shards hold whole chunks, so reading chunk-sized slices reproduces the row groups.
-        let mut offset = 0;
-        while offset < f.rows {
-            let len = CHUNK_DESIGNS.min(f.rows - offset);
-            w.write(&table::read_slice(&f.path, offset as usize, len as usize)?)?;
-            offset += len;
+        // Each row group of a shard is one whole chunk: its pages are copied, not decoded.
+        let mut shard = FileRowGroups::open(&f.path)?;
+        let mut at = f.first;
+        for i in 0..shard.metadata().row_groups.len() {
+            let group = shard.read(i, &layout)?;
+            let chunk = CHUNK_DESIGNS.min(next - at);
+            if group.rows() != chunk {
+                return Err(SweepError::NotResults {
+                    path: f.path.clone(),
+                    reason: format!(
+                        "row group {i} holds {} rows where the chunk of designs from {at} has \
+                         {chunk}: not a csea shard file",
+                        group.rows()
+                    ),
+                });
+            }
+            w.append(&group)?;
+            at += chunk;
         }
     }
     w.finish()?;

@@ -21,8 +21,6 @@ use crate::table;
 const CALIBRATION: u64 = 256;
 /// Rows encoded to estimate the results' size.
 const SIZE_SAMPLE: u64 = 512;
-/// Bytes of a checkpoint per design (eight 64-bit words; `checkpoint.rs`).
-const CHECKPOINT_BYTES: u64 = 64;
 
 /// What a run will do and need.
 #[derive(Debug, Clone)]
@@ -128,8 +126,10 @@ pub fn plan(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepErr
         seconds: rows as f64 / rate,
         designs_per_second: rate,
         results_bytes,
-        checkpoint_bytes: rows * CHECKPOINT_BYTES,
-        buffer_bytes: window * (CHECKPOINT_BYTES + per_row as u64),
+        // A checkpoint is its chunk's row group (`checkpoint.rs`), a little smaller than in the file.
+        checkpoint_bytes: results_bytes,
+        // Each chunk in flight: its encoded row group and its checkpoint's copy of it.
+        buffer_bytes: window * 2 * per_row as u64,
         free_bytes: free_bytes(&path),
     })
 }

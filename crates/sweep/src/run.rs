@@ -250,8 +250,8 @@ fn metadata(
     kv
 }
 
-/// A computed chunk: its index, its outcomes (for the checkpoint) and its encoded row group.
-type Done = (u64, Vec<Integrated>, RowGroup);
+/// A computed chunk: its index, its encoded row group and the bytes of its checkpoint.
+type Done = (u64, RowGroup, Vec<u8>);
 
 /// Runs (or resumes) a sweep and writes its results file. See the module docs for the layout.
 pub fn run(
@@ -346,7 +346,8 @@ pub fn run(
             .filter(|c| (cov.chunks.0..cov.chunks.1).contains(c));
         let whole = chunk.is_some_and(|c| {
             let (start, end) = chunk_range(c);
-            checkpoint::read(&entry.path(), start, end - start).is_some()
+            std::fs::read(entry.path())
+                .is_ok_and(|b| checkpoint::decode(&b, start, end - start).is_some())
         });
         match chunk {
             Some(c) if whole => {
@@ -375,10 +376,16 @@ pub fn run(
     let mut computed = 0;
     let mut out = TableWriter::new(&mut target, &path, &schema, kv)?;
     let encoder = out.encoder().clone();
-    let encode = |start: u64, outcomes: &[Integrated]| -> Result<RowGroup, SweepError> {
+    let layout = encoder.layout();
+    // A chunk's row group and its checkpoint, made on the worker that computed it.
+    let encode = |start: u64, outcomes: &[Integrated]| -> Result<(RowGroup, Vec<u8>), SweepError> {
         let df = table::frame(spec.grid(), start, outcomes)
             .map_err(SweepError::parquet("building rows for", &path))?;
-        encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &path))
+        let group = encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &path))?;
+        let chunks = layout
+            .column_chunks(&group)
+            .map_err(|e| SweepError::parquet("encoding rows for", &path)(e.into()))?;
+        Ok((group, checkpoint::encode(start, &chunks)))
     };
     std::thread::scope(|scope| -> Result<(), SweepError> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2);
@@ -387,19 +394,19 @@ pub fn run(
             for c in cov.chunks.0..cov.chunks.1 {
                 let (start, end) = chunk_range(c);
                 let group = if done.contains(&c) {
-                    let outcomes = checkpoint::read(&chunk_path(partial, c), start, end - start)
+                    // An earlier run's row group, its pages appended as they are.
+                    checkpoint::read(&chunk_path(partial, c), start, end - start, layout)
                         .ok_or_else(|| SweepError::Io {
                             action: "reading the checkpoint",
                             path: chunk_path(partial, c),
                             source: std::io::Error::other("it changed since the run started"),
-                        })?;
-                    encode(start, &outcomes)?
+                        })?
                 } else {
-                    let Ok((got, outcomes, group)) = rx.recv() else {
+                    let Ok((got, group, bytes)) = rx.recv() else {
                         return Ok(()); // the computing side stopped early; it reports why
                     };
                     debug_assert_eq!(got, c, "chunks arrive in order");
-                    checkpoint::write(&chunk_path(partial, c), start, &outcomes)?;
+                    checkpoint::write(&chunk_path(partial, c), &bytes)?;
                     group
                 };
                 out.append(&group)?;
@@ -420,16 +427,16 @@ pub fn run(
                     .map(|&c| {
                         let (start, end) = chunk_range(c);
                         let outcomes = compute_on_pool(spec, start, end, opts.kernel, progress);
-                        let group = encode(start, &outcomes)?;
-                        Ok((c, outcomes, group))
+                        let (group, bytes) = encode(start, &outcomes)?;
+                        Ok((c, group, bytes))
                     })
                     .collect()
             });
             for result in results {
                 match result {
-                    Ok((c, outcomes, group)) => {
-                        computed += outcomes.len() as u64;
-                        if tx.send((c, outcomes, group)).is_err() {
+                    Ok((c, group, bytes)) => {
+                        computed += group.rows();
+                        if tx.send((c, group, bytes)).is_err() {
                             break 'compute; // the writer failed: its error is returned below
                         }
                     }

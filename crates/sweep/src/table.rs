@@ -153,7 +153,7 @@ impl<W: Write> TableWriter<W> {
             .set_parallel(false)
             .batched(schema)
             .map_err(SweepError::parquet("writing", path))?;
-        let encoder = Encoder::new(schema, inner.parquet_schema().fields());
+        let encoder = Encoder::new(schema, inner.parquet_schema());
         Ok(TableWriter { inner, encoder, path: path.to_path_buf() })
     }
 
@@ -230,6 +230,34 @@ pub fn read_slice(path: &Path, offset: usize, len: usize) -> Result<DataFrame, S
         .with_slice(Some((offset, len)))
         .finish()
         .map_err(SweepError::parquet("reading", path))
+}
+
+/// The named columns of a parquet file, one data frame per row group, read as they are asked
+/// for (the footer once): what a summary of a file of any size reads.
+pub fn row_groups<'a>(
+    path: &'a Path,
+    columns: &'a [&'a str],
+) -> Result<impl Iterator<Item = Result<DataFrame, SweepError>> + 'a, SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta = reader
+        .get_metadata()
+        .map_err(SweepError::parquet("reading the metadata of", path))?
+        .clone();
+    let mut offset = 0;
+    let sizes: Vec<usize> = meta.row_groups.iter().map(|g| g.num_rows()).collect();
+    Ok(sizes.into_iter().map(move |rows| {
+        let file = File::open(path).map_err(SweepError::io("opening", path))?;
+        let mut reader = ParquetReader::new(file);
+        reader.set_metadata(meta.clone());
+        let df = reader
+            .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
+            .with_slice(Some((offset, rows)))
+            .finish()
+            .map_err(SweepError::parquet("reading", path))?;
+        offset += rows;
+        Ok(df)
+    }))
 }
 
 /// The file-level key-value metadata and the row count of a parquet file.

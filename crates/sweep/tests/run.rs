@@ -270,3 +270,70 @@ fn the_integrator_can_be_an_axis() {
         assert!((e - a).abs() < 2e-3, "{e} vs {a}");
     }
 }
+
+/// Stops its run as soon as any design is done (the run finishes the window of chunks in flight).
+struct StopAtOnce(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+impl csea_sweep::Progress for StopAtOnce {
+    fn advance(&self, _n: u64) {
+        self.0.store(1, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+#[test]
+fn checkpoints_are_the_row_groups_of_the_results_and_no_larger() {
+    // 6 chunks: the first window of 4 is checkpointed before the run stops.
+    let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
+    assert!(s.grid().len() > 5 * CHUNK_DESIGNS);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference.parquet");
+    run(&s, &reference, &opts(2), &engine(), &NoProgress).unwrap();
+    let path = dir.path().join("stopped.parquet");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let o = RunOptions { stop: Some(stop.clone()), ..opts(2) };
+    let e = run(&s, &path, &o, &engine(), &StopAtOnce(stop)).unwrap_err();
+    assert!(matches!(e, SweepError::Stopped { .. }), "{e}");
+    let partial = dir.path().join(".stopped.parquet.partial");
+    let mut checkpoints: Vec<(u64, Vec<u8>)> = fs::read_dir(&partial)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.as_ref().unwrap().file_name().to_string_lossy().into_owned();
+            let c = name.strip_prefix("chunk-")?.strip_suffix(".bin")?.parse().ok()?;
+            Some((c, fs::read(e.unwrap().path()).unwrap()))
+        })
+        .collect();
+    checkpoints.sort();
+    assert!((1..6).contains(&checkpoints.len()), "{} checkpoints", checkpoints.len());
+
+    // Resumed, the file is the uninterrupted one; each checkpoint holds its row group's column
+    // chunks byte for byte, in fewer bytes than the row group takes in the file.
+    let resumed = RunOptions { resume: true, ..opts(2) };
+    let sum = run(&s, &path, &resumed, &engine(), &NoProgress).unwrap();
+    assert_eq!(sum.resumed, checkpoints.len() as u64 * CHUNK_DESIGNS);
+    let bytes = fs::read(&path).unwrap();
+    assert_eq!(bytes, fs::read(&reference).unwrap());
+    let reader = SerializedFileReader::new(fs::File::open(&path).unwrap()).unwrap();
+    let meta = reader.metadata();
+    for (c, checkpoint) in &checkpoints {
+        let first = c * CHUNK_DESIGNS;
+        let rows = CHUNK_DESIGNS.min(s.grid().len() - first);
+        let chunks = csea_sweep::checkpoint::decode(checkpoint, first, rows).unwrap();
+        let group = meta.row_group(*c as usize);
+        let mut at = 0;
+        for (column, &len) in group.columns().iter().zip(&chunks.lengths) {
+            let (start, size) = column.byte_range();
+            assert_eq!(size, len);
+            assert_eq!(
+                &chunks.bytes[at..at + len as usize],
+                &bytes[start as usize..(start + size) as usize]
+            );
+            at += len as usize;
+        }
+        let next = meta.row_group(*c as usize + 1).column(0).byte_range().0;
+        let span = next - group.column(0).byte_range().0;
+        assert!(
+            (checkpoint.len() as u64) < span,
+            "chunk {c}: {} B for a {span} B row group",
+            checkpoint.len()
+        );
+    }
+}
