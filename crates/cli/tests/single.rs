@@ -189,3 +189,24 @@ fn converge_lists_euler_rows_and_the_adaptive_reference() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_knots_profile_runs_and_an_invalid_one_exits_2_naming_the_knot() {
+    let knots = ["profile=knots", "knots=3", "gr_0=2", "gr_1=1.2"];
+    let set = |extra: &str| {
+        let mut args = vec!["stroke".to_string(), "--json".to_string()];
+        for a in knots.iter().copied().chain([extra]) {
+            args.extend(["--set".to_string(), a.to_string()]);
+        }
+        csea().args(&args).output().unwrap()
+    };
+    let ok = set("gr_2=0.6");
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let v: Value = serde_json::from_slice(&ok.stdout).unwrap();
+    assert_eq!(v["gr_2"], 0.6, "{v}");
+    assert_eq!(v["gr_3"], Value::Null, "unset knots are null");
+    let bad = set("gr_2=-2");
+    assert_eq!(bad.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(msg.contains("gr_2") && msg.contains("Gr reaches 0 at x_in"), "{msg}");
+}

@@ -15,9 +15,9 @@
 //! J. Comp. Appl. Math. 6 (1980) 19–26; coefficients as in Hairer, Nørsett & Wanner, Solving
 //! Ordinary Differential Equations I, Table 5.2 (DOPRI5).
 
-use crate::params::{Design, Transmission};
-use crate::stroke::{Model, Outcome};
-use crate::transmission::{gearing, input_force};
+use crate::params::Design;
+use crate::stroke::{Gear, Model, Outcome};
+use crate::transmission::input_force;
 
 /// Error-control settings of the adaptive integrator.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,7 +57,7 @@ struct Mode {
 /// Forces at a state: (F_in, F_out, F_act).
 impl Model {
     fn forces(&self, y: &State) -> (f64, f64, f64) {
-        let gear = gearing(self.transmission, self.g0, self.r, y[2].max(0.0));
+        let (gear, _) = self.gear.at(y[2].max(0.0));
         let f_in = input_force(self.k, y[0], gear.x_in);
         (f_in, f_in / gear.gr, self.f0 - self.km * y[1])
     }
@@ -76,28 +76,37 @@ impl Model {
     }
 
     /// dF_out/dt at a state, in the current mode: with v_in = v_b/Gr (eq. 2) and dGr/dt =
-    /// −R·v_b/Gr, dF_out/dt = (dF_in/dt·Gr − F_in·dGr/dt)/Gr², dF_in/dt = k·(v_u − v_in) (eq. 1).
+    /// −R·v_b/Gr (R the slope of the profile's segment there), dF_out/dt = (dF_in/dt·Gr −
+    /// F_in·dGr/dt)/Gr², dF_in/dt = k·(v_u − v_in) (eq. 1).
     fn output_force_rate(&self, y: &State, mode: Mode) -> f64 {
         let d = self.rhs(y, mode);
         let (vu, vb) = (d[0], d[2]);
-        match self.transmission {
-            Transmission::Sea => self.k * (vu - vb),
-            Transmission::Cvt => {
-                let gear = gearing(self.transmission, self.g0, self.r, y[2].max(0.0));
+        match self.gear {
+            Gear::Sea => self.k * (vu - vb),
+            _ => {
+                let (gear, r) = self.gear.at(y[2].max(0.0));
                 let (s, f_in) = (gear.gr, input_force(self.k, y[0], gear.x_in));
                 let df_in = self.k * (vu - vb / s);
-                (df_in * s + f_in * self.r * vb / s) / (s * s)
+                (df_in * s + f_in * r * vb / s) / (s * s)
             }
         }
     }
 
     /// Event functions in the current mode; each event fires when its value crosses 0 upwards.
     /// 0: leave the ground, 1: touch the ground, 2: hard stop, 3: leave the stop, 4: lift-off,
-    /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out. Inactive events are −1.
+    /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out, 8 …: knots. Inactive events are
+    /// −1.
     fn events(&self, y: &State, mode: Mode) -> [f64; EVENTS] {
         let (f_in, f_out, _) = self.forces(y);
         let (a_u, a_b) = self.accelerations(y);
         let off = -1.0;
+        // 8 …: the body passing knot j + 1 of a profile, where Gr's slope jumps (the step ends
+        // there, so no step straddles a kink of the right-hand side).
+        let breaks = self.gear.breaks();
+        let knot = |j: usize| match breaks.get(j) {
+            Some(&x) if x.is_finite() => y[2] - x,
+            _ => off,
+        };
         [
             if mode.ground { f_out / self.m - self.g } else { off },
             if mode.ground { off } else { -y[2] },
@@ -107,12 +116,18 @@ impl Model {
             if mode.ground { off } else { -a_b },
             if mode.stopped { off } else { -a_u },
             -self.output_force_rate(y, mode),
+            knot(0),
+            knot(1),
+            knot(2),
+            knot(3),
+            knot(4),
+            knot(5),
         ]
     }
 }
 
-/// Number of event functions.
-const EVENTS: usize = 8;
+/// Number of event functions: the model's 8 and one per knot where a profile's slope jumps.
+const EVENTS: usize = 8 + crate::transmission::MAX_KNOTS - 2;
 
 // Dormand–Prince 5(4) coefficients (the nodes c = 0, 1/5, 3/10, 4/5, 8/9, 1, 1 are implicit:
 // the right-hand side does not depend on time).

@@ -22,8 +22,9 @@
 //! divider works on one lane's √ and ÷ while the next lanes' steps run (on this project's AMD Zen
 //! machine: C-SEA steps 1.5× faster with SSE2, 1.3× with AVX2).
 
-use crate::params::{Design, Transmission};
+use crate::params::{Design, Profile, Transmission};
 use crate::stroke::{Outcome, Status};
+use crate::transmission::{Knots, MAX_KNOTS};
 
 /// The instruction set a batched call runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -142,8 +143,9 @@ unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
     run_both::<8, 4, true>(designs, out)
 }
 
-/// The SEA designs and the CVT designs in blocks of their own: an SEA lane needs no square root and
-/// no division (x_in = x_out and F_out = F_in/1 = F_in exactly), so SEA blocks skip them. `L` lanes
+/// The SEA designs, the linear CVT designs and the `knots` CVT designs in blocks of their own: an
+/// SEA lane needs no square root and no division (x_in = x_out and F_out = F_in/1 = F_in
+/// exactly), so SEA blocks skip them, and only `knots` blocks search a profile's segments. `L` lanes
 /// for CVT designs, whose steps wait on the divider; `S` for SEA designs, whose steps are short
 /// (half as many measured fastest on AVX-512 and, on an AMD Zen machine, on AVX2: more lanes only
 /// add bookkeeping there).
@@ -152,11 +154,28 @@ fn run_both<const L: usize, const S: usize, const MAXNUM: bool>(
     designs: &[Design],
     out: &mut [Outcome],
 ) {
-    let (sea, cvt): (Vec<usize>, Vec<usize>) =
-        (0..designs.len()).partition(|&i| designs[i].params().transmission == Transmission::Sea);
-    run::<S, false, MAXNUM>(designs, &sea, out);
-    run::<L, true, MAXNUM>(designs, &cvt, out);
+    let kind = |i: usize| {
+        let p = designs[i].params();
+        match (p.transmission, p.profile) {
+            (Transmission::Sea, _) => SEA,
+            (Transmission::Cvt, Profile::Linear) => LINEAR,
+            (Transmission::Cvt, Profile::Knots) => KNOTS,
+        }
+    };
+    let of = |k: u8| -> Vec<usize> { (0..designs.len()).filter(|&i| kind(i) == k).collect() };
+    run::<S, SEA, MAXNUM>(designs, &of(SEA), out);
+    run::<L, LINEAR, MAXNUM>(designs, &of(LINEAR), out);
+    run::<L, KNOTS, MAXNUM>(designs, &of(KNOTS), out);
 }
+
+/// The kinds of lane block: SEA designs, CVTs of the paper's linear profile, and CVTs of a
+/// piecewise-linear (`knots`) profile.
+const SEA: u8 = 0;
+const LINEAR: u8 = 1;
+const KNOTS: u8 = 2;
+
+/// Segments of a `knots` profile ([`Knots`]).
+const SEGMENTS: usize = MAX_KNOTS - 1;
 
 /// A running maximum updated with `x`, equal to the scalar kernel's `f64::max(acc, x)` either way:
 /// `MAXNUM` computes exactly that (`vmaxpd` plus a NaN fix-up, three instructions); otherwise one
@@ -223,6 +242,11 @@ struct Lanes<const L: usize> {
     /// CVT lanes: F_in and F_out at the current state, computed at the end of the previous step.
     f_in: [f64; L],
     f_out: [f64; L],
+    /// `knots` lanes: each segment's constants ([`Knots`]), segment by segment, lane by lane.
+    seg_x_out: [[f64; L]; SEGMENTS],
+    seg_x_in: [[f64; L]; SEGMENTS],
+    seg_g0: [[f64; L]; SEGMENTS],
+    seg_two_r: [[f64; L]; SEGMENTS],
     /// Index of the design in lane j, or [`IDLE`].
     slot: [usize; L],
 }
@@ -253,6 +277,10 @@ impl<const L: usize> Lanes<L> {
             steps: [0; L],
             f_in: [0.0; L],
             f_out: [0.0; L],
+            seg_x_out: [[f64::INFINITY; L]; SEGMENTS],
+            seg_x_in: [[0.0; L]; SEGMENTS],
+            seg_g0: [[1.0; L]; SEGMENTS],
+            seg_two_r: [[0.0; L]; SEGMENTS],
             slot: [IDLE; L],
         };
         for j in 0..L {
@@ -289,10 +317,27 @@ impl<const L: usize> Lanes<L> {
         self.peak_force[j] = 0.0;
         self.peak_vu[j] = 0.0;
         self.steps[j] = 0;
-        let (f_in, f_out) = self.gearing(j, 0.0, 0.0);
+        if let Some(k) = p.knots_profile() {
+            self.load_knots(j, &k);
+        }
+        let (f_in, f_out) = if p.profile == Profile::Knots {
+            self.gearing::<KNOTS>(j, 0.0, 0.0)
+        } else {
+            self.gearing::<LINEAR>(j, 0.0, 0.0)
+        };
         self.f_in[j] = f_in;
         self.f_out[j] = f_out;
         self.slot[j] = slot;
+    }
+
+    /// The segment constants of a `knots` profile into lane j.
+    fn load_knots(&mut self, j: usize, k: &Knots) {
+        for b in 0..SEGMENTS {
+            self.seg_x_out[b][j] = k.x_out[b];
+            self.seg_x_in[b][j] = k.x_in[b];
+            self.seg_g0[b][j] = k.g0[b];
+            self.seg_two_r[b][j] = k.two_r[b];
+        }
     }
 
     /// One Euler step of every lane (the numbered steps of [`crate::stroke`]); true if some lane
@@ -305,13 +350,13 @@ impl<const L: usize> Lanes<L> {
     /// without needing a window over two passes (on this project's AMD Zen machine: C-SEA steps
     /// 1.1× faster with AVX2, 1.3× with SSE2).
     #[inline(always)]
-    fn step<const CVT: bool, const MAXNUM: bool>(&mut self) -> bool {
+    fn step<const KIND: u8, const MAXNUM: bool>(&mut self) -> bool {
         let mut any = false;
         let halves = if L >= 8 { 2 } else { 1 };
         let h = L / halves;
         for j in 0..h {
             for k in 0..halves {
-                any |= self.lane::<CVT, MAXNUM>(j + k * h);
+                any |= self.lane::<KIND, MAXNUM>(j + k * h);
             }
         }
         any
@@ -319,7 +364,7 @@ impl<const L: usize> Lanes<L> {
 
     /// One Euler step of lane j; true if it lifted off or took its last step.
     #[inline(always)]
-    fn lane<const CVT: bool, const MAXNUM: bool>(&mut self, j: usize) -> bool {
+    fn lane<const KIND: u8, const MAXNUM: bool>(&mut self, j: usize) -> bool {
         let (x_u, v_u, x_b, v_b) = (self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]);
         // 1. Gearing (eq. 4 inverted, see `transmission::gearing`; SEA: x_in = x_out, Gr = 1),
         //    spring force (eq. 1), output force (eq. 4), actuator force (eq. 11), accelerations.
@@ -327,7 +372,7 @@ impl<const L: usize> Lanes<L> {
         //    (or by `load`): the same operations on the same operands as the scalar kernel's at
         //    the start of this one, moved so that their √ → ÷ → ÷ chain overlaps the work of
         //    the lanes after it instead of stalling its own lane's step.
-        let (f_in, f_out) = if CVT {
+        let (f_in, f_out) = if KIND != SEA {
             (self.f_in[j], self.f_out[j])
         } else {
             let f_in = self.k[j] * (x_u - x_b);
@@ -362,8 +407,8 @@ impl<const L: usize> Lanes<L> {
         self.v_u[j] = v_u;
         self.x_b[j] = x_b;
         self.v_b[j] = v_b;
-        if CVT {
-            let (f_in, f_out) = self.gearing(j, x_u, x_b);
+        if KIND != SEA {
+            let (f_in, f_out) = self.gearing::<KIND>(j, x_u, x_b);
             self.f_in[j] = f_in;
             self.f_out[j] = f_out;
         }
@@ -373,11 +418,28 @@ impl<const L: usize> Lanes<L> {
     }
 
     /// Spring force F_in (eq. 1) and output force F_out (eq. 4) of a CVT lane at (x_u, x_b): eq. 4
-    /// inverted for x_in as in `transmission::gearing`.
+    /// inverted for x_in as in `transmission::gearing` (`LINEAR`), or on the segment of the
+    /// profile that holds x_b as in `Knots::gearing` (`KNOTS`): the segment's constants picked by
+    /// a compare and select per segment start, the scalar search's choice without a branch.
     #[inline(always)]
-    fn gearing(&self, j: usize, x_u: f64, x_b: f64) -> (f64, f64) {
-        let s = (self.g0_sq[j] - self.two_r[j] * x_b).sqrt();
-        let x_in = 2.0 * x_b / (self.g0[j] + s);
+    fn gearing<const KIND: u8>(&self, j: usize, x_u: f64, x_b: f64) -> (f64, f64) {
+        let (s, x_in) = if KIND == KNOTS {
+            let (mut x0, mut i0) = (self.seg_x_out[0][j], self.seg_x_in[0][j]);
+            let (mut g0, mut two_r) = (self.seg_g0[0][j], self.seg_two_r[0][j]);
+            for b in 1..SEGMENTS {
+                let c = x_b >= self.seg_x_out[b][j];
+                x0 = if c { self.seg_x_out[b][j] } else { x0 };
+                i0 = if c { self.seg_x_in[b][j] } else { i0 };
+                g0 = if c { self.seg_g0[b][j] } else { g0 };
+                two_r = if c { self.seg_two_r[b][j] } else { two_r };
+            }
+            let d = x_b - x0;
+            let s = (g0 * g0 - two_r * d).sqrt();
+            (s, i0 + 2.0 * d / (g0 + s))
+        } else {
+            let s = (self.g0_sq[j] - self.two_r[j] * x_b).sqrt();
+            (s, 2.0 * x_b / (self.g0[j] + s))
+        };
         let f_in = self.k[j] * (x_u - x_in);
         (f_in, f_in / s)
     }
@@ -400,10 +462,10 @@ impl<const L: usize> Lanes<L> {
     }
 }
 
-/// The lane loop over the designs `order` (all SEA or all CVT, as `CVT` says): fill L lanes, step,
+/// The lane loop over the designs `order` (all of one `KIND`): fill L lanes, step,
 /// write out and refill finished lanes, until all are idle.
 #[inline(always)]
-fn run<const L: usize, const CVT: bool, const MAXNUM: bool>(
+fn run<const L: usize, const KIND: u8, const MAXNUM: bool>(
     designs: &[Design],
     order: &[usize],
     out: &mut [Outcome],
@@ -419,7 +481,7 @@ fn run<const L: usize, const CVT: bool, const MAXNUM: bool>(
         }
     }
     while active > 0 {
-        if !lanes.step::<CVT, MAXNUM>() {
+        if !lanes.step::<KIND, MAXNUM>() {
             continue;
         }
         for j in 0..L {

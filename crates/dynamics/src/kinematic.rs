@@ -48,7 +48,8 @@ impl KinematicPoint {
 ///
 /// Uses `spring_k`, `stroke`, `g0` and `r` of `params`. Unlike a dynamic stroke (which only reaches
 /// x_in < x_max), the whole input range is swept here, so `r` may be at most `g0/stroke`, where the
-/// gear ratio reaches zero exactly at the end; R = R_crit = k·G0/F0 is allowed.
+/// gear ratio reaches zero exactly at the end; R = R_crit = k·G0/F0 is allowed. With
+/// `profile = "knots"` the profile's gear ratios are used instead (of a design that validates).
 pub fn kinematic_profile(
     params: &Params,
     points: usize,
@@ -63,8 +64,15 @@ pub fn kinematic_profile(
             return Err(invalid(name, x, "a finite number > 0".to_string()));
         }
     }
+    let knots = match params.profile {
+        crate::Profile::Linear => None,
+        crate::Profile::Knots => {
+            params.validate()?;
+            params.knots_profile()
+        }
+    };
     let r_max = params.g0 / params.stroke;
-    if !(params.r.is_finite() && params.r <= r_max) {
+    if knots.is_none() && !(params.r.is_finite() && params.r <= r_max) {
         return Err(invalid(
             "r",
             params.r,
@@ -82,15 +90,14 @@ pub fn kinematic_profile(
         .map(|i| {
             let x_in = if i + 1 == points { x_max } else { x_max * (i as f64 / last) };
             let f_in = input_force(params.spring_k, x_max, x_in);
-            let gr = cvt_ratio(params.g0, params.r, x_in);
-            KinematicPoint {
-                x_in,
-                f_in,
-                gr,
-                ma: 1.0 / gr,
-                x_out: cvt_output_displacement(params.g0, params.r, x_in),
-                f_out: f_in / gr,
-            }
+            let (gr, x_out) = match &knots {
+                Some(k) => k.at_input(x_in),
+                None => (
+                    cvt_ratio(params.g0, params.r, x_in),
+                    cvt_output_displacement(params.g0, params.r, x_in),
+                ),
+            };
+            KinematicPoint { x_in, f_in, gr, ma: 1.0 / gr, x_out, f_out: f_in / gr }
         })
         .collect())
 }

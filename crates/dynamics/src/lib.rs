@@ -29,13 +29,14 @@ pub use batch::{
 };
 pub use error::ParamError;
 pub use kinematic::{KinematicPoint, kinematic_profile};
+pub use transmission::{Knots, MAX_KNOTS};
 /// A named f64 column of a table of rows of `T` (traces, kinematic profiles): how such a table
 /// declares its schema beside the type of its rows.
 pub type Column<T> = (&'static str, fn(&T) -> f64);
 
 pub use params::{
-    Assignment, Check, Design, Integrator, ParamName, ParamType, ParamValue, Params, Transmission,
-    markdown_table,
+    Assignment, Check, Design, GEAR_RATIOS, Integrator, ParamName, ParamType, ParamValue, Params,
+    Profile, Transmission, markdown_table,
 };
 pub use stroke::{
     LiftOff, Outcome, Recorder, Sample, Status, Stop, simulate, simulate_traced, simulate_with,

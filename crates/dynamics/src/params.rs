@@ -9,6 +9,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::ParamError;
+use crate::transmission::{Knots, MAX_KNOTS, knots_valid};
 
 /// What sits between the spring and the end-effector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -44,6 +45,33 @@ impl Transmission {
 }
 
 impl fmt::Display for Transmission {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The shape of the CVT's gear ratio along its input travel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Profile {
+    /// The paper's straight line, Gr = G0 − R·x_in (eq. 2), the default.
+    Linear,
+    /// Piecewise linear through the gear ratios `gr_0` … `gr_{K−1}` at K evenly spaced input
+    /// positions ([`crate::transmission::Knots`]).
+    Knots,
+}
+
+impl Profile {
+    /// The name used on the command line, in sweep files and in result columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Linear => "linear",
+            Profile::Knots => "knots",
+        }
+    }
+}
+
+impl fmt::Display for Profile {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
@@ -104,6 +132,16 @@ impl ParamType for Transmission {
     }
 }
 
+impl ParamType for Profile {
+    const CHOICES: &'static [&'static str] = &["linear", "knots"];
+    fn into_value(self) -> ParamValue {
+        ParamValue::Profile(self)
+    }
+    fn from_value(value: ParamValue) -> Option<Self> {
+        if let ParamValue::Profile(p) = value { Some(p) } else { None }
+    }
+}
+
 impl ParamType for Integrator {
     const CHOICES: &'static [&'static str] = &["euler", "adaptive"];
     fn into_value(self) -> ParamValue {
@@ -138,8 +176,9 @@ macro_rules! parameters {
             $name:literal, $unit:literal, $check:ident, $allowed:literal, $meaning:literal;
     )*) => {
         /// The raw parameters of one design, in SI units. Defaults are MODEL.md's (Sun & Zhou,
-        /// Sec. III-B).
-        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        /// Sec. III-B). Two `Params` are equal when every parameter is, unset (NaN) knot
+        /// parameters included.
+        #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
         pub struct Params {
             $( $(#[$attr])* pub $field: $ty, )*
         }
@@ -231,6 +270,28 @@ parameters! {
     G0 g0: f64 = 2.0, "g0", "–", Any, "> 0 (CVT)", "CVT gear ratio at x_in = 0";
     /// CVT slope R \[1/m\] (eq. 2). Default 9.9, just below the critical 10 (eq. 7).
     R r: f64 = 9.9, "r", "1/m", Any, "< g0²/(2·stroke) (CVT); any sign", "CVT slope R";
+    /// Shape of the CVT's gear ratio: `linear` (eq. 2, `g0` and `r`) or `knots` (`knots`, `gr_j`).
+    Profile profile: Profile = Profile::Linear,
+        "profile", "", Any, "`linear`, `knots`", "CVT gear-ratio shape: `linear` (g0, r) or `knots` (gr_j)";
+    /// Number of knots K of a `knots` profile (2 ≤ K ≤ 8); unset (NaN) with `linear`.
+    Knots knots: f64 = f64::NAN, "knots", "–", Any, "integer 2 … 8 (profile = knots)",
+        "knots K of a `knots` profile";
+    /// Gear ratio at knot 0, x_in = 0·stroke/(knots − 1) \[-\] (`profile = "knots"`, 0 < knots).
+    Gr0 gr_0: f64 = f64::NAN, "gr_0", "–", Any, "> 0 (knots > 0)", "gear ratio at knot 0";
+    /// Gear ratio at knot 1, x_in = 1·stroke/(knots − 1) \[-\] (`profile = "knots"`, 1 < knots).
+    Gr1 gr_1: f64 = f64::NAN, "gr_1", "–", Any, "> 0 (knots > 1)", "gear ratio at knot 1";
+    /// Gear ratio at knot 2, x_in = 2·stroke/(knots − 1) \[-\] (`profile = "knots"`, 2 < knots).
+    Gr2 gr_2: f64 = f64::NAN, "gr_2", "–", Any, "> 0 (knots > 2)", "gear ratio at knot 2";
+    /// Gear ratio at knot 3, x_in = 3·stroke/(knots − 1) \[-\] (`profile = "knots"`, 3 < knots).
+    Gr3 gr_3: f64 = f64::NAN, "gr_3", "–", Any, "> 0 (knots > 3)", "gear ratio at knot 3";
+    /// Gear ratio at knot 4, x_in = 4·stroke/(knots − 1) \[-\] (`profile = "knots"`, 4 < knots).
+    Gr4 gr_4: f64 = f64::NAN, "gr_4", "–", Any, "> 0 (knots > 4)", "gear ratio at knot 4";
+    /// Gear ratio at knot 5, x_in = 5·stroke/(knots − 1) \[-\] (`profile = "knots"`, 5 < knots).
+    Gr5 gr_5: f64 = f64::NAN, "gr_5", "–", Any, "> 0 (knots > 5)", "gear ratio at knot 5";
+    /// Gear ratio at knot 6, x_in = 6·stroke/(knots − 1) \[-\] (`profile = "knots"`, 6 < knots).
+    Gr6 gr_6: f64 = f64::NAN, "gr_6", "–", Any, "> 0 (knots > 6)", "gear ratio at knot 6";
+    /// Gear ratio at knot 7, x_in = 7·stroke/(knots − 1) \[-\] (`profile = "knots"`, 7 < knots).
+    Gr7 gr_7: f64 = f64::NAN, "gr_7", "–", Any, "> 0 (knots > 7)", "gear ratio at knot 7";
     /// Gravitational acceleration g \[m/s²\] on both masses. Default 9.81.
     Gravity gravity: f64 = 9.81, "gravity", "m/s²", Positive, "> 0", "g";
     /// Time step \[s\] of the semi-implicit Euler integrator. Default 1e-4 (the paper's 0.1 ms).
@@ -249,12 +310,22 @@ parameters! {
     Atol atol: f64 = 1e-12, "atol", "m or m/s", Positive, "> 0", "absolute tolerance of `adaptive`";
 }
 
+impl PartialEq for Params {
+    fn eq(&self, other: &Params) -> bool {
+        ParamName::ALL.into_iter().all(|n| match (self.get(n), other.get(n)) {
+            (ParamValue::Number(a), ParamValue::Number(b)) => a == b || (a.is_nan() && b.is_nan()),
+            (a, b) => a == b,
+        })
+    }
+}
+
 /// The value of one parameter: a number, or the transmission kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamValue {
     Number(f64),
     Transmission(Transmission),
     Integrator(Integrator),
+    Profile(Profile),
 }
 
 impl ParamValue {
@@ -264,6 +335,7 @@ impl ParamValue {
             ParamValue::Number(_) => None,
             ParamValue::Transmission(t) => Some(t.name()),
             ParamValue::Integrator(i) => Some(i.name()),
+            ParamValue::Profile(p) => Some(p.name()),
         }
     }
 }
@@ -274,6 +346,7 @@ impl fmt::Display for ParamValue {
             ParamValue::Number(x) => write!(f, "{x}"),
             ParamValue::Transmission(t) => write!(f, "{t}"),
             ParamValue::Integrator(i) => write!(f, "{i}"),
+            ParamValue::Profile(p) => write!(f, "{p}"),
         }
     }
 }
@@ -324,6 +397,11 @@ impl ParamName {
                 "sea" => Ok(ParamValue::Transmission(Transmission::Sea)),
                 _ => Err(invalid()),
             },
+            ParamName::Profile => match text.trim() {
+                "linear" => Ok(ParamValue::Profile(Profile::Linear)),
+                "knots" => Ok(ParamValue::Profile(Profile::Knots)),
+                _ => Err(invalid()),
+            },
             ParamName::Integrator => match text.trim() {
                 "euler" => Ok(ParamValue::Integrator(Integrator::Euler)),
                 "adaptive" => Ok(ParamValue::Integrator(Integrator::Adaptive)),
@@ -336,6 +414,7 @@ impl ParamName {
     /// The default value, as the parameter table shows it.
     pub fn default_text(self) -> String {
         match Params::default().get(self) {
+            ParamValue::Number(x) if x.is_nan() => "unset".to_string(),
             ParamValue::Number(x) if x != 0.0 && x.abs() < 1e-3 => format!("{x:e}"),
             v @ ParamValue::Number(_) => v.to_string(),
             v => format!("`{v}`"),
@@ -416,7 +495,9 @@ impl Params {
     pub fn validate(&self) -> Result<Design, ParamError> {
         for name in ParamName::ALL {
             let ParamValue::Number(x) = self.get(name) else { continue };
-            if !x.is_finite() {
+            // The profile's knot parameters may be unset (NaN); their rules are below.
+            let optional = name == ParamName::Knots || GEAR_RATIOS.contains(&name);
+            if !(x.is_finite() || optional && x.is_nan()) {
                 return Err(invalid(name, x, "a finite number".to_string()));
             }
             match name.check() {
@@ -447,7 +528,8 @@ impl Params {
                 ),
             ));
         }
-        if self.transmission == Transmission::Cvt {
+        self.validate_profile()?;
+        if self.transmission == Transmission::Cvt && self.profile == Profile::Linear {
             if self.g0 <= 0.0 {
                 return Err(invalid(ParamName::G0, self.g0, "> 0 for the CVT".to_string()));
             }
@@ -465,6 +547,106 @@ impl Params {
             }
         }
         Ok(Design { params: *self, max_steps: steps as u64 })
+    }
+}
+
+/// The knot parameters `gr_0` … `gr_7`, in order.
+pub const GEAR_RATIOS: [ParamName; MAX_KNOTS] = [
+    ParamName::Gr0,
+    ParamName::Gr1,
+    ParamName::Gr2,
+    ParamName::Gr3,
+    ParamName::Gr4,
+    ParamName::Gr5,
+    ParamName::Gr6,
+    ParamName::Gr7,
+];
+
+impl Params {
+    /// The parameters that hold a value: all but the unset (NaN) knot parameters of a profile.
+    pub fn set_names(&self) -> impl Iterator<Item = ParamName> + '_ {
+        ParamName::ALL
+            .into_iter()
+            .filter(|&n| !matches!(self.get(n), ParamValue::Number(x) if x.is_nan()))
+    }
+
+    /// The gear ratios `gr_0` … `gr_7` (NaN where unset).
+    pub fn gear_ratios(&self) -> [f64; MAX_KNOTS] {
+        [self.gr_0, self.gr_1, self.gr_2, self.gr_3, self.gr_4, self.gr_5, self.gr_6, self.gr_7]
+    }
+
+    /// The `knots` profile of a validated design with `profile = "knots"`: its K gear ratios over
+    /// the stroke. None for `linear`.
+    pub fn knots_profile(&self) -> Option<Knots> {
+        (self.profile == Profile::Knots)
+            .then(|| Knots::new(&self.gear_ratios()[..self.knots as usize], self.stroke))
+    }
+
+    /// The rules of the gear-ratio profile: with `linear`, `knots` and every `gr_j` unset; with
+    /// `knots`, `g0` and `r` at their defaults (unused), K = `knots` an integer from 2 to 8,
+    /// `gr_0` … `gr_{K−1}` set and the others unset, and, for the CVT, a gear ratio that stays
+    /// positive until the output reaches the stroke ([`knots_valid`]).
+    fn validate_profile(&self) -> Result<(), ParamError> {
+        let gr = self.gear_ratios();
+        let unset = |name: ParamName, x: f64, why: String| -> Result<(), ParamError> {
+            if x.is_nan() { Ok(()) } else { Err(invalid(name, x, format!("unset: {why}"))) }
+        };
+        if self.profile == Profile::Linear {
+            unset(ParamName::Knots, self.knots, "knots applies only with profile = knots".into())?;
+            for (j, name) in GEAR_RATIOS.into_iter().enumerate() {
+                unset(name, gr[j], format!("gr_{j} applies only with profile = knots"))?;
+            }
+            return Ok(());
+        }
+        let defaults = Params::default();
+        for (name, x, d) in
+            [(ParamName::G0, self.g0, defaults.g0), (ParamName::R, self.r, defaults.r)]
+        {
+            if x != d {
+                return Err(invalid(
+                    name,
+                    x,
+                    format!(
+                        "unset ({d}, its default): {name} applies only with profile = linear; with \
+                         profile = knots the gear ratios are gr_0 … gr_{{K−1}}"
+                    ),
+                ));
+            }
+        }
+        let k = self.knots;
+        if !(k.fract() == 0.0 && (2.0..=MAX_KNOTS as f64).contains(&k)) {
+            return Err(invalid(
+                ParamName::Knots,
+                k,
+                format!("an integer from 2 to {MAX_KNOTS} with profile = knots"),
+            ));
+        }
+        let k = k as usize;
+        for (j, name) in GEAR_RATIOS.into_iter().enumerate() {
+            if j >= k {
+                unset(name, gr[j], format!("knots = {k} uses gr_0 … gr_{}", k - 1))?;
+            } else if gr[j].is_nan() {
+                return Err(invalid(
+                    name,
+                    gr[j],
+                    format!("a number: gr_{j} is a knot of the profile (knots = {k})"),
+                ));
+            }
+        }
+        if self.transmission == Transmission::Cvt
+            && let Err(z) = knots_valid(&gr[..k], self.stroke)
+        {
+            return Err(invalid(
+                GEAR_RATIOS[z.knot],
+                gr[z.knot],
+                format!(
+                    "a profile whose gear ratio stays > 0 until the output reaches the stroke: \
+                     with these knots Gr reaches 0 at x_in = {:.6} m, before x_out = stroke = {} m",
+                    z.x_in, self.stroke
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

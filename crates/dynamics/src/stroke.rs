@@ -14,7 +14,7 @@
 use serde::Serialize;
 
 use crate::params::{Design, Transmission};
-use crate::transmission::{gearing, input_force};
+use crate::transmission::{Gearing, Knots, gearing, input_force};
 
 /// How a stroke ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -190,9 +190,7 @@ pub fn simulate_traced(design: &Design) -> (Outcome, Vec<Sample>) {
 /// Constants of one design, hoisted out of the step loop (the Euler scheme's and, with its own
 /// methods in `adaptive.rs`, the adaptive integrator's).
 pub(crate) struct Model {
-    pub(crate) transmission: Transmission,
-    pub(crate) g0: f64,
-    pub(crate) r: f64,
+    pub(crate) gear: Gear,
     pub(crate) k: f64,
     pub(crate) f0: f64,
     pub(crate) km: f64,
@@ -204,13 +202,49 @@ pub(crate) struct Model {
     pub(crate) x_max: f64,
 }
 
+/// The gearbox of one design: what [`Gear::at`] inverts.
+// One per stroke, on the stack: boxing the profile would allocate once per design.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Gear {
+    /// x_in = x_out, Gr = 1.
+    Sea,
+    /// The paper's CVT, Gr = G0 − R·x_in (eqs. 2, 4).
+    Linear { g0: f64, r: f64 },
+    /// A piecewise-linear profile ([`Knots`]).
+    Knots(Knots),
+}
+
+impl Gear {
+    /// Input displacement and gear ratio at output `x_out` \[m\], and R = −dGr/dx_in there.
+    #[inline(always)]
+    pub(crate) fn at(&self, x_out: f64) -> (Gearing, f64) {
+        match *self {
+            Gear::Sea => (gearing(Transmission::Sea, 0.0, 0.0, x_out), 0.0),
+            Gear::Linear { g0, r } => (gearing(Transmission::Cvt, g0, r, x_out), r),
+            Gear::Knots(ref k) => k.gearing(x_out),
+        }
+    }
+
+    /// The output positions where the gear ratio's slope jumps (knots after the first).
+    pub(crate) fn breaks(&self) -> &[f64] {
+        match self {
+            Gear::Knots(k) => k.breaks(),
+            _ => &[],
+        }
+    }
+}
+
 impl Model {
     /// The constants of a design's parameters.
     pub(crate) fn new(p: &crate::Params) -> Model {
+        let gear = match (p.transmission, p.knots_profile()) {
+            (Transmission::Sea, _) => Gear::Sea,
+            (Transmission::Cvt, None) => Gear::Linear { g0: p.g0, r: p.r },
+            (Transmission::Cvt, Some(knots)) => Gear::Knots(knots),
+        };
         Model {
-            transmission: p.transmission,
-            g0: p.g0,
-            r: p.r,
+            gear,
             k: p.spring_k,
             f0: p.stall_force,
             km: p.km,
@@ -228,7 +262,7 @@ impl Model {
     /// rule (while x_b ≤ 0, v_b ≤ 0 and a_b < 0: a_b = 0 and v_b = 0). Returns the sample and a_u.
     #[inline(always)]
     fn evaluate(&self, time: f64, x_u: f64, v_u: f64, x_b: f64, v_b: f64) -> (Sample, f64) {
-        let gear = gearing(self.transmission, self.g0, self.r, x_b);
+        let (gear, _) = self.gear.at(x_b);
         let f_in = input_force(self.k, x_u, gear.x_in);
         let f_out = f_in / gear.gr;
         let f_act = self.f0 - self.km * v_u;

@@ -34,6 +34,150 @@ pub fn gearing(transmission: Transmission, g0: f64, r: f64, x_out: f64) -> Geari
     }
 }
 
+/// Most knots of a piecewise-linear gear-ratio profile (`profile = "knots"`).
+pub const MAX_KNOTS: usize = 8;
+
+/// Segments of a profile: one fewer than its knots.
+const SEGMENTS: usize = MAX_KNOTS - 1;
+
+/// A piecewise-linear gear-ratio profile (`profile = "knots"`): gear ratios gr_0 … gr_{K−1} at the
+/// input positions x_j = j·stroke/(K − 1), Gr(x_in) linear between knots and the last segment
+/// continued past the last knot. Its output displacement is eq. 4 generalised,
+/// x_out(x_in) = ∫₀^x_in Gr(s) ds, piecewise quadratic; on segment j (from input x_j, output X_j,
+/// ratio gr_j and slope dGr/dx_in = −R_j) it is X_j + gr_j·u − ½·R_j·u² with u = x_in − x_j,
+/// the paper's linear CVT (eq. 4) with G0 = gr_j and R = R_j, inverted the same way.
+///
+/// Each segment's constants are computed once, here; segments past the last one start at
+/// X = +∞, so the segment holding x_out is found by comparing it with every start, the same
+/// operations in the scalar and the batched kernel (branch-free there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Knots {
+    /// Output position X_j where segment j starts \[m\] (+∞ for unused segments).
+    pub(crate) x_out: [f64; SEGMENTS],
+    /// Input position x_j where segment j starts \[m\].
+    pub(crate) x_in: [f64; SEGMENTS],
+    /// Gear ratio at the segment's start, gr_j \[-\].
+    pub(crate) g0: [f64; SEGMENTS],
+    /// 2·R_j \[1/m\], R_j = −(gr_{j+1} − gr_j)/(x_{j+1} − x_j).
+    pub(crate) two_r: [f64; SEGMENTS],
+    /// R_j \[1/m\].
+    pub(crate) r: [f64; SEGMENTS],
+}
+
+impl Knots {
+    /// The profile of gear ratios `gr` (2 ≤ K = gr.len() ≤ [`MAX_KNOTS`]) over a stroke of
+    /// `stroke` \[m\].
+    pub fn new(gr: &[f64], stroke: f64) -> Knots {
+        let k = gr.len().clamp(2, MAX_KNOTS);
+        let h = stroke / (k - 1) as f64;
+        let mut p = Knots {
+            x_out: [f64::INFINITY; SEGMENTS],
+            x_in: [0.0; SEGMENTS],
+            g0: [1.0; SEGMENTS],
+            two_r: [0.0; SEGMENTS],
+            r: [0.0; SEGMENTS],
+        };
+        let mut x_out = 0.0;
+        for j in 0..k - 1 {
+            let r = -(gr[j + 1] - gr[j]) / h;
+            p.x_out[j] = x_out;
+            p.x_in[j] = j as f64 * h;
+            p.g0[j] = gr[j];
+            p.two_r[j] = 2.0 * r;
+            p.r[j] = r;
+            // The output travel of the whole segment: eq. 4 over it (the trapezoid of Gr).
+            x_out += 0.5 * (gr[j] + gr[j + 1]) * h;
+        }
+        p
+    }
+
+    /// The segment holding output position `x_out`: the last one that starts at or below it.
+    #[inline(always)]
+    pub(crate) fn segment(&self, x_out: f64) -> usize {
+        let mut s = 0;
+        for j in 1..SEGMENTS {
+            if x_out >= self.x_out[j] {
+                s = j;
+            }
+        }
+        s
+    }
+
+    /// Input displacement, gear ratio and the slope R_j of the segment at output `x_out`: on the
+    /// segment, d = x_out − X_j, sq = sqrt(gr_j² − 2·R_j·d), x_in = x_j + 2·d/(gr_j + sq) and
+    /// Gr = sq (eq. 4 inverted as in [`gearing`]). NaN where Gr would not be real.
+    #[inline(always)]
+    pub fn gearing(&self, x_out: f64) -> (Gearing, f64) {
+        let j = self.segment(x_out);
+        let d = x_out - self.x_out[j];
+        let s = (self.g0[j] * self.g0[j] - self.two_r[j] * d).sqrt();
+        (Gearing { x_in: self.x_in[j] + 2.0 * d / (self.g0[j] + s), gr: s }, self.r[j])
+    }
+
+    /// Gear ratio Gr(x_in) and output displacement x_out(x_in) at input position `x_in` \[m\]
+    /// (eqs. 2 and 4 on the segment holding x_in; the last one continued).
+    pub fn at_input(&self, x_in: f64) -> (f64, f64) {
+        let mut j = 0;
+        for b in 1..SEGMENTS {
+            if self.x_out[b].is_finite() && x_in >= self.x_in[b] {
+                j = b;
+            }
+        }
+        let u = x_in - self.x_in[j];
+        (self.g0[j] - self.r[j] * u, self.x_out[j] + self.g0[j] * u - 0.5 * self.r[j] * u * u)
+    }
+
+    /// The output positions X_1 … where segments after the first start (+∞ for unused ones):
+    /// where Gr's slope jumps (the adaptive integrator's knot events).
+    pub fn breaks(&self) -> &[f64] {
+        &self.x_out[1..]
+    }
+}
+
+/// Where a piecewise-linear profile stops being a valid CVT: the gear ratio reaches zero at
+/// input position `x_in` \[m\], before the output reaches `stroke`, on the segment that ends at
+/// knot `knot` (the last knot for the segment continued past it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZeroRatio {
+    pub knot: usize,
+    pub x_in: f64,
+}
+
+/// Checks that the gear ratio of the profile `gr` over `stroke` stays positive at every input
+/// position reached before the output reaches the stroke: walking the segments from x_in = 0,
+/// each one's ratio is linear, so it reaches zero within the segment iff its end value is ≤ 0
+/// (or, on the last segment, continued, iff it falls) and the output has not yet reached the stroke
+/// at that point. For K = 2 this is exactly the linear CVT's rule R < G0²/(2·stroke).
+pub fn knots_valid(gr: &[f64], stroke: f64) -> Result<(), ZeroRatio> {
+    let k = gr.len();
+    if gr[0] <= 0.0 {
+        return Err(ZeroRatio { knot: 0, x_in: 0.0 });
+    }
+    let h = stroke / (k - 1) as f64;
+    let mut x_out = 0.0;
+    for j in 0..k - 1 {
+        let (a, b) = (gr[j], gr[j + 1]);
+        let last = j == k - 2;
+        let slope = (b - a) / h;
+        // Ratio zero at u0 = a/(−slope) into the segment (a > 0 here); the output then is
+        // x_out + a·u0/2 (the triangle under Gr), its largest value on the segment.
+        if slope < 0.0 {
+            let u0 = a / -slope;
+            if last || u0 <= h {
+                if x_out + 0.5 * a * u0 <= stroke {
+                    return Err(ZeroRatio { knot: j + 1, x_in: j as f64 * h + u0 });
+                }
+                return Ok(()); // the output reaches the stroke first
+            }
+        }
+        x_out += 0.5 * (a + b) * h;
+        if x_out >= stroke {
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
 /// Spring force F_in = k·(x_u − x_in) \[N\] (eq. 1).
 #[inline(always)]
 pub fn input_force(spring_k: f64, x_u: f64, x_in: f64) -> f64 {

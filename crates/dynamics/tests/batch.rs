@@ -4,8 +4,8 @@
 //! the baseline.
 
 use csea_dynamics::{
-    Design, Outcome, Params, SimdLevel, Transmission, simulate, simulate_batch,
-    simulate_batch_configurations, simulate_batch_on,
+    Design, GEAR_RATIOS, Outcome, ParamValue, Params, Profile, SimdLevel, Transmission, simulate,
+    simulate_batch, simulate_batch_configurations, simulate_batch_on,
 };
 use proptest::prelude::*;
 
@@ -83,12 +83,34 @@ fn design() -> impl Strategy<Value = Design> {
         )
 }
 
+/// Random CVTs of `knots` profiles: K from 2 to 8, gear ratios rising and falling, motors and
+/// steps as in [`design`]; only valid profiles (gear ratio > 0 until the stroke's end).
+fn knots_design() -> impl Strategy<Value = Design> {
+    (
+        (2usize..=8, proptest::collection::vec(0.05f64..5.0, 8)),
+        (1e-3f64..0.2, 0.0f64..10.0, 0.1f64..0.3),
+        (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3]),
+    )
+        .prop_filter_map("valid", |((k, gr), (m2, km, stroke), (dt, horizon))| {
+            let mut p = Params { m2, km, stroke, dt, horizon, ..Params::default() };
+            p.profile = Profile::Knots;
+            p.knots = k as f64;
+            for (j, name) in GEAR_RATIOS.into_iter().enumerate().take(k) {
+                p.set(name, ParamValue::Number(gr[j])).unwrap();
+            }
+            p.validate().ok()
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
-    /// Blocks of random designs, of random sizes (so lanes are refilled and left idle at the end).
+    /// Blocks of random designs, of random sizes (so lanes are refilled and left idle at the end):
+    /// SEA, linear CVTs and `knots` CVTs mixed.
     #[test]
-    fn batched_equals_scalar_bit_for_bit(designs in proptest::collection::vec(design(), 0..80)) {
+    fn batched_equals_scalar_bit_for_bit(
+        designs in proptest::collection::vec(prop_oneof![design(), knots_design()], 0..80)
+    ) {
         check(&designs)?;
     }
 }

@@ -115,6 +115,9 @@ fn every_invalid_input_is_named() {
     let d = Params::default();
     for name in ParamName::ALL.into_iter().filter(|n| n.is_numeric()) {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            if bad.is_nan() && matches!(d.get(name), ParamValue::Number(x) if x.is_nan()) {
+                continue; // NaN is what an unset knot parameter holds (profile rules: profiles.rs)
+            }
             let mut p = d;
             p.set(name, ParamValue::Number(bad)).unwrap();
             let msg = rejected(p, name.as_str());

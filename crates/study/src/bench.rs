@@ -205,6 +205,29 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
             ratio(&b, &s)
         );
     }
+    // The gear-ratio profile's cost: the C-SEA designs with the paper's line as eq. 2 and as a
+    // `knots` profile of 8 knots on that line (the same strokes, the same steps; only the
+    // segment search differs).
+    let cvt_only = FIG5.replace(
+        r#"transmission = { values = ["cvt", "sea"] }"#,
+        r#"transmission = { values = ["cvt"] }"#,
+    );
+    let p = csea_dynamics::Params::default();
+    let knots: String = (0..8)
+        .map(|j| format!("gr_{j} = {:?}\n", p.g0 - p.r * p.stroke * j as f64 / 7.0))
+        .collect();
+    let knots_text = cvt_only.replace(
+        "horizon = 0.2\n",
+        &format!("horizon = 0.2\nprofile = \"knots\"\nknots = 8\n{knots}"),
+    );
+    if knots_text == cvt_only {
+        return Err(Error::input("sweeps/fig5.toml", "needs `horizon = 0.2` in its [base]"));
+    }
+    let linear = best(Some(1), &Spec::parse("sweeps/fig5.toml", &cvt_only)?, Kernel::Batched)?;
+    let eight = best(Some(1), &Spec::parse("fig5 with 8 knots", &knots_text)?, Kernel::Batched)?;
+    line(out, "C-SEA linear, batched, 1 thread", &linear);
+    line(out, "C-SEA 8 knots, batched, 1 thread", &eight);
+    say!(out, "  8 knots / linear, batched          {:.2}x", ratio(&eight, &linear));
 
     if large > 0 {
         let k = 1000.min(large.div_ceil(2)).max(1);

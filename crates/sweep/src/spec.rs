@@ -417,9 +417,25 @@ impl Spec {
 }
 
 /// The parameters whose validity depends on each other (`Params::validate`'s rules that involve
-/// more than one parameter): the CVT's gear ratio (eq. 2) over the stroke, and the step count.
+/// more than one parameter): the CVT's gear ratio (eq. 2, or a `knots` profile) over the stroke,
+/// and the step count.
 const COUPLED: [&[ParamName]; 2] = [
-    &[ParamName::Transmission, ParamName::G0, ParamName::R, ParamName::Stroke],
+    &[
+        ParamName::Transmission,
+        ParamName::G0,
+        ParamName::R,
+        ParamName::Stroke,
+        ParamName::Profile,
+        ParamName::Knots,
+        ParamName::Gr0,
+        ParamName::Gr1,
+        ParamName::Gr2,
+        ParamName::Gr3,
+        ParamName::Gr4,
+        ParamName::Gr5,
+        ParamName::Gr6,
+        ParamName::Gr7,
+    ],
     &[ParamName::Dt, ParamName::Horizon, ParamName::Integrator],
 ];
 

@@ -3,7 +3,7 @@
 //! One row per design, in design-id order: `design` (u64), one column per axis (in axis order),
 //! the outcomes `v_max`, `t_liftoff`, `height`, `peak_output_force`, `peak_actuator_velocity`
 //! (f64, null without lift-off), `steps` (u64), `status` (string), `rhs_evals` (u64), then every
-//! parameter that is not an axis (its constant value). Numbers are SI (see `csea_dynamics::ParamName::unit`).
+//! parameter that is not an axis (its constant value; null for a profile's unset knot parameters). Numbers are SI (see `csea_dynamics::ParamName::unit`).
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -18,7 +18,7 @@ use crate::error::SweepError;
 use crate::grid::Grid;
 
 /// Version of the table layout; bumped when columns or metadata keys change meaning.
-pub const SCHEMA_VERSION: &str = "1";
+pub const SCHEMA_VERSION: &str = "2";
 
 /// Metadata keys written into every results file (parquet key-value metadata).
 pub mod keys {
@@ -116,10 +116,11 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
 
 fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: usize) -> Column {
     if name.is_numeric() {
-        let xs: Vec<f64> = values
+        // Only a profile's knot parameters can be unset (NaN): null in the table.
+        let xs: Vec<Option<f64>> = values
             .map(|v| match v {
-                ParamValue::Number(x) => x,
-                _ => f64::NAN,
+                ParamValue::Number(x) if !x.is_nan() => Some(x),
+                _ => None,
             })
             .collect();
         Column::new(name.as_str().into(), xs)

@@ -85,7 +85,12 @@ fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics
             _ => {}
         }
         let stats = c.statistics().unwrap_or_else(|| panic!("{name} has no statistics"));
-        assert!(stats.min_bytes_opt().is_some() && stats.max_bytes_opt().is_some(), "{name}");
+        let all_null = stats.null_count_opt() == Some(group.num_rows() as u64);
+        if name == "knots" || name.starts_with("gr_") {
+            assert!(all_null, "{name}: a linear profile's knot parameters are null");
+        } else {
+            assert!(stats.min_bytes_opt().is_some() && stats.max_bytes_opt().is_some(), "{name}");
+        }
         assert!(stats.null_count_opt().is_some(), "{name}");
     }
     assert_eq!(seen, 11, "every column the test names is in the table");

@@ -245,3 +245,23 @@ mod validation_without_visiting_every_design {
         assert!(e.to_string().contains("1.000e12"), "{e}");
     }
 }
+
+#[test]
+fn the_shipped_knots_sweep_has_a_knot_axis_and_a_profile_base() {
+    let spec = shipped("cvt_knots.toml");
+    let grid = spec.grid();
+    assert_eq!(grid.len(), 3 * 20 * 20);
+    assert_eq!(grid.axes()[0].name, ParamName::Gr2);
+    let p = grid.params(0);
+    assert_eq!((p.profile, p.knots), (csea_dynamics::Profile::Knots, 4.0));
+    assert_eq!(p.gear_ratios()[..4], [2.0, 1.34, 0.6, 0.3]);
+    assert!(p.gr_4.is_nan() && p.validate().is_ok());
+    // A knot past K in a sweep file is refused naming the file and the key.
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/cvt_knots.toml"),
+    )
+    .unwrap()
+    .replace("gr_3 = 0.3\n", "gr_3 = 0.3\ngr_5 = 1.0\n");
+    let e = Spec::parse("k.toml", &text).unwrap_err().to_string();
+    assert!(e.contains("k.toml") && e.contains("gr_5") && e.contains("knots = 4 uses"), "{e}");
+}

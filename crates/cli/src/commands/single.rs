@@ -43,7 +43,7 @@ pub(crate) fn stroke_text(design: &Design) -> String {
     let run = integrate(design);
     let p = design.params();
     let mut s = String::from("parameters\n");
-    for n in ParamName::ALL {
+    for n in p.set_names() {
         let _ = writeln!(s, "  {:<24} {} {}", n.as_str(), p.get(n), n.unit());
     }
     s.push_str("outcome\n");
