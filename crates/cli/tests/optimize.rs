@@ -152,3 +152,79 @@ fn the_pareto_front_is_written_as_csv_and_a_figure() {
     assert!(fs::metadata(stem.with_extension("png")).unwrap().len() > 10_000);
     assert!(fs::read_to_string(stem.with_extension("svg")).unwrap().contains("<svg"));
 }
+
+/// `csea optimize --profile knots`: the best 5-knot shape is at least as fast as the best line
+/// (found by `--profile linear` on its own), and `csea stroke` of the reported shape with the
+/// adaptive integrator gives its v_max within 1e-6 m/s.
+#[test]
+fn the_best_shape_beats_the_best_line_and_csea_stroke_confirms_it() {
+    let line = json(&["optimize", "--km", "2", "--json"]);
+    let shape = json(&["optimize", "--km", "2", "--profile", "knots", "--knots", "5", "--json"]);
+    assert_eq!((shape["profile"].as_str(), shape["knots"].as_u64()), (Some("knots"), Some(5)));
+    let gr: Vec<f64> =
+        shape["gr"].as_array().unwrap().iter().map(|g| g.as_f64().unwrap()).collect();
+    assert_eq!(gr.len(), 5);
+    let v = shape["v_max"].as_f64().unwrap();
+    let v_line = line["v_max"].as_f64().unwrap();
+    assert!(v >= v_line - 1e-9, "shape {v} < line {v_line}");
+    assert!((shape["best_line"]["v_max"].as_f64().unwrap() - v_line).abs() < 1e-12);
+    let mut args = vec!["stroke".to_string(), "--km".into(), "2".into(), "--json".into()];
+    let sets = ["profile=knots".to_string(), "knots=5".into(), "integrator=adaptive".into()];
+    let knots = gr.iter().enumerate().map(|(j, g)| format!("gr_{j}={g:e}"));
+    for s in sets.into_iter().chain(knots) {
+        args.extend(["--set".to_string(), s]);
+    }
+    let stroke = json(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let v_stroke = stroke["v_max"].as_f64().unwrap();
+    assert!((v_stroke - v).abs() <= 1e-6, "csea stroke {v_stroke} vs reported {v}");
+    // A requirement no line meets, met by a shape; and a box that cannot be used.
+    let f = json(&[
+        "optimize",
+        "--km",
+        "2",
+        "--profile",
+        "knots",
+        "--objective",
+        "min-peak-force",
+        "--constraint",
+        "v_max>=3.9",
+        "--json",
+    ]);
+    assert!(f["v_max"].as_f64().unwrap() >= 3.9 * (1.0 - 1e-9) && f["best_line"].is_null());
+    let o = csea().args(["optimize", "--profile", "knots", "--gr-min", "0"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("gr lower bound"));
+}
+
+#[test]
+fn the_sweep_mode_optimises_one_shape_per_motor() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("motors.toml");
+    fs::write(&spec, "name = \"motors\"\n[axes]\nkm = { values = [0.5, 2.0] }\n").unwrap();
+    let out = dir.path().join("shapes.parquet");
+    let o = csea()
+        .args(["optimize", "--profile", "knots", "--knots", "3", "--sweep"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reader = SerializedFileReader::new(fs::File::open(&out).unwrap()).unwrap();
+    let rows: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        let get = |name: &str| {
+            row.get_column_iter().find(|(n, _)| n.as_str() == name).map(|(_, f)| f.clone())
+        };
+        let f = |name: &str| match get(name) {
+            Some(Field::Double(x)) => x,
+            other => panic!("{name}: {other:?}"),
+        };
+        for j in 0..3 {
+            assert!(f(&format!("gr_{j}")) > 0.0);
+        }
+        assert!(get("gr_3").is_none(), "K = 3 columns only");
+        assert!(f("v_max") >= f("v_max_best_line") - 1e-9);
+    }
+}

@@ -31,6 +31,9 @@ use argmin::solver::neldermead::NelderMead;
 use csea_dynamics::{Design, Integrated, ParamError, Params, Transmission, integrate};
 use rayon::prelude::*;
 
+mod shape;
+pub use shape::{GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, with_shape};
+
 /// The paper's CVT: G0 = 2, R = 9.9 (MODEL.md).
 pub const PAPER_G0: f64 = 2.0;
 /// The paper's CVT slope R \[1/m\].
@@ -186,17 +189,7 @@ impl Evaluator<'_> {
 
     /// The cost to minimise at a point.
     fn cost_of(&self, p: &Point) -> f64 {
-        match (self.problem.objective, p.v_max, p.peak_output_force) {
-            (Objective::MaxV, Some(v), _) => -v,
-            (Objective::MaxV, None, _) => 0.0,
-            (Objective::MinPeakForce { min_v }, Some(v), Some(f)) if v >= min_v => f,
-            // Short of the requirement: worse than any feasible point near it by a step of 1 N,
-            // and the more so the further it falls short.
-            (Objective::MinPeakForce { min_v }, Some(v), Some(f)) => {
-                f + 1.0 + PENALTY * (min_v - v)
-            }
-            (Objective::MinPeakForce { .. }, _, _) => 1e9,
-        }
+        cost(self.problem.objective, p)
     }
 
     /// (g0, r) of normalised coordinates, clamped into the box.
@@ -218,6 +211,20 @@ impl Evaluator<'_> {
 
     fn equal_stroke_r(&self, g0: f64) -> f64 {
         2.0 * (g0 - 1.0) / self.stroke_len()
+    }
+}
+
+/// The cost to minimise at a point, for `objective`: −v_max for `max-v` (0 without lift-off); the
+/// peak force for `min-peak-force`, with the penalty below the required v_max.
+pub(crate) fn cost(objective: Objective, p: &Point) -> f64 {
+    match (objective, p.v_max, p.peak_output_force) {
+        (Objective::MaxV, Some(v), _) => -v,
+        (Objective::MaxV, None, _) => 0.0,
+        (Objective::MinPeakForce { min_v }, Some(v), Some(f)) if v >= min_v => f,
+        // Short of the requirement: worse than any feasible point near it by a step of 1 N,
+        // and the more so the further it falls short.
+        (Objective::MinPeakForce { min_v }, Some(v), Some(f)) => f + 1.0 + PENALTY * (min_v - v),
+        (Objective::MinPeakForce { .. }, _, _) => 1e9,
     }
 }
 

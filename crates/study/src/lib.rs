@@ -11,6 +11,7 @@ pub mod error;
 pub mod families;
 pub mod fig5;
 pub mod map;
+pub mod optimize_report;
 pub mod optimum;
 pub mod paper;
 pub mod table;

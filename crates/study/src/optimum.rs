@@ -3,7 +3,10 @@
 //! them, as bytes.
 
 use csea_dynamics::{ParamName, ParamValue, Params, Transmission, integrate};
-use csea_optimize::{Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem};
+use csea_optimize::{
+    Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem, ShapeOptimum,
+    ShapeProblem,
+};
 use csea_sweep::table::{self, ColumnData, Engine, keys};
 use csea_sweep::{Grid, Progress, Spec};
 
@@ -178,4 +181,117 @@ pub fn pareto_files(
         sea,
     })?;
     Ok((csv, figure))
+}
+
+/// One design of a grid optimised for its shape (`csea optimize --sweep --profile knots`).
+#[derive(Debug)]
+pub struct ShapeRow {
+    pub params: Params,
+    pub optimum: Result<ShapeOptimum, OptimizeError>,
+    pub v_paper: Option<f64>,
+    pub v_sea: Option<f64>,
+}
+
+/// The best shape of every design of `grid` (each a copy of `template` with that design as the
+/// base of its line problem), with the paper's CVT and the SEA beside it.
+pub fn shape_map(
+    grid: &Grid,
+    template: &ShapeProblem,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<ShapeRow>, Error> {
+    Ok(csea_sweep::run::map_grid(grid, threads, progress, |mut base| {
+        base.transmission = Transmission::Cvt;
+        base.integrator = template.line.base.integrator;
+        let line = Problem { base, ..template.line };
+        ShapeRow {
+            params: base,
+            optimum: csea_optimize::optimize_shape(&ShapeProblem { line, ..*template }),
+            v_paper: at(&base, Some((PAPER_G0, PAPER_R))).map(|x| x.0),
+            v_sea: at(&base, None).map(|x| x.0),
+        }
+    })?)
+}
+
+fn shape_ok(r: &ShapeRow) -> Option<&ShapeOptimum> {
+    r.optimum.as_ref().ok()
+}
+
+/// The parquet table of a grid optimised for its shape: the axes, `gr_0` … `gr_{K−1}`, what a
+/// stroke of the shape achieves, the best line and the references (README, "Optimising the CVT").
+pub fn shape_map_bytes(
+    spec: &Spec,
+    grid: &Grid,
+    problem: &ShapeProblem,
+    rows: &[ShapeRow],
+    engine: &Engine,
+) -> Result<Vec<u8>, Error> {
+    let mut cols: Vec<(String, ColumnData)> = Vec::new();
+    cols.push(("design".into(), ColumnData::U64((0..rows.len() as u64).collect())));
+    for axis in grid.axes() {
+        let vals = rows.iter().map(|r| r.params.get(axis.name));
+        let data = if axis.name.is_numeric() {
+            ColumnData::F64(
+                vals.map(|v| if let ParamValue::Number(x) = v { x } else { f64::NAN }).collect(),
+            )
+        } else {
+            ColumnData::Str(vals.map(|v| v.text().unwrap_or("").to_string()).collect())
+        };
+        cols.push((axis.name.as_str().into(), data));
+    }
+    let opt = |f: &dyn Fn(&ShapeOptimum) -> Option<f64>| {
+        ColumnData::OptF64(rows.iter().map(|r| shape_ok(r).and_then(f)).collect())
+    };
+    for j in 0..problem.knots {
+        cols.push((format!("gr_{j}"), opt(&|o| Some(o.gr[j]))));
+    }
+    let flag = |f: fn(&ShapeOptimum) -> bool| {
+        ColumnData::Bool(rows.iter().map(|r| shape_ok(r).is_some_and(f)).collect())
+    };
+    let gain = |other: fn(&ShapeRow) -> Option<f64>| {
+        ColumnData::OptF64(rows.iter().map(|r| Some(shape_ok(r)?.v_max - other(r)?)).collect())
+    };
+    let named: Vec<(&str, ColumnData)> = vec![
+        ("v_max", opt(&|o| Some(o.v_max))),
+        ("peak_output_force", opt(&|o| Some(o.peak_output_force))),
+        ("objective", opt(&|o| Some(o.objective))),
+        (
+            "iterations",
+            ColumnData::U64(rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.iterations)).collect()),
+        ),
+        (
+            "evaluations",
+            ColumnData::U64(
+                rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.evaluations)).collect(),
+            ),
+        ),
+        ("converged", flag(|o| o.converged)),
+        ("line_won", flag(|o| o.line_won)),
+        ("gr_at_bound", flag(|o| o.at_bound.iter().any(|&b| b))),
+        ("v_max_best_line", opt(&|o| o.line.map(|l| l.v_max))),
+        ("gain_over_best_line", opt(&|o| o.line.map(|l| o.v_max - l.v_max))),
+        ("v_max_paper_cvt", ColumnData::OptF64(rows.iter().map(|r| r.v_paper).collect())),
+        ("v_max_sea", ColumnData::OptF64(rows.iter().map(|r| r.v_sea).collect())),
+        ("gain_over_paper_cvt", gain(|r| r.v_paper)),
+        ("gain_over_sea", gain(|r| r.v_sea)),
+        (
+            "status",
+            ColumnData::Str(
+                rows.iter()
+                    .map(|r| r.optimum.as_ref().map_or_else(|e| e.to_string(), |_| "ok".into()))
+                    .collect(),
+            ),
+        ),
+    ];
+    cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
+    let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
+    let what = format!(
+        "{}; shape of {} knots, gr in [{}, {}]",
+        describe(&problem.line),
+        problem.knots,
+        problem.gr.0,
+        problem.gr.1
+    );
+    kv.push((keys::OPTIMIZE.into(), what));
+    Ok(table::columns_bytes(cols, kv, "the optimum shape table")?)
 }

@@ -67,6 +67,18 @@ pub struct OptimizeArgs {
     /// Upper bound of R [1/m] (default: 0.999 of g0²/(2·stroke), where the gear ratio reaches 0).
     #[arg(long, allow_negative_numbers = true)]
     pub r_max: Option<f64>,
+    /// The CVT's shape: `linear` (the best G0, R) or `knots` (the best K gear ratios).
+    #[arg(long, value_enum, default_value_t = ProfileArg::Linear)]
+    pub profile: ProfileArg,
+    /// With --profile knots: the number of knots K (2 to 8).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u8).range(2..=8))]
+    pub knots: u8,
+    /// With --profile knots: the lower bound of every gear ratio [-].
+    #[arg(long, default_value_t = csea_optimize::GR_BOX.0)]
+    pub gr_min: f64,
+    /// With --profile knots: the upper bound of every gear ratio [-].
+    #[arg(long, default_value_t = csea_optimize::GR_BOX.1)]
+    pub gr_max: f64,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -87,6 +99,13 @@ pub struct OptimizeArgs {
     /// Worker threads for --sweep and --pareto (default: all cores).
     #[arg(long, value_parser = at_least_one())]
     pub threads: Option<usize>,
+}
+
+/// `csea optimize --profile`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ProfileArg {
+    Linear,
+    Knots,
 }
 
 /// `csea optimize --objective`.

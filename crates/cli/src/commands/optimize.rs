@@ -4,14 +4,19 @@
 use std::path::PathBuf;
 
 use csea_dynamics::{Integrator, ParamName, Params, Transmission};
-use csea_optimize::{Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox};
+use csea_optimize::{
+    Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeProblem, optimize_shape,
+};
 use csea_study::Error;
-use csea_study::optimum::{at, cvt_grid, describe, map_bytes, optimum_map, pareto_files};
+use csea_study::optimize_report;
+use csea_study::optimum::{
+    at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map, shape_map_bytes,
+};
 use csea_sweep::Spec;
 use serde_json::{Value, json};
 
 use super::params_from_design_args;
-use crate::args::{Constraint, ObjectiveArg, OptimizeArgs, TransmissionArg};
+use crate::args::{Constraint, ObjectiveArg, OptimizeArgs, ProfileArg, TransmissionArg};
 use crate::output::{Result, check_overwrite, engine, write, write_all};
 use crate::progress::progress;
 
@@ -72,85 +77,38 @@ fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
 }
 
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
+    let shape = |line: Problem| {
+        let knots = args.knots as usize;
+        (args.profile == ProfileArg::Knots).then_some(ShapeProblem {
+            line,
+            knots,
+            gr: (args.gr_min, args.gr_max),
+        })
+    };
     if let Some(path) = &args.sweep {
         let spec = Spec::read(path)?;
         let grid = cvt_grid(&spec, &path.display().to_string())?;
         let problem = problem_from(args, *spec.grid().base())?;
-        return sweep(&spec, &grid, &problem, args);
+        return sweep(&spec, &grid, &problem, shape(problem).as_ref(), args);
     }
     let problem = problem_from(args, params_from_design_args(&args.design)?)?;
     if let Some(n) = args.pareto {
         return pareto(&problem, n, args);
     }
-    let opt = csea_optimize::optimize(&problem)?;
-    let paper = at(&problem.base, Some((PAPER_G0, PAPER_R)));
-    let sea = at(&problem.base, None);
-    if args.json {
-        println!("{}", optimum_json(&problem, &opt, paper, sea));
+    if let Some(shape) = shape(problem) {
+        let o = optimize_shape(&shape)?;
+        match args.json {
+            true => println!("{}", optimize_report::shape_json(&shape, &o)),
+            false => print!("{}", optimize_report::shape_text(&shape, &o)),
+        }
         return Ok(());
     }
-    let (what, unit) = match problem.objective {
-        Objective::MaxV => ("largest v_max", "m/s"),
-        Objective::MinPeakForce { .. } => ("least peak output force", "N"),
-    };
-    println!("best CVT ({what}): {}", describe(&problem));
-    println!("  g0                     {:.6}", opt.g0);
-    println!("  r                      {:.6} 1/m", opt.r);
-    println!("  v_max                  {:.6} m/s", opt.v_max);
-    println!("  peak_output_force      {:.6} N", opt.peak_output_force);
-    println!("  objective              {:.6} {unit}", opt.objective);
-    println!(
-        "  search                 {} iterations from the best start, {} strokes, converged: {}",
-        opt.iterations, opt.evaluations, opt.converged
-    );
-    if opt.g0_at_bound || opt.r_at_bound {
-        println!(
-            "  at a bound of the box: {}{}",
-            if opt.g0_at_bound { "g0 " } else { "" },
-            if opt.r_at_bound {
-                "r (its lower bound, or the gear-ratio limit / --r-max)"
-            } else {
-                ""
-            }
-        );
+    let opt = csea_optimize::optimize(&problem)?;
+    match args.json {
+        true => println!("{}", optimize_report::line_json(&problem, &opt)),
+        false => print!("{}", optimize_report::line_text(&problem, &opt)),
     }
-    let show = |label: &str, l: Option<(f64, f64)>| match l {
-        Some((v, f)) => println!("  {label:<22} v_max {v:.6} m/s, peak force {f:.6} N"),
-        None => println!("  {label:<22} no lift-off"),
-    };
-    show("paper's CVT (2, 9.9)", paper);
-    show("SEA", sea);
     Ok(())
-}
-
-fn optimum_json(
-    problem: &Problem,
-    o: &Optimum,
-    paper: Option<(f64, f64)>,
-    sea: Option<(f64, f64)>,
-) -> Value {
-    let pair = |x: Option<(f64, f64)>| {
-        x.map_or(Value::Null, |(v, f)| json!({ "v_max": v, "peak_output_force": f }))
-    };
-    let (objective, min_v) = match problem.objective {
-        Objective::MaxV => ("max-v", Value::Null),
-        Objective::MinPeakForce { min_v } => ("min-peak-force", json!(min_v)),
-    };
-    let s = &problem.search;
-    json!({
-        "g0": o.g0, "r": o.r, "v_max": o.v_max, "peak_output_force": o.peak_output_force,
-        "converged": o.converged, "objective": objective, "objective_value": o.objective,
-        "iterations": o.iterations, "evaluations": o.evaluations,
-        "g0_at_bound": o.g0_at_bound, "r_at_bound": o.r_at_bound, "min_v": min_v,
-        "equal_stroke": problem.equal_stroke,
-        "search": {
-            "g0_min": s.g0.0, "g0_max": s.g0.1, "r_min": s.r_min, "r_max": s.r_max,
-            "r_limit_fraction": s.r_limit_fraction,
-        },
-        "paper_cvt": pair(paper),
-        "sea": pair(sea),
-        "params": super::single::params_json(&Params { g0: o.g0, r: o.r, ..problem.base }),
-    })
 }
 
 fn pareto(problem: &Problem, n: usize, args: &OptimizeArgs) -> Result<()> {
@@ -200,6 +158,7 @@ fn sweep(
     spec: &Spec,
     grid: &csea_sweep::Grid,
     problem: &Problem,
+    shape: Option<&ShapeProblem>,
     args: &OptimizeArgs,
 ) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| {
@@ -207,6 +166,16 @@ fn sweep(
     });
     check_overwrite(&out, args.force)?;
     let started = std::time::Instant::now();
+    if let Some(shape) = shape {
+        let bar = progress("optimize", false);
+        let rows = shape_map(grid, shape, args.threads, bar.as_ref())?;
+        drop(bar);
+        write(&out, &shape_map_bytes(spec, grid, shape, &rows, &engine())?)?;
+        let ok = rows.iter().filter(|r| r.optimum.is_ok()).count();
+        let (t, n) = (started.elapsed().as_secs_f64(), rows.len());
+        eprintln!("wrote {n} designs to {} in {t:.1} s: {ok} shapes optimised", out.display());
+        return Ok(());
+    }
     let rows = {
         let bar = progress("optimize", false);
         optimum_map(grid, problem, args.threads, bar.as_ref())?

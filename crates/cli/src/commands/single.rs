@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use csea_dynamics::paper::table1_comparison;
-use csea_dynamics::{Design, Integrator, Outcome, ParamName, ParamValue, Params, integrate};
+use csea_dynamics::{Design, Integrator, Outcome, Params, integrate};
 use csea_study::Error;
 use csea_study::paper::{kinematic_bytes, trace_bytes};
 use csea_study::table::{comparison_table, convergence_table};
@@ -14,16 +14,10 @@ use crate::output::{Result, check_overwrite, csv_bytes, is_parquet, write};
 
 /// The parameters of a design as JSON values, keyed by their names.
 pub(crate) fn params_json(p: &Params) -> Map<String, Value> {
-    ParamName::ALL
-        .into_iter()
-        .map(|n| {
-            let v = match p.get(n) {
-                ParamValue::Number(x) => json!(x),
-                other => json!(other.text()),
-            };
-            (n.as_str().to_string(), v)
-        })
-        .collect()
+    match serde_json::to_value(p) {
+        Ok(Value::Object(m)) => m,
+        _ => unreachable!("parameters serialise to an object"),
+    }
 }
 
 /// The outputs of a stroke with their units; absent values (no lift-off) are `None`.

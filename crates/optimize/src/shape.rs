@@ -1,0 +1,239 @@
+//! The best CVT *shape* for a motor: the K gear ratios of a piecewise-linear profile
+//! (`profile = "knots"`, docs/profiles.md) that maximise v_max, or minimise the peak output force
+//! under v_max ≥ V, each ratio in a box (default [0.05, 6]) and the profile valid (its gear ratio
+//! positive until the output reaches the stroke; an invalid profile costs as a stroke that does not
+//! lift off).
+//!
+//! **Method.** First the best straight line ([`crate::optimize`] on the same problem). Then
+//! argmin's Nelder–Mead in the K normalised coordinates t ∈ [0, 1]^K (gr_j = lo + t_j·(hi − lo),
+//! clamped into the box) from two starts, run in parallel: the best line's K knots and the
+//! paper's line's (clamped into the box). The answer is the best of those searches and of the best
+//! line itself written as K knots (evaluated as such, even where a knot of it lies outside the
+//! box), so it is never worse than the best line; every reported number is a stroke of the reported
+//! shape.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
+use argmin::solver::neldermead::NelderMead;
+use csea_dynamics::{GEAR_RATIOS, MAX_KNOTS, ParamValue, Params, Profile, Transmission, integrate};
+use rayon::prelude::*;
+
+use crate::{Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, Point, Problem};
+
+/// One shape optimisation: the problem of the straight line (its base design, objective and box),
+/// the number of knots and the box of every gear ratio.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeProblem {
+    pub line: Problem,
+    /// K, 2 ≤ K ≤ 8.
+    pub knots: usize,
+    /// Range of every gear ratio gr_j \[-\].
+    pub gr: (f64, f64),
+}
+
+/// The default range of every gear ratio of a shape.
+pub const GR_BOX: (f64, f64) = (0.05, 6.0);
+
+/// The result of a shape optimisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeOptimum {
+    /// The K gear ratios gr_0 … gr_{K−1}.
+    pub gr: Vec<f64>,
+    /// v_max of a stroke of this shape \[m/s\].
+    pub v_max: f64,
+    /// Its peak output force \[N\].
+    pub peak_output_force: f64,
+    /// The objective's value (v_max for `max-v`, the peak force for `min-peak-force`).
+    pub objective: f64,
+    /// Iterations of Nelder–Mead from the winning start (0 if the best line won).
+    pub iterations: u64,
+    /// Strokes simulated for the shape (the line's search not included).
+    pub evaluations: u64,
+    /// The winning search stopped on its tolerance (true if the best line won).
+    pub converged: bool,
+    /// The best straight line for the same objective, found first (None if no line meets the
+    /// objective's constraint: the search then starts from the fastest line).
+    pub line: Option<Optimum>,
+    /// The best line itself, as K knots, is the answer: no shape in the box did better.
+    pub line_won: bool,
+    /// Which gear ratios sit at a bound of the box.
+    pub at_bound: Vec<bool>,
+}
+
+/// The design `base` with the shape `gr` (a CVT with a `knots` profile).
+pub fn with_shape(base: &Params, gr: &[f64]) -> Params {
+    let mut p = Params { transmission: Transmission::Cvt, profile: Profile::Knots, ..*base };
+    p.g0 = Params::default().g0;
+    p.r = Params::default().r;
+    p.knots = gr.len() as f64;
+    for (j, name) in GEAR_RATIOS.into_iter().enumerate() {
+        let x = gr.get(j).copied().unwrap_or(f64::NAN);
+        p.set(name, ParamValue::Number(x)).expect("a number");
+    }
+    p
+}
+
+/// The K knots of the line Gr = g0 − r·x_in, at x_j = j·stroke/(K − 1).
+pub fn line_knots(g0: f64, r: f64, stroke: f64, k: usize) -> Vec<f64> {
+    (0..k).map(|j| g0 - r * stroke * j as f64 / (k - 1) as f64).collect()
+}
+
+struct Shapes<'a> {
+    problem: &'a ShapeProblem,
+    strokes: AtomicU64,
+}
+
+impl Shapes<'_> {
+    /// A stroke of shape `gr` (None where the profile is invalid or does not lift off).
+    fn point(&self, gr: &[f64]) -> Point {
+        self.strokes.fetch_add(1, Ordering::Relaxed);
+        let lift = with_shape(&self.problem.line.base, gr)
+            .validate()
+            .ok()
+            .and_then(|d| integrate(&d).outcome.lift_off);
+        Point {
+            g0: gr[0],
+            r: f64::NAN,
+            v_max: lift.map(|l| l.v_max),
+            peak_output_force: lift.map(|l| l.peak_output_force),
+        }
+    }
+
+    fn cost(&self, gr: &[f64]) -> f64 {
+        crate::cost(self.problem.line.objective, &self.point(gr))
+    }
+
+    fn gr(&self, t: &[f64]) -> Vec<f64> {
+        let (lo, hi) = self.problem.gr;
+        t.iter().map(|&x| lo + x.clamp(0.0, 1.0) * (hi - lo)).collect()
+    }
+
+    fn t(&self, gr: &[f64]) -> Vec<f64> {
+        let (lo, hi) = self.problem.gr;
+        gr.iter().map(|&g| ((g - lo) / (hi - lo)).clamp(0.0, 1.0)).collect()
+    }
+}
+
+/// Nelder–Mead's view: cost at normalised t.
+struct View<'a, 'b>(&'a Shapes<'b>);
+
+impl CostFunction for View<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, t: &Vec<f64>) -> Result<f64, ArgminError> {
+        Ok(self.0.cost(&self.0.gr(t)))
+    }
+}
+
+fn check(problem: &ShapeProblem) -> Result<(), OptimizeError> {
+    let bad = |key: &'static str, value: f64, allowed: String| {
+        Err(OptimizeError::Box { key, value: value.to_string(), allowed })
+    };
+    if !(2..=MAX_KNOTS).contains(&problem.knots) {
+        return bad("knots", problem.knots as f64, format!("an integer from 2 to {MAX_KNOTS}"));
+    }
+    let (lo, hi) = problem.gr;
+    if !(lo.is_finite() && lo > 0.0) {
+        return bad("gr lower bound", lo, "a number > 0 (a gear ratio)".into());
+    }
+    if !(hi.is_finite() && hi > lo) {
+        return bad("gr upper bound", hi, "a number above the lower bound".into());
+    }
+    if problem.line.equal_stroke {
+        return Err(OptimizeError::Infeasible {
+            constraint: "equal input and output stroke".into(),
+            reason: "it is a rule of the linear profile (r = 2·(g0 − 1)/stroke); a shape has none"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
+/// One Nelder–Mead search: (cost, gear ratios, iterations, converged).
+type Search = (f64, Vec<f64>, u64, bool);
+
+/// Finds the shape of K knots that optimises the problem's objective (see the module docs).
+pub fn optimize_shape(problem: &ShapeProblem) -> Result<ShapeOptimum, OptimizeError> {
+    check(problem)?;
+    let line = match crate::optimize(&problem.line) {
+        Ok(o) => Some(o),
+        Err(OptimizeError::Infeasible { .. }) => None,
+        Err(e) => return Err(e),
+    };
+    let start = match &line {
+        Some(o) => *o,
+        None => crate::optimize(&Problem { objective: Objective::MaxV, ..problem.line })?,
+    };
+    let k = problem.knots;
+    let stroke = problem.line.base.stroke;
+    let shapes = Shapes { problem, strokes: AtomicU64::new(0) };
+    let best_line = line_knots(start.g0, start.r, stroke, k);
+    let starts = [best_line.clone(), line_knots(PAPER_G0, PAPER_R, stroke, k)];
+    let searched: Vec<Result<Search, OptimizeError>> = starts
+        .par_iter()
+        .map(|start| {
+            let t0 = shapes.t(start);
+            let h = 0.05;
+            let mut simplex = vec![t0.clone()];
+            for i in 0..k {
+                let mut v = t0.clone();
+                v[i] = if v[i] + h <= 1.0 { v[i] + h } else { v[i] - h };
+                simplex.push(v);
+            }
+            let solver = NelderMead::new(simplex)
+                .with_sd_tolerance(1e-10)
+                .map_err(|e| OptimizeError::Solver(e.to_string()))?;
+            let res = Executor::new(View(&shapes), solver)
+                .configure(|s| s.max_iters(300 * k as u64))
+                .run()
+                .map_err(|e| OptimizeError::Solver(e.to_string()))?;
+            let state = res.state();
+            let t = state.get_best_param().cloned().unwrap_or(t0);
+            let converged =
+                matches!(state.get_termination_reason(), Some(TerminationReason::SolverConverged));
+            Ok((state.get_best_cost(), shapes.gr(&t), state.get_iter(), converged))
+        })
+        .collect();
+    // The best line itself, as K knots, is a candidate too.
+    let mut best = (shapes.cost(&best_line), best_line, 0, true, line.is_some());
+    for s in searched {
+        let (cost, gr, iterations, converged) = s?;
+        if cost < best.0 {
+            best = (cost, gr, iterations, converged, false);
+        }
+    }
+    let (_, gr, iterations, converged, line_won) = best;
+    let p = shapes.point(&gr);
+    let (Some(v_max), Some(f)) = (p.v_max, p.peak_output_force) else {
+        return Err(OptimizeError::Infeasible {
+            constraint: "lift-off within the horizon".into(),
+            reason: "no shape tried lifts off".into(),
+        });
+    };
+    let objective = match problem.line.objective {
+        Objective::MaxV => v_max,
+        Objective::MinPeakForce { min_v } if v_max < min_v * (1.0 - 1e-9) => {
+            return Err(OptimizeError::Infeasible {
+                constraint: format!("v_max >= {min_v} m/s"),
+                reason: format!("the best shape found keeps v_max at {v_max:.6} m/s"),
+            });
+        }
+        Objective::MinPeakForce { .. } => f,
+    };
+    let (lo, hi) = problem.gr;
+    let near = |x: f64, y: f64| (x - y).abs() <= 1e-6 * (1.0 + y.abs());
+    let at_bound = gr.iter().map(|&g| near(g, lo) || near(g, hi)).collect();
+    Ok(ShapeOptimum {
+        gr,
+        v_max,
+        peak_output_force: f,
+        objective,
+        iterations,
+        evaluations: shapes.strokes.load(Ordering::Relaxed),
+        converged,
+        line,
+        line_won,
+        at_bound,
+    })
+}

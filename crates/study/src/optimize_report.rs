@@ -1,0 +1,147 @@
+//! `csea optimize`'s report of one optimisation — the best straight line (`--profile linear`) or
+//! the best shape of K knots (`--profile knots`) — as JSON and as text, with the paper's CVT and
+//! the SEA beside it.
+
+use csea_dynamics::Params;
+use csea_optimize::{
+    Objective, Optimum, PAPER_G0, PAPER_R, Problem, ShapeOptimum, ShapeProblem, with_shape,
+};
+use serde_json::{Value, json};
+
+use crate::optimum::{at, describe};
+
+/// (v_max, peak output force) of the paper's CVT and of the SEA on the problem's base design.
+pub fn references(problem: &Problem) -> [Option<(f64, f64)>; 2] {
+    [at(&problem.base, Some((PAPER_G0, PAPER_R))), at(&problem.base, None)]
+}
+
+fn pair(x: Option<(f64, f64)>) -> Value {
+    x.map_or(Value::Null, |(v, f)| json!({ "v_max": v, "peak_output_force": f }))
+}
+
+fn objective(problem: &Problem) -> (&'static str, Value, &'static str, &'static str) {
+    match problem.objective {
+        Objective::MaxV => ("max-v", Value::Null, "largest v_max", "m/s"),
+        Objective::MinPeakForce { min_v } => {
+            ("min-peak-force", json!(min_v), "least peak output force", "N")
+        }
+    }
+}
+
+/// The JSON of the best line.
+pub fn line_json(problem: &Problem, o: &Optimum) -> Value {
+    let [paper, sea] = references(problem);
+    let (objective, min_v, _, _) = objective(problem);
+    let s = &problem.search;
+    json!({
+        "profile": "linear",
+        "g0": o.g0, "r": o.r, "v_max": o.v_max, "peak_output_force": o.peak_output_force,
+        "converged": o.converged, "objective": objective, "objective_value": o.objective,
+        "iterations": o.iterations, "evaluations": o.evaluations,
+        "g0_at_bound": o.g0_at_bound, "r_at_bound": o.r_at_bound, "min_v": min_v,
+        "equal_stroke": problem.equal_stroke,
+        "search": {
+            "g0_min": s.g0.0, "g0_max": s.g0.1, "r_min": s.r_min, "r_max": s.r_max,
+            "r_limit_fraction": s.r_limit_fraction,
+        },
+        "paper_cvt": pair(paper),
+        "sea": pair(sea),
+        "params": serde_json::to_value(Params { g0: o.g0, r: o.r, ..problem.base })
+            .expect("parameters serialise"),
+    })
+}
+
+/// The text of the best line.
+pub fn line_text(problem: &Problem, o: &Optimum) -> String {
+    let (_, _, what, unit) = objective(problem);
+    let mut s = format!("best CVT ({what}): {}\n", describe(problem));
+    s += &format!("  g0                     {:.6}\n", o.g0);
+    s += &format!("  r                      {:.6} 1/m\n", o.r);
+    s += &format!("  v_max                  {:.6} m/s\n", o.v_max);
+    s += &format!("  peak_output_force      {:.6} N\n", o.peak_output_force);
+    s += &format!("  objective              {:.6} {unit}\n", o.objective);
+    s += &format!(
+        "  search                 {} iterations from the best start, {} strokes, converged: {}\n",
+        o.iterations, o.evaluations, o.converged
+    );
+    if o.g0_at_bound || o.r_at_bound {
+        s += &format!(
+            "  at a bound of the box: {}{}\n",
+            if o.g0_at_bound { "g0 " } else { "" },
+            if o.r_at_bound {
+                "r (its lower bound, or the gear-ratio limit / --r-max)"
+            } else {
+                ""
+            }
+        );
+    }
+    s + &references_text(problem)
+}
+
+fn references_text(problem: &Problem) -> String {
+    let [paper, sea] = references(problem);
+    let show = |label: &str, l: Option<(f64, f64)>| match l {
+        Some((v, f)) => format!("  {label:<22} v_max {v:.6} m/s, peak force {f:.6} N\n"),
+        None => format!("  {label:<22} no lift-off\n"),
+    };
+    show("paper's CVT (2, 9.9)", paper) + &show("SEA", sea)
+}
+
+/// The JSON of the best shape: its gear ratios `gr`, what a stroke of it achieves, the best line
+/// it started from, and the design's parameters (for `csea stroke --set …`).
+pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
+    let [paper, sea] = references(&problem.line);
+    let (objective, min_v, _, _) = objective(&problem.line);
+    let best_line = o.line.map_or(Value::Null, |l| {
+        json!({ "g0": l.g0, "r": l.r, "v_max": l.v_max, "peak_output_force": l.peak_output_force })
+    });
+    json!({
+        "profile": "knots", "knots": problem.knots, "gr": o.gr,
+        "v_max": o.v_max, "peak_output_force": o.peak_output_force,
+        "objective": objective, "objective_value": o.objective, "min_v": min_v,
+        "converged": o.converged, "iterations": o.iterations, "evaluations": o.evaluations,
+        "gr_at_bound": o.at_bound, "line_won": o.line_won,
+        "search": { "gr_min": problem.gr.0, "gr_max": problem.gr.1 },
+        "best_line": best_line,
+        "gain_over_best_line": o.line.map(|l| o.v_max - l.v_max),
+        "paper_cvt": pair(paper),
+        "sea": pair(sea),
+        "params": serde_json::to_value(with_shape(&problem.line.base, &o.gr))
+            .expect("parameters serialise"),
+    })
+}
+
+/// The text of the best shape.
+pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
+    let (_, _, what, unit) = objective(&problem.line);
+    let mut s = format!(
+        "best CVT shape of {} knots ({what}): gr in [{}, {}], integrator {}\n",
+        problem.knots,
+        problem.gr.0,
+        problem.gr.1,
+        problem.line.base.integrator.name()
+    );
+    for (j, g) in o.gr.iter().enumerate() {
+        let bound = if o.at_bound[j] { "  (at a bound of the box)" } else { "" };
+        s += &format!("  gr_{j}                   {g:.6}{bound}\n");
+    }
+    s += &format!("  v_max                  {:.6} m/s\n", o.v_max);
+    s += &format!("  peak_output_force      {:.6} N\n", o.peak_output_force);
+    s += &format!("  objective              {:.6} {unit}\n", o.objective);
+    s += &format!(
+        "  search                 {} iterations from the best start, {} strokes, converged: {}\n",
+        o.iterations, o.evaluations, o.converged
+    );
+    s += &match &o.line {
+        Some(l) => format!(
+            "  best line (g0 {:.6}, r {:.6}) v_max {:.6} m/s, peak force {:.6} N{}\n",
+            l.g0,
+            l.r,
+            l.v_max,
+            l.peak_output_force,
+            if o.line_won { "  (no shape in the box did better)" } else { "" }
+        ),
+        None => "  best line              none meets the requirement\n".to_string(),
+    };
+    s + &references_text(&problem.line)
+}
