@@ -30,6 +30,9 @@ const FILES: &[&str] = &[
     "optimum_equal_stroke.parquet",
     "optimum_maps.png",
     "optimum_maps.svg",
+    "optimum_shape.parquet",
+    "best_shapes.png",
+    "best_shapes.svg",
     "pareto_sim2.csv",
     "pareto_sim2.png",
     "pareto_sim2.svg",
@@ -88,7 +91,7 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stages = String::from_utf8_lossy(&o.stderr);
-    assert!(stages.contains("[10/10"), "progress per stage: {stages}");
+    assert!(stages.contains("[11/11"), "progress per stage: {stages}");
 
     for f in FILES {
         assert!(out.join(f).is_file(), "{f} missing");
@@ -100,6 +103,7 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         "fig5.png",
         "fig5_euler_error.png",
         "optimum_maps.png",
+        "best_shapes.png",
         "pareto_sim2.png",
         "crossover_spring_family.png",
         "crossover_body_mass_family.png",
@@ -135,6 +139,12 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     }
     // The best-CVT section: never worse than the paper's CVT at any motor of the map.
     assert!(report.contains("worse than the paper's at 0 motors"), "best CVT vs the paper's");
+    // The best-shape section: never worse than the best line (up to the search's rounding).
+    let shape = report.split("## Beyond the paper: the best CVT shape").nth(1).expect("section");
+    let line = shape.lines().find(|l| l.starts_with("- Gain in v_max over the best line")).unwrap();
+    let min: f64 = line.split("min ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    assert!(min >= -1e-4, "{line}");
+    assert!(report.contains("](best_shapes.png)"));
     // The crossover: what `csea fit` computes from the same results.
     let fit = Command::cargo_bin("csea")
         .unwrap()

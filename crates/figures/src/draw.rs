@@ -782,3 +782,118 @@ where
     )?;
     Ok(())
 }
+
+/// The best CVT shape of a few motors beside the best line and the paper's line, and the gain of
+/// the best shape over the best line for every motor of a grid.
+pub struct BestShapes<'a> {
+    /// Per motor: its label, and the best shape's and best line's (x_in, Gr) and (x_in, x_out).
+    pub motors: &'a [ShapeCurves],
+    /// The paper's line (G0 = 2, R = 9.9): (x_in, Gr) and (x_in, x_out).
+    pub paper: &'a ShapeCurve,
+    pub km: &'a [f64],
+    pub m2: &'a [f64],
+    /// v_max of the best shape minus that of the best line \[m/s\], index j·km.len() + i.
+    pub gain_over_line: &'a [Option<f64>],
+}
+
+/// One gear-ratio profile as curves over its input travel.
+pub struct ShapeCurve {
+    /// (x_in \[m\], Gr \[-\]).
+    pub ratio: Vec<(f64, f64)>,
+    /// (x_in \[m\], x_out \[m\]).
+    pub output: Vec<(f64, f64)>,
+}
+
+/// A motor's best shape and best line.
+pub struct ShapeCurves {
+    pub label: String,
+    pub shape: ShapeCurve,
+    pub line: ShapeCurve,
+}
+
+const PALETTE: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+];
+
+pub fn best_shapes<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, b: &BestShapes) -> R
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root =
+        root.titled("The best CVT shape (5 knots) against the best straight line", (FONT, 24))?;
+    let panels = root.split_evenly((1, 3));
+    let all = |f: &dyn Fn(&ShapeCurve) -> &Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+        let mut pts: Vec<(f64, f64)> = f(b.paper).clone();
+        for m in b.motors {
+            pts.extend(f(&m.shape));
+            pts.extend(f(&m.line));
+        }
+        pts
+    };
+    let curves = |area: &DrawingArea<DB, Shift>,
+                  title: &str,
+                  y_desc: &str,
+                  f: &dyn Fn(&ShapeCurve) -> &Vec<(f64, f64)>|
+     -> R {
+        let pts = all(f);
+        let x1 = pts.iter().map(|p| p.0).fold(0.0, f64::max);
+        let y1 = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 1.05;
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, (FONT, 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1.max(1e-9), 0.0..y1.max(1e-9))?;
+        chart
+            .configure_mesh()
+            .x_desc("x_in [m]")
+            .y_desc(y_desc)
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .draw()?;
+        chart
+            .draw_series(LineSeries::new(f(b.paper).clone(), BLACK.stroke_width(2)))?
+            .label("paper's line")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+        for (m, c) in b.motors.iter().zip(PALETTE.iter().cycle()) {
+            let c = *c;
+            chart
+                .draw_series(LineSeries::new(f(&m.shape).clone(), c.stroke_width(3)))?
+                .label(format!("{}: best shape", m.label))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
+            chart
+                .draw_series(DashedLineSeries::new(f(&m.line).clone(), 8, 5, c.stroke_width(2)))?
+                .label(format!("{}: best line", m.label))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.mix(0.6).stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font((FONT, 12))
+            .draw()?;
+        Ok(())
+    };
+    curves(&panels[0], "gear ratio Gr(x_in)", "Gr [-]", &|c| &c.ratio)?;
+    curves(&panels[1], "output travel x_out(x_in)", "x_out [m]", &|c| &c.output)?;
+    cell_map(
+        &panels[2],
+        "gain in v_max of the best shape over the best line",
+        b.km,
+        b.m2,
+        b.gain_over_line,
+        value_range(b.gain_over_line),
+        CellScale::Linear,
+        "Δv_max [m/s]",
+    )?;
+    Ok(())
+}

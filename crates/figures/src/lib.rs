@@ -8,7 +8,9 @@
 mod draw;
 mod map;
 
-pub use draw::{ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, TracePair};
+pub use draw::{
+    BestShapes, ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, ShapeCurve, ShapeCurves, TracePair,
+};
 pub use map::{Family, MapAxis, MapPanel, Maps};
 
 /// Why a figure could not be drawn or encoded.
@@ -125,6 +127,12 @@ pub fn error_map(map: &ErrorMap) -> Result<Figure, FigureError> {
 /// over the SEA (four panels).
 pub fn optimum_maps(maps: &OptimumMaps) -> Result<Figure, FigureError> {
     both!("optimum_maps", (1600, 1200), |root| draw::optimum_maps(root, maps))
+}
+
+/// The best CVT shape of a few motors against their best lines and the paper's line (Gr and x_out
+/// over x_in), and the map of its gain over the best line (three panels).
+pub fn best_shapes(b: &BestShapes) -> Result<Figure, FigureError> {
+    both!("best_shapes", (2100, 700), |root| draw::best_shapes(root, b))
 }
 
 /// The Pareto front of v_max against peak output force for one design.

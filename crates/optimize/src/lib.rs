@@ -32,7 +32,9 @@ use csea_dynamics::{Design, Integrated, ParamError, Params, Transmission, integr
 use rayon::prelude::*;
 
 mod shape;
-pub use shape::{GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, with_shape};
+pub use shape::{
+    GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, optimize_shape_from, with_shape,
+};
 
 /// The paper's CVT: G0 = 2, R = 9.9 (MODEL.md).
 pub const PAPER_G0: f64 = 2.0;

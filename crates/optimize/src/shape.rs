@@ -155,8 +155,17 @@ type Search = (f64, Vec<f64>, u64, bool);
 
 /// Finds the shape of K knots that optimises the problem's objective (see the module docs).
 pub fn optimize_shape(problem: &ShapeProblem) -> Result<ShapeOptimum, OptimizeError> {
+    optimize_shape_from(problem, None)
+}
+
+/// [`optimize_shape`] with the best line of `problem.line` already known (`csea optimize`'s
+/// answer for that problem, e.g. from a map of best lines), so it is not searched again.
+pub fn optimize_shape_from(
+    problem: &ShapeProblem,
+    known_line: Option<Optimum>,
+) -> Result<ShapeOptimum, OptimizeError> {
     check(problem)?;
-    let line = match crate::optimize(&problem.line) {
+    let line = match known_line.map(Ok).unwrap_or_else(|| crate::optimize(&problem.line)) {
         Ok(o) => Some(o),
         Err(OptimizeError::Infeasible { .. }) => None,
         Err(e) => return Err(e),

@@ -31,7 +31,7 @@ fn stats(v: &[f64]) -> String {
 }
 
 /// The numeric values of one axis of `grid` (empty if it is not an axis).
-fn axis_values(grid: &Grid, name: ParamName) -> Vec<f64> {
+pub(crate) fn axis_values(grid: &Grid, name: ParamName) -> Vec<f64> {
     let axis = grid.axes().iter().find(|a| a.name == name);
     let number = |v: &ParamValue| if let ParamValue::Number(x) = v { Some(*x) } else { None };
     axis.map(|a| a.values.iter().filter_map(number).collect()).unwrap_or_default()
@@ -140,7 +140,7 @@ fn gains(rows: &[MapRow]) -> (Vec<f64>, Vec<(f64, &MapRow)>) {
 }
 
 /// The REPORT.md section and its files.
-pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>), Error> {
+pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<MapRow>), Error> {
     let search = SearchBox::default();
     let mut s = String::from("## Beyond the paper: the best CVT for every motor\n\n");
     s.push_str(&format!(
@@ -244,7 +244,7 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>), Err
         ));
     }
     files.extend(maps(grid, &rows, &mut s)?);
-    Ok((s, files))
+    Ok((s, files, rows))
 }
 
 /// The four maps of the best CVT over (km, m2).

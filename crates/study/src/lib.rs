@@ -7,6 +7,7 @@
 pub mod analysis;
 pub mod bench;
 pub mod best_cvt;
+pub mod best_shape;
 pub mod error;
 pub mod families;
 pub mod fig5;

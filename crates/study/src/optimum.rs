@@ -200,13 +200,26 @@ pub fn shape_map(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<ShapeRow>, Error> {
+    shape_map_from(grid, template, &|_| None, threads, progress)
+}
+
+/// [`shape_map`] with the best line of each design given by `known` where it is known already
+/// (e.g. from [`optimum_map`] of the same line problem), so it is not searched again.
+pub fn shape_map_from(
+    grid: &Grid,
+    template: &ShapeProblem,
+    known: &(dyn Fn(&Params) -> Option<Optimum> + Sync),
+    threads: Option<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<ShapeRow>, Error> {
     Ok(csea_sweep::run::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.line.base.integrator;
         let line = Problem { base, ..template.line };
+        let problem = ShapeProblem { line, ..*template };
         ShapeRow {
             params: base,
-            optimum: csea_optimize::optimize_shape(&ShapeProblem { line, ..*template }),
+            optimum: csea_optimize::optimize_shape_from(&problem, known(&base)),
             v_paper: at(&base, Some((PAPER_G0, PAPER_R))).map(|x| x.0),
             v_sea: at(&base, None).map(|x| x.0),
         }

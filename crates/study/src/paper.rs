@@ -19,7 +19,7 @@ use crate::table::{comparison_table, convergence_table};
 use crate::{Artefact, optimum};
 
 /// Number of stages of [`reproduce`].
-pub const STAGES: usize = 10;
+pub const STAGES: usize = 11;
 
 /// What [`reproduce`] runs on.
 pub struct Inputs<'a> {
@@ -190,15 +190,19 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
         inp.optimize_label
     );
     stage(8, &what);
-    let (best, best_files) = crate::best_cvt::section(inp, &opt_grid)?;
+    let (best, best_files, lines) = crate::best_cvt::section(inp, &opt_grid)?;
     files.extend(best_files);
 
-    stage(9, "Beyond the paper: how the crossover moves");
+    stage(9, &format!("Beyond the paper: the best CVT shape for {} motors", lines.len()));
+    let (shapes, shape_files) = crate::best_shape::section(inp, &opt_grid, &lines)?;
+    files.extend(shape_files);
+
+    stage(10, "Beyond the paper: how the crossover moves");
     let (moves, moves_files) = crate::families::section(&inp.families)?;
     files.extend(moves_files);
 
-    stage(10, "REPORT.md");
-    let best = best + &moves;
+    stage(11, "REPORT.md");
+    let best = best + &shapes + &moves;
     let report = render(inp, &rows, &fit, &exact, &conv, &best, &files);
     Ok(Study { report, artefacts: files })
 }
