@@ -26,11 +26,12 @@ impl std::str::FromStr for ShardArg {
     }
 }
 
-/// `--constraint`: `v_max>=V` (m/s) or `equal-stroke`.
+/// `--constraint`: `v_max>=V` (m/s), `equal-stroke` or (shapes) `full-travel`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Constraint {
     MinV(f64),
     EqualStroke,
+    FullTravel,
 }
 
 impl std::str::FromStr for Constraint {
@@ -38,15 +39,17 @@ impl std::str::FromStr for Constraint {
 
     fn from_str(text: &str) -> Result<Constraint, String> {
         let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
-        if t == "equal-stroke" {
-            return Ok(Constraint::EqualStroke);
+        match t.as_str() {
+            "equal-stroke" => return Ok(Constraint::EqualStroke),
+            "full-travel" => return Ok(Constraint::FullTravel),
+            _ => {}
         }
         match t.strip_prefix("v_max>=") {
             Some(v) => v
                 .parse()
                 .map(Constraint::MinV)
                 .map_err(|_| "expected v_max>=V with V a number in m/s".into()),
-            None => Err("unknown; allowed are `v_max>=V` (m/s) and `equal-stroke`".into()),
+            None => Err("unknown; allowed: `v_max>=V` (m/s), `equal-stroke`, `full-travel`".into()),
         }
     }
 }

@@ -57,7 +57,7 @@ fn impossible_or_malformed_requests_exit_2_and_say_why() {
         ),
         (&["optimize", "--objective", "min-peak-force"][..], "needs --constraint v_max>=V"),
         (&["optimize", "--constraint", "v_max>=3"][..], "goes with --objective min-peak-force"),
-        (&["optimize", "--constraint", "lighter"][..], "allowed are `v_max>=V`"),
+        (&["optimize", "--constraint", "lighter"][..], "allowed: `v_max>=V`"),
         (&["optimize", "--g0-min", "0"][..], "g0 lower bound = 0"),
         (&["optimize", "--r-min", "50"][..], "positive gear ratio over the stroke"),
         (&["optimize", "--pareto", "1"][..], "at least 2"),
@@ -227,4 +227,23 @@ fn the_sweep_mode_optimises_one_shape_per_motor() {
         assert!(get("gr_3").is_none(), "K = 3 columns only");
         assert!(f("v_max") >= f("v_max_best_line") - 1e-9);
     }
+}
+
+/// `--constraint full-travel`: the output reaches the stroke within the input's travel (the
+/// trapezoids of the knots add up to at least the stroke), never worse than the best equal-stroke
+/// line (its boundary); refused for a line.
+#[test]
+fn a_full_travel_shape_reaches_the_stroke_within_the_input_travel() {
+    let args = ["optimize", "--km", "2", "--profile", "knots", "--constraint", "full-travel"];
+    let shape = json(&[&args[..], &["--json"]].concat());
+    assert_eq!(shape["full_travel"], Value::Bool(true));
+    let gr: Vec<f64> =
+        shape["gr"].as_array().unwrap().iter().map(|g| g.as_f64().unwrap()).collect();
+    let h = 0.2 / (gr.len() - 1) as f64;
+    let travel: f64 = gr.windows(2).map(|w| 0.5 * (w[0] + w[1]) * h).sum();
+    assert!(travel >= 0.2 * (1.0 - 1e-9), "x_out(stroke) = {travel}");
+    let equal = json(&["optimize", "--km", "2", "--constraint", "equal-stroke", "--json"]);
+    assert!(shape["v_max"].as_f64().unwrap() >= equal["v_max"].as_f64().unwrap() - 1e-9);
+    let o = csea().args(["optimize", "--km", "2", "--constraint", "full-travel"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

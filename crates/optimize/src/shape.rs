@@ -16,7 +16,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
 use argmin::solver::neldermead::NelderMead;
-use csea_dynamics::{GEAR_RATIOS, MAX_KNOTS, ParamValue, Params, Profile, Transmission, integrate};
+use csea_dynamics::{
+    GEAR_RATIOS, Knots, MAX_KNOTS, ParamValue, Params, Profile, Transmission, integrate,
+};
 use rayon::prelude::*;
 
 use crate::{Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, Point, Problem};
@@ -30,6 +32,11 @@ pub struct ShapeProblem {
     pub knots: usize,
     /// Range of every gear ratio gr_j \[-\].
     pub gr: (f64, f64),
+    /// Require the output to reach the stroke within the input's travel, x_out(x_in = stroke) ≥
+    /// stroke (so at lift-off the spring is not stretched past the actuator's end stop); a shape
+    /// that does not counts as infeasible. The paper's equal-stroke line is its boundary, and the
+    /// best equal-stroke line is then one more start and candidate.
+    pub full_travel: bool,
 }
 
 /// The default range of every gear ratio of a shape.
@@ -55,7 +62,8 @@ pub struct ShapeOptimum {
     /// The best straight line for the same objective, found first (None if no line meets the
     /// objective's constraint: the search then starts from the fastest line).
     pub line: Option<Optimum>,
-    /// The best line itself, as K knots, is the answer: no shape in the box did better.
+    /// A line itself (the best line, or with `full_travel` the best equal-stroke line), as K knots,
+    /// is the answer: no shape in the box did better.
     pub line_won: bool,
     /// Which gear ratios sit at a bound of the box.
     pub at_bound: Vec<bool>,
@@ -86,11 +94,18 @@ struct Shapes<'a> {
 
 impl Shapes<'_> {
     /// A stroke of shape `gr` (None where the profile is invalid or does not lift off).
+    /// Whether `gr` meets the travel rule (always, without `full_travel`).
+    fn travels(&self, gr: &[f64]) -> bool {
+        let stroke = self.problem.line.base.stroke;
+        !self.problem.full_travel
+            || Knots::new(gr, stroke).at_input(stroke).1 >= stroke * (1.0 - 1e-12)
+    }
+
     fn point(&self, gr: &[f64]) -> Point {
         self.strokes.fetch_add(1, Ordering::Relaxed);
-        let lift = with_shape(&self.problem.line.base, gr)
-            .validate()
-            .ok()
+        let lift = Some(with_shape(&self.problem.line.base, gr))
+            .filter(|_| self.travels(gr))
+            .and_then(|p| p.validate().ok())
             .and_then(|d| integrate(&d).outcome.lift_off);
         Point {
             g0: gr[0],
@@ -178,7 +193,15 @@ pub fn optimize_shape_from(
     let stroke = problem.line.base.stroke;
     let shapes = Shapes { problem, strokes: AtomicU64::new(0) };
     let best_line = line_knots(start.g0, start.r, stroke, k);
-    let starts = [best_line.clone(), line_knots(PAPER_G0, PAPER_R, stroke, k)];
+    let mut starts = vec![best_line.clone(), line_knots(PAPER_G0, PAPER_R, stroke, k)];
+    // With full travel, the best equal-stroke line (x_out(stroke) = stroke) starts too.
+    let equal = match problem.full_travel {
+        true => crate::optimize(&Problem { equal_stroke: true, ..problem.line })
+            .ok()
+            .map(|o| line_knots(o.g0, o.r, stroke, k)),
+        false => None,
+    };
+    starts.extend(equal.clone());
     let searched: Vec<Result<Search, OptimizeError>> = starts
         .par_iter()
         .map(|start| {
@@ -204,8 +227,14 @@ pub fn optimize_shape_from(
             Ok((state.get_best_cost(), shapes.gr(&t), state.get_iter(), converged))
         })
         .collect();
-    // The best line itself, as K knots, is a candidate too.
+    // The best line itself (and the best equal-stroke line), as K knots, are candidates too.
     let mut best = (shapes.cost(&best_line), best_line, 0, true, line.is_some());
+    if let Some(e) = equal {
+        let cost = shapes.cost(&e);
+        if cost < best.0 {
+            best = (cost, e, 0, true, true);
+        }
+    }
     for s in searched {
         let (cost, gr, iterations, converged) = s?;
         if cost < best.0 {

@@ -29,7 +29,7 @@ pub fn template(base: Params) -> ShapeProblem {
         search: SearchBox::default(),
         equal_stroke: false,
     };
-    ShapeProblem { line, knots: KNOTS, gr: GR_BOX }
+    ShapeProblem { line, knots: KNOTS, gr: GR_BOX, full_travel: false }
 }
 
 /// A profile's curves over its input travel, from 0 to where the output reaches the stroke (past
@@ -81,6 +81,7 @@ fn stats(v: &[f64]) -> String {
 fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
     let problem = template(paper::simulation2(Transmission::Cvt));
     let o = optimize_shape_from(&problem, None)?;
+    let full = optimize_shape_from(&ShapeProblem { full_travel: true, ..problem }, o.line)?;
     let base = problem.line.base;
     let line = o.line.expect("max-v always has a best line");
     let stroke = base.stroke;
@@ -96,6 +97,7 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
             Some(line_knots(line.g0, line.r, stroke, KNOTS)),
         ),
         ("best shape", with_shape(&base, &o.gr), Some(o.gr.clone())),
+        ("best shape with full travel", with_shape(&base, &full.gr), Some(full.gr.clone())),
         ("SEA", Params { transmission: Transmission::Sea, ..base }, None),
     ];
     s.push_str("### Simulation 2's motor (km = 2 N·s/m, m2 = 10 g)\n\n");
@@ -165,10 +167,16 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
              fragile: the semi-implicit Euler scheme at dt = 1e-4 s {}, at dt = 1e-5 s {}, \
              against the adaptive integrator's {:.4} s. The search exploits the definition of \
              v_max; maximising the velocity at lift-off, or requiring x_out(stroke) ≥ stroke, is a \
-             different problem, not solved here.\n",
+             different problem. Requiring full travel (`--constraint full-travel`: \
+             x_out(x_in = stroke) ≥ stroke, whose boundary is the paper's equal-stroke line) gives \
+             the row \"best shape with full travel\": v_max {:.4} m/s, {:+.4} m/s over the best \
+             line, at {:.3} N peak output force.\n",
             said(1e-4),
             said(1e-5),
             lift(&designs[2].1).map_or(f64::NAN, |l| l.t_liftoff),
+            full.v_max,
+            full.v_max - line.v_max,
+            full.peak_output_force,
         ));
     }
     s.push_str(&format!(

@@ -102,6 +102,7 @@ pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
         "converged": o.converged, "iterations": o.iterations, "evaluations": o.evaluations,
         "gr_at_bound": o.at_bound, "line_won": o.line_won,
         "search": { "gr_min": problem.gr.0, "gr_max": problem.gr.1 },
+        "full_travel": problem.full_travel,
         "best_line": best_line,
         "gain_over_best_line": o.line.map(|l| o.v_max - l.v_max),
         "paper_cvt": pair(paper),
@@ -115,10 +116,11 @@ pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
 pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
     let (_, _, what, unit) = objective(&problem.line);
     let mut s = format!(
-        "best CVT shape of {} knots ({what}): gr in [{}, {}], integrator {}\n",
+        "best CVT shape of {} knots ({what}): gr in [{}, {}]{}, integrator {}\n",
         problem.knots,
         problem.gr.0,
         problem.gr.1,
+        if problem.full_travel { ", full travel" } else { "" },
         problem.line.base.integrator.name()
     );
     for (j, g) in o.gr.iter().enumerate() {

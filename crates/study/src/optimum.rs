@@ -299,11 +299,12 @@ pub fn shape_map_bytes(
     cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
     let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     let what = format!(
-        "{}; shape of {} knots, gr in [{}, {}]",
+        "{}; shape of {} knots, gr in [{}, {}]{}",
         describe(&problem.line),
         problem.knots,
         problem.gr.0,
-        problem.gr.1
+        problem.gr.1,
+        if problem.full_travel { ", full travel" } else { "" }
     );
     kv.push((keys::OPTIMIZE.into(), what));
     Ok(table::columns_bytes(cols, kv, "the optimum shape table")?)

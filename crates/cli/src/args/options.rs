@@ -51,8 +51,10 @@ pub struct OptimizeArgs {
     /// with a `v_max>=V` constraint).
     #[arg(long, value_enum, default_value_t = ObjectiveArg::MaxV)]
     pub objective: ObjectiveArg,
-    /// A constraint: `v_max>=V` (m/s, the velocity `min-peak-force` must keep) or `equal-stroke`
-    /// (the paper's equal input and output stroke, R = 2·(G0 − 1)/stroke). Repeatable.
+    /// A constraint: `v_max>=V` (m/s, the velocity `min-peak-force` must keep), `equal-stroke`
+    /// (the paper's equal input and output stroke, R = 2·(G0 − 1)/stroke) or, for shapes,
+    /// `full-travel` (the output reaches the stroke within the input's, x_out(stroke) ≥ stroke).
+    /// Repeatable.
     #[arg(long = "constraint", value_name = "C")]
     pub constraints: Vec<Constraint>,
     /// Lower bound of G0 [-].

@@ -47,8 +47,14 @@ fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
     }
     let min_v = args.constraints.iter().find_map(|c| match c {
         Constraint::MinV(v) => Some(*v),
-        Constraint::EqualStroke => None,
+        _ => None,
     });
+    if args.constraints.contains(&Constraint::FullTravel) && args.profile != ProfileArg::Knots {
+        return Err(Error::input(
+            "--constraint full-travel",
+            "goes with --profile knots (for a line, x_out(stroke) = stroke is equal-stroke)",
+        ));
+    }
     let equal_stroke = args.constraints.contains(&Constraint::EqualStroke);
     let objective = match (args.objective, min_v) {
         (ObjectiveArg::MaxV, None) => Objective::MaxV,
@@ -79,11 +85,9 @@ fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     let shape = |line: Problem| {
         let knots = args.knots as usize;
-        (args.profile == ProfileArg::Knots).then_some(ShapeProblem {
-            line,
-            knots,
-            gr: (args.gr_min, args.gr_max),
-        })
+        let full_travel = args.constraints.contains(&Constraint::FullTravel);
+        let gr = (args.gr_min, args.gr_max);
+        (args.profile == ProfileArg::Knots).then_some(ShapeProblem { line, knots, gr, full_travel })
     };
     if let Some(path) = &args.sweep {
         let spec = Spec::read(path)?;
