@@ -46,6 +46,10 @@ fn ten_million_designs_info_in_bounded_memory_and_merge_by_copying_row_groups() 
         let args = [os("sweep"), spec.as_os_str(), os("--out"), shards.as_os_str()];
         compute += measured(&[&args[..], &[os("--shard"), os(shard), os("--quiet")]].concat()).0;
     }
+    // The shards' bytes reach the disk before the merge is timed: their write-back is their cost
+    // (on this project's VM it otherwise lands in the merge's sync, doubling or tripling it).
+    // SAFETY: sync(2) takes no arguments and cannot fail.
+    unsafe { libc::sync() };
     let merged = dir.path().join("merged.parquet");
     let (merge, _) = measured(&[os("merge"), shards.as_os_str(), os("--out"), merged.as_os_str()]);
     eprintln!("shards {compute:.2} s, merge {merge:.2} s ({:.1}%)", 100.0 * merge / compute);

@@ -192,7 +192,9 @@ impl FileRowGroups {
         let theirs: Vec<_> =
             self.meta.schema_descr.columns().iter().map(|c| &c.descriptor).collect();
         if ours != theirs {
-            return Err(bad("its columns are not those of its spec's results table".into()));
+            return Err(bad("its columns are not those of its spec's results table in this csea \
+                            version (written by another one? csea info shows its engine)"
+                .into()));
         }
         let group = &self.meta.row_groups[i];
         let chunks = group.parquet_columns();
