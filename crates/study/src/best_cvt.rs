@@ -21,7 +21,7 @@ fn template(base: Params) -> Problem {
     }
 }
 
-fn stats(v: &[f64]) -> String {
+pub(crate) fn stats(v: &[f64]) -> String {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     if v.is_empty() {

@@ -13,6 +13,7 @@ use csea_optimize::{
 use csea_sweep::Grid;
 
 use crate::Artefact;
+use crate::best_cvt::stats;
 use crate::error::Error;
 use crate::optimum::{MapRow, ShapeRow, shape_map_bytes, shape_map_from};
 use crate::paper::Inputs;
@@ -66,15 +67,6 @@ fn motor_use(p: &Params) -> Option<(f64, f64)> {
     let share = trace.iter().filter(|s| near(s)).count() as f64 / n;
     let power = trace.iter().map(|s| s.f_act * s.v_u).sum::<f64>() / n;
     Some((share, power / (p.stall_force * p.stall_force / (4.0 * p.km))))
-}
-
-fn stats(v: &[f64]) -> String {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return "-".to_string();
-    }
-    format!("min {:+.4}, median {:+.4}, max {:+.4} m/s", v[0], v[v.len() / 2], v[v.len() - 1])
 }
 
 /// Simulation 2's motor: its best shape against the lines and the SEA, and what changes.

@@ -57,12 +57,10 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
     let mut s = format!("best CVT ({what}): {}\n", describe(problem));
     s += &format!("  g0                     {:.6}\n", o.g0);
     s += &format!("  r                      {:.6} 1/m\n", o.r);
-    s += &format!("  v_max                  {:.6} m/s\n", o.v_max);
-    s += &format!("  peak_output_force      {:.6} N\n", o.peak_output_force);
-    s += &format!("  objective              {:.6} {unit}\n", o.objective);
-    s += &format!(
-        "  search                 {} iterations from the best start, {} strokes, converged: {}\n",
-        o.iterations, o.evaluations, o.converged
+    s += &outcome_lines(
+        [o.v_max, o.peak_output_force, o.objective],
+        unit,
+        (o.iterations, o.evaluations, o.converged),
     );
     if o.g0_at_bound || o.r_at_bound {
         s += &format!(
@@ -76,6 +74,19 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
         );
     }
     s + &references_text(problem)
+}
+
+/// The lines of what an optimum achieves and what its search cost.
+fn outcome_lines(
+    [v_max, force, objective]: [f64; 3],
+    unit: &str,
+    (iterations, evaluations, converged): (u64, u64, bool),
+) -> String {
+    format!(
+        "  v_max                  {v_max:.6} m/s\n  peak_output_force      {force:.6} N\n  \
+         objective              {objective:.6} {unit}\n  search                 {iterations} \
+         iterations from the best start, {evaluations} strokes, converged: {converged}\n"
+    )
 }
 
 fn references_text(problem: &Problem) -> String {
@@ -127,12 +138,10 @@ pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
         let bound = if o.at_bound[j] { "  (at a bound of the box)" } else { "" };
         s += &format!("  gr_{j}                   {g:.6}{bound}\n");
     }
-    s += &format!("  v_max                  {:.6} m/s\n", o.v_max);
-    s += &format!("  peak_output_force      {:.6} N\n", o.peak_output_force);
-    s += &format!("  objective              {:.6} {unit}\n", o.objective);
-    s += &format!(
-        "  search                 {} iterations from the best start, {} strokes, converged: {}\n",
-        o.iterations, o.evaluations, o.converged
+    s += &outcome_lines(
+        [o.v_max, o.peak_output_force, o.objective],
+        unit,
+        (o.iterations, o.evaluations, o.converged),
     );
     s += &match &o.line {
         Some(l) => format!(

@@ -88,18 +88,36 @@ pub fn optimum_map(
     })?)
 }
 
-/// The parquet table of an optimised grid (columns in the README, "Optimising the CVT").
-pub fn map_bytes(
-    spec: &Spec,
+/// The columns every optimised grid ends with: v_max of the paper's CVT and of the SEA, the
+/// optimum's gains over them, and `status` (`ok`, or why there is no optimum), from each row's
+/// optimum v_max (or error) and (paper, SEA) v_max.
+fn reference_columns(
+    optimum: impl Iterator<Item = Result<f64, String>>,
+    references: impl Iterator<Item = (Option<f64>, Option<f64>)>,
+) -> Vec<(String, ColumnData)> {
+    let (v, status): (Vec<Option<f64>>, Vec<String>) =
+        optimum.map(|o| (o.as_ref().ok().copied(), o.err().unwrap_or("ok".into()))).unzip();
+    let (paper, sea): (Vec<Option<f64>>, Vec<Option<f64>>) = references.unzip();
+    let gain = |other: &[Option<f64>]| {
+        ColumnData::OptF64(v.iter().zip(other).map(|(a, b)| Some((*a)? - (*b)?)).collect())
+    };
+    vec![
+        ("v_max_paper_cvt".into(), ColumnData::OptF64(paper.clone())),
+        ("v_max_sea".into(), ColumnData::OptF64(sea.clone())),
+        ("gain_over_paper_cvt".into(), gain(&paper)),
+        ("gain_over_sea".into(), gain(&sea)),
+        ("status".into(), ColumnData::Str(status)),
+    ]
+}
+
+/// The `design` column and one column per axis of an optimised grid, from each row's parameters.
+fn design_columns<'a>(
     grid: &Grid,
-    problem: &Problem,
-    rows: &[MapRow],
-    engine: &Engine,
-) -> Result<Vec<u8>, Error> {
-    let mut cols: Vec<(String, ColumnData)> = Vec::new();
-    cols.push(("design".into(), ColumnData::U64((0..rows.len() as u64).collect())));
+    params: impl ExactSizeIterator<Item = &'a Params> + Clone,
+) -> Vec<(String, ColumnData)> {
+    let mut cols = vec![("design".into(), ColumnData::U64((0..params.len() as u64).collect()))];
     for axis in grid.axes() {
-        let vals = rows.iter().map(|r| r.params.get(axis.name));
+        let vals = params.clone().map(|p| p.get(axis.name));
         let data = if axis.name.is_numeric() {
             ColumnData::F64(
                 vals.map(|v| if let ParamValue::Number(x) = v { x } else { f64::NAN }).collect(),
@@ -109,6 +127,18 @@ pub fn map_bytes(
         };
         cols.push((axis.name.as_str().into(), data));
     }
+    cols
+}
+
+/// The parquet table of an optimised grid (columns in the README, "Optimising the CVT").
+pub fn map_bytes(
+    spec: &Spec,
+    grid: &Grid,
+    problem: &Problem,
+    rows: &[MapRow],
+    engine: &Engine,
+) -> Result<Vec<u8>, Error> {
+    let mut cols = design_columns(grid, rows.iter().map(|r| &r.params));
     let ok = |r: &MapRow| r.optimum.as_ref().ok().copied();
     let opt = |f: fn(&Optimum) -> f64| {
         ColumnData::OptF64(rows.iter().map(|r| ok(r).map(|o| f(&o))).collect())
@@ -118,9 +148,6 @@ pub fn map_bytes(
     };
     let flag = |f: fn(&Optimum) -> bool| {
         ColumnData::Bool(rows.iter().map(|r| ok(r).is_some_and(|o| f(&o))).collect())
-    };
-    let gain = |other: fn(&MapRow) -> Option<f64>| {
-        ColumnData::OptF64(rows.iter().map(|r| Some(ok(r)?.v_max - other(r)?)).collect())
     };
     let named: Vec<(&str, ColumnData)> = vec![
         ("g0", opt(|o| o.g0)),
@@ -133,20 +160,11 @@ pub fn map_bytes(
         ("converged", flag(|o| o.converged)),
         ("g0_at_bound", flag(|o| o.g0_at_bound)),
         ("r_at_bound", flag(|o| o.r_at_bound)),
-        ("v_max_paper_cvt", ColumnData::OptF64(rows.iter().map(|r| r.v_paper).collect())),
-        ("v_max_sea", ColumnData::OptF64(rows.iter().map(|r| r.v_sea).collect())),
-        ("gain_over_paper_cvt", gain(|r| r.v_paper)),
-        ("gain_over_sea", gain(|r| r.v_sea)),
-        (
-            "status",
-            ColumnData::Str(
-                rows.iter()
-                    .map(|r| r.optimum.as_ref().map_or_else(|e| e.to_string(), |_| "ok".into()))
-                    .collect(),
-            ),
-        ),
     ];
     cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
+    let status =
+        rows.iter().map(|r| r.optimum.as_ref().map(|o| o.v_max).map_err(|e| e.to_string()));
+    cols.extend(reference_columns(status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
     let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     kv.push((keys::OPTIMIZE.into(), describe(problem)));
     Ok(table::columns_bytes(cols, kv, "the optimum table")?)
@@ -239,19 +257,7 @@ pub fn shape_map_bytes(
     rows: &[ShapeRow],
     engine: &Engine,
 ) -> Result<Vec<u8>, Error> {
-    let mut cols: Vec<(String, ColumnData)> = Vec::new();
-    cols.push(("design".into(), ColumnData::U64((0..rows.len() as u64).collect())));
-    for axis in grid.axes() {
-        let vals = rows.iter().map(|r| r.params.get(axis.name));
-        let data = if axis.name.is_numeric() {
-            ColumnData::F64(
-                vals.map(|v| if let ParamValue::Number(x) = v { x } else { f64::NAN }).collect(),
-            )
-        } else {
-            ColumnData::Str(vals.map(|v| v.text().unwrap_or("").to_string()).collect())
-        };
-        cols.push((axis.name.as_str().into(), data));
-    }
+    let mut cols = design_columns(grid, rows.iter().map(|r| &r.params));
     let opt = |f: &dyn Fn(&ShapeOptimum) -> Option<f64>| {
         ColumnData::OptF64(rows.iter().map(|r| shape_ok(r).and_then(f)).collect())
     };
@@ -260,9 +266,6 @@ pub fn shape_map_bytes(
     }
     let flag = |f: fn(&ShapeOptimum) -> bool| {
         ColumnData::Bool(rows.iter().map(|r| shape_ok(r).is_some_and(f)).collect())
-    };
-    let gain = |other: fn(&ShapeRow) -> Option<f64>| {
-        ColumnData::OptF64(rows.iter().map(|r| Some(shape_ok(r)?.v_max - other(r)?)).collect())
     };
     let named: Vec<(&str, ColumnData)> = vec![
         ("v_max", opt(&|o| Some(o.v_max))),
@@ -283,20 +286,11 @@ pub fn shape_map_bytes(
         ("gr_at_bound", flag(|o| o.at_bound.iter().any(|&b| b))),
         ("v_max_best_line", opt(&|o| o.line.map(|l| l.v_max))),
         ("gain_over_best_line", opt(&|o| o.line.map(|l| o.v_max - l.v_max))),
-        ("v_max_paper_cvt", ColumnData::OptF64(rows.iter().map(|r| r.v_paper).collect())),
-        ("v_max_sea", ColumnData::OptF64(rows.iter().map(|r| r.v_sea).collect())),
-        ("gain_over_paper_cvt", gain(|r| r.v_paper)),
-        ("gain_over_sea", gain(|r| r.v_sea)),
-        (
-            "status",
-            ColumnData::Str(
-                rows.iter()
-                    .map(|r| r.optimum.as_ref().map_or_else(|e| e.to_string(), |_| "ok".into()))
-                    .collect(),
-            ),
-        ),
     ];
     cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
+    let status =
+        rows.iter().map(|r| r.optimum.as_ref().map(|o| o.v_max).map_err(|e| e.to_string()));
+    cols.extend(reference_columns(status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
     let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     let what = format!(
         "{}; shape of {} knots, gr in [{}, {}]{}",

@@ -419,25 +419,20 @@ impl Spec {
 /// The parameters whose validity depends on each other (`Params::validate`'s rules that involve
 /// more than one parameter): the CVT's gear ratio (eq. 2, or a `knots` profile) over the stroke,
 /// and the step count.
-const COUPLED: [&[ParamName]; 2] = [
-    &[
+fn coupled() -> [Vec<ParamName>; 2] {
+    let cvt = [
         ParamName::Transmission,
         ParamName::G0,
         ParamName::R,
         ParamName::Stroke,
         ParamName::Profile,
         ParamName::Knots,
-        ParamName::Gr0,
-        ParamName::Gr1,
-        ParamName::Gr2,
-        ParamName::Gr3,
-        ParamName::Gr4,
-        ParamName::Gr5,
-        ParamName::Gr6,
-        ParamName::Gr7,
-    ],
-    &[ParamName::Dt, ParamName::Horizon, ParamName::Integrator],
-];
+    ];
+    [
+        cvt.into_iter().chain(csea_dynamics::GEAR_RATIOS).collect(),
+        vec![ParamName::Dt, ParamName::Horizon, ParamName::Integrator],
+    ]
+}
 
 /// Most Euler steps one design of a sweep may take (horizon/dt): beyond, a sweep would silently
 /// start a job of weeks; refused with the number.
@@ -458,13 +453,14 @@ fn first_invalid(grid: &Grid) -> Option<u64> {
         p.validate().is_err()
             || (p.integrator == csea_dynamics::Integrator::Euler && p.horizon / p.dt > MAX_STEPS)
     };
-    let coupled = |k: usize| COUPLED.iter().any(|g| g.contains(&axes[k].name));
+    let groups = coupled();
+    let coupled = |k: usize| groups.iter().any(|g| g.contains(&axes[k].name));
     for k in (0..axes.len()).filter(|&k| !coupled(k)) {
         if let Some(i) = (0..lens[k]).find(|&i| bad(i * strides[k])) {
             return Some(i * strides[k]);
         }
     }
-    for group in COUPLED {
+    for group in &groups {
         let members: Vec<usize> =
             (0..axes.len()).filter(|&k| group.contains(&axes[k].name)).collect();
         let n: u64 = members.iter().map(|&k| lens[k]).product();
