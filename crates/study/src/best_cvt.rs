@@ -12,7 +12,7 @@ use crate::paper::Inputs;
 use crate::table::{Align, Table};
 
 /// The problem of the maps: the largest v_max, CVT strokes by the adaptive integrator.
-fn template(base: Params) -> Problem {
+pub(crate) fn template(base: Params) -> Problem {
     Problem {
         base: Params { transmission: Transmission::Cvt, integrator: Integrator::Adaptive, ..base },
         objective: Objective::MaxV,

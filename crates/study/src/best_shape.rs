@@ -7,8 +7,8 @@ use csea_dynamics::{
 };
 use csea_figures::{BestShapes, ShapeCurve, ShapeCurves};
 use csea_optimize::{
-    GR_BOX, Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeOptimum, ShapeProblem,
-    line_knots, optimize_shape_from, with_shape,
+    GR_BOX, Optimum, PAPER_G0, PAPER_R, ShapeOptimum, ShapeProblem, line_knots,
+    optimize_shape_from, with_shape,
 };
 use csea_sweep::Grid;
 
@@ -24,12 +24,7 @@ pub const KNOTS: usize = 5;
 
 /// The shape problem of a base design: the largest v_max, adaptive strokes, the default boxes.
 pub fn template(base: Params) -> ShapeProblem {
-    let line = Problem {
-        base: Params { transmission: Transmission::Cvt, integrator: Integrator::Adaptive, ..base },
-        objective: Objective::MaxV,
-        search: SearchBox::default(),
-        equal_stroke: false,
-    };
+    let line = crate::best_cvt::template(base);
     ShapeProblem { line, knots: KNOTS, gr: GR_BOX, full_travel: false }
 }
 
