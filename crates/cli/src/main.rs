@@ -4,7 +4,6 @@
 mod args;
 mod commands;
 mod output;
-mod progress;
 mod values;
 
 use std::process::ExitCode;

@@ -44,6 +44,13 @@ pub struct Request {
 }
 
 impl Request {
+    /// A request as `csea fit`'s flags give it: `y` = `log10_AXIS` fits against log10 of the axis.
+    pub fn new(x: &str, y: &str, compare: Compare, model: PolyModel, exact: bool) -> Request {
+        let y_var = if y.starts_with("log10_") { YVar::Log10M2 } else { YVar::M2 };
+        let y = y.strip_prefix("log10_").unwrap_or(y).to_string();
+        Request { x: x.to_string(), y, y_var, compare, model, exact }
+    }
+
     /// The paper's Fig. 5 analysis: x = km, y = m2, C-SEA against SEA.
     pub fn fig5(model: PolyModel, y_var: YVar) -> Request {
         Request {
@@ -531,4 +538,47 @@ fn exact(
         grid_distance: stats(ok.iter().map(|f| f.2).collect()).unwrap_or((f64::NAN, f64::NAN)),
         fit_distance: stats(ok.iter().filter_map(|f| f.3).collect()),
     })
+}
+
+/// What `csea fit` prints: its JSON (the Fig. 5 report's fields where the request is the paper's
+/// analysis on an unsliced grid, then the slices) and its text.
+#[derive(Debug, Clone)]
+pub struct FitOutput {
+    pub json: Value,
+    pub text: String,
+}
+
+/// `csea fit` of a results file or shard directory: the request checked against the file's axes
+/// (its metadata) before any row is decoded, then [`fit_cube`].
+pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<FitOutput, Error> {
+    let spec = csea_sweep::cube::spec_of(results)?;
+    resolve(&results.display().to_string(), &csea_sweep::cube::axes_of(&spec), req)?;
+    fit_cube(&Cube::open(results, &["v_max"])?, req)
+}
+
+/// `csea fit` of a cube (its `v_max` column): the slices' analysis and, where the request is the
+/// paper's on an unsliced grid, the Fig. 5 report.
+pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
+    let resolved = resolve(&cube.path.display().to_string(), &cube.axes, req)?;
+    let r = report(cube, req)?;
+    let fig5 = if resolved.fig5 && resolved.slices.is_empty() {
+        Some(crate::fig5::fit_report(crate::fig5::FitInput::of(cube)?, req.model, req.y_var)?)
+    } else {
+        None
+    };
+    let encode = |e: serde_json::Error| Error::Encode { what: "JSON", reason: e.to_string() };
+    let mut json = match &fig5 {
+        Some(f) => serde_json::to_value(f).map_err(encode)?,
+        None => serde_json::json!({ "results": r.results }),
+    };
+    if let (Value::Object(m), Value::Object(extra)) =
+        (&mut json, serde_json::to_value(&r).map_err(encode)?)
+    {
+        for (k, v) in extra {
+            m.entry(k).or_insert(v);
+        }
+    }
+    let mut text = fig5.as_ref().map(crate::fig5::text).unwrap_or_default();
+    text += &self::text(&r);
+    Ok(FitOutput { json, text })
 }

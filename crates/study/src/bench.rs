@@ -1,6 +1,8 @@
 //! `csea bench` as a library: designs/s of the Fig. 5 grid at 1 thread and all threads, and the cost of
 //! writing, progress and bookkeeping in a whole sweep of many designs.
 
+use serde_json::{Map, Value, json};
+
 use crate::Error;
 
 type Result<T> = std::result::Result<T, Error>;
@@ -134,8 +136,26 @@ pub fn equal_accuracy(target: f64, stride: usize, out: &dyn Fn(&str)) -> Result<
     Ok(())
 }
 
-pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
+/// A timing as JSON: designs, seconds, designs/s, ns/step.
+fn timing(t: &Timing) -> Value {
+    json!({
+        "designs": t.designs, "seconds": t.seconds,
+        "designs_per_second": t.designs_per_second(), "ns_per_step": t.ns_per_step(),
+    })
+}
+
+/// `csea bench`: prints its report through `out` and returns every figure it printed as JSON
+/// (`csea bench --json`), so that a script can compare runs.
+pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
     let level = csea_dynamics::SimdLevel::detect();
+    let mut report = Map::new();
+    report.insert(
+        "machine".into(),
+        json!({
+            "cpu": machine(), "csea": env!("CARGO_PKG_VERSION"),
+            "simd": level.as_str(), "lanes": level.lanes(), "threads": rayon_threads(),
+        }),
+    );
     say!(
         out,
         "csea bench on {} (csea {}; batched kernel: {}, {} lanes)",
@@ -178,7 +198,16 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
     say!(out, "  batched / scalar, all threads      {:.2}x", ratio(&ba, &sa));
     say!(out, "  thread scaling, scalar             {:.2}x", ratio(&sa, &s1));
     say!(out, "  thread scaling, batched            {:.2}x", ratio(&ba, &b1));
+    let mut fig5_json = json!({
+        "designs": fig5.grid().len(),
+        "scalar_1_thread": timing(&s1), "batched_1_thread": timing(&b1),
+        "scalar_all_threads": timing(&sa), "batched_all_threads": timing(&ba),
+        "batched_over_scalar_1_thread": ratio(&b1, &s1),
+        "batched_over_scalar_all_threads": ratio(&ba, &sa),
+        "thread_scaling_scalar": ratio(&sa, &s1), "thread_scaling_batched": ratio(&ba, &b1),
+    });
     let floor = divider_floor_ns();
+    fig5_json["divider_floor_ns_per_step"] = json!(floor);
     say!(
         out,
         "  divider-bound floor of a C-SEA step {floor:.2} ns/step ({}, 1 thread: one sqrt and two \
@@ -204,6 +233,16 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
             b.ns_per_step(),
             ratio(&b, &s)
         );
+        let mut one = json!({
+            "scalar_1_thread": timing(&s), "batched_1_thread": timing(&b),
+            "batched_over_scalar": ratio(&b, &s),
+        });
+        if t == "cvt" {
+            let over = b.ns_per_step() / floor;
+            say!(out, "  C-SEA batched step / divider floor {over:.2}x (the goal: <= 1.3x)");
+            one["batched_over_divider_floor"] = json!(over);
+        }
+        fig5_json[format!("{t}_only")] = one;
     }
     // The gear-ratio profile's cost: the C-SEA designs with the paper's line as eq. 2 and as a
     // `knots` profile of 8 knots on that line (the same strokes, the same steps; only the
@@ -228,6 +267,10 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
     line(out, "C-SEA linear, batched, 1 thread", &linear);
     line(out, "C-SEA 8 knots, batched, 1 thread", &eight);
     say!(out, "  8 knots / linear, batched          {:.2}x", ratio(&eight, &linear));
+    fig5_json["cvt_linear_batched_1_thread"] = timing(&linear);
+    fig5_json["cvt_8_knots_batched_1_thread"] = timing(&eight);
+    fig5_json["knots_8_over_linear"] = json!(ratio(&eight, &linear));
+    report.insert("fig5".into(), fig5_json);
 
     if large > 0 {
         let k = 1000.min(large.div_ceil(2)).max(1);
@@ -267,6 +310,15 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
                 size as f64 / 1e6,
                 100.0 * (full.seconds - compute.seconds) / compute.seconds
             );
+            let overhead = (full.seconds - compute.seconds) / compute.seconds;
+            report.insert(
+                format!("grid_{}", kernel.as_str()),
+                json!({
+                    "compute_seconds": compute.seconds, "whole_sweep_seconds": full.seconds,
+                    "compute": timing(&compute), "whole_sweep": timing(&full),
+                    "parquet_bytes": size, "whole_over_compute": 1.0 + overhead,
+                }),
+            );
             sweeps.push((compute, full));
         }
         let _ = std::fs::remove_dir_all(&dir);
@@ -287,8 +339,22 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<()> {
             "  thread scaling, batched            {:.2}x (compute only, {threads} threads)",
             one.seconds / sweeps[1].0.seconds
         );
+        // The batched kernel's figures at the top level, the ones a script compares first.
+        report.insert("designs".into(), json!(spec.grid().len()));
+        report.insert("compute_seconds".into(), json!(sweeps[1].0.seconds));
+        report.insert("whole_sweep_seconds".into(), json!(sweeps[1].1.seconds));
+        report.insert("batched_1_thread_compute".into(), timing(&one));
+        report.insert("thread_scaling_batched".into(), json!(one.seconds / sweeps[1].0.seconds));
+        report.insert(
+            "compute_batched_over_scalar".into(),
+            json!(sweeps[0].0.seconds / sweeps[1].0.seconds),
+        );
+        report.insert(
+            "whole_sweep_batched_over_scalar".into(),
+            json!(sweeps[0].1.seconds / sweeps[1].1.seconds),
+        );
     }
-    Ok(())
+    Ok(Value::Object(report))
 }
 
 fn rayon_threads() -> usize {

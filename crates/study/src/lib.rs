@@ -15,6 +15,7 @@ pub mod map;
 pub mod optimize_report;
 pub mod optimum;
 pub mod paper;
+pub mod single;
 pub mod table;
 
 pub use error::{Error, GridError};

@@ -2,12 +2,14 @@
 //! the best shape of K knots (`--profile knots`) — as JSON and as text, with the paper's CVT and
 //! the SEA beside it.
 
-use csea_dynamics::Params;
+use csea_dynamics::{Integrator, ParamName, ParamValue, Params, Transmission};
 use csea_optimize::{
-    Objective, Optimum, PAPER_G0, PAPER_R, Problem, ShapeOptimum, ShapeProblem, with_shape,
+    Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeOptimum, ShapeProblem,
+    with_shape,
 };
 use serde_json::{Value, json};
 
+use crate::Error;
 use crate::optimum::{at, describe};
 
 /// (v_max, peak output force) of the paper's CVT and of the SEA on the problem's base design.
@@ -155,4 +157,96 @@ pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
         None => "  best line              none meets the requirement\n".to_string(),
     };
     s + &references_text(&problem.line)
+}
+
+/// What to optimise, as `csea optimize`'s flags (and the Python package's `csea.optimize`) say it.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// The base design, every assignment applied (its G0 and R are what is searched).
+    pub base: Params,
+    /// The parameters the user assigned (`--set NAME=VALUE`), with their values.
+    pub set: Vec<(ParamName, ParamValue)>,
+    /// The user asked for the SEA (which has no (G0, R) to search).
+    pub sea: bool,
+    /// `min-peak-force` rather than `max-v`.
+    pub min_peak_force: bool,
+    /// `v_max>=V` [m/s].
+    pub min_v: Option<f64>,
+    pub equal_stroke: bool,
+    pub full_travel: bool,
+    /// `Some(K)`: the best shape of K knots (`--profile knots`); `None`: the best line.
+    pub knots: Option<usize>,
+    /// The box of every gear ratio of a shape.
+    pub gr: (f64, f64),
+    pub search: SearchBox,
+}
+
+impl Request {
+    /// The best-line problem the request describes, every inconsistency named first.
+    pub fn problem(&self) -> Result<Problem, Error> {
+        if self.sea {
+            return Err(Error::input(
+                "--transmission sea",
+                "optimize searches the CVT's (G0, R); the SEA has none (its v_max is reported \
+                 beside the optimum)",
+            ));
+        }
+        let chosen = [ParamName::G0, ParamName::R, ParamName::Transmission];
+        if let Some((name, value)) = self.set.iter().find(|(n, _)| chosen.contains(n)) {
+            return Err(Error::input(
+                format!("--set {name}={value}"),
+                format!(
+                    "optimize chooses {name} itself; bound the search with --g0-min, --g0-max, \
+                     --r-min, --r-max instead"
+                ),
+            ));
+        }
+        let mut base = self.base;
+        base.transmission = Transmission::Cvt;
+        // The adaptive integrator (smooth v_max) unless the user chose one.
+        if !self.set.iter().any(|(n, _)| *n == ParamName::Integrator) {
+            base.integrator = Integrator::Adaptive;
+        }
+        if self.full_travel && self.knots.is_none() {
+            return Err(Error::input(
+                "--constraint full-travel",
+                "goes with --profile knots (for a line, x_out(stroke) = stroke is equal-stroke)",
+            ));
+        }
+        let objective = match (self.min_peak_force, self.min_v) {
+            (false, None) => Objective::MaxV,
+            (true, Some(v)) => Objective::MinPeakForce { min_v: v },
+            (false, Some(v)) => {
+                return Err(Error::input(
+                    format!("--constraint v_max>={v}"),
+                    "goes with --objective min-peak-force (max-v maximises v_max)",
+                ));
+            }
+            (true, None) => {
+                return Err(Error::input(
+                    "--objective min-peak-force",
+                    "needs --constraint v_max>=V: the velocity to keep (without one, the least \
+                     force is a CVT that barely lifts off)",
+                ));
+            }
+        };
+        Ok(Problem { base, objective, search: self.search, equal_stroke: self.equal_stroke })
+    }
+
+    /// The shape problem around the line problem `line`, where the request asks for knots.
+    pub fn shape(&self, line: Problem) -> Option<ShapeProblem> {
+        let (gr, full_travel) = (self.gr, self.full_travel);
+        self.knots.map(|knots| ShapeProblem { line, knots, gr, full_travel })
+    }
+
+    /// Optimises one design: the report as JSON and as text.
+    pub fn run(&self) -> Result<(Value, String), Error> {
+        let line = self.problem()?;
+        if let Some(shape) = self.shape(line) {
+            let o = csea_optimize::optimize_shape(&shape)?;
+            return Ok((shape_json(&shape, &o), shape_text(&shape, &o)));
+        }
+        let o = csea_optimize::optimize(&line)?;
+        Ok((line_json(&line, &o), line_text(&line, &o)))
+    }
 }

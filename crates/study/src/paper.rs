@@ -3,8 +3,8 @@
 
 use csea_dynamics::paper::{self, Comparison, table1_comparison};
 use csea_dynamics::{
-    Integrator, KinematicPoint, ParamName, ParamValue, Params, Sample, Tolerances, Transmission,
-    convergence, kinematic_profile, simulate_traced,
+    Design, Integrator, KinematicPoint, Outcome, ParamName, ParamValue, Params, Sample, Tolerances,
+    Transmission, convergence, kinematic_profile, simulate_traced,
 };
 use csea_figures::{Fig5Maps, Panel, TracePair};
 use csea_fit::PolyModel;
@@ -83,6 +83,18 @@ pub fn traces(sim: fn(Transmission) -> Params) -> Result<TracePair, Error> {
 /// A trace as a parquet table (columns [`Sample::COLUMNS`]).
 pub fn trace_bytes(samples: &[Sample]) -> Result<Vec<u8>, Error> {
     Ok(table::rows_bytes(samples, Sample::COLUMNS, "a trace")?)
+}
+
+/// One Euler stroke with every state recorded (`csea trace`); the adaptive integrator keeps no
+/// fixed-step states, so it is refused.
+pub fn traced(design: &Design) -> Result<(Outcome, Vec<Sample>), Error> {
+    if design.params().integrator != Integrator::Euler {
+        return Err(Error::input(
+            "trace with integrator=adaptive",
+            "trace records the states of the Euler scheme; use integrator=euler (the default)",
+        ));
+    }
+    Ok(simulate_traced(design))
 }
 
 /// A kinematic profile as a parquet table (columns [`KinematicPoint::COLUMNS`]).

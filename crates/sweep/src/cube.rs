@@ -225,3 +225,149 @@ fn numeric_columns(path: &Path) -> Result<Vec<String>, SweepError> {
         .map(|(n, _)| n.to_string())
         .collect())
 }
+
+/// The outcome columns a cube can hold, as a results table names them.
+const OUTCOME_COLUMNS: [&str; 7] = [
+    "v_max",
+    "t_liftoff",
+    "height",
+    "peak_output_force",
+    "peak_actuator_velocity",
+    "steps",
+    "rhs_evals",
+];
+
+impl Cube {
+    /// A whole results table held in memory (e.g. a data frame handed over from Python) as a cube.
+    /// A frame carries no metadata, so the sweep is read off its columns: the axes are the
+    /// parameter columns between `design` and `v_max` (as every results table orders them), each
+    /// with its values in order of first appearance; the base is the first row's other parameters.
+    /// The frame must then be that grid, row for row in design order (not filtered, not
+    /// re-sorted), which is checked; `what` names it in errors.
+    pub fn from_frame(df: &polars::prelude::DataFrame, what: &str) -> Result<Cube, SweepError> {
+        let path = PathBuf::from(what);
+        let not = |reason: String| SweepError::NotResults { path: path.clone(), reason };
+        let names: Vec<String> = df.get_column_names().iter().map(|c| c.to_string()).collect();
+        let (Some(0), Some(end)) =
+            (names.iter().position(|c| c == "design"), names.iter().position(|c| c == "v_max"))
+        else {
+            return Err(not(format!(
+                "not a csea results table: it needs `design` as its first column and a `v_max` \
+                 column (columns: {})",
+                names.join(", ")
+            )));
+        };
+        let values = |name: ParamName| -> Result<Vec<Option<String>>, SweepError> {
+            let c = df.column(name.as_str()).map_err(SweepError::parquet("reading", what))?;
+            let text = |v: Option<String>| v.filter(|t| !t.is_empty());
+            Ok(match name.is_numeric() {
+                true => {
+                    let c =
+                        c.cast(&DataType::Float64).map_err(SweepError::parquet("reading", what))?;
+                    let f = c.f64().map_err(SweepError::parquet("reading", what))?;
+                    f.iter().map(|x| x.map(|x| format!("{x:?}"))).collect()
+                }
+                false => {
+                    let c =
+                        c.cast(&DataType::String).map_err(SweepError::parquet("reading", what))?;
+                    let s = c.str().map_err(SweepError::parquet("reading", what))?;
+                    s.iter().map(|x| text(x.map(|x| format!("\"{x}\"")))).collect()
+                }
+            })
+        };
+        let param = |c: &str| {
+            ParamName::parse(c).map_err(|_| {
+                not(format!("column `{c}` sits among the axis columns but is not a parameter"))
+            })
+        };
+        let axis_names = names[1..end].iter().map(|c| param(c)).collect::<Result<Vec<_>, _>>()?;
+        let mut text = String::from("name = \"frame\"\n[base]\n");
+        for name in ParamName::ALL {
+            if axis_names.contains(&name) || !names.iter().any(|c| c == name.as_str()) {
+                continue;
+            }
+            if let Some(Some(v)) = values(name)?.into_iter().next() {
+                text += &format!("{} = {v}\n", name.as_str());
+            }
+        }
+        text += "[axes]\n";
+        let mut axis_columns = Vec::new();
+        for &name in &axis_names {
+            let column = values(name)?;
+            let mut distinct: Vec<&str> = Vec::new();
+            for v in &column {
+                let v = v.as_deref().ok_or_else(|| not(format!("axis `{name}` has nulls")))?;
+                if !distinct.contains(&v) {
+                    distinct.push(v);
+                }
+            }
+            text += &format!("{} = {{ values = [{}] }}\n", name.as_str(), distinct.join(", "));
+            axis_columns.push(column);
+        }
+        let spec = Spec::parse(what, &text)
+            .map_err(|e| not(format!("its columns do not make a sweep: {e}")))?;
+        let grid = spec.grid();
+        let rows = df.height();
+        let ids = df
+            .column("design")
+            .and_then(|c| c.cast(&DataType::UInt64))
+            .map_err(SweepError::parquet("reading", what))?;
+        let ids = ids.u64().map_err(SweepError::parquet("reading", what))?;
+        let in_order = ids.iter().enumerate().all(|(i, id)| id == Some(i as u64));
+        let on_grid = grid.len() == rows as u64
+            && grid.params_range(0, grid.len()).enumerate().all(|(i, p)| {
+                axis_names.iter().zip(&axis_columns).all(|(&n, c)| {
+                    let v = p.get(n);
+                    c[i].as_deref().is_some_and(|t| t.trim_matches('"') == cell_text(v))
+                })
+            });
+        if !in_order || !on_grid {
+            return Err(not(format!(
+                "its {rows} rows are not the whole grid of its axis columns ({}) in design order; \
+                 a filtered or re-sorted frame cannot be fitted: pass the results file, or the \
+                 whole frame",
+                axis_names.iter().map(|n| n.as_str()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+        let present: Vec<&str> =
+            OUTCOME_COLUMNS.into_iter().filter(|c| names.iter().any(|n| n == c)).collect();
+        let frame_columns =
+            df.select(present.iter().copied()).map_err(SweepError::parquet("reading", what))?;
+        let mut outcomes = Vec::new();
+        for c in frame_columns.columns() {
+            let f = c.cast(&DataType::Float64).map_err(SweepError::parquet("reading", what))?;
+            let f = f.f64().map_err(SweepError::parquet("reading", what))?;
+            outcomes.push((
+                c.name().to_string(),
+                f.iter().map(|x| x.unwrap_or(f64::NAN)).collect::<Vec<f64>>(),
+            ));
+        }
+        let axes = axes_of(&spec);
+        let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
+        let array = |v: Vec<f64>| {
+            ArrayD::from_shape_vec(IxDyn(&shape), v).map_err(|e| not(format!("shape: {e}")))
+        };
+        let mut columns = Vec::new();
+        let mut lifted = None;
+        for (c, v) in outcomes {
+            if c == "v_max" {
+                let mask: Vec<bool> = v.iter().map(|x| !x.is_nan()).collect();
+                lifted = Some(
+                    ArrayD::from_shape_vec(IxDyn(&shape), mask)
+                        .map_err(|e| not(format!("shape: {e}")))?,
+                );
+            }
+            columns.push((c, array(v)?));
+        }
+        let lifted = lifted.expect("v_max is a column");
+        Ok(Cube { path, spec, axes, columns, lifted })
+    }
+}
+
+/// A parameter value as [`Cube::from_frame`] writes it into the sweep text (numbers as `{:?}`).
+fn cell_text(v: ParamValue) -> String {
+    match v {
+        ParamValue::Number(x) => format!("{x:?}"),
+        other => other.to_string(),
+    }
+}

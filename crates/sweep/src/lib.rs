@@ -17,6 +17,7 @@ pub mod info;
 pub mod lock;
 mod merge;
 pub mod plan;
+pub mod progress;
 pub mod rowgroup;
 pub mod run;
 pub mod spec;

@@ -499,6 +499,32 @@ pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Integrated
     Ok(pool.install(|| compute_on_pool(spec, 0, spec.grid().len(), Kernel::Batched, &NoProgress)))
 }
 
+/// [`compute_all`] with progress, in windows of two chunks per thread: when `stop` is set (to a
+/// signal number, say) the run ends after the current window with [`SweepError::Stopped`].
+pub fn compute_all_until(
+    spec: &Spec,
+    threads: Option<usize>,
+    stop: &std::sync::atomic::AtomicUsize,
+    progress: &dyn Progress,
+) -> Result<Vec<Integrated>, SweepError> {
+    let pool = pool(threads)?;
+    let total = spec.grid().len();
+    let window = 2 * CHUNK_DESIGNS * pool.current_num_threads() as u64;
+    progress.begin(total, 0);
+    let mut out = Vec::with_capacity(total as usize);
+    let mut lo = 0;
+    while lo < total {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) != 0 {
+            return Err(SweepError::Stopped { done: lo, total });
+        }
+        let hi = (lo + window).min(total);
+        out.extend(pool.install(|| compute_on_pool(spec, lo, hi, Kernel::Batched, progress)));
+        lo = hi;
+    }
+    progress.assembling();
+    Ok(out)
+}
+
 /// A pool of `threads` workers (`None`: rayon's default, all cores or `RAYON_NUM_THREADS`).
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
     let mut builder = rayon::ThreadPoolBuilder::new();

@@ -280,18 +280,26 @@ pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), Swe
 /// beside the type of its rows (e.g. `csea_dynamics::Sample::COLUMNS`).
 pub type FieldColumn<T> = csea_dynamics::Column<T>;
 
+/// Rows of `T` as a data frame of f64 columns, one per (name, field).
+pub fn rows_frame<T>(
+    rows: &[T],
+    columns: &[FieldColumn<T>],
+    what: &str,
+) -> Result<DataFrame, SweepError> {
+    let cols = columns
+        .iter()
+        .map(|(name, f)| Column::new((*name).into(), rows.iter().map(f).collect::<Vec<f64>>()))
+        .collect();
+    DataFrame::new(rows.len(), cols).map_err(SweepError::parquet("building", what))
+}
+
 /// Rows of `T` as the bytes of a parquet file of f64 columns, one per (name, field).
 pub fn rows_bytes<T>(
     rows: &[T],
     columns: &[FieldColumn<T>],
     what: &str,
 ) -> Result<Vec<u8>, SweepError> {
-    let cols = columns
-        .iter()
-        .map(|(name, f)| Column::new((*name).into(), rows.iter().map(f).collect::<Vec<f64>>()))
-        .collect();
-    let df = DataFrame::new(rows.len(), cols).map_err(SweepError::parquet("building", what))?;
-    frame_bytes(&df, Vec::new(), what)
+    frame_bytes(&rows_frame(rows, columns, what)?, Vec::new(), what)
 }
 
 /// Numeric columns (null as None) and string columns, in the order asked for.

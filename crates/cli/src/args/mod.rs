@@ -205,5 +205,9 @@ pub enum Command {
         /// With --accuracy: time Euler on every N-th design only (it needs dt near 1e-7).
         #[arg(long, default_value_t = 25)]
         euler_stride: usize,
+        /// Also write every figure as one JSON object on standard output (the report goes to
+        /// standard error).
+        #[arg(long, conflicts_with_all = ["accuracy", "analysis"])]
+        json: bool,
     },
 }

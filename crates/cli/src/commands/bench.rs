@@ -6,8 +6,15 @@ fn say(line: &str) {
     println!("{line}");
 }
 
-pub fn bench(designs: u64, repeat: usize) -> Result<()> {
-    csea_study::bench::bench(designs, repeat, &say)
+/// With `json`, the report goes to standard error and its figures as one JSON object to standard
+/// output.
+pub fn bench(designs: u64, repeat: usize, json: bool) -> Result<()> {
+    let to_stderr = |line: &str| eprintln!("{line}");
+    let figures = csea_study::bench::bench(designs, repeat, if json { &to_stderr } else { &say })?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&figures)?);
+    }
+    Ok(())
 }
 
 pub fn equal_accuracy(target: f64, stride: usize) -> Result<()> {

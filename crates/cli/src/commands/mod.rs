@@ -11,7 +11,6 @@ mod slurm;
 mod sweep;
 
 use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
-use csea_fit::crossover::YVar;
 use csea_study::analysis::Request;
 use csea_study::map::MapRequest;
 
@@ -35,9 +34,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
         Command::Fit { results, x, y, compare, model, exact, json, out, force } => {
-            let y_var = if y.starts_with("log10_") { YVar::Log10M2 } else { YVar::M2 };
-            let y = y.strip_prefix("log10_").unwrap_or(&y).to_string();
-            let req = Request { x, y, y_var, compare, model, exact };
+            let req = Request::new(&x, &y, compare, model, exact);
             fit::fit(&results, &req, json, out.as_deref(), force)
         }
         Command::Map { results, x, y, z, compare, by, out, force } => {
@@ -46,11 +43,11 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce { out, spec, optimize_spec, families } => {
             reproduce::reproduce(&out, &spec, &optimize_spec, &families)
         }
-        Command::Bench { designs, repeat, accuracy, analysis, euler_stride } => {
+        Command::Bench { designs, repeat, accuracy, analysis, euler_stride, json } => {
             match (accuracy, analysis) {
                 (Some(target), _) => bench::equal_accuracy(target, euler_stride),
                 (None, true) => bench::analysis(designs.unwrap_or(10_000_000)),
-                (None, false) => bench::bench(designs.unwrap_or(1_000_000), repeat),
+                (None, false) => bench::bench(designs.unwrap_or(1_000_000), repeat, json),
             }
         }
     }

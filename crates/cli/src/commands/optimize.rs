@@ -3,11 +3,8 @@
 
 use std::path::PathBuf;
 
-use csea_dynamics::{Integrator, ParamName, Params, Transmission};
-use csea_optimize::{
-    Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeProblem, optimize_shape,
-};
-use csea_study::Error;
+use csea_dynamics::Params;
+use csea_optimize::{Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeProblem};
 use csea_study::optimize_report;
 use csea_study::optimum::{
     at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map, shape_map_bytes,
@@ -18,99 +15,49 @@ use serde_json::{Value, json};
 use super::params_from_design_args;
 use crate::args::{Constraint, ObjectiveArg, OptimizeArgs, ProfileArg, TransmissionArg};
 use crate::output::{Result, check_overwrite, engine, write, write_all};
-use crate::progress::progress;
+use csea_sweep::progress::progress;
 
-/// The problem the flags describe, for the base design they give (its G0 and R are searched).
-fn problem_from(args: &OptimizeArgs, mut base: Params) -> Result<Problem> {
-    if matches!(args.design.transmission, Some(TransmissionArg::Sea)) {
-        return Err(Error::input(
-            "--transmission sea",
-            "optimize searches the CVT's (G0, R); the SEA has none (its v_max is reported beside \
-             the optimum)",
-        ));
+/// The request the flags describe, for the base design they give (its G0 and R are searched).
+fn request(args: &OptimizeArgs, base: Params) -> optimize_report::Request {
+    optimize_report::Request {
+        base,
+        set: args.design.set.iter().map(|a| (a.name, a.value)).collect(),
+        sea: matches!(args.design.transmission, Some(TransmissionArg::Sea)),
+        min_peak_force: args.objective == ObjectiveArg::MinPeakForce,
+        min_v: args.constraints.iter().find_map(|c| match c {
+            Constraint::MinV(v) => Some(*v),
+            _ => None,
+        }),
+        equal_stroke: args.constraints.contains(&Constraint::EqualStroke),
+        full_travel: args.constraints.contains(&Constraint::FullTravel),
+        knots: (args.profile == ProfileArg::Knots).then_some(args.knots as usize),
+        gr: (args.gr_min, args.gr_max),
+        search: SearchBox {
+            g0: (args.g0_min, args.g0_max),
+            r_min: args.r_min,
+            r_max: args.r_max,
+            ..SearchBox::default()
+        },
     }
-    let chosen = [ParamName::G0, ParamName::R, ParamName::Transmission];
-    if let Some(a) = args.design.set.iter().find(|a| chosen.contains(&a.name)) {
-        return Err(Error::input(
-            format!("--set {}={}", a.name, a.value),
-            format!(
-                "optimize chooses {} itself; bound the search with --g0-min, --g0-max, --r-min, \
-                 --r-max instead",
-                a.name
-            ),
-        ));
-    }
-    base.transmission = Transmission::Cvt;
-    // The adaptive integrator (smooth v_max) unless the user chose one.
-    if !args.design.set.iter().any(|a| a.name == ParamName::Integrator) {
-        base.integrator = Integrator::Adaptive;
-    }
-    let min_v = args.constraints.iter().find_map(|c| match c {
-        Constraint::MinV(v) => Some(*v),
-        _ => None,
-    });
-    if args.constraints.contains(&Constraint::FullTravel) && args.profile != ProfileArg::Knots {
-        return Err(Error::input(
-            "--constraint full-travel",
-            "goes with --profile knots (for a line, x_out(stroke) = stroke is equal-stroke)",
-        ));
-    }
-    let equal_stroke = args.constraints.contains(&Constraint::EqualStroke);
-    let objective = match (args.objective, min_v) {
-        (ObjectiveArg::MaxV, None) => Objective::MaxV,
-        (ObjectiveArg::MinPeakForce, Some(v)) => Objective::MinPeakForce { min_v: v },
-        (ObjectiveArg::MaxV, Some(v)) => {
-            return Err(Error::input(
-                format!("--constraint v_max>={v}"),
-                "goes with --objective min-peak-force (max-v maximises v_max)",
-            ));
-        }
-        (ObjectiveArg::MinPeakForce, None) => {
-            return Err(Error::input(
-                "--objective min-peak-force",
-                "needs --constraint v_max>=V: the velocity to keep (without one, the least force \
-                 is a CVT that barely lifts off)",
-            ));
-        }
-    };
-    let search = SearchBox {
-        g0: (args.g0_min, args.g0_max),
-        r_min: args.r_min,
-        r_max: args.r_max,
-        ..SearchBox::default()
-    };
-    Ok(Problem { base, objective, search, equal_stroke })
 }
 
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
-    let shape = |line: Problem| {
-        let knots = args.knots as usize;
-        let full_travel = args.constraints.contains(&Constraint::FullTravel);
-        let gr = (args.gr_min, args.gr_max);
-        (args.profile == ProfileArg::Knots).then_some(ShapeProblem { line, knots, gr, full_travel })
-    };
     if let Some(path) = &args.sweep {
         let spec = Spec::read(path)?;
         let grid = cvt_grid(&spec, &path.display().to_string())?;
-        let problem = problem_from(args, *spec.grid().base())?;
-        return sweep(&spec, &grid, &problem, shape(problem).as_ref(), args);
+        let req = request(args, *spec.grid().base());
+        let problem = req.problem()?;
+        return sweep(&spec, &grid, &problem, req.shape(problem).as_ref(), args);
     }
-    let problem = problem_from(args, params_from_design_args(&args.design)?)?;
+    let req = request(args, params_from_design_args(&args.design)?);
+    let problem = req.problem()?;
     if let Some(n) = args.pareto {
         return pareto(&problem, n, args);
     }
-    if let Some(shape) = shape(problem) {
-        let o = optimize_shape(&shape)?;
-        match args.json {
-            true => println!("{}", optimize_report::shape_json(&shape, &o)),
-            false => print!("{}", optimize_report::shape_text(&shape, &o)),
-        }
-        return Ok(());
-    }
-    let opt = csea_optimize::optimize(&problem)?;
+    let (json, text) = req.run()?;
     match args.json {
-        true => println!("{}", optimize_report::line_json(&problem, &opt)),
-        false => print!("{}", optimize_report::line_text(&problem, &opt)),
+        true => println!("{json}"),
+        false => print!("{text}"),
     }
     Ok(())
 }

@@ -8,7 +8,7 @@ use csea_study::paper::{Inputs, STAGES, reproduce as study};
 use csea_sweep::Spec;
 
 use crate::output::{Result, engine, write, write_all};
-use crate::progress::progress;
+use csea_sweep::progress::progress;
 
 /// A sweep file the study needs, with the hint how to find it.
 fn read(path: &Path, flag: &str, default: &str) -> Result<Spec> {

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::args::{KernelArg, ShardArg, SweepArgs};
 use crate::output::{Result, engine};
-use crate::progress::progress;
+use csea_sweep::progress::progress;
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let spec = Spec::read(&args.spec)?;

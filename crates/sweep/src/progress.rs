@@ -1,4 +1,4 @@
-//! Progress of grid runs on the terminal: an indicatif bar (designs done, designs/s, ETA) on a
+//! Progress of grid runs on standard error: an indicatif bar (designs done, designs/s, ETA) on a
 //! terminal, a few plain lines otherwise, nothing with `--quiet`. `csea sweep`, `csea optimize
 //! --sweep` and `reproduce`'s grids all show this one.
 
@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use csea_sweep::Progress;
+use crate::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Progress on a terminal.
@@ -79,7 +79,7 @@ impl Progress for Lines {
 /// The progress display for a run named `what` (`sweep`, `optimize`).
 pub fn progress(what: &'static str, quiet: bool) -> Box<dyn Progress> {
     if quiet {
-        return Box::new(csea_sweep::NoProgress);
+        return Box::new(crate::NoProgress);
     }
     if std::io::stderr().is_terminal() {
         let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());

@@ -1,0 +1,38 @@
+//! `csea bench --json`: every figure the report prints, as one JSON object a script can compare.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+#[test]
+fn bench_json_holds_the_figures_the_report_prints() {
+    let out = Command::cargo_bin("csea")
+        .unwrap()
+        .args(["bench", "--json", "--designs", "20000", "--repeat", "1"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = String::from_utf8(out.stderr).unwrap();
+    let j: Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON object");
+    let num = |v: &Value| v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"));
+    assert!(report.contains(j["machine"]["cpu"].as_str().unwrap()), "the CPU is printed");
+    // The 20,000-design grid (2 × 10 × 1000 of the Fig. 5 ranges): both headline figures, and
+    // the whole sweep, which also writes the file, takes longer than its compute.
+    assert_eq!(j["designs"], 20_000);
+    let (compute, whole) = (num(&j["compute_seconds"]), num(&j["whole_sweep_seconds"]));
+    assert!(compute > 0.0 && whole > compute, "compute {compute} s, whole {whole} s");
+    assert_eq!(j["grid_batched"]["compute_seconds"], j["compute_seconds"]);
+    // Ratios are the ratios of the timings they name, and the report prints them as it rounds.
+    let fig5 = &j["fig5"];
+    let rate = |k: &str| num(&fig5[k]["designs_per_second"]);
+    let ratio = rate("batched_1_thread") / rate("scalar_1_thread");
+    assert!((num(&fig5["batched_over_scalar_1_thread"]) - ratio).abs() < 1e-12);
+    assert!(report.contains(&format!("batched / scalar, 1 thread         {ratio:.2}x")));
+    let over = num(&fig5["cvt_only"]["batched_over_divider_floor"]);
+    let floor = num(&fig5["divider_floor_ns_per_step"]);
+    let step = num(&fig5["cvt_only"]["batched_1_thread"]["ns_per_step"]);
+    assert!((over - step / floor).abs() < 1e-12 && floor > 0.0);
+    assert!(report.contains(&format!("C-SEA batched step / divider floor {over:.2}x")));
+    for k in ["thread_scaling_batched", "thread_scaling_scalar", "knots_8_over_linear"] {
+        assert!(num(&fig5[k]) > 0.0, "{k}");
+    }
+}

@@ -1,0 +1,63 @@
+//! One stroke, as `csea stroke` prints it: every parameter and every outcome with its unit
+//! ([`stroke_text`]), or one JSON object of the same names ([`stroke_json`]), which the Python
+//! package returns as a dict.
+
+use std::fmt::Write as _;
+
+use csea_dynamics::{Design, Outcome, Params, integrate};
+use serde_json::{Map, Value, json};
+
+/// The parameters of a design as JSON values, keyed by their names.
+pub fn params_json(p: &Params) -> Map<String, Value> {
+    match serde_json::to_value(p) {
+        Ok(Value::Object(m)) => m,
+        _ => unreachable!("parameters serialise to an object"),
+    }
+}
+
+/// The outputs of a stroke with their units; absent values (no lift-off) are `None`.
+fn outputs(o: &Outcome) -> [(&'static str, Option<f64>, &'static str); 5] {
+    let lo = o.lift_off;
+    [
+        ("v_max", lo.map(|l| l.v_max), "m/s"),
+        ("t_liftoff", lo.map(|l| l.t_liftoff), "s"),
+        ("height", lo.map(|l| l.height), "m"),
+        ("peak_output_force", lo.map(|l| l.peak_output_force), "N"),
+        ("peak_actuator_velocity", lo.map(|l| l.peak_actuator_velocity), "m/s"),
+    ]
+}
+
+/// `csea stroke`'s table: every parameter and every output, with units.
+pub fn stroke_text(design: &Design) -> String {
+    let run = integrate(design);
+    let p = design.params();
+    let mut s = String::from("parameters\n");
+    for n in p.set_names() {
+        let _ = writeln!(s, "  {:<24} {} {}", n.as_str(), p.get(n), n.unit());
+    }
+    s.push_str("outcome\n");
+    let _ = writeln!(s, "  {:<24} {}", "status", run.outcome.status.as_str());
+    let _ = writeln!(s, "  {:<24} {}", "steps", run.outcome.steps);
+    let _ = writeln!(s, "  {:<24} {}", "rhs_evals", run.rhs_evals);
+    for (name, value, unit) in outputs(&run.outcome) {
+        let _ = match value {
+            Some(x) => writeln!(s, "  {name:<24} {x:.6} {unit}"),
+            None => writeln!(s, "  {name:<24} - (no lift-off)"),
+        };
+    }
+    s
+}
+
+/// `csea stroke --json`: the parameters, then `status`, `steps`, the outcomes (null without
+/// lift-off) and `rhs_evals`.
+pub fn stroke_json(design: &Design) -> Value {
+    let run = integrate(design);
+    let mut m = params_json(design.params());
+    m.insert("status".into(), json!(run.outcome.status.as_str()));
+    m.insert("steps".into(), json!(run.outcome.steps));
+    for (name, value, _) in outputs(&run.outcome) {
+        m.insert(name.into(), json!(value));
+    }
+    m.insert("rhs_evals".into(), json!(run.rhs_evals));
+    Value::Object(m)
+}

@@ -1,0 +1,257 @@
+"""csea: C-SEA against SEA jumping actuators (Sun & Zhou, TAROS 2024), from Python.
+
+The engine is the project's Rust crates (the native module ``csea._csea``); nothing here computes
+physics. Tables come back as :class:`polars.DataFrame` through the Arrow C stream interface, with
+the same columns, types and order as the parquet files the ``csea`` command line writes.
+
+Units are SI throughout: kg, m, s, N, N·s/m. Parameters are keyword arguments with the names of
+MODEL.md and of ``csea stroke --set`` (``m2``, ``km``, ``spring_k``, ...; see :func:`parameters`).
+
+Errors: bad input (a parameter, a sweep file, a fit request) raises :class:`ValueError` with the
+message the CLI prints; a file that cannot be read or written raises :class:`OSError` (e.g.
+:class:`FileNotFoundError`); anything else :class:`RuntimeError`. Ctrl-C interrupts a sweep
+between chunks with :class:`KeyboardInterrupt`.
+"""
+
+from __future__ import annotations
+
+import json
+import numbers
+import os
+from collections.abc import Mapping
+from typing import Any, Optional, Tuple, Union
+
+import polars as pl
+
+from . import _csea
+
+__version__: str = _csea.__version__
+__all__ = [
+    "stroke",
+    "trace",
+    "sweep",
+    "read",
+    "metadata",
+    "fit",
+    "optimize",
+    "parameters",
+]
+
+#: Designs per row group of a results file (and per batch of a returned frame).
+CHUNK_DESIGNS: int = _csea.CHUNK_DESIGNS
+#: The default box [-] of every gear ratio of a knots profile in :func:`optimize`.
+GR_BOX: Tuple[float, float] = tuple(_csea.GR_BOX)
+
+
+class _ArrowStream:
+    """One Arrow C stream (a PyCapsule), offered once through ``__arrow_c_stream__``."""
+
+    __slots__ = ("_capsule",)
+
+    def __init__(self, capsule: Any) -> None:
+        self._capsule = capsule
+
+    def __arrow_c_stream__(self, requested_schema: Any = None) -> Any:
+        capsule, self._capsule = self._capsule, None
+        if capsule is None:
+            raise RuntimeError("csea: this Arrow stream was already consumed")
+        return capsule
+
+
+def _frame(capsule: Any) -> pl.DataFrame:
+    return pl.DataFrame(_ArrowStream(capsule))
+
+
+def _value(name: str, value: Any) -> str:
+    """A keyword argument as the text of ``--set NAME=VALUE``."""
+    if isinstance(value, bool):
+        raise ValueError(f"parameter `{name}` = {value!r} is not allowed: it must be a number or a name")
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    if isinstance(value, str):
+        return value
+    raise ValueError(
+        f"parameter `{name}` = {value!r} is not allowed: it must be a number or a name, "
+        f"not a {type(value).__name__}"
+    )
+
+
+def _assignments(params: Mapping[str, Any]) -> list:
+    return [f"{k}={_value(k, v)}" for k, v in params.items()]
+
+
+def parameters() -> pl.DataFrame:
+    """Every parameter: its name, unit, meaning, default (MODEL.md) and allowed values."""
+    rows = _csea.parameters()
+    names = ["name", "unit", "meaning", "default", "allowed"]
+    return pl.DataFrame([dict(zip(names, r)) for r in rows], schema=names, orient="row")
+
+
+def stroke(transmission: str = "cvt", **params: Any) -> dict:
+    """Simulates one stroke and returns its outcome, as ``csea stroke --json`` prints it.
+
+    ``transmission`` is ``"cvt"`` (C-SEA) or ``"sea"``; ``params`` are any parameters by name,
+    in SI units (e.g. ``m2=0.01`` kg, ``km=2.0`` N·s/m). The dict holds every parameter, then
+    ``status``, ``steps``, ``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
+    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s] (``None`` without lift-off) and
+    ``rhs_evals``. A parameter out of range raises :class:`ValueError` naming it.
+    """
+    return json.loads(_csea.stroke([f"transmission={transmission}", *_assignments(params)]))
+
+
+def trace(transmission: str = "cvt", **params: Any) -> pl.DataFrame:
+    """Every state of one Euler stroke, as ``csea trace`` writes it: a frame with columns ``t`` [s],
+    the actuator and body states [m, m/s], the forces [N] and the gear ratio [-].
+    """
+    return _frame(_csea.trace([f"transmission={transmission}", *_assignments(params)]))
+
+
+def _spec_source(spec: Any) -> Tuple[Optional[str], str]:
+    """(text, file): the sweep's TOML text and the name its errors give, or (None, path)."""
+    if isinstance(spec, Mapping):
+        return _csea.toml_of_json(json.dumps(spec)), "<dict>"
+    if isinstance(spec, os.PathLike):
+        return None, os.fspath(spec)
+    if isinstance(spec, str):
+        if "\n" not in spec and (spec.endswith(".toml") or os.path.exists(spec)):
+            return None, spec
+        return spec, "<sweep text>"
+    raise TypeError(f"spec: sweep-file text, a path or a dict, not {type(spec).__name__}")
+
+
+def sweep(
+    spec: Union[str, "os.PathLike[str]", Mapping[str, Any]],
+    threads: Optional[int] = None,
+    progress: bool = False,
+    out: Union[str, "os.PathLike[str]", None] = None,
+    resume: bool = False,
+    force: bool = False,
+) -> pl.DataFrame:
+    """Runs a grid sweep and returns its results table.
+
+    ``spec`` is a sweep file's TOML text, the path of a sweep file, or a dict of the same
+    structure (``{"name": ..., "base": {...}, "axes": {...}}``; see the README, "Sweeps"). The
+    frame has the columns, types and order of the parquet file ``csea sweep`` writes: ``design``,
+    the axes, the outcomes (``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
+    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``steps``, ``status``,
+    ``rhs_evals``), then every other parameter.
+
+    ``threads``: worker threads (default: all cores). ``progress``: report progress on standard
+    error. ``out``: also write the parquet file there, exactly as ``csea sweep --out`` does, with
+    checkpoints: an interrupted run continues with ``resume=True`` (from here or from the CLI);
+    ``force=True`` replaces an existing file.
+
+    The GIL is released while the designs are computed; Ctrl-C stops the run between windows of
+    chunks and raises :class:`KeyboardInterrupt` (with ``out``, finished chunks stay as
+    checkpoints).
+    """
+    text, file = _spec_source(spec)
+    target = None if out is None else os.fspath(out)
+    try:
+        capsule = _csea.sweep(text, file, threads, progress, target, resume, force)
+    except KeyboardInterrupt:
+        hint = (
+            f"; finished chunks are kept as checkpoints beside {target}: continue with resume=True"
+            if target is not None
+            else ""
+        )
+        raise KeyboardInterrupt(f"csea.sweep interrupted{hint}") from None
+    return _frame(capsule)
+
+
+def read(path: Union[str, "os.PathLike[str]"]) -> pl.DataFrame:
+    """A results file (or any parquet table csea wrote) as a frame; its provenance (the sweep
+    file, its SHA-256, the engine and commit) is :func:`metadata`.
+    """
+    return _frame(_csea.read(os.fspath(path)))
+
+
+def metadata(path: Union[str, "os.PathLike[str]"]) -> dict:
+    """The provenance of a results file as a dict of its parquet key-value metadata:
+    ``csea.spec`` (the sweep file's text), ``csea.spec_sha256``, ``csea.engine_version``,
+    ``csea.git_commit``, ``csea.designs``, ``csea.axes`` and the others of the README, "Results schema".
+    """
+    return dict(_csea.metadata(os.fspath(path)))
+
+
+def fit(
+    path_or_frame: Union[str, "os.PathLike[str]", pl.DataFrame],
+    x: str = "km",
+    y: str = "m2",
+    compare: Union[Tuple[str, str, str], str] = ("transmission", "cvt", "sea"),
+    exact: bool = False,
+    model: str = "poly23",
+) -> dict:
+    """Surfaces of v_max over axes ``x`` and ``y`` and where ``compare``'s A beats B, as
+    ``csea fit --json`` reports them (a dict).
+
+    ``path_or_frame``: a results file, a shard directory, or a whole results frame (as
+    :func:`sweep` or :func:`read` return it: every row, in design order). ``y = "log10_m2"``
+    fits against log10 of the axis. ``compare``: ``(axis, A, B)`` or ``"axis=A,B"``.
+    ``exact``: refine the crossover on the simulator (adaptive integrator, a root per grid edge).
+    ``model``: the surface, ``polyIJ`` (MATLAB's names).
+    """
+    if isinstance(compare, str):
+        axis, sep, values = compare.partition("=")
+        a, sep2, b = values.partition(",")
+        if not (sep and sep2 and axis.strip() and a.strip() and b.strip()):
+            raise ValueError(
+                f"compare = {compare!r}: expected AXIS=A,B, e.g. transmission=cvt,sea or r=0,9.9"
+            )
+        compare = (axis.strip(), a.strip(), b.strip())
+    axis, a, b = (str(v) for v in compare)
+    if hasattr(path_or_frame, "__arrow_c_stream__") and not isinstance(path_or_frame, (str, os.PathLike)):
+        capsule = path_or_frame.__arrow_c_stream__()
+        body = _csea.fit(None, capsule, x, y, (axis, a, b), model, exact)
+    else:
+        body = _csea.fit(os.fspath(path_or_frame), None, x, y, (axis, a, b), model, exact)
+    return json.loads(body)
+
+
+def optimize(
+    objective: str = "max-v",
+    *,
+    min_v: Optional[float] = None,
+    equal_stroke: bool = False,
+    profile: str = "linear",
+    knots: int = 5,
+    full_travel: bool = False,
+    g0_min: float = 0.5,
+    g0_max: float = 4.0,
+    r_min: float = -10.0,
+    r_max: Optional[float] = None,
+    gr_min: Optional[float] = None,
+    gr_max: Optional[float] = None,
+    **params: Any,
+) -> dict:
+    """The best CVT for one design, as ``csea optimize --json`` reports it (a dict).
+
+    ``objective``: ``"max-v"`` (largest v_max) or ``"min-peak-force"`` (least peak output force
+    [N] with v_max ≥ ``min_v`` [m/s]). ``profile="linear"`` searches G0 [-] in
+    [``g0_min``, ``g0_max``] and R [1/m] in [``r_min``, ``r_max``] (default: just below
+    g0²/(2·stroke)), optionally with ``equal_stroke``; ``profile="knots"`` searches ``knots``
+    gear ratios [-] in [``gr_min``, ``gr_max``] (default :data:`GR_BOX`), optionally with
+    ``full_travel``. ``params`` set the rest of the design (its g0 and r are what is searched).
+    """
+    if profile not in ("linear", "knots"):
+        raise ValueError(f'profile = {profile!r}: "linear" or "knots"')
+    shape = None
+    if profile == "knots":
+        if isinstance(knots, bool) or not isinstance(knots, int) or not 2 <= knots <= 8:
+            raise ValueError(f"knots = {knots!r}: an integer from 2 to 8")
+        shape = knots
+    gr = (GR_BOX[0] if gr_min is None else float(gr_min), GR_BOX[1] if gr_max is None else float(gr_max))
+    body = _csea.optimize(
+        _assignments(params),
+        objective,
+        None if min_v is None else float(min_v),
+        equal_stroke,
+        full_travel,
+        shape,
+        (float(g0_min), float(g0_max)),
+        (float(r_min), None if r_max is None else float(r_max)),
+        gr,
+    )
+    return json.loads(body)

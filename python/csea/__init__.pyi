@@ -1,0 +1,78 @@
+"""Type hints of the csea package (the implementation and full docstrings: __init__.py).
+
+Units are SI: kg, m, s, N, N·s/m. Parameters (``**params``) are the names of MODEL.md, as
+``csea stroke --set NAME=VALUE`` takes them: numbers for numeric parameters, names (``"cvt"``,
+``"adaptive"``, ``"knots"``) for the others.
+"""
+
+import os
+from collections.abc import Mapping
+from typing import Any, Optional, Tuple, Union
+
+import polars as pl
+
+__version__: str
+CHUNK_DESIGNS: int
+GR_BOX: Tuple[float, float]
+
+_Path = Union[str, "os.PathLike[str]"]
+_Param = Union[float, int, str]
+
+def parameters() -> pl.DataFrame:
+    """Every parameter: name, unit, meaning, default (MODEL.md), allowed values."""
+
+def stroke(transmission: str = "cvt", **params: _Param) -> dict[str, Any]:
+    """One stroke's outcome as ``csea stroke --json``: the parameters, ``status``, ``steps``,
+    ``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m], ``peak_output_force`` [N],
+    ``peak_actuator_velocity`` [m/s] (None without lift-off), ``rhs_evals``."""
+
+def trace(transmission: str = "cvt", **params: _Param) -> pl.DataFrame:
+    """Every state of one Euler stroke (``time`` [s], ``x_u``, ``v_u``, ``x_in``, ``x_out`` [m,
+    m/s], ``v_body``, ``a_body`` [m/s, m/s²], ``F_in``, ``F_out``, ``F_act`` [N], ``Gr`` [-])."""
+
+def sweep(
+    spec: Union[str, "os.PathLike[str]", Mapping[str, Any]],
+    threads: Optional[int] = None,
+    progress: bool = False,
+    out: Optional[_Path] = None,
+    resume: bool = False,
+    force: bool = False,
+) -> pl.DataFrame:
+    """A grid sweep's results table (the columns, types and order of ``csea sweep``'s parquet
+    file); ``spec`` is sweep-file text, a path or a dict; ``out`` also writes the file
+    (resumable with ``resume=True``, from here or the CLI)."""
+
+def read(path: _Path) -> pl.DataFrame:
+    """A results file (or any parquet table csea wrote) as a frame."""
+
+def metadata(path: _Path) -> dict[str, str]:
+    """A results file's provenance: its parquet key-value metadata (``csea.spec``, ...)."""
+
+def fit(
+    path_or_frame: Union[_Path, pl.DataFrame],
+    x: str = "km",
+    y: str = "m2",
+    compare: Union[Tuple[str, str, str], str] = ("transmission", "cvt", "sea"),
+    exact: bool = False,
+    model: str = "poly23",
+) -> dict[str, Any]:
+    """``csea fit --json`` of a results file, shard directory or whole results frame."""
+
+def optimize(
+    objective: str = "max-v",
+    *,
+    min_v: Optional[float] = None,
+    equal_stroke: bool = False,
+    profile: str = "linear",
+    knots: int = 5,
+    full_travel: bool = False,
+    g0_min: float = 0.5,
+    g0_max: float = 4.0,
+    r_min: float = -10.0,
+    r_max: Optional[float] = None,
+    gr_min: Optional[float] = None,
+    gr_max: Optional[float] = None,
+    **params: _Param,
+) -> dict[str, Any]:
+    """``csea optimize --json`` for one design: the best line (G0 [-], R [1/m]) or the best
+    shape of ``knots`` gear ratios [-]."""

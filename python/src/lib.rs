@@ -1,0 +1,326 @@
+//! `csea._csea`, the native module of the `csea` Python package: the project's crates behind
+//! PyO3, no physics of its own. The Python layer (`python/csea/__init__.py`) gives the public
+//! signatures and docstrings; here every call parses its input exactly as the CLI does (so a bad
+//! parameter raises `ValueError` with the CLI's message), computes with the GIL released, and
+//! hands tables over as Arrow streams ([`arrow`]).
+
+mod arrow;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use csea_dynamics::{Design, Params, Sample};
+use csea_fit::PolyModel;
+use csea_optimize::SearchBox;
+use csea_study::Error;
+use csea_study::analysis::{Compare, Request, fit_cube, fit_file};
+use csea_sweep::run::CHUNK_DESIGNS;
+use csea_sweep::{Cube, Kernel, RunOptions, Spec, SweepError, table};
+use polars::prelude::DataFrame;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyCapsule, PyDict};
+
+/// A library error as the Python exception the package documents: the user's input
+/// `ValueError`, the file system `OSError` (with its errno, so a missing file is
+/// `FileNotFoundError`), anything else `RuntimeError`; the message is the CLI's.
+fn py_err(e: impl Into<Error>) -> PyErr {
+    let e = e.into();
+    let message = e.to_string();
+    match &e {
+        Error::Sweep(SweepError::Io { source, .. }) => match source.raw_os_error() {
+            Some(errno) => PyOSError::new_err((errno, message)),
+            None => PyOSError::new_err(message),
+        },
+        e if e.is_input() => PyValueError::new_err(message),
+        _ => PyRuntimeError::new_err(message),
+    }
+}
+
+/// The model defaults with `NAME=VALUE` assignments applied in order (as `--set` does).
+fn params(assignments: &[String]) -> Result<Params, Error> {
+    let mut p = Params::default();
+    for a in assignments {
+        p.set_assignment(a)?;
+    }
+    Ok(p)
+}
+
+fn design(assignments: &[String]) -> Result<Design, Error> {
+    Ok(params(assignments)?.validate()?)
+}
+
+/// The engine that is running: this package's version and the commit it was built from (the
+/// same provenance as the CLI's, so a sweep started here resumes there and back).
+fn engine() -> csea_sweep::Engine {
+    csea_sweep::Engine {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: option_env!("CSEA_GIT_COMMIT").map(str::to_string),
+    }
+}
+
+/// Runs `work` on a thread of its own with the GIL released, while this thread checks Python's
+/// signal handlers every 50 ms: on Ctrl-C (`KeyboardInterrupt`, or whatever a handler raises)
+/// `stop` is set to SIGINT, the work ends at its next check, and the handler's exception is
+/// returned.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    stop: &AtomicUsize,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let mut raised: Option<PyErr> = None;
+    let out = py.detach(|| {
+        std::thread::scope(|s| {
+            let (done, wait) = mpsc::channel();
+            let worker = s.spawn(move || {
+                let out = work();
+                let _ = done.send(());
+                out
+            });
+            while let Err(mpsc::RecvTimeoutError::Timeout) =
+                wait.recv_timeout(Duration::from_millis(50))
+            {
+                if raised.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    raised = Some(e);
+                    stop.store(libc::SIGINT as usize, Ordering::Relaxed);
+                }
+            }
+            worker.join()
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    out.map_err(|_| PyRuntimeError::new_err("csea: the computation panicked"))
+}
+
+/// `csea.stroke`: the JSON of `csea stroke --json`.
+#[pyfunction]
+fn stroke(py: Python<'_>, assignments: Vec<String>) -> PyResult<String> {
+    let d = design(&assignments).map_err(py_err)?;
+    Ok(py.detach(|| csea_study::single::stroke_json(&d).to_string()))
+}
+
+/// `csea.trace`: every Euler state of one stroke (columns [`Sample::COLUMNS`]).
+#[pyfunction]
+fn trace<'py>(py: Python<'py>, assignments: Vec<String>) -> PyResult<Bound<'py, PyCapsule>> {
+    let d = design(&assignments).map_err(py_err)?;
+    let df = py.detach(|| -> Result<DataFrame, Error> {
+        let (_, samples) = csea_study::paper::traced(&d)?;
+        Ok(table::rows_frame(&samples, Sample::COLUMNS, "a trace")?)
+    });
+    arrow::export(py, vec![df.map_err(py_err)?])
+}
+
+/// The sweep of `text` (named `file` in messages), or of the sweep file at `file` (a file that
+/// cannot be read is an `OSError`, as `FileNotFoundError` where it is missing).
+fn spec_of(text: Option<&str>, file: &str) -> PyResult<Spec> {
+    let read;
+    let text = match text {
+        Some(t) => t,
+        None => {
+            read = std::fs::read_to_string(file)
+                .map_err(|e| py_err(Error::io("reading the sweep file", Path::new(file))(e)))?;
+            &read
+        }
+    };
+    Spec::parse(file, text).map_err(py_err)
+}
+
+/// `csea.sweep`: the results table of a sweep, computed in memory, or (with `out`) written to a
+/// parquet file as `csea sweep` writes it (resumable from either) and read back.
+#[pyfunction]
+#[pyo3(signature = (text, file, threads=None, progress=false, out=None, resume=false, force=false))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    text: Option<String>,
+    file: String,
+    threads: Option<usize>,
+    progress: bool,
+    out: Option<PathBuf>,
+    resume: bool,
+    force: bool,
+) -> PyResult<Bound<'py, PyCapsule>> {
+    let spec = spec_of(text.as_deref(), &file)?;
+    if threads == Some(0) {
+        return Err(PyValueError::new_err("threads = 0: give at least 1 (or None for all cores)"));
+    }
+    // Set to SIGINT by Ctrl-C; both runs check it between windows of chunks.
+    let stop = Arc::new(AtomicUsize::new(0));
+    let bar = csea_sweep::progress::progress("sweep", !progress);
+    let frames = match out {
+        None => interruptible(py, &stop, || -> Result<Vec<DataFrame>, Error> {
+            let outcomes = csea_sweep::run::compute_all_until(&spec, threads, &stop, bar.as_ref())?;
+            let grid = spec.grid();
+            let frame = |(i, rows): (usize, &[csea_dynamics::Integrated])| {
+                let start = i as u64 * CHUNK_DESIGNS;
+                table::frame(grid, start, rows).map_err(|e| {
+                    Error::Sweep(SweepError::Parquet {
+                        action: "building",
+                        path: PathBuf::from(&file),
+                        source: e,
+                    })
+                })
+            };
+            outcomes.chunks(CHUNK_DESIGNS as usize).enumerate().map(frame).collect()
+        })?,
+        Some(out) => {
+            if out.is_dir() {
+                return Err(PyValueError::new_err(format!(
+                    "out = {}: a directory; give a file path (…/NAME.parquet)",
+                    out.display()
+                )));
+            }
+            let opts = RunOptions {
+                threads,
+                resume,
+                force,
+                shard: None,
+                kernel: Kernel::Batched,
+                stop: Some(Arc::clone(&stop)),
+            };
+            interruptible(py, &stop, || -> Result<Vec<DataFrame>, Error> {
+                let summary = csea_sweep::run(&spec, &out, &opts, &engine(), bar.as_ref())?;
+                Ok(vec![table::read(&summary.path)?])
+            })?
+        }
+    };
+    drop(bar);
+    arrow::export(py, frames.map_err(py_err)?)
+}
+
+/// `csea.read`: a results file (or any parquet table csea wrote) as a frame.
+#[pyfunction]
+fn read<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyCapsule>> {
+    let df = py.detach(|| table::read(&path)).map_err(py_err)?;
+    arrow::export(py, vec![df])
+}
+
+/// `csea.metadata`: the provenance a results file carries (its parquet key-value metadata).
+#[pyfunction]
+fn metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let (kv, _) = table::read_metadata(&path).map_err(py_err)?;
+    let d = PyDict::new(py);
+    for (k, v) in kv {
+        d.set_item(k, v)?;
+    }
+    Ok(d)
+}
+
+/// `csea.fit`: the JSON of `csea fit --json`, of a results file or shard directory (`path`) or
+/// of a whole results frame (`frame`, its `__arrow_c_stream__()` capsule).
+#[pyfunction]
+#[pyo3(signature = (path, frame, x, y, compare, model, exact))]
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    py: Python<'_>,
+    path: Option<PathBuf>,
+    frame: Option<Bound<'_, PyAny>>,
+    x: String,
+    y: String,
+    compare: (String, String, String),
+    model: String,
+    exact: bool,
+) -> PyResult<String> {
+    let model = PolyModel::parse(&model).map_err(py_err)?;
+    let (axis, a, b) = compare;
+    let req = Request::new(&x, &y, Compare { axis, a, b }, model, exact);
+    let frame = frame.map(|f| arrow::import(&f)).transpose()?;
+    let out = py.detach(|| match (&path, frame) {
+        (Some(p), _) => fit_file(p, &req),
+        (None, Some(df)) => fit_cube(&Cube::from_frame(&df, "the frame")?, &req),
+        (None, None) => Err(Error::input("fit", "give a results path or a frame")),
+    });
+    Ok(out.map_err(py_err)?.json.to_string())
+}
+
+/// `csea.optimize`: the JSON of `csea optimize --json` for one design.
+#[pyfunction]
+#[pyo3(signature = (assignments, objective, min_v, equal_stroke, full_travel, knots, g0, r, gr))]
+#[allow(clippy::too_many_arguments)]
+fn optimize(
+    py: Python<'_>,
+    assignments: Vec<String>,
+    objective: String,
+    min_v: Option<f64>,
+    equal_stroke: bool,
+    full_travel: bool,
+    knots: Option<usize>,
+    g0: (f64, f64),
+    r: (f64, Option<f64>),
+    gr: (f64, f64),
+) -> PyResult<String> {
+    let min_peak_force = match objective.as_str() {
+        "max-v" => false,
+        "min-peak-force" => true,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "objective = {other:?}: \"max-v\" or \"min-peak-force\""
+            )));
+        }
+    };
+    let base = params(&assignments).map_err(py_err)?;
+    let set = assignments
+        .iter()
+        .map(|a| a.parse::<csea_dynamics::Assignment>().map(|a| (a.name, a.value)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(py_err)?;
+    let sea = base.transmission == csea_dynamics::Transmission::Sea;
+    let req = csea_study::optimize_report::Request {
+        base,
+        set: set
+            .into_iter()
+            .filter(|(n, _)| *n != csea_dynamics::ParamName::Transmission)
+            .collect(),
+        sea,
+        min_peak_force,
+        min_v,
+        equal_stroke,
+        full_travel,
+        knots,
+        gr,
+        search: SearchBox { g0, r_min: r.0, r_max: r.1, ..SearchBox::default() },
+    };
+    let (json, _) = py.detach(|| req.run()).map_err(py_err)?;
+    Ok(json.to_string())
+}
+
+/// `csea.parameters`: every parameter as (name, unit, meaning, default, allowed).
+#[pyfunction]
+fn parameters() -> Vec<(&'static str, &'static str, &'static str, String, &'static str)> {
+    csea_dynamics::ParamName::ALL
+        .iter()
+        .map(|n| (n.as_str(), n.unit(), n.meaning(), n.default_text(), n.allowed()))
+        .collect()
+}
+
+/// A sweep given as a dict (sent as JSON) as the TOML text of a sweep file.
+#[pyfunction]
+fn toml_of_json(json: &str) -> PyResult<String> {
+    let bad = |e: String| PyValueError::new_err(format!("spec (a dict): {e}"));
+    let value: serde_json::Value = serde_json::from_str(json).map_err(|e| bad(e.to_string()))?;
+    toml::to_string(&value).map_err(|e| bad(e.to_string()))
+}
+
+#[pymodule]
+fn _csea(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("CHUNK_DESIGNS", CHUNK_DESIGNS)?;
+    m.add("GR_BOX", csea_optimize::GR_BOX)?;
+    m.add_function(wrap_pyfunction!(toml_of_json, m)?)?;
+    m.add_function(wrap_pyfunction!(stroke, m)?)?;
+    m.add_function(wrap_pyfunction!(trace, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(metadata, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(parameters, m)?)?;
+    Ok(())
+}
