@@ -1,7 +1,8 @@
 //! Reliability at scale, 10^7 designs (in a test binary of its own, so no other test shares the
 //! cores while it times): `csea merge` copies the shards' row groups in at most 15% of the time
-//! the shards took to compute, into the one-process file byte for byte, and `csea info` reads the
-//! 10^7-row file in at most 256 MiB.
+//! the shards took to compute (or, where the VM's page cache is what is slow, in at most 5% of
+//! their user CPU), into the one-process file byte for byte, and
+//! `csea info` reads the 10^7-row file in at most 256 MiB.
 
 use std::path::Path;
 use std::process::{Command as Process, Stdio};
@@ -20,6 +21,12 @@ km = { spacing = "geometric", from = 0.01, to = 5.0, points = 2500 }
 /// Runs `csea ARGS…` to its end: its wall-clock seconds and its peak resident memory in KiB
 /// (`wait4`'s rusage of this one child).
 fn measured(args: &[&std::ffi::OsStr]) -> (f64, i64) {
+    let (wall, kib, _) = measured_cpu(args);
+    (wall, kib)
+}
+
+/// [`measured`], and the child's user CPU seconds.
+fn measured_cpu(args: &[&std::ffi::OsStr]) -> (f64, i64, f64) {
     let t0 = Instant::now();
     // Reaped by wait4 below (std's wait would not report the child's rusage).
     #[allow(clippy::zombie_processes)]
@@ -31,7 +38,8 @@ fn measured(args: &[&std::ffi::OsStr]) -> (f64, i64) {
     let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
     assert_eq!(pid, child.id() as i32);
     assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "csea {args:?}: {status}");
-    (t0.elapsed().as_secs_f64(), usage.ru_maxrss)
+    let user = usage.ru_utime.tv_sec as f64 + usage.ru_utime.tv_usec as f64 * 1e-6;
+    (t0.elapsed().as_secs_f64(), usage.ru_maxrss, user)
 }
 
 #[test]
@@ -41,21 +49,35 @@ fn ten_million_designs_info_in_bounded_memory_and_merge_by_copying_row_groups() 
     std::fs::write(&spec, TEN_MILLION).unwrap();
     let (shards, one) = (dir.path().join("shards"), dir.path().join("one.parquet"));
     let os = |s: &'static str| std::ffi::OsStr::new(s);
-    let mut compute = 0.0;
+    let (mut compute, mut compute_user) = (0.0, 0.0);
     for shard in ["0/2", "1/2"] {
         let args = [os("sweep"), spec.as_os_str(), os("--out"), shards.as_os_str()];
-        compute += measured(&[&args[..], &[os("--shard"), os(shard), os("--quiet")]].concat()).0;
+        let (wall, _, user) =
+            measured_cpu(&[&args[..], &[os("--shard"), os(shard), os("--quiet")]].concat());
+        (compute, compute_user) = (compute + wall, compute_user + user);
     }
     // The shards' bytes reach the disk before the merge is timed: their write-back is their cost
     // (on this project's VM it otherwise lands in the merge's sync, doubling or tripling it).
     // SAFETY: sync(2) takes no arguments and cannot fail.
     unsafe { libc::sync() };
     let merged = dir.path().join("merged.parquet");
-    let (merge, _) = measured(&[os("merge"), shards.as_os_str(), os("--out"), merged.as_os_str()]);
-    eprintln!("shards {compute:.2} s, merge {merge:.2} s ({:.1}%)", 100.0 * merge / compute);
+    let (merge, _, merge_user) =
+        measured_cpu(&[os("merge"), shards.as_os_str(), os("--out"), merged.as_os_str()]);
+    eprintln!(
+        "shards {compute:.2} s, merge {merge:.2} s ({:.1}%); user CPU: shards {compute_user:.2} s, \
+         merge {merge_user:.2} s ({:.1}%)",
+        100.0 * merge / compute,
+        100.0 * merge_user / compute_user
+    );
+    // A merge that decoded and encoded would spend about what the shards spent encoding. One that
+    // copies pages takes a small share of their time; where the VM's page cache is what is slow
+    // (seen here: after the host took back the guest's free memory, the first write of 400 MB
+    // into fresh pages ran at ~100-200 MB/s, a second one at 4.8 GB/s), its wall time says little,
+    // and its own CPU in user space, which holds any decoding and encoding, decides.
     assert!(
-        merge <= 0.15 * compute,
-        "merge took {merge:.2} s, more than 15% of the shards' {compute:.2} s"
+        merge <= 0.15 * compute || merge_user <= 0.05 * compute_user,
+        "merge took {merge:.2} s (more than 15% of the shards' {compute:.2} s) and {merge_user:.2} \
+         s of user CPU (more than 5% of the shards' {compute_user:.2} s)"
     );
     // Before this process reads anything large: a child's peak memory starts from its parent's.
     let (_, kib) = measured(&[os("info"), merged.as_os_str()]);

@@ -588,13 +588,16 @@ impl Params {
     /// positive until the output reaches the stroke ([`knots_valid`]).
     fn validate_profile(&self) -> Result<(), ParamError> {
         let gr = self.gear_ratios();
-        let unset = |name: ParamName, x: f64, why: String| -> Result<(), ParamError> {
-            if x.is_nan() { Ok(()) } else { Err(invalid(name, x, format!("unset: {why}"))) }
+        // The message is formatted only for a parameter that is set (this runs for every design).
+        let unset = |name: ParamName, x: f64, why: &dyn Fn() -> String| -> Result<(), ParamError> {
+            if x.is_nan() { Ok(()) } else { Err(invalid(name, x, format!("unset: {}", why()))) }
         };
         if self.profile == Profile::Linear {
-            unset(ParamName::Knots, self.knots, "knots applies only with profile = knots".into())?;
+            unset(ParamName::Knots, self.knots, &|| {
+                "knots applies only with profile = knots".into()
+            })?;
             for (j, name) in GEAR_RATIOS.into_iter().enumerate() {
-                unset(name, gr[j], format!("gr_{j} applies only with profile = knots"))?;
+                unset(name, gr[j], &|| format!("gr_{j} applies only with profile = knots"))?;
             }
             return Ok(());
         }
@@ -624,7 +627,7 @@ impl Params {
         let k = k as usize;
         for (j, name) in GEAR_RATIOS.into_iter().enumerate() {
             if j >= k {
-                unset(name, gr[j], format!("knots = {k} uses gr_0 … gr_{}", k - 1))?;
+                unset(name, gr[j], &|| format!("knots = {k} uses gr_0 … gr_{}", k - 1))?;
             } else if gr[j].is_nan() {
                 return Err(invalid(
                     name,

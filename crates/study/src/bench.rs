@@ -295,8 +295,16 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
         };
         let mut sweeps = Vec::new();
         for kernel in [Kernel::Scalar, Kernel::Batched] {
-            let compute = best_of(&|| Ok(compute_only(&spec, None, kernel, 1)?))?;
-            let full = best_of(&|| Ok(full_run(&spec, &file, None, kernel)?))?;
+            // Compute-only and whole runs alternate, so that a drift of the machine's speed
+            // (other tenants, clocks) weighs on both alike; the best of each is kept.
+            let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
+            for _ in 0..repeat.max(1) {
+                let c = compute_only(&spec, None, kernel, 1)?;
+                let f = full_run(&spec, &file, None, kernel)?;
+                compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
+                full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
+            }
+            let (compute, full) = (compute.expect("a repeat"), full.expect("a repeat"));
             let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
             line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
             say!(

@@ -31,3 +31,37 @@ fn fig5_grid_batched(threads: usize) -> u64 {
     let spec = Spec::parse("fig5.toml", FIG5).unwrap();
     compute_only(&spec, Some(threads), Kernel::Batched, 1).unwrap().steps
 }
+
+/// One chunk (8,192 designs of the Fig. 5 ranges) after its compute, up to each stage: its rows
+/// as a data frame (`frame`), that frame encoded as a row group (`encode`), and the row group's
+/// column chunks as bytes (`column_chunks`): what a sweep's worker does per chunk besides
+/// computing. 1 thread.
+#[divan::bench(args = ["frame", "encode", "column_chunks"], sample_count = 20)]
+fn encode_chunk(bencher: divan::Bencher, upto: &str) {
+    use csea_sweep::run::CHUNK_DESIGNS;
+    use csea_sweep::table::{self, TableWriter};
+    let spec = Spec::parse(
+        "chunk.toml",
+        "name = \"chunk\"\n[base]\nhorizon = 0.2\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
+         m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 64 }\n\
+         km = { spacing = \"geometric\", from = 0.01, to = 5.0, points = 63, include_zero = true }\n",
+    )
+    .unwrap();
+    let designs: Vec<_> =
+        spec.grid().params_range(0, CHUNK_DESIGNS).map(|p| p.validate().unwrap()).collect();
+    let outcomes = csea_sweep::run::compute_block(&designs, Kernel::Batched);
+    let schema = table::frame(spec.grid(), 0, &[]).unwrap().schema().clone();
+    let w = TableWriter::new(Vec::new(), std::path::Path::new("x"), &schema, vec![]).unwrap();
+    let encoder = w.encoder().clone();
+    bencher.bench_local(|| {
+        let df = table::frame(spec.grid(), 0, divan::black_box(&outcomes)).unwrap();
+        if upto == "frame" {
+            return df.height();
+        }
+        let group = encoder.encode(&df).unwrap();
+        if upto == "encode" {
+            return group.rows() as usize;
+        }
+        encoder.layout().column_chunks(&group).unwrap().bytes.len()
+    });
+}

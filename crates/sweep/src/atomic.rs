@@ -24,6 +24,11 @@ pub struct AtomicFile {
     tmp: PathBuf,
     /// Buffered: a parquet writer writes each page header and each page as a write of its own.
     file: Option<BufWriter<File>>,
+    /// Bytes written so far.
+    written: u64,
+    /// Keep the temporary file when dropped uncommitted (a sweep's results stream, which its
+    /// checkpoints point into).
+    keep: bool,
 }
 
 /// Bytes gathered before a write to the file.
@@ -37,13 +42,30 @@ impl AtomicFile {
             std::fs::create_dir_all(parent)
                 .map_err(SweepError::io("creating directory", parent))?;
         }
-        let tmp = tmp_path(path);
+        AtomicFile::open(path, tmp_path(path), false)
+    }
+
+    /// Starts writing `path` through the temporary file `tmp` (on the same file system), which a
+    /// drop without [`AtomicFile::commit`] leaves in place: a sweep's results stream, in its
+    /// checkpoint directory.
+    pub fn create_kept(path: &Path, tmp: PathBuf) -> Result<AtomicFile, SweepError> {
+        AtomicFile::open(path, tmp, true)
+    }
+
+    fn open(path: &Path, tmp: PathBuf, keep: bool) -> Result<AtomicFile, SweepError> {
         let file = File::create(&tmp).map_err(SweepError::io("creating", &tmp))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
             tmp,
             file: Some(BufWriter::with_capacity(BUFFER, file)),
+            written: 0,
+            keep,
         })
+    }
+
+    /// Bytes written so far (the position of the next byte).
+    pub fn written(&self) -> u64 {
+        self.written
     }
 
     /// The file this will become.
@@ -83,7 +105,9 @@ impl AtomicFile {
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("an uncommitted file").write(buf)
+        let n = self.file.as_mut().expect("an uncommitted file").write(buf)?;
+        self.written += n as u64;
+        Ok(n)
     }
     fn flush(&mut self) -> std::io::Result<()> {
         self.file.as_mut().expect("an uncommitted file").flush()
@@ -92,10 +116,20 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+        if let Some(file) = self.file.take() {
+            match self.keep {
+                true => drop(file.into_inner()), // flushed: what a resume reads back
+                false => {
+                    let _ = std::fs::remove_file(&self.tmp);
+                }
+            }
         }
     }
+}
+
+/// Renames `from` to `to` (e.g. a results stream moved aside by a resume, which reads it back).
+pub fn move_aside(from: &Path, to: &Path) -> Result<(), SweepError> {
+    std::fs::rename(from, to).map_err(SweepError::io("moving aside", from))
 }
 
 /// Writes `bytes` to `path` atomically (synced).

@@ -14,6 +14,10 @@
 //!   design): plain;
 //! - everything else (integers, booleans): polars' own choice.
 //!
+//! A column that holds one value on every row (most parameters of a sweep) is encoded once per
+//! value and row count; its column chunk's bytes are kept, and later chunks read their pages back
+//! from them instead of encoding the same values again (the bytes are the same either way).
+//!
 //! Physical types, statistics (min, max, null count per column chunk), compression (Snappy), page
 //! sizes and the arrow schema in the footer are those of polars' writer, which writes the file
 //! ([`crate::table::TableWriter`]); a reader sees the same columns and values either way. An
@@ -32,8 +36,12 @@ use polars_parquet::write::{
     array_to_columns, compress, get_dtype_encoding,
 };
 
-use crate::rowgroup::Layout;
+use std::sync::{Arc, Mutex};
+
+use polars_buffer::Buffer;
+
 pub use crate::rowgroup::RowGroup;
+use crate::rowgroup::{Layout, read_pages};
 
 /// How one column is encoded.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +61,44 @@ pub struct Encoder {
     plans: Vec<Plan>,
     options: WriteOptions,
     layout: Layout,
+    /// The encoded column chunk of a constant column (most of a sweep's parameters), by column,
+    /// rows and value: encoded once, its pages read back from these bytes for every other chunk
+    /// (the same bytes the encoding would give). Shared by the clones of an encoder.
+    constants: Arc<Mutex<Constants>>,
+}
+
+/// Encoded constant column chunks by (column, rows, value).
+type Constants = HashMap<(usize, u64, Constant), Buffer<u8>>;
+
+/// The one value of a constant column.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Constant {
+    Bits(u64),
+    Text(String),
+    Null,
+}
+
+/// The value of `array` if every row holds it (or every row is null).
+fn constant(array: &dyn Array) -> Option<Constant> {
+    if array.is_empty() {
+        return None;
+    }
+    if array.null_count() == array.len() {
+        return Some(Constant::Null);
+    }
+    if array.null_count() > 0 {
+        return None;
+    }
+    let any = array.as_any();
+    if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
+        let first = a.values()[0].to_bits();
+        return a.values().iter().all(|x| x.to_bits() == first).then_some(Constant::Bits(first));
+    }
+    if let Some(a) = any.downcast_ref::<Utf8ViewArray>() {
+        let first = a.value(0);
+        return a.values_iter().all(|v| v == first).then(|| Constant::Text(first.to_string()));
+    }
+    None
 }
 
 /// The options polars' `ParquetWriter` materialises for this project's tables (Snappy, default
@@ -90,6 +136,7 @@ impl Encoder {
             plans,
             options: write_options(),
             layout: Layout::new(parquet.clone()),
+            constants: Arc::default(),
         }
     }
 
@@ -112,7 +159,20 @@ impl Encoder {
             batch.columns().len() == self.plans.len(),
             SchemaMismatch: "{} columns for an encoder of {}", batch.columns().len(), self.plans.len()
         );
-        for ((array, field), plan) in batch.columns().iter().zip(&self.fields).zip(&self.plans) {
+        let columns_of = batch.columns().iter().zip(&self.fields).zip(&self.plans).enumerate();
+        for (i, ((array, field), plan)) in columns_of {
+            let key = match plan {
+                Plan::Dictionary => constant(array.as_ref()).map(|c| (i, rows, c)),
+                _ => None,
+            };
+            let cached = key.as_ref().and_then(|k| {
+                self.constants.lock().unwrap_or_else(|e| e.into_inner()).get(k).cloned()
+            });
+            if let Some(bytes) = cached {
+                let len = bytes.len() as u64;
+                columns.push(read_pages(&bytes, 0, len, rows, self.layout.descriptor(i))?);
+                continue;
+            }
             let (array, encoding): (Box<dyn Array>, Vec<Encoding>) = match plan {
                 Plan::Dictionary => match dictionary(array.as_ref()) {
                     Some(d) => (Box::new(d), vec![Encoding::RleDictionary]),
@@ -125,6 +185,16 @@ impl Encoder {
                 let mut compressed = Vec::new();
                 for page in pages {
                     compressed.push(compress(page?, Vec::new(), self.options.compression)?);
+                }
+                if let Some(k) = key.clone() {
+                    // This constant column's chunk as bytes, for the chunks to come.
+                    let one = RowGroup { rows, columns: vec![compressed] };
+                    let bytes = self.layout.column(i).column_chunks(&one)?.bytes;
+                    self.constants
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .insert(k, Buffer::from(bytes));
+                    compressed = one.columns.into_iter().next().expect("the column");
                 }
                 columns.push(compressed);
             }
@@ -208,6 +278,46 @@ mod tests {
             bits,
             [0.5f64.to_bits(), (-0.0f64).to_bits(), 0.0f64.to_bits(), f64::NAN.to_bits()]
         );
+    }
+
+    /// A frame of a constant f64, a constant string, an all-null and a varying column.
+    fn frame(rows: usize, constant: f64) -> DataFrame {
+        let columns = vec![
+            Float64Chunked::full("g0".into(), constant, rows).into_column(),
+            StringChunked::full("profile".into(), "linear", rows).into_column(),
+            Float64Chunked::full_null("knots".into(), rows).into_column(),
+            Column::new("v_max".into(), (0..rows).map(|i| i as f64).collect::<Vec<f64>>()),
+        ];
+        DataFrame::new(rows, columns).unwrap()
+    }
+
+    fn encoder(df: &DataFrame) -> Encoder {
+        let w = crate::table::TableWriter::new(
+            Vec::new(),
+            std::path::Path::new("t"),
+            df.schema(),
+            vec![],
+        )
+        .unwrap();
+        w.encoder().clone()
+    }
+
+    #[test]
+    fn a_constant_column_from_the_cache_is_the_bytes_of_its_encoding() {
+        let warm = encoder(&frame(8192, 2.0));
+        let bytes =
+            |e: &Encoder, df: &DataFrame| e.layout().column_chunks(&e.encode(df).unwrap()).unwrap();
+        let first = bytes(&warm, &frame(8192, 2.0));
+        assert_eq!(warm.constants.lock().unwrap().len(), 3, "g0, profile and knots are cached");
+        // From the cache: the same bytes as a fresh encoder's.
+        assert_eq!(bytes(&warm, &frame(8192, 2.0)), first);
+        assert_eq!(bytes(&encoder(&frame(1, 2.0)), &frame(8192, 2.0)), first);
+        // Another value or another row count is another entry, never the cached one.
+        for (rows, g0) in [(8192, 3.0), (100, 2.0)] {
+            let fresh = bytes(&encoder(&frame(1, 0.0)), &frame(rows, g0));
+            assert_eq!(bytes(&warm, &frame(rows, g0)), fresh, "{rows} rows of g0 = {g0}");
+        }
+        assert_eq!(warm.constants.lock().unwrap().len(), 3 + 1 + 3);
     }
 
     #[test]

@@ -35,7 +35,8 @@ pub struct Plan {
     /// Estimated compute time \[s\] and the calibration's designs/s.
     pub seconds: f64,
     pub designs_per_second: f64,
-    /// Estimated bytes of the results file, and of the checkpoints at the end of the run.
+    /// Estimated bytes of the results file, and of what a resume keeps beside it while it runs
+    /// (the earlier run's results stream, which its checkpoints point into).
     pub results_bytes: u64,
     pub checkpoint_bytes: u64,
     /// Estimated memory of the chunks in flight (outcomes and encoded row groups) \[bytes\].
@@ -82,8 +83,23 @@ fn statvfs(_dir: &Path) -> Option<u64> {
     None
 }
 
-/// The plan of running `spec` into `out` with `opts`.
+/// The plan of running `spec` into `out` with `opts` (`csea sweep --dry-run`).
 pub fn plan(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepError> {
+    plan_with(spec, out, opts, true)
+}
+
+/// What a run checks before work: the plan without the time calibration (the sizes and the free
+/// space; `seconds` and `designs_per_second` are 0).
+pub(crate) fn space(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepError> {
+    plan_with(spec, out, opts, false)
+}
+
+fn plan_with(
+    spec: &Spec,
+    out: &Path,
+    opts: &RunOptions,
+    calibrate: bool,
+) -> Result<Plan, SweepError> {
     let grid = spec.grid();
     let n = grid.len();
     let cov = coverage(n, opts.shard);
@@ -92,23 +108,29 @@ pub fn plan(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepErr
     let pool = pool(opts.threads)?;
     let threads = pool.current_num_threads();
     // Calibration: designs spread over the grid, computed as a sweep computes them.
-    let k = CALIBRATION.min(n).max(1);
-    let designs: Vec<Design> = (0..k)
-        .map(|i| grid.params(((i as u128 * n as u128) / k as u128) as u64))
-        .map(|p| p.validate().expect("validated in Spec::parse"))
-        .collect();
-    let t0 = Instant::now();
-    pool.install(|| {
-        designs.par_chunks(64).for_each(|b| {
-            compute_block(b, opts.kernel);
-        })
-    });
-    let rate = k as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+    let rate = match calibrate {
+        false => 0.0,
+        true => {
+            let k = CALIBRATION.min(n).max(1);
+            let designs: Vec<Design> = (0..k)
+                .map(|i| grid.params(((i as u128 * n as u128) / k as u128) as u64))
+                .map(|p| p.validate().expect("validated in Spec::parse"))
+                .collect();
+            let t0 = Instant::now();
+            pool.install(|| {
+                designs.par_chunks(64).for_each(|b| {
+                    compute_block(b, opts.kernel);
+                })
+            });
+            k as f64 / t0.elapsed().as_secs_f64().max(1e-9)
+        }
+    };
     // Size: the first rows encoded, less the file's fixed part (an empty table).
     let s = SIZE_SAMPLE.min(n);
     let sample: Vec<Design> =
         grid.params_range(0, s).map(|p| p.validate().expect("validated in Spec::parse")).collect();
-    let outcomes = compute_block(&sample, Kernel::Scalar);
+    // The batched kernel: its outcomes are the scalar one's, bit for bit, in a fraction of the time.
+    let outcomes = compute_block(&sample, Kernel::Batched);
     let encoded = |rows: &[csea_dynamics::Integrated]| -> Result<u64, SweepError> {
         let df = table::frame(grid, 0, rows).map_err(SweepError::parquet("estimating", &path))?;
         Ok(table::frame_bytes(&df, Vec::new(), "the size estimate")?.len() as u64)
@@ -123,12 +145,13 @@ pub fn plan(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepErr
         rows,
         chunks: cov.chunks.1 - cov.chunks.0,
         threads,
-        seconds: rows as f64 / rate,
+        seconds: if rate > 0.0 { rows as f64 / rate } else { 0.0 },
         designs_per_second: rate,
         results_bytes,
-        // A checkpoint is its chunk's row group (`checkpoint.rs`), a little smaller than in the file.
+        // The checkpoints are a few words per chunk, but a resume reads the earlier run's results
+        // stream (up to the results' size) while it writes the new one.
         checkpoint_bytes: results_bytes,
-        // Each chunk in flight: its encoded row group and its checkpoint's copy of it.
+        // Each chunk in flight: its encoded row group and the copy of its column chunks.
         buffer_bytes: window * 2 * per_row as u64,
         free_bytes: free_bytes(&path),
     })
@@ -153,7 +176,7 @@ impl std::fmt::Display for Plan {
             f,
             "plan: {} designs ({} of them in this run, {} chunks of {}) into {}\n  compute      about {time} \
              on {} threads ({:.0} designs/s in a calibration run of its own designs)\n  results      \
-             about {}; checkpoints up to {} while running\n  free space   {free} there: {verdict}\n  \
+             about {}; with a resume, the earlier stream up to {} beside it\n  free space   {free} there: {verdict}\n  \
              memory       about {} for the chunks in flight, plus the program\n",
             self.designs,
             self.rows,

@@ -72,6 +72,17 @@ impl Layout {
         Layout { schema }
     }
 
+    /// The layout of a table of column `i` of this one alone.
+    pub(crate) fn column(&self, i: usize) -> Layout {
+        let field = self.schema.fields()[i].clone();
+        Layout { schema: SchemaDescriptor::new(self.schema.name().into(), vec![field]) }
+    }
+
+    /// The descriptor of column `i`.
+    pub(crate) fn descriptor(&self, i: usize) -> polars_parquet::parquet::metadata::Descriptor {
+        self.schema.columns()[i].descriptor.clone()
+    }
+
     /// The column chunks of `group`, written as a file writer writes them.
     pub fn column_chunks(&self, group: &RowGroup) -> ParquetResult<ColumnChunks> {
         let options = WriteOptions { write_statistics: false, version: Version::V1 };
@@ -134,7 +145,7 @@ pub fn back_to_back(lengths: &[u64]) -> Vec<(u64, u64)> {
 
 /// The pages of the column chunk at `data[start..start + len]`, which holds `rows` values of a
 /// flat column (so a data page's rows are its values).
-fn read_pages(
+pub(crate) fn read_pages(
     data: &Buffer<u8>,
     start: u64,
     len: u64,

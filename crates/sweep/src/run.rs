@@ -1,24 +1,29 @@
-//! Running a sweep: designs in fixed chunks across a rayon pool, each chunk a checkpoint file, then
-//! one results file assembled from the chunks.
+//! Running a sweep: designs in fixed chunks across a rayon pool, each chunk's row group appended
+//! to the results stream as it is finished, with a checkpoint per chunk.
 //!
-//! Layout while running `OUT` (a file): checkpoints live in the hidden directory `.OUT.partial/`
-//! beside it: `manifest.json` ([`Manifest`]: spec hash, engine version, chunk size, chunk range)
-//! and one `chunk-NNNNNNNNNN.bin` ([`crate::checkpoint`]) per finished chunk of [`CHUNK_DESIGNS`] designs, each written
-//! atomically. A run killed at any moment leaves only whole chunk files; `--resume` computes the
-//! missing chunks and assembles `OUT` (atomically: a reader never sees a half-written file). The
-//! chunk layout is a function of the grid alone, so thread count, sharding and resume history
-//! change neither the values nor the row groups of the result.
+//! Layout while running `OUT` (a file): the hidden directory `.OUT.partial/` beside it holds
+//! `manifest.json` ([`Manifest`]: spec hash, engine version, chunk size, chunk range), the results
+//! stream `results.tmp` (the file `OUT` will be: row groups in chunk order), and one
+//! `chunk-NNNNNNNNNN.bin` ([`crate::checkpoint`]) per finished chunk of [`CHUNK_DESIGNS`] designs,
+//! written atomically after its row group's bytes reached the stream: where those bytes are, and
+//! their hash. A run killed at any moment leaves only whole checkpoints; `--resume` moves the old
+//! stream aside (`previous.tmp`), copies the row groups whose checkpoints match it, computes the
+//! missing chunks and renames the new stream into place as `OUT` (synced: a reader never sees a
+//! half-written file). The chunk layout is a function of the grid alone, so thread count,
+//! sharding and resume history change neither the values nor the row groups of the result.
 
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
 use rayon::prelude::*;
 
 use crate::atomic::{self, AtomicFile};
-use crate::checkpoint;
+use crate::checkpoint::{self, Checkpoint};
 use crate::encode::RowGroup;
 use crate::error::SweepError;
+use crate::rowgroup::{ColumnChunks, back_to_back};
 use crate::spec::Spec;
 use crate::table::{self, Engine, TableWriter, keys};
 
@@ -250,8 +255,35 @@ fn metadata(
     kv
 }
 
-/// A computed chunk: its index, its encoded row group and the bytes of its checkpoint.
-type Done = (u64, RowGroup, Vec<u8>);
+/// A computed chunk: its index, its encoded row group and that row group's column chunks.
+type Done = (u64, RowGroup, ColumnChunks);
+
+/// The results stream in the checkpoint directory, and an earlier run's, moved aside by a resume.
+const STREAM: &str = "results.tmp";
+const PREVIOUS: &str = "previous.tmp";
+
+/// The results stream, and a copy of what was written since the writer thread last took it (one
+/// row group), where the checkpoint finds the row group's column chunks.
+struct Stream {
+    file: AtomicFile,
+    tee: Vec<u8>,
+}
+
+/// The results stream, shared by the table writer and the writer thread (which flushes it and
+/// takes the copy after each row group).
+struct Shared(std::sync::Arc<std::sync::Mutex<Stream>>);
+
+impl std::io::Write for Shared {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let mut s = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        let n = s.file.write(buf)?;
+        s.tee.extend_from_slice(&buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).file.flush()
+    }
+}
 
 /// Runs (or resumes) a sweep and writes its results file. See the module docs for the layout.
 pub fn run(
@@ -318,7 +350,7 @@ pub fn run(
         }
     }
     // Room for what the run writes, checked before any work.
-    let plan = crate::plan::plan(spec, out, opts)?;
+    let plan = crate::plan::space(spec, out, opts)?;
     if let Some(free) = plan.free_bytes
         && free < plan.needed_bytes()
     {
@@ -331,11 +363,18 @@ pub fn run(
     let text = serde_json::to_string(&want).expect("a manifest serialises");
     atomic::write(&partial.join("manifest.json"), text.as_bytes())?;
 
-    // What earlier runs finished: chunk files that read back whole, for the expected designs
+    // What earlier runs finished: checkpoints that read back whole, for the expected designs,
+    // whose row groups the earlier run's results stream (moved aside) holds with their hash
     // (temporary files, and a chunk an OS crash may have left unwritten, are recomputed).
+    let stream_path = partial.join(STREAM);
+    let previous_path = partial.join(PREVIOUS);
+    if stream_path.exists() {
+        atomic::move_aside(&stream_path, &previous_path)?;
+    }
+    let mut previous = std::fs::File::open(&previous_path).ok().map(std::io::BufReader::new);
     let chunk_range =
         |c: u64| (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(spec.grid().len()));
-    let mut done = BTreeSet::new();
+    let mut done = BTreeMap::new();
     for entry in std::fs::read_dir(&partial).map_err(SweepError::io("listing", &partial))? {
         let entry = entry.map_err(SweepError::io("listing", &partial))?;
         let name = entry.file_name().to_string_lossy().into_owned();
@@ -344,22 +383,23 @@ pub fn run(
             .and_then(|s| s.strip_suffix(".bin"))
             .and_then(|c| c.parse::<u64>().ok())
             .filter(|c| (cov.chunks.0..cov.chunks.1).contains(c));
-        let whole = chunk.is_some_and(|c| {
+        let whole = chunk.and_then(|c| {
             let (start, end) = chunk_range(c);
-            std::fs::read(entry.path())
-                .is_ok_and(|b| checkpoint::decode(&b, start, end - start).is_some())
+            let bytes = std::fs::read(entry.path()).ok()?;
+            let record = Checkpoint::decode(&bytes, start, end - start)?;
+            record.chunks(previous.as_mut()?).map(|_| record)
         });
-        match chunk {
-            Some(c) if whole => {
-                done.insert(c);
+        match (chunk, whole) {
+            (Some(c), Some(record)) => {
+                done.insert(c, record);
             }
-            _ if name != "manifest.json" => {
+            _ if !["manifest.json", PREVIOUS].contains(&name.as_str()) => {
                 let _ = std::fs::remove_file(entry.path());
             }
             _ => {}
         }
     }
-    let resumed: u64 = done.iter().map(|&c| chunk_range(c).1 - chunk_range(c).0).sum();
+    let resumed: u64 = done.keys().map(|&c| chunk_range(c).1 - chunk_range(c).0).sum();
 
     let pool = pool(opts.threads)?;
     progress.begin(rows, resumed);
@@ -369,81 +409,114 @@ pub fn run(
         .clone();
 
     // The pool computes chunk after chunk and encodes each one's row group on the worker that
-    // computed it; a writer thread checkpoints each chunk and appends its row group to the results
-    // file (written beside it, renamed into place at the end), so writing overlaps with computing
-    // and no chunk is read back unless an earlier run computed it.
-    let mut target = AtomicFile::create(&path)?;
+    // computed it; a writer thread appends each row group, in chunk order, to the results stream
+    // (the results file being written, in the checkpoint directory, renamed into place at the
+    // end) and then writes the chunk's checkpoint: where its row group sits in the stream, and the
+    // hash of its bytes. Writing overlaps with computing, every byte is written once, and no chunk
+    // is read back unless an earlier run computed it.
+    let stream = std::sync::Arc::new(std::sync::Mutex::new(Stream {
+        file: AtomicFile::create_kept(&path, stream_path.clone())?,
+        tee: Vec::new(),
+    }));
     let mut computed = 0;
-    let mut out = TableWriter::new(&mut target, &path, &schema, kv)?;
+    let mut out = TableWriter::new(Shared(std::sync::Arc::clone(&stream)), &path, &schema, kv)?;
     let encoder = out.encoder().clone();
     let layout = encoder.layout();
-    // A chunk's row group and its checkpoint, made on the worker that computed it.
-    let encode = |start: u64, outcomes: &[Integrated]| -> Result<(RowGroup, Vec<u8>), SweepError> {
+    // A chunk's row group and its column chunks' bytes (for its checkpoint), made on the worker
+    // that computed it.
+    let encode = |start: u64,
+                  outcomes: &[Integrated]|
+     -> Result<(RowGroup, ColumnChunks), SweepError> {
         let df = table::frame(spec.grid(), start, outcomes)
             .map_err(SweepError::parquet("building rows for", &path))?;
         let group = encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &path))?;
         let chunks = layout
             .column_chunks(&group)
             .map_err(|e| SweepError::parquet("encoding rows for", &path)(e.into()))?;
-        Ok((group, checkpoint::encode(start, &chunks)))
+        Ok((group, chunks))
     };
     std::thread::scope(|scope| -> Result<(), SweepError> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2);
-        let (partial, done, encode) = (&partial, &done, &encode);
+        // Room for two windows: a worker hands its chunk over as soon as it is encoded, and the
+        // writer puts the chunks back in order.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2 * WINDOW_CHUNKS);
+        let (partial, done, encode, stream) = (&partial, &done, &encode, &stream);
+        let previous_path = &previous_path;
         let writer = scope.spawn(move || -> Result<(), SweepError> {
+            let mut early = BTreeMap::new();
             for c in cov.chunks.0..cov.chunks.1 {
                 let (start, end) = chunk_range(c);
-                let group = if done.contains(&c) {
+                let (group, chunks) = if let Some(record) = done.get(&c) {
                     // An earlier run's row group, its pages appended as they are.
-                    checkpoint::read(&chunk_path(partial, c), start, end - start, layout)
-                        .ok_or_else(|| SweepError::Io {
-                            action: "reading the checkpoint",
-                            path: chunk_path(partial, c),
-                            source: std::io::Error::other("it changed since the run started"),
-                        })?
-                } else {
-                    let Ok((got, group, bytes)) = rx.recv() else {
-                        return Ok(()); // the computing side stopped early; it reports why
+                    let changed = || SweepError::Io {
+                        action: "reading the checkpointed row groups of",
+                        path: previous_path.clone(),
+                        source: std::io::Error::other("it changed since the run started"),
                     };
-                    debug_assert_eq!(got, c, "chunks arrive in order");
-                    checkpoint::write(&chunk_path(partial, c), &bytes)?;
-                    group
+                    let chunks =
+                        previous.as_mut().and_then(|p| record.chunks(p)).ok_or_else(changed)?;
+                    let buffer = polars_buffer::Buffer::from(chunks.bytes.clone());
+                    let group = layout
+                        .row_group(buffer, &back_to_back(&chunks.lengths), chunks.rows)
+                        .map_err(|_| changed())?;
+                    (group, chunks)
+                } else {
+                    // Chunks of a window arrive in any order; at most a window waits here.
+                    loop {
+                        if let Some(chunk) = early.remove(&c) {
+                            break chunk;
+                        }
+                        let Ok((got, group, chunks)) = rx.recv() else {
+                            return Ok(()); // the computing side stopped early; it reports why
+                        };
+                        early.insert(got, (group, chunks));
+                    }
                 };
                 out.append(&group)?;
+                // The row group's bytes reach the file before the checkpoint that points at them.
+                let (written, at) = {
+                    let mut s = stream.lock().unwrap_or_else(|e| e.into_inner());
+                    s.file.flush().map_err(SweepError::io("writing", &stream_path))?;
+                    let bytes = std::mem::take(&mut s.tee);
+                    let at = s.file.written() - bytes.len() as u64;
+                    (bytes, at)
+                };
+                if let Some(offsets) = Checkpoint::locate(&chunks, &written, at) {
+                    let record = Checkpoint::of(start, &chunks, offsets);
+                    debug_assert_eq!(record.rows, end - start);
+                    checkpoint::write(&chunk_path(partial, c), &record.encode())?;
+                }
             }
             out.finish()
         });
         // A few chunks per pool call, so that no core waits for the slowest block of each chunk.
-        let todo: Vec<u64> = (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains(c)).collect();
+        let todo: Vec<u64> =
+            (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains_key(c)).collect();
         let mut failed = None;
         'compute: for window in todo.chunks(WINDOW_CHUNKS) {
             if stopped() {
                 failed = Some(SweepError::Stopped { done: resumed + computed, total: rows });
                 break 'compute;
             }
-            let results: Vec<Result<Done, SweepError>> = pool.install(|| {
+            // Each chunk computed, encoded and handed to the writer by the worker that did it;
+            // `Err(None)`: the writer is gone (its error is returned below).
+            let sent: Result<u64, Option<SweepError>> = pool.install(|| {
                 window
                     .par_iter()
                     .map(|&c| {
                         let (start, end) = chunk_range(c);
                         let outcomes = compute_on_pool(spec, start, end, opts.kernel, progress);
-                        let (group, bytes) = encode(start, &outcomes)?;
-                        Ok((c, group, bytes))
+                        let (group, chunks) = encode(start, &outcomes).map_err(Some)?;
+                        let rows = group.rows();
+                        tx.send((c, group, chunks)).map_err(|_| None)?;
+                        Ok(rows)
                     })
-                    .collect()
+                    .try_reduce(|| 0, |a, b| Ok(a + b))
             });
-            for result in results {
-                match result {
-                    Ok((c, group, bytes)) => {
-                        computed += group.rows();
-                        if tx.send((c, group, bytes)).is_err() {
-                            break 'compute; // the writer failed: its error is returned below
-                        }
-                    }
-                    Err(e) => {
-                        failed = Some(e);
-                        break 'compute;
-                    }
+            match sent {
+                Ok(n) => computed += n,
+                Err(e) => {
+                    failed = e;
+                    break 'compute;
                 }
             }
         }
@@ -462,7 +535,11 @@ pub fn run(
     })?;
 
     progress.assembling();
-    target.commit()?;
+    let target = std::sync::Arc::into_inner(stream)
+        .expect("the writer has finished")
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner());
+    target.file.commit()?;
     std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
     lock.release();
     Ok(Summary { path, rows, computed, resumed, already_complete: false })

@@ -81,19 +81,28 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
     let ids: Vec<u64> = (start..start + n as u64).collect();
     let mut columns: Vec<Column> = Vec::with_capacity(8 + ParamName::ALL.len());
     columns.push(Column::new("design".into(), ids.clone()));
-    let rows: Vec<csea_dynamics::Params> = grid.params_range(start, start + n as u64).collect();
+    // Each axis column by the mixed-radix rule (design id = index over the axes, last fastest):
+    // the value index of axis k at id is (id / stride_k) % len_k.
+    let mut stride = grid.len();
     for axis in grid.axes() {
-        let values = rows.iter().map(|p| p.get(axis.name));
+        stride /= axis.values.len() as u64;
+        let (len, s) = (axis.values.len() as u64, stride);
+        let values = (start..start + n as u64).map(|id| axis.values[((id / s) % len) as usize]);
         columns.push(param_column(axis.name, values, n));
     }
-    let out = |f: fn(&csea_dynamics::LiftOff) -> f64| -> Vec<Option<f64>> {
-        outcomes.iter().map(|o| o.lift_off.as_ref().map(f)).collect()
+    // Outcome columns: the values, and validity where the stroke lifted off (null otherwise).
+    let lifted: polars_arrow::bitmap::Bitmap =
+        outcomes.iter().map(|o| o.lift_off.is_some()).collect();
+    let validity = (lifted.unset_bits() > 0).then_some(lifted);
+    let out = |name: &str, f: fn(&csea_dynamics::LiftOff) -> f64| -> Column {
+        let values = outcomes.iter().map(|o| o.lift_off.as_ref().map_or(0.0, f)).collect();
+        Float64Chunked::from_vec_validity(name.into(), values, validity.clone()).into_column()
     };
-    columns.push(Column::new("v_max".into(), out(|l| l.v_max)));
-    columns.push(Column::new("t_liftoff".into(), out(|l| l.t_liftoff)));
-    columns.push(Column::new("height".into(), out(|l| l.height)));
-    columns.push(Column::new("peak_output_force".into(), out(|l| l.peak_output_force)));
-    columns.push(Column::new("peak_actuator_velocity".into(), out(|l| l.peak_actuator_velocity)));
+    columns.push(out("v_max", |l| l.v_max));
+    columns.push(out("t_liftoff", |l| l.t_liftoff));
+    columns.push(out("height", |l| l.height));
+    columns.push(out("peak_output_force", |l| l.peak_output_force));
+    columns.push(out("peak_actuator_velocity", |l| l.peak_actuator_velocity));
     columns
         .push(Column::new("steps".into(), outcomes.iter().map(|o| o.steps).collect::<Vec<u64>>()));
     columns.push(Column::new(
@@ -108,10 +117,19 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
         if grid.axes().iter().any(|a| a.name == name) {
             continue;
         }
-        let v = grid.base().get(name);
-        columns.push(param_column(name, std::iter::repeat_n(v, n), n));
+        columns.push(constant_column(name, grid.base().get(name), n));
     }
     DataFrame::new(n, columns)
+}
+
+/// A parameter that is the same on every row, filled at once (most columns of a table).
+fn constant_column(name: ParamName, v: ParamValue, n: usize) -> Column {
+    let col = name.as_str().into();
+    match v {
+        ParamValue::Number(x) if x.is_nan() => Float64Chunked::full_null(col, n).into_column(),
+        ParamValue::Number(x) => Float64Chunked::full(col, x, n).into_column(),
+        other => StringChunked::full(col, other.text().unwrap_or(""), n).into_column(),
+    }
 }
 
 fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: usize) -> Column {

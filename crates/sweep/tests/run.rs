@@ -5,6 +5,7 @@ use std::fs;
 use std::path::Path;
 
 use csea_dynamics::{Params, Status, Transmission, simulate};
+use csea_sweep::checkpoint::Checkpoint;
 use csea_sweep::run::CHUNK_DESIGNS;
 use csea_sweep::{Engine, Kernel, NoProgress, RunOptions, Shard, Spec, SweepError, merge, run};
 use parquet::file::reader::{FileReader, SerializedFileReader};
@@ -280,7 +281,7 @@ impl csea_sweep::Progress for StopAtOnce {
 }
 
 #[test]
-fn checkpoints_are_the_row_groups_of_the_results_and_no_larger() {
+fn checkpoints_point_at_their_row_groups_in_the_results_stream_and_are_a_few_words() {
     // 6 chunks: the first window of 4 is checkpointed before the run stops.
     let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
     assert!(s.grid().len() > 5 * CHUNK_DESIGNS);
@@ -303,37 +304,59 @@ fn checkpoints_are_the_row_groups_of_the_results_and_no_larger() {
         .collect();
     checkpoints.sort();
     assert!((1..6).contains(&checkpoints.len()), "{} checkpoints", checkpoints.len());
+    // The stopped run's results stream, kept for the resume: the finished row groups, in order.
+    let stream = fs::read(partial.join("results.tmp")).unwrap();
 
-    // Resumed, the file is the uninterrupted one; each checkpoint holds its row group's column
-    // chunks byte for byte, in fewer bytes than the row group takes in the file.
+    // Resumed, the file is the uninterrupted one; each checkpoint names its row group's column
+    // chunks in the stream, which are the final file's bytes at the same offsets, and is a few
+    // words (16 per column and 48), where the row group takes kilobytes.
     let resumed = RunOptions { resume: true, ..opts(2) };
     let sum = run(&s, &path, &resumed, &engine(), &NoProgress).unwrap();
     assert_eq!(sum.resumed, checkpoints.len() as u64 * CHUNK_DESIGNS);
     let bytes = fs::read(&path).unwrap();
     assert_eq!(bytes, fs::read(&reference).unwrap());
+    assert!(!partial.exists(), "the checkpoint directory is gone after the run");
     let reader = SerializedFileReader::new(fs::File::open(&path).unwrap()).unwrap();
     let meta = reader.metadata();
     for (c, checkpoint) in &checkpoints {
         let first = c * CHUNK_DESIGNS;
         let rows = CHUNK_DESIGNS.min(s.grid().len() - first);
-        let chunks = csea_sweep::checkpoint::decode(checkpoint, first, rows).unwrap();
+        let record = Checkpoint::decode(checkpoint, first, rows).unwrap();
         let group = meta.row_group(*c as usize);
-        let mut at = 0;
-        for (column, &len) in group.columns().iter().zip(&chunks.lengths) {
-            let (start, size) = column.byte_range();
-            assert_eq!(size, len);
-            assert_eq!(
-                &chunks.bytes[at..at + len as usize],
-                &bytes[start as usize..(start + size) as usize]
-            );
-            at += len as usize;
+        for ((column, &len), &at) in
+            group.columns().iter().zip(&record.lengths).zip(&record.offsets)
+        {
+            assert_eq!(column.byte_range(), (at, len), "chunk {c}: the column chunk's place");
+            let span = at as usize..(at + len) as usize;
+            assert_eq!(&stream[span.clone()], &bytes[span], "chunk {c}: the stream's bytes");
         }
-        let next = meta.row_group(*c as usize + 1).column(0).byte_range().0;
-        let span = next - group.column(0).byte_range().0;
-        assert!(
-            (checkpoint.len() as u64) < span,
-            "chunk {c}: {} B for a {span} B row group",
-            checkpoint.len()
-        );
+        let chunks = record.chunks(&mut std::io::Cursor::new(&bytes)).expect("the hash matches");
+        assert_eq!(chunks.rows, rows);
+        assert_eq!(checkpoint.len(), 8 * (6 + 2 * group.num_columns()));
+        let span = chunks.bytes.len();
+        assert!(checkpoint.len() * 100 < span, "chunk {c}: {} B for {span} B", checkpoint.len());
     }
+}
+
+#[test]
+fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
+    let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference.parquet");
+    run(&s, &reference, &opts(1), &engine(), &NoProgress).unwrap();
+    let path = dir.path().join("r.parquet");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let o = RunOptions { stop: Some(stop.clone()), ..opts(1) };
+    assert!(run(&s, &path, &o, &engine(), &StopAtOnce(stop)).is_err());
+    let stream = dir.path().join(".r.parquet.partial").join("results.tmp");
+    // Flip a byte inside the first row group (past the 4-byte magic): its checkpoint no longer
+    // matches, and the resume recomputes that chunk rather than copying wrong bytes.
+    let mut bytes = fs::read(&stream).unwrap();
+    assert!(bytes.len() > 100);
+    bytes[50] ^= 0xff;
+    fs::write(&stream, &bytes).unwrap();
+    let sum =
+        run(&s, &path, &RunOptions { resume: true, ..opts(1) }, &engine(), &NoProgress).unwrap();
+    assert!(sum.computed >= CHUNK_DESIGNS, "chunk 0 was recomputed ({} computed)", sum.computed);
+    assert_eq!(fs::read(&path).unwrap(), fs::read(&reference).unwrap());
 }
