@@ -10,6 +10,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import subprocess
 import threading
 import time
@@ -184,7 +185,17 @@ km = { spacing = "linear", from = 0.0, to = 5.0, points = 1000 }
 """
 
 
-def test_ctrl_c_interrupts_a_sweep_and_it_resumes(tmp_path):
+@pytest.fixture
+def python_sigint_handler():
+    """Python's own SIGINT handler (KeyboardInterrupt), as in a notebook or a terminal. A process
+    started in the background by a shell without job control (as CI may start this one) inherits
+    SIGINT ignored, and Python then installs no handler at all."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_interrupts_a_sweep_and_it_resumes(tmp_path, python_sigint_handler):
     out = tmp_path / "big.parquet"
     timer = threading.Timer(0.5, _thread.interrupt_main)
     started = time.perf_counter()
