@@ -32,12 +32,12 @@ fn fig5_grid_batched(threads: usize) -> u64 {
     compute_only(&spec, Some(threads), Kernel::Batched, 1).unwrap().steps
 }
 
-/// One chunk (8,192 designs of the Fig. 5 ranges) after its compute, up to each stage: its rows
-/// as a data frame (`frame`), that frame encoded as a row group (`encode`), and the row group's
-/// column chunks as bytes (`column_chunks`): what a sweep's worker does per chunk besides
-/// computing. 1 thread.
-#[divan::bench(args = ["frame", "encode", "column_chunks"], sample_count = 20)]
-fn encode_chunk(bencher: divan::Bencher, upto: &str) {
+/// One chunk (8,192 designs of the Fig. 5 ranges) after its compute: what a sweep's worker does
+/// per chunk besides computing (`encode`: the row group straight from the outcomes), and for
+/// comparison the same rows as a data frame (`frame`) and that frame encoded (`frame_encode`).
+/// 1 thread.
+#[divan::bench(args = ["encode", "frame", "frame_encode"], sample_count = 20)]
+fn encode_chunk(bencher: divan::Bencher, what: &str) {
     use csea_sweep::run::CHUNK_DESIGNS;
     use csea_sweep::table::{self, TableWriter};
     let spec = Spec::parse(
@@ -54,14 +54,14 @@ fn encode_chunk(bencher: divan::Bencher, upto: &str) {
     let w = TableWriter::new(Vec::new(), std::path::Path::new("x"), &schema, vec![]).unwrap();
     let encoder = w.encoder().clone();
     bencher.bench_local(|| {
-        let df = table::frame(spec.grid(), 0, divan::black_box(&outcomes)).unwrap();
-        if upto == "frame" {
+        let outcomes = divan::black_box(&outcomes);
+        if what == "encode" {
+            return encoder.encode_chunk(spec.grid(), 0, outcomes).unwrap().rows() as usize;
+        }
+        let df = table::frame(spec.grid(), 0, outcomes).unwrap();
+        if what == "frame" {
             return df.height();
         }
-        let group = encoder.encode(&df).unwrap();
-        if upto == "encode" {
-            return group.rows() as usize;
-        }
-        encoder.layout().column_chunks(&group).unwrap().bytes.len()
+        encoder.encode(&df).unwrap().rows() as usize
     });
 }

@@ -52,7 +52,8 @@ pub fn compute_only(
     Ok(Timing { designs: n * passes.max(1), seconds: t0.elapsed().as_secs_f64(), steps })
 }
 
-/// A whole `run` of `spec` into `out` (replaced), on `threads` threads with `kernel`.
+/// A whole `run` of `spec` into a new file `out` (an earlier one is removed before the clock
+/// starts: freeing its blocks is not part of a sweep), on `threads` threads with `kernel`.
 pub fn full_run(
     spec: &Spec,
     out: &std::path::Path,
@@ -61,6 +62,12 @@ pub fn full_run(
 ) -> Result<Timing, SweepError> {
     let opts = RunOptions { threads, force: true, kernel, ..RunOptions::default() };
     let engine = Engine { version: env!("CARGO_PKG_VERSION").into(), git_commit: None };
+    match std::fs::remove_file(out) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(SweepError::io("removing", out)(e));
+        }
+        _ => {}
+    }
     let t0 = Instant::now();
     let s = crate::run::run(spec, out, &opts, &engine, &NoProgress)?;
     Ok(Timing { designs: s.rows, seconds: t0.elapsed().as_secs_f64(), steps: 0 })

@@ -32,19 +32,56 @@ use crate::rowgroup::{ColumnChunks, Layout, RowGroup, back_to_back};
 const MAGIC: u64 = u64::from_le_bytes(*b"CSEACK03");
 
 fn hash(bytes: &[u8]) -> u64 {
-    let mut words = bytes.chunks_exact(8);
-    let step = |h: u64, w: u64| (h ^ w).wrapping_mul(0x0100_0000_01b3);
-    let mut h = 0xcbf2_9ce4_8422_2325;
-    for w in words.by_ref() {
-        h = step(h, u64::from_le_bytes(w.try_into().expect("8 bytes")));
+    let mut h = Fnv::new();
+    h.update(bytes);
+    h.finish()
+}
+
+/// FNV-1a over little-endian 64-bit words of a byte string given in pieces (the last word padded
+/// with zero bytes).
+struct Fnv {
+    h: u64,
+    word: [u8; 8],
+    filled: usize,
+}
+
+impl Fnv {
+    fn new() -> Fnv {
+        Fnv { h: 0xcbf2_9ce4_8422_2325, word: [0; 8], filled: 0 }
     }
-    let rest = words.remainder();
-    if !rest.is_empty() {
-        let mut last = [0u8; 8];
-        last[..rest.len()].copy_from_slice(rest);
-        h = step(h, u64::from_le_bytes(last));
+
+    fn step(&mut self, w: u64) {
+        self.h = (self.h ^ w).wrapping_mul(0x0100_0000_01b3);
     }
-    h
+
+    fn update(&mut self, mut bytes: &[u8]) {
+        if self.filled > 0 {
+            let take = (8 - self.filled).min(bytes.len());
+            self.word[self.filled..self.filled + take].copy_from_slice(&bytes[..take]);
+            self.filled += take;
+            bytes = &bytes[take..];
+            if self.filled < 8 {
+                return;
+            }
+            self.step(u64::from_le_bytes(self.word));
+            self.filled = 0;
+        }
+        let mut words = bytes.chunks_exact(8);
+        for w in words.by_ref() {
+            self.step(u64::from_le_bytes(w.try_into().expect("8 bytes")));
+        }
+        let rest = words.remainder();
+        self.word[..rest.len()].copy_from_slice(rest);
+        self.filled = rest.len();
+    }
+
+    fn finish(mut self) -> u64 {
+        if self.filled > 0 {
+            self.word[self.filled..].fill(0);
+            self.step(u64::from_le_bytes(self.word));
+        }
+        self.h
+    }
 }
 
 /// A finished chunk: its designs, its column chunks' lengths, where they start in the results
@@ -72,25 +109,45 @@ impl Checkpoint {
         }
     }
 
-    /// Where `chunks`' column chunks sit in `written` (the bytes of the results stream from byte
-    /// `start`, as the file writer wrote one row group: each column chunk followed by its column
-    /// metadata, of a size the writer does not report), each found and compared byte for byte;
-    /// `None` if one is not found (that chunk then gets no checkpoint and a resume recomputes it).
-    pub fn locate(chunks: &ColumnChunks, written: &[u8], start: u64) -> Option<Vec<u64>> {
-        /// The column metadata between two column chunks is a few hundred bytes at most.
-        const SLACK: usize = 1 << 16;
-        let mut at = 0;
-        let mut from = 0;
-        let mut offsets = Vec::with_capacity(chunks.lengths.len());
-        for &len in &chunks.lengths {
-            let len = usize::try_from(len).ok()?;
-            let column = chunks.bytes.get(from..from + len)?;
-            let last = written.len().checked_sub(len)?.min(at + SLACK);
-            let found = (at..=last).find(|&p| &written[p..p + len] == column)?;
-            offsets.push(start + found as u64);
-            (at, from) = (found + len, from + len);
+    /// The checkpoint of `group` (the row group of designs `first..`), read off `written`: the
+    /// bytes the file writer wrote for it, from byte `start` of the results stream (the file's
+    /// magic first if `start` is 0), each column's chunk (its pages: header and compressed data)
+    /// followed by that column's metadata. Each page header is read, the page's values counted
+    /// and its data skipped, then the column metadata; `None` if the bytes are not `group`'s pages
+    /// (that chunk then gets no checkpoint and a resume recomputes it).
+    pub fn locate(first: u64, group: &RowGroup, written: &[u8], start: u64) -> Option<Checkpoint> {
+        use polars_parquet_format::thrift::protocol::{ReadThrift, TCompactInputProtocol};
+        use polars_parquet_format::{ColumnMetaData, PageHeader};
+        /// Reads one thrift struct at `written[at..]`: it and the bytes it took.
+        fn read<T: ReadThrift>(written: &[u8], at: usize) -> Option<(T, usize)> {
+            let mut rest = written.get(at..)?;
+            let len = rest.len();
+            let value = T::read_from_in_protocol(&mut TCompactInputProtocol::new(&mut rest, len));
+            Some((value.ok()?, len - rest.len()))
         }
-        Some(offsets)
+        let mut at = if start == 0 { written.strip_prefix(b"PAR1").map(|_| 4)? } else { 0 };
+        let mut lengths = Vec::with_capacity(group.columns.len());
+        let mut offsets = Vec::with_capacity(group.columns.len());
+        let mut h = Fnv::new();
+        for pages in &group.columns {
+            let begin = at;
+            let mut values = 0;
+            for _ in pages {
+                let (header, size) = read::<PageHeader>(written, at)?;
+                values += header.data_page_header.map_or(0, |h| i64::from(h.num_values));
+                at = at
+                    .checked_add(size)?
+                    .checked_add(header.compressed_page_size.try_into().ok()?)?;
+            }
+            if values != i64::try_from(group.rows).ok()? || at > written.len() {
+                return None;
+            }
+            h.update(&written[begin..at]);
+            lengths.push((at - begin) as u64);
+            offsets.push(start + begin as u64);
+            at += read::<ColumnMetaData>(written, at)?.1;
+        }
+        Some(Checkpoint { first, rows: group.rows, lengths, offsets, hash: h.finish() })
     }
 
     /// The bytes of its file.
@@ -172,15 +229,99 @@ mod tests {
     }
 
     #[test]
-    fn round_trips_and_finds_its_bytes_in_the_stream() {
-        let offsets = Checkpoint::locate(&chunks(), &stream().into_inner()[4..], 4).unwrap();
-        assert_eq!(offsets, [4, 9, 13]);
-        let c = Checkpoint::of(8192, &chunks(), offsets);
+    fn the_hash_of_pieces_is_the_hash_of_their_bytes_back_to_back() {
+        let bytes: Vec<u8> = (0..61u8).map(|i| i.wrapping_mul(37)).collect();
+        let whole = hash(&bytes);
+        let mut words = 0xcbf2_9ce4_8422_2325u64;
+        for w in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..w.len()].copy_from_slice(w);
+            words = (words ^ u64::from_le_bytes(word)).wrapping_mul(0x0100_0000_01b3);
+        }
+        assert_eq!(whole, words, "FNV-1a over zero-padded little-endian words");
+        for cuts in [vec![0, 61], vec![3, 5, 8, 9, 30], vec![1, 2, 3, 4, 5, 6, 7, 60], vec![16, 16]]
+        {
+            let mut h = Fnv::new();
+            let mut from = 0;
+            for &c in cuts.iter().chain([&61]) {
+                h.update(&bytes[from..c.max(from)]);
+                from = c.max(from);
+            }
+            assert_eq!(h.finish(), whole, "cut at {cuts:?}");
+        }
+    }
+
+    #[test]
+    fn round_trips() {
+        let c = Checkpoint::of(8192, &chunks(), vec![4, 9, 13]);
         let bytes = c.encode();
         assert_eq!(bytes.len(), 8 * (4 + 2 * 3 + 2), "a few words, whatever the row group's size");
         let back = Checkpoint::decode(&bytes, 8192, 3).unwrap();
         assert_eq!(back, c);
         assert_eq!(back.chunks(&mut stream()), Some(chunks()));
+    }
+
+    /// Two row groups of a results-like table written by the file writer into memory, with the
+    /// encoder and the bytes written for each.
+    fn written() -> (crate::encode::Encoder, Vec<(RowGroup, u64, Vec<u8>)>) {
+        use polars::prelude::*;
+        let df = |from: u32| {
+            let rows = 5000;
+            let v: Vec<Option<f64>> =
+                (from..from + rows).map(|i| (i % 7 != 0).then_some(f64::from(i) * 0.1)).collect();
+            let columns = vec![
+                Column::new("design".into(), (0..u64::from(rows)).collect::<Vec<u64>>()),
+                Column::new("m2".into(), vec![0.01f64; rows as usize]),
+                Column::new("v_max".into(), v),
+            ];
+            DataFrame::new(rows as usize, columns).unwrap()
+        };
+        let first = df(0);
+        let sink = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        struct Tee(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+        impl std::io::Write for Tee {
+            fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+                self.0.lock().unwrap().extend_from_slice(buf);
+                Ok(buf.len())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
+        let path = std::path::Path::new("t");
+        let mut w = crate::table::TableWriter::new(Tee(sink.clone()), path, first.schema(), vec![])
+            .unwrap();
+        let encoder = w.encoder().clone();
+        let mut groups = Vec::new();
+        for from in [0, 5000] {
+            let group = encoder.encode(&df(from)).unwrap();
+            let at = sink.lock().unwrap().len();
+            w.append(&group).unwrap();
+            let bytes = sink.lock().unwrap()[at..].to_vec();
+            groups.push((group, at as u64, bytes));
+        }
+        (encoder, groups)
+    }
+
+    #[test]
+    fn a_row_groups_column_chunks_are_read_off_what_the_writer_wrote() {
+        let (encoder, groups) = written();
+        for (i, (group, at, bytes)) in groups.iter().enumerate() {
+            let c = Checkpoint::locate(8192 * i as u64, group, bytes, *at).unwrap();
+            assert_eq!(c.rows, 5000);
+            // The column chunks it points at are those a file writer writes of the row group
+            // (an independent serialisation of the same pages), byte for byte.
+            let mut stream = vec![0; *at as usize];
+            stream.extend_from_slice(bytes);
+            let chunks = c.chunks(&mut Cursor::new(stream)).unwrap();
+            assert_eq!(chunks, encoder.layout().column_chunks(group).unwrap(), "row group {i}");
+            assert!(c.offsets.windows(2).all(|w| w[0] < w[1]) && c.offsets[0] >= *at);
+        }
+        // Bytes that are not the row group's pages are refused, never misread.
+        let (group, at, bytes) = &groups[1];
+        assert!(Checkpoint::locate(0, group, &bytes[..bytes.len() / 2], *at).is_none(), "torn");
+        assert!(Checkpoint::locate(0, group, bytes, 0).is_none(), "no magic where it starts");
+        assert!(Checkpoint::locate(0, &groups[0].0, &bytes[1..], *at).is_none(), "shifted");
     }
 
     #[test]
@@ -204,9 +345,5 @@ mod tests {
         assert!(c.chunks(&mut Cursor::new(b"PAR1abc".to_vec())).is_none(), "a short stream");
         let moved = Checkpoint { offsets: vec![4, 9, 14], ..c.clone() };
         assert!(moved.chunks(&mut stream()).is_none(), "another offset");
-        assert!(
-            Checkpoint::locate(&chunks(), b"abcdeMMfghiXk", 0).is_none(),
-            "a column not written"
-        );
     }
 }

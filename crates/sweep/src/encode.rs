@@ -26,7 +26,10 @@
 
 use std::collections::HashMap;
 
-use csea_dynamics::ParamName;
+use csea_dynamics::{Integrated, ParamName, ParamValue};
+
+use crate::grid::Grid;
+use crate::table::ChunkColumn;
 use polars::prelude::*;
 use polars_arrow::array::{Array, DictionaryArray, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::datatypes::{ArrowDataType, IntegerType};
@@ -151,18 +154,48 @@ impl Encoder {
         let mut df = df.clone();
         df.rechunk_mut();
         let rows = df.height() as u64;
-        let mut columns = Vec::with_capacity(self.fields.len());
         let Some(batch) = df.iter_chunks(CompatLevel::newest(), false).next() else {
-            return Ok(RowGroup { rows, columns });
+            return Ok(RowGroup { rows, columns: Vec::new() });
         };
+        let names = df.get_column_names_owned();
+        let columns = batch.into_arrays().into_iter().map(ChunkColumn::Values);
+        self.encode_columns(rows, names.iter().map(|n| n.as_str()).zip(columns))
+    }
+
+    /// The results rows of designs `start..start + results.len()` of `grid` as one row group: the
+    /// bytes [`Encoder::encode`] makes of their [`crate::table::frame`], without building the
+    /// frame (a constant parameter's column is taken from the bytes kept for it).
+    pub fn encode_chunk(
+        &self,
+        grid: &Grid,
+        start: u64,
+        results: &[Integrated],
+    ) -> PolarsResult<RowGroup> {
+        let rows = results.len() as u64;
+        if rows == 0 {
+            return Ok(RowGroup { rows, columns: Vec::new() });
+        }
+        self.encode_columns(rows, crate::table::chunk_columns(grid, start, results))
+    }
+
+    fn encode_columns<'a>(
+        &self,
+        rows: u64,
+        columns: impl IntoIterator<Item = (&'a str, ChunkColumn)>,
+    ) -> PolarsResult<RowGroup> {
+        let columns_in: Vec<(&str, ChunkColumn)> = columns.into_iter().collect();
         polars_ensure!(
-            batch.columns().len() == self.plans.len(),
-            SchemaMismatch: "{} columns for an encoder of {}", batch.columns().len(), self.plans.len()
+            columns_in.len() == self.plans.len(),
+            SchemaMismatch: "{} columns for an encoder of {}", columns_in.len(), self.plans.len()
         );
-        let columns_of = batch.columns().iter().zip(&self.fields).zip(&self.plans).enumerate();
-        for (i, ((array, field), plan)) in columns_of {
-            let key = match plan {
-                Plan::Dictionary => constant(array.as_ref()).map(|c| (i, rows, c)),
+        let mut columns = Vec::with_capacity(self.fields.len());
+        let columns_of = columns_in.into_iter().zip(&self.fields).zip(&self.plans).enumerate();
+        for (i, (((name, column), field), plan)) in columns_of {
+            let key = match (&column, plan) {
+                (ChunkColumn::Constant(v), _) => Some((i, rows, Constant::of(*v))),
+                (ChunkColumn::Values(array), Plan::Dictionary) => {
+                    constant(array.as_ref()).map(|c| (i, rows, c))
+                }
                 _ => None,
             };
             let cached = key.as_ref().and_then(|k| {
@@ -173,13 +206,20 @@ impl Encoder {
                 columns.push(read_pages(&bytes, 0, len, rows, self.layout.descriptor(i))?);
                 continue;
             }
+            let array: Box<dyn Array> = match column {
+                ChunkColumn::Values(array) => array,
+                ChunkColumn::Constant(v) => crate::table::constant_column(name, v, rows as usize)
+                    .as_materialized_series()
+                    .rechunk()
+                    .to_arrow(0, CompatLevel::newest()),
+            };
             let (array, encoding): (Box<dyn Array>, Vec<Encoding>) = match plan {
                 Plan::Dictionary => match dictionary(array.as_ref()) {
                     Some(d) => (Box::new(d), vec![Encoding::RleDictionary]),
-                    None => (array.clone(), vec![Encoding::Plain]),
+                    None => (array, vec![Encoding::Plain]),
                 },
-                Plan::Plain => (array.clone(), vec![Encoding::Plain]),
-                Plan::Polars(e) => (array.clone(), e.clone()),
+                Plan::Plain => (array, vec![Encoding::Plain]),
+                Plan::Polars(e) => (array, e.clone()),
             };
             for pages in array_to_columns(array, field.clone(), self.options, &encoding)? {
                 let mut compressed = Vec::new();
@@ -200,6 +240,17 @@ impl Encoder {
             }
         }
         Ok(RowGroup { rows, columns })
+    }
+}
+
+impl Constant {
+    /// The key of a parameter's value as the column of it holds it (an unset knot, NaN, is null).
+    fn of(v: ParamValue) -> Constant {
+        match v {
+            ParamValue::Number(x) if x.is_nan() => Constant::Null,
+            ParamValue::Number(x) => Constant::Bits(x.to_bits()),
+            other => Constant::Text(other.text().unwrap_or("").to_string()),
+        }
     }
 }
 

@@ -23,7 +23,7 @@ use crate::atomic::{self, AtomicFile};
 use crate::checkpoint::{self, Checkpoint};
 use crate::encode::RowGroup;
 use crate::error::SweepError;
-use crate::rowgroup::{ColumnChunks, back_to_back};
+use crate::rowgroup::back_to_back;
 use crate::spec::Spec;
 use crate::table::{self, Engine, TableWriter, keys};
 
@@ -255,33 +255,46 @@ fn metadata(
     kv
 }
 
-/// A computed chunk: its index, its encoded row group and that row group's column chunks.
-type Done = (u64, RowGroup, ColumnChunks);
+/// A computed chunk: its index and its encoded row group.
+type Done = (u64, RowGroup);
 
 /// The results stream in the checkpoint directory, and an earlier run's, moved aside by a resume.
 const STREAM: &str = "results.tmp";
 const PREVIOUS: &str = "previous.tmp";
 
-/// The results stream, and a copy of what was written since the writer thread last took it (one
-/// row group), where the checkpoint finds the row group's column chunks.
+/// The results stream, and what the table writer wrote since the writer thread last moved it
+/// there (one row group, or the footer), where the checkpoint finds the row group's column chunks.
 struct Stream {
     file: AtomicFile,
-    tee: Vec<u8>,
+    pending: Vec<u8>,
 }
 
-/// The results stream, shared by the table writer and the writer thread (which flushes it and
-/// takes the copy after each row group).
+impl Stream {
+    /// Appends the pending bytes to the file; returns the offset in the stream where they start
+    /// and leaves them in `pending` until the next [`Stream::clear`].
+    fn drain(&mut self, path: &Path) -> Result<u64, SweepError> {
+        let at = self.file.written();
+        self.file.write_all(&self.pending).map_err(SweepError::io("writing", path))?;
+        self.file.flush().map_err(SweepError::io("writing", path))?;
+        Ok(at)
+    }
+
+    fn clear(&mut self) {
+        self.pending.clear();
+    }
+}
+
+/// The results stream, shared by the table writer (whose writes are collected in the stream's
+/// `pending` bytes) and the writer thread (which appends them to the file after each row group).
 struct Shared(std::sync::Arc<std::sync::Mutex<Stream>>);
 
 impl std::io::Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let mut s = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        let n = s.file.write(buf)?;
-        s.tee.extend_from_slice(&buf[..n]);
-        Ok(n)
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).pending.extend_from_slice(buf);
+        Ok(buf.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner()).file.flush()
+        Ok(())
     }
 }
 
@@ -416,24 +429,17 @@ pub fn run(
     // is read back unless an earlier run computed it.
     let stream = std::sync::Arc::new(std::sync::Mutex::new(Stream {
         file: AtomicFile::create_kept(&path, stream_path.clone())?,
-        tee: Vec::new(),
+        pending: Vec::new(),
     }));
     let mut computed = 0;
     let mut out = TableWriter::new(Shared(std::sync::Arc::clone(&stream)), &path, &schema, kv)?;
     let encoder = out.encoder().clone();
     let layout = encoder.layout();
-    // A chunk's row group and its column chunks' bytes (for its checkpoint), made on the worker
-    // that computed it.
-    let encode = |start: u64,
-                  outcomes: &[Integrated]|
-     -> Result<(RowGroup, ColumnChunks), SweepError> {
-        let df = table::frame(spec.grid(), start, outcomes)
-            .map_err(SweepError::parquet("building rows for", &path))?;
-        let group = encoder.encode(&df).map_err(SweepError::parquet("encoding rows for", &path))?;
-        let chunks = layout
-            .column_chunks(&group)
-            .map_err(|e| SweepError::parquet("encoding rows for", &path)(e.into()))?;
-        Ok((group, chunks))
+    // A chunk's row group, encoded on the worker that computed it.
+    let encode = |start: u64, outcomes: &[Integrated]| -> Result<RowGroup, SweepError> {
+        encoder
+            .encode_chunk(spec.grid(), start, outcomes)
+            .map_err(SweepError::parquet("encoding rows for", &path))
     };
     std::thread::scope(|scope| -> Result<(), SweepError> {
         // Room for two windows: a worker hands its chunk over as soon as it is encoded, and the
@@ -445,7 +451,7 @@ pub fn run(
             let mut early = BTreeMap::new();
             for c in cov.chunks.0..cov.chunks.1 {
                 let (start, end) = chunk_range(c);
-                let (group, chunks) = if let Some(record) = done.get(&c) {
+                let group = if let Some(record) = done.get(&c) {
                     // An earlier run's row group, its pages appended as they are.
                     let changed = || SweepError::Io {
                         action: "reading the checkpointed row groups of",
@@ -455,38 +461,40 @@ pub fn run(
                     let chunks =
                         previous.as_mut().and_then(|p| record.chunks(p)).ok_or_else(changed)?;
                     let buffer = polars_buffer::Buffer::from(chunks.bytes.clone());
-                    let group = layout
+                    layout
                         .row_group(buffer, &back_to_back(&chunks.lengths), chunks.rows)
-                        .map_err(|_| changed())?;
-                    (group, chunks)
+                        .map_err(|_| changed())?
                 } else {
                     // Chunks of a window arrive in any order; at most a window waits here.
                     loop {
                         if let Some(chunk) = early.remove(&c) {
                             break chunk;
                         }
-                        let Ok((got, group, chunks)) = rx.recv() else {
+                        let Ok((got, group)) = rx.recv() else {
                             return Ok(()); // the computing side stopped early; it reports why
                         };
-                        early.insert(got, (group, chunks));
+                        early.insert(got, group);
                     }
                 };
                 out.append(&group)?;
                 // The row group's bytes reach the file before the checkpoint that points at them.
-                let (written, at) = {
+                let record = {
                     let mut s = stream.lock().unwrap_or_else(|e| e.into_inner());
-                    s.file.flush().map_err(SweepError::io("writing", &stream_path))?;
-                    let bytes = std::mem::take(&mut s.tee);
-                    let at = s.file.written() - bytes.len() as u64;
-                    (bytes, at)
+                    let at = s.drain(&stream_path)?;
+                    let record = Checkpoint::locate(start, &group, &s.pending, at);
+                    s.clear();
+                    record
                 };
-                if let Some(offsets) = Checkpoint::locate(&chunks, &written, at) {
-                    let record = Checkpoint::of(start, &chunks, offsets);
+                if let Some(record) = record {
                     debug_assert_eq!(record.rows, end - start);
                     checkpoint::write(&chunk_path(partial, c), &record.encode())?;
                 }
             }
-            out.finish()
+            out.finish()?;
+            let mut s = stream.lock().unwrap_or_else(|e| e.into_inner());
+            s.drain(&stream_path)?;
+            s.clear();
+            Ok(())
         });
         // A few chunks per pool call, so that no core waits for the slowest block of each chunk.
         let todo: Vec<u64> =
@@ -505,9 +513,9 @@ pub fn run(
                     .map(|&c| {
                         let (start, end) = chunk_range(c);
                         let outcomes = compute_on_pool(spec, start, end, opts.kernel, progress);
-                        let (group, chunks) = encode(start, &outcomes).map_err(Some)?;
+                        let group = encode(start, &outcomes).map_err(Some)?;
                         let rows = group.rows();
-                        tx.send((c, group, chunks)).map_err(|_| None)?;
+                        tx.send((c, group)).map_err(|_| None)?;
                         Ok(rows)
                     })
                     .try_reduce(|| 0, |a, b| Ok(a + b))
@@ -564,7 +572,8 @@ pub fn results_bytes(
     for c in cov.chunks.0..cov.chunks.1 {
         let (start, end) = (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(grid.len()));
         let rows = &outcomes[start as usize..end as usize];
-        w.write(&table::frame(grid, start, rows).map_err(SweepError::parquet("building", &what))?)?;
+        let group = w.encoder().encode_chunk(grid, start, rows);
+        w.append(&group.map_err(SweepError::parquet("encoding rows for", &what))?)?;
     }
     w.finish()?;
     Ok(bytes)

@@ -12,6 +12,9 @@ use std::path::Path;
 
 use csea_dynamics::{Integrated, ParamName, ParamValue};
 use polars::prelude::*;
+use polars_arrow::array::{Array, PrimitiveArray, Utf8ViewArray};
+use polars_arrow::bitmap::Bitmap;
+use polars_arrow::datatypes::ArrowDataType;
 
 use crate::encode::{Encoder, RowGroup};
 use crate::error::SweepError;
@@ -74,13 +77,26 @@ pub fn provenance(
     ]
 }
 
-/// The rows of designs `start..start + outcomes.len()` as a data frame.
-pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<DataFrame> {
-    let outcomes: Vec<_> = results.iter().map(|r| r.outcome).collect();
-    let n = outcomes.len();
+/// One column of a chunk of results rows: its values, or the one value of a parameter on every
+/// row (left unmaterialised: the encoder writes such a column from the bytes it keeps for it).
+pub enum ChunkColumn {
+    Values(Box<dyn Array>),
+    Constant(ParamValue),
+}
+
+/// The columns of the rows of designs `start..start + results.len()`, named and in the table's
+/// order (the one definition of a results table's columns; [`frame`] materialises them).
+pub fn chunk_columns(
+    grid: &Grid,
+    start: u64,
+    results: &[Integrated],
+) -> Vec<(&'static str, ChunkColumn)> {
+    use ChunkColumn::{Constant, Values};
+    let n = results.len();
+    let mut columns: Vec<(&'static str, ChunkColumn)> =
+        Vec::with_capacity(8 + ParamName::ALL.len());
     let ids: Vec<u64> = (start..start + n as u64).collect();
-    let mut columns: Vec<Column> = Vec::with_capacity(8 + ParamName::ALL.len());
-    columns.push(Column::new("design".into(), ids.clone()));
+    columns.push(("design", Values(Box::new(PrimitiveArray::from_vec(ids)))));
     // Each axis column by the mixed-radix rule (design id = index over the axes, last fastest):
     // the value index of axis k at id is (id / stride_k) % len_k.
     let mut stride = grid.len();
@@ -88,43 +104,61 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
         stride /= axis.values.len() as u64;
         let (len, s) = (axis.values.len() as u64, stride);
         let values = (start..start + n as u64).map(|id| axis.values[((id / s) % len) as usize]);
-        columns.push(param_column(axis.name, values, n));
+        columns.push((axis.name.as_str(), Values(param_array(axis.name, values, n))));
     }
     // Outcome columns: the values, and validity where the stroke lifted off (null otherwise).
-    let lifted: polars_arrow::bitmap::Bitmap =
-        outcomes.iter().map(|o| o.lift_off.is_some()).collect();
+    let lifted: Bitmap = results.iter().map(|r| r.outcome.lift_off.is_some()).collect();
     let validity = (lifted.unset_bits() > 0).then_some(lifted);
-    let out = |name: &str, f: fn(&csea_dynamics::LiftOff) -> f64| -> Column {
-        let values = outcomes.iter().map(|o| o.lift_off.as_ref().map_or(0.0, f)).collect();
-        Float64Chunked::from_vec_validity(name.into(), values, validity.clone()).into_column()
+    let out = |f: fn(&csea_dynamics::LiftOff) -> f64| -> ChunkColumn {
+        let values: Vec<f64> =
+            results.iter().map(|r| r.outcome.lift_off.as_ref().map_or(0.0, f)).collect();
+        Values(Box::new(PrimitiveArray::new(
+            ArrowDataType::Float64,
+            values.into(),
+            validity.clone(),
+        )))
     };
-    columns.push(out("v_max", |l| l.v_max));
-    columns.push(out("t_liftoff", |l| l.t_liftoff));
-    columns.push(out("height", |l| l.height));
-    columns.push(out("peak_output_force", |l| l.peak_output_force));
-    columns.push(out("peak_actuator_velocity", |l| l.peak_actuator_velocity));
-    columns
-        .push(Column::new("steps".into(), outcomes.iter().map(|o| o.steps).collect::<Vec<u64>>()));
-    columns.push(Column::new(
-        "status".into(),
-        outcomes.iter().map(|o| o.status.as_str()).collect::<Vec<&str>>(),
-    ));
-    columns.push(Column::new(
-        "rhs_evals".into(),
-        results.iter().map(|r| r.rhs_evals).collect::<Vec<u64>>(),
-    ));
+    columns.push(("v_max", out(|l| l.v_max)));
+    columns.push(("t_liftoff", out(|l| l.t_liftoff)));
+    columns.push(("height", out(|l| l.height)));
+    columns.push(("peak_output_force", out(|l| l.peak_output_force)));
+    columns.push(("peak_actuator_velocity", out(|l| l.peak_actuator_velocity)));
+    let counts = |f: fn(&Integrated) -> u64| -> ChunkColumn {
+        Values(Box::new(PrimitiveArray::from_vec(results.iter().map(f).collect::<Vec<u64>>())))
+    };
+    columns.push(("steps", counts(|r| r.outcome.steps)));
+    let status = Utf8ViewArray::from_slice_values(
+        results.iter().map(|r| r.outcome.status.as_str()).collect::<Vec<&str>>(),
+    );
+    columns.push(("status", Values(Box::new(status))));
+    columns.push(("rhs_evals", counts(|r| r.rhs_evals)));
     for name in ParamName::ALL {
         if grid.axes().iter().any(|a| a.name == name) {
             continue;
         }
-        columns.push(constant_column(name, grid.base().get(name), n));
+        columns.push((name.as_str(), Constant(grid.base().get(name))));
     }
+    columns
+}
+
+/// The rows of designs `start..start + results.len()` as a data frame.
+pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<DataFrame> {
+    let n = results.len();
+    let columns = chunk_columns(grid, start, results)
+        .into_iter()
+        .map(|(name, column)| match column {
+            ChunkColumn::Values(array) => {
+                Series::from_arrow(name.into(), array).map(IntoColumn::into_column)
+            }
+            ChunkColumn::Constant(v) => Ok(constant_column(name, v, n)),
+        })
+        .collect::<PolarsResult<Vec<Column>>>()?;
     DataFrame::new(n, columns)
 }
 
 /// A parameter that is the same on every row, filled at once (most columns of a table).
-fn constant_column(name: ParamName, v: ParamValue, n: usize) -> Column {
-    let col = name.as_str().into();
+pub(crate) fn constant_column(name: &str, v: ParamValue, n: usize) -> Column {
+    let col = name.into();
     match v {
         ParamValue::Number(x) if x.is_nan() => Float64Chunked::full_null(col, n).into_column(),
         ParamValue::Number(x) => Float64Chunked::full(col, x, n).into_column(),
@@ -132,20 +166,25 @@ fn constant_column(name: ParamName, v: ParamValue, n: usize) -> Column {
     }
 }
 
-fn param_column(name: ParamName, values: impl Iterator<Item = ParamValue>, n: usize) -> Column {
+/// An axis's values on the rows: f64 (null where a profile's knot parameter is unset, NaN) or
+/// text.
+fn param_array(
+    name: ParamName,
+    values: impl Iterator<Item = ParamValue>,
+    n: usize,
+) -> Box<dyn Array> {
     if name.is_numeric() {
-        // Only a profile's knot parameters can be unset (NaN): null in the table.
-        let xs: Vec<Option<f64>> = values
+        let xs: PrimitiveArray<f64> = values
             .map(|v| match v {
                 ParamValue::Number(x) if !x.is_nan() => Some(x),
                 _ => None,
             })
             .collect();
-        Column::new(name.as_str().into(), xs)
+        Box::new(xs)
     } else {
         let mut xs: Vec<&'static str> = Vec::with_capacity(n);
         xs.extend(values.map(|v| v.text().unwrap_or("")));
-        Column::new(name.as_str().into(), xs)
+        Box::new(Utf8ViewArray::from_slice_values(xs))
     }
 }
 

@@ -105,3 +105,33 @@ fn a_sweep_file_holds_the_rows_computed_in_memory() {
     csea_sweep::run(&spec, &out, &RunOptions::default(), &engine, &NoProgress).unwrap();
     assert!(table::read(&out).unwrap().equals_missing(&df));
 }
+
+/// A sweep's workers encode a chunk's rows straight from the outcomes (a constant parameter's
+/// column from the bytes kept for it); that row group is the one the frame of the same rows
+/// encodes to, byte for byte, with a warm encoder and a fresh one.
+#[test]
+fn a_chunk_encoded_from_its_outcomes_is_its_frame_encoded() {
+    let spec = Spec::parse("enc.toml", SPEC).unwrap();
+    let outcomes = compute_all(&spec, Some(2)).unwrap();
+    let schema = table::frame(spec.grid(), 0, &[]).unwrap().schema().clone();
+    let writer =
+        || TableWriter::new(Vec::new(), std::path::Path::new("x"), &schema, vec![]).unwrap();
+    let (warm, fresh) = (writer(), writer());
+    for (start, end) in [(0, 360), (360, 720), (100, 101), (0, 720)] {
+        let rows = &outcomes[start..end];
+        let df = table::frame(spec.grid(), start as u64, rows).unwrap();
+        let bytes = |w: &TableWriter<Vec<u8>>, direct: bool| {
+            let e = w.encoder();
+            let group = if direct {
+                e.encode_chunk(spec.grid(), start as u64, rows).unwrap()
+            } else {
+                e.encode(&df).unwrap()
+            };
+            e.layout().column_chunks(&group).unwrap()
+        };
+        let expected = bytes(&writer(), false);
+        assert_eq!(bytes(&warm, true), expected, "rows {start}..{end}, warm encoder");
+        assert_eq!(bytes(&warm, false), expected, "rows {start}..{end}, warm, from the frame");
+        assert_eq!(bytes(&fresh, true), expected, "rows {start}..{end}, fresh encoder");
+    }
+}
