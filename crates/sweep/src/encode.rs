@@ -33,11 +33,17 @@ use crate::table::ChunkColumn;
 use polars::prelude::*;
 use polars_arrow::array::{Array, DictionaryArray, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::datatypes::{ArrowDataType, IntegerType};
+use polars_parquet::parquet::CowBuffer;
+use polars_parquet::parquet::metadata::Descriptor;
 use polars_parquet::parquet::metadata::SchemaDescriptor;
+use polars_parquet::parquet::page::{CompressedPage, DataPage, DataPageHeader};
+use polars_parquet::parquet::schema::Repetition;
+use polars_parquet::parquet::statistics::PrimitiveStatistics;
 use polars_parquet::write::{
-    CompressionOptions, Encoding, ParquetType, StatisticsOptions, Version, WriteOptions,
-    array_to_columns, compress, get_dtype_encoding,
+    CompressionOptions, Encoding, Page, ParquetType, StatisticsOptions, Version, WriteOptions,
+    array_to_columns, compress, get_dtype_encoding, write_def_levels,
 };
+use polars_parquet_format::DataPageHeader as DataPageHeaderV1;
 
 use std::sync::{Arc, Mutex};
 
@@ -191,8 +197,24 @@ impl Encoder {
         let mut columns = Vec::with_capacity(self.fields.len());
         let columns_of = columns_in.into_iter().zip(&self.fields).zip(&self.plans).enumerate();
         for (i, (((name, column), field), plan)) in columns_of {
+            // Keys into one distinct value are that value's constant column; keys into values
+            // that are not a dictionary's (a null among them, too many of them) are expanded to
+            // the rows they hold.
+            let column = match column {
+                ChunkColumn::Keys { keys, values }
+                    if values.null_count() > 0
+                        || values.len() > 1 && !worth_it(values.len(), keys.len())
+                        || !matches!(plan, Plan::Dictionary) =>
+                {
+                    ChunkColumn::Keys { keys, values }.expanded()
+                }
+                other => other,
+            };
             let key = match (&column, plan) {
                 (ChunkColumn::Constant(v), _) => Some((i, rows, Constant::of(*v))),
+                (ChunkColumn::Keys { values, .. }, _) if values.len() == 1 => {
+                    constant(values.as_ref()).map(|c| (i, rows, c))
+                }
                 (ChunkColumn::Values(array), Plan::Dictionary) => {
                     constant(array.as_ref()).map(|c| (i, rows, c))
                 }
@@ -208,6 +230,20 @@ impl Encoder {
             }
             let array: Box<dyn Array> = match column {
                 ChunkColumn::Values(array) => array,
+                ChunkColumn::Keys { keys, values } => {
+                    // Distinct values in order of first appearance, as `dictionary` makes them.
+                    let d = finish(keys, values).ok_or_else(
+                        || polars_err!(ComputeError: "keys out of range of their values in {name}"),
+                    )?;
+                    let pages = array_to_columns(
+                        Box::new(d) as Box<dyn Array>,
+                        field.clone(),
+                        self.options,
+                        &[Encoding::RleDictionary],
+                    )?;
+                    self.push_pages(&mut columns, pages, i, rows, key)?;
+                    continue;
+                }
                 ChunkColumn::Constant(v) => crate::table::constant_column(name, v, rows as usize)
                     .as_materialized_series()
                     .rechunk()
@@ -221,25 +257,50 @@ impl Encoder {
                 Plan::Plain => (array, vec![Encoding::Plain]),
                 Plan::Polars(e) => (array, e.clone()),
             };
-            for pages in array_to_columns(array, field.clone(), self.options, &encoding)? {
-                let mut compressed = Vec::new();
-                for page in pages {
-                    compressed.push(compress(page?, Vec::new(), self.options.compression)?);
-                }
-                if let Some(k) = key.clone() {
-                    // This constant column's chunk as bytes, for the chunks to come.
-                    let one = RowGroup { rows, columns: vec![compressed] };
-                    let bytes = self.layout.column(i).column_chunks(&one)?.bytes;
-                    self.constants
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .insert(k, Buffer::from(bytes));
-                    compressed = one.columns.into_iter().next().expect("the column");
-                }
-                columns.push(compressed);
+            let direct = match plan {
+                Plan::Plain => plain_page(array.as_ref(), field),
+                _ => None,
+            };
+            if let Some(page) = direct {
+                columns.push(vec![compress(page, Vec::new(), self.options.compression)?]);
+                continue;
             }
+            let pages = array_to_columns(array, field.clone(), self.options, &encoding)?;
+            self.push_pages(&mut columns, pages, i, rows, key)?;
         }
         Ok(RowGroup { rows, columns })
+    }
+
+    /// Compresses `pages` (column `i`'s, of `rows` rows) onto `columns`, keeping the bytes of a
+    /// constant column's chunk under `key` for the chunks to come.
+    fn push_pages<I>(
+        &self,
+        columns: &mut Vec<Vec<CompressedPage>>,
+        pages: Vec<I>,
+        i: usize,
+        rows: u64,
+        key: Option<(usize, u64, Constant)>,
+    ) -> PolarsResult<()>
+    where
+        I: Iterator<Item = PolarsResult<Page>>,
+    {
+        for pages in pages {
+            let mut compressed = Vec::new();
+            for page in pages {
+                compressed.push(compress(page?, Vec::new(), self.options.compression)?);
+            }
+            if let Some(k) = key.clone() {
+                let one = RowGroup { rows, columns: vec![compressed] };
+                let bytes = self.layout.column(i).column_chunks(&one)?.bytes;
+                self.constants
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .insert(k, Buffer::from(bytes));
+                compressed = one.columns.into_iter().next().expect("the column");
+            }
+            columns.push(compressed);
+        }
+        Ok(())
     }
 }
 
@@ -252,6 +313,97 @@ impl Constant {
             other => Constant::Text(other.text().unwrap_or("").to_string()),
         }
     }
+}
+
+/// Most rows for which [`plain_page`] writes the page: polars' writer puts up to 1 MiB of
+/// values in one page, and this many 8-byte values are well below it.
+const ONE_PAGE_ROWS: usize = 1 << 16;
+
+/// The one data page of a flat f64 or u64 column written plain: the page polars' writer makes of
+/// the array (definition levels, the valid values, min/max/null-count statistics as polars
+/// computes them, NaN propagated and zeros normalised), in one pass instead of its general
+/// kernels. `None` for another type or a column that needs more than one page.
+fn plain_page(array: &dyn Array, field: &ParquetType) -> Option<Page> {
+    let ParquetType::PrimitiveType(type_) = field else {
+        return None;
+    };
+    if array.is_empty() || array.len() > ONE_PAGE_ROWS {
+        return None;
+    }
+    let any = array.as_any();
+    let optional = type_.field_info.repetition == Repetition::Optional;
+    let mut buffer = Vec::with_capacity(8 * array.len() + 64);
+    write_def_levels(&mut buffer, optional, array.validity(), array.len(), Version::V1).ok()?;
+    let null_count = array.null_count();
+    let valid = |i: usize| array.validity().is_none_or(|v| v.get_bit(i));
+    let statistics = if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
+        // polars' min and max with NaN propagated: the first NaN if there is one.
+        let (mut lo, mut hi, mut nan) = (f64::INFINITY, f64::NEG_INFINITY, None);
+        let mut seen = false;
+        for (i, &x) in a.values().iter().enumerate() {
+            if null_count > 0 && !valid(i) {
+                continue;
+            }
+            seen = true;
+            buffer.extend_from_slice(&x.to_le_bytes());
+            if x.is_nan() {
+                nan = nan.or(Some(x));
+            }
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        let (lo, hi) = match nan {
+            Some(n) => (n, n),
+            None => (lo, hi),
+        };
+        // Parquet's normalised zeros: a minimum of zero is -0.0, a maximum +0.0.
+        let (lo, hi) = (if lo == 0.0 { -0.0 } else { lo }, if hi == 0.0 { 0.0 } else { hi });
+        PrimitiveStatistics::<f64> {
+            primitive_type: type_.clone(),
+            null_count: Some(null_count as i64),
+            distinct_count: None,
+            min_value: seen.then_some(lo),
+            max_value: seen.then_some(hi),
+        }
+        .serialize()
+    } else if let Some(a) = any.downcast_ref::<PrimitiveArray<u64>>() {
+        // Stored as INT64 (the bits of the u64); min and max of the u64 values.
+        let (mut lo, mut hi, mut seen) = (u64::MAX, 0u64, false);
+        for (i, &x) in a.values().iter().enumerate() {
+            if null_count > 0 && !valid(i) {
+                continue;
+            }
+            seen = true;
+            buffer.extend_from_slice(&(x as i64).to_le_bytes());
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        PrimitiveStatistics::<i64> {
+            primitive_type: type_.clone(),
+            null_count: Some(null_count as i64),
+            distinct_count: None,
+            min_value: seen.then_some(lo as i64),
+            max_value: seen.then_some(hi as i64),
+        }
+        .serialize()
+    } else {
+        return None;
+    };
+    let header = DataPageHeaderV1 {
+        num_values: array.len() as i32,
+        encoding: Encoding::Plain.into(),
+        definition_level_encoding: Encoding::Rle.into(),
+        repetition_level_encoding: Encoding::Rle.into(),
+        statistics: Some(statistics),
+    };
+    let descriptor =
+        Descriptor { primitive_type: type_.clone(), max_def_level: 0, max_rep_level: 0 };
+    Some(Page::Data(DataPage::new(
+        DataPageHeader::V1(header),
+        CowBuffer::Owned(buffer),
+        descriptor,
+        array.len(),
+    )))
 }
 
 /// Most distinct values, as a fraction of the rows, for which a dictionary is written (polars'
@@ -369,6 +521,76 @@ mod tests {
             assert_eq!(bytes(&warm, &frame(rows, g0)), fresh, "{rows} rows of g0 = {g0}");
         }
         assert_eq!(warm.constants.lock().unwrap().len(), 3 + 1 + 3);
+    }
+
+    /// The bytes of `array`'s column chunk with its page from [`plain_page`] and from polars'
+    /// writer (`array_to_columns`).
+    fn both_pages(array: Box<dyn Array>) -> (Vec<u8>, Vec<u8>) {
+        use polars_arrow::datatypes::Field;
+        let field = polars_parquet::write::to_parquet_type(&Field::new(
+            "x".into(),
+            array.dtype().clone(),
+            true,
+        ))
+        .unwrap();
+        let layout = Layout::new(SchemaDescriptor::new("s".into(), vec![field.clone()]));
+        let rows = array.len() as u64;
+        let options = write_options();
+        let bytes = |pages: Vec<Page>| {
+            let pages = pages
+                .into_iter()
+                .map(|p| compress(p, Vec::new(), options.compression).unwrap())
+                .collect();
+            layout.column_chunks(&RowGroup { rows, columns: vec![pages] }).unwrap().bytes
+        };
+        let ours = bytes(vec![plain_page(array.as_ref(), &field).expect("a plain page")]);
+        let polars = array_to_columns(array, field, options, &[Encoding::Plain]).unwrap();
+        let theirs: Vec<Page> = polars.into_iter().flatten().map(|p| p.unwrap()).collect();
+        (ours, bytes(theirs))
+    }
+
+    #[test]
+    fn plain_pages_are_the_pages_polars_writes() {
+        let f = |xs: Vec<f64>, valid: Option<Vec<bool>>| -> Box<dyn Array> {
+            let validity = valid.map(polars_arrow::bitmap::Bitmap::from_iter);
+            Box::new(PrimitiveArray::new(ArrowDataType::Float64, xs.into(), validity))
+        };
+        let odd_nan = f64::from_bits(f64::NAN.to_bits() ^ 1);
+        let mixed: Vec<f64> = (0..5000).map(|i| (f64::from(i) * 0.37).sin() * 1e3).collect();
+        let some: Vec<bool> = (0..5000).map(|i| i % 3 != 0).collect();
+        let cases: Vec<(&str, Box<dyn Array>)> = vec![
+            ("no nulls", f(mixed.clone(), None)),
+            ("nulls", f(mixed.clone(), Some(some.clone()))),
+            ("all valid, with a bitmap", f(mixed, Some(vec![true; 5000]))),
+            ("zeros", f(vec![0.0, -0.0, 0.0], None)),
+            ("negative zero and a positive", f(vec![-0.0, 2.0], None)),
+            ("NaNs", f(vec![1.0, odd_nan, f64::NAN, -3.0], None)),
+            ("a NaN under a null", f(vec![1.0, f64::NAN, 2.0], Some(vec![true, false, true]))),
+            ("all null", f(vec![0.0; 7], Some(vec![false; 7]))),
+            ("one", f(vec![f64::INFINITY], None)),
+            ("u64", Box::new(PrimitiveArray::from_vec((40u64..9000).collect::<Vec<u64>>()))),
+            (
+                "u64 with nulls",
+                Box::new(PrimitiveArray::<u64>::from_iter(
+                    (0..300u64).map(|i| (i % 7 != 2).then_some(i * 3 % 101)),
+                )),
+            ),
+        ];
+        for (what, array) in cases {
+            let (ours, theirs) = both_pages(array);
+            assert_eq!(ours, theirs, "{what}");
+        }
+        let long = PrimitiveArray::from_vec(vec![1.0f64; ONE_PAGE_ROWS + 1]);
+        let field = polars_parquet::write::to_parquet_type(&polars_arrow::datatypes::Field::new(
+            "x".into(),
+            ArrowDataType::Float64,
+            true,
+        ))
+        .unwrap();
+        assert!(
+            plain_page(&long, &field).is_none(),
+            "polars' writer decides the pages of a long column"
+        );
     }
 
     #[test]

@@ -82,6 +82,53 @@ pub fn provenance(
 pub enum ChunkColumn {
     Values(Box<dyn Array>),
     Constant(ParamValue),
+    /// Values given as keys into their distinct values, numbered in order of first appearance
+    /// (an axis, the status): row `i` holds `values[keys[i]]`.
+    Keys {
+        keys: Vec<u32>,
+        values: Box<dyn Array>,
+    },
+}
+
+impl ChunkColumn {
+    /// The key of each item (items told apart by `index`, below `distinct`), numbered in order
+    /// of first appearance, and the distinct items in that order.
+    fn keys<T: Copy>(
+        items: impl Iterator<Item = T>,
+        index: impl Fn(T) -> usize,
+        distinct: usize,
+    ) -> (Vec<u32>, Vec<T>) {
+        let mut key_of = vec![u32::MAX; distinct];
+        let mut order = Vec::new();
+        let keys = items
+            .map(|item| {
+                let k = &mut key_of[index(item)];
+                if *k == u32::MAX {
+                    *k = order.len() as u32;
+                    order.push(item);
+                }
+                *k
+            })
+            .collect();
+        (keys, order)
+    }
+
+    /// The column's values on every row, as one array (a constant is left as it is).
+    pub(crate) fn expanded(self) -> ChunkColumn {
+        let ChunkColumn::Keys { keys, values } = self else {
+            return self;
+        };
+        let any = values.as_any();
+        let array: Box<dyn Array> = if let Some(v) = any.downcast_ref::<PrimitiveArray<f64>>() {
+            Box::new(keys.iter().map(|&k| v.get(k as usize)).collect::<PrimitiveArray<f64>>())
+        } else if let Some(v) = any.downcast_ref::<Utf8ViewArray>() {
+            let texts: Vec<&str> = keys.iter().map(|&k| v.value(k as usize)).collect();
+            Box::new(Utf8ViewArray::from_slice_values(texts))
+        } else {
+            unreachable!("keys index f64 or text values")
+        };
+        ChunkColumn::Values(array)
+    }
 }
 
 /// The columns of the rows of designs `start..start + results.len()`, named and in the table's
@@ -103,8 +150,10 @@ pub fn chunk_columns(
     for axis in grid.axes() {
         stride /= axis.values.len() as u64;
         let (len, s) = (axis.values.len() as u64, stride);
-        let values = (start..start + n as u64).map(|id| axis.values[((id / s) % len) as usize]);
-        columns.push((axis.name.as_str(), Values(param_array(axis.name, values, n))));
+        let index = (start..start + n as u64).map(|id| ((id / s) % len) as usize);
+        let (keys, order) = ChunkColumn::keys(index, |i| i, axis.values.len());
+        let values = param_array(axis.name, order.iter().map(|&i| axis.values[i]), order.len());
+        columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
     // Outcome columns: the values, and validity where the stroke lifted off (null otherwise).
     let lifted: Bitmap = results.iter().map(|r| r.outcome.lift_off.is_some()).collect();
@@ -127,10 +176,12 @@ pub fn chunk_columns(
         Values(Box::new(PrimitiveArray::from_vec(results.iter().map(f).collect::<Vec<u64>>())))
     };
     columns.push(("steps", counts(|r| r.outcome.steps)));
-    let status = Utf8ViewArray::from_slice_values(
-        results.iter().map(|r| r.outcome.status.as_str()).collect::<Vec<&str>>(),
-    );
-    columns.push(("status", Values(Box::new(status))));
+    let statuses = results.iter().map(|r| r.outcome.status);
+    // A fieldless enum's discriminant is below 256.
+    let (keys, order) = ChunkColumn::keys(statuses, |s| s as usize, 256);
+    let values =
+        Utf8ViewArray::from_slice_values(order.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    columns.push(("status", ChunkColumn::Keys { keys, values: Box::new(values) }));
     columns.push(("rhs_evals", counts(|r| r.rhs_evals)));
     for name in ParamName::ALL {
         if grid.axes().iter().any(|a| a.name == name) {
@@ -146,11 +197,12 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
     let n = results.len();
     let columns = chunk_columns(grid, start, results)
         .into_iter()
-        .map(|(name, column)| match column {
+        .map(|(name, column)| match column.expanded() {
             ChunkColumn::Values(array) => {
                 Series::from_arrow(name.into(), array).map(IntoColumn::into_column)
             }
             ChunkColumn::Constant(v) => Ok(constant_column(name, v, n)),
+            ChunkColumn::Keys { .. } => unreachable!("expanded"),
         })
         .collect::<PolarsResult<Vec<Column>>>()?;
     DataFrame::new(n, columns)

@@ -111,13 +111,22 @@ fn a_sweep_file_holds_the_rows_computed_in_memory() {
 /// encodes to, byte for byte, with a warm encoder and a fresh one.
 #[test]
 fn a_chunk_encoded_from_its_outcomes_is_its_frame_encoded() {
-    let spec = Spec::parse("enc.toml", SPEC).unwrap();
+    chunks_encode_as_their_frames(SPEC, &[(0, 360), (360, 720), (100, 101), (0, 720)]);
+    // An axis with more distinct values in a chunk than a dictionary is worth (written plain).
+    let many = "name = \"many\"\n[base]\nhorizon = 0.05\ndt = 1e-3\n[axes]\n\
+                transmission = { values = [\"cvt\", \"sea\"] }\n\
+                km = { spacing = \"linear\", from = 0.5, to = 5.0, points = 600 }\n";
+    chunks_encode_as_their_frames(many, &[(0, 600), (300, 900), (0, 1200)]);
+}
+
+fn chunks_encode_as_their_frames(text: &str, ranges: &[(usize, usize)]) {
+    let spec = Spec::parse("enc.toml", text).unwrap();
     let outcomes = compute_all(&spec, Some(2)).unwrap();
     let schema = table::frame(spec.grid(), 0, &[]).unwrap().schema().clone();
     let writer =
         || TableWriter::new(Vec::new(), std::path::Path::new("x"), &schema, vec![]).unwrap();
     let (warm, fresh) = (writer(), writer());
-    for (start, end) in [(0, 360), (360, 720), (100, 101), (0, 720)] {
+    for &(start, end) in ranges {
         let rows = &outcomes[start..end];
         let df = table::frame(spec.grid(), start as u64, rows).unwrap();
         let bytes = |w: &TableWriter<Vec<u8>>, direct: bool| {
