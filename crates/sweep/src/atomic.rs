@@ -68,6 +68,16 @@ impl AtomicFile {
         self.written
     }
 
+    /// Writes `buf` whole, past the buffer (what it held first): for bytes already gathered into
+    /// one large piece.
+    pub fn write_unbuffered(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        let file = self.file.as_mut().expect("an uncommitted file");
+        file.flush()?;
+        file.get_mut().write_all(buf)?;
+        self.written += buf.len() as u64;
+        Ok(())
+    }
+
     /// The file this will become.
     pub fn path(&self) -> &Path {
         &self.path

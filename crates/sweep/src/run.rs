@@ -13,7 +13,6 @@
 //! sharding and resume history change neither the values nor the row groups of the result.
 
 use std::collections::BTreeMap;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
@@ -274,8 +273,7 @@ impl Stream {
     /// and leaves them in `pending` until the next [`Stream::clear`].
     fn drain(&mut self, path: &Path) -> Result<u64, SweepError> {
         let at = self.file.written();
-        self.file.write_all(&self.pending).map_err(SweepError::io("writing", path))?;
-        self.file.flush().map_err(SweepError::io("writing", path))?;
+        self.file.write_unbuffered(&self.pending).map_err(SweepError::io("writing", path))?;
         Ok(at)
     }
 
@@ -284,13 +282,14 @@ impl Stream {
     }
 }
 
-/// The results stream, shared by the table writer (whose writes are collected in the stream's
-/// `pending` bytes) and the writer thread (which appends them to the file after each row group).
-struct Shared(std::sync::Arc<std::sync::Mutex<Stream>>);
+/// The results stream as the table writer's sink: its writes are collected in the stream's
+/// `pending` bytes, which the writer thread (the only one holding either) appends to the file
+/// after each row group.
+struct Shared(std::rc::Rc<std::cell::RefCell<Stream>>);
 
 impl std::io::Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner()).pending.extend_from_slice(buf);
+        self.0.borrow_mut().pending.extend_from_slice(buf);
         Ok(buf.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
@@ -427,13 +426,9 @@ pub fn run(
     // end) and then writes the chunk's checkpoint: where its row group sits in the stream, and the
     // hash of its bytes. Writing overlaps with computing, every byte is written once, and no chunk
     // is read back unless an earlier run computed it.
-    let stream = std::sync::Arc::new(std::sync::Mutex::new(Stream {
-        file: AtomicFile::create_kept(&path, stream_path.clone())?,
-        pending: Vec::new(),
-    }));
+    let file = AtomicFile::create_kept(&path, stream_path.clone())?;
     let mut computed = 0;
-    let mut out = TableWriter::new(Shared(std::sync::Arc::clone(&stream)), &path, &schema, kv)?;
-    let encoder = out.encoder().clone();
+    let encoder = table::encoder(&schema, &path)?;
     let layout = encoder.layout();
     // A chunk's row group, encoded on the worker that computed it.
     let encode = |start: u64, outcomes: &[Integrated]| -> Result<RowGroup, SweepError> {
@@ -441,13 +436,18 @@ pub fn run(
             .encode_chunk(spec.grid(), start, outcomes)
             .map_err(SweepError::parquet("encoding rows for", &path))
     };
-    std::thread::scope(|scope| -> Result<(), SweepError> {
+    let file = std::thread::scope(|scope| -> Result<Option<AtomicFile>, SweepError> {
         // Room for two windows: a worker hands its chunk over as soon as it is encoded, and the
         // writer puts the chunks back in order.
         let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2 * WINDOW_CHUNKS);
-        let (partial, done, encode, stream) = (&partial, &done, &encode, &stream);
-        let previous_path = &previous_path;
-        let writer = scope.spawn(move || -> Result<(), SweepError> {
+        let (partial, done, encode, schema) = (&partial, &done, &encode, &schema);
+        let (previous_path, stream_path, path) = (&previous_path, &stream_path, &path);
+        // The stream and the table writer live on the writer thread; it hands the finished
+        // stream back (`None`: the computing side stopped early).
+        let writer = scope.spawn(move || -> Result<Option<AtomicFile>, SweepError> {
+            let stream =
+                std::rc::Rc::new(std::cell::RefCell::new(Stream { file, pending: Vec::new() }));
+            let mut out = TableWriter::new(Shared(std::rc::Rc::clone(&stream)), path, schema, kv)?;
             let mut early = BTreeMap::new();
             for c in cov.chunks.0..cov.chunks.1 {
                 let (start, end) = chunk_range(c);
@@ -471,7 +471,7 @@ pub fn run(
                             break chunk;
                         }
                         let Ok((got, group)) = rx.recv() else {
-                            return Ok(()); // the computing side stopped early; it reports why
+                            return Ok(None); // the computing side stopped early; it reports why
                         };
                         early.insert(got, group);
                     }
@@ -479,8 +479,8 @@ pub fn run(
                 out.append(&group)?;
                 // The row group's bytes reach the file before the checkpoint that points at them.
                 let record = {
-                    let mut s = stream.lock().unwrap_or_else(|e| e.into_inner());
-                    let at = s.drain(&stream_path)?;
+                    let mut s = stream.borrow_mut();
+                    let at = s.drain(stream_path)?;
                     let record = Checkpoint::locate(start, &group, &s.pending, at);
                     s.clear();
                     record
@@ -491,10 +491,10 @@ pub fn run(
                 }
             }
             out.finish()?;
-            let mut s = stream.lock().unwrap_or_else(|e| e.into_inner());
-            s.drain(&stream_path)?;
-            s.clear();
-            Ok(())
+            let mut s =
+                std::rc::Rc::into_inner(stream).expect("the table writer is gone").into_inner();
+            s.drain(stream_path)?;
+            Ok(Some(s.file))
         });
         // A few chunks per pool call, so that no core waits for the slowest block of each chunk.
         let todo: Vec<u64> =
@@ -536,18 +536,19 @@ pub fn run(
                 source: std::io::Error::other("the writer thread panicked"),
             })
         });
-        match failed {
-            Some(e) => Err(e),
-            None => written,
+        match (failed, written) {
+            (Some(e), _) | (None, Err(e)) => Err(e),
+            (None, Ok(file)) => Ok(file),
         }
     })?;
 
     progress.assembling();
-    let target = std::sync::Arc::into_inner(stream)
-        .expect("the writer has finished")
-        .into_inner()
-        .unwrap_or_else(|e| e.into_inner());
-    target.file.commit()?;
+    let file = file.ok_or_else(|| SweepError::Io {
+        action: "writing",
+        path: path.clone(),
+        source: std::io::Error::other("the writer thread stopped before the last chunk"),
+    })?;
+    file.commit()?;
     std::fs::remove_dir_all(&partial).map_err(SweepError::io("removing", &partial))?;
     lock.release();
     Ok(Summary { path, rows, computed, resumed, already_complete: false })

@@ -295,6 +295,12 @@ impl<W: Write> TableWriter<W> {
     }
 }
 
+/// The encoder of the row groups of tables of `schema` (those a [`TableWriter`] of it appends;
+/// `path` names the table in errors).
+pub fn encoder(schema: &Schema, path: &Path) -> Result<Encoder, SweepError> {
+    Ok(TableWriter::new(std::io::sink(), path, schema, Vec::new())?.encoder.clone())
+}
+
 /// One data frame as the bytes of a parquet file with file metadata `kv` (`what` names it in
 /// errors).
 pub fn frame_bytes(
