@@ -18,9 +18,10 @@
 //! value and row count; its column chunk's bytes are kept, and later chunks read their pages back
 //! from them instead of encoding the same values again (the bytes are the same either way).
 //!
-//! Physical types, statistics (min, max, null count per column chunk), compression (Snappy), page
-//! sizes and the arrow schema in the footer are those of polars' writer, which writes the file
-//! ([`crate::table::TableWriter`]); a reader sees the same columns and values either way. An
+//! Physical types, statistics (min, max, null count per column chunk), page sizes and the arrow
+//! schema in the footer are those of polars' writer, which writes the file
+//! ([`crate::table::TableWriter`]); a reader sees the same columns and values either way. Pages are
+//! compressed with Snappy, except the outcomes of [`crate::table::UNCOMPRESSED`]. An
 //! [`Encoder`] is `Sync` and needs no file, so a sweep encodes each chunk on the worker thread that
 //! computed it and the writer thread only appends bytes.
 
@@ -68,6 +69,8 @@ enum Plan {
 pub struct Encoder {
     fields: Vec<ParquetType>,
     plans: Vec<Plan>,
+    /// Each column's compression (Snappy, but none for [`crate::table::UNCOMPRESSED`]).
+    codecs: Vec<CompressionOptions>,
     options: WriteOptions,
     layout: Layout,
     /// The encoded column chunk of a constant column (most of a sweep's parameters), by column,
@@ -140,11 +143,20 @@ impl Encoder {
                 }
             })
             .collect();
+        let codecs: Vec<CompressionOptions> = schema
+            .iter_names()
+            .map(|name| match crate::table::UNCOMPRESSED.contains(&name.as_str()) {
+                true => CompressionOptions::Uncompressed,
+                false => write_options().compression,
+            })
+            .collect();
+        let layout_codecs = codecs.iter().map(|&c| c.into()).collect();
         Encoder {
             fields: parquet.fields().to_vec(),
             plans,
+            codecs,
             options: write_options(),
-            layout: Layout::new(parquet.clone()),
+            layout: Layout::new(parquet.clone(), layout_codecs),
             constants: Arc::default(),
         }
     }
@@ -225,7 +237,8 @@ impl Encoder {
             });
             if let Some(bytes) = cached {
                 let len = bytes.len() as u64;
-                columns.push(read_pages(&bytes, 0, len, rows, self.layout.descriptor(i))?);
+                let (descriptor, codec) = (self.layout.descriptor(i), self.layout.codec(i));
+                columns.push(read_pages(&bytes, 0, len, rows, descriptor, codec)?);
                 continue;
             }
             let array: Box<dyn Array> = match column {
@@ -262,7 +275,7 @@ impl Encoder {
                 _ => None,
             };
             if let Some(page) = direct {
-                columns.push(vec![compress(page, Vec::new(), self.options.compression)?]);
+                columns.push(vec![compress(page, Vec::new(), self.codecs[i])?]);
                 continue;
             }
             let pages = array_to_columns(array, field.clone(), self.options, &encoding)?;
@@ -287,7 +300,7 @@ impl Encoder {
         for pages in pages {
             let mut compressed = Vec::new();
             for page in pages {
-                compressed.push(compress(page?, Vec::new(), self.options.compression)?);
+                compressed.push(compress(page?, Vec::new(), self.codecs[i])?);
             }
             if let Some(k) = key.clone() {
                 let one = RowGroup { rows, columns: vec![compressed] };
@@ -335,55 +348,42 @@ fn plain_page(array: &dyn Array, field: &ParquetType) -> Option<Page> {
     let mut buffer = Vec::with_capacity(8 * array.len() + 64);
     write_def_levels(&mut buffer, optional, array.validity(), array.len(), Version::V1).ok()?;
     let null_count = array.null_count();
-    let valid = |i: usize| array.validity().is_none_or(|v| v.get_bit(i));
-    let statistics = if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
-        // polars' min and max with NaN propagated: the first NaN if there is one.
-        let (mut lo, mut hi, mut nan) = (f64::INFINITY, f64::NEG_INFINITY, None);
-        let mut seen = false;
-        for (i, &x) in a.values().iter().enumerate() {
-            if null_count > 0 && !valid(i) {
-                continue;
-            }
-            seen = true;
-            buffer.extend_from_slice(&x.to_le_bytes());
-            if x.is_nan() {
-                nan = nan.or(Some(x));
-            }
-            lo = lo.min(x);
-            hi = hi.max(x);
+    // The valid values (all of them, or those the validity keeps).
+    fn valid<'a, T: Copy>(values: &'a [T], array: &dyn Array) -> std::borrow::Cow<'a, [T]> {
+        match array.validity().filter(|_| array.null_count() > 0) {
+            None => std::borrow::Cow::Borrowed(values),
+            Some(v) => values.iter().zip(v.iter()).filter(|(_, v)| *v).map(|(x, _)| *x).collect(),
         }
-        let (lo, hi) = match nan {
-            Some(n) => (n, n),
-            None => (lo, hi),
+    }
+    let statistics = if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
+        let xs = valid(a.values().as_slice(), array);
+        put_le(&mut buffer, &xs, f64::to_le_bytes);
+        let (lo, hi) = match min_max_f64(&xs) {
+            // Parquet's normalised zeros: a minimum of zero is -0.0, a maximum +0.0.
+            Some((lo, hi)) => {
+                (Some(if lo == 0.0 { -0.0 } else { lo }), Some(if hi == 0.0 { 0.0 } else { hi }))
+            }
+            None => (None, None),
         };
-        // Parquet's normalised zeros: a minimum of zero is -0.0, a maximum +0.0.
-        let (lo, hi) = (if lo == 0.0 { -0.0 } else { lo }, if hi == 0.0 { 0.0 } else { hi });
         PrimitiveStatistics::<f64> {
             primitive_type: type_.clone(),
             null_count: Some(null_count as i64),
             distinct_count: None,
-            min_value: seen.then_some(lo),
-            max_value: seen.then_some(hi),
+            min_value: lo,
+            max_value: hi,
         }
         .serialize()
     } else if let Some(a) = any.downcast_ref::<PrimitiveArray<u64>>() {
         // Stored as INT64 (the bits of the u64); min and max of the u64 values.
-        let (mut lo, mut hi, mut seen) = (u64::MAX, 0u64, false);
-        for (i, &x) in a.values().iter().enumerate() {
-            if null_count > 0 && !valid(i) {
-                continue;
-            }
-            seen = true;
-            buffer.extend_from_slice(&(x as i64).to_le_bytes());
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
+        let xs = valid(a.values().as_slice(), array);
+        put_le(&mut buffer, &xs, |x: u64| (x as i64).to_le_bytes());
+        let (lo, hi) = (xs.iter().min(), xs.iter().max());
         PrimitiveStatistics::<i64> {
             primitive_type: type_.clone(),
             null_count: Some(null_count as i64),
             distinct_count: None,
-            min_value: seen.then_some(lo as i64),
-            max_value: seen.then_some(hi as i64),
+            min_value: lo.map(|&x| x as i64),
+            max_value: hi.map(|&x| x as i64),
         }
         .serialize()
     } else {
@@ -404,6 +404,35 @@ fn plain_page(array: &dyn Array, field: &ParquetType) -> Option<Page> {
         descriptor,
         array.len(),
     )))
+}
+
+/// Appends each value's `N` little-endian bytes to `buffer`.
+fn put_le<T: Copy, const N: usize>(
+    buffer: &mut Vec<u8>,
+    values: &[T],
+    bytes: impl Fn(T) -> [u8; N],
+) {
+    let start = buffer.len();
+    buffer.resize(start + N * values.len(), 0);
+    for (to, &x) in buffer[start..].chunks_exact_mut(N).zip(values) {
+        to.copy_from_slice(&bytes(x));
+    }
+}
+
+/// The least and greatest of `xs` with NaN propagated as polars' statistics have it (the first
+/// NaN, if there is one, is both); `None` if `xs` is empty.
+fn min_max_f64(xs: &[f64]) -> Option<(f64, f64)> {
+    let first = *xs.first()?;
+    let (mut lo, mut hi, mut nan) = (first, first, false);
+    for &x in xs {
+        nan |= x.is_nan();
+        lo = if x < lo { x } else { lo };
+        hi = if x > hi { x } else { hi };
+    }
+    match nan {
+        true => xs.iter().copied().find(|x| x.is_nan()).map(|n| (n, n)),
+        false => Some((lo, hi)),
+    }
 }
 
 /// Most distinct values, as a fraction of the rows, for which a dictionary is written (polars'
@@ -533,7 +562,10 @@ mod tests {
             true,
         ))
         .unwrap();
-        let layout = Layout::new(SchemaDescriptor::new("s".into(), vec![field.clone()]));
+        let layout = Layout::new(
+            SchemaDescriptor::new("s".into(), vec![field.clone()]),
+            vec![write_options().compression.into()],
+        );
         let rows = array.len() as u64;
         let options = write_options();
         let bytes = |pages: Vec<Page>| {

@@ -12,6 +12,7 @@ use std::io::{Cursor, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use polars_buffer::Buffer;
+use polars_parquet::parquet::compression::Compression;
 use polars_parquet::parquet::error::{ParquetError, ParquetResult};
 use polars_parquet::parquet::fallible_streaming_iterator;
 use polars_parquet::parquet::metadata::{FileMetadata, SchemaDescriptor};
@@ -61,21 +62,32 @@ pub struct ColumnChunks {
     pub bytes: Vec<u8>,
 }
 
-/// The parquet columns of a results table: what pages are written as and read back into.
+/// The parquet columns of a results table and the codec of each: what pages are written as and
+/// read back into.
 #[derive(Debug, Clone)]
 pub struct Layout {
     schema: SchemaDescriptor,
+    codecs: Vec<Compression>,
 }
 
 impl Layout {
-    pub(crate) fn new(schema: SchemaDescriptor) -> Layout {
-        Layout { schema }
+    pub(crate) fn new(schema: SchemaDescriptor, codecs: Vec<Compression>) -> Layout {
+        debug_assert_eq!(schema.columns().len(), codecs.len());
+        Layout { schema, codecs }
     }
 
     /// The layout of a table of column `i` of this one alone.
     pub(crate) fn column(&self, i: usize) -> Layout {
         let field = self.schema.fields()[i].clone();
-        Layout { schema: SchemaDescriptor::new(self.schema.name().into(), vec![field]) }
+        Layout {
+            schema: SchemaDescriptor::new(self.schema.name().into(), vec![field]),
+            codecs: vec![self.codecs[i]],
+        }
+    }
+
+    /// The codec of column `i`'s pages.
+    pub(crate) fn codec(&self, i: usize) -> Compression {
+        self.codecs[i]
     }
 
     /// The descriptor of column `i`.
@@ -124,8 +136,8 @@ impl Layout {
             )));
         }
         let mut pages = Vec::with_capacity(columns.len());
-        for (column, &(start, len)) in columns.iter().zip(spans) {
-            pages.push(read_pages(&data, start, len, rows, column.descriptor.clone())?);
+        for ((column, &(start, len)), &codec) in columns.iter().zip(spans).zip(&self.codecs) {
+            pages.push(read_pages(&data, start, len, rows, column.descriptor.clone(), codec)?);
         }
         Ok(RowGroup { rows, columns: pages })
     }
@@ -151,12 +163,12 @@ pub(crate) fn read_pages(
     len: u64,
     rows: u64,
     descriptor: polars_parquet::parquet::metadata::Descriptor,
+    compression: Compression,
 ) -> ParquetResult<Vec<CompressedPage>> {
     let end = start.checked_add(len).filter(|&e| e <= data.len() as u64);
     let end = end.ok_or_else(|| oos("a column chunk past the end of its bytes"))?;
     let mut cursor = Cursor::new(data.clone().sliced(..end as usize));
     cursor.set_position(start);
-    let compression = polars_parquet::parquet::compression::Compression::Snappy;
     let meta = PageMetaData::new(start, rows as i64, compression, descriptor);
     let mut reader = PageReader::new_with_page_meta(cursor, meta, Vec::new(), len as usize);
     let mut pages = Vec::new();
@@ -202,12 +214,14 @@ impl FileRowGroups {
         let ours: Vec<_> = layout.schema.columns().iter().map(|c| &c.descriptor).collect();
         let theirs: Vec<_> =
             self.meta.schema_descr.columns().iter().map(|c| &c.descriptor).collect();
-        if ours != theirs {
+        let group = &self.meta.row_groups[i];
+        let codecs: Vec<Compression> =
+            group.parquet_columns().iter().map(|c| c.compression()).collect();
+        if ours != theirs || codecs != layout.codecs {
             return Err(bad("its columns are not those of its spec's results table in this csea \
                             version (written by another one? csea info shows its engine)"
                 .into()));
         }
-        let group = &self.meta.row_groups[i];
         let chunks = group.parquet_columns();
         let first = chunks.iter().map(|c| c.byte_range().start).min().unwrap_or(0);
         let end = chunks.iter().map(|c| c.byte_range().end).max().unwrap_or(0);

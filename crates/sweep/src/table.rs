@@ -77,6 +77,13 @@ pub fn provenance(
     ]
 }
 
+/// Outcome columns written without compression: measured quantities whose low mantissa bits are
+/// noise, which Snappy does not shrink (on a 10^6-design grid of the Fig. 5 ranges, v_max, height
+/// and peak_actuator_velocity came out larger compressed, peak_output_force 3 % smaller);
+/// t_liftoff (a multiple of dt) and every other column are compressed with Snappy.
+pub(crate) const UNCOMPRESSED: [&str; 4] =
+    ["v_max", "height", "peak_output_force", "peak_actuator_velocity"];
+
 /// One column of a chunk of results rows: its values, or the one value of a parameter on every
 /// row (left unmaterialised: the encoder writes such a column from the bytes it keeps for it).
 pub enum ChunkColumn {
@@ -155,34 +162,38 @@ pub fn chunk_columns(
         let values = param_array(axis.name, order.iter().map(|&i| axis.values[i]), order.len());
         columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
-    // Outcome columns: the values, and validity where the stroke lifted off (null otherwise).
-    let lifted: Bitmap = results.iter().map(|r| r.outcome.lift_off.is_some()).collect();
+    // Outcome columns, gathered in one pass: the values (0 where a stroke did not lift off, which
+    // the validity then marks null) and the counts.
+    let mut outcome: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
+    let (mut steps, mut rhs_evals) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut lifted = polars_arrow::bitmap::MutableBitmap::with_capacity(n);
+    for r in results {
+        let l = r.outcome.lift_off.as_ref();
+        lifted.push(l.is_some());
+        let fields = l.map_or([0.0; 5], |l| {
+            [l.v_max, l.t_liftoff, l.height, l.peak_output_force, l.peak_actuator_velocity]
+        });
+        for (column, x) in outcome.iter_mut().zip(fields) {
+            column.push(x);
+        }
+        steps.push(r.outcome.steps);
+        rhs_evals.push(r.rhs_evals);
+    }
+    let lifted: Bitmap = lifted.into();
     let validity = (lifted.unset_bits() > 0).then_some(lifted);
-    let out = |f: fn(&csea_dynamics::LiftOff) -> f64| -> ChunkColumn {
-        let values: Vec<f64> =
-            results.iter().map(|r| r.outcome.lift_off.as_ref().map_or(0.0, f)).collect();
-        Values(Box::new(PrimitiveArray::new(
-            ArrowDataType::Float64,
-            values.into(),
-            validity.clone(),
-        )))
-    };
-    columns.push(("v_max", out(|l| l.v_max)));
-    columns.push(("t_liftoff", out(|l| l.t_liftoff)));
-    columns.push(("height", out(|l| l.height)));
-    columns.push(("peak_output_force", out(|l| l.peak_output_force)));
-    columns.push(("peak_actuator_velocity", out(|l| l.peak_actuator_velocity)));
-    let counts = |f: fn(&Integrated) -> u64| -> ChunkColumn {
-        Values(Box::new(PrimitiveArray::from_vec(results.iter().map(f).collect::<Vec<u64>>())))
-    };
-    columns.push(("steps", counts(|r| r.outcome.steps)));
+    let names = ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity"];
+    for (name, values) in names.into_iter().zip(outcome) {
+        let array = PrimitiveArray::new(ArrowDataType::Float64, values.into(), validity.clone());
+        columns.push((name, Values(Box::new(array))));
+    }
+    columns.push(("steps", Values(Box::new(PrimitiveArray::from_vec(steps)))));
     let statuses = results.iter().map(|r| r.outcome.status);
     // A fieldless enum's discriminant is below 256.
     let (keys, order) = ChunkColumn::keys(statuses, |s| s as usize, 256);
     let values =
         Utf8ViewArray::from_slice_values(order.iter().map(|s| s.as_str()).collect::<Vec<_>>());
     columns.push(("status", ChunkColumn::Keys { keys, values: Box::new(values) }));
-    columns.push(("rhs_evals", counts(|r| r.rhs_evals)));
+    columns.push(("rhs_evals", Values(Box::new(PrimitiveArray::from_vec(rhs_evals)))));
     for name in ParamName::ALL {
         if grid.axes().iter().any(|a| a.name == name) {
             continue;

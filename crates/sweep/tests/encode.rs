@@ -7,7 +7,7 @@ use std::fs::File;
 use csea_sweep::run::compute_all;
 use csea_sweep::table::{self, TableWriter};
 use csea_sweep::{NoProgress, RunOptions, Spec};
-use parquet::basic::Encoding;
+use parquet::basic::{Compression, Encoding};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use polars::prelude::*;
 
@@ -84,6 +84,11 @@ fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics
             }
             _ => {}
         }
+        // Measured outcomes, whose mantissas Snappy cannot shrink, are stored uncompressed.
+        let incompressible = ["v_max", "height", "peak_output_force", "peak_actuator_velocity"]
+            .contains(&name.as_str());
+        let codec = if incompressible { Compression::UNCOMPRESSED } else { Compression::SNAPPY };
+        assert_eq!(c.compression(), codec, "{name}");
         let stats = c.statistics().unwrap_or_else(|| panic!("{name} has no statistics"));
         let all_null = stats.null_count_opt() == Some(group.num_rows() as u64);
         if name == "knots" || name.starts_with("gr_") {
