@@ -334,7 +334,7 @@ const ONE_PAGE_ROWS: usize = 1 << 16;
 
 /// The one data page of a flat f64 or u64 column written plain: the page polars' writer makes of
 /// the array (definition levels, the valid values, min/max/null-count statistics as polars
-/// computes them, NaN propagated and zeros normalised), in one pass instead of its general
+/// computes them, NaN propagated and zeros normalised), written directly instead of by its general
 /// kernels. `None` for another type or a column that needs more than one page.
 fn plain_page(array: &dyn Array, field: &ParquetType) -> Option<Page> {
     let ParquetType::PrimitiveType(type_) = field else {
