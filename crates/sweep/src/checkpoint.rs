@@ -97,18 +97,6 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
-    /// The checkpoint of `chunks` (the row group of designs `first..`), whose column chunks the
-    /// results stream holds at `offsets`.
-    pub fn of(first: u64, chunks: &ColumnChunks, offsets: Vec<u64>) -> Checkpoint {
-        Checkpoint {
-            first,
-            rows: chunks.rows,
-            lengths: chunks.lengths.clone(),
-            offsets,
-            hash: hash(&chunks.bytes),
-        }
-    }
-
     /// The checkpoint of `group` (the row group of designs `first..`), read off `written`: the
     /// bytes the file writer wrote for it, from byte `start` of the results stream (the file's
     /// magic first if `start` is 0), each column's chunk (its pages: header and compressed data)
@@ -216,6 +204,20 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    impl Checkpoint {
+        /// The checkpoint of `chunks` (the row group of designs `first..`), whose column chunks
+        /// a results stream holds at `offsets`.
+        fn of(first: u64, chunks: &ColumnChunks, offsets: Vec<u64>) -> Checkpoint {
+            Checkpoint {
+                first,
+                rows: chunks.rows,
+                lengths: chunks.lengths.clone(),
+                offsets,
+                hash: hash(&chunks.bytes),
+            }
+        }
+    }
     use std::io::Cursor;
 
     fn chunks() -> ColumnChunks {

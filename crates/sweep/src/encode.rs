@@ -176,8 +176,8 @@ impl Encoder {
             return Ok(RowGroup { rows, columns: Vec::new() });
         };
         let names = df.get_column_names_owned();
-        let columns = batch.into_arrays().into_iter().map(ChunkColumn::Values);
-        self.encode_columns(rows, names.iter().map(|n| n.as_str()).zip(columns))
+        let arrays = batch.into_arrays().into_iter().map(ChunkColumn::Values);
+        self.encode_columns(rows, names.iter().map(|n| n.as_str()).zip(arrays).collect())
     }
 
     /// The results rows of designs `start..start + results.len()` of `grid` as one row group: the
@@ -196,12 +196,11 @@ impl Encoder {
         self.encode_columns(rows, crate::table::chunk_columns(grid, start, results))
     }
 
-    fn encode_columns<'a>(
+    fn encode_columns(
         &self,
         rows: u64,
-        columns: impl IntoIterator<Item = (&'a str, ChunkColumn)>,
+        columns_in: Vec<(&str, ChunkColumn)>,
     ) -> PolarsResult<RowGroup> {
-        let columns_in: Vec<(&str, ChunkColumn)> = columns.into_iter().collect();
         polars_ensure!(
             columns_in.len() == self.plans.len(),
             SchemaMismatch: "{} columns for an encoder of {}", columns_in.len(), self.plans.len()

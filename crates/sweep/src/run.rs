@@ -269,16 +269,12 @@ struct Stream {
 }
 
 impl Stream {
-    /// Appends the pending bytes to the file; returns the offset in the stream where they start
-    /// and leaves them in `pending` until the next [`Stream::clear`].
+    /// Appends the pending bytes to the file (leaving them in `pending`, for the checkpoint to
+    /// read); returns the offset in the stream where they start.
     fn drain(&mut self, path: &Path) -> Result<u64, SweepError> {
         let at = self.file.written();
         self.file.write_unbuffered(&self.pending).map_err(SweepError::io("writing", path))?;
         Ok(at)
-    }
-
-    fn clear(&mut self) {
-        self.pending.clear();
     }
 }
 
@@ -482,7 +478,7 @@ pub fn run(
                     let mut s = stream.borrow_mut();
                     let at = s.drain(stream_path)?;
                     let record = Checkpoint::locate(start, &group, &s.pending, at);
-                    s.clear();
+                    s.pending.clear();
                     record
                 };
                 if let Some(record) = record {
