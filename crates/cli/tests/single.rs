@@ -182,7 +182,9 @@ fn converge_lists_euler_rows_and_the_adaptive_reference() {
     assert!((e4 / e5 - 10.0).abs() < 1.0, "first order: {e4} / {e5}");
     let v = json(&["stroke", "--set", "integrator=adaptive", "--json"]);
     assert_eq!(v["integrator"], "adaptive");
-    assert!(v["rhs_evals"].as_u64().unwrap() > 7 * v["steps"].as_u64().unwrap() - 1);
+    // Dormand–Prince's seven stages, the first one the step before's last: six new evaluations
+    // per step, one for the first step's start, more for rejected steps and located events.
+    assert!(v["rhs_evals"].as_u64().unwrap() > 6 * v["steps"].as_u64().unwrap());
     let o = csea()
         .args(["trace", "--set", "integrator=adaptive", "--out", "/tmp/never.csv"])
         .output()

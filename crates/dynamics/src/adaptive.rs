@@ -154,10 +154,22 @@ const B4: [f64; 7] = [
     1.0 / 40.0,
 ];
 
-/// One Dormand–Prince step of size h: (5th-order state, error estimate). Seven RHS evaluations.
-fn dp_step(model: &Model, y: &State, mode: Mode, h: f64, evals: &mut u64) -> (State, State) {
+/// One Dormand–Prince step of size h from `y`, whose right-hand side in `mode` is `k0`: (5th-order
+/// state, error estimate, right-hand side at the last stage's state). Six new RHS evaluations: the
+/// first stage is `k0`, and the last stage's state is the 5th-order state (A's last row is B5, the
+/// method is "first same as last"), so its right-hand side is the next step's `k0`.
+fn dp_step(
+    model: &Model,
+    y: &State,
+    k0: &State,
+    mode: Mode,
+    h: f64,
+    evals: &mut u64,
+) -> (State, State, Stage) {
     let mut k = [[0.0; 4]; 7];
-    for s in 0..7 {
+    k[0] = *k0;
+    let mut last = *y;
+    for s in 1..7 {
         let mut ys = *y;
         for (j, kj) in k.iter().enumerate().take(s) {
             for i in 0..4 {
@@ -165,8 +177,9 @@ fn dp_step(model: &Model, y: &State, mode: Mode, h: f64, evals: &mut u64) -> (St
             }
         }
         k[s] = model.rhs(&ys, mode);
+        last = ys;
     }
-    *evals += 7;
+    *evals += 6;
     let mut y5 = *y;
     let mut err = [0.0; 4];
     for i in 0..4 {
@@ -175,7 +188,22 @@ fn dp_step(model: &Model, y: &State, mode: Mode, h: f64, evals: &mut u64) -> (St
             err[i] += h * (B5[s] - B4[s]) * k[s][i];
         }
     }
-    (y5, err)
+    (y5, err, Stage { y: last, k: k[6] })
+}
+
+/// The last stage of a step: its state and the right-hand side there.
+#[derive(Clone, Copy)]
+struct Stage {
+    y: State,
+    k: State,
+}
+
+impl Stage {
+    /// The right-hand side at `y` in the step's mode, if this stage's state is `y` bit for bit (it
+    /// is the step's 5th-order state but for the sign of a zero, B5's last weight being 0).
+    fn rhs_at(&self, y: &State) -> Option<State> {
+        (0..4).all(|i| self.y[i].to_bits() == y[i].to_bits()).then_some(self.k)
+    }
 }
 
 fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
@@ -209,9 +237,18 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
         };
     // A cap on work, so that no input can loop for ever.
     let max_steps = 50_000_000u64;
+    // The right-hand side and the event functions at the step's start (y in `mode`), carried from
+    // the step before where it ended without a switch: every stroke computes the same numbers,
+    // each once.
+    let mut k0: Option<State> = None;
+    let mut g_start: Option<[f64; EVENTS]> = None;
     while t < p.horizon && steps < max_steps {
         let h_try = h.min(p.horizon - t);
-        let (y1, err) = dp_step(&model, &y, mode, h_try, &mut evals);
+        let k_start = *k0.get_or_insert_with(|| {
+            evals += 1;
+            model.rhs(&y, mode)
+        });
+        let (y1, err, last) = dp_step(&model, &y, &k_start, mode, h_try, &mut evals);
         let e = error_norm(&y, &y1, &err, tol);
         if !e.is_finite() {
             if h_try < 1e-15 {
@@ -227,7 +264,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
             continue;
         }
         // Accepted: look for the earliest event in (t, t + h_try].
-        let g0 = model.events(&y, mode);
+        let g0 = *g_start.get_or_insert_with(|| model.events(&y, mode));
         let g1 = model.events(&y1, mode);
         let mut first: Option<(f64, usize)> = None;
         for j in 0..EVENTS {
@@ -240,14 +277,14 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
                 while ga == 0.0 && probe < h_try {
                     // Move off the boundary until g is distinguishable from 0 in floating point.
                     a = probe;
-                    let (ya, _) = dp_step(&model, &y, mode, a, &mut evals);
+                    let (ya, _, _) = dp_step(&model, &y, &k_start, mode, a, &mut evals);
                     ga = model.events(&ya, mode)[j];
                     probe *= 16.0;
                 }
                 let tau = if ga > 0.0 {
                     a
                 } else {
-                    locate(&model, &y, mode, (a, h_try), j, (ga, g1[j]), &mut evals)
+                    locate(&model, (&y, &k_start), mode, (a, h_try), j, (ga, g1[j]), &mut evals)
                 };
                 if first.is_none_or(|(best, _)| tau < best) {
                     first = Some((tau, j));
@@ -258,13 +295,17 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
         let Some((tau, j)) = first else {
             t += h_try;
             y = y1;
+            k0 = last.rhs_at(&y);
+            g_start = Some(g1);
             record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
             h = h_try * (0.9 * e.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
             continue;
         };
-        let (ye, _) = dp_step(&model, &y, mode, tau, &mut evals);
+        let (ye, _, _) = dp_step(&model, &y, &k_start, mode, tau, &mut evals);
         t += tau;
         y = ye;
+        // A switch: the state or the mode may change, so both are computed afresh.
+        (k0, g_start) = (None, None);
         record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
         match j {
             0 => mode.ground = false,
@@ -308,7 +349,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
 /// regula falsi on Dormand–Prince steps of size τ from y).
 fn locate(
     model: &Model,
-    y: &State,
+    (y, k0): (&State, &State),
     mode: Mode,
     (a, b): (f64, f64),
     j: usize,
@@ -325,7 +366,7 @@ fn locate(
         if !(c > a && c < b) {
             c = 0.5 * (a + b);
         }
-        let (yc, _) = dp_step(model, y, mode, c, evals);
+        let (yc, _, _) = dp_step(model, y, k0, mode, c, evals);
         let fc = model.events(&yc, mode)[j];
         if fc >= 0.0 {
             b = c;
@@ -392,4 +433,64 @@ pub fn convergence(
     }
     rows.push(row("adaptive", None, &reference.outcome, reference.rhs_evals));
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Integrator, Params, Profile, Transmission};
+
+    /// Dormand–Prince is "first same as last": the last stage's state is the step's 5th-order
+    /// state, bit for bit here, so its right-hand side is the next step's first stage.
+    #[test]
+    fn the_last_stage_is_the_fifth_order_state() {
+        let d = Params { km: 2.0, ..Params::default() }.validate().unwrap();
+        let model = Model::new(d.params());
+        let mode = Mode { ground: false, stopped: false };
+        let y = [0.01, 1.5, 0.02, 0.8];
+        let k0 = model.rhs(&y, mode);
+        let mut evals = 0;
+        let (y5, _, last) = dp_step(&model, &y, &k0, mode, 1e-4, &mut evals);
+        assert_eq!(evals, 6);
+        assert_eq!(last.rhs_at(&y5), Some(model.rhs(&y5, mode)));
+        assert_eq!(last.rhs_at(&[y5[0], y5[1], y5[2], f64::from_bits(y5[3].to_bits() + 1)]), None);
+    }
+
+    /// The outcomes of strokes as the integrator gave them before it carried the first stage and
+    /// the event functions from one step to the next (commit 3a017d6, `csea stroke --json`): equal
+    /// bit for bit, at fewer right-hand-side evaluations (1764, 1477, 3745 and 1302 then).
+    #[test]
+    fn carrying_a_steps_last_stage_changes_no_bit_of_a_stroke() {
+        let base = Params { km: 2.0, integrator: Integrator::Adaptive, ..Params::default() };
+        let mut shape = Params { profile: Profile::Knots, knots: 5.0, horizon: 0.2, ..base };
+        for (name, g) in crate::GEAR_RATIOS.iter().zip([2.975841, 0.05, 0.05, 0.05, 0.261358]) {
+            shape.set(*name, crate::ParamValue::Number(g)).unwrap();
+        }
+        let cases: [(Params, [f64; 3], u64, u64); 4] = [
+            (base, [3.812268133887644, 0.14370000266961147, 4.891758695415838], 209, 1516),
+            (
+                Params { transmission: Transmission::Sea, ..base },
+                [3.5692334044008716, 0.11459053593824216, 6.213596846217761],
+                174,
+                1273,
+            ),
+            (shape, [4.172818666176996, 0.17428905064954106, 147.14999999999566], 354, 3218),
+            (
+                Params { m2: 0.003, km: 0.5, g0: 3.1, r: -4.0, ..base },
+                [2.5200838141123283, 0.1568290176120787, 3.1570359427837693],
+                152,
+                1121,
+            ),
+        ];
+        for (p, [v, t, f], steps, evals) in cases {
+            let out = simulate_adaptive(&p.validate().unwrap(), Tolerances::default());
+            let l = out.outcome.lift_off.expect("lifts off");
+            assert_eq!(
+                [l.v_max.to_bits(), l.t_liftoff.to_bits(), l.peak_output_force.to_bits()],
+                [v.to_bits(), t.to_bits(), f.to_bits()],
+                "{p:?}"
+            );
+            assert_eq!((out.outcome.steps, out.rhs_evals), (steps, evals));
+        }
+    }
 }

@@ -10,8 +10,10 @@
 //!   that compares each value with the one before it (runs are the rule in a grid) and looks it up
 //!   in a hash map only when it changes; if more than 3/4 of a row group's values are distinct the
 //!   column is written plain instead, as polars does;
-//! - `design` (the id, one per row) and every other float column (the outcomes, one value per
-//!   design): plain;
+//! - `design` (the id, one more on every row): `DELTA_BINARY_PACKED`, a few bytes per 256 ids
+//!   (plain and Snappy-compressed, they were a tenth of a results file and the costliest column
+//!   to write);
+//! - every other float column (the outcomes, one value per design): plain;
 //! - everything else (integers, booleans): polars' own choice.
 //!
 //! A column that holds one value on every row (most parameters of a sweep) is encoded once per
@@ -133,7 +135,9 @@ impl Encoder {
             .map(|(name, dtype)| {
                 let param = ParamName::parse(name.as_str()).is_ok();
                 match dtype {
-                    _ if name.as_str() == "design" => Plan::Plain,
+                    _ if name.as_str() == "design" => {
+                        Plan::Polars(vec![Encoding::DeltaBinaryPacked])
+                    }
                     DataType::String => Plan::Dictionary,
                     DataType::Float64 if param => Plan::Dictionary,
                     DataType::Float64 => Plan::Plain,

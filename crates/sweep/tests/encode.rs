@@ -78,8 +78,15 @@ fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics
                 seen += 1;
             }
             // One value per design: plain.
-            "v_max" | "t_liftoff" | "height" | "peak_output_force" | "design" => {
+            "v_max" | "t_liftoff" | "height" | "peak_output_force" => {
                 assert!(!dictionary, "{name} should be plain");
+                assert!(c.encodings().any(|e| e == Encoding::PLAIN), "{name} should be plain");
+                seen += 1;
+            }
+            // The ids, one more on every row: their deltas, bit-packed (a few bytes per 256 rows).
+            "design" => {
+                assert!(!dictionary && c.encodings().any(|e| e == Encoding::DELTA_BINARY_PACKED));
+                assert!(c.compressed_size() < 200, "{} bytes for 720 ids", c.compressed_size());
                 seen += 1;
             }
             _ => {}

@@ -256,7 +256,10 @@ fn the_integrator_can_be_an_axis() {
         let Field::ULong(evals) = get(r, "rhs_evals") else { panic!("rhs_evals is u64") };
         let Field::ULong(steps) = get(r, "steps") else { panic!("steps is u64") };
         if adaptive {
-            assert!(evals > 6 * steps, "seven stages a step, plus event location");
+            assert!(
+                evals > 6 * steps,
+                "six new stages a step (the first is the last one's), plus event location"
+            );
         } else {
             assert_eq!(evals, steps, "one evaluation per Euler step");
         }
