@@ -143,8 +143,8 @@ def sweep(
     checkpoints: an interrupted run continues with ``resume=True`` (from here or from the CLI);
     ``force=True`` replaces an existing file.
 
-    The GIL is released while the designs are computed; Ctrl-C stops the run between windows of
-    chunks and raises :class:`KeyboardInterrupt` (with ``out``, finished chunks stay as
+    The GIL is released while the designs are computed; Ctrl-C stops the run between chunks
+    of designs and raises :class:`KeyboardInterrupt` (with ``out``, finished chunks stay as
     checkpoints).
     """
     text, file = _spec_source(spec)

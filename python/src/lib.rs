@@ -151,7 +151,7 @@ fn sweep<'py>(
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads = 0: give at least 1 (or None for all cores)"));
     }
-    // Set to SIGINT by Ctrl-C; both runs check it between windows of chunks.
+    // Set to SIGINT by Ctrl-C; both runs check it between chunks (in memory: windows of them).
     let stop = Arc::new(AtomicUsize::new(0));
     let bar = csea_sweep::progress::progress("sweep", !progress);
     let frames = match out {

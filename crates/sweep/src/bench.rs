@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use crate::error::SweepError;
 use crate::run::{
-    CHUNK_DESIGNS, Kernel, NoProgress, RunOptions, WINDOW_CHUNKS, compute_on_pool, pool,
+    CHUNK_DESIGNS, Kernel, NoProgress, RunOptions, chunks_in_order, compute_on_pool, pool,
 };
 use crate::spec::Spec;
 use crate::table::Engine;
@@ -29,8 +29,9 @@ impl Timing {
     }
 }
 
-/// Computes every design of `spec` `passes` times, window by window as `run` does, on one pool of
-/// `threads` threads with `kernel`, keeping nothing.
+/// Computes every design of `spec` `passes` times, chunk by chunk as `run` schedules them (handed
+/// out in order, no barrier between them), on one pool of `threads` threads with `kernel`,
+/// keeping nothing.
 pub fn compute_only(
     spec: &Spec,
     threads: Option<usize>,
@@ -39,16 +40,20 @@ pub fn compute_only(
 ) -> Result<Timing, SweepError> {
     let pool = pool(threads)?;
     let n = spec.grid().len();
-    let window = CHUNK_DESIGNS * WINDOW_CHUNKS as u64;
+    let chunks: Vec<u64> = (0..n.div_ceil(CHUNK_DESIGNS)).collect();
+    let steps = std::sync::atomic::AtomicU64::new(0);
     let t0 = Instant::now();
-    let mut steps = 0;
     for _ in 0..passes.max(1) {
-        for start in (0..n).step_by(window as usize) {
-            let end = (start + window).min(n);
-            let outcomes = pool.install(|| compute_on_pool(spec, start, end, kernel, &NoProgress));
-            steps += outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
-        }
+        let computed = chunks_in_order(&pool, &chunks, |c| {
+            let (start, end) = (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(n));
+            let outcomes = compute_on_pool(spec, start, end, kernel, &NoProgress);
+            let s = outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
+            steps.fetch_add(s, std::sync::atomic::Ordering::Relaxed);
+            Ok::<(), ()>(())
+        });
+        debug_assert!(computed.is_ok());
     }
+    let steps = steps.into_inner();
     Ok(Timing { designs: n * passes.max(1), seconds: t0.elapsed().as_secs_f64(), steps })
 }
 

@@ -37,7 +37,8 @@ const BLOCK: u64 = 1024;
 /// several blocks.
 const MIN_BLOCK: u64 = 256;
 
-/// Chunks computed per call into the pool (and held in memory at once, about 0.5 MB each).
+/// Chunks a run holds in memory at once besides those being computed (about 0.5 MB each): the
+/// channel to the writer holds twice this many.
 pub(crate) const WINDOW_CHUNKS: usize = 4;
 
 /// Which kernel computes a sweep's Euler designs. Both give the same results bit for bit; designs
@@ -155,8 +156,8 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// The Euler kernel (results do not depend on it).
     pub kernel: Kernel,
-    /// Set (to a signal number, say) to stop the run at the next window of chunks: finished
-    /// chunks are kept as checkpoints and the run returns [`SweepError::Stopped`].
+    /// Set (to a signal number, say) to stop the run at the next chunk: finished chunks are kept
+    /// as checkpoints and the run returns [`SweepError::Stopped`].
     pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
 }
 
@@ -433,8 +434,8 @@ pub fn run(
             .map_err(SweepError::parquet("encoding rows for", &path))
     };
     let file = std::thread::scope(|scope| -> Result<Option<AtomicFile>, SweepError> {
-        // Room for two windows: a worker hands its chunk over as soon as it is encoded, and the
-        // writer puts the chunks back in order.
+        // A worker hands its chunk over as soon as it is encoded (waiting here if the writer is
+        // this far behind), and the writer puts the chunks back in order.
         let (tx, rx) = std::sync::mpsc::sync_channel::<Done>(2 * WINDOW_CHUNKS);
         let (partial, done, encode, schema) = (&partial, &done, &encode, &schema);
         let (previous_path, stream_path, path) = (&previous_path, &stream_path, &path);
@@ -461,7 +462,8 @@ pub fn run(
                         .row_group(buffer, &back_to_back(&chunks.lengths), chunks.rows)
                         .map_err(|_| changed())?
                 } else {
-                    // Chunks of a window arrive in any order; at most a window waits here.
+                    // Chunks are taken in order but finish in any order; the few that finish
+                    // before an earlier one wait here.
                     loop {
                         if let Some(chunk) = early.remove(&c) {
                             break chunk;
@@ -492,38 +494,33 @@ pub fn run(
             s.drain(stream_path)?;
             Ok(Some(s.file))
         });
-        // A few chunks per pool call, so that no core waits for the slowest block of each chunk.
+        // The chunks handed out in order, each computed, encoded and handed to the writer by the
+        // worker that took it, with no barrier between them (see `chunks_in_order`).
         let todo: Vec<u64> =
             (cov.chunks.0..cov.chunks.1).filter(|c| !done.contains_key(c)).collect();
-        let mut failed = None;
-        'compute: for window in todo.chunks(WINDOW_CHUNKS) {
+        let sent = std::sync::atomic::AtomicU64::new(0);
+        let halted = chunks_in_order(&pool, &todo, |c| {
             if stopped() {
-                failed = Some(SweepError::Stopped { done: resumed + computed, total: rows });
-                break 'compute;
+                return Err(Halt::Stopped);
             }
-            // Each chunk computed, encoded and handed to the writer by the worker that did it;
-            // `Err(None)`: the writer is gone (its error is returned below).
-            let sent: Result<u64, Option<SweepError>> = pool.install(|| {
-                window
-                    .par_iter()
-                    .map(|&c| {
-                        let (start, end) = chunk_range(c);
-                        let outcomes = compute_on_pool(spec, start, end, opts.kernel, progress);
-                        let group = encode(start, &outcomes).map_err(Some)?;
-                        let rows = group.rows();
-                        tx.send((c, group)).map_err(|_| None)?;
-                        Ok(rows)
-                    })
-                    .try_reduce(|| 0, |a, b| Ok(a + b))
-            });
-            match sent {
-                Ok(n) => computed += n,
-                Err(e) => {
-                    failed = e;
-                    break 'compute;
-                }
+            let (start, end) = chunk_range(c);
+            let outcomes = compute_on_pool(spec, start, end, opts.kernel, progress);
+            let group = encode(start, &outcomes).map_err(Halt::Failed)?;
+            let rows = group.rows();
+            tx.send((c, group)).map_err(|_| Halt::WriterGone)?;
+            sent.fetch_add(rows, std::sync::atomic::Ordering::Relaxed);
+            Ok(())
+        });
+        computed = sent.into_inner();
+        let failed = match halted {
+            Ok(()) => None,
+            Err(Halt::Stopped) => {
+                Some(SweepError::Stopped { done: resumed + computed, total: rows })
             }
-        }
+            Err(Halt::Failed(e)) => Some(e),
+            // The writer is gone: its error is returned below.
+            Err(Halt::WriterGone) => None,
+        };
         drop(tx);
         let written = writer.join().unwrap_or_else(|_| {
             Err(SweepError::Io {
@@ -617,6 +614,30 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
     builder
         .build()
         .map_err(|e| SweepError::Threads { threads: threads.unwrap_or(0), reason: e.to_string() })
+}
+
+/// Why the computing side of a run stopped before its last chunk.
+enum Halt {
+    /// The stop flag was set.
+    Stopped,
+    /// A chunk could not be encoded.
+    Failed(SweepError),
+    /// The writer thread is gone (it returns its own error).
+    WriterGone,
+}
+
+/// Runs `work` on each of `chunks` across `pool`, handing them out in order, one at a time, to
+/// whichever worker is free (so they finish nearly in order and few wait for the writer), with no
+/// barrier between them: a worker that finishes its chunk takes the next at once, and once none
+/// is left the idle workers share the blocks of the last ones. The first error stops the hand-out
+/// (chunks already taken finish) and is returned.
+pub(crate) fn chunks_in_order<E: Send>(
+    pool: &rayon::ThreadPool,
+    chunks: &[u64],
+    work: impl Fn(u64) -> Result<(), E> + Sync,
+) -> Result<(), E> {
+    use rayon::iter::ParallelBridge;
+    pool.install(|| chunks.iter().par_bridge().try_for_each(|&c| work(c)))
 }
 
 /// The executor of every grid run: designs `start..end` in blocks across the current rayon pool,

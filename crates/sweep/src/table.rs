@@ -10,7 +10,7 @@ use std::fs::File;
 use std::io::Write;
 use std::path::Path;
 
-use csea_dynamics::{Integrated, ParamName, ParamValue};
+use csea_dynamics::{Integrated, LiftOff, ParamName, ParamValue};
 use polars::prelude::*;
 use polars_arrow::array::{Array, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::bitmap::Bitmap;
@@ -152,34 +152,42 @@ pub fn chunk_columns(
     let ids: Vec<u64> = (start..start + n as u64).collect();
     columns.push(("design", Values(Box::new(PrimitiveArray::from_vec(ids)))));
     // Each axis column by the mixed-radix rule (design id = index over the axes, last fastest):
-    // the value index of axis k at id is (id / stride_k) % len_k.
+    // the value index of axis k at id is (id / stride_k) % len_k, walked from `start` without a
+    // division per row (it moves on every stride_k ids and wraps at len_k).
     let mut stride = grid.len();
     for axis in grid.axes() {
         stride /= axis.values.len() as u64;
-        let (len, s) = (axis.values.len() as u64, stride);
-        let index = (start..start + n as u64).map(|id| ((id / s) % len) as usize);
-        let (keys, order) = ChunkColumn::keys(index, |i| i, axis.values.len());
+        let (len, s) = (axis.values.len(), stride);
+        let (mut at, mut into) = (((start / s) % len as u64) as usize, start % s);
+        let index = (0..n).map(|_| {
+            let i = at;
+            into += 1;
+            if into == s {
+                into = 0;
+                at = if at + 1 == len { 0 } else { at + 1 };
+            }
+            i
+        });
+        let (keys, order) = ChunkColumn::keys(index, |i| i, len);
         let values = param_array(axis.name, order.iter().map(|&i| axis.values[i]), order.len());
         columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
-    // Outcome columns, gathered in one pass: the values (0 where a stroke did not lift off, which
-    // the validity then marks null) and the counts.
-    let mut outcome: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
-    let (mut steps, mut rhs_evals) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let mut lifted = polars_arrow::bitmap::MutableBitmap::with_capacity(n);
-    for r in results {
-        let l = r.outcome.lift_off.as_ref();
-        lifted.push(l.is_some());
-        let fields = l.map_or([0.0; 5], |l| {
-            [l.v_max, l.t_liftoff, l.height, l.peak_output_force, l.peak_actuator_velocity]
-        });
-        for (column, x) in outcome.iter_mut().zip(fields) {
-            column.push(x);
-        }
-        steps.push(r.outcome.steps);
-        rhs_evals.push(r.rhs_evals);
-    }
-    let lifted: Bitmap = lifted.into();
+    // Outcome columns, each gathered in a pass of its own over the outcomes (a loop without
+    // capacity checks): the values (0 where a stroke did not lift off, which the validity then
+    // marks null) and the counts.
+    let gather = |f: fn(&LiftOff) -> f64| -> Vec<f64> {
+        results.iter().map(|r| r.outcome.lift_off.as_ref().map_or(0.0, f)).collect()
+    };
+    let outcome: [Vec<f64>; 5] = [
+        gather(|l| l.v_max),
+        gather(|l| l.t_liftoff),
+        gather(|l| l.height),
+        gather(|l| l.peak_output_force),
+        gather(|l| l.peak_actuator_velocity),
+    ];
+    let steps: Vec<u64> = results.iter().map(|r| r.outcome.steps).collect();
+    let rhs_evals: Vec<u64> = results.iter().map(|r| r.rhs_evals).collect();
+    let lifted = Bitmap::from_iter(results.iter().map(|r| r.outcome.lift_off.is_some()));
     let validity = (lifted.unset_bits() > 0).then_some(lifted);
     let names = ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity"];
     for (name, values) in names.into_iter().zip(outcome) {
@@ -497,4 +505,45 @@ pub fn columns_bytes(
         .collect();
     let df = DataFrame::new(n, cols).map_err(SweepError::parquet("building", what))?;
     frame_bytes(&df, kv, what)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each axis column holds, on every row of any span of ids (chunks that start and end inside
+    /// an axis's runs and wrap it), the value `Grid::params` gives that design.
+    #[test]
+    fn axis_columns_hold_each_designs_own_values() {
+        let spec = crate::Spec::parse(
+            "axes.toml",
+            "name = \"axes\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
+             m2 = { values = [0.001, 0.01, 0.1] }\nkm = { values = [0.0, 1.0, 2.0, 3.0, 4.0] }\n",
+        )
+        .unwrap();
+        let grid = spec.grid();
+        let design = csea_dynamics::Params::default().validate().unwrap();
+        let outcome = csea_dynamics::integrate(&design);
+        for (start, n) in [(0, 30), (0, 1), (4, 1), (7, 9), (13, 17), (29, 1), (5, 25)] {
+            let results = vec![outcome; n];
+            let df = frame(grid, start, &results).unwrap();
+            for axis in grid.axes() {
+                let column = df.column(axis.name.as_str()).unwrap();
+                for row in 0..n {
+                    let want = grid.params(start + row as u64).get(axis.name);
+                    let got = column.get(row).unwrap();
+                    let same = match want {
+                        ParamValue::Number(x) => got.extract::<f64>() == Some(x),
+                        other => got.get_str() == other.text(),
+                    };
+                    assert!(
+                        same,
+                        "{} at id {}: {got:?}, not {want:?}",
+                        axis.name,
+                        start + row as u64
+                    );
+                }
+            }
+        }
+    }
 }
