@@ -1,16 +1,18 @@
 //! A plan before work (`csea sweep --dry-run`, and the check every run makes): how many designs
 //! and chunks, the compute time estimated from a short calibration run of a few hundred of the
 //! sweep's own designs on this machine's kernel and threads, the results and checkpoint sizes
-//! estimated from encoding a few hundred rows, and the free space where the output goes. Nothing
+//! estimated from encoding the run's first chunk (with the outcomes of a few hundred designs
+//! spread over the run), and the free space where the output goes. Nothing
 //! in it visits every design, so it answers at once for any grid.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use csea_dynamics::Design;
+use csea_dynamics::{Design, Integrated};
 use rayon::prelude::*;
 
 use crate::error::SweepError;
+use crate::rowgroup::RowGroup;
 use crate::run::{
     CHUNK_DESIGNS, Kernel, RunOptions, WINDOW_CHUNKS, compute_block, coverage, output_path, pool,
 };
@@ -125,18 +127,57 @@ fn plan_with(
             k as f64 / t0.elapsed().as_secs_f64().max(1e-9)
         }
     };
-    // Size: the first rows encoded, less the file's fixed part (an empty table).
-    let s = SIZE_SAMPLE.min(n);
-    let sample: Vec<Design> =
-        grid.params_range(0, s).map(|p| p.validate().expect("validated in Spec::parse")).collect();
+    // Size: the run's first chunk encoded as the run encodes it, against an empty table: one row
+    // group's bytes and its footer entry, scaled to the rows. Its ids, axes and constant
+    // parameters are encoded exactly (a sample of rows alone would count a chunk's dictionaries
+    // as bytes per row); its outcome columns are those of designs spread over the run, computed,
+    // at their bytes per row encoded alone (repeated over the chunk they would compress better
+    // than strokes do).
+    let s = SIZE_SAMPLE.min(rows.max(1));
+    let sample: Vec<Design> = (0..s)
+        .map(|i| grid.params(cov.designs.0 + ((i as u128 * rows as u128) / s as u128) as u64))
+        .map(|p| p.validate().expect("validated in Spec::parse"))
+        .collect();
     // The batched kernel: its outcomes are the scalar one's, bit for bit, in a fraction of the time.
     let outcomes = compute_block(&sample, Kernel::Batched);
-    let encoded = |rows: &[csea_dynamics::Integrated]| -> Result<u64, SweepError> {
-        let df = table::frame(grid, 0, rows).map_err(SweepError::parquet("estimating", &path))?;
-        Ok(table::frame_bytes(&df, Vec::new(), "the size estimate")?.len() as u64)
+    let first = cov.designs.0.min(n.saturating_sub(1));
+    let chunk = CHUNK_DESIGNS.min(n - first) as usize;
+    let tiled: Vec<Integrated> = (0..chunk).map(|i| outcomes[i % outcomes.len()]).collect();
+    let estimating = || SweepError::parquet("estimating", &path);
+    let schema = table::frame(grid, 0, &[]).map_err(estimating())?.schema().clone();
+    let encoder = table::encoder(&schema, &path)?;
+    // The file's provenance as the run writes it, for an engine of this version at a commit.
+    let engine = table::Engine {
+        version: env!("CARGO_PKG_VERSION").into(),
+        git_commit: Some("0".repeat(40)),
     };
-    let (empty, full) = (encoded(&[])?, encoded(&outcomes)?);
-    let per_row = (full.saturating_sub(empty)) as f64 / s.max(1) as f64;
+    let kv = crate::run::metadata(spec, &engine, opts.shard, cov);
+    let file_of = |group: Option<&RowGroup>| -> Result<u64, SweepError> {
+        let mut bytes = Vec::new();
+        let mut w = table::TableWriter::new(&mut bytes, &path, &schema, kv.clone())?;
+        if let Some(g) = group {
+            w.append(g)?;
+        }
+        w.finish()?;
+        Ok(bytes.len() as u64)
+    };
+    let lengths = |g: &RowGroup| -> Result<Vec<u64>, SweepError> {
+        Ok(encoder.layout().column_chunks(g).map_err(|e| estimating()(e.into()))?.lengths)
+    };
+    let full = encoder.encode_chunk(grid, first, &tiled).map_err(estimating())?;
+    let alone = encoder.encode_chunk(grid, first, &outcomes).map_err(estimating())?;
+    let (empty, one) = (file_of(None)?, file_of(Some(&full))?);
+    let outcome_columns = schema
+        .iter_names()
+        .map(|c| c.as_str() != "design" && csea_dynamics::ParamName::parse(c.as_str()).is_err());
+    let (mut repeated, mut measured) = (0u64, 0f64);
+    for ((is_outcome, a), b) in outcome_columns.zip(lengths(&full)?).zip(lengths(&alone)?) {
+        if is_outcome {
+            repeated += a;
+            measured += b as f64 * chunk as f64 / s.max(1) as f64;
+        }
+    }
+    let per_row = ((one.saturating_sub(empty + repeated)) as f64 + measured) / chunk.max(1) as f64;
     let results_bytes = empty + (per_row * rows as f64) as u64;
     let window = (WINDOW_CHUNKS as u64 + 3) * CHUNK_DESIGNS;
     Ok(Plan {

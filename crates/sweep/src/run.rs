@@ -240,7 +240,7 @@ fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> Manifest {
 }
 
 /// The file metadata of this run's results.
-fn metadata(
+pub(crate) fn metadata(
     spec: &Spec,
     engine: &Engine,
     shard: Option<Shard>,

@@ -363,3 +363,35 @@ fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
     assert!(sum.computed >= CHUNK_DESIGNS, "chunk 0 was recomputed ({} computed)", sum.computed);
     assert_eq!(fs::read(&path).unwrap(), fs::read(&reference).unwrap());
 }
+
+/// The plan's estimate of the results file (what the free-space check and `--dry-run` use) is
+/// not below the file the run then writes and at most 1.4 times it, for a grid of two chunks and
+/// for one of many chunks whose fastest axis has hundreds of values (each chunk's dictionary of it
+/// must not be counted per row: that once made the estimate 1.8 times the file).
+#[test]
+fn the_plan_estimates_the_results_size() {
+    let many = r#"
+name = "many"
+[base]
+horizon = 0.2
+dt = 5e-4
+[axes]
+transmission = { values = ["cvt", "sea"] }
+m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 60 }
+km = { spacing = "geometric", from = 0.01, to = 5.0, points = 499, include_zero = true }
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in [("multi", MULTI_CHUNK), ("many", many)] {
+        let s = spec(text);
+        let out = dir.path().join(format!("{name}.parquet"));
+        let plan = csea_sweep::plan::plan(&s, &out, &opts(2)).unwrap();
+        run(&s, &out, &opts(2), &engine(), &NoProgress).unwrap();
+        let actual = fs::metadata(&out).unwrap().len() as f64;
+        let ratio = plan.results_bytes as f64 / actual;
+        assert!(
+            (0.95..1.4).contains(&ratio),
+            "{name}: {} bytes estimated, {actual} written",
+            plan.results_bytes
+        );
+    }
+}
