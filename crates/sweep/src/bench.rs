@@ -44,14 +44,13 @@ pub fn compute_only(
     let steps = std::sync::atomic::AtomicU64::new(0);
     let t0 = Instant::now();
     for _ in 0..passes.max(1) {
-        let computed = chunks_in_order(&pool, &chunks, |c| {
+        let Ok(()) = chunks_in_order(&pool, &chunks, |c| {
             let (start, end) = (c * CHUNK_DESIGNS, ((c + 1) * CHUNK_DESIGNS).min(n));
             let outcomes = compute_on_pool(spec, start, end, kernel, &NoProgress);
             let s = outcomes.iter().map(|o| o.outcome.steps).sum::<u64>();
             steps.fetch_add(s, std::sync::atomic::Ordering::Relaxed);
-            Ok::<(), ()>(())
+            Ok::<(), std::convert::Infallible>(())
         });
-        debug_assert!(computed.is_ok());
     }
     let steps = steps.into_inner();
     Ok(Timing { designs: n * passes.max(1), seconds: t0.elapsed().as_secs_f64(), steps })

@@ -172,36 +172,35 @@ pub fn chunk_columns(
         let values = param_array(axis.name, order.iter().map(|&i| axis.values[i]), order.len());
         columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
-    // Outcome columns, each gathered in a pass of its own over the outcomes (a loop without
-    // capacity checks): the values (0 where a stroke did not lift off, which the validity then
-    // marks null) and the counts.
-    let gather = |f: fn(&LiftOff) -> f64| -> Vec<f64> {
-        results.iter().map(|r| r.outcome.lift_off.as_ref().map_or(0.0, f)).collect()
-    };
-    let outcome: [Vec<f64>; 5] = [
-        gather(|l| l.v_max),
-        gather(|l| l.t_liftoff),
-        gather(|l| l.height),
-        gather(|l| l.peak_output_force),
-        gather(|l| l.peak_actuator_velocity),
-    ];
-    let steps: Vec<u64> = results.iter().map(|r| r.outcome.steps).collect();
-    let rhs_evals: Vec<u64> = results.iter().map(|r| r.rhs_evals).collect();
-    let lifted = Bitmap::from_iter(results.iter().map(|r| r.outcome.lift_off.is_some()));
+    // Outcome columns, each gathered in a pass of its own over the outcomes: the values (0 where
+    // a stroke did not lift off, which the validity then marks null) and the counts.
+    let lifted: Bitmap = results.iter().map(|r| r.outcome.lift_off.is_some()).collect();
     let validity = (lifted.unset_bits() > 0).then_some(lifted);
-    let names = ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity"];
-    for (name, values) in names.into_iter().zip(outcome) {
-        let array = PrimitiveArray::new(ArrowDataType::Float64, values.into(), validity.clone());
-        columns.push((name, Values(Box::new(array))));
-    }
-    columns.push(("steps", Values(Box::new(PrimitiveArray::from_vec(steps)))));
+    let out = |f: fn(&LiftOff) -> f64| -> ChunkColumn {
+        let values: Vec<f64> =
+            results.iter().map(|r| r.outcome.lift_off.as_ref().map_or(0.0, f)).collect();
+        Values(Box::new(PrimitiveArray::new(
+            ArrowDataType::Float64,
+            values.into(),
+            validity.clone(),
+        )))
+    };
+    let counts = |f: fn(&Integrated) -> u64| -> ChunkColumn {
+        Values(Box::new(PrimitiveArray::from_vec(results.iter().map(f).collect::<Vec<u64>>())))
+    };
+    columns.push(("v_max", out(|l| l.v_max)));
+    columns.push(("t_liftoff", out(|l| l.t_liftoff)));
+    columns.push(("height", out(|l| l.height)));
+    columns.push(("peak_output_force", out(|l| l.peak_output_force)));
+    columns.push(("peak_actuator_velocity", out(|l| l.peak_actuator_velocity)));
+    columns.push(("steps", counts(|r| r.outcome.steps)));
     let statuses = results.iter().map(|r| r.outcome.status);
     // A fieldless enum's discriminant is below 256.
     let (keys, order) = ChunkColumn::keys(statuses, |s| s as usize, 256);
     let values =
         Utf8ViewArray::from_slice_values(order.iter().map(|s| s.as_str()).collect::<Vec<_>>());
     columns.push(("status", ChunkColumn::Keys { keys, values: Box::new(values) }));
-    columns.push(("rhs_evals", Values(Box::new(PrimitiveArray::from_vec(rhs_evals)))));
+    columns.push(("rhs_evals", counts(|r| r.rhs_evals)));
     for name in ParamName::ALL {
         if grid.axes().iter().any(|a| a.name == name) {
             continue;
