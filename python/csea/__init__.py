@@ -95,7 +95,8 @@ def stroke(transmission: str = "cvt", **params: Any) -> dict:
     ``transmission`` is ``"cvt"`` (C-SEA) or ``"sea"``; ``params`` are any parameters by name,
     in SI units (e.g. ``m2=0.01`` kg, ``km=2.0`` N·s/m). The dict holds every parameter, then
     ``status``, ``steps``, ``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
-    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s] (``None`` without lift-off) and
+    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``v_liftoff`` [m/s] (the
+    take-off velocity), ``height_liftoff`` [m], ``x_liftoff`` [m] (``None`` without lift-off) and
     ``rhs_evals``. A parameter out of range raises :class:`ValueError` naming it.
     """
     return json.loads(_csea.stroke([f"transmission={transmission}", *_assignments(params)]))
@@ -135,8 +136,9 @@ def sweep(
     structure (``{"name": ..., "base": {...}, "axes": {...}}``; see the README, "Sweeps"). The
     frame has the columns, types and order of the parquet file ``csea sweep`` writes: ``design``,
     the axes, the outcomes (``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
-    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``steps``, ``status``,
-    ``rhs_evals``), then every other parameter.
+    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``v_liftoff`` [m/s],
+    ``height_liftoff`` [m], ``x_liftoff`` [m], ``steps``, ``status``, ``rhs_evals``), then every
+    other parameter.
 
     ``threads``: worker threads (default: all cores). ``progress``: report progress on standard
     error. ``out``: also write the parquet file there, exactly as ``csea sweep --out`` does, with
@@ -211,9 +213,10 @@ def fit(
 
 
 def optimize(
-    objective: str = "max-v",
+    objective: str = "max-height",
     *,
     min_v: Optional[float] = None,
+    max_force: Optional[float] = None,
     equal_stroke: bool = False,
     profile: str = "linear",
     knots: int = 5,
@@ -228,8 +231,11 @@ def optimize(
 ) -> dict:
     """The best CVT for one design, as ``csea optimize --json`` reports it (a dict).
 
-    ``objective``: ``"max-v"`` (largest v_max) or ``"min-peak-force"`` (least peak output force
-    [N] with v_max ≥ ``min_v`` [m/s]). ``profile="linear"`` searches G0 [-] in
+    ``objective``: ``"max-height"`` (largest take-off velocity v_liftoff [m/s], the default),
+    ``"max-v"`` (largest v_max) or ``"min-peak-force"`` (least peak output force [N] with
+    v_liftoff ≥ ``min_v`` [m/s]); ``max_force`` [N] limits the peak output force. The report has
+    ``v_liftoff``, ``x_liftoff``, ``v_max``, ``peak_output_force`` and ``euler_check`` (the
+    optimum's v_liftoff by Euler at dt = 1e-4 s and 1e-5 s beside the adaptive value). ``profile="linear"`` searches G0 [-] in
     [``g0_min``, ``g0_max``] and R [1/m] in [``r_min``, ``r_max``] (default: just below
     g0²/(2·stroke)), optionally with ``equal_stroke``; ``profile="knots"`` searches ``knots``
     gear ratios [-] in [``gr_min``, ``gr_max``] (default :data:`GR_BOX`), optionally with
@@ -247,6 +253,7 @@ def optimize(
         _assignments(params),
         objective,
         None if min_v is None else float(min_v),
+        None if max_force is None else float(max_force),
         equal_stroke,
         full_travel,
         shape,

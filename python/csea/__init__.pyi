@@ -24,7 +24,8 @@ def parameters() -> pl.DataFrame:
 def stroke(transmission: str = "cvt", **params: _Param) -> dict[str, Any]:
     """One stroke's outcome as ``csea stroke --json``: the parameters, ``status``, ``steps``,
     ``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m], ``peak_output_force`` [N],
-    ``peak_actuator_velocity`` [m/s] (None without lift-off), ``rhs_evals``."""
+    ``peak_actuator_velocity`` [m/s], ``v_liftoff`` [m/s], ``height_liftoff`` [m], ``x_liftoff``
+    [m] (None without lift-off), ``rhs_evals``."""
 
 def trace(transmission: str = "cvt", **params: _Param) -> pl.DataFrame:
     """Every state of one Euler stroke (``time`` [s], ``x_u``, ``v_u``, ``x_in``, ``x_out`` [m,
@@ -59,9 +60,10 @@ def fit(
     """``csea fit --json`` of a results file, shard directory or whole results frame."""
 
 def optimize(
-    objective: str = "max-v",
+    objective: str = "max-height",
     *,
     min_v: Optional[float] = None,
+    max_force: Optional[float] = None,
     equal_stroke: bool = False,
     profile: str = "linear",
     knots: int = 5,

@@ -242,13 +242,14 @@ fn fit(
 
 /// `csea.optimize`: the JSON of `csea optimize --json` for one design.
 #[pyfunction]
-#[pyo3(signature = (assignments, objective, min_v, equal_stroke, full_travel, knots, g0, r, gr))]
+#[pyo3(signature = (assignments, objective, min_v, max_force, equal_stroke, full_travel, knots, g0, r, gr))]
 #[allow(clippy::too_many_arguments)]
 fn optimize(
     py: Python<'_>,
     assignments: Vec<String>,
     objective: String,
     min_v: Option<f64>,
+    max_force: Option<f64>,
     equal_stroke: bool,
     full_travel: bool,
     knots: Option<usize>,
@@ -256,15 +257,8 @@ fn optimize(
     r: (f64, Option<f64>),
     gr: (f64, f64),
 ) -> PyResult<String> {
-    let min_peak_force = match objective.as_str() {
-        "max-v" => false,
-        "min-peak-force" => true,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "objective = {other:?}: \"max-v\" or \"min-peak-force\""
-            )));
-        }
-    };
+    let objective =
+        csea_study::optimize_report::ObjectiveKind::parse(&objective).map_err(py_err)?;
     let base = params(&assignments).map_err(py_err)?;
     let set = assignments
         .iter()
@@ -279,8 +273,9 @@ fn optimize(
             .filter(|(n, _)| *n != csea_dynamics::ParamName::Transmission)
             .collect(),
         sea,
-        min_peak_force,
+        objective,
         min_v,
+        max_force,
         equal_stroke,
         full_travel,
         knots,

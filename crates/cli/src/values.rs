@@ -29,7 +29,10 @@ impl std::str::FromStr for ShardArg {
 /// `--constraint`: `v_max>=V` (m/s), `equal-stroke` or (shapes) `full-travel`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Constraint {
+    /// `v_liftoff>=V` \[m/s\]: the take-off velocity `min-peak-force` must keep.
     MinV(f64),
+    /// `peak_output_force<=F` \[N\]: the structure's limit.
+    MaxForce(f64),
     EqualStroke,
     FullTravel,
 }
@@ -44,13 +47,26 @@ impl std::str::FromStr for Constraint {
             "full-travel" => return Ok(Constraint::FullTravel),
             _ => {}
         }
-        match t.strip_prefix("v_max>=") {
-            Some(v) => v
+        let allowed = "allowed: `v_liftoff>=V` (m/s), `peak_output_force<=F` (N), `equal-stroke`, \
+                       `full-travel`";
+        if let Some(v) = t.strip_prefix("v_liftoff>=") {
+            return v
                 .parse()
                 .map(Constraint::MinV)
-                .map_err(|_| "expected v_max>=V with V a number in m/s".into()),
-            None => Err("unknown; allowed: `v_max>=V` (m/s), `equal-stroke`, `full-travel`".into()),
+                .map_err(|_| "expected v_liftoff>=V with V a number in m/s".into());
         }
+        if let Some(f) = t.strip_prefix("peak_output_force<=") {
+            return f
+                .parse()
+                .map(Constraint::MaxForce)
+                .map_err(|_| "expected peak_output_force<=F with F a number in N".into());
+        }
+        if t.starts_with("v_max>=") {
+            return Err(format!(
+                "the velocity to keep is the take-off velocity: write v_liftoff>=V; {allowed}"
+            ));
+        }
+        Err(format!("unknown; {allowed}"))
     }
 }
 

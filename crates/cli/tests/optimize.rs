@@ -21,7 +21,7 @@ fn json(args: &[&str]) -> Value {
 #[test]
 fn one_design_reports_a_cvt_that_csea_stroke_confirms() {
     let opt = json(&["optimize", "--km", "2", "--json"]);
-    for key in ["g0", "r", "v_max", "peak_output_force", "converged"] {
+    for key in ["g0", "r", "v_liftoff", "x_liftoff", "v_max", "peak_output_force", "converged"] {
         assert!(!opt[key].is_null(), "{key} missing: {opt}");
     }
     assert_eq!(opt["converged"], Value::Bool(true));
@@ -40,24 +40,37 @@ fn one_design_reports_a_cvt_that_csea_stroke_confirms() {
         "integrator=adaptive",
         "--json",
     ]);
-    let v = opt["v_max"].as_f64().unwrap();
-    assert!((stroke["v_max"].as_f64().unwrap() - v).abs() < 1e-9, "{stroke} vs {opt}");
+    assert_eq!(opt["objective"], "max-height");
+    let v = opt["v_liftoff"].as_f64().unwrap();
+    assert!((stroke["v_liftoff"].as_f64().unwrap() - v).abs() < 1e-9, "{stroke} vs {opt}");
     // Better than the paper's CVT and than the SEA, which it reports beside it.
-    assert!(v > opt["paper_cvt"]["v_max"].as_f64().unwrap());
-    assert!(v > opt["sea"]["v_max"].as_f64().unwrap());
+    assert!(v > opt["paper_cvt"]["v_liftoff"].as_f64().unwrap());
+    assert!(v > opt["sea"]["v_liftoff"].as_f64().unwrap());
 }
 
 #[test]
 fn impossible_or_malformed_requests_exit_2_and_say_why() {
     for (args, says) in [
         (
-            &["optimize", "--km", "2", "--objective", "min-peak-force", "--constraint", "v_max>=9"]
-                [..],
-            "the constraint v_max >= 9 m/s cannot be met",
+            &[
+                "optimize",
+                "--km",
+                "2",
+                "--objective",
+                "min-peak-force",
+                "--constraint",
+                "v_liftoff>=9",
+            ][..],
+            "the constraint v_liftoff >= 9 m/s cannot be met",
         ),
-        (&["optimize", "--objective", "min-peak-force"][..], "needs --constraint v_max>=V"),
-        (&["optimize", "--constraint", "v_max>=3"][..], "goes with --objective min-peak-force"),
-        (&["optimize", "--constraint", "lighter"][..], "allowed: `v_max>=V`"),
+        (
+            &["optimize", "--km", "2", "--constraint", "peak_output_force<=0.5"][..],
+            "the constraint peak_output_force <= 0.5 N cannot be met",
+        ),
+        (&["optimize", "--objective", "min-peak-force"][..], "needs --constraint v_liftoff>=V"),
+        (&["optimize", "--constraint", "v_liftoff>=3"][..], "goes with --objective min-peak-force"),
+        (&["optimize", "--constraint", "v_max>=3"][..], "write v_liftoff>=V"),
+        (&["optimize", "--constraint", "lighter"][..], "allowed: `v_liftoff>=V`"),
         (&["optimize", "--g0-min", "0"][..], "g0 lower bound = 0"),
         (&["optimize", "--r-min", "50"][..], "positive gear ratio over the stroke"),
         (&["optimize", "--pareto", "1"][..], "at least 2"),
@@ -101,11 +114,11 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
     for r in &rows {
         assert_eq!(get(r, "status"), Field::Str("ok".into()));
         assert_eq!(get(r, "converged"), Field::Bool(true));
-        let (Field::Double(v), Field::Double(g0)) = (get(r, "v_max"), get(r, "g0")) else {
-            panic!("v_max, g0")
+        let (Field::Double(v), Field::Double(g0)) = (get(r, "v_liftoff"), get(r, "g0")) else {
+            panic!("v_liftoff, g0")
         };
         assert!((0.5..=4.0).contains(&g0));
-        if let Field::Double(paper) = get(r, "v_max_paper_cvt") {
+        if let Field::Double(paper) = get(r, "v_liftoff_paper_cvt") {
             assert!(v >= paper, "worse than the paper's CVT: {v} < {paper}");
             let Field::Double(gain) = get(r, "gain_over_paper_cvt") else { panic!("gain") };
             assert!((gain - (v - paper)).abs() < 1e-12);
@@ -142,7 +155,7 @@ fn the_pareto_front_is_written_as_csv_and_a_figure() {
         .records()
         .map(|rec| {
             let rec = rec.unwrap();
-            (rec[3].parse().unwrap(), rec[4].parse().unwrap())
+            (rec[3].parse().unwrap(), rec[6].parse().unwrap())
         })
         .collect();
     assert!(rows.len() >= 4, "{rows:?}");
@@ -153,30 +166,49 @@ fn the_pareto_front_is_written_as_csv_and_a_figure() {
     assert!(fs::read_to_string(stem.with_extension("svg")).unwrap().contains("<svg"));
 }
 
-/// `csea optimize --profile knots`: the best 5-knot shape is at least as fast as the best line
-/// (found by `--profile linear` on its own), and `csea stroke` of the reported shape with the
-/// adaptive integrator gives its v_max within 1e-6 m/s.
+/// `csea optimize --profile knots`: the best 5-knot shape for the highest jump (`max-height`, the
+/// default) reports gr, v_liftoff, x_liftoff, peak_output_force and euler_check; it is at least as
+/// high as the best line (found by `--profile linear` on its own); `csea stroke` of the reported
+/// shape with the adaptive integrator gives its v_liftoff within 1e-6 m/s, and Euler at dt = 1e-5 s
+/// within 1e-3 m/s.
 #[test]
 fn the_best_shape_beats_the_best_line_and_csea_stroke_confirms_it() {
     let line = json(&["optimize", "--km", "2", "--json"]);
     let shape = json(&["optimize", "--km", "2", "--profile", "knots", "--knots", "5", "--json"]);
     assert_eq!((shape["profile"].as_str(), shape["knots"].as_u64()), (Some("knots"), Some(5)));
+    assert_eq!(shape["objective"], "max-height");
+    for key in ["x_liftoff", "peak_output_force", "euler_check"] {
+        assert!(!shape[key].is_null(), "{key}: {shape}");
+    }
     let gr: Vec<f64> =
         shape["gr"].as_array().unwrap().iter().map(|g| g.as_f64().unwrap()).collect();
     assert_eq!(gr.len(), 5);
-    let v = shape["v_max"].as_f64().unwrap();
-    let v_line = line["v_max"].as_f64().unwrap();
+    let v = shape["v_liftoff"].as_f64().unwrap();
+    let v_line = line["v_liftoff"].as_f64().unwrap();
     assert!(v >= v_line - 1e-9, "shape {v} < line {v_line}");
-    assert!((shape["best_line"]["v_max"].as_f64().unwrap() - v_line).abs() < 1e-12);
-    let mut args = vec!["stroke".to_string(), "--km".into(), "2".into(), "--json".into()];
-    let sets = ["profile=knots".to_string(), "knots=5".into(), "integrator=adaptive".into()];
-    let knots = gr.iter().enumerate().map(|(j, g)| format!("gr_{j}={g:e}"));
-    for s in sets.into_iter().chain(knots) {
-        args.extend(["--set".to_string(), s]);
-    }
-    let stroke = json(&args.iter().map(String::as_str).collect::<Vec<_>>());
-    let v_stroke = stroke["v_max"].as_f64().unwrap();
+    assert!((shape["best_line"]["v_liftoff"].as_f64().unwrap() - v_line).abs() < 1e-12);
+    let check = &shape["euler_check"];
+    assert_eq!(check["v_liftoff_adaptive"].as_f64(), Some(v));
+    let stroke_of = |integrator: &str, dt: &str| {
+        let mut args = vec!["stroke".to_string(), "--km".into(), "2".into(), "--json".into()];
+        let sets = [
+            "profile=knots".to_string(),
+            "knots=5".into(),
+            format!("integrator={integrator}"),
+            format!("dt={dt}"),
+        ];
+        let knots = gr.iter().enumerate().map(|(j, g)| format!("gr_{j}={g:e}"));
+        for s in sets.into_iter().chain(knots) {
+            args.extend(["--set".to_string(), s]);
+        }
+        json(&args.iter().map(String::as_str).collect::<Vec<_>>())["v_liftoff"].as_f64().unwrap()
+    };
+    let v_stroke = stroke_of("adaptive", "1e-4");
     assert!((v_stroke - v).abs() <= 1e-6, "csea stroke {v_stroke} vs reported {v}");
+    let v_euler = stroke_of("euler", "1e-5");
+    assert!((v_euler - v).abs() <= 1e-3, "Euler at dt = 1e-5 s: {v_euler} vs reported {v}");
+    let euler_fine = check["euler"][1]["v_liftoff"].as_f64().unwrap();
+    assert_eq!((check["euler"][1]["dt"].as_f64(), euler_fine), (Some(1e-5), v_euler));
     // A requirement no line meets, met by a shape; and a box that cannot be used.
     let f = json(&[
         "optimize",
@@ -187,10 +219,10 @@ fn the_best_shape_beats_the_best_line_and_csea_stroke_confirms_it() {
         "--objective",
         "min-peak-force",
         "--constraint",
-        "v_max>=3.9",
+        "v_liftoff>=3.9",
         "--json",
     ]);
-    assert!(f["v_max"].as_f64().unwrap() >= 3.9 * (1.0 - 1e-9) && f["best_line"].is_null());
+    assert!(f["v_liftoff"].as_f64().unwrap() >= 3.9 * (1.0 - 1e-9) && f["best_line"].is_null());
     let o = csea().args(["optimize", "--profile", "knots", "--gr-min", "0"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("gr lower bound"));
@@ -225,7 +257,7 @@ fn the_sweep_mode_optimises_one_shape_per_motor() {
             assert!(f(&format!("gr_{j}")) > 0.0);
         }
         assert!(get("gr_3").is_none(), "K = 3 columns only");
-        assert!(f("v_max") >= f("v_max_best_line") - 1e-9);
+        assert!(f("v_liftoff") >= f("v_liftoff_best_line") - 1e-9);
     }
 }
 
@@ -243,7 +275,7 @@ fn a_full_travel_shape_reaches_the_stroke_within_the_input_travel() {
     let travel: f64 = gr.windows(2).map(|w| 0.5 * (w[0] + w[1]) * h).sum();
     assert!(travel >= 0.2 * (1.0 - 1e-9), "x_out(stroke) = {travel}");
     let equal = json(&["optimize", "--km", "2", "--constraint", "equal-stroke", "--json"]);
-    assert!(shape["v_max"].as_f64().unwrap() >= equal["v_max"].as_f64().unwrap() - 1e-9);
+    assert!(shape["v_liftoff"].as_f64().unwrap() >= equal["v_liftoff"].as_f64().unwrap() - 1e-9);
     let o = csea().args(["optimize", "--km", "2", "--constraint", "full-travel"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
 }

@@ -141,7 +141,8 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     assert!(report.contains("worse than the paper's at 0 motors"), "best CVT vs the paper's");
     // The best-shape section: never worse than the best line (up to the search's rounding).
     let shape = report.split("## Beyond the paper: the best CVT shape").nth(1).expect("section");
-    let line = shape.lines().find(|l| l.starts_with("- Gain in v_max over the best line")).unwrap();
+    let line =
+        shape.lines().find(|l| l.starts_with("- Gain in v_liftoff over the best line")).unwrap();
     let min: f64 = line.split("min ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
     assert!(min >= -1e-4, "{line}");
     assert!(report.contains("](best_shapes.png)"));

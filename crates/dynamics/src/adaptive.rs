@@ -5,7 +5,8 @@
 //! motion, eqs. 1–4 and 11). Its switches are events: the body leaving the ground (F_out = M·g),
 //! touching it again (x_b = 0), the actuator reaching the hard stop (x_u = x_max; its velocity is
 //! lost, as in the Euler scheme) and leaving it (net force F0 − F_in − m2·g falling below 0),
-//! lift-off (x_b = x_max), and the maxima of v_b (a_b = 0), v_u (a_u = 0) and F_out (dF_out/dt =
+//! lift-off (x_b = x_max), take-off by ground force (`contact = "unilateral"`: F_out falling
+//! through 0 while the body is off its rest), and the maxima of v_b (a_b = 0), v_u (a_u = 0) and F_out (dF_out/dt =
 //! 0), so v_max, the peak actuator velocity and the peak output force are true maxima, not
 //! samples. An event is located by the Illinois
 //! variant of regula falsi on g(y(t0 + τ)), where y(t0 + τ) is a Dormand–Prince step of size τ
@@ -15,8 +16,8 @@
 //! J. Comp. Appl. Math. 6 (1980) 19–26; coefficients as in Hairer, Nørsett & Wanner, Solving
 //! Ordinary Differential Equations I, Table 5.2 (DOPRI5).
 
-use crate::params::Design;
-use crate::stroke::{Gear, Model, Outcome};
+use crate::params::{Contact, Design};
+use crate::stroke::{Gear, Leave, Model, Outcome, Peaks};
 use crate::transmission::input_force;
 
 /// Error-control settings of the adaptive integrator.
@@ -94,9 +95,10 @@ impl Model {
 
     /// Event functions in the current mode; each event fires when its value crosses 0 upwards.
     /// 0: leave the ground, 1: touch the ground, 2: hard stop, 3: leave the stop, 4: lift-off,
-    /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out, 8 …: knots. Inactive events are
-    /// −1.
-    fn events(&self, y: &State, mode: Mode) -> [f64; EVENTS] {
+    /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out, 8: take-off by ground force
+    /// (F_out falling through 0 off the ground; `unilateral` only), 9 …: knots. Inactive events
+    /// are −1.
+    fn events(&self, y: &State, mode: Mode, unilateral: bool) -> [f64; EVENTS] {
         let (f_in, f_out, _) = self.forces(y);
         let (a_u, a_b) = self.accelerations(y);
         let off = -1.0;
@@ -116,6 +118,7 @@ impl Model {
             if mode.ground { off } else { -a_b },
             if mode.stopped { off } else { -a_u },
             -self.output_force_rate(y, mode),
+            if unilateral && !mode.ground { -f_out } else { off },
             knot(0),
             knot(1),
             knot(2),
@@ -126,8 +129,8 @@ impl Model {
     }
 }
 
-/// Number of event functions: the model's 8 and one per knot where a profile's slope jumps.
-const EVENTS: usize = 8 + crate::transmission::MAX_KNOTS - 2;
+/// Number of event functions: the model's 9 and one per knot where a profile's slope jumps.
+const EVENTS: usize = 9 + crate::transmission::MAX_KNOTS - 2;
 
 // Dormand–Prince 5(4) coefficients (the nodes c = 0, 1/5, 3/10, 4/5, 8/9, 1, 1 are implicit:
 // the right-hand side does not depend on time).
@@ -220,6 +223,7 @@ fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
 pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
     let p = design.params();
     let model = Model::new(p);
+    let unilateral = p.contact == Contact::Unilateral;
     let mut y: State = [0.0; 4];
     let mut t = 0.0;
     let mut mode = Mode { ground: true, stopped: false };
@@ -264,8 +268,8 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
             continue;
         }
         // Accepted: look for the earliest event in (t, t + h_try].
-        let g0 = *g_start.get_or_insert_with(|| model.events(&y, mode));
-        let g1 = model.events(&y1, mode);
+        let g0 = *g_start.get_or_insert_with(|| model.events(&y, mode, unilateral));
+        let g1 = model.events(&y1, mode, unilateral);
         let mut first: Option<(f64, usize)> = None;
         for j in 0..EVENTS {
             if g0[j] <= 0.0 && g1[j] > 0.0 {
@@ -278,13 +282,21 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
                     // Move off the boundary until g is distinguishable from 0 in floating point.
                     a = probe;
                     let (ya, _, _) = dp_step(&model, &y, &k_start, mode, a, &mut evals);
-                    ga = model.events(&ya, mode)[j];
+                    ga = model.events(&ya, mode, unilateral)[j];
                     probe *= 16.0;
                 }
                 let tau = if ga > 0.0 {
                     a
                 } else {
-                    locate(&model, (&y, &k_start), mode, (a, h_try), j, (ga, g1[j]), &mut evals)
+                    locate(
+                        &model,
+                        (&y, &k_start),
+                        (mode, unilateral),
+                        (a, h_try),
+                        j,
+                        (ga, g1[j]),
+                        &mut evals,
+                    )
                 };
                 if first.is_none_or(|(best, _)| tau < best) {
                     first = Some((tau, j));
@@ -332,8 +344,20 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
                 if f_out.is_finite() {
                     peak_force = peak_force.max(f_out);
                 }
+                let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
+                let at = Leave { x_b: y[2], v_b: y[3] };
                 return AdaptiveOutcome {
-                    outcome: Outcome::lifted(steps, t, v_max, peak_force, peak_vu, p.gravity),
+                    outcome: Outcome::lifted(steps, t, at, peaks, p.gravity),
+                    rhs_evals: evals,
+                    rejected,
+                };
+            }
+            8 => {
+                // The ground force ran out before full extension: the foot leaves here.
+                let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
+                let at = Leave { x_b: y[2], v_b: y[3] };
+                return AdaptiveOutcome {
+                    outcome: Outcome::lifted(steps, t, at, peaks, p.gravity),
                     rhs_evals: evals,
                     rejected,
                 };
@@ -350,7 +374,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
 fn locate(
     model: &Model,
     (y, k0): (&State, &State),
-    mode: Mode,
+    (mode, unilateral): (Mode, bool),
     (a, b): (f64, f64),
     j: usize,
     (fa, fb): (f64, f64),
@@ -367,7 +391,7 @@ fn locate(
             c = 0.5 * (a + b);
         }
         let (yc, _, _) = dp_step(model, y, k0, mode, c, evals);
-        let fc = model.events(&yc, mode)[j];
+        let fc = model.events(&yc, mode, unilateral)[j];
         if fc >= 0.0 {
             b = c;
             fb = fc;
@@ -457,11 +481,17 @@ mod tests {
     }
 
     /// The outcomes of strokes as the integrator gave them before it carried the first stage and
-    /// the event functions from one step to the next (commit 3a017d6, `csea stroke --json`): equal
-    /// bit for bit, at fewer right-hand-side evaluations (1764, 1477, 3745 and 1302 then).
+    /// the event functions from one step to the next (`csea stroke --json` of the engine without
+    /// that reuse, whose only stroke end was full extension: `contact = "bilateral"`): equal bit
+    /// for bit, at fewer right-hand-side evaluations (1764, 1477, 3745 and 1302 without it).
     #[test]
     fn carrying_a_steps_last_stage_changes_no_bit_of_a_stroke() {
-        let base = Params { km: 2.0, integrator: Integrator::Adaptive, ..Params::default() };
+        let base = Params {
+            km: 2.0,
+            integrator: Integrator::Adaptive,
+            contact: crate::Contact::Bilateral,
+            ..Params::default()
+        };
         let mut shape = Params { profile: Profile::Knots, knots: 5.0, horizon: 0.2, ..base };
         for (name, g) in crate::GEAR_RATIOS.iter().zip([2.975841, 0.05, 0.05, 0.05, 0.261358]) {
             shape.set(*name, crate::ParamValue::Number(g)).unwrap();

@@ -22,8 +22,8 @@
 //! divider works on one lane's √ and ÷ while the next lanes' steps run (on this project's AMD Zen
 //! machine: C-SEA steps 1.5× faster with SSE2, 1.3× with AVX2).
 
-use crate::params::{Design, Profile, Transmission};
-use crate::stroke::{Outcome, Status};
+use crate::params::{Contact, Design, Profile, Transmission};
+use crate::stroke::{Leave, Outcome, Peaks, Status};
 use crate::transmission::{Knots, MAX_KNOTS};
 
 /// The instruction set a batched call runs on.
@@ -230,6 +230,9 @@ struct Lanes<const L: usize> {
     dt: [f64; L],
     x_max: [f64; L],
     n: [u64; L],
+    /// The take-off rule as a threshold: a stroke ends by ground force at a state with x_b > 0 and
+    /// F_out ≤ `f_floor` (0 for `unilateral`; NaN for `bilateral`, which no comparison passes).
+    f_floor: [f64; L],
     // State.
     x_u: [f64; L],
     v_u: [f64; L],
@@ -267,6 +270,7 @@ impl<const L: usize> Lanes<L> {
             dt: [0.0; L],
             x_max: [0.0; L],
             n: [0; L],
+            f_floor: [f64::NAN; L],
             x_u: [0.0; L],
             v_u: [0.0; L],
             x_b: [0.0; L],
@@ -309,6 +313,10 @@ impl<const L: usize> Lanes<L> {
         self.dt[j] = p.dt;
         self.x_max[j] = p.stroke;
         self.n[j] = if slot == IDLE { u64::MAX } else { d.max_steps() };
+        self.f_floor[j] = match p.contact {
+            Contact::Unilateral => 0.0,
+            Contact::Bilateral => f64::NAN,
+        };
         self.x_u[j] = 0.0;
         self.v_u[j] = 0.0;
         self.x_b[j] = 0.0;
@@ -362,7 +370,8 @@ impl<const L: usize> Lanes<L> {
         any
     }
 
-    /// One Euler step of lane j; true if it lifted off or took its last step.
+    /// One Euler step of lane j; true if it lifted off (at x_max, or by ground force at the state
+    /// it reached) or took its last step.
     #[inline(always)]
     fn lane<const KIND: u8, const MAXNUM: bool>(&mut self, j: usize) -> bool {
         let (x_u, v_u, x_b, v_b) = (self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]);
@@ -407,14 +416,36 @@ impl<const L: usize> Lanes<L> {
         self.v_u[j] = v_u;
         self.x_b[j] = x_b;
         self.v_b[j] = v_b;
-        if KIND != SEA {
+        // The output force at the state reached: the next step's (CVT lanes keep it for then),
+        // for the take-off check the scalar kernel makes at that step's start.
+        let f_out = if KIND != SEA {
             let (f_in, f_out) = self.gearing::<KIND>(j, x_u, x_b);
             self.f_in[j] = f_in;
             self.f_out[j] = f_out;
-        }
+            f_out
+        } else {
+            self.k[j] * (x_u - x_b)
+        };
         let steps = self.steps[j] + 1;
         self.steps[j] = steps;
-        (x_b >= x_max) | (steps == self.n[j])
+        let off = (x_b > 0.0) & (f_out <= self.f_floor[j]);
+        (x_b >= x_max) | (steps == self.n[j]) | off
+    }
+
+    /// Whether lane j's state ends its stroke by ground force (`unilateral`): the body has left
+    /// rest and F_out ≤ 0 there (the check at step 1 of [`crate::stroke`]).
+    #[inline(always)]
+    fn pushed_off<const KIND: u8>(&self, j: usize) -> bool {
+        let f_out =
+            if KIND != SEA { self.f_out[j] } else { self.k[j] * (self.x_u[j] - self.x_b[j]) };
+        (self.x_b[j] > 0.0) & (f_out <= self.f_floor[j])
+    }
+
+    /// Whether lane j's stroke is over: lifted off at x_max, out of steps, or (before its last
+    /// step) taken off by ground force.
+    #[inline(always)]
+    fn finished<const KIND: u8>(&self, j: usize) -> bool {
+        self.lifted(j) || self.steps[j] == self.n[j] || self.pushed_off::<KIND>(j)
     }
 
     /// Spring force F_in (eq. 1) and output force F_out (eq. 4) of a CVT lane at (x_u, x_b): eq. 4
@@ -450,13 +481,17 @@ impl<const L: usize> Lanes<L> {
         self.x_b[j] >= self.x_max[j]
     }
 
-    /// The outcome of lane j, finished (lifted off or out of steps): as the scalar kernel builds it.
-    fn outcome(&self, j: usize) -> Outcome {
+    /// The outcome of lane j, finished: as the scalar kernel builds it. Lift-off at x_max is
+    /// judged first (step 6 ends the step that reached it); a state reached by the last step is
+    /// not checked for take-off by ground force (no step 1 is taken from it).
+    fn outcome<const KIND: u8>(&self, j: usize) -> Outcome {
         let steps = self.steps[j];
-        if self.lifted(j) {
+        if self.lifted(j) || (steps != self.n[j] && self.pushed_off::<KIND>(j)) {
             let t = steps as f64 * self.dt[j];
-            let (v, f, u) = (self.v_max[j], self.peak_force[j], self.peak_vu[j]);
-            return Outcome::lifted(steps, t, v, f, u, self.g[j]);
+            let at = Leave { x_b: self.x_b[j], v_b: self.v_b[j] };
+            let peaks =
+                Peaks { v_max: self.v_max[j], force: self.peak_force[j], v_u: self.peak_vu[j] };
+            return Outcome::lifted(steps, t, at, peaks, self.g[j]);
         }
         Outcome::ended(steps, &[self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]])
     }
@@ -485,8 +520,7 @@ fn run<const L: usize, const KIND: u8, const MAXNUM: bool>(
             continue;
         }
         for j in 0..L {
-            let finished = lanes.lifted(j) || lanes.steps[j] == lanes.n[j];
-            if !finished {
+            if !lanes.finished::<KIND>(j) {
                 continue;
             }
             let slot = lanes.slot[j];
@@ -494,7 +528,7 @@ fn run<const L: usize, const KIND: u8, const MAXNUM: bool>(
                 lanes.load(j, &designs[first], IDLE); // an idle copy lifted off: restart it
                 continue;
             }
-            out[slot] = lanes.outcome(j);
+            out[slot] = lanes.outcome::<KIND>(j);
             match take(designs, order, out, &mut next) {
                 Some(i) => lanes.load(j, &designs[i], i),
                 None => {

@@ -35,11 +35,12 @@ pub use transmission::{Knots, MAX_KNOTS};
 pub type Column<T> = (&'static str, fn(&T) -> f64);
 
 pub use params::{
-    Assignment, Check, Design, GEAR_RATIOS, Integrator, ParamName, ParamType, ParamValue, Params,
-    Profile, Transmission, markdown_table,
+    Assignment, Check, Contact, Design, GEAR_RATIOS, Integrator, ParamName, ParamType, ParamValue,
+    Params, Profile, Transmission, markdown_table,
 };
 pub use stroke::{
-    LiftOff, Outcome, Recorder, Sample, Status, Stop, simulate, simulate_traced, simulate_with,
+    COUNTS, LiftOff, OUTCOMES, Outcome, OutcomeColumn, Recorder, Sample, Status, Stop,
+    outcome_column, outcomes_markdown_table, simulate, simulate_traced, simulate_with,
 };
 
 /// One stroke by the design's integrator, and the right-hand-side evaluations it cost.

@@ -152,7 +152,12 @@ fn compare(
     }
 }
 
-/// Every number of Table I, Simulation 2 and the Sec. IV-A claims, paper against engine.
+/// The note of the rows that hold the paper's printed v_max against the take-off velocity.
+const LIFTOFF_NOTE: &str = "paper printed v_max; its text defines the velocity at lift-off";
+
+/// Every number of Table I, Simulation 2 and the Sec. IV-A claims, paper against engine: the
+/// paper's printed v_max against the engine's v_max (what reproduces it) and against its
+/// v_liftoff (what the paper's text defines, Sec. II).
 ///
 /// `dt` is the time step of the strokes (the paper's is 1e-4 s). Strokes that do not lift off
 /// (impossible with the paper's parameters and a positive dt of 1e-4 s or less) are an error.
@@ -200,7 +205,9 @@ pub fn table1_comparison(dt: f64) -> Result<Vec<Comparison>, crate::ParamError> 
             c1.peak_actuator_velocity,
             "",
         ),
+        compare("Sim. 1 C-SEA", "v_liftoff", "m/s", c.v_max, c1.v_liftoff, LIFTOFF_NOTE),
         compare("Sim. 1 SEA", "v_max", "m/s", s.v_max, s1.v_max, ""),
+        compare("Sim. 1 SEA", "v_liftoff", "m/s", s.v_max, s1.v_liftoff, LIFTOFF_NOTE),
         compare("Sim. 1 SEA", "t_liftoff", "s", t(s), s1.t_liftoff, ""),
         compare("Sim. 1 SEA", "height", "m", s.height, s1.height, "paper: from its rounded v_max"),
         compare(
@@ -212,7 +219,9 @@ pub fn table1_comparison(dt: f64) -> Result<Vec<Comparison>, crate::ParamError> 
             "paper: F0 = k·x_max; engine: simulated peak F_out",
         ),
         compare("Sim. 2 C-SEA", "v_max", "m/s", SIM2_CSEA_V_MAX, c2.v_max, ""),
+        compare("Sim. 2 C-SEA", "v_liftoff", "m/s", SIM2_CSEA_V_MAX, c2.v_liftoff, LIFTOFF_NOTE),
         compare("Sim. 2 SEA", "v_max", "m/s", SIM2_SEA_V_MAX, s2.v_max, ""),
+        compare("Sim. 2 SEA", "v_liftoff", "m/s", SIM2_SEA_V_MAX, s2.v_liftoff, LIFTOFF_NOTE),
         compare(
             "Fig. 2",
             "peak F_out (kinematic)",

@@ -104,6 +104,35 @@ impl fmt::Display for Integrator {
     }
 }
 
+/// How the foot meets the ground during a stroke: whether it can pull (the take-off rule of
+/// `docs/model.md`, "Take-off").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Contact {
+    /// A foot can only push: the stroke also ends (take-off) at the first state, once the body has
+    /// left rest (x_b > 0), whose ground force F_out is ≤ 0. The default.
+    Unilateral,
+    /// The foot stays down until the leg is fully extended (x_b ≥ x_max), pulling the ground where
+    /// F_out < 0: the reference specification's original rule, which reproduces the paper.
+    Bilateral,
+}
+
+impl Contact {
+    /// The name used on the command line, in sweep files and in result columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            Contact::Unilateral => "unilateral",
+            Contact::Bilateral => "bilateral",
+        }
+    }
+}
+
+impl fmt::Display for Contact {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A parameter's value type: a number, or one of the choice enums.
 pub trait ParamType: Copy {
     /// The allowed texts of a choice type (empty for a number).
@@ -149,6 +178,16 @@ impl ParamType for Integrator {
     }
     fn from_value(value: ParamValue) -> Option<Self> {
         if let ParamValue::Integrator(i) = value { Some(i) } else { None }
+    }
+}
+
+impl ParamType for Contact {
+    const CHOICES: &'static [&'static str] = &["unilateral", "bilateral"];
+    fn into_value(self) -> ParamValue {
+        ParamValue::Contact(self)
+    }
+    fn from_value(value: ParamValue) -> Option<Self> {
+        if let ParamValue::Contact(c) = value { Some(c) } else { None }
     }
 }
 
@@ -299,6 +338,11 @@ parameters! {
     /// Longest simulated stroke \[s\]; a stroke that has not lifted off by then is `no_lift_off`.
     /// Default 1.0.
     Horizon horizon: f64 = 1.0, "horizon", "s", Positive, "> 0", "longest stroke simulated";
+    /// `unilateral` (default: the foot can only push, take-off where the ground force ends) or
+    /// `bilateral` (the foot stays down until x_b = x_max).
+    Contact contact: Contact = Contact::Unilateral,
+        "contact", "", Any, "`unilateral`, `bilateral`",
+        "`unilateral` (take-off where F_out reaches 0 or at x_max) or `bilateral` (only at x_max)";
     /// `euler` (the paper's, default) or `adaptive`.
     Integrator integrator: Integrator = Integrator::Euler,
         "integrator", "", Any, "`euler`, `adaptive`",
@@ -319,13 +363,14 @@ impl PartialEq for Params {
     }
 }
 
-/// The value of one parameter: a number, or the transmission kind.
+/// The value of one parameter: a number, or one of the choices.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamValue {
     Number(f64),
     Transmission(Transmission),
     Integrator(Integrator),
     Profile(Profile),
+    Contact(Contact),
 }
 
 impl ParamValue {
@@ -336,6 +381,7 @@ impl ParamValue {
             ParamValue::Transmission(t) => Some(t.name()),
             ParamValue::Integrator(i) => Some(i.name()),
             ParamValue::Profile(p) => Some(p.name()),
+            ParamValue::Contact(c) => Some(c.name()),
         }
     }
 }
@@ -347,6 +393,7 @@ impl fmt::Display for ParamValue {
             ParamValue::Transmission(t) => write!(f, "{t}"),
             ParamValue::Integrator(i) => write!(f, "{i}"),
             ParamValue::Profile(p) => write!(f, "{p}"),
+            ParamValue::Contact(c) => write!(f, "{c}"),
         }
     }
 }
@@ -402,6 +449,11 @@ impl ParamName {
                 "knots" => Ok(ParamValue::Profile(Profile::Knots)),
                 _ => Err(invalid()),
             },
+            ParamName::Contact => match text.trim() {
+                "unilateral" => Ok(ParamValue::Contact(Contact::Unilateral)),
+                "bilateral" => Ok(ParamValue::Contact(Contact::Bilateral)),
+                _ => Err(invalid()),
+            },
             ParamName::Integrator => match text.trim() {
                 "euler" => Ok(ParamValue::Integrator(Integrator::Euler)),
                 "adaptive" => Ok(ParamValue::Integrator(Integrator::Adaptive)),
@@ -432,7 +484,7 @@ impl fmt::Display for ParamName {
 /// name, meaning, unit, default, allowed.
 pub fn markdown_table() -> String {
     let mut s = String::from(
-        "| name | meaning | unit | default (MODEL.md) | allowed |\n|---|---|---|---|---|\n",
+        "| name | meaning | unit | default (docs/model.md) | allowed |\n|---|---|---|---|---|\n",
     );
     for n in ParamName::ALL {
         s.push_str(&format!(

@@ -9,11 +9,17 @@
 //! 5. v_max = max(v_max, v_b);
 //! 6. lift-off when x_b ≥ x_max: t_liftoff = steps·dt, and the stroke ends.
 //!
+//! With `contact = "unilateral"` (the default) the stroke also ends at step 1 of a state where
+//! the body has left rest (x_b > 0) and the ground force F_out is ≤ 0: a foot cannot pull the
+//! ground, so it leaves it there (take-off by ground force). That state is the lift-off state; it
+//! adds no peak force (no step is taken from it), and `steps` and t_liftoff count the steps taken.
+//! With `contact = "bilateral"` only step 6 ends a stroke (`docs/model.md`, "Take-off").
+//!
 //! At most N = round(horizon/dt) steps are taken; a lift-off on step N counts.
 
 use serde::Serialize;
 
-use crate::params::{Design, Transmission};
+use crate::params::{Contact, Design, Transmission};
 use crate::transmission::{Gearing, Knots, gearing, input_force};
 
 /// How a stroke ended.
@@ -40,6 +46,7 @@ impl Status {
 }
 
 /// The outcomes of a stroke that lifted off. A stroke that did not has none (no invented numbers).
+/// Each field is declared, with its unit and meaning, in [`OUTCOMES`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LiftOff {
     /// Largest body velocity reached up to and including lift-off \[m/s\] (the paper's v_max).
@@ -52,6 +59,111 @@ pub struct LiftOff {
     pub peak_output_force: f64,
     /// Largest actuator velocity v_u over every state, the lift-off state included \[m/s\].
     pub peak_actuator_velocity: f64,
+    /// Body velocity at the lift-off state \[m/s\]: the take-off velocity, which the paper's text
+    /// defines as its v_max (Sec. II).
+    pub v_liftoff: f64,
+    /// Jump height from the take-off velocity, v_liftoff²/(2g) \[m\] (eq. 5).
+    pub height_liftoff: f64,
+    /// Body position x_b at the lift-off state \[m\]: the stroke (or just past it) when the leg
+    /// extended fully, less when the ground force ran out first.
+    pub x_liftoff: f64,
+}
+
+/// One outcome of a stroke that lifted off: its name (the results column, the JSON key), its SI
+/// unit, what it is, and how it is read off a [`LiftOff`].
+#[derive(Debug, Clone, Copy)]
+pub struct OutcomeColumn {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+    pub get: fn(&LiftOff) -> f64,
+}
+
+/// Every outcome of a stroke that lifted off, in the order of result columns: the one
+/// declaration from which the results schema, `csea stroke`'s text and JSON, the cube's columns,
+/// the maps' axis titles and the README's outputs table are made.
+pub const OUTCOMES: [OutcomeColumn; 8] = [
+    OutcomeColumn {
+        name: "v_max",
+        unit: "m/s",
+        meaning: "largest body velocity up to and including lift-off (the number the paper printed)",
+        get: |l| l.v_max,
+    },
+    OutcomeColumn {
+        name: "t_liftoff",
+        unit: "s",
+        meaning: "time of lift-off (Euler: steps·dt)",
+        get: |l| l.t_liftoff,
+    },
+    OutcomeColumn { name: "height", unit: "m", meaning: "v_max²/(2g) (eq. 5)", get: |l| l.height },
+    OutcomeColumn {
+        name: "peak_output_force",
+        unit: "N",
+        meaning: "largest ground force F_out over the states in contact",
+        get: |l| l.peak_output_force,
+    },
+    OutcomeColumn {
+        name: "peak_actuator_velocity",
+        unit: "m/s",
+        meaning: "largest actuator velocity v_u, the lift-off state included",
+        get: |l| l.peak_actuator_velocity,
+    },
+    OutcomeColumn {
+        name: "v_liftoff",
+        unit: "m/s",
+        meaning: "body velocity at the lift-off state: the take-off velocity (the paper's definition)",
+        get: |l| l.v_liftoff,
+    },
+    OutcomeColumn {
+        name: "height_liftoff",
+        unit: "m",
+        meaning: "v_liftoff²/(2g): the height the jump reaches",
+        get: |l| l.height_liftoff,
+    },
+    OutcomeColumn {
+        name: "x_liftoff",
+        unit: "m",
+        meaning: "body position at the lift-off state (the stroke, or less where the ground force ran out first)",
+        get: |l| l.x_liftoff,
+    },
+];
+
+/// The counts every stroke has, lifted off or not, after the [`OUTCOMES`] in a results table:
+/// (name, unit, meaning).
+pub const COUNTS: [(&str, &str, &str); 3] = [
+    ("steps", "–", "steps taken (Euler) or accepted (adaptive)"),
+    ("status", "", "`lift_off`, `no_lift_off` (the horizon ran out) or `diverged`"),
+    ("rhs_evals", "–", "evaluations of the model's forces"),
+];
+
+/// The outcome named `name`, if it is one of [`OUTCOMES`].
+pub fn outcome_column(name: &str) -> Option<&'static OutcomeColumn> {
+    OUTCOMES.iter().find(|c| c.name == name)
+}
+
+/// The outputs table of the README, made from [`OUTCOMES`] and [`COUNTS`]: name, unit, meaning.
+pub fn outcomes_markdown_table() -> String {
+    let mut s = String::from("| column | unit | meaning |\n|---|---|---|\n");
+    let rows = OUTCOMES.iter().map(|c| (c.name, c.unit, c.meaning)).chain(COUNTS);
+    for (name, unit, meaning) in rows {
+        s.push_str(&format!("| `{name}` | {unit} | {meaning} |\n"));
+    }
+    s
+}
+
+/// Where and how fast the body left the ground: its state at the lift-off state (x_b, v_b).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Leave {
+    pub(crate) x_b: f64,
+    pub(crate) v_b: f64,
+}
+
+/// The running maxima of a stroke: v_max, the peak output force and the peak actuator velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Peaks {
+    pub(crate) v_max: f64,
+    pub(crate) force: f64,
+    pub(crate) v_u: f64,
 }
 
 /// The result of one stroke.
@@ -66,25 +178,28 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// A stroke that lifted off after `steps` steps at `t_liftoff` \[s\], with its maxima; its
-    /// height is v_max²/(2·g) (eq. 5).
+    /// A stroke that lifted off after `steps` steps at `t_liftoff` \[s\] from the state `at`,
+    /// with its maxima; its heights are v²/(2·g) (eq. 5) of v_max and of v_liftoff.
     pub(crate) fn lifted(
         steps: u64,
         t_liftoff: f64,
-        v_max: f64,
-        peak_output_force: f64,
-        peak_actuator_velocity: f64,
+        at: Leave,
+        peaks: Peaks,
         gravity: f64,
     ) -> Outcome {
+        let height = |v: f64| v * v / (2.0 * gravity);
         Outcome {
             status: Status::LiftOff,
             steps,
             lift_off: Some(LiftOff {
-                v_max,
+                v_max: peaks.v_max,
                 t_liftoff,
-                height: v_max * v_max / (2.0 * gravity),
-                peak_output_force,
-                peak_actuator_velocity,
+                height: height(peaks.v_max),
+                peak_output_force: peaks.force,
+                peak_actuator_velocity: peaks.v_u,
+                v_liftoff: at.v_b,
+                height_liftoff: height(at.v_b),
+                x_liftoff: at.x_b,
             }),
         }
     }
@@ -302,10 +417,17 @@ pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome 
     let mut v_max = 0.0_f64;
     let mut peak_force = 0.0_f64;
     let mut peak_vu = 0.0_f64;
+    let unilateral = p.contact == Contact::Unilateral;
 
     for i in 0..n {
         // 1. Forces and accelerations from the current state, contact rule applied.
         let (sample, a_u) = model.evaluate(i as f64 * dt, x_u, v_u, x_b, v_b);
+        // Take-off by ground force: the body has left rest and the foot would have to pull.
+        if unilateral && x_b > 0.0 && sample.f_out <= 0.0 {
+            recorder.state(&sample);
+            let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
+            return Outcome::lifted(i, i as f64 * dt, Leave { x_b, v_b }, peaks, p.gravity);
+        }
         if sample.v_body != v_b {
             recorder.stop(Stop::Ground, v_b);
         }
@@ -335,7 +457,8 @@ pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome 
             let (last, _) = model.evaluate(steps as f64 * dt, x_u, v_u, x_b, v_b);
             recorder.state(&last);
             let t_liftoff = steps as f64 * dt;
-            return Outcome::lifted(steps, t_liftoff, v_max, peak_force, peak_vu, p.gravity);
+            let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
+            return Outcome::lifted(steps, t_liftoff, Leave { x_b, v_b }, peaks, p.gravity);
         }
     }
     let (last, _) = model.evaluate(n as f64 * dt, x_u, v_u, x_b, v_b);

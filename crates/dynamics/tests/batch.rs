@@ -4,25 +4,23 @@
 //! the baseline.
 
 use csea_dynamics::{
-    Design, GEAR_RATIOS, Outcome, ParamValue, Params, Profile, SimdLevel, Transmission, simulate,
-    simulate_batch, simulate_batch_configurations, simulate_batch_on,
+    Contact, Design, GEAR_RATIOS, OUTCOMES, Outcome, ParamValue, Params, Profile, SimdLevel,
+    Transmission, simulate, simulate_batch, simulate_batch_configurations, simulate_batch_on,
 };
 use proptest::prelude::*;
 
-fn bits(o: &Outcome) -> (String, u64, Option<[u64; 5]>) {
+/// Every outcome of a stroke ([`OUTCOMES`]), as bits.
+fn bits(o: &Outcome) -> (String, u64, Option<Vec<u64>>) {
     (
         o.status.as_str().to_string(),
         o.steps,
-        o.lift_off.map(|l| {
-            [
-                l.v_max.to_bits(),
-                l.t_liftoff.to_bits(),
-                l.height.to_bits(),
-                l.peak_output_force.to_bits(),
-                l.peak_actuator_velocity.to_bits(),
-            ]
-        }),
+        o.lift_off.map(|l| OUTCOMES.iter().map(|c| (c.get)(&l).to_bits()).collect()),
     )
+}
+
+/// Either take-off rule.
+fn contact() -> impl Strategy<Value = Contact> {
+    prop_oneof![Just(Contact::Unilateral), Just(Contact::Bilateral)]
 }
 
 fn levels() -> Vec<SimdLevel> {
@@ -56,11 +54,11 @@ fn design() -> impl Strategy<Value = Design> {
     (
         (1e-3f64..0.2, 0.0f64..10.0, any::<bool>(), 0.3f64..4.0, -1.0f64..0.999),
         (10.0f64..5000.0, 0.05f64..0.3, 5.0f64..200.0, 0.2f64..3.0),
-        (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3]),
+        (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3], contact()),
     )
         .prop_filter_map(
             "valid",
-            |((m2, km, sea, g0, r_frac), (k, stroke, f0, body), (dt, horizon))| {
+            |((m2, km, sea, g0, r_frac), (k, stroke, f0, body), (dt, horizon, contact))| {
                 let limit = g0 * g0 / (2.0 * stroke);
                 let r = if r_frac < 0.0 { r_frac * 20.0 } else { r_frac * limit };
                 Params {
@@ -75,6 +73,7 @@ fn design() -> impl Strategy<Value = Design> {
                     body_mass: body,
                     dt,
                     horizon,
+                    contact,
                     ..Params::default()
                 }
                 .validate()
@@ -89,10 +88,10 @@ fn knots_design() -> impl Strategy<Value = Design> {
     (
         (2usize..=8, proptest::collection::vec(0.05f64..5.0, 8)),
         (1e-3f64..0.2, 0.0f64..10.0, 0.1f64..0.3),
-        (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3]),
+        (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3], contact()),
     )
-        .prop_filter_map("valid", |((k, gr), (m2, km, stroke), (dt, horizon))| {
-            let mut p = Params { m2, km, stroke, dt, horizon, ..Params::default() };
+        .prop_filter_map("valid", |((k, gr), (m2, km, stroke), (dt, horizon, contact))| {
+            let mut p = Params { m2, km, stroke, dt, horizon, contact, ..Params::default() };
             p.profile = Profile::Knots;
             p.knots = k as f64;
             for (j, name) in GEAR_RATIOS.into_iter().enumerate().take(k) {

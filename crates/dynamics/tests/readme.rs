@@ -11,3 +11,15 @@ fn readme_parameter_table_is_the_declared_one() {
         "README.md's parameter table differs from the declarations; it should read:\n{table}"
     );
 }
+
+/// The README's outputs table is the one `OUTCOMES` and `COUNTS` make.
+#[test]
+fn readme_outputs_table_is_the_declared_one() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"))
+        .expect("README.md at the repository root");
+    let table = csea_dynamics::outcomes_markdown_table();
+    assert!(
+        readme.contains(&table),
+        "README.md's outputs table differs from the declarations; it should read:\n{table}"
+    );
+}

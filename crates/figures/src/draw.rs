@@ -611,9 +611,9 @@ pub struct OptimumMaps<'a> {
     /// Per cell, index j·km.len() + i (None: no optimum).
     pub g0: &'a [Option<f64>],
     pub r: &'a [Option<f64>],
-    /// v_max of the best CVT minus that of the paper's CVT (G0 = 2, R = 9.9) \[m/s\].
+    /// v_liftoff of the best CVT minus that of the paper's CVT (G0 = 2, R = 9.9) \[m/s\].
     pub gain_over_paper: &'a [Option<f64>],
-    /// v_max of the best CVT minus that of the SEA \[m/s\]; negative where the SEA still wins.
+    /// v_liftoff of the best CVT minus that of the SEA \[m/s\]; negative where the SEA still wins.
     pub gain_over_sea: &'a [Option<f64>],
 }
 
@@ -622,7 +622,8 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
-    let root = root.titled("The best CVT for every motor (maximum v_max)", (FONT, 24))?;
+    let root =
+        root.titled("The best CVT for every motor (highest jump: maximum v_liftoff)", (FONT, 24))?;
     let panels = root.split_evenly((2, 2));
     cell_map(
         &panels[0],
@@ -646,33 +647,33 @@ where
     )?;
     cell_map(
         &panels[2],
-        "gain in v_max over the paper's CVT (G0 = 2, R = 9.9)",
+        "gain in v_liftoff over the paper's CVT (G0 = 2, R = 9.9)",
         m.km,
         m.m2,
         m.gain_over_paper,
         value_range(m.gain_over_paper),
         CellScale::Linear,
-        "Δv_max [m/s]",
+        "Δv_liftoff [m/s]",
     )?;
     let (lo, hi) = value_range(m.gain_over_sea);
     let a = lo.abs().max(hi.abs()).max(1e-9);
     cell_map(
         &panels[3],
-        "gain in v_max over the SEA (blue: the SEA still wins)",
+        "gain in v_liftoff over the SEA (blue: the SEA still wins)",
         m.km,
         m.m2,
         m.gain_over_sea,
         (-a, a),
         CellScale::Signed,
-        "Δv_max [m/s]",
+        "Δv_liftoff [m/s]",
     )?;
     Ok(())
 }
 
-/// The Pareto front of one design: least peak output force for each required v_max.
+/// The Pareto front of one design: least peak output force for each required take-off velocity.
 pub struct ParetoFront<'a> {
     pub title: &'a str,
-    /// (v_max \[m/s\], peak output force \[N\]) along the front, v_max increasing.
+    /// (v_liftoff \[m/s\], peak output force \[N\]) along the front, v_liftoff increasing.
     pub front: &'a [(f64, f64)],
     /// The paper's CVT and the SEA for comparison, if they lift off.
     pub paper_cvt: Option<(f64, f64)>,
@@ -700,7 +701,7 @@ where
         .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
-        .x_desc("v_max [m/s] (jump height v_max²/2g)")
+        .x_desc("v_liftoff [m/s] (jump height v_liftoff²/2g)")
         .y_desc("peak output force [N] (structural load)")
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))
@@ -792,7 +793,7 @@ pub struct BestShapes<'a> {
     pub paper: &'a ShapeCurve,
     pub km: &'a [f64],
     pub m2: &'a [f64],
-    /// v_max of the best shape minus that of the best line \[m/s\], index j·km.len() + i.
+    /// v_liftoff of the best shape minus that of the best line \[m/s\], index j·km.len() + i.
     pub gain_over_line: &'a [Option<f64>],
 }
 
@@ -887,13 +888,13 @@ where
     curves(&panels[1], "output travel x_out(x_in)", "x_out [m]", &|c| &c.output)?;
     cell_map(
         &panels[2],
-        "gain in v_max of the best shape over the best line",
+        "gain in v_liftoff of the best shape over the best line",
         b.km,
         b.m2,
         b.gain_over_line,
         value_range(b.gain_over_line),
         CellScale::Linear,
-        "Δv_max [m/s]",
+        "Δv_liftoff [m/s]",
     )?;
     Ok(())
 }

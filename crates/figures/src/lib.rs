@@ -135,7 +135,7 @@ pub fn best_shapes(b: &BestShapes) -> Result<Figure, FigureError> {
     both!("best_shapes", (2100, 700), |root| draw::best_shapes(root, b))
 }
 
-/// The Pareto front of v_max against peak output force for one design.
+/// The Pareto front of take-off velocity v_liftoff against peak output force for one design.
 pub fn pareto(front: &ParetoFront) -> Result<Figure, FigureError> {
     both!("pareto", SIZE, |root| draw::pareto(root, front))
 }

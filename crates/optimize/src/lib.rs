@@ -1,7 +1,9 @@
 //! The best CVT for a motor — the paper's "parameter optimization for the CVT" (Sun & Zhou, TAROS
-//! 2024, Sec. V): the (G0, R) of eqs. 2 and 4 that maximise the lift-off velocity v_max, or that
-//! minimise the peak output force F_out (eq. 4) subject to v_max ≥ a required value, for one design
-//! of the rest of the powertrain. Pure: no IO.
+//! 2024, Sec. V): the (G0, R) of eqs. 2 and 4 that maximise the take-off velocity v_liftoff (the
+//! jump's height, `max-height`, the default) or the largest body velocity v_max (`max-v`), or that
+//! minimise the peak output force F_out (eq. 4) subject to v_liftoff ≥ a required value, for one
+//! design of the rest of the powertrain, optionally with the structure's limit
+//! peak_output_force ≤ F. Pure: no IO.
 //!
 //! **Search box.** g0 ∈ [0.5, 4] and r from −10 up to 0.999 of the slope at which the gear ratio
 //! reaches zero at the end of the stroke, g0²/(2·stroke) (so Gr = sqrt(g0² − 2·r·x_out) > 0 over
@@ -18,17 +20,18 @@
 //! interval of g0, around the best of a scan, with the interval's ends compared too.
 //!
 //! **Objective.** Strokes run with the integrator the base design names; `csea optimize` uses the
-//! adaptive one, whose v_max is a smooth function of (G0, R) (Euler's changes in steps of dt). The
-//! required v_max of `min-peak-force` enters as a penalty: a point short of it costs F_out + 1 N +
-//! 10⁴ N·s/m · (v_req − v_max), so every point that meets it is preferred; the result is checked
-//! against the requirement.
+//! adaptive one, whose velocities are smooth functions of (G0, R) (Euler's change in steps of dt).
+//! The required v_liftoff of `min-peak-force` enters as a penalty: a point short of it costs F_out +
+//! 1 N + 10⁴ N·s/m · (v_req − v_liftoff), so every point that meets it is preferred; a force limit
+//! makes a point above it cost 1 + (F_out − F)/1 N, above every point that meets it (whose cost is
+//! −v ≤ 0). Each result is checked against its constraints.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
 use argmin::solver::brent::BrentOpt;
 use argmin::solver::neldermead::NelderMead;
-use csea_dynamics::{Design, Integrated, ParamError, Params, Transmission, integrate};
+use csea_dynamics::{Design, Integrated, LiftOff, ParamError, Params, Transmission, integrate};
 use rayon::prelude::*;
 
 mod shape;
@@ -41,7 +44,7 @@ pub const PAPER_G0: f64 = 2.0;
 /// The paper's CVT slope R \[1/m\].
 pub const PAPER_R: f64 = 9.9;
 
-/// Penalty per m/s of missing v_max in `min-peak-force` \[N·s/m\].
+/// Penalty per m/s of missing v_liftoff in `min-peak-force` \[N·s/m\].
 const PENALTY: f64 = 1e4;
 
 /// Where the optimum is looked for.
@@ -79,10 +82,58 @@ impl SearchBox {
 /// What is optimised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Objective {
-    /// The largest lift-off velocity v_max.
+    /// The largest take-off velocity v_liftoff: the highest jump (`max-height`).
+    MaxHeight,
+    /// The largest body velocity up to lift-off, v_max (the number the paper printed; `max-v`).
     MaxV,
-    /// The smallest peak output force, with v_max at least `min_v` \[m/s\].
+    /// The smallest peak output force, with v_liftoff at least `min_v` \[m/s\].
     MinPeakForce { min_v: f64 },
+}
+
+impl Objective {
+    /// The name used on the command line and in reports: `max-height`, `max-v` or
+    /// `min-peak-force`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::MaxHeight => "max-height",
+            Objective::MaxV => "max-v",
+            Objective::MinPeakForce { .. } => "min-peak-force",
+        }
+    }
+
+    /// The velocity the objective judges a jump by: v_max for `max-v`, else the take-off
+    /// velocity v_liftoff.
+    pub fn velocity(self, l: &LiftOff) -> f64 {
+        match self {
+            Objective::MaxV => l.v_max,
+            _ => l.v_liftoff,
+        }
+    }
+
+    /// The name of [`Objective::velocity`]: `v_max` or `v_liftoff`.
+    pub fn velocity_name(self) -> &'static str {
+        match self {
+            Objective::MaxV => "v_max",
+            _ => "v_liftoff",
+        }
+    }
+
+    /// [`Objective::velocity`] of a found line.
+    pub fn velocity_of_line(self, o: &Optimum) -> f64 {
+        match self {
+            Objective::MaxV => o.v_max,
+            _ => o.v_liftoff,
+        }
+    }
+
+    /// The objective's value at a stroke: v_liftoff, v_max or the peak output force.
+    pub fn value(self, l: &LiftOff) -> f64 {
+        match self {
+            Objective::MaxHeight => l.v_liftoff,
+            Objective::MaxV => l.v_max,
+            Objective::MinPeakForce { .. } => l.peak_output_force,
+        }
+    }
 }
 
 /// One optimisation: a base design (its G0 and R are what is searched), the objective, the box
@@ -95,6 +146,8 @@ pub struct Problem {
     /// Require x_out(x_max) = x_max: r = 2·(g0 − 1)/stroke (the paper's equal input and output
     /// stroke, which gave it G0 = 2, R = 10).
     pub equal_stroke: bool,
+    /// The structure's limit: peak_output_force ≤ this \[N\].
+    pub max_force: Option<f64>,
 }
 
 /// Why an optimisation cannot run or has no answer.
@@ -126,9 +179,8 @@ impl OptimizeError {
 pub struct Point {
     pub g0: f64,
     pub r: f64,
-    /// None: no lift-off within the horizon.
-    pub v_max: Option<f64>,
-    pub peak_output_force: Option<f64>,
+    /// The stroke's outcomes; None: no lift-off within the horizon.
+    pub lift: Option<LiftOff>,
 }
 
 /// The result of one optimisation.
@@ -138,9 +190,14 @@ pub struct Optimum {
     pub r: f64,
     /// v_max at the optimum \[m/s\].
     pub v_max: f64,
+    /// The take-off velocity at the optimum \[m/s\].
+    pub v_liftoff: f64,
+    /// The body position at take-off \[m\].
+    pub x_liftoff: f64,
     /// Peak output force at the optimum \[N\].
     pub peak_output_force: f64,
-    /// The objective's value: v_max for `max-v`, the peak output force for `min-peak-force`.
+    /// The objective's value: v_liftoff for `max-height`, v_max for `max-v`, the peak output
+    /// force for `min-peak-force`.
     pub objective: f64,
     /// Iterations of the local method from the winning start.
     pub iterations: u64,
@@ -176,22 +233,17 @@ impl Evaluator<'_> {
     fn point(&self, g0: f64, r: f64) -> Point {
         self.strokes.fetch_add(1, Ordering::Relaxed);
         let p = Params { transmission: Transmission::Cvt, g0, r, ..self.problem.base };
-        let outcome = p
+        let lift = p
             .validate()
             .ok()
             .map(|d: Design| integrate(&d))
             .and_then(|Integrated { outcome, .. }| outcome.lift_off);
-        Point {
-            g0,
-            r,
-            v_max: outcome.map(|l| l.v_max),
-            peak_output_force: outcome.map(|l| l.peak_output_force),
-        }
+        Point { g0, r, lift }
     }
 
     /// The cost to minimise at a point.
     fn cost_of(&self, p: &Point) -> f64 {
-        cost(self.problem.objective, p)
+        cost(self.problem, p)
     }
 
     /// (g0, r) of normalised coordinates, clamped into the box.
@@ -216,18 +268,54 @@ impl Evaluator<'_> {
     }
 }
 
-/// The cost to minimise at a point, for `objective`: −v_max for `max-v` (0 without lift-off); the
-/// peak force for `min-peak-force`, with the penalty below the required v_max.
-pub(crate) fn cost(objective: Objective, p: &Point) -> f64 {
-    match (objective, p.v_max, p.peak_output_force) {
-        (Objective::MaxV, Some(v), _) => -v,
-        (Objective::MaxV, None, _) => 0.0,
-        (Objective::MinPeakForce { min_v }, Some(v), Some(f)) if v >= min_v => f,
+/// The cost to minimise at a point, for the problem's objective: −v_liftoff for `max-height`,
+/// −v_max for `max-v` (0 without lift-off; 1 + the excess force in N above a force limit); the
+/// peak force for `min-peak-force`, with the penalty below the required v_liftoff.
+pub(crate) fn cost(problem: &Problem, p: &Point) -> f64 {
+    let objective = problem.objective;
+    let Some(l) = p.lift else {
+        return if let Objective::MinPeakForce { .. } = objective { 1e9 } else { 0.0 };
+    };
+    let f = l.peak_output_force;
+    match objective {
+        Objective::MinPeakForce { min_v } if l.v_liftoff >= min_v => f,
         // Short of the requirement: worse than any feasible point near it by a step of 1 N,
         // and the more so the further it falls short.
-        (Objective::MinPeakForce { min_v }, Some(v), Some(f)) => f + 1.0 + PENALTY * (min_v - v),
-        (Objective::MinPeakForce { .. }, _, _) => 1e9,
+        Objective::MinPeakForce { min_v } => f + 1.0 + PENALTY * (min_v - l.v_liftoff),
+        _ => match problem.max_force {
+            Some(limit) if f > limit => 1.0 + (f - limit),
+            _ => -objective.value(&l),
+        },
     }
+}
+
+/// The constraints of `problem` that a found point `l` breaks, as an error naming the first
+/// (`what` names the design: "CVT" or "shape").
+pub(crate) fn check_constraints(
+    problem: &Problem,
+    l: &LiftOff,
+    what: &str,
+) -> Result<(), OptimizeError> {
+    if let Objective::MinPeakForce { min_v } = problem.objective
+        && l.v_liftoff < min_v * (1.0 - 1e-9)
+    {
+        return Err(OptimizeError::Infeasible {
+            constraint: format!("v_liftoff >= {min_v} m/s"),
+            reason: format!("the best {what} found keeps v_liftoff at {:.6} m/s", l.v_liftoff),
+        });
+    }
+    if let Some(limit) = problem.max_force
+        && l.peak_output_force > limit * (1.0 + 1e-9)
+    {
+        return Err(OptimizeError::Infeasible {
+            constraint: format!("peak_output_force <= {limit} N"),
+            reason: format!(
+                "the best {what} found needs a peak output force of {:.6} N",
+                l.peak_output_force
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Nelder–Mead's view: cost at normalised (a, b).
@@ -297,7 +385,12 @@ fn check_box(problem: &Problem) -> Result<(), OptimizeError> {
     if let Objective::MinPeakForce { min_v } = problem.objective
         && !(min_v.is_finite() && min_v >= 0.0)
     {
-        return bad("min-v", min_v, "a velocity >= 0 [m/s]");
+        return bad("v_liftoff>=", min_v, "a velocity >= 0 [m/s]");
+    }
+    if let Some(f) = problem.max_force
+        && !(f.is_finite() && f > 0.0)
+    {
+        return bad("peak_output_force<=", f, "a force > 0 [N]");
     }
     Ok(())
 }
@@ -326,7 +419,7 @@ fn finish(
     converged: bool,
 ) -> Result<Optimum, OptimizeError> {
     let problem = ev.problem;
-    let (Some(v_max), Some(f)) = (best.v_max, best.peak_output_force) else {
+    let Some(l) = best.lift else {
         return Err(OptimizeError::Infeasible {
             constraint: "lift-off within the horizon".into(),
             reason: format!(
@@ -336,30 +429,18 @@ fn finish(
             ),
         });
     };
-    let objective = match problem.objective {
-        Objective::MaxV => v_max,
-        Objective::MinPeakForce { min_v } => {
-            if v_max < min_v * (1.0 - 1e-9) {
-                return Err(OptimizeError::Infeasible {
-                    constraint: format!("v_max >= {min_v} m/s"),
-                    reason: format!(
-                        "the best CVT found keeps v_max at {v_max:.6} m/s (G0 = {:.6}, R = {:.6})",
-                        best.g0, best.r
-                    ),
-                });
-            }
-            f
-        }
-    };
+    check_constraints(problem, &l, &format!("CVT (G0 = {:.6}, R = {:.6})", best.g0, best.r))?;
     let s = &problem.search;
     let near = |x: f64, y: f64| (x - y).abs() <= 1e-6 * (1.0 + y.abs());
     let r_hi = s.r_hi(best.g0, problem.base.stroke);
     Ok(Optimum {
         g0: best.g0,
         r: best.r,
-        v_max,
-        peak_output_force: f,
-        objective,
+        v_max: l.v_max,
+        v_liftoff: l.v_liftoff,
+        x_liftoff: l.x_liftoff,
+        peak_output_force: l.peak_output_force,
+        objective: problem.objective.value(&l),
         iterations,
         evaluations: ev.strokes.load(Ordering::Relaxed),
         converged,
@@ -489,22 +570,22 @@ fn along_curve(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
     Ok((ev.point(g0, ev.equal_stroke_r(g0)), iters, conv))
 }
 
-/// One point of the Pareto front of v_max against peak output force.
+/// One point of the Pareto front of jump velocity v_liftoff against peak output force.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParetoPoint {
-    /// The v_max required \[m/s\].
+    /// The v_liftoff required \[m/s\].
     pub min_v: f64,
     /// The least-force CVT meeting it.
     pub optimum: Optimum,
 }
 
-/// The Pareto front of (v_max ↑, peak output force ↓) over the box: least-force CVTs for `n ≥ 2`
-/// required velocities from the v_max of the unconstrained least-force CVT up to the largest v_max,
+/// The Pareto front of (v_liftoff ↑, peak output force ↓) over the box: least-force CVTs for `n ≥
+/// 2` required velocities from the v_liftoff of the unconstrained least-force CVT up to the largest,
 /// at v_lo + (v_hi − v_lo)·(1 − (1 − i/(n − 1))³), denser where the front is steep (that last point is the fastest CVT itself), computed in parallel. A target the
 /// least-force search cannot meet (just below the fastest CVT, within the optimiser's accuracy) and
 /// dominated points (force not below that of a faster point) are left out.
 ///
-/// `extra` adds required velocities of interest (e.g. the v_max of a reference design, so that the
+/// `extra` adds required velocities of interest (e.g. the v_liftoff of a reference design, so that the
 /// front has a point at exactly that velocity; a spaced target within 0.1 % of the range of one is
 /// replaced by it); those outside the front's range are ignored.
 pub fn pareto(
@@ -513,11 +594,11 @@ pub fn pareto(
     extra: &[f64],
 ) -> Result<Vec<ParetoPoint>, OptimizeError> {
     let n = n.max(2);
-    let fastest = optimize(&Problem { objective: Objective::MaxV, ..*problem })?;
+    let fastest = optimize(&Problem { objective: Objective::MaxHeight, ..*problem })?;
     let lightest =
         optimize(&Problem { objective: Objective::MinPeakForce { min_v: 0.0 }, ..*problem })?;
-    let (lo, hi) = (lightest.v_max.min(fastest.v_max), fastest.v_max);
-    // Denser towards the fastest CVT, where the least force rises steeply with v_max.
+    let (lo, hi) = (lightest.v_liftoff.min(fastest.v_liftoff), fastest.v_liftoff);
+    // Denser towards the fastest CVT, where the least force rises steeply with v_liftoff.
     let extra: Vec<f64> = extra.iter().copied().filter(|v| (lo..hi).contains(v)).collect();
     let near_extra = |v: f64| extra.iter().any(|e| (e - v).abs() < 1e-3 * (hi - lo));
     let targets: Vec<f64> = (0..n - 1)
@@ -540,7 +621,7 @@ pub fn pareto(
             Err(e) => return Err(e),
         }
     }
-    points.sort_by(|a, b| a.optimum.v_max.total_cmp(&b.optimum.v_max));
+    points.sort_by(|a, b| a.optimum.v_liftoff.total_cmp(&b.optimum.v_liftoff));
     // Keep the non-dominated points: walking down from the fastest, force must fall.
     let mut front: Vec<ParetoPoint> = Vec::new();
     for p in points.into_iter().rev() {

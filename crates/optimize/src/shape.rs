@@ -1,6 +1,7 @@
 //! The best CVT *shape* for a motor: the K gear ratios of a piecewise-linear profile
-//! (`profile = "knots"`, docs/profiles.md) that maximise v_max, or minimise the peak output force
-//! under v_max ≥ V, each ratio in a box (default [0.05, 6]) and the profile valid (its gear ratio
+//! (`profile = "knots"`, docs/profiles.md) that maximise the take-off velocity v_liftoff (or
+//! v_max), or minimise the peak output force under v_liftoff ≥ V, optionally under a force limit,
+//! each ratio in a box (default [0.05, 6]) and the profile valid (its gear ratio
 //! positive until the output reaches the stroke; an invalid profile costs as a stroke that does not
 //! lift off).
 //!
@@ -49,9 +50,14 @@ pub struct ShapeOptimum {
     pub gr: Vec<f64>,
     /// v_max of a stroke of this shape \[m/s\].
     pub v_max: f64,
+    /// Its take-off velocity \[m/s\].
+    pub v_liftoff: f64,
+    /// The body position at take-off \[m\].
+    pub x_liftoff: f64,
     /// Its peak output force \[N\].
     pub peak_output_force: f64,
-    /// The objective's value (v_max for `max-v`, the peak force for `min-peak-force`).
+    /// The objective's value (v_liftoff for `max-height`, v_max for `max-v`, the peak force for
+    /// `min-peak-force`).
     pub objective: f64,
     /// Iterations of Nelder–Mead from the winning start (0 if the best line won).
     pub iterations: u64,
@@ -107,16 +113,11 @@ impl Shapes<'_> {
             .filter(|_| self.travels(gr))
             .and_then(|p| p.validate().ok())
             .and_then(|d| integrate(&d).outcome.lift_off);
-        Point {
-            g0: gr[0],
-            r: f64::NAN,
-            v_max: lift.map(|l| l.v_max),
-            peak_output_force: lift.map(|l| l.peak_output_force),
-        }
+        Point { g0: gr[0], r: f64::NAN, lift }
     }
 
     fn cost(&self, gr: &[f64]) -> f64 {
-        crate::cost(self.problem.line.objective, &self.point(gr))
+        crate::cost(&self.problem.line, &self.point(gr))
     }
 
     fn gr(&self, t: &[f64]) -> Vec<f64> {
@@ -187,7 +188,11 @@ pub fn optimize_shape_from(
     };
     let start = match &line {
         Some(o) => *o,
-        None => crate::optimize(&Problem { objective: Objective::MaxV, ..problem.line })?,
+        None => crate::optimize(&Problem {
+            objective: Objective::MaxHeight,
+            max_force: None,
+            ..problem.line
+        })?,
     };
     let k = problem.knots;
     let stroke = problem.line.base.stroke;
@@ -243,30 +248,23 @@ pub fn optimize_shape_from(
     }
     let (_, gr, iterations, converged, line_won) = best;
     let p = shapes.point(&gr);
-    let (Some(v_max), Some(f)) = (p.v_max, p.peak_output_force) else {
+    let Some(l) = p.lift else {
         return Err(OptimizeError::Infeasible {
             constraint: "lift-off within the horizon".into(),
             reason: "no shape tried lifts off".into(),
         });
     };
-    let objective = match problem.line.objective {
-        Objective::MaxV => v_max,
-        Objective::MinPeakForce { min_v } if v_max < min_v * (1.0 - 1e-9) => {
-            return Err(OptimizeError::Infeasible {
-                constraint: format!("v_max >= {min_v} m/s"),
-                reason: format!("the best shape found keeps v_max at {v_max:.6} m/s"),
-            });
-        }
-        Objective::MinPeakForce { .. } => f,
-    };
+    crate::check_constraints(&problem.line, &l, "shape")?;
     let (lo, hi) = problem.gr;
     let near = |x: f64, y: f64| (x - y).abs() <= 1e-6 * (1.0 + y.abs());
     let at_bound = gr.iter().map(|&g| near(g, lo) || near(g, hi)).collect();
     Ok(ShapeOptimum {
         gr,
-        v_max,
-        peak_output_force: f,
-        objective,
+        v_max: l.v_max,
+        v_liftoff: l.v_liftoff,
+        x_liftoff: l.x_liftoff,
+        peak_output_force: l.peak_output_force,
+        objective: problem.line.objective.value(&l),
         iterations,
         evaluations: shapes.strokes.load(Ordering::Relaxed),
         converged,

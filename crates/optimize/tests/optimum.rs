@@ -50,6 +50,7 @@ fn max_v_is_within_1e_4_of_a_fine_brute_force_grid() {
             objective: Objective::MaxV,
             search: SearchBox::default(),
             equal_stroke: false,
+            max_force: None,
         })
         .unwrap();
         let (v, g0, r) = brute_force(&p, 61);
@@ -75,6 +76,7 @@ fn equal_stroke_is_a_curve_and_brent_finds_its_best() {
         objective: Objective::MaxV,
         search: SearchBox::default(),
         equal_stroke: true,
+        max_force: None,
     })
     .unwrap();
     // On the curve x_out(x_max) = x_max.
@@ -100,12 +102,13 @@ fn min_peak_force_meets_its_velocity_and_beats_the_paper_cvt() {
     let l = integrate(&paper.validate().unwrap()).outcome.lift_off.unwrap();
     let opt = optimize(&Problem {
         base: p,
-        objective: Objective::MinPeakForce { min_v: l.v_max },
+        objective: Objective::MinPeakForce { min_v: l.v_liftoff },
         search: SearchBox::default(),
         equal_stroke: false,
+        max_force: None,
     })
     .unwrap();
-    assert!(opt.v_max >= l.v_max * (1.0 - 1e-9));
+    assert!(opt.v_liftoff >= l.v_liftoff * (1.0 - 1e-9));
     assert!(opt.peak_output_force <= l.peak_output_force, "{opt:?} vs {l:?}");
 }
 
@@ -117,16 +120,18 @@ fn infeasible_constraints_say_which() {
         objective: Objective::MinPeakForce { min_v: 10.0 },
         search: SearchBox::default(),
         equal_stroke: false,
+        max_force: None,
     })
     .unwrap_err();
     assert!(matches!(too_fast, OptimizeError::Infeasible { .. }));
-    assert!(too_fast.to_string().contains("v_max >= 10 m/s"), "{too_fast}");
+    assert!(too_fast.to_string().contains("v_liftoff >= 10 m/s"), "{too_fast}");
     // An r range above the gear-ratio limit everywhere.
     let above = optimize(&Problem {
         base: p,
         objective: Objective::MaxV,
         search: SearchBox { r_min: 50.0, ..SearchBox::default() },
         equal_stroke: false,
+        max_force: None,
     })
     .unwrap_err();
     assert!(above.to_string().contains("positive gear ratio"), "{above}");
@@ -139,28 +144,71 @@ fn the_pareto_front_trades_force_for_velocity() {
     let front = pareto(
         &Problem {
             base: base(),
-            objective: Objective::MaxV,
+            objective: Objective::MaxHeight,
             search: SearchBox::default(),
             equal_stroke: false,
+            max_force: None,
         },
         8,
-        &[l.v_max],
+        &[l.v_liftoff],
     )
     .unwrap();
     assert!(front.len() >= 3, "{front:?}");
     // The front reaches the paper's CVT: a point at least as fast and no more loaded (both its
-    // claims at once, v_max and structural load), and no point of it is dominated by the paper's.
+    // claims at once, jump velocity and structural load), and no point of it is dominated by the paper's.
     assert!(
-        front
-            .iter()
-            .any(|p| p.optimum.v_max >= l.v_max
-                && p.optimum.peak_output_force <= l.peak_output_force),
+        front.iter().any(|p| p.optimum.v_liftoff >= l.v_liftoff
+            && p.optimum.peak_output_force <= l.peak_output_force),
         "paper {l:?} vs {front:?}"
     );
-    assert!(!front.iter().any(|p| p.optimum.v_max < l.v_max
-        && p.optimum.peak_output_force > l.peak_output_force));
+    assert!(
+        !front.iter().any(|p| p.optimum.v_liftoff < l.v_liftoff
+            && p.optimum.peak_output_force > l.peak_output_force)
+    );
     for w in front.windows(2) {
-        assert!(w[1].optimum.v_max > w[0].optimum.v_max);
+        assert!(w[1].optimum.v_liftoff > w[0].optimum.v_liftoff);
         assert!(w[1].optimum.peak_output_force > w[0].optimum.peak_output_force);
     }
+}
+
+/// The take-off velocity of a CVT, by the test's own stroke call.
+fn v_liftoff_at(p: &Params, g0: f64, r: f64) -> Option<(f64, f64)> {
+    let d = Params { transmission: Transmission::Cvt, g0, r, ..*p }.validate().ok()?;
+    integrate(&d).outcome.lift_off.map(|l| (l.v_liftoff, l.peak_output_force))
+}
+
+/// `max-height` finds the largest take-off velocity of a fine (G0, R) grid to 1e-4 m/s, and a
+/// force limit is kept: the optimum under it is no faster than without and within the limit.
+#[test]
+fn max_height_beats_a_brute_force_grid_and_keeps_a_force_limit() {
+    let p = base();
+    let problem = Problem {
+        base: p,
+        objective: Objective::MaxHeight,
+        search: SearchBox::default(),
+        equal_stroke: false,
+        max_force: None,
+    };
+    let opt = optimize(&problem).unwrap();
+    assert_eq!(Some((opt.v_liftoff, opt.peak_output_force)), v_liftoff_at(&p, opt.g0, opt.r));
+    let s = SearchBox::default();
+    let n = 41;
+    let mut best = f64::MIN;
+    for i in 0..n {
+        let g0 = s.g0.0 + (s.g0.1 - s.g0.0) * i as f64 / (n - 1) as f64;
+        let r_hi = 0.999 * g0 * g0 / (2.0 * p.stroke);
+        for j in 0..n {
+            let r = s.r_min + (r_hi - s.r_min) * j as f64 / (n - 1) as f64;
+            if let Some((v, _)) = v_liftoff_at(&p, g0, r) {
+                best = best.max(v);
+            }
+        }
+    }
+    assert!(opt.v_liftoff >= best - 1e-4, "{} vs grid {best}", opt.v_liftoff);
+    let limit = 0.8 * opt.peak_output_force;
+    let held = optimize(&Problem { max_force: Some(limit), ..problem }).unwrap();
+    assert!(held.peak_output_force <= limit * (1.0 + 1e-9), "{held:?}");
+    assert!(held.v_liftoff <= opt.v_liftoff + 1e-9);
+    let none = optimize(&Problem { max_force: Some(0.1), ..problem }).unwrap_err();
+    assert!(none.to_string().contains("peak_output_force <= 0.1 N"), "{none}");
 }

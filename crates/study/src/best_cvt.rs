@@ -11,13 +11,15 @@ use crate::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
 use crate::paper::Inputs;
 use crate::table::{Align, Table};
 
-/// The problem of the maps: the largest v_max, CVT strokes by the adaptive integrator.
+/// The problem of the maps: the highest jump (`max-height`, the largest take-off velocity
+/// v_liftoff), CVT strokes by the adaptive integrator.
 pub(crate) fn template(base: Params) -> Problem {
     Problem {
         base: Params { transmission: Transmission::Cvt, integrator: Integrator::Adaptive, ..base },
-        objective: Objective::MaxV,
+        objective: Objective::MaxHeight,
         search: SearchBox::default(),
         equal_stroke: false,
+        max_force: None,
     }
 }
 
@@ -54,23 +56,27 @@ fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
         ("CVT", Align::Left),
         ("G0", r),
         ("R [1/m]", r),
+        ("v_liftoff [m/s]", r),
+        ("height_liftoff [m]", r),
         ("v_max [m/s]", r),
-        ("height [m]", r),
+        ("x_liftoff [m]", r),
         ("peak F_out [N]", r),
     ]);
     let g = sim2.base.gravity;
-    let mut row = |name: &str, g0: String, r: String, v: f64, f: f64| {
-        let cells = [format!("{v:.4}"), format!("{:.4}", v * v / (2.0 * g)), format!("{f:.4}")];
+    let mut row = |name: &str, g0: String, r: String, [v, v_max, x, f]: [f64; 4]| {
+        let cells = [v, v * v / (2.0 * g), v_max, x, f].map(|x| format!("{x:.4}"));
         t.row([name.to_string(), g0, r].into_iter().chain(cells).collect());
     };
+    let of = |l: &LiftOff| [l.v_liftoff, l.v_max, l.x_liftoff, l.peak_output_force];
     if let Some(l) = paper_l {
-        row("paper's", PAPER_G0.to_string(), PAPER_R.to_string(), l.v_max, l.peak_output_force);
+        row("paper's", PAPER_G0.to_string(), PAPER_R.to_string(), of(&l));
     }
-    for (name, o) in [("best (max v_max)", &opt), ("best with equal input/output stroke", &eq)] {
-        row(name, format!("{:.4}", o.g0), format!("{:.4}", o.r), o.v_max, o.peak_output_force);
+    for (name, o) in [("best (max-height)", &opt), ("best with equal input/output stroke", &eq)] {
+        let cells = [o.v_liftoff, o.v_max, o.x_liftoff, o.peak_output_force];
+        row(name, format!("{:.4}", o.g0), format!("{:.4}", o.r), cells);
     }
     if let Some(l) = sea_l {
-        row("none (SEA)", "-".into(), "-".into(), l.v_max, l.peak_output_force);
+        row("none (SEA)", "-".into(), "-".into(), of(&l));
     }
     s.push_str(&t.markdown());
     let limit = search.r_limit_fraction * opt.g0 * opt.g0 / (2.0 * sim2.base.stroke);
@@ -91,40 +97,45 @@ fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
         opt.iterations,
         opt.evaluations,
         paper_l.map_or(String::new(), |l| format!(
-            " It raises v_max by {:+.4} m/s over the paper's CVT, at {:+.1} % peak output force.",
-            opt.v_max - l.v_max,
+            " It raises v_liftoff by {:+.4} m/s over the paper's CVT, at {:+.1} % peak output \
+             force.",
+            opt.v_liftoff - l.v_liftoff,
             100.0 * (opt.peak_output_force / l.peak_output_force - 1.0)
         ))
     ));
-    let extra: Vec<f64> = paper_l.map(|l| l.v_max).into_iter().collect();
+    let extra: Vec<f64> = paper_l.map(|l| l.v_liftoff).into_iter().collect();
     let front = csea_optimize::pareto(&sim2, 10, &extra)?;
-    let pair = |l: Option<LiftOff>| l.map(|l| (l.v_max, l.peak_output_force));
-    let (csv, figure) = pareto_files(&sim2, &front, pair(paper_l), pair(sea_l))?;
+    let (csv, figure) = pareto_files(&sim2, &front, paper_l, sea_l)?;
     files.push(Artefact::new("pareto_sim2.csv", csv));
     files.extend(Artefact::figure("pareto_sim2", figure));
     s.push_str(
         "Pareto front (`csea optimize --km 2 --pareto 10`): the least peak output force for each \
-         required v_max, one CVT per point (`pareto_sim2.csv`).\n\n",
+         required take-off velocity v_liftoff, one CVT per point (`pareto_sim2.csv`).\n\n",
     );
     let mut t = Table::new(&[
-        ("required v_max [m/s]", r),
+        ("required v_liftoff [m/s]", r),
         ("G0", r),
         ("R [1/m]", r),
-        ("v_max [m/s]", r),
+        ("v_liftoff [m/s]", r),
         ("peak F_out [N]", r),
     ]);
     for p in &front {
         let o = &p.optimum;
-        t.row([p.min_v, o.g0, o.r, o.v_max, o.peak_output_force].map(|x| format!("{x:.4}")).into());
+        let cells = [p.min_v, o.g0, o.r, o.v_liftoff, o.peak_output_force];
+        t.row(cells.map(|x| format!("{x:.4}")).into());
     }
     s.push_str(&t.markdown());
     if let Some(l) = paper_l
-        && let Some(p) = front.iter().find(|p| (p.min_v - l.v_max).abs() < 1e-12)
+        && let Some(p) = front.iter().find(|p| (p.min_v - l.v_liftoff).abs() < 1e-12)
     {
         s.push_str(&format!(
-            "\nAt the paper's v_max ({:.4} m/s) the least peak force is {:.4} N (G0 = {:.4}, R = \
-             {:.4}), against {:.4} N for the paper's CVT.\n",
-            l.v_max, p.optimum.peak_output_force, p.optimum.g0, p.optimum.r, l.peak_output_force
+            "\nAt the paper's CVT's take-off velocity ({:.4} m/s) the least peak force is {:.4} N \
+             (G0 = {:.4}, R = {:.4}), against {:.4} N for the paper's CVT.\n",
+            l.v_liftoff,
+            p.optimum.peak_output_force,
+            p.optimum.g0,
+            p.optimum.r,
+            l.peak_output_force
         ));
     }
     s.push_str("\n![Pareto front](pareto_sim2.png)\n\n");
@@ -133,7 +144,7 @@ fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
 
 /// Gains of the optimum over the paper's CVT and over the SEA, where both lift off.
 fn gains(rows: &[MapRow]) -> (Vec<f64>, Vec<(f64, &MapRow)>) {
-    let ok = |r: &MapRow| r.optimum.as_ref().ok().map(|o| o.v_max);
+    let ok = |r: &MapRow| r.optimum.as_ref().ok().map(|o| o.v_liftoff);
     let paper = rows.iter().filter_map(|r| Some(ok(r)? - r.v_paper?)).collect();
     let sea = rows.iter().filter_map(|r| Some((ok(r)? - r.v_sea?, r))).collect();
     (paper, sea)
@@ -145,10 +156,11 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<
     let mut s = String::from("## Beyond the paper: the best CVT for every motor\n\n");
     s.push_str(&format!(
         "The paper fixes G0 = {PAPER_G0}, R = {PAPER_R}. Here (G0, R) is chosen per motor to \
-         maximise v_max (`csea optimize`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
+         maximise the take-off velocity v_liftoff, i.e. the jump's height (`csea optimize`, \
+         objective `max-height`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
          where the gear ratio would reach zero at the end of the stroke; a 7 × 7 scan, then \
          argmin's Nelder–Mead from the three best scan points and from the paper's CVT; strokes \
-         by the adaptive integrator (rtol {:e}), whose v_max is smooth in (G0, R).\n\n",
+         by the adaptive integrator (rtol {:e}), whose v_liftoff is smooth in (G0, R).\n\n",
         search.g0.0,
         search.g0.1,
         search.r_min,
@@ -181,13 +193,13 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<
         ok.iter().filter(|o| o.g0_at_bound).count(),
     ));
     s.push_str(&format!(
-        "- Gain in v_max over the paper's CVT (where both lift off): {}; worse than the paper's \
+        "- Gain in v_liftoff over the paper's CVT (where both lift off): {}; worse than the paper's \
          at {} motors.\n",
         stats(&gains_paper),
         gains_paper.iter().filter(|&&d| d < 0.0).count()
     ));
     let gs: Vec<f64> = gains_sea.iter().map(|(d, _)| *d).collect();
-    s.push_str(&format!("- Gain in v_max over the SEA: {}.\n", stats(&gs)));
+    s.push_str(&format!("- Gain in v_liftoff over the SEA: {}.\n", stats(&gs)));
     let beyond = rows
         .iter()
         .filter_map(|r| r.optimum.as_ref().ok().map(|o| (r, o)))
@@ -271,8 +283,8 @@ fn maps(grid: &Grid, rows: &[MapRow], s: &mut String) -> Result<Vec<Artefact>, E
         m2: &m2,
         g0: &cell(&|r| opt(r).map(|o| o.g0)),
         r: &cell(&|r| opt(r).map(|o| o.r)),
-        gain_over_paper: &cell(&|r| Some(opt(r)?.v_max - r.v_paper?)),
-        gain_over_sea: &cell(&|r| Some(opt(r)?.v_max - r.v_sea?)),
+        gain_over_paper: &cell(&|r| Some(opt(r)?.v_liftoff - r.v_paper?)),
+        gain_over_sea: &cell(&|r| Some(opt(r)?.v_liftoff - r.v_sea?)),
     })?;
     s.push_str("![Best CVT maps](optimum_maps.png)\n\n");
     Ok(Artefact::figure("optimum_maps", figure).into())

@@ -3,7 +3,7 @@
 //! the best straight line, the paper's CVT and the SEA: REPORT.md's section, its table and figure.
 
 use csea_dynamics::{
-    Integrator, Knots, Params, Sample, Transmission, integrate, paper, simulate_traced,
+    Contact, Integrator, Knots, Params, Sample, Transmission, integrate, paper, simulate_traced,
 };
 use csea_figures::{BestShapes, ShapeCurve, ShapeCurves};
 use csea_optimize::{
@@ -22,7 +22,8 @@ use crate::table::{Align, Table};
 /// Knots of the shapes of the report.
 pub const KNOTS: usize = 5;
 
-/// The shape problem of a base design: the largest v_max, adaptive strokes, the default boxes.
+/// The shape problem of a base design: the highest jump (`max-height`), adaptive strokes, the
+/// default boxes.
 pub fn template(base: Params) -> ShapeProblem {
     let line = crate::best_cvt::template(base);
     ShapeProblem { line, knots: KNOTS, gr: GR_BOX, full_travel: false }
@@ -70,7 +71,7 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
     let o = optimize_shape_from(&problem, None)?;
     let full = optimize_shape_from(&ShapeProblem { full_travel: true, ..problem }, o.line)?;
     let base = problem.line.base;
-    let line = o.line.expect("max-v always has a best line");
+    let line = o.line.expect("max-height always has a best line");
     let stroke = base.stroke;
     let designs = [
         (
@@ -92,6 +93,8 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
     let mut t = Table::new(&[
         ("transmission", Align::Left),
         ("Gr at x_in = 0, 1/4, 1/2, 3/4, 1 of the stroke", Align::Left),
+        ("v_liftoff [m/s]", r),
+        ("x_liftoff [m]", r),
         ("v_max [m/s]", r),
         ("peak F_out [N]", r),
         ("peak v_u [m/s]", r),
@@ -112,6 +115,8 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
         t.row(vec![
             name.to_string(),
             knots,
+            format!("{:.4}", l.v_liftoff),
+            format!("{:.4}", l.x_liftoff),
             format!("{:.4}", l.v_max),
             format!("{:.3}", l.peak_output_force),
             format!("{:.3}", l.peak_actuator_velocity),
@@ -124,61 +129,66 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
     let lift = |p: &Params| p.validate().ok().and_then(|d| integrate(&d).outcome.lift_off);
     if let (Some(a), Some(b)) = (lift(&designs[1].1), lift(&designs[2].1)) {
         s.push_str(&format!(
-            "\nWhat changes: the best shape's stroke lasts {:.1} times the best line's ({:.4} s \
-             against {:.4} s, adaptive integrator; the horizon is {} s). Its ratio sits at the \
-             lower bound through the middle of the input travel, where the output moves little \
-             per unit of input, and its peak output force is {:.1} times the best line's.\n",
+            "\nWhat changes: the best shape's stroke lasts {:.2} times the best line's ({:.4} s \
+             against {:.4} s, adaptive integrator), its foot leaves the ground at x_b = {:.4} m \
+             of the {stroke} m stroke (the best line's at {:.4} m), and its peak output force is \
+             {:.2} times the best line's. What a designer pays for the gain: that force on the \
+             structure, and a ratio range from {:.3} to {:.3} (the best line's: {:.3} to {:.3}).\n",
             b.t_liftoff / a.t_liftoff,
             b.t_liftoff,
             a.t_liftoff,
-            base.horizon,
-            b.peak_output_force / a.peak_output_force
+            b.x_liftoff,
+            a.x_liftoff,
+            b.peak_output_force / a.peak_output_force,
+            o.gr.iter().copied().fold(f64::INFINITY, f64::min),
+            o.gr.iter().copied().fold(0.0, f64::max),
+            line.g0.min(line.g0 - line.r * stroke),
+            line.g0.max(line.g0 - line.r * stroke),
         ));
     }
-    // How robust the best shape's stroke is: its output at full input travel, and Euler strokes.
-    let travel = Knots::new(&o.gr, stroke).at_input(stroke).1;
-    let euler = |dt: f64| {
-        let p = Params { integrator: Integrator::Euler, dt, ..designs[2].1 };
-        p.validate().map(|d| csea_dynamics::simulate(&d)).ok()
-    };
-    let said = |dt: f64| match euler(dt).and_then(|o| o.lift_off) {
-        Some(l) => format!("lifts off at {:.4} s with v_max {:.4} m/s", l.t_liftoff, l.v_max),
+    // How robust the best shape's take-off is: Euler at the paper's step and finer, and what the
+    // bilateral rule (the foot held down until full extension) makes of the same shape.
+    let check = crate::optimum::euler_check(&designs[2].1);
+    let v = |x: Option<f64>| x.map_or("no lift-off".to_string(), |v| format!("{v:.4} m/s"));
+    let euler: Vec<String> =
+        check.euler.iter().map(|e| format!("{} at dt = {:e} s", v(e.v_liftoff), e.dt)).collect();
+    let bilateral = Params { contact: Contact::Bilateral, ..designs[2].1 };
+    let said = match lift(&bilateral) {
+        Some(l) => format!(
+            "lifts off only at {:.4} s, at x_b = {:.4} m, with v_liftoff {:.4} m/s and v_max \
+             {:.4} m/s (the stretched spring pulls the body back while the foot is held down)",
+            l.t_liftoff, l.x_liftoff, l.v_liftoff, l.v_max
+        ),
         None => format!("does not lift off within the {} s horizon", base.horizon),
     };
-    if travel < stroke {
-        s.push_str(&format!(
-            "\n**Caveat.** v_max is the largest body velocity up to lift-off (MODEL.md, the \
-             paper's definition). The best shape's output has moved only {travel:.4} m when its \
-             input has moved the whole stroke ({stroke} m): the body reaches the stroke's end with \
-             the spring stretched past the actuator's end stop, pulling it back. Its stroke is \
-             fragile: the semi-implicit Euler scheme at dt = 1e-4 s {}, at dt = 1e-5 s {}, \
-             against the adaptive integrator's {:.4} s. The search exploits the definition of \
-             v_max; maximising the velocity at lift-off, or requiring x_out(stroke) ≥ stroke, is a \
-             different problem. Requiring full travel (`--constraint full-travel`: \
-             x_out(x_in = stroke) ≥ stroke, whose boundary is the paper's equal-stroke line) gives \
-             the row \"best shape with full travel\": v_max {:.4} m/s, {:+.4} m/s over the best \
-             line, at {:.3} N peak output force.\n",
-            said(1e-4),
-            said(1e-5),
-            lift(&designs[2].1).map_or(f64::NAN, |l| l.t_liftoff),
-            full.v_max,
-            full.v_max - line.v_max,
-            full.peak_output_force,
-        ));
-    }
     s.push_str(&format!(
-        "\nThe best shape raises v_max by {:+.4} m/s over the best line ({} Nelder–Mead \
-         iterations, {} strokes; {} of its {KNOTS} gear ratios on a bound of the box [{}, {}]). \
-         \"Near best-power speed\": the share of the stroke's time the motor runs within 25 % of \
-         F0/(2·km) = {:.3} m/s, where it gives its most power F0²/(4·km) = {:.3} W; mean power is \
-         F_act·v_u over the stroke (Euler traces at dt = 1e-4 s; \"-\" where that stroke does not lift \
-         off).\n\n",
-        o.v_max - line.v_max,
+        "\nThe semi-implicit Euler scheme agrees with the adaptive integrator's v_liftoff {} for \
+         this shape: {}. Under the bilateral rule (`contact = \"bilateral\"`, the reference \
+         specification's stroke end, in which the foot may pull the ground) the same shape {said}. \
+         That rule let an optimiser of v_max report shapes whose speed the body never kept.\n",
+        v(check.v_liftoff_adaptive),
+        euler.join(", "),
+    ));
+    s.push_str(&format!(
+        "\nThe best shape raises v_liftoff by {:+.4} m/s over the best line and {} over the \
+         paper's CVT ({} Nelder–Mead iterations, {} strokes; {} of its {KNOTS} gear ratios on a \
+         bound of the box [{}, {}]); requiring full travel (`--constraint full-travel`, \
+         x_out(x_in = stroke) ≥ stroke) gives {:.4} m/s ({:+.4} m/s over the best line) at {:.3} \
+         N. \"Near best-power speed\": the share of the stroke's time the motor runs within 25 % \
+         of F0/(2·km) = {:.3} m/s, where it gives its most power F0²/(4·km) = {:.3} W; mean power \
+         is F_act·v_u over the stroke (Euler traces at dt = 1e-4 s; \"-\" where that stroke does \
+         not lift off).\n\n",
+        o.v_liftoff - line.v_liftoff,
+        lift(&designs[0].1)
+            .map_or("-".to_string(), |l| format!("{:+.4} m/s", o.v_liftoff - l.v_liftoff)),
         o.iterations,
         o.evaluations,
         o.at_bound.iter().filter(|&&b| b).count(),
         GR_BOX.0,
         GR_BOX.1,
+        full.v_liftoff,
+        full.v_liftoff - line.v_liftoff,
+        full.peak_output_force,
         base.stall_force / (2.0 * base.km),
         base.stall_force * base.stall_force / (4.0 * base.km),
     ));
@@ -196,7 +206,8 @@ pub fn section(
     s.push_str(&format!(
         "A cam or a variable-radius pulley can realise almost any monotone x_out(x_in). Here the \
          gear ratio is piecewise linear through {KNOTS} knots at x_in = 0, 1/4, …, 1 of the stroke \
-         (docs/profiles.md), each ratio in [{}, {}], and chosen per motor for the largest v_max \
+         (docs/profiles.md), each ratio in [{}, {}], and chosen per motor for the highest jump \
+         (the largest take-off velocity v_liftoff, objective `max-height`) \
          (`csea optimize --profile knots --knots {KNOTS}`): argmin's Nelder–Mead over the {KNOTS} \
          ratios from the best line's knots and the paper's line's; the answer is never worse than \
          the best line. Strokes by the adaptive integrator, each knot a located event.\n\n",
@@ -218,7 +229,7 @@ pub fn section(
     let gain = |f: &dyn Fn(&ShapeRow, &ShapeOptimum) -> Option<f64>| -> Vec<f64> {
         ok.iter().filter_map(|(r, o)| f(r, o)).collect()
     };
-    let over_line = gain(&|_, o| Some(o.v_max - o.line?.v_max));
+    let over_line = gain(&|_, o| Some(o.v_liftoff - o.line?.v_liftoff));
     let force_ratio = gain(&|_, o| Some(o.peak_output_force / o.line?.peak_output_force));
     s.push_str(&format!(
         "### Every motor of `{}` ({} designs)\n\nOptimised: {} ({} converged); the best line \
@@ -230,22 +241,19 @@ pub fn section(
         ok.iter().filter(|(_, o)| o.line_won).count(),
         ok.iter().filter(|(_, o)| o.at_bound.iter().any(|&b| b)).count(),
     ));
-    s.push_str(&format!("- Gain in v_max over the best line: {}.\n", stats(&over_line)));
+    s.push_str(&format!("- Gain in v_liftoff over the best line: {}.\n", stats(&over_line)));
     s.push_str(&format!(
         "- Over the paper's CVT: {}.\n",
-        stats(&gain(&|r, o| Some(o.v_max - r.v_paper?)))
+        stats(&gain(&|r, o| Some(o.v_liftoff - r.v_paper?)))
     ));
-    s.push_str(&format!("- Over the SEA: {}.\n", stats(&gain(&|r, o| Some(o.v_max - r.v_sea?)))));
-    let overtravel = ok
-        .iter()
-        .filter(|(r, o)| {
-            Knots::new(&o.gr, r.params.stroke).at_input(r.params.stroke).1 < r.params.stroke
-        })
-        .count();
     s.push_str(&format!(
-        "- At {overtravel} of the {} motors the best shape's output has not reached the stroke when \
-         its input has (the caveat above: the spring ends the stroke stretched past the \
-         actuator's end stop).\n",
+        "- Over the SEA: {}.\n",
+        stats(&gain(&|r, o| Some(o.v_liftoff - r.v_sea?)))
+    ));
+    let early = ok.iter().filter(|(r, o)| o.x_liftoff < r.params.stroke * (1.0 - 1e-9)).count();
+    s.push_str(&format!(
+        "- At {early} of the {} motors the best shape's foot leaves the ground before the leg is \
+         fully extended (the ground force reaches zero first: x_liftoff < stroke).\n",
         ok.len()
     ));
     let mut fr = force_ratio.clone();
@@ -293,7 +301,7 @@ fn figure(
         let i = km.iter().position(|&k| k == r.params.km);
         let j = m2.iter().position(|&m| m == r.params.m2);
         if let (Some(i), Some(j), Ok(o)) = (i, j, &r.optimum) {
-            gain[j * km.len() + i] = o.line.map(|l| o.v_max - l.v_max);
+            gain[j * km.len() + i] = o.line.map(|l| o.v_liftoff - l.v_liftoff);
         }
     }
     let paper = curves(&line_knots(PAPER_G0, PAPER_R, stroke, KNOTS), stroke);

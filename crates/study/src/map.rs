@@ -76,13 +76,8 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     let z = cube.column(&req.z).expect("the cube holds the column").view();
     let (xs, ys) = (axes[l.x].numbers(), axes[l.y].numbers());
     let (log_x, log_y) = (axes[l.x].log, axes[l.y].log);
-    let z_unit = match req.z.as_str() {
-        "v_max" | "peak_actuator_velocity" => " [m/s]",
-        "t_liftoff" => " [s]",
-        "height" => " [m]",
-        "peak_output_force" => " [N]",
-        _ => "",
-    };
+    let z_unit =
+        csea_dynamics::outcome_column(&req.z).map_or(String::new(), |c| format!(" [{}]", c.unit));
     let mut panels = Vec::new();
     let mut family = Vec::new();
     let compare = l.compare.map(|(k, a, b)| (k, [a, b]));

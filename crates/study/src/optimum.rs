@@ -2,7 +2,7 @@
 //! optimisation per design through the sweep crate's executor, and the tables and figures made of
 //! them, as bytes.
 
-use csea_dynamics::{ParamName, ParamValue, Params, Transmission, integrate};
+use csea_dynamics::{LiftOff, ParamName, ParamValue, Params, Transmission, integrate};
 use csea_optimize::{
     Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem, ShapeOptimum,
     ShapeProblem,
@@ -12,15 +12,63 @@ use csea_sweep::{Grid, Progress, Spec};
 
 use crate::error::Error;
 
-/// (v_max, peak output force) of `base` with the CVT (g0, r), or as an SEA (`None`); `None`
-/// without lift-off.
-pub fn at(base: &Params, cvt: Option<(f64, f64)>) -> Option<(f64, f64)> {
+/// The outcomes of `base` with the CVT (g0, r), or as an SEA (`None`); `None` without lift-off.
+pub fn at(base: &Params, cvt: Option<(f64, f64)>) -> Option<LiftOff> {
     let p = match cvt {
         Some((g0, r)) => Params { transmission: Transmission::Cvt, g0, r, ..*base },
         None => Params { transmission: Transmission::Sea, ..*base },
     };
-    let l = integrate(&p.validate().ok()?).outcome.lift_off?;
-    Some((l.v_max, l.peak_output_force))
+    integrate(&p.validate().ok()?).outcome.lift_off
+}
+
+/// The paper's CVT and the SEA on `base`, judged by `objective`'s velocity (v_liftoff, or v_max
+/// for `max-v`) \[m/s\]; `None` without lift-off.
+pub fn reference_velocities(base: &Params, objective: Objective) -> (Option<f64>, Option<f64>) {
+    let v = |cvt| at(base, cvt).map(|l| objective.velocity(&l));
+    (v(Some((PAPER_G0, PAPER_R))), v(None))
+}
+
+/// Euler's take-off velocity at one time step, beside the adaptive integrator's.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct EulerStroke {
+    /// The time step \[s\].
+    pub dt: f64,
+    /// v_liftoff by Euler at `dt` \[m/s\] (None: no lift-off within the horizon).
+    pub v_liftoff: Option<f64>,
+    /// `lift_off`, `no_lift_off` or `diverged`.
+    pub status: &'static str,
+}
+
+/// Whether the paper's integrator agrees with a reported optimum: its v_liftoff by Euler at dt =
+/// 1e-4 s (the paper's) and 1e-5 s beside the adaptive value the optimiser found.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EulerCheck {
+    /// The adaptive integrator's v_liftoff of the design \[m/s\].
+    pub v_liftoff_adaptive: Option<f64>,
+    pub euler: Vec<EulerStroke>,
+}
+
+/// The time steps of an [`EulerCheck`] \[s\].
+pub const EULER_CHECK_DTS: [f64; 2] = [1e-4, 1e-5];
+
+/// The [`EulerCheck`] of the design `p` (run adaptive for the reference, Euler at each of
+/// [`EULER_CHECK_DTS`]).
+pub fn euler_check(p: &Params) -> EulerCheck {
+    use csea_dynamics::Integrator;
+    let run = |q: Params| q.validate().ok().map(|d| integrate(&d).outcome);
+    let adaptive = run(Params { integrator: Integrator::Adaptive, ..*p });
+    let euler = EULER_CHECK_DTS
+        .iter()
+        .map(|&dt| {
+            let o = run(Params { integrator: Integrator::Euler, dt, ..*p });
+            EulerStroke {
+                dt,
+                v_liftoff: o.and_then(|o| o.lift_off).map(|l| l.v_liftoff),
+                status: o.map_or("invalid", |o| o.status.as_str()),
+            }
+        })
+        .collect();
+    EulerCheck { v_liftoff_adaptive: adaptive.and_then(|o| o.lift_off).map(|l| l.v_liftoff), euler }
 }
 
 /// The search, objective and constraints of a problem, in one line (the `csea.optimize`
@@ -32,9 +80,14 @@ pub fn describe(p: &Problem) -> String {
         None => format!("{} g0²/(2·stroke)", s.r_limit_fraction),
     };
     let mut text = match p.objective {
-        Objective::MaxV => "max-v".to_string(),
-        Objective::MinPeakForce { min_v } => format!("min-peak-force with v_max >= {min_v} m/s"),
+        Objective::MinPeakForce { min_v } => {
+            format!("min-peak-force with v_liftoff >= {min_v} m/s")
+        }
+        o => o.name().to_string(),
     };
+    if let Some(f) = p.max_force {
+        text.push_str(&format!(", peak_output_force <= {f} N"));
+    }
     text.push_str(&format!("; g0 in [{}, {}], r in [{}, {r_hi}]", s.g0.0, s.g0.1, s.r_min));
     if p.equal_stroke {
         text.push_str(", equal stroke");
@@ -48,7 +101,8 @@ pub fn describe(p: &Problem) -> String {
 pub struct MapRow {
     pub params: Params,
     pub optimum: Result<Optimum, OptimizeError>,
-    /// v_max \[m/s\] with the paper's CVT and as an SEA (None: no lift-off).
+    /// The objective's velocity (v_liftoff, or v_max for `max-v`) \[m/s\] with the paper's CVT
+    /// and as an SEA (None: no lift-off).
     pub v_paper: Option<f64>,
     pub v_sea: Option<f64>,
 }
@@ -79,19 +133,21 @@ pub fn optimum_map(
     Ok(csea_sweep::run::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.base.integrator;
+        let (v_paper, v_sea) = reference_velocities(&base, template.objective);
         MapRow {
             params: base,
             optimum: csea_optimize::optimize(&Problem { base, ..*template }),
-            v_paper: at(&base, Some((PAPER_G0, PAPER_R))).map(|x| x.0),
-            v_sea: at(&base, None).map(|x| x.0),
+            v_paper,
+            v_sea,
         }
     })?)
 }
 
-/// The columns every optimised grid ends with: v_max of the paper's CVT and of the SEA, the
-/// optimum's gains over them, and `status` (`ok`, or why there is no optimum), from each row's
-/// optimum v_max (or error) and (paper, SEA) v_max.
+/// The columns every optimised grid ends with: the velocity `v` (`v_liftoff`, or `v_max` for
+/// `max-v`) of the paper's CVT and of the SEA, the optimum's gains over them, and `status` (`ok`,
+/// or why there is no optimum), from each row's optimum velocity (or error) and (paper, SEA) ones.
 fn reference_columns(
+    v_name: &str,
     optimum: impl Iterator<Item = Result<f64, String>>,
     references: impl Iterator<Item = (Option<f64>, Option<f64>)>,
 ) -> Vec<(String, ColumnData)> {
@@ -102,8 +158,8 @@ fn reference_columns(
         ColumnData::OptF64(v.iter().zip(other).map(|(a, b)| Some((*a)? - (*b)?)).collect())
     };
     vec![
-        ("v_max_paper_cvt".into(), ColumnData::OptF64(paper.clone())),
-        ("v_max_sea".into(), ColumnData::OptF64(sea.clone())),
+        (format!("{v_name}_paper_cvt"), ColumnData::OptF64(paper.clone())),
+        (format!("{v_name}_sea"), ColumnData::OptF64(sea.clone())),
         ("gain_over_paper_cvt".into(), gain(&paper)),
         ("gain_over_sea".into(), gain(&sea)),
         ("status".into(), ColumnData::Str(status)),
@@ -153,6 +209,8 @@ pub fn map_bytes(
         ("g0", opt(|o| o.g0)),
         ("r", opt(|o| o.r)),
         ("v_max", opt(|o| o.v_max)),
+        ("v_liftoff", opt(|o| o.v_liftoff)),
+        ("x_liftoff", opt(|o| o.x_liftoff)),
         ("peak_output_force", opt(|o| o.peak_output_force)),
         ("objective", opt(|o| o.objective)),
         ("iterations", count(|o| o.iterations)),
@@ -162,34 +220,50 @@ pub fn map_bytes(
         ("r_at_bound", flag(|o| o.r_at_bound)),
     ];
     cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
-    let status =
-        rows.iter().map(|r| r.optimum.as_ref().map(|o| o.v_max).map_err(|e| e.to_string()));
-    cols.extend(reference_columns(status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
+    let jump = |o: &Optimum| match problem.objective {
+        Objective::MaxV => o.v_max,
+        _ => o.v_liftoff,
+    };
+    let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
+    let v_name = problem.objective.velocity_name();
+    cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
     let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     kv.push((keys::OPTIMIZE.into(), describe(problem)));
     Ok(table::columns_bytes(cols, kv, "the optimum table")?)
 }
 
-/// The Pareto front as CSV (one row per point) and as a figure, beside the paper's CVT and the SEA
-/// ((v_max, peak force) each, None without lift-off).
+/// The Pareto front of take-off velocity against peak output force as CSV (one row per point)
+/// and as a figure, beside the paper's CVT and the SEA (None without lift-off).
 pub fn pareto_files(
     problem: &Problem,
     front: &[ParetoPoint],
-    paper: Option<(f64, f64)>,
-    sea: Option<(f64, f64)>,
+    paper: Option<LiftOff>,
+    sea: Option<LiftOff>,
 ) -> Result<(Vec<u8>, csea_figures::Figure), Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["min_v", "g0", "r", "v_max", "peak_output_force", "converged"])?;
+    w.write_record([
+        "min_v_liftoff",
+        "g0",
+        "r",
+        "v_liftoff",
+        "v_max",
+        "x_liftoff",
+        "peak_output_force",
+        "converged",
+    ])?;
     for p in front {
         let o = &p.optimum;
-        let cells = [p.min_v, o.g0, o.r, o.v_max, o.peak_output_force].map(|x| x.to_string());
+        let cells = [p.min_v, o.g0, o.r, o.v_liftoff, o.v_max, o.x_liftoff, o.peak_output_force]
+            .map(|x| x.to_string());
         w.write_record(cells.iter().map(String::as_str).chain([o.converged.to_string().as_str()]))?;
     }
     let csv = w.into_inner().map_err(|e| Error::Encode { what: "CSV", reason: e.to_string() })?;
     let pts: Vec<(f64, f64)> =
-        front.iter().map(|p| (p.optimum.v_max, p.optimum.peak_output_force)).collect();
+        front.iter().map(|p| (p.optimum.v_liftoff, p.optimum.peak_output_force)).collect();
+    let pair = |l: Option<LiftOff>| l.map(|l| (l.v_liftoff, l.peak_output_force));
+    let (paper, sea) = (pair(paper), pair(sea));
     let title = format!(
-        "Best CVT: v_max against peak output force (m2 = {} kg, km = {} N·s/m)",
+        "Best CVT: take-off velocity against peak output force (m2 = {} kg, km = {} N·s/m)",
         problem.base.m2, problem.base.km
     );
     let figure = csea_figures::pareto(&csea_figures::ParetoFront {
@@ -235,11 +309,12 @@ pub fn shape_map_from(
         base.integrator = template.line.base.integrator;
         let line = Problem { base, ..template.line };
         let problem = ShapeProblem { line, ..*template };
+        let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
         ShapeRow {
             params: base,
             optimum: csea_optimize::optimize_shape_from(&problem, known(&base)),
-            v_paper: at(&base, Some((PAPER_G0, PAPER_R))).map(|x| x.0),
-            v_sea: at(&base, None).map(|x| x.0),
+            v_paper,
+            v_sea,
         }
     })?)
 }
@@ -267,30 +342,41 @@ pub fn shape_map_bytes(
     let flag = |f: fn(&ShapeOptimum) -> bool| {
         ColumnData::Bool(rows.iter().map(|r| shape_ok(r).is_some_and(f)).collect())
     };
-    let named: Vec<(&str, ColumnData)> = vec![
-        ("v_max", opt(&|o| Some(o.v_max))),
-        ("peak_output_force", opt(&|o| Some(o.peak_output_force))),
-        ("objective", opt(&|o| Some(o.objective))),
+    let objective = problem.line.objective;
+    let jump = move |o: &ShapeOptimum| match objective {
+        Objective::MaxV => o.v_max,
+        _ => o.v_liftoff,
+    };
+    let line_jump = move |l: &Optimum| match objective {
+        Objective::MaxV => l.v_max,
+        _ => l.v_liftoff,
+    };
+    let v_name = objective.velocity_name();
+    let named: Vec<(String, ColumnData)> = vec![
+        ("v_max".into(), opt(&|o| Some(o.v_max))),
+        ("v_liftoff".into(), opt(&|o| Some(o.v_liftoff))),
+        ("x_liftoff".into(), opt(&|o| Some(o.x_liftoff))),
+        ("peak_output_force".into(), opt(&|o| Some(o.peak_output_force))),
+        ("objective".into(), opt(&|o| Some(o.objective))),
         (
-            "iterations",
+            "iterations".into(),
             ColumnData::U64(rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.iterations)).collect()),
         ),
         (
-            "evaluations",
+            "evaluations".into(),
             ColumnData::U64(
                 rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.evaluations)).collect(),
             ),
         ),
-        ("converged", flag(|o| o.converged)),
-        ("line_won", flag(|o| o.line_won)),
-        ("gr_at_bound", flag(|o| o.at_bound.iter().any(|&b| b))),
-        ("v_max_best_line", opt(&|o| o.line.map(|l| l.v_max))),
-        ("gain_over_best_line", opt(&|o| o.line.map(|l| o.v_max - l.v_max))),
+        ("converged".into(), flag(|o| o.converged)),
+        ("line_won".into(), flag(|o| o.line_won)),
+        ("gr_at_bound".into(), flag(|o| o.at_bound.iter().any(|&b| b))),
+        (format!("{v_name}_best_line"), opt(&|o| o.line.as_ref().map(line_jump))),
+        ("gain_over_best_line".into(), opt(&|o| o.line.as_ref().map(|l| jump(o) - line_jump(l)))),
     ];
-    cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
-    let status =
-        rows.iter().map(|r| r.optimum.as_ref().map(|o| o.v_max).map_err(|e| e.to_string()));
-    cols.extend(reference_columns(status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
+    cols.extend(named);
+    let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
+    cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
     let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     let what = format!(
         "{}; shape of {} knots, gr in [{}, {}]{}",

@@ -177,7 +177,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     stage(6, "Fig. 5 fits and crossover");
     let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
-    let cube = csea_sweep::Cube::from_outcomes(spec, &euler, &["v_max"])?;
+    let cube = csea_sweep::Cube::from_outcomes(spec, &euler, &["v_max", "v_liftoff"])?;
     let input = FitInput { results, plane: Fig5Plane::of(&cube, "v_max")?, spec: spec.clone() };
     let plane = input.plane.plane();
     let fit = fit_report(
@@ -191,6 +191,8 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     let exact =
         crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
     files.extend(Artefact::figure("fig5", fig5));
+    let by_liftoff = liftoff_paragraph(&cube, &fit)?;
+    let contact = contact_paragraph(spec, &euler)?;
 
     stage(7, "Convergence: Euler against the adaptive integrator");
     let (conv, conv_files) = convergence_section(spec, &euler)?;
@@ -215,7 +217,9 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     stage(11, "REPORT.md");
     let best = best + &shapes + &moves;
-    let report = render(inp, &rows, &fit, &exact, &conv, &best, &files);
+    // The Fig. 5 section ends with the take-off velocity's and the contact rule's paragraphs.
+    let after_fig5 = format!("{by_liftoff}{contact}{conv}");
+    let report = render(inp, &rows, &fit, &exact, &after_fig5, &best, &files);
     Ok(Study { report, artefacts: files })
 }
 
@@ -239,7 +243,13 @@ fn render(
         e.git_commit.as_deref().unwrap_or("unknown")
     );
     r.push_str("## Table I, Simulation 2 and the Sec. IV-A claims\n\n");
-    r.push_str("\"agrees\": within one unit in the paper's last printed place.\n\n");
+    r.push_str(
+        "\"agrees\": within one unit in the paper's last printed place. The paper printed v_max, \
+         the largest body velocity up to lift-off, which is what its numbers reproduce; its text \
+         (Sec. II) defines the velocity *at* lift-off, v_liftoff, which \"directly determines the \
+         height the jump can reach\". Both are listed; for the SEA they differ, because its body \
+         slows down before it leaves the ground.\n\n",
+    );
     r.push_str(&comparison_table(rows).markdown());
     r.push_str("\n## Fig. 2: the kinematic CVT\n\n![Fig. 2](fig2.png)\n\n");
     r.push_str("## Fig. 3: Simulation 1\n\n![Fig. 3](fig3.png)\n\n");
@@ -261,6 +271,84 @@ fn render(
         r.push_str(&format!("- `{}`\n", f.path));
     }
     r
+}
+
+/// Fig. 5 judged by the take-off velocity v_liftoff (the paper's definition) beside its printed
+/// v_max: who wins where, both crossovers, and the designs that change side.
+fn liftoff_paragraph(cube: &csea_sweep::Cube, by_v_max: &FitReport) -> Result<String, Error> {
+    let plane = Fig5Plane::of(cube, "v_liftoff")?;
+    let v = Fig5Plane::of(cube, "v_max")?;
+    let analysis =
+        csea_fit::crossover::analyse(&plane.plane(), PolyModel::parse("poly23")?, YVar::M2, true)?;
+    let (mut both, mut changed, mut wins) = (0usize, 0usize, 0usize);
+    let lifted = |a: &ndarray::ArrayView2<f64>| a.iter().filter(|x| !x.is_nan()).count();
+    let equal = |a: &ndarray::ArrayView2<f64>, b: &ndarray::ArrayView2<f64>| {
+        a.iter().zip(b).filter(|(x, y)| !x.is_nan() && x == y).count()
+    };
+    let (cvt_lifted, cvt_equal) = (lifted(&plane.cvt), equal(&plane.cvt, &v.cvt));
+    let (sea_lifted, sea_equal) = (lifted(&plane.sea), equal(&plane.sea, &v.sea));
+    for ((j, i), &c) in plane.cvt.indexed_iter() {
+        let (s, vc, vs) = (plane.sea[[j, i]], v.cvt[[j, i]], v.sea[[j, i]]);
+        if [c, s, vc, vs].iter().any(|x| x.is_nan()) {
+            continue;
+        }
+        both += 1;
+        wins += usize::from(c > s);
+        changed += usize::from((c > s) != (vc > vs));
+    }
+    let line = |c: &csea_fit::crossover::Crossover| {
+        c.summary
+            .log10_m2
+            .map_or("-".into(), |l| format!("log10 m2 = {:+.3} {:+.3}·km", l.intercept, l.slope))
+    };
+    let p = &by_v_max.primary;
+    Ok(format!(
+        "### Fig. 5 by the take-off velocity\n\nThe paper's Fig. 5 compares v_max. Judged by \
+         v_liftoff, the velocity at lift-off that sets the jump's height, C-SEA wins on {:.1} % of \
+         the {both} designs where both lift off (by v_max: {:.1} %); {changed} designs ({:.1} %) \
+         change side. Crossover of the simulated grid: by v_liftoff {}, by v_max {}; of the poly23 \
+         fits: by v_liftoff {}, by v_max {}. v_liftoff equals v_max at {cvt_equal} of the \
+         {cvt_lifted} C-SEA strokes that lift off (the body still accelerates at lift-off) and at \
+         {sea_equal} of the {sea_lifted} SEA strokes.\n\n",
+        100.0 * wins as f64 / both.max(1) as f64,
+        100.0 * p.from_grid.csea_wins_share,
+        100.0 * changed as f64 / both.max(1) as f64,
+        line(&analysis.from_grid),
+        line(&p.from_grid),
+        line(&analysis.from_fit),
+        line(&p.from_fit),
+    ))
+}
+
+/// Whether the contact rule changes any paper design: Table I's and Simulation 2's strokes and
+/// every Fig. 5 design, `unilateral` (the default) against `bilateral`, compared bit for bit.
+fn contact_paragraph(
+    spec: &Spec,
+    unilateral: &[csea_dynamics::Integrated],
+) -> Result<String, Error> {
+    use csea_dynamics::{Contact, simulate};
+    let bilateral_spec =
+        spec.with_base(&[(ParamName::Contact, ParamValue::Contact(Contact::Bilateral))])?;
+    let bilateral = csea_sweep::run::compute_all(&bilateral_spec, None)?;
+    let fig5_same = unilateral.iter().zip(&bilateral).filter(|(a, b)| a == b).count();
+    let mut paper_same = 0;
+    let cases = [paper::simulation1, paper::simulation2];
+    for sim in cases {
+        for t in [Transmission::Cvt, Transmission::Sea] {
+            let p = sim(t);
+            let b = Params { contact: Contact::Bilateral, ..p };
+            paper_same += usize::from(simulate(&p.validate()?) == simulate(&b.validate()?));
+        }
+    }
+    Ok(format!(
+        "### The contact rule on the paper's designs\n\nA foot can only push (`contact = \
+         \"unilateral\"`, the default): a stroke also ends where the ground force F_out reaches \
+         zero before the leg is fully extended. The rule of the reference specification \
+         (`bilateral`) holds the foot down until x_b = x_max. On the paper's designs the two agree \
+         bit for bit in every outcome: {paper_same} of the 4 strokes of Table I and Simulation 2, \
+         and {fig5_same} of the {} designs of the Fig. 5 grid.\n\n",
+        unilateral.len()
+    ))
 }
 
 /// The exact crossover of Fig. 5 beside the grid's and the fit's.

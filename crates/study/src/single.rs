@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use csea_dynamics::{Design, Outcome, Params, integrate};
+use csea_dynamics::{Design, OUTCOMES, Outcome, Params, integrate};
 use serde_json::{Map, Value, json};
 
 /// The parameters of a design as JSON values, keyed by their names.
@@ -15,16 +15,10 @@ pub fn params_json(p: &Params) -> Map<String, Value> {
     }
 }
 
-/// The outputs of a stroke with their units; absent values (no lift-off) are `None`.
-fn outputs(o: &Outcome) -> [(&'static str, Option<f64>, &'static str); 5] {
-    let lo = o.lift_off;
-    [
-        ("v_max", lo.map(|l| l.v_max), "m/s"),
-        ("t_liftoff", lo.map(|l| l.t_liftoff), "s"),
-        ("height", lo.map(|l| l.height), "m"),
-        ("peak_output_force", lo.map(|l| l.peak_output_force), "N"),
-        ("peak_actuator_velocity", lo.map(|l| l.peak_actuator_velocity), "m/s"),
-    ]
+/// The outputs of a stroke ([`OUTCOMES`]) with their units; absent values (no lift-off) are
+/// `None`.
+fn outputs(o: &Outcome) -> impl Iterator<Item = (&'static str, Option<f64>, &'static str)> + '_ {
+    OUTCOMES.iter().map(|c| (c.name, o.lift_off.map(|l| (c.get)(&l)), c.unit))
 }
 
 /// `csea stroke`'s table: every parameter and every output, with units.

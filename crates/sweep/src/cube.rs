@@ -105,8 +105,12 @@ impl Cube {
         if !wanted.contains(&"v_max") {
             wanted.push("v_max");
         }
+        let version = table::schema_version(&files[0], &table::read_metadata(&files[0])?.0)?;
         for c in &wanted {
             if !numeric.iter().any(|n| n == c) {
+                if let Some(e) = table::older_schema(path, version, c) {
+                    return Err(e);
+                }
                 return Err(SweepError::UnknownColumn {
                     path: path.to_path_buf(),
                     column: c.to_string(),
@@ -155,12 +159,10 @@ impl Cube {
         let not = |reason: String| SweepError::NotResults { path: path.clone(), reason };
         let value = |o: &csea_dynamics::Integrated, c: &str| -> Result<f64, SweepError> {
             let l = o.outcome.lift_off;
+            if let Some(col) = csea_dynamics::outcome_column(c) {
+                return Ok(l.map_or(f64::NAN, |l| (col.get)(&l)));
+            }
             Ok(match c {
-                "v_max" => l.map(|l| l.v_max),
-                "t_liftoff" => l.map(|l| l.t_liftoff),
-                "height" => l.map(|l| l.height),
-                "peak_output_force" => l.map(|l| l.peak_output_force),
-                "peak_actuator_velocity" => l.map(|l| l.peak_actuator_velocity),
                 "steps" => Some(o.outcome.steps as f64),
                 "rhs_evals" => Some(o.rhs_evals as f64),
                 other => {
@@ -226,16 +228,11 @@ fn numeric_columns(path: &Path) -> Result<Vec<String>, SweepError> {
         .collect())
 }
 
-/// The outcome columns a cube can hold, as a results table names them.
-const OUTCOME_COLUMNS: [&str; 7] = [
-    "v_max",
-    "t_liftoff",
-    "height",
-    "peak_output_force",
-    "peak_actuator_velocity",
-    "steps",
-    "rhs_evals",
-];
+/// The outcome columns a cube can hold, as a results table names them: every
+/// [`csea_dynamics::OUTCOMES`], `steps` and `rhs_evals`.
+fn outcome_columns() -> impl Iterator<Item = &'static str> {
+    csea_dynamics::OUTCOMES.iter().map(|c| c.name).chain(["steps", "rhs_evals"])
+}
 
 impl Cube {
     /// A whole results table held in memory (e.g. a data frame handed over from Python) as a cube.
@@ -330,7 +327,7 @@ impl Cube {
             )));
         }
         let present: Vec<&str> =
-            OUTCOME_COLUMNS.into_iter().filter(|c| names.iter().any(|n| n == c)).collect();
+            outcome_columns().filter(|c| names.iter().any(|n| n == c)).collect();
         let frame_columns =
             df.select(present.iter().copied()).map_err(SweepError::parquet("reading", what))?;
         let mut outcomes = Vec::new();

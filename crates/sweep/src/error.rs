@@ -95,6 +95,18 @@ pub enum SweepError {
     /// A results file that is not what csea writes.
     #[error("{path}: {reason}")]
     NotResults { path: PathBuf, reason: String },
+    /// A results file of a newer layout than this engine reads: refused, never misread.
+    #[error(
+        "{path}: results of csea.schema_version {found}, newer than this engine's {supported}; \
+         read it with a newer csea"
+    )]
+    NewerSchema { path: PathBuf, found: String, supported: &'static str },
+    /// A column asked for that the results file's older layout does not have.
+    #[error(
+        "{path}: no column `{column}`: its csea.schema_version {found} predates it (it came with \
+         version {since}); re-run the sweep with this engine to get it"
+    )]
+    OlderSchema { path: PathBuf, column: String, found: u32, since: u32 },
     /// A column asked for that a results file does not have (or that is not numeric).
     #[error("{path}: no numeric column `{column}`; the numeric columns are: {}", columns.join(", "))]
     UnknownColumn { path: PathBuf, column: String, columns: Vec<String> },

@@ -79,7 +79,8 @@ pub(crate) fn shards(
     files.sort_by_key(|f| (f.index, f.path.clone()));
     let first = &files[0];
     for f in &files {
-        for key in [keys::SPEC_SHA256, keys::ENGINE_VERSION, keys::GIT_COMMIT] {
+        for key in [keys::SCHEMA_VERSION, keys::SPEC_SHA256, keys::ENGINE_VERSION, keys::GIT_COMMIT]
+        {
             if f.meta.get(key) != first.meta.get(key) {
                 let value = |f: &ShardFile| f.meta.get(key).cloned().unwrap_or("none".into());
                 return Err(SweepError::ShardsDiffer {
@@ -151,6 +152,18 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
     let next: u64 = files.iter().map(|f| f.rows).sum();
     if out.exists() && !force {
         return Err(SweepError::OutputExists { path: out.to_path_buf(), hint: "" });
+    }
+    // Pages are copied as they are, so only shards of this engine's layout make its file.
+    let version = first.meta.get(keys::SCHEMA_VERSION).map(String::as_str).unwrap_or("none");
+    if version != table::SCHEMA_VERSION {
+        return Err(SweepError::NotResults {
+            path: first.path.clone(),
+            reason: format!(
+                "shards of csea.schema_version {version}; this engine merges version {} only: \
+                 re-run the shards with it",
+                table::SCHEMA_VERSION
+            ),
+        });
     }
     // The metadata a direct run of the same spec and engine writes, so the files are equal.
     let engine = Engine {

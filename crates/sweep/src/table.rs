@@ -1,16 +1,17 @@
 //! The results table: its columns, its provenance metadata, and parquet encoding with polars.
 //!
 //! One row per design, in design-id order: `design` (u64), one column per axis (in axis order),
-//! the outcomes `v_max`, `t_liftoff`, `height`, `peak_output_force`, `peak_actuator_velocity`
-//! (f64, null without lift-off), `steps` (u64), `status` (string), `rhs_evals` (u64), then every
-//! parameter that is not an axis (its constant value; null for a profile's unset knot parameters). Numbers are SI (see `csea_dynamics::ParamName::unit`).
+//! the outcomes of `csea_dynamics::OUTCOMES` in their order (f64, null without lift-off), `steps`
+//! (u64), `status` (string), `rhs_evals` (u64), then every parameter that is not an axis (its
+//! constant value; null for a profile's unset knot parameters). Numbers are SI (see
+//! `csea_dynamics::ParamName::unit` and `OutcomeColumn::unit`).
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;
 
-use csea_dynamics::{Integrated, LiftOff, ParamName, ParamValue};
+use csea_dynamics::{Integrated, LiftOff, OUTCOMES, ParamName, ParamValue};
 use polars::prelude::*;
 use polars_arrow::array::{Array, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::bitmap::Bitmap;
@@ -20,8 +21,45 @@ use crate::encode::{Encoder, RowGroup};
 use crate::error::SweepError;
 use crate::grid::Grid;
 
-/// Version of the table layout; bumped when columns or metadata keys change meaning.
-pub const SCHEMA_VERSION: &str = "2";
+/// Version of the table layout; bumped when columns or metadata keys change meaning. Version 3
+/// added the `contact` parameter and the outcomes `v_liftoff`, `height_liftoff` and `x_liftoff`;
+/// files of version 2 are still read (they hold strokes of the `bilateral` rule).
+pub const SCHEMA_VERSION: &str = "3";
+
+/// The oldest layout this engine reads.
+pub const OLDEST_SCHEMA_VERSION: u32 = 2;
+
+/// The columns each layout version added, for the message that names a column an older file
+/// lacks.
+const ADDED_IN: [(&str, u32); 4] =
+    [("v_liftoff", 3), ("height_liftoff", 3), ("x_liftoff", 3), ("contact", 3)];
+
+/// The layout version of a results file's metadata (files without one are not csea's and are
+/// judged by their columns elsewhere); a version newer than this engine's is refused.
+pub fn schema_version(path: &Path, meta: &BTreeMap<String, String>) -> Result<u32, SweepError> {
+    let supported: u32 = SCHEMA_VERSION.parse().expect("a whole number");
+    let Some(text) = meta.get(keys::SCHEMA_VERSION) else { return Ok(supported) };
+    match text.trim().parse::<u32>() {
+        Ok(v) if v <= supported => Ok(v),
+        _ => Err(SweepError::NewerSchema {
+            path: path.to_path_buf(),
+            found: text.clone(),
+            supported: SCHEMA_VERSION,
+        }),
+    }
+}
+
+/// The error for a column `column` that a file of layout `version` lacks, if a later layout
+/// added it.
+pub fn older_schema(path: &Path, version: u32, column: &str) -> Option<SweepError> {
+    let since = ADDED_IN.iter().find(|(c, v)| *c == column && version < *v)?.1;
+    Some(SweepError::OlderSchema {
+        path: path.to_path_buf(),
+        column: column.to_string(),
+        found: version,
+        since,
+    })
+}
 
 /// Metadata keys written into every results file (parquet key-value metadata).
 pub mod keys {
@@ -79,10 +117,18 @@ pub fn provenance(
 
 /// Outcome columns written without compression: measured quantities whose low mantissa bits are
 /// noise, which Snappy does not shrink (on a 10^6-design grid of the Fig. 5 ranges, v_max, height
-/// and peak_actuator_velocity came out larger compressed, peak_output_force 3 % smaller);
-/// t_liftoff (a multiple of dt) and every other column are compressed with Snappy.
-pub(crate) const UNCOMPRESSED: [&str; 4] =
-    ["v_max", "height", "peak_output_force", "peak_actuator_velocity"];
+/// and peak_actuator_velocity came out larger compressed, peak_output_force 3 % smaller; v_liftoff,
+/// height_liftoff and x_liftoff are measured velocities and positions alike); t_liftoff (a
+/// multiple of dt) and every other column are compressed with Snappy.
+pub(crate) const UNCOMPRESSED: [&str; 7] = [
+    "v_max",
+    "height",
+    "peak_output_force",
+    "peak_actuator_velocity",
+    "v_liftoff",
+    "height_liftoff",
+    "x_liftoff",
+];
 
 /// One column of a chunk of results rows: its values, or the one value of a parameter on every
 /// row (left unmaterialised: the encoder writes such a column from the bytes it keeps for it).
@@ -188,11 +234,9 @@ pub fn chunk_columns(
     let counts = |f: fn(&Integrated) -> u64| -> ChunkColumn {
         Values(Box::new(PrimitiveArray::from_vec(results.iter().map(f).collect::<Vec<u64>>())))
     };
-    columns.push(("v_max", out(|l| l.v_max)));
-    columns.push(("t_liftoff", out(|l| l.t_liftoff)));
-    columns.push(("height", out(|l| l.height)));
-    columns.push(("peak_output_force", out(|l| l.peak_output_force)));
-    columns.push(("peak_actuator_velocity", out(|l| l.peak_actuator_velocity)));
+    for c in &OUTCOMES {
+        columns.push((c.name, out(c.get)));
+    }
     columns.push(("steps", counts(|r| r.outcome.steps)));
     let statuses = results.iter().map(|r| r.outcome.status);
     // A fieldless enum's discriminant is below 256.
@@ -406,6 +450,7 @@ pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), Swe
         .flatten()
         .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
         .collect();
+    schema_version(path, &kv)?;
     Ok((kv, meta.num_rows as u64))
 }
 

@@ -92,8 +92,16 @@ fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics
             _ => {}
         }
         // Measured outcomes, whose mantissas Snappy cannot shrink, are stored uncompressed.
-        let incompressible = ["v_max", "height", "peak_output_force", "peak_actuator_velocity"]
-            .contains(&name.as_str());
+        let incompressible = [
+            "v_max",
+            "height",
+            "peak_output_force",
+            "peak_actuator_velocity",
+            "v_liftoff",
+            "height_liftoff",
+            "x_liftoff",
+        ]
+        .contains(&name.as_str());
         let codec = if incompressible { Compression::UNCOMPRESSED } else { Compression::SNAPPY };
         assert_eq!(c.compression(), codec, "{name}");
         let stats = c.statistics().unwrap_or_else(|| panic!("{name} has no statistics"));

@@ -107,7 +107,7 @@ fn an_independent_reader_sees_every_row_and_the_provenance() {
         if i == 0 {
             let names: Vec<&str> = cols.iter().map(|(n, _)| n.as_str()).collect();
             assert_eq!(
-                &names[..11],
+                &names[..14],
                 [
                     "design",
                     "transmission",
@@ -118,6 +118,9 @@ fn an_independent_reader_sees_every_row_and_the_provenance() {
                     "height",
                     "peak_output_force",
                     "peak_actuator_velocity",
+                    "v_liftoff",
+                    "height_liftoff",
+                    "x_liftoff",
                     "steps",
                     "status"
                 ]

@@ -47,11 +47,13 @@ pub struct SweepArgs {
 pub struct OptimizeArgs {
     #[command(flatten)]
     pub design: DesignArgs,
-    /// What to optimise: `max-v` (largest v_max) or `min-peak-force` (least peak output force,
-    /// with a `v_max>=V` constraint).
-    #[arg(long, value_enum, default_value_t = ObjectiveArg::MaxV)]
+    /// What to optimise: `max-height` (largest take-off velocity v_liftoff, the highest jump),
+    /// `max-v` (largest body velocity v_max, the paper's printed number) or `min-peak-force`
+    /// (least peak output force, with a `v_liftoff>=V` constraint).
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::MaxHeight)]
     pub objective: ObjectiveArg,
-    /// A constraint: `v_max>=V` (m/s, the velocity `min-peak-force` must keep), `equal-stroke`
+    /// A constraint: `v_liftoff>=V` (m/s, the take-off velocity `min-peak-force` must keep),
+    /// `peak_output_force<=F` (N, the structure's limit), `equal-stroke`
     /// (the paper's equal input and output stroke, R = 2·(G0 − 1)/stroke) or, for shapes,
     /// `full-travel` (the output reaches the stroke within the input's, x_out(stroke) ≥ stroke).
     /// Repeatable.
@@ -88,7 +90,8 @@ pub struct OptimizeArgs {
     /// is what is optimised) into a parquet table.
     #[arg(long, value_name = "SPEC.toml", conflicts_with = "pareto")]
     pub sweep: Option<PathBuf>,
-    /// The Pareto front of v_max against peak output force with N points, as CSV and a figure.
+    /// The Pareto front of take-off velocity v_liftoff against peak output force with N points,
+    /// as CSV and a figure.
     #[arg(long, value_name = "N", value_parser = pareto_points)]
     pub pareto: Option<usize>,
     /// Output: with --sweep the parquet file (default results/<name>.optimize.parquet); with
@@ -113,6 +116,7 @@ pub enum ProfileArg {
 /// `csea optimize --objective`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ObjectiveArg {
+    MaxHeight,
     MaxV,
     MinPeakForce,
 }

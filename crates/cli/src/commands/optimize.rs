@@ -23,9 +23,17 @@ fn request(args: &OptimizeArgs, base: Params) -> optimize_report::Request {
         base,
         set: args.design.set.iter().map(|a| (a.name, a.value)).collect(),
         sea: matches!(args.design.transmission, Some(TransmissionArg::Sea)),
-        min_peak_force: args.objective == ObjectiveArg::MinPeakForce,
+        objective: match args.objective {
+            ObjectiveArg::MaxHeight => optimize_report::ObjectiveKind::MaxHeight,
+            ObjectiveArg::MaxV => optimize_report::ObjectiveKind::MaxV,
+            ObjectiveArg::MinPeakForce => optimize_report::ObjectiveKind::MinPeakForce,
+        },
         min_v: args.constraints.iter().find_map(|c| match c {
             Constraint::MinV(v) => Some(*v),
+            _ => None,
+        }),
+        max_force: args.constraints.iter().find_map(|c| match c {
+            Constraint::MaxForce(f) => Some(*f),
             _ => None,
         }),
         equal_stroke: args.constraints.contains(&Constraint::EqualStroke),
@@ -70,7 +78,7 @@ fn pareto(problem: &Problem, n: usize, args: &OptimizeArgs) -> Result<()> {
         check_overwrite(&stem.with_extension(ext), args.force)?;
     }
     let paper = at(&problem.base, Some((PAPER_G0, PAPER_R)));
-    let extra: Vec<f64> = paper.map(|p| p.0).into_iter().collect();
+    let extra: Vec<f64> = paper.map(|p| p.v_liftoff).into_iter().collect();
     let front = csea_sweep::run::pool(args.threads)?
         .install(|| csea_optimize::pareto(problem, n, &extra))?;
     let sea = at(&problem.base, None);
@@ -82,23 +90,24 @@ fn pareto(problem: &Problem, n: usize, args: &OptimizeArgs) -> Result<()> {
             .iter()
             .map(|p| {
                 let o = &p.optimum;
-                json!({"min_v": p.min_v, "g0": o.g0, "r": o.r, "v_max": o.v_max,
+                json!({"min_v_liftoff": p.min_v, "g0": o.g0, "r": o.r,
+                       "v_liftoff": o.v_liftoff, "v_max": o.v_max, "x_liftoff": o.x_liftoff,
                        "peak_output_force": o.peak_output_force, "converged": o.converged})
             })
             .collect();
         println!("{}", Value::Array(pts));
         return Ok(());
     }
-    println!("Pareto front of v_max against peak output force ({})", describe(problem));
+    println!("Pareto front of take-off velocity against peak output force ({})", describe(problem));
     println!(
-        "  {:>10} {:>10} {:>12} {:>12} {:>10}",
-        "g0", "r [1/m]", "v_max [m/s]", "F_peak [N]", "converged"
+        "  {:>10} {:>10} {:>16} {:>12} {:>12} {:>10}",
+        "g0", "r [1/m]", "v_liftoff [m/s]", "v_max [m/s]", "F_peak [N]", "converged"
     );
     for p in &front {
         let o = &p.optimum;
         println!(
-            "  {:>10.5} {:>10.5} {:>12.6} {:>12.6} {:>10}",
-            o.g0, o.r, o.v_max, o.peak_output_force, o.converged
+            "  {:>10.5} {:>10.5} {:>16.6} {:>12.6} {:>12.6} {:>10}",
+            o.g0, o.r, o.v_liftoff, o.v_max, o.peak_output_force, o.converged
         );
     }
     eprintln!("wrote {}.csv, {}.png, {}.svg", stem.display(), stem.display(), stem.display());
@@ -135,7 +144,10 @@ fn sweep(
     let ok: Vec<&Optimum> = rows.iter().filter_map(|r| r.optimum.as_ref().ok()).collect();
     let sea_wins = rows
         .iter()
-        .filter(|r| matches!((&r.optimum, r.v_sea), (Ok(o), Some(s)) if s > o.v_max))
+        .filter(|r| {
+            matches!((&r.optimum, r.v_sea),
+                (Ok(o), Some(s)) if s > problem.objective.velocity_of_line(o))
+        })
         .count();
     eprintln!(
         "wrote {} designs to {} in {:.1} s: {} optimised ({} converged), {} without an optimum; \
