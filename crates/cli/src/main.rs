@@ -11,6 +11,14 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    // A closed pipe (`csea sweep … --dry-run | head -3`) ends the command quietly, as in every
+    // Unix tool, instead of a panic in `println!`: the default action of SIGPIPE, which Rust's
+    // runtime sets to "ignore" before `main`.
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to its default, before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = match args::Cli::try_parse() {
         Ok(cli) => cli,
         // A flag's value that does not parse is bad input like any other: one line, exit 2.

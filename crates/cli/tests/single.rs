@@ -185,11 +185,24 @@ fn converge_lists_euler_rows_and_the_adaptive_reference() {
     // Dormand–Prince's seven stages, the first one the step before's last: six new evaluations
     // per step, one for the first step's start, more for rejected steps and located events.
     assert!(v["rhs_evals"].as_u64().unwrap() > 6 * v["steps"].as_u64().unwrap());
+    // The adaptive integrator's stroke traced: its start, accepted steps and located events,
+    // ending at the state the stroke's outcome reports.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("adaptive.csv");
     let o = csea()
-        .args(["trace", "--set", "integrator=adaptive", "--out", "/tmp/never.csv"])
+        .args(["trace", "--km", "2", "--set", "integrator=adaptive", "--out"])
+        .arg(&csv)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stroke = json(&["stroke", "--km", "2", "--set", "integrator=adaptive", "--json"]);
+    let mut r = csv::Reader::from_path(&csv).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert!(rows.len() as u64 > stroke["steps"].as_u64().unwrap(), "a row per step and event");
+    let last = rows.last().unwrap();
+    let (t, v): (f64, f64) = (last[0].parse().unwrap(), last[5].parse().unwrap());
+    assert_eq!(t, stroke["t_liftoff"].as_f64().unwrap());
+    assert_eq!(v, stroke["v_liftoff"].as_f64().unwrap());
 }
 
 #[test]

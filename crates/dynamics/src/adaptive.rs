@@ -221,11 +221,37 @@ fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
 /// Runs one stroke with the adaptive integrator (the design's `dt` is ignored; its `horizon`
 /// holds).
 pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
+    run(design, tol, None)
+}
+
+/// [`simulate_adaptive`] with every state it reaches: the start, each accepted step's end and
+/// each located event (before its switch is applied), as rows of a trace (`csea trace --set
+/// integrator=adaptive`).
+pub fn simulate_adaptive_traced(
+    design: &Design,
+    tol: Tolerances,
+) -> (AdaptiveOutcome, Vec<crate::Sample>) {
+    let mut trace = Vec::new();
+    let out = run(design, tol, Some(&mut trace));
+    (out, trace)
+}
+
+fn run(
+    design: &Design,
+    tol: Tolerances,
+    mut trace: Option<&mut Vec<crate::Sample>>,
+) -> AdaptiveOutcome {
     let p = design.params();
     let model = Model::new(p);
     let unilateral = p.contact == Contact::Unilateral;
     let mut y: State = [0.0; 4];
     let mut t = 0.0;
+    let mut sample = |t: f64, y: &State| {
+        if let Some(tr) = trace.as_mut() {
+            tr.push(model.evaluate(t, y[0], y[1], y[2].max(0.0), y[3]).0);
+        }
+    };
+    sample(t, &y);
     let mut mode = Mode { ground: true, stopped: false };
     let (mut evals, mut rejected, mut steps) = (0u64, 0u64, 0u64);
     let mut h: f64 = 1e-6;
@@ -310,6 +336,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
             k0 = last.rhs_at(&y);
             g_start = Some(g1);
             record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
+            sample(t, &y);
             h = h_try * (0.9 * e.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
             continue;
         };
@@ -319,6 +346,7 @@ pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
         // A switch: the state or the mode may change, so both are computed afresh.
         (k0, g_start) = (None, None);
         record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
+        sample(t, &y);
         match j {
             0 => mode.ground = false,
             1 => {

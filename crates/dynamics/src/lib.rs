@@ -23,7 +23,10 @@ mod params;
 pub mod stroke;
 pub mod transmission;
 
-pub use adaptive::{AdaptiveOutcome, ConvergenceRow, Tolerances, convergence, simulate_adaptive};
+pub use adaptive::{
+    AdaptiveOutcome, ConvergenceRow, Tolerances, convergence, simulate_adaptive,
+    simulate_adaptive_traced,
+};
 pub use batch::{
     SimdLevel, divider_probe, simulate_batch, simulate_batch_configurations, simulate_batch_on,
 };

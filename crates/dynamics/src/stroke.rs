@@ -376,7 +376,14 @@ impl Model {
     /// accelerations a_u = (F_act − F_in − m2·g)/m2 and a_b = F_out/M − g, and the ground-contact
     /// rule (while x_b ≤ 0, v_b ≤ 0 and a_b < 0: a_b = 0 and v_b = 0). Returns the sample and a_u.
     #[inline(always)]
-    fn evaluate(&self, time: f64, x_u: f64, v_u: f64, x_b: f64, v_b: f64) -> (Sample, f64) {
+    pub(crate) fn evaluate(
+        &self,
+        time: f64,
+        x_u: f64,
+        v_u: f64,
+        x_b: f64,
+        v_b: f64,
+    ) -> (Sample, f64) {
         let (gear, _) = self.gear.at(x_b);
         let f_in = input_force(self.k, x_u, gear.x_in);
         let f_out = f_in / gear.gr;

@@ -6,7 +6,7 @@
 use ndarray::ArrayView2;
 use serde::Serialize;
 
-use crate::isoline::{GridField, Line, Polyline, isolines};
+use crate::isoline::{GridField, Line, Polyline, isolines, restrict};
 use crate::poly::{Fit, FitError, PolyModel, fit_plane};
 
 /// The paper's red dotted line, in (km \[N·s/m\], m2 \[kg\]): its two end points.
@@ -95,8 +95,51 @@ pub struct Crossover {
     /// Zero isolines of Δ in (km, m2), open polylines.
     pub polylines: Vec<Polyline>,
     pub summary: LineSummary,
-    /// Share of the simulated designs (where both lifted off) on which this method says C-SEA wins.
+    /// Share of the simulated designs where both lifted off (`Analysis::counts.both`, the
+    /// denominator of every share) on which this method says C-SEA wins.
     pub csea_wins_share: f64,
+}
+
+/// How the designs of a plane ended: both strokes lifted off (the designs every share and every
+/// crossover is about), only A's, only B's, or neither (`no_lift_off` or `diverged`: decided by
+/// the horizon, never a win or a loss); and the grid edges along which a stroke stops lifting off
+/// (a lift-off boundary, not a crossover).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct LiftCounts {
+    pub both: usize,
+    pub only_a: usize,
+    pub only_b: usize,
+    pub neither: usize,
+    pub boundary_edges: usize,
+}
+
+impl LiftCounts {
+    fn of(a: &ArrayView2<f64>, b: &ArrayView2<f64>) -> LiftCounts {
+        let mut c = LiftCounts { both: 0, only_a: 0, only_b: 0, neither: 0, boundary_edges: 0 };
+        for (&x, &y) in a.iter().zip(b.iter()) {
+            match (!x.is_nan(), !y.is_nan()) {
+                (true, true) => c.both += 1,
+                (true, false) => c.only_a += 1,
+                (false, true) => c.only_b += 1,
+                (false, false) => c.neither += 1,
+            }
+        }
+        let (ny, nx) = a.dim();
+        let status = |j: usize, i: usize| (a[[j, i]].is_nan(), b[[j, i]].is_nan());
+        for j in 0..ny {
+            for i in 0..nx {
+                let here = status(j, i);
+                c.boundary_edges += usize::from(i + 1 < nx && status(j, i + 1) != here)
+                    + usize::from(j + 1 < ny && status(j + 1, i) != here);
+            }
+        }
+        c
+    }
+
+    /// Designs where at least one stroke did not lift off.
+    pub fn undecided(&self) -> usize {
+        self.only_a + self.only_b + self.neither
+    }
 }
 
 /// The fits, both crossovers, and how they compare with each other and with the paper.
@@ -109,10 +152,13 @@ pub struct Analysis {
     /// Designs left out of each fit (no lift-off).
     pub left_out_cvt: usize,
     pub left_out_sea: usize,
+    /// How the designs ended; every share is over `counts.both`.
+    pub counts: LiftCounts,
     /// (a) from the fitted surfaces.
     pub from_fit: Crossover,
-    /// (b) from the simulated grid (marching squares on Δ; a stroke that did not lift off counts
-    /// as v_max = 0, i.e. the other transmission wins there).
+    /// (b) from the simulated grid (marching squares on Δ, kept only inside cells whose every
+    /// corner lifted off both ways: a crossover needs both strokes; where one stops lifting off
+    /// the grid has a lift-off boundary instead, counted in `counts.boundary_edges`).
     pub from_grid: Crossover,
     /// The paper's red line (on the Fig. 5 plane only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -149,7 +195,8 @@ pub fn analyse(
     let lifted = |j: usize, i: usize| !plane.a[[j, i]].is_nan() && !plane.b[[j, i]].is_nan();
     let grid_field =
         GridField { xs, ys, values: delta_sim.view(), log_x: plane.log_x, log_y: plane.log_y };
-    let grid_lines = isolines(&grid_field, 0.0);
+    let both = ndarray::Array2::from_shape_fn((ny, nx), |(j, i)| lifted(j, i));
+    let grid_lines = restrict(isolines(&grid_field, 0.0), xs, ys, &both.view());
 
     // (a) The fitted surfaces, on a fine grid uniform in each axis (in log where it is spaced so).
     let fine_axis = |v: &[f64], log: bool| -> Vec<f64> {
@@ -234,6 +281,7 @@ pub fn analyse(
         y,
         left_out_cvt: plane.a.iter().filter(|v| v.is_nan()).count(),
         left_out_sea: plane.b.iter().filter(|v| v.is_nan()).count(),
+        counts: LiftCounts::of(&plane.a, &plane.b),
         fit_cvt,
         fit_sea,
         from_fit: Crossover {
@@ -258,4 +306,40 @@ pub fn analyse(
         fit_residual_near_line: rms,
         paper_vs_grid_log10_distance: paper_vs_grid,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Δ = x − 0.5 on the unit square, with B failing (NaN) for y > 0.6: the grid crossover is the
+    /// line x = 0.5 where both lift off and stops at the lift-off boundary; the shares are over the
+    /// designs where both lift off; the failed points are counted apart.
+    #[test]
+    fn a_crossover_needs_both_strokes_and_failures_are_counted_apart() {
+        let n = 11;
+        let xs: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+        let ys = xs.clone();
+        let a = ndarray::Array2::from_shape_fn((n, n), |(_, i)| 1.0 + xs[i]);
+        let b = ndarray::Array2::from_shape_fn(
+            (n, n),
+            |(j, _)| if ys[j] > 0.6 { f64::NAN } else { 1.5 },
+        );
+        let plane = Plane { x: &xs, y: &ys, a: a.view(), b: b.view(), log_x: false, log_y: false };
+        let r = analyse(&plane, PolyModel::parse("poly11").unwrap(), YVar::M2, false).unwrap();
+        let lifted_rows = ys.iter().filter(|&&y| y <= 0.6).count();
+        assert_eq!(r.counts.both, lifted_rows * n);
+        assert_eq!(
+            (r.counts.only_a, r.counts.only_b, r.counts.neither),
+            ((n - lifted_rows) * n, 0, 0)
+        );
+        // One horizontal boundary between the last lifted row and the first failed one.
+        assert_eq!(r.counts.boundary_edges, n);
+        assert!(!r.from_grid.polylines.is_empty());
+        for &(x, y) in r.from_grid.polylines.iter().flatten() {
+            assert!((x - 0.5).abs() < 1e-9 && y <= 0.6 + 1e-12, "({x}, {y})");
+        }
+        // A wins where x > 0.5: 5 of 11 columns, over the designs where both lift off.
+        assert!((r.from_grid.csea_wins_share - 5.0 / 11.0).abs() < 1e-12);
+    }
 }

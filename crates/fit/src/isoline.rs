@@ -96,6 +96,39 @@ pub fn isolines(field: &GridField, level: f64) -> Vec<Polyline> {
     out
 }
 
+/// The polylines `lines` of a field on the grid `xs × ys` cut to where `valid` holds: a vertex
+/// is kept only if every sample of the grid cell (or edge) it lies on is valid (`valid[[j, i]]`
+/// for the sample at (xs\[i\], ys\[j\])), and a polyline is split where vertices are dropped.
+pub fn restrict(
+    lines: Vec<Polyline>,
+    xs: &[f64],
+    ys: &[f64],
+    valid: &ndarray::ArrayView2<bool>,
+) -> Vec<Polyline> {
+    // A vertex's fractional index on an axis: the two samples around it (one if it is on one).
+    let around = |axis: &[f64], v: f64| -> (usize, usize) {
+        let last = axis.len() - 1;
+        let hi = axis.partition_point(|&a| a < v).min(last);
+        if axis[hi] == v || hi == 0 { (hi, hi) } else { (hi - 1, hi) }
+    };
+    let mut out = Vec::new();
+    for line in lines {
+        let mut piece: Polyline = Vec::new();
+        for (x, y) in line {
+            let ((i0, i1), (j0, j1)) = (around(xs, x), around(ys, y));
+            let ok = valid[[j0, i0]] && valid[[j0, i1]] && valid[[j1, i0]] && valid[[j1, i1]];
+            if ok {
+                piece.push((x, y));
+            } else if !piece.is_empty() {
+                out.push(std::mem::take(&mut piece));
+            }
+        }
+        out.push(piece);
+    }
+    out.retain(|p| p.len() >= 2);
+    out
+}
+
 /// A straight-line summary y = intercept + slope·x of a set of polylines (least squares through
 /// their vertices), or None with fewer than two distinct x.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

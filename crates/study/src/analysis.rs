@@ -171,6 +171,21 @@ impl AxisNames<'_> {
 /// Checks a request against the axes of a results file before any work: every problem named.
 pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved, Error> {
     let names = AxisNames { file, axes };
+    if let Some(axis) = req.x.strip_prefix("log10_") {
+        return Err(Error::input(
+            format!("--x {}", req.x),
+            format!(
+                "the log10_ prefix goes on --y only (the fits are polynomials in x and in y or \
+                 log10 y); give --x {axis}, or make {axis} the y axis: --y log10_{axis}"
+            ),
+        ));
+    }
+    if req.y_var == YVar::Log10M2 && req.y == req.x {
+        return Err(Error::input(
+            format!("--x {} --y log10_{}", req.x, req.y),
+            "log10 of the x axis is the same axis: give two different axes",
+        ));
+    }
     let (x, y) = names.plane(&req.x, &req.y, 3)?;
     let c = &req.compare;
     let (compare, a, b) = names.compare(c, x, y)?;
@@ -244,6 +259,10 @@ pub fn slice_planes<'a>(
 pub struct Slice {
     /// The values of the slice axes.
     pub at: Map<String, Value>,
+    /// How the slice's designs ended: `both` lifted off (the denominator of every share), only
+    /// A's or only B's stroke, or neither (decided by the horizon: never a win or a loss), and
+    /// the grid edges of a lift-off boundary.
+    pub designs: csea_fit::crossover::LiftCounts,
     pub grid: GridCrossover,
     pub fit: FitCrossover,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -255,7 +274,7 @@ pub struct Slice {
 
 #[derive(Debug, Serialize)]
 pub struct GridCrossover {
-    /// Share of the slice's (x, y) points where both strokes lifted off and Δ > 0.
+    /// Share of the designs where both strokes lifted off on which Δ > 0.
     pub share_a: f64,
     pub polylines: Vec<Polyline>,
 }
@@ -264,7 +283,7 @@ pub struct GridCrossover {
 pub struct FitCrossover {
     pub gof_a: Gof,
     pub gof_b: Gof,
-    /// Share of the slice's (x, y) points where both strokes lifted off and the fitted Δ > 0.
+    /// Share of the designs where both strokes lifted off on which the fitted Δ > 0.
     pub share_a: f64,
     pub polylines: Vec<Polyline>,
 }
@@ -317,13 +336,16 @@ pub fn text(r: &Report) -> String {
     for sl in &r.slices {
         let at: Vec<String> = sl.at.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         let at = if at.is_empty() { "the whole grid".to_string() } else { at.join(", ") };
+        let d = &sl.designs;
         s += &format!(
-            "{at}: A wins on {:.1} % of the points (grid), {:.1} % (fit; R² A {:.6}, B {:.6}); {} crossover line(s)",
+            "{at}: A wins on {:.1} % of the {} designs where both lift off (grid), {:.1} % (fit; R² A {:.6}, B {:.6}); {} crossover line(s); {}",
             100.0 * sl.grid.share_a,
+            d.both,
             100.0 * sl.fit.share_a,
             sl.fit.gof_a.r2,
             sl.fit.gof_b.r2,
-            sl.grid.polylines.len()
+            sl.grid.polylines.len(),
+            undecided_text(d)
         );
         if let Some(e) = &sl.exact {
             s += &format!(
@@ -339,9 +361,20 @@ pub fn text(r: &Report) -> String {
     s
 }
 
-fn share(points: usize, wins: f64, lifted: usize) -> f64 {
-    // `wins` is a share of the `lifted` points; counted again, over all points.
-    if points == 0 { f64::NAN } else { (wins * lifted as f64).round() / points as f64 }
+/// The designs of a slice that are no win and no loss, in words.
+pub fn undecided_text(d: &csea_fit::crossover::LiftCounts) -> String {
+    if d.undecided() == 0 {
+        return "every design lifts off both ways".to_string();
+    }
+    format!(
+        "{} designs without a verdict (a stroke did not lift off within the horizon: only A lifts \
+         off {}, only B {}, neither {}; {} grid edges of a lift-off boundary)",
+        d.undecided(),
+        d.only_a,
+        d.only_b,
+        d.neither,
+        d.boundary_edges
+    )
 }
 
 fn fit_of(f: &Fit) -> Gof {
@@ -360,10 +393,6 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
     for (at, a, b) in planes(v_max, &cube.axes, &r) {
         let plane = Plane { x: &xs, y: &ys, a, b, log_x, log_y };
         let analysis = analyse(&plane, req.model, req.y_var, r.fig5)?;
-        let points = xs.len() * ys.len();
-        let lifted = ndarray::Zip::from(&a)
-            .and(&b)
-            .fold(0, |n, a, b| n + usize::from(!a.is_nan() && !b.is_nan()));
         let at_map: Map<String, Value> = r
             .slices
             .iter()
@@ -384,14 +413,15 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
         };
         slices.push(Slice {
             at: at_map,
+            designs: analysis.counts,
             grid: GridCrossover {
-                share_a: share(points, analysis.from_grid.csea_wins_share, lifted),
+                share_a: analysis.from_grid.csea_wins_share,
                 polylines: analysis.from_grid.polylines.clone(),
             },
             fit: FitCrossover {
                 gof_a: fit_of(&analysis.fit_cvt),
                 gof_b: fit_of(&analysis.fit_sea),
-                share_a: share(points, analysis.from_fit.csea_wins_share, lifted),
+                share_a: analysis.from_fit.csea_wins_share,
                 polylines: analysis.from_fit.polylines.clone(),
             },
             exact,
@@ -556,12 +586,56 @@ pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<FitOutput, E
     fit_cube(&Cube::open(results, &["v_max"])?, req)
 }
 
+/// Whether `base` is the paper's design (Sec. III-B) apart from the motor (m2, km), the
+/// transmission, the contact rule and the integrator's settings: where the paper's red line
+/// applies.
+pub fn paper_base(base: &Params) -> bool {
+    let free = [
+        ParamName::M2,
+        ParamName::Km,
+        ParamName::Transmission,
+        ParamName::Contact,
+        ParamName::Horizon,
+        ParamName::Dt,
+        ParamName::Integrator,
+        ParamName::Rtol,
+        ParamName::Atol,
+    ];
+    let paper = Params::default();
+    ParamName::ALL.into_iter().filter(|n| !free.contains(n)).all(|n| {
+        match (base.get(n), paper.get(n)) {
+            (ParamValue::Number(a), ParamValue::Number(b)) => a == b || (a.is_nan() && b.is_nan()),
+            (a, b) => a == b,
+        }
+    })
+}
+
+/// Whether the designs without lift-off are the horizon's verdict, in one line.
+pub fn horizon_text(h: &csea_sweep::run::HorizonCheck) -> String {
+    let f = csea_sweep::run::HORIZON_FACTOR;
+    match (h.no_lift_off, h.depends()) {
+        (0, _) => String::new(),
+        (_, true) => format!(
+            "warning: {} of the {} designs checked that did not lift off (of {}) lift off with \
+             {f}× the horizon: the answers at them are the horizon's, not the designs'\n",
+            h.lift_off_later, h.checked, h.no_lift_off
+        ),
+        (_, false) => format!(
+            "horizon: none of the {} designs checked that did not lift off (of {}) lifts off with \
+             {f}× the horizon\n",
+            h.checked, h.no_lift_off
+        ),
+    }
+}
+
 /// `csea fit` of a cube (its `v_max` column): the slices' analysis and, where the request is the
 /// paper's on an unsliced grid, the Fig. 5 report.
 pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
     let resolved = resolve(&cube.path.display().to_string(), &cube.axes, req)?;
     let r = report(cube, req)?;
-    let fig5 = if resolved.fig5 && resolved.slices.is_empty() {
+    // The paper's verdict (its red line) belongs to the paper's design only.
+    let paper = paper_base(cube.spec.grid().base());
+    let fig5 = if resolved.fig5 && resolved.slices.is_empty() && paper {
         Some(crate::fig5::fit_report(crate::fig5::FitInput::of(cube)?, req.model, req.y_var)?)
     } else {
         None
@@ -578,7 +652,14 @@ pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
             m.entry(k).or_insert(v);
         }
     }
+    let ids: Vec<u64> =
+        cube.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect();
+    let horizon = csea_sweep::run::horizon_check(cube.spec.grid(), &ids);
+    if let Value::Object(m) = &mut json {
+        m.insert("horizon".into(), serde_json::to_value(horizon).map_err(encode)?);
+    }
     let mut text = fig5.as_ref().map(crate::fig5::text).unwrap_or_default();
     text += &self::text(&r);
+    text += &horizon_text(&horizon);
     Ok(FitOutput { json, text })
 }

@@ -46,7 +46,9 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
     let unit = csea_dynamics::ParamName::parse(&by).map(|n| n.unit()).unwrap_or("");
     let mut t = Table::new(&[
         (&format!("{by} [{unit}]"), Align::Right),
+        ("both lift off", Align::Right),
         ("C-SEA wins (grid)", Align::Right),
+        ("no verdict", Align::Right),
         ("crossover km at m2 = 1 g", Align::Left),
         ("at 10 g", Align::Left),
         ("at 100 g", Align::Left),
@@ -61,9 +63,15 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
                 k.iter().map(|k| format!("{k:.3}")).collect::<Vec<_>>().join(", ")
             }
         };
+        let share = match s.designs.both {
+            0 => "-".to_string(),
+            _ => format!("{:.1} %", 100.0 * s.grid.share_a),
+        };
         t.row(vec![
             value,
-            format!("{:.1} %", 100.0 * s.grid.share_a),
+            s.designs.both.to_string(),
+            share,
+            s.designs.undecided().to_string(),
             at(AT_M2[0]),
             at(AT_M2[1]),
             at(AT_M2[2]),
@@ -83,18 +91,43 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
         .into_iter()
         .map(|a| Artefact { path: format!("{}_{}", spec.name, a.path), ..a })
         .collect();
+    let ids: Vec<u64> =
+        cube.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect();
+    let horizon = csea_sweep::run::horizon_check(spec.grid(), &ids);
     let mut s = format!(
-        "### {} (`{label}`, {} designs)\n\n{}\n\nShare: the designs where both strokes lifted off \
-         and C-SEA's v_max is larger, of all (km, m2) points of the slice. Crossover: the grid's \
-         zero line of Δ = v_max(C-SEA) − v_max(SEA) (a stroke that did not lift off counts as 0), \
-         where it crosses the m2 given; `-` where it does not.\n\n",
+        "### {} (`{label}`, {} designs, horizon {} s)\n\n{}\n\nShare: of the (km, m2) points of \
+         the slice where both strokes lift off (\"both lift off\"), those where C-SEA's v_max is \
+         larger. \"No verdict\": points where a stroke did not lift off within the horizon, \
+         neither a win nor a loss. Crossover: the grid's zero line of Δ = v_max(C-SEA) − v_max(SEA) \
+         inside cells where both lift off, where it crosses the m2 given; `-` where it does not. \
+         {}\n\n",
         spec.name,
         spec.grid().len(),
-        spec.description
+        spec.grid().base().horizon,
+        spec.description,
+        horizon_sentence(&horizon),
     );
     s.push_str(&t.markdown());
     s.push_str(&format!("\n![{} family]({}_family.png)\n\n", spec.name, spec.name));
     Ok((s, files))
+}
+
+/// Whether the strokes that did not lift off are the horizon's verdict, as a sentence of REPORT.md.
+pub fn horizon_sentence(h: &csea_sweep::run::HorizonCheck) -> String {
+    let f = csea_sweep::run::HORIZON_FACTOR;
+    match (h.no_lift_off, h.depends()) {
+        (0, _) => "Every stroke lifts off within the horizon.".to_string(),
+        (n, false) => format!(
+            "{n} strokes do not lift off within the horizon, and none of the {} checked does with \
+             {f}× the horizon: the horizon decides nothing here.",
+            h.checked
+        ),
+        (n, true) => format!(
+            "**Warning:** {n} strokes do not lift off within the horizon, and {} of the {} checked \
+             do with {f}× the horizon: those points are the horizon's verdict, counted apart.",
+            h.lift_off_later, h.checked
+        ),
+    }
 }
 
 /// REPORT.md's section over every family, and their files.

@@ -39,6 +39,13 @@ fn layout(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<Layout, Err
     let slices: Vec<usize> =
         (0..axes.len()).filter(|&i| i != x && i != y && Some(i) != compare.map(|c| c.0)).collect();
     let by = match &req.by {
+        Some(b) if req.compare.is_none() => {
+            return Err(Error::input(
+                format!("--by {b}"),
+                "draws the crossover family, which needs --compare AXIS=A,B (without it each \
+                 slice is a panel of its own already)",
+            ));
+        }
         Some(b) => {
             let k = names.find("--by", b)?;
             if !slices.contains(&k) || !axes[k].is_numeric() {

@@ -85,14 +85,14 @@ pub fn trace_bytes(samples: &[Sample]) -> Result<Vec<u8>, Error> {
     Ok(table::rows_bytes(samples, Sample::COLUMNS, "a trace")?)
 }
 
-/// One Euler stroke with every state recorded (`csea trace`); the adaptive integrator keeps no
-/// fixed-step states, so it is refused.
+/// One stroke with every state recorded (`csea trace`): each Euler step's state, or with the
+/// adaptive integrator the start, each accepted step's end and each located event.
 pub fn traced(design: &Design) -> Result<(Outcome, Vec<Sample>), Error> {
-    if design.params().integrator != Integrator::Euler {
-        return Err(Error::input(
-            "trace with integrator=adaptive",
-            "trace records the states of the Euler scheme; use integrator=euler (the default)",
-        ));
+    let p = design.params();
+    if p.integrator == Integrator::Adaptive {
+        let tol = Tolerances { rtol: p.rtol, atol: p.atol };
+        let (out, trace) = csea_dynamics::simulate_adaptive_traced(design, tol);
+        return Ok((out.outcome, trace));
     }
     Ok(simulate_traced(design))
 }
@@ -191,6 +191,15 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     let exact =
         crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
     files.extend(Artefact::figure("fig5", fig5));
+    let ids: Vec<u64> =
+        cube.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect();
+    let horizon = csea_sweep::run::horizon_check(spec.grid(), &ids);
+    let horizon_note = format!(
+        "Fig. 5 keeps the {} s horizon: it reproduces the paper's statement that strokes fail for \
+         km > 5, and that boundary is the horizon's, not the model's. {}\n\n",
+        spec.grid().base().horizon,
+        crate::families::horizon_sentence(&horizon)
+    );
     let by_liftoff = liftoff_paragraph(&cube, &fit)?;
     let contact = contact_paragraph(spec, &euler)?;
 
@@ -218,7 +227,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     stage(11, "REPORT.md");
     let best = best + &shapes + &moves;
     // The Fig. 5 section ends with the take-off velocity's and the contact rule's paragraphs.
-    let after_fig5 = format!("{by_liftoff}{contact}{conv}");
+    let after_fig5 = format!("{horizon_note}{by_liftoff}{contact}{conv}");
     let report = render(inp, &rows, &fit, &exact, &after_fig5, &best, &files);
     Ok(Study { report, artefacts: files })
 }

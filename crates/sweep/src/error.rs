@@ -166,6 +166,11 @@ impl SpecError {
 impl SweepError {
     /// Whether the error is in the user's input (exit code 2) rather than the environment.
     pub fn is_input(&self) -> bool {
+        // A file the user named that is not there (or not a file) is bad input, not the machine.
+        if let SweepError::Io { action: "opening" | "reading", source, .. } = self {
+            use std::io::ErrorKind::{IsADirectory, NotADirectory, NotFound};
+            return matches!(source.kind(), NotFound | NotADirectory | IsADirectory);
+        }
         !matches!(
             self,
             SweepError::Io { .. }

@@ -23,6 +23,9 @@ pub struct Info {
     pub columns: Vec<String>,
     /// Keyed by transmission (`cvt`, `sea`); one group (`best cvt`) for an optimised grid.
     pub groups: BTreeMap<String, Group>,
+    /// The design ids whose status is `no_lift_off` (a sweep's results; empty for an optimised
+    /// grid), for [`crate::run::horizon_check`].
+    pub no_lift_off: Vec<u64>,
 }
 
 /// Reads the metadata and summarises the rows of a results file. The footer gives the metadata,
@@ -39,9 +42,14 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
     let columns = table::read_schema_names(path)?;
     // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
     let by_transmission = columns.iter().any(|c| c == "transmission");
-    let wanted: &[&str] =
-        if by_transmission { &["status", "transmission", "v_max"] } else { &["status", "v_max"] };
-    let single = if metadata.contains_key(keys::OPTIMIZE) { "best cvt" } else { "all" };
+    let optimised = metadata.contains_key(keys::OPTIMIZE);
+    let wanted: &[&str] = match (by_transmission, optimised) {
+        (true, _) => &["design", "status", "transmission", "v_max"],
+        (false, false) => &["design", "status", "v_max"],
+        (false, true) => &["status", "v_max"],
+    };
+    let single = if optimised { "best cvt" } else { "all" };
+    let mut no_lift_off = Vec::new();
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
     for df in table::row_groups(path, wanted)? {
         let df = df?;
@@ -65,6 +73,14 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
             .column("v_max")
             .and_then(|c| c.f64().cloned())
             .map_err(|_| not("v_max (f64) missing"))?;
+        if !optimised {
+            let ids = df
+                .column("design")
+                .and_then(|c| c.u64().cloned())
+                .map_err(|_| not("design (u64) missing"))?;
+            let failed = status.iter().zip(ids.iter()).filter(|(s, _)| *s == Some("no_lift_off"));
+            no_lift_off.extend(failed.filter_map(|(_, id)| id));
+        }
         for (i, (s, v)) in status.iter().zip(vmax.iter()).enumerate() {
             let key = match &trans {
                 Some(t) => t.get(i).unwrap_or("?"),
@@ -89,5 +105,5 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
             }
         }
     }
-    Ok(Info { metadata, rows, columns, groups })
+    Ok(Info { metadata, rows, columns, groups, no_lift_off })
 }

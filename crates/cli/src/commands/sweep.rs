@@ -131,10 +131,37 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         let v = g.v_max.map_or("-".to_string(), |(lo, hi)| format!("{lo:.4} to {hi:.4} m/s"));
         s += &format!("{t:<12} {} rows: {}; v_max {v}\n", g.rows, status.join(", "));
     }
+    if !i.no_lift_off.is_empty() {
+        let spec = csea_sweep::cube::spec_of(path)?;
+        s += &horizon_line(&csea_sweep::run::horizon_check(spec.grid(), &i.no_lift_off));
+    }
     if show_spec {
         s += &format!("--- sweep file ---\n{}\n", m(keys::SPEC));
     }
     Ok(s)
+}
+
+/// The line that says whether a grid's `no_lift_off` designs are the horizon's verdict.
+pub(crate) fn horizon_line(h: &csea_sweep::run::HorizonCheck) -> String {
+    let f = csea_sweep::run::HORIZON_FACTOR;
+    let sample = if h.checked < h.no_lift_off {
+        format!(" (an even sample of {})", h.checked)
+    } else {
+        String::new()
+    };
+    if h.depends() {
+        format!(
+            "horizon      warning: {} of the {} no_lift_off designs checked{sample} lift off with \
+             {f}× the horizon: their verdict is the horizon's, not the design's\n",
+            h.lift_off_later, h.checked
+        )
+    } else {
+        format!(
+            "horizon      none of the {} no_lift_off designs checked{sample} lifts off with {f}× \
+             the horizon\n",
+            h.checked
+        )
+    }
 }
 
 pub fn info(path: &Path, show_spec: bool) -> Result<()> {

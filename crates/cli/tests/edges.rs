@@ -1,0 +1,109 @@
+//! The rough edges a new user hits, each one fixed: flags refused by name, a missing file as bad
+//! input (exit 2), a closed pipe that ends the command quietly, the paper's verdict only on the
+//! paper's design, and warnings where an answer is the horizon's.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command as Process, Stdio};
+
+use assert_cmd::Command;
+use assert_cmd::cargo::CommandCargoExt;
+
+fn csea() -> Command {
+    Command::cargo_bin("csea").unwrap()
+}
+
+fn stderr_of(args: &[&str], path: &Path, code: i32) -> String {
+    let o = csea().args(args).arg(path).output().unwrap();
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stderr).unwrap()
+}
+
+fn sweep(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let spec = dir.join(format!("{name}.toml"));
+    std::fs::write(&spec, text).unwrap();
+    let out = dir.join(format!("{name}.parquet"));
+    csea().arg("sweep").arg(&spec).arg("--out").arg(&out).arg("--quiet").assert().success();
+    out
+}
+
+/// The Fig. 5 grid at a coarse resolution: its 0.2 s horizon cuts the slowest strokes short.
+const FIG5: &str = r#"name = "coarse"
+[base]
+horizon = 0.2
+[axes]
+transmission = { values = ["cvt", "sea"] }
+m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 12 }
+km = { spacing = "geometric", from = 0.01, to = 5.0, points = 11, include_zero = true }
+"#;
+
+#[test]
+fn a_log10_prefix_on_x_and_a_by_without_compare_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = sweep(dir.path(), "coarse", FIG5);
+    let err = stderr_of(&["fit", "--x", "log10_km", "--y", "m2"], &r, 2);
+    assert!(err.contains("--x log10_km") && err.contains("--y only"), "{err}");
+    let err = stderr_of(&["fit", "--y", "log10_km"], &r, 2);
+    assert!(err.contains("log10 of the x axis"), "{err}");
+    let out = dir.path().join("maps");
+    let err = stderr_of(&["map", "--by", "m2", "--out", out.to_str().unwrap()], &r, 2);
+    assert!(err.contains("--by m2") && err.contains("--compare"), "{err}");
+}
+
+#[test]
+fn a_missing_input_file_is_bad_input() {
+    let missing = Path::new("/nonexistent/results.parquet");
+    for args in [vec!["info"], vec!["fit"], vec!["sweep"]] {
+        let err = stderr_of(&args, missing, 2);
+        assert!(err.contains("/nonexistent/results.parquet"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5.toml");
+    let mut child = Process::cargo_bin("csea")
+        .unwrap()
+        .args(["sweep", "--dry-run"])
+        .arg(&spec)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one byte and hang up, as `| head -c 1` does.
+    let mut stdout = child.stdout.take().unwrap();
+    let mut one = [0u8; 1];
+    stdout.read_exact(&mut one).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+}
+
+#[test]
+fn the_papers_verdict_is_given_on_the_papers_design_only_and_the_horizon_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = sweep(dir.path(), "coarse", FIG5);
+    let fit = |path: &Path| -> serde_json::Value {
+        let o = csea().args(["fit", "--json"]).arg(path).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let v = fit(&paper);
+    assert!(v["verdict"].is_string(), "the paper's design gets the paper's verdict: {v}");
+    // The horizon cuts some of its strokes, which lift off with 5× the horizon.
+    assert!(v["horizon"]["no_lift_off"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["horizon"]["lift_off_later"].as_u64().unwrap() > 0, "{v}");
+    let text = csea().arg("fit").arg(&paper).output().unwrap();
+    let text = String::from_utf8(text.stdout).unwrap();
+    assert!(text.contains("warning:") && text.contains("the horizon's"), "{text}");
+    let info = csea().arg("info").arg(&paper).output().unwrap();
+    let info = String::from_utf8(info.stdout).unwrap();
+    assert!(info.contains("horizon      warning"), "{info}");
+    // Another stroke length: no red-line verdict, and a horizon long enough to decide nothing.
+    let other = FIG5.replace("horizon = 0.2", "horizon = 1.0\nstroke = 0.15\nr = 9.9");
+    let other = sweep(dir.path(), "other", &other.replace("\"coarse\"", "\"other\""));
+    let v = fit(&other);
+    assert!(v.get("verdict").is_none(), "no paper's verdict for another stroke: {v}");
+    assert_eq!(v["horizon"]["lift_off_later"].as_u64(), Some(0), "{v}");
+}
