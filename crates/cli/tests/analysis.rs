@@ -87,18 +87,25 @@ fn every_spring_is_a_slice_and_its_share_is_the_rows_own() {
     let rows = rows(&results);
     for (s, k) in slices.iter().zip([35.0f64, 49.05, 65.0]) {
         assert_eq!(s["at"]["spring_k"].as_f64(), Some(k));
-        let (mut points, mut wins) = (0, 0);
+        let (mut points, mut both, mut wins) = (0, 0, 0);
         for ((sk, _, _), [a, b]) in &rows {
             if f64::from_bits(*sk) == k {
                 points += 1;
+                both += usize::from(a.is_some() && b.is_some());
                 wins += usize::from(matches!((a, b), (Some(a), Some(b)) if a - b > 0.0));
             }
         }
         assert_eq!(points, 72);
+        // The share is over the designs where both strokes lift off; the rest are counted apart.
+        let d = &s["designs"];
+        assert_eq!(d["both"].as_u64(), Some(both as u64), "spring {k}");
+        let apart =
+            ["only_a", "only_b", "neither"].map(|c| d[c].as_u64().unwrap()).iter().sum::<u64>();
+        assert_eq!(apart as usize, points - both, "spring {k}");
         let share = s["grid"]["share_a"].as_f64().unwrap();
         assert!(
-            (share - wins as f64 / points as f64).abs() < 1e-12,
-            "spring {k}: {share} vs {wins}/{points}"
+            (share - wins as f64 / both as f64).abs() < 1e-12,
+            "spring {k}: {share} vs {wins}/{both}"
         );
         assert!(!s["grid"]["polylines"].as_array().unwrap().is_empty(), "spring {k}: a crossover");
         for g in ["gof_a", "gof_b"] {

@@ -15,11 +15,11 @@ fn bench_json_holds_the_figures_the_report_prints() {
     let j: Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON object");
     let num = |v: &Value| v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"));
     assert!(report.contains(j["machine"]["cpu"].as_str().unwrap()), "the CPU is printed");
-    // The 20,000-design grid (2 × 10 × 1000 of the Fig. 5 ranges): both headline figures, and
-    // the whole sweep, which also writes the file, takes longer than its compute.
+    // The 20,000-design grid (2 × 10 × 1000 of the Fig. 5 ranges): both headline figures (timed
+    // apart, so on a loaded machine either may come out longer; no wall-clock order asserted).
     assert_eq!(j["designs"], 20_000);
     let (compute, whole) = (num(&j["compute_seconds"]), num(&j["whole_sweep_seconds"]));
-    assert!(compute > 0.0 && whole > compute, "compute {compute} s, whole {whole} s");
+    assert!(compute > 0.0 && whole > 0.0, "compute {compute} s, whole {whole} s");
     assert_eq!(j["grid_batched"]["compute_seconds"], j["compute_seconds"]);
     // Ratios are the ratios of the timings they name, and the report prints them as it rounds.
     let fig5 = &j["fig5"];

@@ -107,3 +107,66 @@ fn the_papers_verdict_is_given_on_the_papers_design_only_and_the_horizon_is_name
     assert!(v.get("verdict").is_none(), "no paper's verdict for another stroke: {v}");
     assert_eq!(v["horizon"]["lift_off_later"].as_u64(), Some(0), "{v}");
 }
+
+/// `sweeps/crossover_stroke.toml`: one sweep over three strokes with the paper's design criteria
+/// derived per design (k from M·g·h = ½·k·x_max², F0 = k·x_max, R = 0.99·k·G0/F0), which `fit`,
+/// `info` and `map` read like any sweep; the derived values are the closed forms at each stroke.
+#[test]
+fn the_stroke_study_derives_the_design_criteria_per_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/crossover_stroke.toml");
+    let out = dir.path().join("stroke.parquet");
+    csea().arg("sweep").arg(&spec).arg("--out").arg(&out).arg("--quiet").assert().success();
+    let file = std::fs::File::open(&out).unwrap();
+    let reader = parquet::file::reader::SerializedFileReader::new(file).unwrap();
+    use parquet::file::reader::FileReader;
+    let mut seen = 0;
+    for row in reader.get_row_iter(None).unwrap().step_by(997) {
+        let row = row.unwrap();
+        let get = |name: &str| match row.get_column_iter().find(|(n, _)| n.as_str() == name) {
+            Some((_, parquet::record::Field::Double(x))) => *x,
+            other => panic!("{name}: {other:?}"),
+        };
+        let (stroke, k) = (get("stroke"), get("spring_k"));
+        let expected_k = 2.0 * 0.1 * 9.81 * 1.0 / stroke.powi(2);
+        assert!((k - expected_k).abs() < 1e-12 * expected_k, "{stroke}: {k}");
+        assert!((get("stall_force") - k * stroke).abs() < 1e-12 * k);
+        assert!((get("r") - 0.99 * 2.0 / stroke).abs() < 1e-12 * get("r"));
+        seen += 1;
+    }
+    assert!(seen >= 15);
+    for args in [
+        vec!["fit", "--compare", "stroke=0.1,0.3"],
+        vec!["fit", "--compare", "transmission=cvt,sea"],
+        vec!["info"],
+    ] {
+        csea().args(&args).arg(&out).assert().success();
+    }
+    let maps = dir.path().join("maps");
+    csea()
+        .args(["map", "--compare", "transmission=cvt,sea", "--out"])
+        .arg(&maps)
+        .arg(&out)
+        .assert()
+        .success();
+    assert!(maps.join("family.png").exists());
+}
+
+#[test]
+fn a_cyclic_unknown_or_invalid_derived_expression_exits_2_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (derived, says) in [
+        (
+            "spring_k = \"stall_force * 2\"\nstall_force = \"spring_k / 2\"",
+            "read each other in a circle",
+        ),
+        ("spring_k = \"2 * mass\"", "reads `mass`, which is not a numeric parameter"),
+        ("spring_k = \"2 * (stroke\"", "is not an expression"),
+        ("r = \"20 * g0\"", "derived.r"),
+    ] {
+        let spec = dir.path().join("bad.toml");
+        std::fs::write(&spec, format!("name = \"bad\"\n[derived]\n{derived}\n")).unwrap();
+        let err = stderr_of(&["sweep", "--dry-run"], &spec, 2);
+        assert!(err.contains(says) && err.contains("bad.toml"), "{derived}: {err}");
+    }
+}

@@ -65,28 +65,16 @@ fn png_stats(path: &Path) -> (u32, u32, usize, f64) {
 
 #[test]
 fn reproduce_writes_every_file_with_the_librarys_numbers() {
+    // Run from a directory without the repository's sweep files: the defaults are the shipped
+    // files compiled into the binary, so the main command runs from anywhere.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("results");
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5.toml");
-    let optimize_spec =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/fig5_optimize.toml");
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps");
-    let families = format!(
-        "{},{}",
-        root.join("crossover_spring.toml").display(),
-        root.join("crossover_body_mass.toml").display()
-    );
     let o = Command::cargo_bin("csea")
         .unwrap()
+        .current_dir(dir.path())
         .arg("reproduce")
         .arg("--out")
         .arg(&out)
-        .arg("--spec")
-        .arg(&spec)
-        .arg("--optimize-spec")
-        .arg(&optimize_spec)
-        .arg("--families")
-        .arg(&families)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

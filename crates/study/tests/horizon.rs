@@ -25,6 +25,7 @@ fn no_shipped_study_is_decided_by_its_horizon() {
     for file in [
         "crossover_body_mass.toml",
         "crossover_spring.toml",
+        "crossover_stroke.toml",
         "cvt_knots.toml",
         "cvt_slope.toml",
         "fig5_optimize.toml",

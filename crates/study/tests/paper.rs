@@ -44,6 +44,10 @@ const FILES: &[&str] = &[
     "crossover_body_mass_map.svg",
     "crossover_body_mass_family.png",
     "crossover_body_mass_family.svg",
+    "crossover_stroke_map.png",
+    "crossover_stroke_map.svg",
+    "crossover_stroke_family.png",
+    "crossover_stroke_family.svg",
 ];
 
 #[test]
@@ -60,7 +64,7 @@ fn the_paper_study_returns_every_file_and_its_report() {
         spec_label: "sweeps/fig5.toml".into(),
         optimize_spec,
         optimize_label: "sweeps/fig5_optimize.toml".into(),
-        families: ["crossover_spring", "crossover_body_mass"]
+        families: ["crossover_spring", "crossover_body_mass", "crossover_stroke"]
             .iter()
             .map(|n| {
                 let spec = Spec::read(format!("{root}{n}.toml").as_ref()).unwrap();

@@ -5,6 +5,7 @@
 //! endpoints exact.
 
 use csea_dynamics::{ParamName, ParamValue, Params};
+use exmex::Express;
 
 /// How the points of a ranged axis are spread between `from` and `to`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,13 +46,76 @@ pub struct Axis {
     pub values: Vec<ParamValue>,
 }
 
-/// The Cartesian product of the axes over a base design. Design `id` decodes in mixed radix,
-/// the last axis varying fastest.
+/// A parameter given as an expression of other parameters (a sweep file's `[derived]`), e.g.
+/// `spring_k = "2 * body_mass * gravity * 1.0 / stroke^2"`: evaluated per design, after the base
+/// and the axes, in an order where every parameter it reads is known.
+#[derive(Debug, Clone)]
+pub struct Derived {
+    pub name: ParamName,
+    /// The expression as written.
+    pub text: String,
+    expr: exmex::FlatEx<f64>,
+    /// The parameters it reads, in the order `expr` takes their values.
+    vars: Vec<ParamName>,
+}
+
+impl PartialEq for Derived {
+    fn eq(&self, other: &Derived) -> bool {
+        self.name == other.name && self.text == other.text
+    }
+}
+
+/// Why a `[derived]` expression cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum DerivedError {
+    /// Not an expression.
+    Syntax(String),
+    /// It reads a name that is no numeric parameter.
+    Unknown { name: String },
+}
+
+impl Derived {
+    /// Parses `text` as the value of parameter `name`.
+    pub fn parse(name: ParamName, text: &str) -> Result<Derived, DerivedError> {
+        let expr = exmex::parse::<f64>(text).map_err(|e| DerivedError::Syntax(e.to_string()))?;
+        let vars = expr
+            .var_names()
+            .iter()
+            .map(|v| {
+                ParamName::parse(v)
+                    .ok()
+                    .filter(|n| n.is_numeric())
+                    .ok_or_else(|| DerivedError::Unknown { name: v.clone() })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Derived { name, text: text.to_string(), expr, vars })
+    }
+
+    /// The parameters the expression reads.
+    pub fn reads(&self) -> &[ParamName] {
+        &self.vars
+    }
+
+    /// The value at the design `p` (NaN where the expression has none).
+    fn value(&self, p: &Params) -> f64 {
+        let at: Vec<f64> = self
+            .vars
+            .iter()
+            .map(|&n| if let ParamValue::Number(x) = p.get(n) { x } else { f64::NAN })
+            .collect();
+        self.expr.eval(&at).unwrap_or(f64::NAN)
+    }
+}
+
+/// The Cartesian product of the axes over a base design, with derived parameters evaluated per
+/// design. Design `id` decodes in mixed radix, the last axis varying fastest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     base: Params,
     axes: Vec<Axis>,
     len: u64,
+    /// In order of evaluation.
+    derived: Vec<Derived>,
 }
 
 impl Grid {
@@ -64,7 +128,30 @@ impl Grid {
             }
             len = len.checked_mul(a.values.len() as u64)?;
         }
-        Some(Grid { base, axes, len })
+        Some(Grid { base, axes, len, derived: Vec::new() })
+    }
+
+    /// The grid with parameters derived per design, in their order of evaluation (each reads
+    /// only the base, the axes and the ones before it).
+    pub fn with_derived(self, derived: Vec<Derived>) -> Grid {
+        Grid { derived, ..self }
+    }
+
+    /// The derived parameters, in order of evaluation.
+    pub fn derived(&self) -> &[Derived] {
+        &self.derived
+    }
+
+    /// Whether parameter `name` is derived per design.
+    pub fn is_derived(&self, name: ParamName) -> bool {
+        self.derived.iter().any(|d| d.name == name)
+    }
+
+    /// Sets the derived parameters of `p` from its other values.
+    fn derive(&self, p: &mut Params) {
+        for d in &self.derived {
+            let _ = p.set(d.name, ParamValue::Number(d.value(p)));
+        }
     }
 
     /// Number of designs.
@@ -107,7 +194,22 @@ impl Grid {
         let mut p = self.params(lo);
         let mut first = true;
         (lo..hi).map(move |_| {
-            if !first {
+            if !first && !self.derived.is_empty() {
+                // Derived values read the axes: decode afresh (the odometer below would keep the
+                // previous design's derived values as inputs).
+                for (k, axis) in self.axes.iter().enumerate().rev() {
+                    idx[k] += 1;
+                    if idx[k] < axis.values.len() {
+                        break;
+                    }
+                    idx[k] = 0;
+                }
+                p = self.base;
+                for (k, axis) in self.axes.iter().enumerate() {
+                    let _ = p.set(axis.name, axis.values[idx[k]]);
+                }
+                self.derive(&mut p);
+            } else if !first {
                 // Advance the last axis, carrying into the ones before it.
                 for (k, axis) in self.axes.iter().enumerate().rev() {
                     idx[k] += 1;
@@ -135,6 +237,7 @@ impl Grid {
             // Axis values were checked against their parameter's kind when the spec was read.
             let _ = p.set(axis.name, v);
         }
+        self.derive(&mut p);
         p
     }
 }

@@ -20,6 +20,7 @@ pub mod plan;
 pub mod progress;
 pub mod rowgroup;
 pub mod run;
+pub mod shipped;
 pub mod spec;
 pub mod table;
 

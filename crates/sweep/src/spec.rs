@@ -11,6 +11,10 @@
 //! km = { spacing = "geometric", from = 0.01, to = 5.0, points = 49, include_zero = true }
 //! ```
 //!
+//! A `[derived]` table gives parameters as expressions of others, evaluated per design after
+//! `[base]` and the axes (e.g. the paper's design criteria following the stroke:
+//! `spring_k = "2 * body_mass * gravity * 1.0 / stroke^2"`).
+//!
 //! [`Spec::parse`] checks everything before a run starts, down to validating every design of the
 //! grid against the model; each error names the file, line, key, value and what is allowed.
 
@@ -24,7 +28,7 @@ use sha2::{Digest, Sha256};
 use toml::Spanned;
 
 use crate::error::SpecError;
-use crate::grid::{Axis, Grid, Spacing, axis_points};
+use crate::grid::{Axis, Derived, DerivedError, Grid, Spacing, axis_points};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -36,6 +40,8 @@ struct RawSpec {
     base: IndexMap<Spanned<String>, Spanned<toml::Value>>,
     #[serde(default)]
     axes: IndexMap<Spanned<String>, Spanned<RawAxis>>,
+    #[serde(default)]
+    derived: IndexMap<Spanned<String>, Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -328,6 +334,7 @@ impl Spec {
             source.push((pname, key.span(), format!("axes.{pname}")));
             axes.push(Axis { name: pname, values });
         }
+        let derived = parse_derived(&ctx, &raw, &mut source)?;
         let grid =
             Grid::new(base, axes).filter(|g| g.len() <= MAX_DESIGNS).ok_or_else(|| SpecError {
                 file: file.to_string(),
@@ -335,10 +342,16 @@ impl Spec {
                 key: Some("axes".to_string()),
                 message: format!("`axes`: the grid has more than {MAX_DESIGNS} designs"),
             })?;
+        let grid = grid.with_derived(derived);
 
         // Every design must be one the model accepts: find one that is not, without visiting
-        // every design (see `first_invalid`).
-        if let Some(id) = first_invalid(&grid) {
+        // every design (see `first_invalid`); derived parameters depend on the axes in ways no
+        // group captures, so with them every design is checked.
+        let invalid = match grid.derived().is_empty() {
+            true => first_invalid(&grid),
+            false => (0..grid.len()).into_par_iter().find_first(|&id| design_bad(&grid, id)),
+        };
+        if let Some(id) = invalid {
             return Err(design_error(&ctx, &grid, &source, id));
         }
 
@@ -416,6 +429,86 @@ impl Spec {
     }
 }
 
+/// The `[derived]` table: each entry a numeric parameter given as an expression of other
+/// numeric parameters, none of them also in `[base]` or `[axes]`, in an order of evaluation where
+/// each reads only what is known before it. Unknown names and cycles are refused, naming the
+/// expression.
+fn parse_derived(
+    ctx: &Ctx,
+    raw: &RawSpec,
+    source: &mut Vec<(ParamName, Range<usize>, String)>,
+) -> Result<Vec<Derived>, SpecError> {
+    let mut parsed: Vec<(Derived, Range<usize>)> = Vec::new();
+    for (key, text) in &raw.derived {
+        let pname = parse_name(ctx, key, "derived")?;
+        let path = format!("derived.{pname}");
+        let at = Some(&key.span());
+        let elsewhere = [("base", raw.base.keys().any(|k| k.get_ref() == key.get_ref()))]
+            .into_iter()
+            .chain([("axes", raw.axes.keys().any(|k| k.get_ref() == key.get_ref()))]);
+        for (table, found) in elsewhere {
+            if found {
+                return Err(ctx.err(
+                    at,
+                    &path,
+                    format!("is also set in [{table}]: set it in one place"),
+                ));
+            }
+        }
+        if !pname.is_numeric() {
+            return Err(ctx.err(
+                at,
+                &path,
+                format!("{pname} is a choice, not a number: set it in [base] or [axes]"),
+            ));
+        }
+        let d = Derived::parse(pname, text.get_ref()).map_err(|e| {
+            let why = match e {
+                DerivedError::Syntax(m) => format!("is not an expression ({m})"),
+                DerivedError::Unknown { name } => format!(
+                    "reads `{name}`, which is not a numeric parameter; the numeric parameters are: {}",
+                    ParamName::ALL.iter().filter(|n| n.is_numeric()).map(|n| n.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            };
+            ctx.err(Some(&text.span()), &path, format!("\"{}\" {why}", text.get_ref()))
+        })?;
+        source.push((pname, key.span(), path));
+        parsed.push((d, text.span()));
+    }
+    // Kahn's order: a derived parameter is ready once every derived one it reads is placed.
+    let mut order: Vec<Derived> = Vec::new();
+    while !parsed.is_empty() {
+        let ready = parsed
+            .iter()
+            .position(|(d, _)| d.reads().iter().all(|r| !parsed.iter().any(|(o, _)| o.name == *r)));
+        match ready {
+            Some(i) => order.push(parsed.remove(i).0),
+            None => {
+                let names: Vec<String> =
+                    parsed.iter().map(|(d, _)| format!("{} = \"{}\"", d.name, d.text)).collect();
+                let (d, span) = &parsed[0];
+                return Err(ctx.err(
+                    Some(span),
+                    &format!("derived.{}", d.name),
+                    format!(
+                        "the expressions read each other in a circle: {}; each derived parameter \
+                         may read [base], [axes] and derived parameters that do not read it",
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(order)
+}
+
+/// Whether design `id` of `grid` is one the model refuses (or of too many Euler steps).
+fn design_bad(grid: &Grid, id: u64) -> bool {
+    let p = grid.params(id);
+    p.validate().is_err()
+        || (p.integrator == csea_dynamics::Integrator::Euler && p.horizon / p.dt > MAX_STEPS)
+}
+
 /// The parameters whose validity depends on each other (`Params::validate`'s rules that involve
 /// more than one parameter): the CVT's gear ratio (eq. 2, or a `knots` profile) over the stroke,
 /// and the step count.
@@ -448,11 +541,7 @@ fn first_invalid(grid: &Grid) -> Option<u64> {
     let lens: Vec<u64> = axes.iter().map(|a| a.values.len() as u64).collect();
     let strides: Vec<u64> =
         (0..axes.len()).map(|k| lens[k + 1..].iter().product::<u64>()).collect();
-    let bad = |id: u64| {
-        let p = grid.params(id);
-        p.validate().is_err()
-            || (p.integrator == csea_dynamics::Integrator::Euler && p.horizon / p.dt > MAX_STEPS)
-    };
+    let bad = |id: u64| design_bad(grid, id);
     let groups = coupled();
     let coupled = |k: usize| groups.iter().any(|g| g.contains(&axes[k].name));
     for k in (0..axes.len()).filter(|&k| !coupled(k)) {

@@ -245,8 +245,33 @@ pub fn chunk_columns(
         Utf8ViewArray::from_slice_values(order.iter().map(|s| s.as_str()).collect::<Vec<_>>());
     columns.push(("status", ChunkColumn::Keys { keys, values: Box::new(values) }));
     columns.push(("rhs_evals", counts(|r| r.rhs_evals)));
+    let derived: Vec<ParamName> = grid.derived().iter().map(|d| d.name).collect();
+    let rows: Vec<csea_dynamics::Params> = match derived.is_empty() {
+        true => Vec::new(),
+        false => grid.params_range(start, start + n as u64).collect(),
+    };
     for name in ParamName::ALL {
         if grid.axes().iter().any(|a| a.name == name) {
+            continue;
+        }
+        if derived.contains(&name) {
+            // A derived parameter has its design's own value on each row: keys into its
+            // distinct values, as an axis.
+            let mut seen: std::collections::HashMap<u64, u32> = std::collections::HashMap::new();
+            let mut order = Vec::new();
+            let keys = rows
+                .iter()
+                .map(|p| {
+                    let v = p.get(name);
+                    let bits = if let ParamValue::Number(x) = v { x.to_bits() } else { 0 };
+                    *seen.entry(bits).or_insert_with(|| {
+                        order.push(v);
+                        order.len() as u32 - 1
+                    })
+                })
+                .collect();
+            let values = param_array(name, order.iter().copied(), order.len());
+            columns.push((name.as_str(), ChunkColumn::Keys { keys, values }));
             continue;
         }
         columns.push((name.as_str(), Constant(grid.base().get(name))));

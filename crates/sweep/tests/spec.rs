@@ -265,3 +265,23 @@ fn the_shipped_knots_sweep_has_a_knot_axis_and_a_profile_base() {
     let e = Spec::parse("k.toml", &text).unwrap_err().to_string();
     assert!(e.contains("k.toml") && e.contains("gr_5") && e.contains("knots = 4 uses"), "{e}");
 }
+
+/// The shipped sweep files: the copies compiled into the binary are the files, each parses, and
+/// the README lists them all with what each is for.
+#[test]
+fn the_shipped_sweep_files_are_the_files_and_the_readme_lists_them() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let on_disk: Vec<String> = std::fs::read_dir(root.join("sweeps"))
+        .unwrap()
+        .map(|e| format!("sweeps/{}", e.unwrap().file_name().to_string_lossy()))
+        .filter(|p| p.ends_with(".toml"))
+        .collect();
+    assert_eq!(on_disk.len(), csea_sweep::shipped::SWEEPS.len(), "{on_disk:?}");
+    for s in csea_sweep::shipped::SWEEPS {
+        assert_eq!(std::fs::read_to_string(root.join(s.path)).unwrap(), s.text, "{}", s.path);
+        csea_sweep::Spec::parse(s.path, s.text).unwrap();
+    }
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let list = csea_sweep::shipped::markdown_list();
+    assert!(readme.contains(&list), "README.md should list:\n{list}");
+}

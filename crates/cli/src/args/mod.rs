@@ -182,7 +182,7 @@ pub enum Command {
         #[arg(
             long,
             value_delimiter = ',',
-            default_value = "sweeps/crossover_spring.toml,sweeps/crossover_body_mass.toml"
+            default_value = "sweeps/crossover_spring.toml,sweeps/crossover_body_mass.toml,sweeps/crossover_stroke.toml"
         )]
         families: Vec<PathBuf>,
     },

@@ -10,11 +10,16 @@ use csea_sweep::Spec;
 use crate::output::{Result, engine, write, write_all};
 use csea_sweep::progress::progress;
 
-/// A sweep file the study needs, with the hint how to find it.
+/// A sweep file the study needs: the file, or where a shipped file's path is given and no such
+/// file is here, the copy compiled into the binary (so `csea reproduce` runs from anywhere).
 fn read(path: &Path, flag: &str, default: &str) -> Result<Spec> {
+    let shipped = path.to_str().and_then(csea_sweep::shipped::find);
+    if let (false, Some(s)) = (path.exists(), shipped) {
+        return Ok(Spec::parse(s.path, s.text)?);
+    }
     Spec::read(path).map_err(|source| Error::StudySpec {
         source,
-        hint: format!("run from the repository root, or pass {flag} {default}"),
+        hint: format!("pass {flag} FILE (the default is the shipped {default})"),
     })
 }
 

@@ -1,0 +1,44 @@
+//! The sweep files shipped in `sweeps/`, compiled into the binary: `csea reproduce` finds its
+//! defaults anywhere, and this is the one list of them, with what each is for (the README's list
+//! is tested against it; the files stay the readable copies, tested equal).
+
+/// One shipped sweep file: its path in the repository, its text and what it is for.
+#[derive(Debug, Clone, Copy)]
+pub struct Shipped {
+    pub path: &'static str,
+    pub text: &'static str,
+    pub purpose: &'static str,
+}
+
+macro_rules! shipped {
+    ($($file:literal: $purpose:literal;)*) => {
+        /// Every shipped sweep file, in the README's order.
+        pub const SWEEPS: &[Shipped] = &[$(Shipped {
+            path: concat!("sweeps/", $file),
+            text: include_str!(concat!("../../../sweeps/", $file)),
+            purpose: $purpose,
+        },)*];
+    };
+}
+
+shipped! {
+    "table1.toml": "the paper's four strokes: Table I and Simulation 2, C-SEA and SEA";
+    "fig5.toml": "the paper's Fig. 5 grid (50 × 50 motors, both transmissions, its 0.2 s horizon): `csea reproduce`'s sweep";
+    "fig5_fine.toml": "Fig. 5 at 500 × 500 (500,000 designs): the cluster example";
+    "fig5_optimize.toml": "25 × 25 motors of the Fig. 5 ranges: the best CVT and the best shape per motor (`csea optimize --sweep`, `csea reproduce`)";
+    "crossover_spring.toml": "Fig. 5's grid at five spring constants: how the crossover moves with k (`csea reproduce`)";
+    "crossover_body_mass.toml": "Fig. 5's grid at five body masses: how the crossover moves with M (`csea reproduce`)";
+    "crossover_stroke.toml": "Fig. 5's grid at three strokes, the paper's design criteria derived per design (`[derived]`; `csea reproduce`)";
+    "cvt_slope.toml": "the CVT slope R from −10 to 9.9 over the motors: how bending the ratio changes v_max";
+    "cvt_knots.toml": "a 4-knot CVT profile with its third knot as an axis (docs/profiles.md)";
+}
+
+/// The shipped file at `path` (as the defaults name them, e.g. `sweeps/fig5.toml`).
+pub fn find(path: &str) -> Option<&'static Shipped> {
+    SWEEPS.iter().find(|s| s.path == path)
+}
+
+/// The README's list of the shipped sweep files.
+pub fn markdown_list() -> String {
+    SWEEPS.iter().map(|s| format!("- `{}`: {}\n", s.path, s.purpose)).collect()
+}
