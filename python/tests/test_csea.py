@@ -1,7 +1,7 @@
 """The Python package against the CLI and against an independent implementation.
 
-The CLI binary is $CSEA_BIN, else target/release/csea of this checkout (built by the README's
-`cargo test --release --workspace`); the tests that compare with it skip where it is missing.
+The CLI binary is found as `_cli.py` says ($CSEA_BIN, $CARGO_TARGET_DIR, target/release); the tests
+that compare with it skip where it is missing, or fail where $CSEA_REQUIRE_CLI is set.
 """
 
 import _thread
@@ -21,9 +21,7 @@ import pytest
 
 import csea
 
-ROOT = Path(__file__).resolve().parents[2]
-CLI = Path(os.environ.get("CSEA_BIN", ROOT / "target" / "release" / "csea"))
-needs_cli = pytest.mark.skipif(not CLI.exists(), reason=f"no csea binary at {CLI}")
+from _cli import CLI, ROOT, cli, needs_cli
 
 # 2 × 100 × 100 = 20,000 designs: three row groups of 8,192, the last partial.
 SPEC = """
@@ -36,10 +34,6 @@ transmission = { values = ["cvt", "sea"] }
 m2 = { spacing = "geometric", from = 0.001, to = 0.1, points = 100 }
 km = { spacing = "linear", from = 0.0, to = 6.0, points = 100 }
 """
-
-
-def cli(*args, check=True):
-    return subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True, check=check)
 
 
 def cli_table(tmp_path, text):

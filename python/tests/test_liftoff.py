@@ -6,21 +6,12 @@ parquet file.
 
 import json
 import math
-import os
 import random
-import subprocess
-from pathlib import Path
 
 import polars as pl
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-CLI = Path(os.environ.get("CSEA_BIN", ROOT / "target" / "release" / "csea"))
-needs_cli = pytest.mark.skipif(not CLI.exists(), reason=f"no csea binary at {CLI}")
-
-
-def cli(*args, check=True):
-    return subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True, check=check)
+from _cli import cli, needs_cli
 
 
 def gearing(knots, stroke, x_b):

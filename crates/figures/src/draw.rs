@@ -57,7 +57,36 @@ fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
     ((x0, x1.max(x0 + 1e-12)), (y0 - pad, y1 + pad))
 }
 
-/// A line chart of several series, with a legend and optional vertical markers.
+/// One entry of a legend: its text, colour, line width and whether the line is dashed.
+type LegendEntry = (String, RGBColor, u32, bool);
+
+/// A legend drawn in an area of its own beside the data (never over it): one row per entry, a
+/// short line in the entry's style and its text.
+fn legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    font: u32,
+    top: i32,
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let row = font as i32 + 9;
+    for (i, (text, color, width, dashed)) in entries.iter().enumerate() {
+        let y = top + i as i32 * row;
+        let style = color.stroke_width(*width);
+        if *dashed {
+            area.draw(&PathElement::new(vec![(6, y), (15, y)], style))?;
+            area.draw(&PathElement::new(vec![(21, y), (30, y)], style))?;
+        } else {
+            area.draw(&PathElement::new(vec![(6, y), (30, y)], style))?;
+        }
+        area.draw(&Text::new(text.clone(), (38, y - font as i32 / 2 - 1), (FONT, font)))?;
+    }
+    Ok(())
+}
+
+/// A line chart of several series, with a legend beside the data and optional vertical markers.
 fn line_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -70,6 +99,10 @@ where
     DB::ErrorType: 'static,
 {
     let ((x0, x1), (y0, y1)) = bounds(series);
+    let width = area.dim_in_pixel().0 as i32;
+    let (area, side) = area.split_horizontally(width * 70 / 100);
+    let area = &area;
+    let mut entries: Vec<LegendEntry> = Vec::new();
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 22))
         .margin(12)
@@ -89,37 +122,24 @@ where
             s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
         let color = s.color;
         let style = color.stroke_width(if s.dashed { 2 } else { 3 });
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
+        if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?;
         } else {
-            chart.draw_series(LineSeries::new(pts, style))?
-        };
-        anno.label(s.name.clone()).legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-        });
+            chart.draw_series(LineSeries::new(pts, style))?;
+        }
+        entries.push((s.name.clone(), color, 3, s.dashed));
     }
     for (t, color, label) in markers {
         let c = *color;
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(*t, y0), (*t, y1)],
-                4,
-                4,
-                c.mix(0.7).stroke_width(1),
-            ))?
-            .label(label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], c.mix(0.7).stroke_width(1))
-            });
+        chart.draw_series(DashedLineSeries::new(
+            vec![(*t, y0), (*t, y1)],
+            4,
+            4,
+            c.mix(0.7).stroke_width(1),
+        ))?;
+        entries.push((label.clone(), c, 1, true));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font((FONT, 15))
-        .draw()?;
-    Ok(())
+    legend_strip(&side, &entries, 14, 50)
 }
 
 pub fn fig2<DB: DrawingBackend>(
@@ -258,8 +278,16 @@ fn contour_map<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let (w, _) = area.dim_in_pixel();
-    let (map_area, bar_area) = area.split_horizontally(w * 82 / 100);
+    let (w, h) = area.dim_in_pixel();
+    // The colour bar and the legend in strips of their own, never over the map.
+    let (map_area, bar_area) = area.split_horizontally(w as i32 - 150);
+    let (map_area, legend_area) = match lines.is_empty() {
+        true => (map_area.clone(), None),
+        false => {
+            let (m, l) = map_area.split_vertically(h as i32 - 16 - 20 * lines.len() as i32);
+            (m, Some(l))
+        }
+    };
     let (k0, k1) = (field.km[0], *field.km.last().expect("a field"));
     let (l0, l1) = (field.lm[0], *field.lm.last().expect("a field"));
     let mut chart = ChartBuilder::on(&map_area)
@@ -270,6 +298,13 @@ where
         .build_cartesian_2d(k0..k1, (10f64.powf(l0)..10f64.powf(l1)).log_scale())?;
     let (lo, hi) = (levels[0], *levels.last().expect("levels"));
     let t = |v: f64| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+    // A diverging scale (symmetric about 0) colours each band by its level farther from 0, so
+    // the bands next to 0 show the lead they hold and none is the scale's white.
+    let signed = lo < 0.0 && (lo + hi).abs() <= 1e-12 * hi.abs();
+    let band = |k: usize| -> f64 {
+        let upper = levels.get(k + 1).copied().unwrap_or(hi);
+        if signed && levels[k] >= 0.0 { upper } else { levels[k] }
+    };
     // Filled regions value >= level, in ascending order: each covers the one below.
     let (nx, ny) = (field.km.len(), field.lm.len());
     let to_data = |x: f64, y: f64| {
@@ -279,48 +314,40 @@ where
     };
     chart.draw_series(std::iter::once(Rectangle::new(
         [(k0, 10f64.powf(l0)), (k1, 10f64.powf(l1))],
-        colors(0.0).filled(),
+        colors(t(band(0))).filled(),
     )))?;
     let builder = ContourBuilder::new(nx, ny, true);
     let bands = builder.contours(&field.values, &levels[1..]).map_err(|e| format!("{e:?}"))?;
-    for (k, band) in bands.iter().enumerate() {
-        let color = colors(t(levels[k + 1]));
-        for poly in band.geometry().0.iter() {
+    for (k, b) in bands.iter().enumerate() {
+        let color = colors(t(band(k + 1)));
+        for poly in b.geometry().0.iter() {
             let pts: Vec<(f64, f64)> =
                 poly.exterior().0.iter().map(|c| to_data(c.x, c.y)).collect();
             chart.draw_series(std::iter::once(Polygon::new(pts, color.filled())))?;
         }
     }
     km_m2_mesh(&mut chart)?;
+    let mut entries: Vec<LegendEntry> = Vec::new();
     for (name, color, dashed, polylines) in lines {
         let c = *color;
-        let mut first = true;
         for pl in polylines.iter() {
             let style = c.stroke_width(3);
-            let anno = if *dashed {
-                chart.draw_series(DashedLineSeries::new(pl.clone(), 10, 6, style))?
+            if *dashed {
+                chart.draw_series(DashedLineSeries::new(pl.clone(), 10, 6, style))?;
             } else {
-                chart.draw_series(LineSeries::new(pl.clone(), style))?
-            };
-            if first {
-                anno.label(name.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
-                });
-                first = false;
+                chart.draw_series(LineSeries::new(pl.clone(), style))?;
             }
         }
+        // A white line shows in the legend on a grey field.
+        let shown = if c == WHITE { RGBColor(150, 150, 150) } else { c };
+        let name = if c == WHITE { format!("{name} (white)") } else { name.clone() };
+        entries.push((name, shown, 3, *dashed));
     }
-    if !lines.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font((FONT, 14))
-            .draw()?;
+    if let Some(legend) = legend_area {
+        legend_strip(&legend, &entries, 13, 12)?;
     }
     let bands: Vec<(f64, f64, RGBColor)> =
-        levels.windows(2).map(|w| (w[0], w[1], colors(t(w[0])))).collect();
+        (0..levels.len() - 1).map(|k| (levels[k], levels[k + 1], colors(t(band(k))))).collect();
     colour_bar(&bar_area, (lo, hi), bar_desc, &bands)
 }
 
@@ -358,11 +385,12 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
+    // Room for the tick labels and, apart from them, the axis label.
     let mut bar = ChartBuilder::on(area)
         .margin_top(40)
         .margin_bottom(55)
         .margin_right(8)
-        .y_label_area_size(60)
+        .y_label_area_size(95)
         .build_cartesian_2d(0.0..1.0, lo..hi)?;
     bar.configure_mesh()
         .disable_x_mesh()
@@ -398,7 +426,16 @@ fn surface<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let (z0, z1) = points.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.2), b.max(p.2)));
+    let n = 24;
+    let ks: Vec<f64> = (0..=n).map(|i| k0 + (k1 - k0) * i as f64 / n as f64).collect();
+    let ls: Vec<f64> = (0..=n).map(|j| l0 + (l1 - l0) * j as f64 / n as f64).collect();
+    // The box holds the simulated points and the whole fitted surface.
+    let on_surface = ks.iter().flat_map(|&k| ls.iter().map(move |&l| (k, l)));
+    let zs = points.iter().map(|p| p.2).chain(on_surface.map(|(k, l)| f(k, 10f64.powf(l))));
+    let (z0, z1) =
+        zs.filter(|z| z.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), z| (a.min(z), b.max(z)));
+    let pad = 0.02 * (z1 - z0).max(1e-9);
+    let (z0, z1) = (z0 - pad, z1 + pad);
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 20))
         .margin(12)
@@ -409,15 +446,26 @@ where
         pb.scale = 0.8;
         pb.into_matrix()
     });
+    // The km axis leaves its last tick out: at the box's front corner it would print over the
+    // depth axis's first.
+    let km_tick = |v: &f64| {
+        if (*v - k1).abs() < 1e-9 * k1.abs().max(1.0) { String::new() } else { format!("{v:.1}") }
+    };
     chart
         .configure_axes()
         .label_style((FONT, 12))
         .light_grid_style(BLACK.mix(0.1))
         .max_light_lines(3)
+        .x_formatter(&km_tick)
         .draw()?;
-    let n = 24;
-    let ks: Vec<f64> = (0..=n).map(|i| k0 + (k1 - k0) * i as f64 / n as f64).collect();
-    let ls: Vec<f64> = (0..=n).map(|j| l0 + (l1 - l0) * j as f64 / n as f64).collect();
+    // Axis titles, placed in the box's coordinates just outside its edges.
+    let style = (FONT, 15).into_font().color(&BLACK);
+    let (dk, dl, dz) = (k1 - k0, l1 - l0, z1 - z0);
+    chart.draw_series([
+        Text::new("km [N·s/m]", (k0 + 0.3 * dk, z0, l1 + 0.32 * dl), style.clone()),
+        Text::new("log10 m2 [kg]", (k1 + 0.12 * dk, z0, l0 + 0.45 * dl), style.clone()),
+        Text::new("v_max [m/s]", (k0, z1 + 0.12 * dz, l1), style),
+    ])?;
     chart.draw_series(
         SurfaceSeries::xoz(ks.iter().copied(), ls.iter().copied(), |k, l| {
             f(k, 10f64.powf(l)).clamp(z0, z1)
@@ -795,6 +843,9 @@ pub struct BestShapes<'a> {
     pub m2: &'a [f64],
     /// v_liftoff of the best shape minus that of the best line \[m/s\], index j·km.len() + i.
     pub gain_over_line: &'a [Option<f64>],
+    /// The stroke x_max \[m\]: marked, and the curves past it (the last segment continued) drawn
+    /// apart.
+    pub stroke: f64,
 }
 
 /// One gear-ratio profile as curves over its input travel.
@@ -826,7 +877,10 @@ where
     root.fill(&WHITE)?;
     let root =
         root.titled("The best CVT shape (5 knots) against the best straight line", (FONT, 24))?;
-    let panels = root.split_evenly((1, 3));
+    // The legend of both curve panels in a strip of its own below them, never over the data.
+    let height = root.dim_in_pixel().1 as i32;
+    let (top, strip) = root.split_vertically(height - 130);
+    let panels = top.split_evenly((1, 3));
     let all = |f: &dyn Fn(&ShapeCurve) -> &Vec<(f64, f64)>| -> Vec<(f64, f64)> {
         let mut pts: Vec<(f64, f64)> = f(b.paper).clone();
         for m in b.motors {
@@ -835,6 +889,25 @@ where
         }
         pts
     };
+    let stroke = b.stroke;
+    // A curve up to the stroke, and its continuation past it (the last segment extrapolated).
+    let split = |pts: &[(f64, f64)]| -> [Vec<(f64, f64)>; 2] {
+        let inside: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.0 <= stroke).collect();
+        let mut past: Vec<(f64, f64)> = inside.last().copied().into_iter().collect();
+        past.extend(pts.iter().copied().filter(|p| p.0 > stroke));
+        [inside, if past.len() >= 2 { past } else { Vec::new() }]
+    };
+    let mut entries: Vec<LegendEntry> = vec![("paper's line".into(), BLACK, 2, false)];
+    for (m, c) in b.motors.iter().zip(PALETTE.iter().cycle()) {
+        entries.push((format!("{}: best shape", m.label), *c, 3, false));
+        entries.push((format!("{}: best line", m.label), *c, 2, true));
+    }
+    entries.push((
+        "x_in = x_max (the stroke); fainter beyond: the last segment continued".into(),
+        BLACK,
+        1,
+        true,
+    ));
     let curves = |area: &DrawingArea<DB, Shift>,
                   title: &str,
                   y_desc: &str,
@@ -856,34 +929,37 @@ where
             .label_style((FONT, 14))
             .axis_desc_style((FONT, 16))
             .draw()?;
-        chart
-            .draw_series(LineSeries::new(f(b.paper).clone(), BLACK.stroke_width(2)))?
-            .label("paper's line")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+        let mut draw = |pts: &[(f64, f64)], c: RGBColor, width: u32, dashed: bool| -> R {
+            let [inside, past] = split(pts);
+            let faint = c.mix(0.35).stroke_width(width.max(2) - 1);
+            if dashed {
+                chart.draw_series(DashedLineSeries::new(inside, 8, 5, c.stroke_width(width)))?;
+                chart.draw_series(DashedLineSeries::new(past, 8, 5, faint))?;
+            } else {
+                chart.draw_series(LineSeries::new(inside, c.stroke_width(width)))?;
+                chart.draw_series(DashedLineSeries::new(past, 3, 3, faint))?;
+            }
+            Ok(())
+        };
+        draw(f(b.paper), BLACK, 2, false)?;
         for (m, c) in b.motors.iter().zip(PALETTE.iter().cycle()) {
-            let c = *c;
-            chart
-                .draw_series(LineSeries::new(f(&m.shape).clone(), c.stroke_width(3)))?
-                .label(format!("{}: best shape", m.label))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
-                });
-            chart
-                .draw_series(DashedLineSeries::new(f(&m.line).clone(), 8, 5, c.stroke_width(2)))?
-                .label(format!("{}: best line", m.label))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], c.mix(0.6).stroke_width(2))
-                });
+            draw(f(&m.shape), *c, 3, false)?;
+            draw(f(&m.line), *c, 2, true)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font((FONT, 12))
-            .draw()?;
+        if stroke <= x1 {
+            chart.draw_series(DashedLineSeries::new(
+                vec![(stroke, 0.0), (stroke, y1)],
+                6,
+                4,
+                BLACK.mix(0.6).stroke_width(1),
+            ))?;
+        }
         Ok(())
     };
+    let (left, right) = strip.split_horizontally(strip.dim_in_pixel().0 as i32 / 3);
+    let half = entries.len().div_ceil(2);
+    legend_strip(&left, &entries[..half], 13, 12)?;
+    legend_strip(&right, &entries[half..], 13, 12)?;
     curves(&panels[0], "gear ratio Gr(x_in)", "Gr [-]", &|c| &c.ratio)?;
     curves(&panels[1], "output travel x_out(x_in)", "x_out [m]", &|c| &c.output)?;
     cell_map(

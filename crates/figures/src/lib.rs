@@ -47,6 +47,8 @@ fn register_font() {
 pub const SIZE: (u32, u32) = (1200, 900);
 /// Size of Fig. 5 (five panels).
 pub const FIG5_SIZE: (u32, u32) = (1800, 1250);
+/// Pixels of the 2 × 2 line-chart figures (Figs. 2–4), whose legends stand beside each chart.
+pub const LEGEND_SIZE: (u32, u32) = (1600, 950);
 
 /// Draws `draw` on an RGB buffer (PNG-encoded) and on an SVG string.
 fn render(
@@ -98,7 +100,7 @@ pub fn fig2(
     r_crit: &[csea_dynamics::KinematicPoint],
     labels: (&str, &str),
 ) -> Result<Figure, FigureError> {
-    both!("fig2", SIZE, |root| draw::fig2(root, r_used, r_crit, labels))
+    both!("fig2", LEGEND_SIZE, |root| draw::fig2(root, r_used, r_crit, labels))
 }
 
 /// Figs. 3 and 4: four time series of one stroke, C-SEA against SEA, lift-off marked.
@@ -107,7 +109,7 @@ pub fn traces(
     data: &TracePair,
     panels: &[draw::Panel; 4],
 ) -> Result<Figure, FigureError> {
-    both!("traces", SIZE, |root| draw::traces(root, title, data, panels))
+    both!("traces", LEGEND_SIZE, |root| draw::traces(root, title, data, panels))
 }
 
 /// Fig. 5: fitted surfaces in 3-D with the simulated points, their contour maps with the
@@ -146,7 +148,7 @@ pub fn maps(m: &Maps) -> Result<Figure, FigureError> {
     let n = m.panels.len().max(1);
     let cols = (n as f64).sqrt().ceil() as u32;
     let rows = (n as u32).div_ceil(cols);
-    let size = (160 + 620 * cols, 80 + 520 * rows);
+    let size = (230 + 620 * cols, 80 + 520 * rows);
     both!("map", size, |root| map::maps(root, m))
 }
 

@@ -58,6 +58,21 @@ pub struct Maps<'a> {
     pub panels: Vec<MapPanel>,
 }
 
+/// The level whose colour fills the band from `levels[k]` up to the next level: its lower
+/// level, or on a signed (diverging) scale the one farther from 0, so the bands next to 0 are
+/// coloured as the leads they hold and no band is the scale's white.
+fn band_level(levels: &[f64], k: usize, signed: bool) -> f64 {
+    let upper = levels.get(k + 1).copied().unwrap_or(levels[levels.len() - 1]);
+    if signed && levels[k] >= 0.0 { upper } else { levels[k] }
+}
+
+/// The title's font size: at most `max`, smaller where the title would not fit `width` pixels.
+pub(crate) fn title_font(title: &str, width: u32, max: u32) -> u32 {
+    let per_char = 0.56;
+    let fits = (width as f64 * 0.96 / (title.chars().count() as f64 * per_char)) as u32;
+    fits.clamp(10, max)
+}
+
 /// Levels of a shared colour scale.
 fn scale(panels: &[MapPanel], signed: bool) -> Vec<f64> {
     let finite = panels.iter().flat_map(|p| p.values.iter()).filter(|v| v.is_finite());
@@ -132,7 +147,7 @@ where
         .contours(&field, &levels[1..levels.len() - 1])
         .map_err(|e| format!("{e:?}"))?;
     for (k, band) in bands.iter().enumerate() {
-        let c = colors(t(levels[k + 1]));
+        let c = colors(t(band_level(levels, k + 1, m.signed)));
         for poly in band.geometry().0.iter() {
             let pts: Vec<(f64, f64)> =
                 poly.exterior().0.iter().map(|c| to_data(c.x, c.y)).collect();
@@ -158,9 +173,11 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
-    let root = root.titled(&m.title, (FONT, 22))?;
+    let font = title_font(&m.title, root.dim_in_pixel().0, 22);
+    let root = root.titled(&m.title, (FONT, font))?;
     let (w, _) = root.dim_in_pixel();
-    let (grid, bar) = root.split_horizontally(w * 90 / 100);
+    // The colour bar's own strip, wide enough for its ticks and its label whatever the panels.
+    let (grid, bar) = root.split_horizontally(w as i32 - 190);
     let n = m.panels.len().max(1);
     let cols = (n as f64).sqrt().ceil() as usize;
     let rows = n.div_ceil(cols);
@@ -170,8 +187,12 @@ where
     }
     let colors = if m.signed { diverging } else { sequential };
     let (lo, hi) = (levels[0], levels[levels.len() - 1]);
-    let bands: Vec<(f64, f64, RGBColor)> =
-        levels.windows(2).map(|w| (w[0], w[1], colors((w[0] - lo) / (hi - lo)))).collect();
+    let bands: Vec<(f64, f64, RGBColor)> = (0..levels.len() - 1)
+        .map(|k| {
+            let c = colors((band_level(&levels, k, m.signed) - lo) / (hi - lo));
+            (levels[k], levels[k + 1], c)
+        })
+        .collect();
     colour_bar(&bar, (lo, hi), &m.z_label, &bands)
 }
 
@@ -191,9 +212,10 @@ where
 {
     root.fill(&WHITE)?;
     let (w, _) = root.dim_in_pixel();
-    let (plot, bar) = root.split_horizontally(w * 86 / 100);
+    let (plot, bar) = root.split_horizontally(w as i32 - 190);
+    let font = title_font(&f.title, plot.dim_in_pixel().0, 20);
     let mut chart = ChartBuilder::on(&plot)
-        .caption(&f.title, (FONT, 20))
+        .caption(&f.title, (FONT, font))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(70)

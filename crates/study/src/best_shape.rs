@@ -29,15 +29,14 @@ pub fn template(base: Params) -> ShapeProblem {
     ShapeProblem { line, knots: KNOTS, gr: GR_BOX, full_travel: false }
 }
 
-/// A profile's curves over its input travel, from 0 to where the output reaches the stroke (past
-/// x_in = stroke where it gets there later: the spring then ends the stroke stretched past the
-/// actuator's end stop), at most 4 strokes.
+/// A profile's curves over its input travel, from 0 to where the output reaches the stroke, at
+/// most 1.25 strokes (the part past x_in = stroke is the last segment continued, drawn apart).
 fn curves(gr: &[f64], stroke: f64) -> ShapeCurve {
     let k = Knots::new(gr, stroke);
-    let end = (1..=400)
+    let end = (1..=125)
         .map(|i| stroke * i as f64 / 100.0)
         .find(|&x| k.at_input(x).1 >= stroke || k.at_input(x).0 <= 0.0)
-        .unwrap_or(4.0 * stroke);
+        .unwrap_or(1.25 * stroke);
     let xs = (0..=200).map(|i| end * i as f64 / 200.0);
     let pts: Vec<(f64, (f64, f64))> = xs.map(|x| (x, k.at_input(x))).collect();
     ShapeCurve {
@@ -311,6 +310,7 @@ fn figure(
         km: &km,
         m2: &m2,
         gain_over_line: &gain,
+        stroke,
     })?;
     Ok(Artefact::figure("best_shapes", figure).into())
 }

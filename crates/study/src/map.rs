@@ -94,7 +94,15 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
             .slices
             .iter()
             .zip(&at)
-            .map(|(&k, &i)| format!("{} = {}", axes[k].name, axes[k].values[i]))
+            .map(|(&k, &i)| {
+                let unit = axes[k].name.unit();
+                let unit = if unit.is_empty() || unit == "–" {
+                    String::new()
+                } else {
+                    format!(" {unit}")
+                };
+                format!("{} = {}{unit}", axes[k].name, axes[k].values[i])
+            })
             .collect();
         let title = if title.is_empty() { "all designs".to_string() } else { title.join(", ") };
         let (values, lines) = match planes.as_slice() {
@@ -104,7 +112,11 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
                     (if a.is_nan() { 0.0 } else { a }) - (if b.is_nan() { 0.0 } else { b })
                 });
                 let field = GridField { xs: &xs, ys: &ys, values: or0.view(), log_x, log_y };
-                (delta, isolines(&field, 0.0))
+                // A crossover is where both strokes lift off: never drawn through a region
+                // where one of them does not.
+                let both =
+                    ndarray::Zip::from(a).and(b).map_collect(|a, b| !a.is_nan() && !b.is_nan());
+                (delta, csea_fit::isoline::restrict(isolines(&field, 0.0), &xs, &ys, &both.view()))
             }
             [v] => (v.to_owned(), Vec::new()),
             _ => unreachable!("one or two planes"),
