@@ -27,6 +27,7 @@ from . import _csea
 
 __version__: str = _csea.__version__
 __all__ = [
+    "outcomes",
     "stroke",
     "trace",
     "sweep",
@@ -82,8 +83,16 @@ def _assignments(params: Mapping[str, Any]) -> list:
     return [f"{k}={_value(k, v)}" for k, v in params.items()]
 
 
+def outcomes() -> pl.DataFrame:
+    """Every outcome column of a stroke (the results files' and :func:`stroke`'s names): its
+    name, unit and meaning, from the engine's one declaration of them."""
+    rows = _csea.outcomes()
+    names = ["name", "unit", "meaning"]
+    return pl.DataFrame([dict(zip(names, r)) for r in rows], schema=names, orient="row")
+
+
 def parameters() -> pl.DataFrame:
-    """Every parameter: its name, unit, meaning, default (MODEL.md) and allowed values."""
+    """Every parameter: its name, unit, meaning, default (docs/model.md) and allowed values."""
     rows = _csea.parameters()
     names = ["name", "unit", "meaning", "default", "allowed"]
     return pl.DataFrame([dict(zip(names, r)) for r in rows], schema=names, orient="row")
@@ -185,9 +194,11 @@ def fit(
     compare: Union[Tuple[str, str, str], str] = ("transmission", "cvt", "sea"),
     exact: bool = False,
     model: str = "poly23",
+    z: str = "v_max",
 ) -> dict:
-    """Surfaces of v_max over axes ``x`` and ``y`` and where ``compare``'s A beats B, as
-    ``csea fit --json`` reports them (a dict).
+    """Surfaces of outcome ``z`` (``v_max`` [m/s], the paper's; ``v_liftoff`` [m/s], the jump; any
+    outcome) over axes ``x`` and ``y`` and where ``compare``'s A beats B, as ``csea fit --json``
+    reports them (a dict).
 
     ``path_or_frame``: a results file, a shard directory, or a whole results frame (as
     :func:`sweep` or :func:`read` return it: every row, in design order). ``y = "log10_m2"``
@@ -206,9 +217,9 @@ def fit(
     axis, a, b = (str(v) for v in compare)
     if hasattr(path_or_frame, "__arrow_c_stream__") and not isinstance(path_or_frame, (str, os.PathLike)):
         capsule = path_or_frame.__arrow_c_stream__()
-        body = _csea.fit(None, capsule, x, y, (axis, a, b), model, exact)
+        body = _csea.fit(None, capsule, x, y, z, (axis, a, b), model, exact)
     else:
-        body = _csea.fit(os.fspath(path_or_frame), None, x, y, (axis, a, b), model, exact)
+        body = _csea.fit(os.fspath(path_or_frame), None, x, y, z, (axis, a, b), model, exact)
     return json.loads(body)
 
 

@@ -18,6 +18,9 @@ GR_BOX: Tuple[float, float]
 _Path = Union[str, "os.PathLike[str]"]
 _Param = Union[float, int, str]
 
+def outcomes() -> pl.DataFrame:
+    """Every outcome column of a stroke: name, unit, meaning."""
+
 def parameters() -> pl.DataFrame:
     """Every parameter: name, unit, meaning, default (MODEL.md), allowed values."""
 
@@ -56,8 +59,10 @@ def fit(
     compare: Union[Tuple[str, str, str], str] = ("transmission", "cvt", "sea"),
     exact: bool = False,
     model: str = "poly23",
+    z: str = "v_max",
 ) -> dict[str, Any]:
-    """``csea fit --json`` of a results file, shard directory or whole results frame."""
+    """``csea fit --json`` of a results file, shard directory or whole results frame, comparing
+    outcome ``z``."""
 
 def optimize(
     objective: str = "max-height",

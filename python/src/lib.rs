@@ -216,7 +216,7 @@ fn metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
 /// `csea.fit`: the JSON of `csea fit --json`, of a results file or shard directory (`path`) or
 /// of a whole results frame (`frame`, its `__arrow_c_stream__()` capsule).
 #[pyfunction]
-#[pyo3(signature = (path, frame, x, y, compare, model, exact))]
+#[pyo3(signature = (path, frame, x, y, z, compare, model, exact))]
 #[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
@@ -224,13 +224,14 @@ fn fit(
     frame: Option<Bound<'_, PyAny>>,
     x: String,
     y: String,
+    z: String,
     compare: (String, String, String),
     model: String,
     exact: bool,
 ) -> PyResult<String> {
     let model = PolyModel::parse(&model).map_err(py_err)?;
     let (axis, a, b) = compare;
-    let req = Request::new(&x, &y, Compare { axis, a, b }, model, exact);
+    let req = Request::new(&x, &y, Compare { axis, a, b }, model, exact).with_z(&z);
     let frame = frame.map(|f| arrow::import(&f)).transpose()?;
     let out = py.detach(|| match (&path, frame) {
         (Some(p), _) => fit_file(p, &req),
@@ -286,6 +287,17 @@ fn optimize(
     Ok(json.to_string())
 }
 
+/// `csea.outcomes`: every outcome column of a stroke (`csea_dynamics::OUTCOMES`, then the counts)
+/// as (name, unit, meaning).
+#[pyfunction]
+fn outcomes() -> Vec<(&'static str, &'static str, &'static str)> {
+    csea_dynamics::OUTCOMES
+        .iter()
+        .map(|c| (c.name, c.unit, c.meaning))
+        .chain(csea_dynamics::COUNTS)
+        .collect()
+}
+
 /// `csea.parameters`: every parameter as (name, unit, meaning, default, allowed).
 #[pyfunction]
 fn parameters() -> Vec<(&'static str, &'static str, &'static str, String, &'static str)> {
@@ -317,5 +329,6 @@ fn _csea(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(outcomes, m)?)?;
     Ok(())
 }

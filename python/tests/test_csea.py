@@ -265,6 +265,23 @@ def test_parameters_lists_every_parameter():
     assert p.filter(pl.col("name") == "m2")["unit"].item() == "kg"
 
 
+@needs_cli
+def test_outcomes_are_the_columns_of_a_stroke_and_of_a_results_file(tmp_path):
+    o = csea.outcomes()
+    names = o["name"].to_list()
+    assert {"v_max", "v_liftoff", "height_liftoff", "x_liftoff", "status"} <= set(names)
+    assert o.filter(pl.col("name") == "v_liftoff")["unit"].item() == "m/s"
+    stroke = csea.stroke(m2=0.01, km=2.0)
+    assert set(names) <= set(stroke) | {"status"}
+    table = cli_table(tmp_path, SPEC)
+    assert set(names) <= set(table.columns)
+    # csea.fit compares any outcome: v_liftoff, the jump, gives a share of its own.
+    by_v = csea.fit(table)["slices"][0]["grid"]["share_a"]
+    by_jump = csea.fit(table, z="v_liftoff")
+    assert by_jump["z"] == "v_liftoff" and 0 <= by_jump["slices"][0]["grid"]["share_a"] <= 1
+    assert by_jump["slices"][0]["grid"]["share_a"] != by_v
+
+
 def python_blocks(path):
     """The README's Python examples of this package (the blocks that import csea)."""
     blocks = re.findall(r"```python\n(.*?)```", path.read_text(), flags=re.S)

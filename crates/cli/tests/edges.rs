@@ -170,3 +170,20 @@ fn a_cyclic_unknown_or_invalid_derived_expression_exits_2_naming_it() {
         assert!(err.contains(says) && err.contains("bad.toml"), "{derived}: {err}");
     }
 }
+
+/// `csea fit --z`: any outcome compared, `v_liftoff` (the jump) among them; an unknown one is
+/// refused by name.
+#[test]
+fn fit_compares_any_outcome() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = sweep(dir.path(), "coarse", FIG5);
+    let o = csea().args(["fit", "--json", "--z", "v_liftoff"]).arg(&r).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["z"], "v_liftoff");
+    assert!(v.get("verdict").is_none(), "the paper's verdict is about v_max: {v}");
+    let share = v["slices"][0]["grid"]["share_a"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&share));
+    let err = stderr_of(&["fit", "--z", "speed"], &r, 2);
+    assert!(err.contains("--z speed") && err.contains("v_liftoff"), "{err}");
+}

@@ -110,7 +110,7 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
             .1
             .clone()
     };
-    let mut compared = 0;
+    let (mut compared, mut checked) = (0, 0);
     for r in &rows {
         assert_eq!(get(r, "status"), Field::Str("ok".into()));
         assert_eq!(get(r, "converged"), Field::Bool(true));
@@ -118,6 +118,16 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
             panic!("v_liftoff, g0")
         };
         assert!((0.5..=4.0).contains(&g0));
+        // Every optimum carries its Euler check: dt = 1e-5 s agrees with the adaptive value
+        // (null where that Euler stroke does not lift off within the horizon).
+        match get(r, "euler_v_liftoff_dt_1e-5") {
+            Field::Double(euler) => {
+                assert!((euler - v).abs() < 1e-3, "Euler {euler} vs adaptive {v}");
+                checked += 1;
+            }
+            Field::Null => {}
+            other => panic!("euler: {other:?}"),
+        }
         if let Field::Double(paper) = get(r, "v_liftoff_paper_cvt") {
             assert!(v >= paper, "worse than the paper's CVT: {v} < {paper}");
             let Field::Double(gain) = get(r, "gain_over_paper_cvt") else { panic!("gain") };
@@ -126,6 +136,7 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
         }
     }
     assert!(compared >= 14, "the paper's CVT lifts off at most motors ({compared})");
+    assert!(checked >= 12, "Euler agrees at most motors ({checked})");
     // `csea info` summarises it like any results file.
     let info = csea().arg("info").arg(&out).output().unwrap();
     assert!(info.status.success(), "{}", String::from_utf8_lossy(&info.stderr));

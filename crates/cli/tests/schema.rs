@@ -71,3 +71,44 @@ fn a_newer_version_is_refused_naming_both() {
     let same = with_version(dir.path(), b'2');
     csea().arg("info").arg(&same).assert().success();
 }
+
+/// `merge` copies pages as they are, so it takes shards of this engine's layout only: a shard of
+/// another version is refused, naming it.
+#[test]
+fn merge_refuses_shards_of_another_version() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("s.toml");
+    std::fs::write(
+        &spec,
+        "name = \"s\"\n[axes]\nm2 = { spacing = \"linear\", from = 0.005, to = 0.05, points = 3 }\n",
+    )
+    .unwrap();
+    let shards = dir.path().join("shards");
+    for i in 0..2 {
+        csea()
+            .args(["sweep", "--quiet", "--shard", &format!("{i}/2"), "--out"])
+            .arg(&shards)
+            .arg(&spec)
+            .assert()
+            .success();
+    }
+    let out = dir.path().join("merged.parquet");
+    csea().arg("merge").arg(&shards).arg("--out").arg(&out).assert().success();
+    // Both shards rewritten as version 2 (one character in the footer).
+    for entry in std::fs::read_dir(&shards).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "parquet") {
+            let mut bytes = std::fs::read(&path).unwrap();
+            let key = b"csea.schema_version";
+            let at = bytes.windows(key.len()).rposition(|w| w == key).unwrap() + key.len();
+            let v = (at..at + 8).find(|&i| bytes[i] == 1 && bytes[i + 1] == b'3').unwrap();
+            bytes[v + 1] = b'2';
+            std::fs::write(&path, bytes).unwrap();
+        }
+    }
+    let o =
+        csea().arg("merge").arg(&shards).arg("--out").arg(&out).arg("--force").output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("schema_version 2") && err.contains("version 3 only"), "{err}");
+}

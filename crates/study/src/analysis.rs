@@ -35,6 +35,9 @@ impl Default for Compare {
 pub struct Request {
     pub x: String,
     pub y: String,
+    /// The outcome compared (`v_max` by default, `v_liftoff` for the jump): one of
+    /// `csea_dynamics::OUTCOMES`.
+    pub z: String,
     /// The second predictor: y itself, or log10 y.
     pub y_var: YVar,
     pub compare: Compare,
@@ -48,7 +51,12 @@ impl Request {
     pub fn new(x: &str, y: &str, compare: Compare, model: PolyModel, exact: bool) -> Request {
         let y_var = if y.starts_with("log10_") { YVar::Log10M2 } else { YVar::M2 };
         let y = y.strip_prefix("log10_").unwrap_or(y).to_string();
-        Request { x: x.to_string(), y, y_var, compare, model, exact }
+        Request { x: x.to_string(), y, z: "v_max".into(), y_var, compare, model, exact }
+    }
+
+    /// The same request for outcome `z` (e.g. `v_liftoff`).
+    pub fn with_z(self, z: &str) -> Request {
+        Request { z: z.to_string(), ..self }
     }
 
     /// The paper's Fig. 5 analysis: x = km, y = m2, C-SEA against SEA.
@@ -56,6 +64,7 @@ impl Request {
         Request {
             x: "km".into(),
             y: "m2".into(),
+            z: "v_max".into(),
             y_var,
             compare: Compare::default(),
             model,
@@ -171,6 +180,13 @@ impl AxisNames<'_> {
 /// Checks a request against the axes of a results file before any work: every problem named.
 pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved, Error> {
     let names = AxisNames { file, axes };
+    if csea_dynamics::outcome_column(&req.z).is_none() {
+        let known: Vec<&str> = csea_dynamics::OUTCOMES.iter().map(|c| c.name).collect();
+        return Err(Error::input(
+            format!("--z {}", req.z),
+            format!("one of the outcomes: {}", known.join(", ")),
+        ));
+    }
     if let Some(axis) = req.x.strip_prefix("log10_") {
         return Err(Error::input(
             format!("--x {}", req.x),
@@ -315,6 +331,8 @@ pub struct Report {
     pub x: String,
     pub y: String,
     pub y_predictor: String,
+    /// The outcome compared.
+    pub z: String,
     pub model: String,
     pub compare: Compare,
     pub slices: Vec<Slice>,
@@ -323,7 +341,7 @@ pub struct Report {
 /// `csea fit`'s summary of every slice, one line each: where it is, both crossovers' shares, the fits' R², the exact crossover.
 pub fn text(r: &Report) -> String {
     let mut s = format!(
-        "fit of {}: {}, x = {}, y = {}, Δ = v_max({}={}) − v_max({}={})\n",
+        "fit of {}: {}, x = {}, y = {}, Δ = {z}({}={}) − {z}({}={})\n",
         r.results,
         r.model,
         r.x,
@@ -331,7 +349,8 @@ pub fn text(r: &Report) -> String {
         r.compare.axis,
         r.compare.a,
         r.compare.axis,
-        r.compare.b
+        r.compare.b,
+        z = r.z,
     );
     for sl in &r.slices {
         let at: Vec<String> = sl.at.iter().map(|(k, v)| format!("{k} = {v}")).collect();
@@ -385,7 +404,10 @@ fn fit_of(f: &Fit) -> Gof {
 pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
     let file = cube.path.display().to_string();
     let r = resolve(&file, &cube.axes, req)?;
-    let v_max = cube.column("v_max").expect("the cube holds v_max").view();
+    let v_max = cube
+        .column(&req.z)
+        .ok_or_else(|| Error::input(format!("--z {}", req.z), "a column these results hold"))?
+        .view();
     let xs = cube.axes[r.x].numbers();
     let ys = cube.axes[r.y].numbers();
     let (log_x, log_y) = (cube.axes[r.x].log, cube.axes[r.y].log);
@@ -407,7 +429,7 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
             })
             .collect();
         let exact = if req.exact {
-            Some(exact(cube, &r, &at, &plane, &analysis, req.y_var)?)
+            Some(exact(cube, &r, &at, &plane, &analysis, req.y_var, &req.z)?)
         } else {
             None
         };
@@ -433,6 +455,7 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
         x: req.x.clone(),
         y: req.y.clone(),
         y_predictor: if req.y_var == YVar::M2 { req.y.clone() } else { format!("log10_{}", req.y) },
+        z: req.z.clone(),
         model: req.model.name(),
         compare: req.compare.clone(),
         slices,
@@ -456,12 +479,13 @@ fn params_at(cube: &Cube, r: &Resolved, at: &[usize], value: usize, x: f64, y: f
     p
 }
 
-/// v_max by the adaptive integrator; 0 without lift-off (as the grid's crossover counts it).
-fn v_max_adaptive(p: &Params) -> f64 {
+/// Outcome `z` by the adaptive integrator; 0 without lift-off (as the grid's crossover counts it).
+fn outcome_adaptive(p: &Params, z: &str) -> f64 {
+    let column = csea_dynamics::outcome_column(z).expect("checked against OUTCOMES");
     p.validate()
         .ok()
         .and_then(|d| csea_dynamics::integrate(&d).outcome.lift_off)
-        .map_or(0.0, |l| l.v_max)
+        .map_or(0.0, |l| (column.get)(&l))
 }
 
 /// Δ along one edge, as a function of the moving coordinate.
@@ -506,6 +530,7 @@ fn exact(
     plane: &Plane,
     analysis: &Analysis,
     y_var: YVar,
+    z: &str,
 ) -> Result<Exact, Error> {
     let or0 = |v: f64| if v.is_nan() { 0.0 } else { v };
     let delta = |j: usize, i: usize| or0(plane.a[[j, i]]) - or0(plane.b[[j, i]]);
@@ -535,8 +560,8 @@ fn exact(
             let point = |u: f64| if along_x { (u, plane.y[j]) } else { (plane.x[i], u) };
             let f = |u: f64| {
                 let (x, y) = point(u);
-                v_max_adaptive(&params_at(cube, r, at, r.a, x, y))
-                    - v_max_adaptive(&params_at(cube, r, at, r.b, x, y))
+                outcome_adaptive(&params_at(cube, r, at, r.a, x, y), z)
+                    - outcome_adaptive(&params_at(cube, r, at, r.b, x, y), z)
             };
             let u = root(&f, lo, hi)?;
             let cell = |v: f64| (v - lo) / (hi - lo);
@@ -583,7 +608,7 @@ pub struct FitOutput {
 pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<FitOutput, Error> {
     let spec = csea_sweep::cube::spec_of(results)?;
     resolve(&results.display().to_string(), &csea_sweep::cube::axes_of(&spec), req)?;
-    fit_cube(&Cube::open(results, &["v_max"])?, req)
+    fit_cube(&Cube::open(results, &[&req.z])?, req)
 }
 
 /// Whether `base` is the paper's design (Sec. III-B) apart from the motor (m2, km), the
@@ -635,7 +660,7 @@ pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
     let r = report(cube, req)?;
     // The paper's verdict (its red line) belongs to the paper's design only.
     let paper = paper_base(cube.spec.grid().base());
-    let fig5 = if resolved.fig5 && resolved.slices.is_empty() && paper {
+    let fig5 = if resolved.fig5 && resolved.slices.is_empty() && paper && req.z == "v_max" {
         Some(crate::fig5::fit_report(crate::fig5::FitInput::of(cube)?, req.model, req.y_var)?)
     } else {
         None

@@ -71,6 +71,31 @@ pub fn euler_check(p: &Params) -> EulerCheck {
     EulerCheck { v_liftoff_adaptive: adaptive.and_then(|o| o.lift_off).map(|l| l.v_liftoff), euler }
 }
 
+/// The Euler check of `p` as its take-off velocities alone, one per [`EULER_CHECK_DTS`].
+pub fn euler_velocities(p: &Params) -> Vec<Option<f64>> {
+    use csea_dynamics::Integrator;
+    EULER_CHECK_DTS
+        .iter()
+        .map(|&dt| {
+            let q = Params { integrator: Integrator::Euler, dt, ..*p };
+            q.validate().ok().and_then(|d| integrate(&d).outcome.lift_off).map(|l| l.v_liftoff)
+        })
+        .collect()
+}
+
+/// The columns of the Euler check of an optimised grid: `euler_v_liftoff_dt_1e-4`, … \[m/s\].
+fn euler_columns(rows: impl Iterator<Item = Vec<Option<f64>>>) -> Vec<(String, ColumnData)> {
+    let rows: Vec<Vec<Option<f64>>> = rows.collect();
+    EULER_CHECK_DTS
+        .iter()
+        .enumerate()
+        .map(|(k, dt)| {
+            let col = rows.iter().map(|r| r.get(k).copied().flatten()).collect();
+            (format!("euler_v_liftoff_dt_{dt:e}"), ColumnData::OptF64(col))
+        })
+        .collect()
+}
+
 /// The search, objective and constraints of a problem, in one line (the `csea.optimize`
 /// metadata, and `csea optimize`'s heading).
 pub fn describe(p: &Problem) -> String {
@@ -105,6 +130,8 @@ pub struct MapRow {
     /// and as an SEA (None: no lift-off).
     pub v_paper: Option<f64>,
     pub v_sea: Option<f64>,
+    /// The optimum's v_liftoff by Euler at each of [`EULER_CHECK_DTS`] (its `euler_check`).
+    pub euler: Vec<Option<f64>>,
 }
 
 /// The grid of `spec` without its transmission axis (the CVT is what is optimised). Refuses g0
@@ -134,12 +161,12 @@ pub fn optimum_map(
         base.transmission = Transmission::Cvt;
         base.integrator = template.base.integrator;
         let (v_paper, v_sea) = reference_velocities(&base, template.objective);
-        MapRow {
-            params: base,
-            optimum: csea_optimize::optimize(&Problem { base, ..*template }),
-            v_paper,
-            v_sea,
-        }
+        let optimum = csea_optimize::optimize(&Problem { base, ..*template });
+        let euler = match &optimum {
+            Ok(o) => euler_velocities(&Params { g0: o.g0, r: o.r, ..base }),
+            Err(_) => vec![None; EULER_CHECK_DTS.len()],
+        };
+        MapRow { params: base, optimum, v_paper, v_sea, euler }
     })?)
 }
 
@@ -220,6 +247,7 @@ pub fn map_bytes(
         ("r_at_bound", flag(|o| o.r_at_bound)),
     ];
     cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
+    cols.extend(euler_columns(rows.iter().map(|r| r.euler.clone())));
     let jump = |o: &Optimum| match problem.objective {
         Objective::MaxV => o.v_max,
         _ => o.v_liftoff,
@@ -250,12 +278,18 @@ pub fn pareto_files(
         "x_liftoff",
         "peak_output_force",
         "converged",
+        "euler_v_liftoff_dt_1e-4",
+        "euler_v_liftoff_dt_1e-5",
     ])?;
     for p in front {
         let o = &p.optimum;
         let cells = [p.min_v, o.g0, o.r, o.v_liftoff, o.v_max, o.x_liftoff, o.peak_output_force]
             .map(|x| x.to_string());
-        w.write_record(cells.iter().map(String::as_str).chain([o.converged.to_string().as_str()]))?;
+        let euler = euler_velocities(&Params { g0: o.g0, r: o.r, ..problem.base });
+        let euler = euler.iter().map(|v| v.map_or(String::new(), |v| v.to_string()));
+        let row: Vec<String> =
+            cells.into_iter().chain([o.converged.to_string()]).chain(euler).collect();
+        w.write_record(&row)?;
     }
     let csv = w.into_inner().map_err(|e| Error::Encode { what: "CSV", reason: e.to_string() })?;
     let pts: Vec<(f64, f64)> =
@@ -282,6 +316,8 @@ pub struct ShapeRow {
     pub optimum: Result<ShapeOptimum, OptimizeError>,
     pub v_paper: Option<f64>,
     pub v_sea: Option<f64>,
+    /// The shape's v_liftoff by Euler at each of [`EULER_CHECK_DTS`] (its `euler_check`).
+    pub euler: Vec<Option<f64>>,
 }
 
 /// The best shape of every design of `grid` (each a copy of `template` with that design as the
@@ -310,12 +346,12 @@ pub fn shape_map_from(
         let line = Problem { base, ..template.line };
         let problem = ShapeProblem { line, ..*template };
         let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
-        ShapeRow {
-            params: base,
-            optimum: csea_optimize::optimize_shape_from(&problem, known(&base)),
-            v_paper,
-            v_sea,
-        }
+        let optimum = csea_optimize::optimize_shape_from(&problem, known(&base));
+        let euler = match &optimum {
+            Ok(o) => euler_velocities(&csea_optimize::with_shape(&base, &o.gr)),
+            Err(_) => vec![None; EULER_CHECK_DTS.len()],
+        };
+        ShapeRow { params: base, optimum, v_paper, v_sea, euler }
     })?)
 }
 
@@ -375,6 +411,7 @@ pub fn shape_map_bytes(
         ("gain_over_best_line".into(), opt(&|o| o.line.as_ref().map(|l| jump(o) - line_jump(l)))),
     ];
     cols.extend(named);
+    cols.extend(euler_columns(rows.iter().map(|r| r.euler.clone())));
     let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
     cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
     let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);

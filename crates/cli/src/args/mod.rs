@@ -119,7 +119,11 @@ pub enum Command {
         /// The y axis; `log10_AXIS` fits against log10 of it.
         #[arg(long, default_value = "m2")]
         y: String,
-        /// The axis and the two of its values whose v_max are compared (Δ = A − B).
+        /// The outcome compared: `v_max` (the paper's), `v_liftoff` (the jump), or any other
+        /// outcome column.
+        #[arg(long, default_value = "v_max")]
+        z: String,
+        /// The axis and the two of its values whose outcomes are compared (Δ = A − B).
         #[arg(long, value_name = "AXIS=A,B", default_value = "transmission=cvt,sea")]
         compare: Compare,
         /// Surface model, polyIJ (MATLAB semantics).

@@ -33,8 +33,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Optimize(args) => optimize::optimize(&args),
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
-        Command::Fit { results, x, y, compare, model, exact, json, out, force } => {
-            let req = Request::new(&x, &y, compare, model, exact);
+        Command::Fit { results, x, y, z, compare, model, exact, json, out, force } => {
+            let req = Request::new(&x, &y, compare, model, exact).with_z(&z);
             fit::fit(&results, &req, json, out.as_deref(), force)
         }
         Command::Map { results, x, y, z, compare, by, out, force } => {
