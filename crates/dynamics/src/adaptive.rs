@@ -364,24 +364,16 @@ fn run(
                 }
             }
             3 => mode.stopped = false,
-            4 => {
-                // The contact phase ends here: F_out's supremum over it includes its limit at
-                // x_b = x_max (where F_out is often largest: Gr is smallest at the end of the
-                // stroke), which Euler's last contact state approaches as dt → 0.
+            // Lift-off at full extension (4), or where the ground force ran out first (8).
+            4 | 8 => {
+                // At full extension the contact phase ends here: F_out's supremum over it
+                // includes its limit at x_b = x_max (where F_out is often largest: Gr is smallest
+                // at the end of the stroke), which Euler's last contact state approaches as
+                // dt → 0.
                 let (_, f_out, _) = model.forces(&[y[0], y[1], y[2].min(model.x_max), y[3]]);
-                if f_out.is_finite() {
+                if j == 4 && f_out.is_finite() {
                     peak_force = peak_force.max(f_out);
                 }
-                let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
-                let at = Leave { x_b: y[2], v_b: y[3] };
-                return AdaptiveOutcome {
-                    outcome: Outcome::lifted(steps, t, at, peaks, p.gravity),
-                    rhs_evals: evals,
-                    rejected,
-                };
-            }
-            8 => {
-                // The ground force ran out before full extension: the foot leaves here.
                 let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
                 let at = Leave { x_b: y[2], v_b: y[3] };
                 return AdaptiveOutcome {
