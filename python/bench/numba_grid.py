@@ -1,6 +1,6 @@
 """csea against a parallel numba loop on the 300 × 300 × 2 grid (180,000 designs), issue #18.
 
-numba: one design per `prange` iteration, MODEL.md's semi-implicit Euler step (dt = 1e-4 s,
+numba: one design per `prange` iteration, docs/model.md's semi-implicit Euler step (dt = 1e-4 s,
 horizon 0.2 s), compute alone (the JIT compile is done before timing, nothing is written).
 csea: the whole `csea sweep` process (start-up, compute, the parquet file with its provenance),
 and `csea.sweep` from Python (the frame in memory). Both on the same threads; best of --repeat.

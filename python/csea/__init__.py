@@ -5,7 +5,7 @@ physics. Tables come back as :class:`polars.DataFrame` through the Arrow C strea
 the same columns, types and order as the parquet files the ``csea`` command line writes.
 
 Units are SI throughout: kg, m, s, N, N·s/m. Parameters are keyword arguments with the names of
-MODEL.md and of ``csea stroke --set`` (``m2``, ``km``, ``spring_k``, ...; see :func:`parameters`).
+docs/model.md and of ``csea stroke --set`` (``m2``, ``km``, ``spring_k``, ...; see :func:`parameters`).
 
 Errors: bad input (a parameter, a sweep file, a fit request) raises :class:`ValueError` with the
 message the CLI prints; a file that cannot be read or written raises :class:`OSError` (e.g.

@@ -1,6 +1,6 @@
 """Type hints of the csea package (the implementation and full docstrings: __init__.py).
 
-Units are SI: kg, m, s, N, N·s/m. Parameters (``**params``) are the names of MODEL.md, as
+Units are SI: kg, m, s, N, N·s/m. Parameters (``**params``) are the names of docs/model.md, as
 ``csea stroke --set NAME=VALUE`` takes them: numbers for numeric parameters, names (``"cvt"``,
 ``"adaptive"``, ``"knots"``) for the others.
 """
@@ -22,7 +22,7 @@ def outcomes() -> pl.DataFrame:
     """Every outcome column of a stroke: name, unit, meaning."""
 
 def parameters() -> pl.DataFrame:
-    """Every parameter: name, unit, meaning, default (MODEL.md), allowed values."""
+    """Every parameter: name, unit, meaning, default (docs/model.md), allowed values."""
 
 def stroke(transmission: str = "cvt", **params: _Param) -> dict[str, Any]:
     """One stroke's outcome as ``csea stroke --json``: the parameters, ``status``, ``steps``,

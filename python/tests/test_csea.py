@@ -73,7 +73,7 @@ def test_the_three_forms_of_a_spec_agree(tmp_path):
 
 
 def euler_stroke(m2, km, transmission, dt=5e-4, horizon=0.2):
-    """MODEL.md's stroke, written again from its text: semi-implicit Euler in its order."""
+    """docs/model.md's stroke, written again from its text: semi-implicit Euler in its order."""
     M, g, x_max, k, F0, G0, R = 0.1, 9.81, 0.2, 49.05, 9.81, 2.0, 9.9
     x_u = v_u = x_b = v_b = 0.0
     v_max = 0.0
@@ -121,7 +121,7 @@ def test_sweep_agrees_with_an_independent_implementation():
 def test_stroke_is_the_cli_json():
     out = json.loads(cli("stroke", "--m2", "0.01", "--km", "2", "--json").stdout)
     assert csea.stroke(m2=0.01, km=2.0) == out
-    # MODEL.md's reference: Sim 2 C-SEA v_max 3.8126 m/s, SEA 3.5688 m/s.
+    # docs/model.md's reference: Sim 2 C-SEA v_max 3.8126 m/s, SEA 3.5688 m/s.
     assert csea.stroke(m2=0.01, km=2)["v_max"] == pytest.approx(3.8126, abs=5e-5)
     assert csea.stroke("sea", m2=0.01, km=2)["v_max"] == pytest.approx(3.5688, abs=5e-5)
 

@@ -35,7 +35,7 @@ fn the_fig5_crossover_exists_by_both_methods_and_is_compared_with_the_paper() {
     let p = &r["primary"];
     assert_eq!(p["fit_cvt"]["coefficients"].as_array().unwrap().len(), 9);
     assert_eq!(p["fit_cvt"]["coefficients"][8]["name"], "p03");
-    // 5,000 designs; MODEL.md's horizon of 0.2 s leaves some C-SEA strokes without lift-off.
+    // 5,000 designs; docs/model.md's horizon of 0.2 s leaves some C-SEA strokes without lift-off.
     let n = p["fit_cvt"]["n"].as_u64().unwrap() + p["left_out_cvt"].as_u64().unwrap();
     assert_eq!(n, 2500);
     assert!(p["fit_cvt"]["gof"]["r2"].as_f64().unwrap() > 0.9);

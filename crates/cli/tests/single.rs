@@ -13,7 +13,7 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-/// MODEL.md, Simulation 2, SEA: v_max 3.5688 m/s.
+/// docs/model.md, Simulation 2, SEA: v_max 3.5688 m/s.
 #[test]
 fn stroke_json_has_every_output_and_parameter() {
     let v = json(&["stroke", "--transmission", "sea", "--km", "2", "--json"]);
@@ -110,7 +110,7 @@ fn table1_json_compares_every_printed_number() {
             .find(|r| r["case"] == case && r["quantity"] == q)
             .unwrap_or_else(|| panic!("{case} {q}"))
     };
-    // MODEL.md "this specification" column.
+    // docs/model.md "this specification" column.
     assert!((find("Sim. 1 C-SEA", "v_max")["engine"].as_f64().unwrap() - 3.9377).abs() < 5e-5);
     assert!((find("Sim. 2 C-SEA", "v_max")["engine"].as_f64().unwrap() - 3.8126).abs() < 5e-5);
     assert_eq!(find("Sim. 2 SEA", "v_max")["paper"].as_f64(), Some(3.57));
@@ -135,7 +135,7 @@ fn trace_and_kinematic_write_csv_with_named_columns() {
     assert_eq!(
         lines.count(),
         1175,
-        "1174 steps (MODEL.md: t_liftoff 0.1174 s) plus the initial state"
+        "1174 steps (docs/model.md: t_liftoff 0.1174 s) plus the initial state"
     );
     // An existing file is not overwritten without --force.
     csea().args(["trace", "--out"]).arg(&trace).assert().code(2);
@@ -167,7 +167,7 @@ fn trace_and_kinematic_write_parquet_by_extension() {
     }
 }
 
-/// `csea converge`: Euler rows at each dt and the adaptive reference (MODEL.md: Sim. 2 SEA
+/// `csea converge`: Euler rows at each dt and the adaptive reference (docs/model.md: Sim. 2 SEA
 /// converges to 3.5692 m/s).
 #[test]
 fn converge_lists_euler_rows_and_the_adaptive_reference() {

@@ -1,7 +1,7 @@
 //! An event-located adaptive integrator for the same hybrid model: Dormand–Prince 5(4) with error
 //! control, and every switch of the model located as a root in time.
 //!
-//! Between switches the model is a smooth ODE in (x_u, v_u, x_b, v_b) (MODEL.md's equations of
+//! Between switches the model is a smooth ODE in (x_u, v_u, x_b, v_b) (docs/model.md's equations of
 //! motion, eqs. 1–4 and 11). Its switches are events: the body leaving the ground (F_out = M·g),
 //! touching it again (x_b = 0), the actuator reaching the hard stop (x_u = x_max; its velocity is
 //! lost, as in the Euler scheme) and leaving it (net force F0 − F_in − m2·g falling below 0),

@@ -123,7 +123,7 @@ mod tests {
     /// At R = R_crit = k·G0/F0 = 10 (eq. 7) the output force is constant: k·x_max/G0.
     #[test]
     fn critical_slope_gives_constant_output_force() {
-        // R_crit = k·G0/F0 = 49.05·2/9.81 = 10 (MODEL.md); computed it rounds to 10 − 2e-15.
+        // R_crit = k·G0/F0 = 49.05·2/9.81 = 10 (docs/model.md); computed it rounds to 10 − 2e-15.
         assert!((Params::default().r_critical() - 10.0).abs() < 1e-12);
         let p = Params { r: 10.0, ..Params::default() };
         let profile = kinematic_profile(&p, 10_001).unwrap();

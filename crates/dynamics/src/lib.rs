@@ -1,6 +1,6 @@
 //! Pure physics of a hopping robot's powertrain: a series-elastic actuator with (C-SEA) or without
 //! (SEA) a continuously variable transmission, after Sun & Zhou, "Advancing Robotic Jumping with
-//! CVT Enhanced SEA" (TAROS 2024), exactly as pinned down by `MODEL.md`.
+//! CVT Enhanced SEA" (TAROS 2024), exactly as pinned down by `docs/model.md`.
 //!
 //! Parameters in ([`Params`], validated into a [`Design`]), outcomes out ([`Outcome`]), with an
 //! optional per-state [`Recorder`]. This crate does no IO: no files, no printing, no dataframes.
@@ -11,7 +11,7 @@
 //!     .validate()
 //!     .unwrap();
 //! let lift_off = simulate(&design).lift_off.unwrap();
-//! assert!((lift_off.v_max - 3.5688).abs() < 5e-5); // MODEL.md, Simulation 2, SEA
+//! assert!((lift_off.v_max - 3.5688).abs() < 5e-5); // docs/model.md, Simulation 2, SEA
 //! ```
 
 pub mod adaptive;

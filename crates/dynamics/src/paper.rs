@@ -26,7 +26,7 @@ impl Printed {
     }
 
     /// Whether `x` agrees with the printed value to the printed precision: within one unit in the
-    /// last printed place. (The paper does not always round to nearest: MODEL.md's 3.9377 m/s is
+    /// last printed place. (The paper does not always round to nearest: docs/model.md's 3.9377 m/s is
     /// printed 3.93, and its heights come from the printed, not the simulated, v_max.)
     pub fn agrees(&self, x: f64) -> bool {
         (x - self.value).abs() < self.last_place()
@@ -70,7 +70,7 @@ pub const TABLE1_CSEA: TableRow = TableRow {
 };
 
 /// Table I, "SEA actuated". Its peak force 9.81 N is the full spring force F0; a simulated stroke
-/// compresses the spring to about 9.66 N (MODEL.md).
+/// compresses the spring to about 9.66 N (docs/model.md).
 pub const TABLE1_SEA: TableRow = TableRow {
     v_max: Printed::new(3.97, 2, "Table I, SEA"),
     t_liftoff: Some(Printed::new(0.091, 3, "Table I, SEA")),
@@ -120,7 +120,7 @@ pub struct Comparison {
     pub paper_decimals: u32,
     /// Where it is printed.
     pub source: &'static str,
-    /// This engine's value (MODEL.md's model, the given time step).
+    /// This engine's value (docs/model.md's model, the given time step).
     pub engine: f64,
     /// engine − paper.
     pub difference: f64,

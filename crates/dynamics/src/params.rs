@@ -81,7 +81,7 @@ impl fmt::Display for Profile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Integrator {
-    /// The paper's semi-implicit Euler at fixed `dt` (MODEL.md), the default.
+    /// The paper's semi-implicit Euler at fixed `dt` (docs/model.md), the default.
     Euler,
     /// Dormand–Prince 5(4) with error control (`rtol`, `atol`) and located events
     /// ([`crate::adaptive`]); `dt` is not used.
@@ -204,7 +204,7 @@ pub enum Check {
 }
 
 /// Declares every parameter once: its `Params` field and type, its `ParamName`, the name used on
-/// the CLI, in sweep files and as a column, its SI unit, its default (MODEL.md), its range check,
+/// the CLI, in sweep files and as a column, its SI unit, its default (docs/model.md), its range check,
 /// what is allowed (for documents and help), and its meaning. Everything else — `Params` access,
 /// `ParamName::ALL` (in result-column order), parsing, validation messages, CLI help and the
 /// README's parameter table ([`markdown_table`]) — comes from here.
@@ -214,7 +214,7 @@ macro_rules! parameters {
         $variant:ident $field:ident: $ty:ty = $default:expr,
             $name:literal, $unit:literal, $check:ident, $allowed:literal, $meaning:literal;
     )*) => {
-        /// The raw parameters of one design, in SI units. Defaults are MODEL.md's (Sun & Zhou,
+        /// The raw parameters of one design, in SI units. Defaults are docs/model.md's (Sun & Zhou,
         /// Sec. III-B). Two `Params` are equal when every parameter is, unset (NaN) knot
         /// parameters included.
         #[derive(Debug, Clone, Copy, Serialize, Deserialize)]

@@ -1,7 +1,7 @@
 //! One stroke: from rest on the ground to lift-off, by the paper's semi-implicit Euler method.
 //!
 //! State: actuator position and velocity (x_u, v_u), body position and velocity (x_b = x_out,
-//! v_b). Each step of dt (MODEL.md, "Time stepping"):
+//! v_b). Each step of dt (docs/model.md, "Time stepping"):
 //! 1. compute x_in, Gr, F_in, F_out, F_act, a_u, a_b from the current state, ground contact applied;
 //! 2. v_u += a_u·dt; x_u += v_u·dt; v_b += a_b·dt; x_b += v_b·dt;
 //! 3. hard stop: if x_u ≥ x_max then x_u = x_max and v_u = min(v_u, 0);

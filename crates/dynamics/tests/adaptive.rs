@@ -1,4 +1,4 @@
-//! The adaptive integrator against MODEL.md's converged values, and Euler's first-order
+//! The adaptive integrator against docs/model.md's converged values, and Euler's first-order
 //! convergence to it.
 
 use csea_dynamics::paper::{simulation1, simulation2};
@@ -26,7 +26,7 @@ fn cases() -> [(&'static str, Params); 4] {
     ]
 }
 
-/// MODEL.md, "Reference values", column "converged (dt → 0)": 3.9384, 3.9672, 3.8123, 3.5692
+/// docs/model.md, "Reference values", column "converged (dt → 0)": 3.9384, 3.9672, 3.8123, 3.5692
 /// (given to 4 decimals; the SEA's 3.96725 is printed there as 3.9672, hence 1e-4).
 #[test]
 fn adaptive_matches_model_md_converged_values() {

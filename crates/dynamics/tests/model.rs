@@ -10,7 +10,7 @@ fn outcome(p: Params) -> Outcome {
     simulate(&p.validate().unwrap())
 }
 
-/// MODEL.md: "R = 0 (a constant ratio G0)". With G0 = 1 that is no gearbox at all: the SEA.
+/// docs/model.md: "R = 0 (a constant ratio G0)". With G0 = 1 that is no gearbox at all: the SEA.
 #[test]
 fn cvt_with_zero_slope_and_unit_ratio_is_the_sea() {
     for km in [0.0, 2.0, 4.5] {
@@ -76,7 +76,7 @@ fn trace_agrees_with_the_untraced_stroke() {
     }
 }
 
-/// MODEL.md: "The paper reports that strokes fail for km > 5; a 0.2 s horizon reproduces that
+/// docs/model.md: "The paper reports that strokes fail for km > 5; a 0.2 s horizon reproduces that
 /// boundary." Beyond it the outcome is no lift-off, with no numbers. (Measured here: with m2 = 10 g
 /// the C-SEA lifts off within 0.2 s up to km = 5.70 N·s/m.)
 #[test]
@@ -93,7 +93,7 @@ fn a_stroke_that_does_not_finish_has_no_numbers() {
 /// A lift-off on step N = round(horizon/dt) counts.
 #[test]
 fn lift_off_on_the_last_step_counts() {
-    let steps = outcome(Params::default()).steps; // 1174 (MODEL.md: t_liftoff 0.1174 s)
+    let steps = outcome(Params::default()).steps; // 1174 (docs/model.md: t_liftoff 0.1174 s)
     let exact = Params { horizon: steps as f64 * 1e-4, ..Params::default() };
     assert_eq!(outcome(exact).status, Status::LiftOff);
     let short = Params { horizon: (steps - 1) as f64 * 1e-4, ..Params::default() };

@@ -1,8 +1,8 @@
-//! The paper's single-stroke results (Table I, Simulation 2) against MODEL.md's reference values.
+//! The paper's single-stroke results (Table I, Simulation 2) against docs/model.md's reference values.
 //!
-//! Expected numbers: MODEL.md, "Reference values", column "this specification (dt = 1e-4)", to the
+//! Expected numbers: docs/model.md, "Reference values", column "this specification (dt = 1e-4)", to the
 //! decimals given there; and the paper's printed values (Table I; Sec. IV-A and IV-B) to their
-//! printed precision, where MODEL.md says they match.
+//! printed precision, where docs/model.md says they match.
 
 use csea_dynamics::paper::{self, Printed};
 use csea_dynamics::{LiftOff, Status, Transmission, simulate};
@@ -73,7 +73,7 @@ fn the_papers_printed_values_agree_to_their_precision() {
     agrees(paper::SIM2_CSEA_V_MAX, run(paper::simulation2(Transmission::Cvt)).v_max);
     agrees(paper::SIM2_SEA_V_MAX, run(paper::simulation2(Transmission::Sea)).v_max);
     // The SEA's printed 9.81 N is the full spring force F0 = k·x_max, not the simulated peak
-    // (MODEL.md): the ideal row's closed form gives it.
+    // (docs/model.md): the ideal row's closed form gives it.
     let (v, h, f) = paper::ideal(&paper::simulation1(Transmission::Sea));
     agrees(paper::TABLE1_SEA.peak_force, f);
     agrees(paper::TABLE1_IDEAL.v_max, v);

@@ -107,7 +107,7 @@ fn x_in_at(gr: &[f64], stroke: f64, x_out: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// MODEL.md's stroke (semi-implicit Euler, velocity first; contact, hard stop, ground, maxima,
+/// docs/model.md's stroke (semi-implicit Euler, velocity first; contact, hard stop, ground, maxima,
 /// lift-off), written out again with the independent gearbox above: (status, steps, v_max).
 fn independent(p: &Params, gr: &[f64]) -> (Status, u64, f64) {
     let (dt, x_max, g) = (p.dt, p.stroke, p.gravity);

@@ -39,7 +39,7 @@ pub use shape::{
     GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, optimize_shape_from, with_shape,
 };
 
-/// The paper's CVT: G0 = 2, R = 9.9 (MODEL.md).
+/// The paper's CVT: G0 = 2, R = 9.9 (docs/model.md).
 pub const PAPER_G0: f64 = 2.0;
 /// The paper's CVT slope R \[1/m\].
 pub const PAPER_R: f64 = 9.9;

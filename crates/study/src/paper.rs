@@ -245,7 +245,7 @@ fn render(
     let e = &inp.engine;
     let mut r = format!(
         "# Sun & Zhou (TAROS 2024), reproduced by csea\n\nMade by `csea reproduce --out {}` (csea \
-         {}, git {}), from the model of MODEL.md with the paper's semi-implicit Euler step dt = \
+         {}, git {}), from the model of docs/model.md with the paper's semi-implicit Euler step dt = \
          1e-4 s. Every number below was computed in that run.\n\n",
         inp.out_label,
         e.version,
