@@ -101,13 +101,18 @@ impl Objective {
         }
     }
 
-    /// The velocity the objective judges a jump by: v_max for `max-v`, else the take-off
-    /// velocity v_liftoff.
-    pub fn velocity(self, l: &LiftOff) -> f64 {
+    /// Of a jump's two velocities, the one the objective judges it by: v_max for `max-v`, else
+    /// the take-off velocity v_liftoff.
+    pub fn pick(self, v_max: f64, v_liftoff: f64) -> f64 {
         match self {
-            Objective::MaxV => l.v_max,
-            _ => l.v_liftoff,
+            Objective::MaxV => v_max,
+            _ => v_liftoff,
         }
+    }
+
+    /// [`Objective::pick`] of a stroke.
+    pub fn velocity(self, l: &LiftOff) -> f64 {
+        self.pick(l.v_max, l.v_liftoff)
     }
 
     /// The name of [`Objective::velocity`]: `v_max` or `v_liftoff`.
@@ -118,12 +123,9 @@ impl Objective {
         }
     }
 
-    /// [`Objective::velocity`] of a found line.
+    /// [`Objective::pick`] of a found line.
     pub fn velocity_of_line(self, o: &Optimum) -> f64 {
-        match self {
-            Objective::MaxV => o.v_max,
-            _ => o.v_liftoff,
-        }
+        self.pick(o.v_max, o.v_liftoff)
     }
 
     /// The objective's value at a stroke: v_liftoff, v_max or the peak output force.

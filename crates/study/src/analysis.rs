@@ -627,12 +627,11 @@ pub fn paper_base(base: &Params) -> bool {
         ParamName::Atol,
     ];
     let paper = Params::default();
-    ParamName::ALL.into_iter().filter(|n| !free.contains(n)).all(|n| {
-        match (base.get(n), paper.get(n)) {
-            (ParamValue::Number(a), ParamValue::Number(b)) => a == b || (a.is_nan() && b.is_nan()),
-            (a, b) => a == b,
-        }
-    })
+    let mut p = *base;
+    for n in free {
+        p.set(n, paper.get(n)).expect("a value of the parameter's own kind");
+    }
+    p == paper
 }
 
 /// Whether the designs without lift-off are the horizon's verdict, in one line.
@@ -677,8 +676,7 @@ pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
             m.entry(k).or_insert(v);
         }
     }
-    let ids: Vec<u64> =
-        cube.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect();
+    let ids = cube.not_lifted();
     let horizon = csea_sweep::run::horizon_check(cube.spec.grid(), &ids);
     if let Value::Object(m) = &mut json {
         m.insert("horizon".into(), serde_json::to_value(horizon).map_err(encode)?);

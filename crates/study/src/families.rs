@@ -91,8 +91,7 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
         .into_iter()
         .map(|a| Artefact { path: format!("{}_{}", spec.name, a.path), ..a })
         .collect();
-    let ids: Vec<u64> =
-        cube.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect();
+    let ids = cube.not_lifted();
     let horizon = csea_sweep::run::horizon_check(spec.grid(), &ids);
     let mut s = format!(
         "### {} (`{label}`, {} designs, horizon {} s)\n\n{}\n\nShare: of the (km, m2) points of \

@@ -140,10 +140,7 @@ pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
                 "v_max": l.v_max, "peak_output_force": l.peak_output_force })
     });
     let ob = problem.line.objective;
-    let v = match ob {
-        Objective::MaxV => o.v_max,
-        _ => o.v_liftoff,
-    };
+    let v = ob.pick(o.v_max, o.v_liftoff);
     let params = with_shape(&problem.line.base, &o.gr);
     json!({
         "profile": "knots", "knots": problem.knots, "gr": o.gr,

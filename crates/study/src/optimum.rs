@@ -51,36 +51,45 @@ pub struct EulerCheck {
 /// The time steps of an [`EulerCheck`] \[s\].
 pub const EULER_CHECK_DTS: [f64; 2] = [1e-4, 1e-5];
 
-/// The [`EulerCheck`] of the design `p` (run adaptive for the reference, Euler at each of
-/// [`EULER_CHECK_DTS`]).
-pub fn euler_check(p: &Params) -> EulerCheck {
-    use csea_dynamics::Integrator;
-    let run = |q: Params| q.validate().ok().map(|d| integrate(&d).outcome);
-    let adaptive = run(Params { integrator: Integrator::Adaptive, ..*p });
-    let euler = EULER_CHECK_DTS
+/// The design `p`'s stroke with `integrator` (and, for Euler, `dt`); None where it is invalid.
+fn stroke_by(
+    p: &Params,
+    integrator: csea_dynamics::Integrator,
+    dt: f64,
+) -> Option<csea_dynamics::Outcome> {
+    let q = Params { integrator, dt, ..*p };
+    q.validate().ok().map(|d| integrate(&d).outcome)
+}
+
+/// Euler's strokes of the design `p` at each of [`EULER_CHECK_DTS`].
+fn euler_strokes(p: &Params) -> Vec<EulerStroke> {
+    let euler = csea_dynamics::Integrator::Euler;
+    EULER_CHECK_DTS
         .iter()
         .map(|&dt| {
-            let o = run(Params { integrator: Integrator::Euler, dt, ..*p });
+            let o = stroke_by(p, euler, dt);
             EulerStroke {
                 dt,
                 v_liftoff: o.and_then(|o| o.lift_off).map(|l| l.v_liftoff),
                 status: o.map_or("invalid", |o| o.status.as_str()),
             }
         })
-        .collect();
-    EulerCheck { v_liftoff_adaptive: adaptive.and_then(|o| o.lift_off).map(|l| l.v_liftoff), euler }
+        .collect()
+}
+
+/// The [`EulerCheck`] of the design `p` (run adaptive for the reference, Euler at each of
+/// [`EULER_CHECK_DTS`]).
+pub fn euler_check(p: &Params) -> EulerCheck {
+    let adaptive = stroke_by(p, csea_dynamics::Integrator::Adaptive, p.dt);
+    EulerCheck {
+        v_liftoff_adaptive: adaptive.and_then(|o| o.lift_off).map(|l| l.v_liftoff),
+        euler: euler_strokes(p),
+    }
 }
 
 /// The Euler check of `p` as its take-off velocities alone, one per [`EULER_CHECK_DTS`].
 pub fn euler_velocities(p: &Params) -> Vec<Option<f64>> {
-    use csea_dynamics::Integrator;
-    EULER_CHECK_DTS
-        .iter()
-        .map(|&dt| {
-            let q = Params { integrator: Integrator::Euler, dt, ..*p };
-            q.validate().ok().and_then(|d| integrate(&d).outcome.lift_off).map(|l| l.v_liftoff)
-        })
-        .collect()
+    euler_strokes(p).into_iter().map(|e| e.v_liftoff).collect()
 }
 
 /// The columns of the Euler check of an optimised grid: `euler_v_liftoff_dt_1e-4`, … \[m/s\].
@@ -248,10 +257,7 @@ pub fn map_bytes(
     ];
     cols.extend(named.into_iter().map(|(n, c)| (n.to_string(), c)));
     cols.extend(euler_columns(rows.iter().map(|r| r.euler.clone())));
-    let jump = |o: &Optimum| match problem.objective {
-        Objective::MaxV => o.v_max,
-        _ => o.v_liftoff,
-    };
+    let jump = |o: &Optimum| problem.objective.velocity_of_line(o);
     let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
     let v_name = problem.objective.velocity_name();
     cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
@@ -379,14 +385,8 @@ pub fn shape_map_bytes(
         ColumnData::Bool(rows.iter().map(|r| shape_ok(r).is_some_and(f)).collect())
     };
     let objective = problem.line.objective;
-    let jump = move |o: &ShapeOptimum| match objective {
-        Objective::MaxV => o.v_max,
-        _ => o.v_liftoff,
-    };
-    let line_jump = move |l: &Optimum| match objective {
-        Objective::MaxV => l.v_max,
-        _ => l.v_liftoff,
-    };
+    let jump = move |o: &ShapeOptimum| objective.pick(o.v_max, o.v_liftoff);
+    let line_jump = move |l: &Optimum| objective.velocity_of_line(l);
     let v_name = objective.velocity_name();
     let named: Vec<(String, ColumnData)> = vec![
         ("v_max".into(), opt(&|o| Some(o.v_max))),

@@ -191,8 +191,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     let exact =
         crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
     files.extend(Artefact::figure("fig5", fig5));
-    let ids: Vec<u64> =
-        cube.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect();
+    let ids = cube.not_lifted();
     let horizon = csea_sweep::run::horizon_check(spec.grid(), &ids);
     let horizon_note = format!(
         "Fig. 5 keeps the {} s horizon: it reproduces the paper's statement that strokes fail for \

@@ -192,6 +192,11 @@ impl Cube {
         self.axes.iter().position(|a| a.name.as_str() == name)
     }
 
+    /// The ids of the designs whose stroke did not lift off (the cube is in design-id order).
+    pub fn not_lifted(&self) -> Vec<u64> {
+        self.lifted.iter().enumerate().filter(|(_, l)| !**l).map(|(i, _)| i as u64).collect()
+    }
+
     /// A requested column's array.
     pub fn column(&self, name: &str) -> Option<&ArrayD<f64>> {
         self.columns.iter().find(|(c, _)| c == name).map(|(_, a)| a)
