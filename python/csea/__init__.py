@@ -33,6 +33,7 @@ __all__ = [
     "sweep",
     "read",
     "metadata",
+    "units",
     "fit",
     "optimize",
     "parameters",
@@ -185,6 +186,14 @@ def metadata(path: Union[str, "os.PathLike[str]"]) -> dict:
     ``csea.git_commit``, ``csea.designs``, ``csea.axes`` and the others of the README, "Results schema".
     """
     return dict(_csea.metadata(os.fspath(path)))
+
+
+def units(path: Union[str, "os.PathLike[str]"]) -> dict:
+    """Each column's SI unit (``{"v_max": "m/s", "km": "N·s/m", ...}``), as a results file stores
+    it in its parquet field metadata (key ``unit``; ``–`` for a dimensionless number; ids and
+    choices carry none). pyarrow shows the same: ``pq.read_schema(path).field("v_max").metadata``.
+    """
+    return dict(_csea.units(os.fspath(path)))
 
 
 def fit(

@@ -213,6 +213,16 @@ fn metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
     Ok(d)
 }
 
+/// `csea.units`: each column's unit, as a results file's field metadata gives it.
+#[pyfunction]
+fn units<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in table::read_units(&path).map_err(py_err)? {
+        d.set_item(k, v)?;
+    }
+    Ok(d)
+}
+
 /// `csea.fit`: the JSON of `csea fit --json`, of a results file or shard directory (`path`) or
 /// of a whole results frame (`frame`, its `__arrow_c_stream__()` capsule).
 #[pyfunction]
@@ -326,6 +336,7 @@ fn _csea(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
     m.add_function(wrap_pyfunction!(metadata, m)?)?;
+    m.add_function(wrap_pyfunction!(units, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;

@@ -3,6 +3,8 @@
 //! `--exact` crossover points checked as roots of Δ with an independent integrator (the Euler
 //! scheme at a fine step, within that step's own error).
 
+mod layout;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -261,4 +263,61 @@ fn map_draws_any_outcome_and_the_crossover_family() {
         }
         assert!(!dir.path().join("bad").exists(), "nothing written");
     }
+}
+
+/// `csea map`'s figures read: slice titles with units, one colour bar (`--scale shared`) or one
+/// per panel (`--scale per-panel`) and the figure sized for it, a single-panel map whose title and
+/// colour bar fit, and the layout checks (no text over another or off the canvas) on each.
+#[test]
+fn maps_read_with_a_shared_scale_a_scale_per_panel_and_a_single_panel() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = sweep(dir.path());
+    let label = "Δ v_max = v_max(transmission=cvt) − v_max(transmission=sea) [m/s]";
+    let slices = ["spring_k = 35 N/m", "spring_k = 49.05 N/m", "spring_k = 65 N/m"];
+    let texts = [&slices[..], &["km [N·s/m]", "m2 [kg] (log scale)", label]].concat();
+    for (scale, bars) in [("shared", 1), ("per-panel", 3)] {
+        let out = dir.path().join(scale);
+        csea()
+            .arg("map")
+            .arg(&results)
+            .args(["--compare", "transmission=cvt,sea", "--scale", scale, "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        let svg = layout::check(&out, "map", (1000, 800), &texts);
+        assert_eq!(svg.texts.iter().filter(|t| t.content == label).count(), bars, "{scale}");
+        // Three panels in a 2 × 2 grid of 620 × 520 pixels, with one colour bar strip of 190
+        // pixels or one beside each panel of a row.
+        let strips = if bars == 1 { 1.0 } else { 2.0 };
+        assert_eq!(
+            (svg.width, svg.height),
+            (40.0 + 2.0 * 620.0 + strips * 190.0, 80.0 + 2.0 * 520.0)
+        );
+        layout::check(&out, "family", (1000, 800), &["spring_k [N/m]", "km [N·s/m]"]);
+    }
+    // One slice: a single panel, its title and colour bar inside the figure.
+    let spec = dir.path().join("one.toml");
+    std::fs::write(&spec, SPEC.replace("values = [35.0, 49.05, 65.0]", "values = [49.05]"))
+        .unwrap();
+    let one = dir.path().join("one.parquet");
+    csea().arg("sweep").arg(&spec).arg("--out").arg(&one).arg("--quiet").assert().success();
+    let out = dir.path().join("one");
+    csea()
+        .arg("map")
+        .arg(&one)
+        .args(["--compare", "transmission=cvt,sea", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let svg = layout::check(&out, "map", (800, 500), &["spring_k = 49.05 N/m", label, "Δ v_max"]);
+    assert_eq!((svg.width, svg.height), (40.0 + 620.0 + 190.0, 80.0 + 520.0));
+    let bad = csea()
+        .arg("map")
+        .arg(&one)
+        .args(["--scale", "both", "--out"])
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("per-panel"));
 }

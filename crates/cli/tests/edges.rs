@@ -131,7 +131,16 @@ fn the_stroke_study_derives_the_design_criteria_per_design() {
         let expected_k = 2.0 * 0.1 * 9.81 * 1.0 / stroke.powi(2);
         assert!((k - expected_k).abs() < 1e-12 * expected_k, "{stroke}: {k}");
         assert!((get("stall_force") - k * stroke).abs() < 1e-12 * k);
-        assert!((get("r") - 0.99 * 2.0 / stroke).abs() < 1e-12 * get("r"));
+        let sea = row
+            .get_column_iter()
+            .any(|(n, f)| n == "transmission" && *f == parquet::record::Field::Str("sea".into()));
+        let r = row.get_column_iter().find(|(n, _)| n.as_str() == "r").unwrap().1;
+        if sea {
+            // The CVT slope means nothing for an SEA: null there.
+            assert_eq!(*r, parquet::record::Field::Null);
+        } else {
+            assert!((get("r") - 0.99 * 2.0 / stroke).abs() < 1e-12 * get("r"));
+        }
         seen += 1;
     }
     assert!(seen >= 15);

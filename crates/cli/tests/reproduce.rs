@@ -1,6 +1,8 @@
 //! `csea reproduce`: every file is written, the figures decode and are not blank, and REPORT.md's
 //! numbers are the ones the library computes.
 
+mod layout;
+
 use std::path::Path;
 
 use assert_cmd::Command;
@@ -40,6 +42,120 @@ const FILES: &[&str] = &[
     "crossover_spring_family.png",
     "crossover_body_mass_map.png",
     "crossover_body_mass_family.svg",
+    "crossover_stroke_map.png",
+    "crossover_stroke_family.svg",
+];
+
+/// Each figure of `csea reproduce`: its smallest size, the texts it must show (titles, axis titles
+/// with units, legend entries, slice titles with units), and how many legend entries the layout
+/// check must find (and keep clear of the data lines).
+/// A figure's name, smallest size, texts and legend entries.
+type FigureCheck = (&'static str, (u32, u32), &'static [&'static str], usize);
+
+const FIGURES: &[FigureCheck] = &[
+    (
+        "fig2",
+        (1600, 950),
+        &[
+            "Fig. 2",
+            "R = 9.9",
+            "R = R_crit",
+            "x_in [m]",
+            "F_in [N]",
+            "MA [-]",
+            "x_out [m]",
+            "F_out [N]",
+        ],
+        4,
+    ),
+    (
+        "fig3",
+        (1600, 950),
+        &[
+            "Fig. 3",
+            "C-SEA",
+            "lift-off SEA",
+            "time [s]",
+            "output force F_out [N]",
+            "body velocity [m/s]",
+        ],
+        8,
+    ),
+    (
+        "fig4",
+        (1600, 950),
+        &[
+            "Fig. 4",
+            "C-SEA",
+            "lift-off C-SEA",
+            "input (spring) force F_in [N]",
+            "end-effector velocity [m/s]",
+        ],
+        8,
+    ),
+    (
+        "fig5",
+        (1600, 1000),
+        &[
+            "km [N·s/m]",
+            "log10 m2 [kg]",
+            "v_max [m/s]",
+            "m2 [kg] (log scale)",
+            "paper's red line",
+            "crossover, poly23 fits",
+            "Δ v_max [m/s]",
+        ],
+        3,
+    ),
+    (
+        "fig5_euler_error",
+        (1200, 600),
+        &["km [N·s/m]", "m2 [kg] (log scale)", "log10 |v_max error| [m/s]", "no lift-off"],
+        0,
+    ),
+    (
+        "optimum_maps",
+        (1200, 900),
+        &["optimal G0", "optimal R", "R [1/m]", "G0 [-]", "Δv_liftoff [m/s]", "over the SEA"],
+        0,
+    ),
+    (
+        "best_shapes",
+        (1600, 600),
+        &[
+            "x_in = x_max",
+            "Gr [-]",
+            "x_in [m]",
+            "x_out [m]",
+            "best shape",
+            "best line",
+            "paper's line",
+            "Δv_liftoff [m/s]",
+        ],
+        6,
+    ),
+    (
+        "pareto_sim2",
+        (1000, 800),
+        &["v_liftoff [m/s]", "peak output force [N]", "Pareto front", "paper's CVT", "SEA"],
+        0,
+    ),
+    (
+        "crossover_spring_map",
+        (1600, 1000),
+        &["spring_k = 30 N/m", "spring_k = 75 N/m", "km [N·s/m]", "m2 [kg] (log scale)", "[m/s]"],
+        0,
+    ),
+    (
+        "crossover_body_mass_map",
+        (1600, 1000),
+        &["body_mass = 0.05 kg", "body_mass = 0.2 kg", "km [N·s/m]"],
+        0,
+    ),
+    ("crossover_stroke_map", (1200, 1000), &["stroke = 0.1 m", "stroke = 0.3 m", "km [N·s/m]"], 0),
+    ("crossover_spring_family", (1000, 800), &["spring_k [N/m]", "km [N·s/m]"], 0),
+    ("crossover_body_mass_family", (1000, 800), &["body_mass [kg]", "m2 [kg] (log scale)"], 0),
+    ("crossover_stroke_family", (1000, 800), &["stroke [m]"], 0),
 ];
 
 /// Decodes a PNG and returns (width, height, distinct colours, share of non-white pixels).
@@ -101,9 +217,11 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         assert!(colours > 20, "{f}: only {colours} colours");
         assert!(ink > 0.02, "{f}: {:.1}% drawn", 100.0 * ink);
     }
-    for f in ["fig2.svg", "fig5.svg"] {
-        let svg = std::fs::read_to_string(out.join(f)).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("<text"), "{f}");
+    // Every figure reads: its size, its texts, no text over another or off the canvas, and every
+    // legend entry clear of the data.
+    for &(name, min, texts, legend) in FIGURES {
+        let svg = layout::check(&out, name, min, texts);
+        assert!(svg.legend().len() >= legend, "{name}: {} legend entries", svg.legend().len());
     }
 
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();

@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
+use csea_sweep::table;
 
 fn csea() -> Command {
     Command::cargo_bin("csea").unwrap()
@@ -34,6 +35,8 @@ fn a_version_2_file_opens_in_info_fit_and_map() {
     let out = csea().arg("info").arg(fixture()).assert().success().get_output().stdout.clone();
     let text = String::from_utf8(out).unwrap();
     assert!(text.contains("60 of 60 designs"), "{text}");
+    // Written before units were stored: info says so and lists the bare column names.
+    assert!(text.contains("units        none stored") && text.contains(", km, v_max,"), "{text}");
     let fit = csea()
         .args(["fit", "--json", "--compare", "transmission=cvt,sea"])
         .arg(fixture())
@@ -65,7 +68,8 @@ fn a_newer_version_is_refused_naming_both() {
     for args in [vec!["info"], vec!["fit", "--compare", "transmission=cvt,sea"]] {
         let err = csea().args(&args).arg(&newer).assert().code(2).get_output().stderr.clone();
         let err = String::from_utf8(err).unwrap();
-        assert!(err.contains("schema_version 9") && err.contains("engine's 3"), "{args:?}: {err}");
+        let engines = format!("engine's {}", table::SCHEMA_VERSION);
+        assert!(err.contains("schema_version 9") && err.contains(&engines), "{args:?}: {err}");
     }
     // The same bytes with the original version open: only the version was refused.
     let same = with_version(dir.path(), b'2');
@@ -101,7 +105,8 @@ fn merge_refuses_shards_of_another_version() {
             let mut bytes = std::fs::read(&path).unwrap();
             let key = b"csea.schema_version";
             let at = bytes.windows(key.len()).rposition(|w| w == key).unwrap() + key.len();
-            let v = (at..at + 8).find(|&i| bytes[i] == 1 && bytes[i + 1] == b'3').unwrap();
+            let current = table::SCHEMA_VERSION.as_bytes()[0];
+            let v = (at..at + 8).find(|&i| bytes[i] == 1 && bytes[i + 1] == current).unwrap();
             bytes[v + 1] = b'2';
             std::fs::write(&path, bytes).unwrap();
         }
@@ -110,5 +115,6 @@ fn merge_refuses_shards_of_another_version() {
         csea().arg("merge").arg(&shards).arg("--out").arg(&out).arg("--force").output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("schema_version 2") && err.contains("version 3 only"), "{err}");
+    let only = format!("version {} only", table::SCHEMA_VERSION);
+    assert!(err.contains("schema_version 2") && err.contains(&only), "{err}");
 }

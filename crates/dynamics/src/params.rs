@@ -354,6 +354,14 @@ parameters! {
     Atol atol: f64 = 1e-12, "atol", "m or m/s", Positive, "> 0", "absolute tolerance of `adaptive`";
 }
 
+impl Params {
+    /// Whether parameter `name` applies to this design: all do, but an SEA has no CVT to shape
+    /// ([`ParamName::cvt_only`]).
+    pub fn applies(&self, name: ParamName) -> bool {
+        !(self.transmission == Transmission::Sea && name.cvt_only())
+    }
+}
+
 impl PartialEq for Params {
     fn eq(&self, other: &Params) -> bool {
         ParamName::ALL.into_iter().all(|n| match (self.get(n), other.get(n)) {
@@ -419,6 +427,13 @@ impl ParamName {
     /// Whether the parameter holds a number (all but the choices).
     pub fn is_numeric(self) -> bool {
         self.choices().is_empty()
+    }
+
+    /// Whether the parameter shapes the CVT only (its gear ratio: `g0`, `r`, `profile`, `knots`,
+    /// `gr_j`), and so means nothing for an SEA design.
+    pub fn cvt_only(self) -> bool {
+        use ParamName::*;
+        matches!(self, G0 | R | Profile | Knots | Gr0 | Gr1 | Gr2 | Gr3 | Gr4 | Gr5 | Gr6 | Gr7)
     }
 
     /// What a value must look like: `a number in UNIT`, or the choices.

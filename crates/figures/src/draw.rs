@@ -385,8 +385,12 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    // Room for the tick labels and, apart from them, the axis label.
+    // Room for the tick labels and, apart from them, the axis label; the left margin (where the
+    // strip has room for it beside a bar at least 20 px wide) keeps the label clear of the last
+    // tick label of a panel beside the strip, which may reach into it.
+    let spare = area.dim_in_pixel().0 as i32 - 95 - 8 - 20;
     let mut bar = ChartBuilder::on(area)
+        .margin_left(spare.clamp(0, 24))
         .margin_top(40)
         .margin_bottom(55)
         .margin_right(8)

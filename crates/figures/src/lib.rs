@@ -11,7 +11,7 @@ mod map;
 pub use draw::{
     BestShapes, ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, ShapeCurve, ShapeCurves, TracePair,
 };
-pub use map::{Family, MapAxis, MapPanel, Maps};
+pub use map::{Family, MapAxis, MapPanel, Maps, Scale};
 
 /// Why a figure could not be drawn or encoded.
 #[derive(Debug, thiserror::Error)]
@@ -142,13 +142,18 @@ pub fn pareto(front: &ParetoFront) -> Result<Figure, FigureError> {
     both!("pareto", SIZE, |root| draw::pareto(root, front))
 }
 
-/// Maps of one outcome (or Δ) over two axes, one panel per slice, a shared colour scale. The
-/// figure grows with the number of panels.
+/// Maps of one outcome (or Δ) over two axes, one panel per slice, on a shared colour scale or
+/// one per panel ([`Scale`]). The figure grows with the number of panels (620 × 520 pixels each,
+/// beside its colour bar's strip per panel or once).
 pub fn maps(m: &Maps) -> Result<Figure, FigureError> {
     let n = m.panels.len().max(1);
     let cols = (n as f64).sqrt().ceil() as u32;
     let rows = (n as u32).div_ceil(cols);
-    let size = (230 + 620 * cols, 80 + 520 * rows);
+    let bars = match m.scale {
+        Scale::Shared => map::BAR_STRIP,
+        Scale::PerPanel => map::BAR_STRIP * cols,
+    };
+    let size = (40 + bars + 620 * cols, 80 + 520 * rows);
     both!("map", size, |root| map::maps(root, m))
 }
 

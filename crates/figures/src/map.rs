@@ -46,7 +46,17 @@ pub struct MapPanel {
     pub lines: Vec<Polyline>,
 }
 
-/// A figure of panels sharing axes and a colour scale.
+/// How the panels of a map are coloured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scale {
+    /// One colour scale for every panel (values compare across panels), its bar at the right.
+    #[default]
+    Shared,
+    /// Each panel on a scale of its own range, with its own bar (detail within each panel).
+    PerPanel,
+}
+
+/// A figure of panels sharing axes and a colour scale (or one scale per panel).
 pub struct Maps<'a> {
     pub title: String,
     pub x: MapAxis<'a>,
@@ -55,6 +65,7 @@ pub struct Maps<'a> {
     pub z_label: String,
     /// Blue below zero, red above, symmetric (for Δ); otherwise sequential.
     pub signed: bool,
+    pub scale: Scale,
     pub panels: Vec<MapPanel>,
 }
 
@@ -167,7 +178,11 @@ where
     Ok(())
 }
 
-/// The panels in a grid, a shared colour bar at the right.
+/// Width in pixels of a colour bar's strip: its bar, ticks and label, whatever the panels.
+pub(crate) const BAR_STRIP: u32 = 190;
+
+/// The panels in a grid, with a shared colour bar at the right ([`Scale::Shared`]) or one beside
+/// each panel ([`Scale::PerPanel`]).
 pub fn maps<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, m: &Maps) -> R
 where
     DB::ErrorType: 'static,
@@ -176,24 +191,45 @@ where
     let font = title_font(&m.title, root.dim_in_pixel().0, 22);
     let root = root.titled(&m.title, (FONT, font))?;
     let (w, _) = root.dim_in_pixel();
-    // The colour bar's own strip, wide enough for its ticks and its label whatever the panels.
-    let (grid, bar) = root.split_horizontally(w as i32 - 190);
     let n = m.panels.len().max(1);
     let cols = (n as f64).sqrt().ceil() as usize;
     let rows = n.div_ceil(cols);
-    let levels = scale(&m.panels, m.signed);
-    for (area, p) in grid.split_evenly((rows, cols)).iter().zip(&m.panels) {
-        panel(area, m, p, &levels)?;
+    match m.scale {
+        Scale::Shared => {
+            let (grid, bar) = root.split_horizontally(w as i32 - BAR_STRIP as i32);
+            let levels = scale(&m.panels, m.signed);
+            for (area, p) in grid.split_evenly((rows, cols)).iter().zip(&m.panels) {
+                panel(area, m, p, &levels)?;
+            }
+            bar_of(&bar, m, &levels)
+        }
+        Scale::PerPanel => {
+            for (area, p) in root.split_evenly((rows, cols)).iter().zip(&m.panels) {
+                let (aw, _) = area.dim_in_pixel();
+                let (plot, bar) = area.split_horizontally(aw as i32 - BAR_STRIP as i32);
+                let levels = scale(std::slice::from_ref(p), m.signed);
+                panel(&plot, m, p, &levels)?;
+                bar_of(&bar, m, &levels)?;
+            }
+            Ok(())
+        }
     }
+}
+
+/// The colour bar of `levels`, in `area`.
+fn bar_of<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, m: &Maps, levels: &[f64]) -> R
+where
+    DB::ErrorType: 'static,
+{
     let colors = if m.signed { diverging } else { sequential };
     let (lo, hi) = (levels[0], levels[levels.len() - 1]);
     let bands: Vec<(f64, f64, RGBColor)> = (0..levels.len() - 1)
         .map(|k| {
-            let c = colors((band_level(&levels, k, m.signed) - lo) / (hi - lo));
+            let c = colors((band_level(levels, k, m.signed) - lo) / (hi - lo));
             (levels[k], levels[k + 1], c)
         })
         .collect();
-    colour_bar(&bar, (lo, hi), &m.z_label, &bands)
+    colour_bar(area, (lo, hi), &m.z_label, &bands)
 }
 
 /// The crossover of every slice on one plane, coloured by the slice's value.
@@ -212,7 +248,7 @@ where
 {
     root.fill(&WHITE)?;
     let (w, _) = root.dim_in_pixel();
-    let (plot, bar) = root.split_horizontally(w as i32 - 190);
+    let (plot, bar) = root.split_horizontally(w as i32 - BAR_STRIP as i32);
     let font = title_font(&f.title, plot.dim_in_pixel().0, 20);
     let mut chart = ChartBuilder::on(&plot)
         .caption(&f.title, (FONT, font))

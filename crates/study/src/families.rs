@@ -85,6 +85,7 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
             z: "v_max".into(),
             compare: Some(Compare::default()),
             by: None,
+            scale: csea_figures::Scale::Shared,
         },
     )?;
     let files: Vec<Artefact> = figures

@@ -1,6 +1,7 @@
 //! `csea map`: any outcome column (or, comparing two values of an axis, its Δ) over any two axes,
 //! one panel per slice of the other axes, the crossover over Δ, and the crossover family.
 
+pub use csea_figures::Scale;
 use csea_figures::{Family, MapAxis, MapPanel, Maps};
 use csea_fit::{GridField, isolines};
 use csea_sweep::{Cube, CubeAxis};
@@ -21,6 +22,8 @@ pub struct MapRequest {
     pub compare: Option<Compare>,
     /// The slice axis that colours the crossover family (default: the only slice axis).
     pub by: Option<String>,
+    /// One colour scale for all panels, or one per panel.
+    pub scale: Scale,
 }
 
 /// The array axes of x, y, the compare axis (and A, B) and the slices, checked before any work.
@@ -144,6 +147,7 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
             y: map_axis(&axes[l.y], &ys),
             z_label: format!("{what}{z_unit}"),
             signed: req.compare.is_some(),
+            scale: req.scale,
             panels,
         })
     };

@@ -288,7 +288,8 @@ impl Cube {
             if axis_names.contains(&name) || !names.iter().any(|c| c == name.as_str()) {
                 continue;
             }
-            if let Some(Some(v)) = values(name)?.into_iter().next() {
+            // The first value that is not null: a CVT-only parameter is null on SEA rows.
+            if let Some(v) = values(name)?.into_iter().flatten().next() {
                 text += &format!("{} = {v}\n", name.as_str());
             }
         }

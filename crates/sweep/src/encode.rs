@@ -213,11 +213,11 @@ impl Encoder {
         let columns_of = columns_in.into_iter().zip(&self.fields).zip(&self.plans).enumerate();
         for (i, (((name, column), field), plan)) in columns_of {
             // Keys into one distinct value are that value's constant column; keys into values
-            // that are not a dictionary's (a null among them, too many of them) are expanded to
-            // the rows they hold.
+            // that are not a dictionary's (only nulls, too many of them) are expanded to the rows
+            // they hold.
             let column = match column {
                 ChunkColumn::Keys { keys, values }
-                    if values.null_count() > 0
+                    if values.null_count() == values.len()
                         || values.len() > 1 && !worth_it(values.len(), keys.len())
                         || !matches!(plan, Plan::Dictionary) =>
                 {
@@ -444,22 +444,24 @@ fn worth_it(distinct: usize, rows: usize) -> bool {
     rows <= 128 || 4 * distinct <= 3 * rows
 }
 
-/// `array` (f64 or string, without nulls) as a dictionary array, or `None` if it has nulls, is of
-/// another type or has too many distinct values. Dictionary entries are in order of first
-/// appearance; f64 values are told apart by their bits, so -0.0, 0.0 and NaNs come back exactly.
+/// `array` (f64 or string) as a dictionary array, or `None` if it is all nulls, is of another
+/// type or has too many distinct values (a null counts as one). Dictionary entries are in order
+/// of first appearance, nulls are null keys; f64 values are told apart by their bits, so -0.0,
+/// 0.0 and NaNs come back exactly.
 fn dictionary(array: &dyn Array) -> Option<DictionaryArray<u32>> {
-    if array.null_count() > 0 {
+    if array.null_count() == array.len() {
         return None;
     }
     let any = array.as_any();
     if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
-        let (keys, values) = keys_and_values(a.values().iter().map(|x| x.to_bits()))?;
-        let values: Vec<f64> = values.into_iter().map(f64::from_bits).collect();
-        return finish(keys, Box::new(PrimitiveArray::from_vec(values)));
+        let (keys, values) = keys_and_values(a.iter().map(|x| x.map(|x| x.to_bits())))?;
+        let values: PrimitiveArray<f64> =
+            values.into_iter().map(|x| x.map(f64::from_bits)).collect();
+        return finish(keys, Box::new(values));
     }
     if let Some(a) = any.downcast_ref::<Utf8ViewArray>() {
-        let (keys, values) = keys_and_values(a.values_iter())?;
-        return finish(keys, Box::new(Utf8ViewArray::from_slice_values(values)));
+        let (keys, values) = keys_and_values(a.iter())?;
+        return finish(keys, Box::new(Utf8ViewArray::from_slice(values)));
     }
     None
 }
@@ -491,10 +493,40 @@ fn keys_and_values<T: Copy + Eq + std::hash::Hash>(
     worth_it(values.len(), rows).then_some((keys, values))
 }
 
+/// Keys into `values` as a dictionary array. A key of a null value becomes a null key (parquet
+/// writes a null as a definition level, never as a dictionary entry), the valid values keeping
+/// their order.
 fn finish(keys: Vec<u32>, values: Box<dyn Array>) -> Option<DictionaryArray<u32>> {
+    if values.null_count() == 0 {
+        return dictionary_of(PrimitiveArray::from_vec(keys), values);
+    }
+    let kept: Vec<usize> = (0..values.len()).filter(|&i| values.is_valid(i)).collect();
+    let mut renumbered = vec![None; values.len()];
+    for (to, &from) in kept.iter().enumerate() {
+        renumbered[from] = Some(to as u32);
+    }
+    let keys: PrimitiveArray<u32> =
+        keys.iter().map(|&k| renumbered.get(k as usize).copied().flatten()).collect();
+    let any = values.as_any();
+    let valid: Box<dyn Array> = if let Some(a) = any.downcast_ref::<PrimitiveArray<f64>>() {
+        Box::new(PrimitiveArray::from_vec(kept.iter().map(|&i| a.value(i)).collect::<Vec<_>>()))
+    } else if let Some(a) = any.downcast_ref::<Utf8ViewArray>() {
+        Box::new(Utf8ViewArray::from_slice_values(
+            kept.iter().map(|&i| a.value(i)).collect::<Vec<_>>(),
+        ))
+    } else {
+        return None;
+    };
+    dictionary_of(keys, valid)
+}
+
+fn dictionary_of(
+    keys: PrimitiveArray<u32>,
+    values: Box<dyn Array>,
+) -> Option<DictionaryArray<u32>> {
     let dtype =
         ArrowDataType::Dictionary(IntegerType::UInt32, Box::new(values.dtype().clone()), false);
-    DictionaryArray::try_new(dtype, PrimitiveArray::from_vec(keys), values).ok()
+    DictionaryArray::try_new(dtype, keys, values).ok()
 }
 
 #[cfg(test)]

@@ -21,6 +21,8 @@ pub struct Info {
     pub metadata: BTreeMap<String, String>,
     pub rows: u64,
     pub columns: Vec<String>,
+    /// Each column's unit, from the file's field metadata (empty for files before layout 4).
+    pub units: BTreeMap<String, String>,
     /// Keyed by transmission (`cvt`, `sea`); one group (`best cvt`) for an optimised grid.
     pub groups: BTreeMap<String, Group>,
     /// The design ids whose status is `no_lift_off` (a sweep's results; empty for an optimised
@@ -40,6 +42,7 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
         });
     }
     let columns = table::read_schema_names(path)?;
+    let units = table::read_units(path)?;
     // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
     let by_transmission = columns.iter().any(|c| c == "transmission");
     let optimised = metadata.contains_key(keys::OPTIMIZE);
@@ -105,5 +108,5 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
             }
         }
     }
-    Ok(Info { metadata, rows, columns, groups, no_lift_off })
+    Ok(Info { metadata, rows, columns, units, groups, no_lift_off })
 }

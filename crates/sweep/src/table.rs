@@ -11,7 +11,7 @@ use std::fs::File;
 use std::io::Write;
 use std::path::Path;
 
-use csea_dynamics::{Integrated, LiftOff, OUTCOMES, ParamName, ParamValue};
+use csea_dynamics::{Integrated, LiftOff, OUTCOMES, ParamName, ParamValue, Transmission};
 use polars::prelude::*;
 use polars_arrow::array::{Array, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::bitmap::Bitmap;
@@ -23,8 +23,10 @@ use crate::grid::Grid;
 
 /// Version of the table layout; bumped when columns or metadata keys change meaning. Version 3
 /// added the `contact` parameter and the outcomes `v_liftoff`, `height_liftoff` and `x_liftoff`;
-/// files of version 2 are still read (they hold strokes of the `bilateral` rule).
-pub const SCHEMA_VERSION: &str = "3";
+/// version 4 writes the CVT-only parameters null on SEA rows (unless they are axes) and each
+/// column's unit in its field metadata. Files of versions 2 and 3 are still read (version 2 holds
+/// strokes of the `bilateral` rule).
+pub const SCHEMA_VERSION: &str = "4";
 
 /// The oldest layout this engine reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 2;
@@ -175,8 +177,8 @@ impl ChunkColumn {
         let array: Box<dyn Array> = if let Some(v) = any.downcast_ref::<PrimitiveArray<f64>>() {
             Box::new(keys.iter().map(|&k| v.get(k as usize)).collect::<PrimitiveArray<f64>>())
         } else if let Some(v) = any.downcast_ref::<Utf8ViewArray>() {
-            let texts: Vec<&str> = keys.iter().map(|&k| v.value(k as usize)).collect();
-            Box::new(Utf8ViewArray::from_slice_values(texts))
+            let texts: Vec<Option<&str>> = keys.iter().map(|&k| v.get(k as usize)).collect();
+            Box::new(Utf8ViewArray::from_slice(texts))
         } else {
             unreachable!("keys index f64 or text values")
         };
@@ -201,6 +203,8 @@ pub fn chunk_columns(
     // the value index of axis k at id is (id / stride_k) % len_k, walked from `start` without a
     // division per row (it moves on every stride_k ids and wraps at len_k).
     let mut stride = grid.len();
+    // The transmission axis's keys and values, for the CVT-only parameters (null on SEA rows).
+    let mut transmission: Option<(Vec<u32>, Vec<ParamValue>)> = None;
     for axis in grid.axes() {
         stride /= axis.values.len() as u64;
         let (len, s) = (axis.values.len(), stride);
@@ -216,6 +220,9 @@ pub fn chunk_columns(
         });
         let (keys, order) = ChunkColumn::keys(index, |i| i, len);
         let values = param_array(axis.name, order.iter().map(|&i| axis.values[i]), order.len());
+        if axis.name == ParamName::Transmission {
+            transmission = Some((keys.clone(), order.iter().map(|&i| axis.values[i]).collect()));
+        }
         columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
     // Outcome columns, each gathered in a pass of its own over the outcomes: the values (0 where
@@ -262,7 +269,7 @@ pub fn chunk_columns(
             let keys = rows
                 .iter()
                 .map(|p| {
-                    let v = p.get(name);
+                    let v = if p.applies(name) { p.get(name) } else { NOT_APPLICABLE };
                     let bits = if let ParamValue::Number(x) = v { x.to_bits() } else { 0 };
                     *seen.entry(bits).or_insert_with(|| {
                         order.push(v);
@@ -274,10 +281,28 @@ pub fn chunk_columns(
             columns.push((name.as_str(), ChunkColumn::Keys { keys, values }));
             continue;
         }
-        columns.push((name.as_str(), Constant(grid.base().get(name))));
+        let base = grid.base();
+        let column = match (&transmission, name.cvt_only()) {
+            // A CVT-only parameter on a transmission axis: its value on CVT rows, null on SEA's.
+            (Some((keys, order)), true) => {
+                let value = |t: &ParamValue| match t {
+                    ParamValue::Transmission(Transmission::Sea) => NOT_APPLICABLE,
+                    _ => base.get(name),
+                };
+                let values = param_array(name, order.iter().map(value), order.len());
+                ChunkColumn::Keys { keys: keys.clone(), values }
+            }
+            _ if !base.applies(name) => Constant(NOT_APPLICABLE),
+            _ => Constant(base.get(name)),
+        };
+        columns.push((name.as_str(), column));
     }
     columns
 }
+
+/// What a parameter's column holds where the parameter does not apply (a CVT-only parameter on an
+/// SEA row, [`ParamName::cvt_only`]): null, as for an unset knot.
+const NOT_APPLICABLE: ParamValue = ParamValue::Number(f64::NAN);
 
 /// The rows of designs `start..start + results.len()` as a data frame.
 pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<DataFrame> {
@@ -298,7 +323,11 @@ pub fn frame(grid: &Grid, start: u64, results: &[Integrated]) -> PolarsResult<Da
 /// A parameter that is the same on every row, filled at once (most columns of a table).
 pub(crate) fn constant_column(name: &str, v: ParamValue, n: usize) -> Column {
     let col = name.into();
+    let numeric = ParamName::parse(name).map_or(true, ParamName::is_numeric);
     match v {
+        ParamValue::Number(x) if x.is_nan() && !numeric => {
+            StringChunked::full_null(col, n).into_column()
+        }
         ParamValue::Number(x) if x.is_nan() => Float64Chunked::full_null(col, n).into_column(),
         ParamValue::Number(x) => Float64Chunked::full(col, x, n).into_column(),
         other => StringChunked::full(col, other.text().unwrap_or(""), n).into_column(),
@@ -321,9 +350,10 @@ fn param_array(
             .collect();
         Box::new(xs)
     } else {
-        let mut xs: Vec<&'static str> = Vec::with_capacity(n);
-        xs.extend(values.map(|v| v.text().unwrap_or("")));
-        Box::new(Utf8ViewArray::from_slice_values(xs))
+        // A choice that does not apply (a number, NaN, in its place) is null.
+        let mut xs: Vec<Option<&'static str>> = Vec::with_capacity(n);
+        xs.extend(values.map(|v| v.text()));
+        Box::new(Utf8ViewArray::from_slice(xs))
     }
 }
 
@@ -344,6 +374,12 @@ impl<W: Write> TableWriter<W> {
         schema: &Schema,
         kv: Vec<(String, String)>,
     ) -> Result<Self, SweepError> {
+        // The arrow schema in the footer, each known column's unit in its field metadata (in
+        // place of the one polars would write without them).
+        let mut kv: Vec<(String, String)> =
+            kv.into_iter().filter(|(k, _)| k != ARROW_SCHEMA_KEY).collect();
+        let units = polars_parquet::write::schema_to_metadata_key(&with_units(schema));
+        kv.insert(0, (units.key, units.value.unwrap_or_default()));
         let mut inner = ParquetWriter::new(sink)
             .with_compression(ParquetCompression::Snappy)
             .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
@@ -380,6 +416,65 @@ impl<W: Write> TableWriter<W> {
         self.inner.finish().map_err(SweepError::parquet("writing", &self.path))?;
         Ok(())
     }
+}
+
+/// The footer key of the arrow schema (parquet's key-value metadata), where field metadata lives.
+const ARROW_SCHEMA_KEY: &str = "ARROW:schema";
+
+/// The field-metadata key of a column's unit.
+pub const UNIT_KEY: &str = "unit";
+
+/// The SI unit of a column the engine writes, as the README's tables give it (`–` for a
+/// dimensionless number): a parameter's, an outcome's, a count's, and an Euler check's
+/// (`euler_v_liftoff_dt_1e-4`: its outcome's). None for the design id, a choice, and a column it
+/// does not know.
+pub fn unit(column: &str) -> Option<&'static str> {
+    let outcome = |name: &str| csea_dynamics::outcome_column(name).map(|c| c.unit);
+    let unit = if let Ok(p) = ParamName::parse(column) {
+        Some(p.unit())
+    } else if let Some(u) = outcome(column) {
+        Some(u)
+    } else if let Some((_, u, _)) = csea_dynamics::COUNTS.iter().find(|c| c.0 == column) {
+        Some(*u)
+    } else {
+        let checked = column.strip_prefix("euler_").and_then(|c| c.split_once("_dt_"));
+        checked.and_then(|(name, _)| outcome(name))
+    };
+    unit.filter(|u| !u.is_empty())
+}
+
+/// The arrow schema of `schema` (as polars writes it), each column whose [`unit`] is known
+/// carrying it in its field metadata under [`UNIT_KEY`].
+fn with_units(schema: &Schema) -> ArrowSchema {
+    schema
+        .to_arrow(CompatLevel::newest())
+        .into_iter()
+        .map(|(name, mut field)| {
+            if let Some(u) = unit(&name) {
+                let metadata = [(PlSmallStr::from_static(UNIT_KEY), PlSmallStr::from_static(u))];
+                field.metadata = Some(std::sync::Arc::new(metadata.into_iter().collect()));
+            }
+            (name, field)
+        })
+        .collect()
+}
+
+/// The unit of each column of a parquet file that names one in its field metadata (the files of
+/// layout version 4 on), by column.
+pub fn read_units(path: &Path) -> Result<BTreeMap<String, String>, SweepError> {
+    let file = File::open(path).map_err(SweepError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta =
+        reader.get_metadata().map_err(SweepError::parquet("reading the metadata of", path))?;
+    let schema = polars_parquet::read::infer_schema(meta)
+        .map_err(SweepError::parquet("reading the schema of", path))?;
+    Ok(schema
+        .iter_values()
+        .filter_map(|f| {
+            let u = f.metadata.as_ref()?.get(UNIT_KEY)?;
+            Some((f.name.to_string(), u.to_string()))
+        })
+        .collect())
 }
 
 /// The encoder of the row groups of tables of `schema` (those a [`TableWriter`] of it appends;

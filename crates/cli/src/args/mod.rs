@@ -164,6 +164,10 @@ pub enum Command {
         /// The slice axis whose value colours the crossover family.
         #[arg(long)]
         by: Option<String>,
+        /// One colour scale for every panel (`shared`: values compare across panels) or one per
+        /// panel (`per-panel`: the detail within each).
+        #[arg(long, value_enum, default_value = "shared")]
+        scale: ScaleArg,
         /// The directory the figures go into.
         #[arg(long)]
         out: PathBuf,

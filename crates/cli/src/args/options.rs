@@ -150,6 +150,13 @@ pub struct SlurmArgs {
     pub force: bool,
 }
 
+/// `csea map --scale`: one colour scale for all panels, or one per panel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ScaleArg {
+    Shared,
+    PerPanel,
+}
+
 /// The Euler kernel of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum KernelArg {

@@ -12,9 +12,9 @@ mod sweep;
 
 use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
 use csea_study::analysis::Request;
-use csea_study::map::MapRequest;
+use csea_study::map::{MapRequest, Scale};
 
-use crate::args::{Cli, Command, DesignArgs, TransmissionArg};
+use crate::args::{Cli, Command, DesignArgs, ScaleArg, TransmissionArg};
 use crate::output::Result;
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -37,8 +37,12 @@ pub fn run(cli: Cli) -> Result<()> {
             let req = Request::new(&x, &y, compare, model, exact).with_z(&z);
             fit::fit(&results, &req, json, out.as_deref(), force)
         }
-        Command::Map { results, x, y, z, compare, by, out, force } => {
-            map::map(&results, &MapRequest { x, y, z, compare, by }, &out, force)
+        Command::Map { results, x, y, z, compare, by, scale, out, force } => {
+            let scale = match scale {
+                ScaleArg::Shared => Scale::Shared,
+                ScaleArg::PerPanel => Scale::PerPanel,
+            };
+            map::map(&results, &MapRequest { x, y, z, compare, by, scale }, &out, force)
         }
         Command::Reproduce { out, spec, optimize_spec, families } => {
             reproduce::reproduce(&out, &spec, &optimize_spec, &families)

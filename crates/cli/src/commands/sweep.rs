@@ -125,7 +125,19 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     if let Some(o) = i.metadata.get(keys::OPTIMIZE) {
         s += &format!("optimised    the best CVT per design: {o}\n");
     }
-    s += &format!("columns      {}\n", i.columns.join(", "));
+    // Each column with its unit, as the file's field metadata gives it.
+    let columns: Vec<String> = i
+        .columns
+        .iter()
+        .map(|c| match i.units.get(c) {
+            Some(u) => format!("{c} [{u}]"),
+            None => c.clone(),
+        })
+        .collect();
+    s += &format!("columns      {}\n", columns.join(", "));
+    if i.units.is_empty() {
+        s += "units        none stored (a file of layout 3 or older): see the README's tables\n";
+    }
     for (t, g) in &i.groups {
         let status: Vec<String> = g.status.iter().map(|(s, n)| format!("{s} {n}")).collect();
         let v = g.v_max.map_or("-".to_string(), |(lo, hi)| format!("{lo:.4} to {hi:.4} m/s"));
