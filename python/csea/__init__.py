@@ -143,7 +143,7 @@ def sweep(
     """Runs a grid sweep and returns its results table.
 
     ``spec`` is a sweep file's TOML text, the path of a sweep file, or a dict of the same
-    structure (``{"name": ..., "base": {...}, "axes": {...}}``; see the README, "Sweeps"). The
+    structure (``{"name": ..., "base": {...}, "axes": {...}}``; see docs/sweeps.md). The
     frame has the columns, types and order of the parquet file ``csea sweep`` writes: ``design``,
     the axes, the outcomes (``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
     ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``v_liftoff`` [m/s],
@@ -183,7 +183,7 @@ def read(path: Union[str, "os.PathLike[str]"]) -> pl.DataFrame:
 def metadata(path: Union[str, "os.PathLike[str]"]) -> dict:
     """The provenance of a results file as a dict of its parquet key-value metadata:
     ``csea.spec`` (the sweep file's text), ``csea.spec_sha256``, ``csea.engine_version``,
-    ``csea.git_commit``, ``csea.designs``, ``csea.axes`` and the others of the README, "Results schema".
+    ``csea.git_commit``, ``csea.designs``, ``csea.axes`` and the others of docs/formats.md.
     """
     return dict(_csea.metadata(os.fspath(path)))
 

@@ -14,11 +14,14 @@ use std::time::Duration;
 
 use csea_dynamics::{Design, Params, Sample};
 use csea_fit::PolyModel;
+use csea_grid::Spec;
 use csea_optimize::SearchBox;
+use csea_results::CHUNK_DESIGNS;
+use csea_results::{Cube, ResultsError, table};
 use csea_study::Error;
-use csea_study::analysis::{Compare, Request, fit_cube, fit_file};
-use csea_sweep::run::CHUNK_DESIGNS;
-use csea_sweep::{Cube, Kernel, RunOptions, Spec, SweepError, table};
+use csea_study::analysis::{Compare, Request};
+use csea_study::commands::fit::{fit_cube, fit_file};
+use csea_sweep::{Kernel, RunOptions, SweepError};
 use polars::prelude::DataFrame;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -31,10 +34,13 @@ fn py_err(e: impl Into<Error>) -> PyErr {
     let e = e.into();
     let message = e.to_string();
     match &e {
-        Error::Sweep(SweepError::Io { source, .. }) => match source.raw_os_error() {
-            Some(errno) => PyOSError::new_err((errno, message)),
-            None => PyOSError::new_err(message),
-        },
+        Error::Results(ResultsError::Io { source, .. })
+        | Error::Sweep(SweepError::Results(ResultsError::Io { source, .. })) => {
+            match source.raw_os_error() {
+                Some(errno) => PyOSError::new_err((errno, message)),
+                None => PyOSError::new_err(message),
+            }
+        }
         e if e.is_input() => PyValueError::new_err(message),
         _ => PyRuntimeError::new_err(message),
     }
@@ -55,8 +61,8 @@ fn design(assignments: &[String]) -> Result<Design, Error> {
 
 /// The engine that is running: this package's version and the commit it was built from (the
 /// same provenance as the CLI's, so a sweep started here resumes there and back).
-fn engine() -> csea_sweep::Engine {
-    csea_sweep::Engine {
+fn engine() -> csea_results::Engine {
+    csea_results::Engine {
         version: env!("CARGO_PKG_VERSION").to_string(),
         git_commit: option_env!("CSEA_GIT_COMMIT").map(str::to_string),
     }
@@ -156,12 +162,13 @@ fn sweep<'py>(
     let bar = csea_sweep::progress::progress("sweep", !progress);
     let frames = match out {
         None => interruptible(py, &stop, || -> Result<Vec<DataFrame>, Error> {
-            let outcomes = csea_sweep::run::compute_all_until(&spec, threads, &stop, bar.as_ref())?;
+            let outcomes =
+                csea_sweep::execute::compute_all_until(&spec, threads, &stop, bar.as_ref())?;
             let grid = spec.grid();
             let frame = |(i, rows): (usize, &[csea_dynamics::Integrated])| {
                 let start = i as u64 * CHUNK_DESIGNS;
-                table::frame(grid, start, rows).map_err(|e| {
-                    Error::Sweep(SweepError::Parquet {
+                csea_results::schema::frame(grid, start, rows).map_err(|e| {
+                    Error::Results(ResultsError::Parquet {
                         action: "building",
                         path: PathBuf::from(&file),
                         source: e,

@@ -1,5 +1,5 @@
 //! Where the CLI writes: every file through the project's one atomic writer
-//! (`csea_sweep::atomic`), never over an existing output without `--force`.
+//! (`csea_results::atomic`), never over an existing output without `--force`.
 
 use std::path::Path;
 
@@ -20,7 +20,7 @@ pub fn check_overwrite(path: &Path, force: bool) -> Result<()> {
 
 /// Writes `bytes` to `path` atomically.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<()> {
-    Ok(csea_sweep::atomic::write(path, bytes)?)
+    Ok(csea_results::atomic::write(path, bytes)?)
 }
 
 /// Writes every artefact into `dir`.
@@ -43,8 +43,8 @@ pub fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>> {
 }
 
 /// The engine that is running: this binary's version and the commit it was built from.
-pub fn engine() -> csea_sweep::Engine {
-    csea_sweep::Engine {
+pub fn engine() -> csea_results::Engine {
+    csea_results::Engine {
         version: env!("CARGO_PKG_VERSION").to_string(),
         git_commit: option_env!("CSEA_GIT_COMMIT").map(str::to_string),
     }

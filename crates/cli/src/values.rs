@@ -1,6 +1,6 @@
 //! Typed values of flags (clap value parsers): parsed once, never looked at as strings again.
 
-use csea_sweep::Shard;
+use csea_results::Shard;
 
 /// `--shard`: `I/N`, or the shard of a SLURM array task (`slurm`, `slurm/N` with N fixed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -19,9 +19,10 @@ impl std::str::FromStr for ShardArg {
                 Some(Ok(n)) if n >= 1 => Ok(ShardArg::Slurm(Some(n))),
                 _ => Err("expected slurm/N with a whole number N >= 1".into()),
             },
-            None => {
-                text.parse().map(ShardArg::Index).map_err(|e: csea_sweep::SweepError| e.to_string())
-            }
+            None => text
+                .parse()
+                .map(ShardArg::Index)
+                .map_err(|e: csea_results::ResultsError| e.to_string()),
         }
     }
 }

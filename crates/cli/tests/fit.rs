@@ -29,10 +29,18 @@ fn the_fig5_crossover_exists_by_both_methods_and_is_compared_with_the_paper() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("poly23") && text.contains("grid") && text.contains("paper"), "{text}");
-    assert!(text.contains("reproduce"), "the verdict is stated: {text}");
 
     let r: Value = serde_json::from_slice(&fs::read(&json_path).unwrap()).unwrap();
     let p = &r["primary"];
+    // The verdict is printed, and it follows its rule (the crossover within 0.1 decades of m2 of
+    // the paper's line and the win shares within 5 points), recomputed from the JSON's numbers.
+    let verdict = r["verdict"].as_str().unwrap();
+    assert!(text.contains(verdict), "the verdict is printed: {text}");
+    let d = p["paper_vs_grid_log10_distance"].as_f64().unwrap();
+    let share = |c: &str| p[c]["csea_wins_share"].as_f64().unwrap();
+    let reproduced = d < 0.1 && (share("from_grid") - share("paper")).abs() < 0.05;
+    let said = if reproduced { "This model reproduces" } else { "This model does not reproduce" };
+    assert!(verdict.starts_with(said), "{verdict} (distance {d}, shares)");
     assert_eq!(p["fit_cvt"]["coefficients"].as_array().unwrap().len(), 9);
     assert_eq!(p["fit_cvt"]["coefficients"][8]["name"], "p03");
     // 5,000 designs; docs/model.md's horizon of 0.2 s leaves some C-SEA strokes without lift-off.

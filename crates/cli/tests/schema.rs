@@ -1,5 +1,5 @@
 //! Results files across layout versions: a file of `csea.schema_version` 2 (written by the engine
-//! before take-off by ground force and `v_liftoff` existed, kept as `crates/sweep/tests/fixtures/
+//! before take-off by ground force and `v_liftoff` existed, kept as `crates/results/tests/fixtures/
 //! v2.parquet`) still opens in `info`, `fit` and `map`; asking it for a column it predates says
 //! so; a file of a newer version than this engine's is refused, never misread; `merge` refuses
 //! shards of another version.
@@ -7,14 +7,14 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use csea_sweep::table;
+use csea_results::provenance;
 
 fn csea() -> Command {
     Command::cargo_bin("csea").unwrap()
 }
 
 fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../sweep/tests/fixtures/v2.parquet")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/tests/fixtures/v2.parquet")
 }
 
 /// A copy of the fixture whose `csea.schema_version` reads `version` (one character, so the
@@ -68,7 +68,7 @@ fn a_newer_version_is_refused_naming_both() {
     for args in [vec!["info"], vec!["fit", "--compare", "transmission=cvt,sea"]] {
         let err = csea().args(&args).arg(&newer).assert().code(2).get_output().stderr.clone();
         let err = String::from_utf8(err).unwrap();
-        let engines = format!("engine's {}", table::SCHEMA_VERSION);
+        let engines = format!("engine's {}", provenance::SCHEMA_VERSION);
         assert!(err.contains("schema_version 9") && err.contains(&engines), "{args:?}: {err}");
     }
     // The same bytes with the original version open: only the version was refused.
@@ -105,7 +105,7 @@ fn merge_refuses_shards_of_another_version() {
             let mut bytes = std::fs::read(&path).unwrap();
             let key = b"csea.schema_version";
             let at = bytes.windows(key.len()).rposition(|w| w == key).unwrap() + key.len();
-            let current = table::SCHEMA_VERSION.as_bytes()[0];
+            let current = provenance::SCHEMA_VERSION.as_bytes()[0];
             let v = (at..at + 8).find(|&i| bytes[i] == 1 && bytes[i + 1] == current).unwrap();
             bytes[v + 1] = b'2';
             std::fs::write(&path, bytes).unwrap();
@@ -115,6 +115,6 @@ fn merge_refuses_shards_of_another_version() {
         csea().arg("merge").arg(&shards).arg("--out").arg(&out).arg("--force").output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    let only = format!("version {} only", table::SCHEMA_VERSION);
+    let only = format!("version {} only", provenance::SCHEMA_VERSION);
     assert!(err.contains("schema_version 2") && err.contains(&only), "{err}");
 }

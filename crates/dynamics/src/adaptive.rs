@@ -93,6 +93,17 @@ impl Model {
         }
     }
 
+    /// Takes the state `y` (in `mode`) into the running maxima: v_b, v_u, and F_out while the
+    /// foot is down or the stroke not at its end.
+    fn record(&self, y: &State, mode: Mode, peaks: &mut Peaks) {
+        peaks.v_max = peaks.v_max.max(y[3]);
+        peaks.v_u = peaks.v_u.max(y[1]);
+        let (_, f_out, _) = self.forces(y);
+        if (mode.ground || y[2] < self.x_max) && f_out.is_finite() {
+            peaks.force = peaks.force.max(f_out);
+        }
+    }
+
     /// Event functions in the current mode; each event fires when its value crosses 0 upwards.
     /// 0: leave the ground, 1: touch the ground, 2: hard stop, 3: leave the stop, 4: lift-off,
     /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out, 8: take-off by ground force
@@ -255,16 +266,7 @@ fn run(
     let mut mode = Mode { ground: true, stopped: false };
     let (mut evals, mut rejected, mut steps) = (0u64, 0u64, 0u64);
     let mut h: f64 = 1e-6;
-    let (mut v_max, mut peak_vu, mut peak_force) = (0.0f64, 0.0f64, 0.0f64);
-    let record =
-        |y: &State, mode: Mode, v_max: &mut f64, peak_vu: &mut f64, peak_force: &mut f64| {
-            *v_max = v_max.max(y[3]);
-            *peak_vu = peak_vu.max(y[1]);
-            let (_, f_out, _) = model.forces(y);
-            if (mode.ground || y[2] < model.x_max) && f_out.is_finite() {
-                *peak_force = peak_force.max(f_out);
-            }
-        };
+    let mut peaks = Peaks { v_max: 0.0, force: 0.0, v_u: 0.0 };
     // A cap on work, so that no input can loop for ever.
     let max_steps = 50_000_000u64;
     // The right-hand side and the event functions at the step's start (y in `mode`), carried from
@@ -296,46 +298,15 @@ fn run(
         // Accepted: look for the earliest event in (t, t + h_try].
         let g0 = *g_start.get_or_insert_with(|| model.events(&y, mode, unilateral));
         let g1 = model.events(&y1, mode, unilateral);
-        let mut first: Option<(f64, usize)> = None;
-        for j in 0..EVENTS {
-            if g0[j] <= 0.0 && g1[j] > 0.0 {
-                // A step that starts on an event's boundary (g = 0, e.g. the actuator just released
-                // at the stop) brackets from just after its start, so a root at τ = 0 is not taken
-                // for the crossing, and a crossing back within the step is not missed.
-                let (mut a, mut ga) = (0.0, g0[j]);
-                let mut probe = h_try * 1e-9;
-                while ga == 0.0 && probe < h_try {
-                    // Move off the boundary until g is distinguishable from 0 in floating point.
-                    a = probe;
-                    let (ya, _, _) = dp_step(&model, &y, &k_start, mode, a, &mut evals);
-                    ga = model.events(&ya, mode, unilateral)[j];
-                    probe *= 16.0;
-                }
-                let tau = if ga > 0.0 {
-                    a
-                } else {
-                    locate(
-                        &model,
-                        (&y, &k_start),
-                        (mode, unilateral),
-                        (a, h_try),
-                        j,
-                        (ga, g1[j]),
-                        &mut evals,
-                    )
-                };
-                if first.is_none_or(|(best, _)| tau < best) {
-                    first = Some((tau, j));
-                }
-            }
-        }
+        let first =
+            first_event(&model, (&y, &k_start), (mode, unilateral), h_try, (&g0, &g1), &mut evals);
         steps += 1;
         let Some((tau, j)) = first else {
             t += h_try;
             y = y1;
             k0 = last.rhs_at(&y);
             g_start = Some(g1);
-            record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
+            model.record(&y, mode, &mut peaks);
             sample(t, &y);
             h = h_try * (0.9 * e.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
             continue;
@@ -345,48 +316,91 @@ fn run(
         y = ye;
         // A switch: the state or the mode may change, so both are computed afresh.
         (k0, g_start) = (None, None);
-        record(&y, mode, &mut v_max, &mut peak_vu, &mut peak_force);
+        model.record(&y, mode, &mut peaks);
         sample(t, &y);
-        match j {
-            0 => mode.ground = false,
-            1 => {
-                mode.ground = true;
-                y[2] = 0.0;
-                y[3] = 0.0;
+        if let 4 | 8 = j {
+            // Lift-off at full extension (4), or where the ground force ran out first (8). At
+            // full extension the contact phase ends here: F_out's supremum over it includes its
+            // limit at x_b = x_max (where F_out is often largest: Gr is smallest at the end of
+            // the stroke), which Euler's last contact state approaches as dt → 0.
+            let (_, f_out, _) = model.forces(&[y[0], y[1], y[2].min(model.x_max), y[3]]);
+            if j == 4 && f_out.is_finite() {
+                peaks.force = peaks.force.max(f_out);
             }
-            2 => {
-                mode.stopped = true;
-                y[0] = model.x_max;
-                y[1] = 0.0;
-                let (f_in, _, _) = model.forces(&y);
-                if model.f0 - f_in - model.m2 * model.g < 0.0 {
-                    mode.stopped = false;
-                }
-            }
-            3 => mode.stopped = false,
-            // Lift-off at full extension (4), or where the ground force ran out first (8).
-            4 | 8 => {
-                // At full extension the contact phase ends here: F_out's supremum over it
-                // includes its limit at x_b = x_max (where F_out is often largest: Gr is smallest
-                // at the end of the stroke), which Euler's last contact state approaches as
-                // dt → 0.
-                let (_, f_out, _) = model.forces(&[y[0], y[1], y[2].min(model.x_max), y[3]]);
-                if j == 4 && f_out.is_finite() {
-                    peak_force = peak_force.max(f_out);
-                }
-                let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
-                let at = Leave { x_b: y[2], v_b: y[3] };
-                return AdaptiveOutcome {
-                    outcome: Outcome::lifted(steps, t, at, peaks, p.gravity),
-                    rhs_evals: evals,
-                    rejected,
-                };
-            }
-            _ => {} // maxima of v_b, v_u and F_out: recorded above
+            let at = Leave { x_b: y[2], v_b: y[3] };
+            return AdaptiveOutcome {
+                outcome: Outcome::lifted(steps, t, at, peaks, p.gravity),
+                rhs_evals: evals,
+                rejected,
+            };
         }
+        switch(&model, j, &mut y, &mut mode);
         h = h_try.max(1e-9);
     }
     AdaptiveOutcome { outcome: Outcome::ended(steps, &y), rhs_evals: evals, rejected }
+}
+
+/// The earliest event in (t, t + h] of a step from `y` (right-hand side `k`), as (τ, event),
+/// from the event functions at both ends, `g`. A step that starts on an event's boundary (g = 0,
+/// e.g. the actuator just released at the stop) brackets from just after its start, so a root at
+/// τ = 0 is not taken for the crossing, and a crossing back within the step is not missed.
+fn first_event(
+    model: &Model,
+    (y, k): (&State, &State),
+    (mode, unilateral): (Mode, bool),
+    h: f64,
+    (g0, g1): (&[f64; EVENTS], &[f64; EVENTS]),
+    evals: &mut u64,
+) -> Option<(f64, usize)> {
+    let mut first: Option<(f64, usize)> = None;
+    for j in 0..EVENTS {
+        if g0[j] <= 0.0 && g1[j] > 0.0 {
+            let (mut a, mut ga) = (0.0, g0[j]);
+            let mut probe = h * 1e-9;
+            while ga == 0.0 && probe < h {
+                // Move off the boundary until g is distinguishable from 0 in floating point.
+                a = probe;
+                let (ya, _, _) = dp_step(model, y, k, mode, a, evals);
+                ga = model.events(&ya, mode, unilateral)[j];
+                probe *= 16.0;
+            }
+            let tau = if ga > 0.0 {
+                a
+            } else {
+                locate(model, (y, k), (mode, unilateral), (a, h), j, (ga, g1[j]), evals)
+            };
+            if first.is_none_or(|(best, _)| tau < best) {
+                first = Some((tau, j));
+            }
+        }
+    }
+    first
+}
+
+/// Applies the switch of event `j` (other than a lift-off) to the state and the mode: the foot
+/// leaves the ground (0) or lands (1), the actuator reaches its stop (2, staying there only while
+/// the motor pushes into it) or leaves it (3); the maxima of v_b, v_u and F_out (5–7) and the
+/// knots a profile's body passes (9 …) only end the step.
+fn switch(model: &Model, j: usize, y: &mut State, mode: &mut Mode) {
+    match j {
+        0 => mode.ground = false,
+        1 => {
+            mode.ground = true;
+            y[2] = 0.0;
+            y[3] = 0.0;
+        }
+        2 => {
+            mode.stopped = true;
+            y[0] = model.x_max;
+            y[1] = 0.0;
+            let (f_in, _, _) = model.forces(y);
+            if model.f0 - f_in - model.m2 * model.g < 0.0 {
+                mode.stopped = false;
+            }
+        }
+        3 => mode.stopped = false,
+        _ => {}
+    }
 }
 
 /// The time τ in (a, b] at which event `j` crosses zero (g(a) < 0 < g(b)), to 1e-13 s (Illinois

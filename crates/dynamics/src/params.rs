@@ -9,46 +9,8 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::ParamError;
+pub use crate::transmission::Transmission;
 use crate::transmission::{Knots, MAX_KNOTS, knots_valid};
-
-/// What sits between the spring and the end-effector.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Transmission {
-    /// A continuously variable transmission, Gr(x_in) = G0 − R·x_in (paper eq. 2): the C-SEA.
-    Cvt,
-    /// No gearbox: x_in = x_out, Gr = 1 (the regular SEA).
-    Sea,
-}
-
-impl Transmission {
-    /// The name used on the command line, in sweep files and in result columns.
-    pub fn name(self) -> &'static str {
-        match self {
-            Transmission::Cvt => "cvt",
-            Transmission::Sea => "sea",
-        }
-    }
-
-    /// Parses `cvt` or `sea`.
-    pub fn parse(s: &str) -> Result<Self, ParamError> {
-        match s {
-            "cvt" => Ok(Transmission::Cvt),
-            "sea" => Ok(Transmission::Sea),
-            other => Err(ParamError::Invalid {
-                name: "transmission",
-                value: other.to_string(),
-                allowed: "`cvt` or `sea`".to_string(),
-            }),
-        }
-    }
-}
-
-impl fmt::Display for Transmission {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
 
 /// The shape of the CVT's gear ratio along its input travel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -885,22 +885,6 @@ where
     let height = root.dim_in_pixel().1 as i32;
     let (top, strip) = root.split_vertically(height - 130);
     let panels = top.split_evenly((1, 3));
-    let all = |f: &dyn Fn(&ShapeCurve) -> &Vec<(f64, f64)>| -> Vec<(f64, f64)> {
-        let mut pts: Vec<(f64, f64)> = f(b.paper).clone();
-        for m in b.motors {
-            pts.extend(f(&m.shape));
-            pts.extend(f(&m.line));
-        }
-        pts
-    };
-    let stroke = b.stroke;
-    // A curve up to the stroke, and its continuation past it (the last segment extrapolated).
-    let split = |pts: &[(f64, f64)]| -> [Vec<(f64, f64)>; 2] {
-        let inside: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.0 <= stroke).collect();
-        let mut past: Vec<(f64, f64)> = inside.last().copied().into_iter().collect();
-        past.extend(pts.iter().copied().filter(|p| p.0 > stroke));
-        [inside, if past.len() >= 2 { past } else { Vec::new() }]
-    };
     let mut entries: Vec<LegendEntry> = vec![("paper's line".into(), BLACK, 2, false)];
     for (m, c) in b.motors.iter().zip(PALETTE.iter().cycle()) {
         entries.push((format!("{}: best shape", m.label), *c, 3, false));
@@ -912,60 +896,12 @@ where
         1,
         true,
     ));
-    let curves = |area: &DrawingArea<DB, Shift>,
-                  title: &str,
-                  y_desc: &str,
-                  f: &dyn Fn(&ShapeCurve) -> &Vec<(f64, f64)>|
-     -> R {
-        let pts = all(f);
-        let x1 = pts.iter().map(|p| p.0).fold(0.0, f64::max);
-        let y1 = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 1.05;
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x1.max(1e-9), 0.0..y1.max(1e-9))?;
-        chart
-            .configure_mesh()
-            .x_desc("x_in [m]")
-            .y_desc(y_desc)
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 16))
-            .draw()?;
-        let mut draw = |pts: &[(f64, f64)], c: RGBColor, width: u32, dashed: bool| -> R {
-            let [inside, past] = split(pts);
-            let faint = c.mix(0.35).stroke_width(width.max(2) - 1);
-            if dashed {
-                chart.draw_series(DashedLineSeries::new(inside, 8, 5, c.stroke_width(width)))?;
-                chart.draw_series(DashedLineSeries::new(past, 8, 5, faint))?;
-            } else {
-                chart.draw_series(LineSeries::new(inside, c.stroke_width(width)))?;
-                chart.draw_series(DashedLineSeries::new(past, 3, 3, faint))?;
-            }
-            Ok(())
-        };
-        draw(f(b.paper), BLACK, 2, false)?;
-        for (m, c) in b.motors.iter().zip(PALETTE.iter().cycle()) {
-            draw(f(&m.shape), *c, 3, false)?;
-            draw(f(&m.line), *c, 2, true)?;
-        }
-        if stroke <= x1 {
-            chart.draw_series(DashedLineSeries::new(
-                vec![(stroke, 0.0), (stroke, y1)],
-                6,
-                4,
-                BLACK.mix(0.6).stroke_width(1),
-            ))?;
-        }
-        Ok(())
-    };
     let (left, right) = strip.split_horizontally(strip.dim_in_pixel().0 as i32 / 3);
     let half = entries.len().div_ceil(2);
     legend_strip(&left, &entries[..half], 13, 12)?;
     legend_strip(&right, &entries[half..], 13, 12)?;
-    curves(&panels[0], "gear ratio Gr(x_in)", "Gr [-]", &|c| &c.ratio)?;
-    curves(&panels[1], "output travel x_out(x_in)", "x_out [m]", &|c| &c.output)?;
+    shape_curves(&panels[0], b, "gear ratio Gr(x_in)", "Gr [-]", &|c| &c.ratio)?;
+    shape_curves(&panels[1], b, "output travel x_out(x_in)", "x_out [m]", &|c| &c.output)?;
     cell_map(
         &panels[2],
         "gain in v_liftoff of the best shape over the best line",
@@ -976,5 +912,73 @@ where
         CellScale::Linear,
         "Δv_liftoff [m/s]",
     )?;
+    Ok(())
+}
+
+/// One curve panel of [`best_shapes`]: curve `f` of the paper's line and of each motor's best
+/// shape and best line, each drawn up to the stroke and faintly past it (the last segment
+/// extrapolated), with the stroke marked.
+fn shape_curves<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    b: &BestShapes,
+    title: &str,
+    y_desc: &str,
+    f: &dyn Fn(&ShapeCurve) -> &Vec<(f64, f64)>,
+) -> R
+where
+    DB::ErrorType: 'static,
+{
+    let mut pts: Vec<(f64, f64)> = f(b.paper).clone();
+    for m in b.motors {
+        pts.extend(f(&m.shape));
+        pts.extend(f(&m.line));
+    }
+    let stroke = b.stroke;
+    let split = |pts: &[(f64, f64)]| -> [Vec<(f64, f64)>; 2] {
+        let inside: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.0 <= stroke).collect();
+        let mut past: Vec<(f64, f64)> = inside.last().copied().into_iter().collect();
+        past.extend(pts.iter().copied().filter(|p| p.0 > stroke));
+        [inside, if past.len() >= 2 { past } else { Vec::new() }]
+    };
+    let x1 = pts.iter().map(|p| p.0).fold(0.0, f64::max);
+    let y1 = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 1.05;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x1.max(1e-9), 0.0..y1.max(1e-9))?;
+    chart
+        .configure_mesh()
+        .x_desc("x_in [m]")
+        .y_desc(y_desc)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .draw()?;
+    let mut draw = |pts: &[(f64, f64)], c: RGBColor, width: u32, dashed: bool| -> R {
+        let [inside, past] = split(pts);
+        let faint = c.mix(0.35).stroke_width(width.max(2) - 1);
+        if dashed {
+            chart.draw_series(DashedLineSeries::new(inside, 8, 5, c.stroke_width(width)))?;
+            chart.draw_series(DashedLineSeries::new(past, 8, 5, faint))?;
+        } else {
+            chart.draw_series(LineSeries::new(inside, c.stroke_width(width)))?;
+            chart.draw_series(DashedLineSeries::new(past, 3, 3, faint))?;
+        }
+        Ok(())
+    };
+    draw(f(b.paper), BLACK, 2, false)?;
+    for (m, c) in b.motors.iter().zip(PALETTE.iter().cycle()) {
+        draw(f(&m.shape), *c, 3, false)?;
+        draw(f(&m.line), *c, 2, true)?;
+    }
+    if stroke <= x1 {
+        chart.draw_series(DashedLineSeries::new(
+            vec![(stroke, 0.0), (stroke, y1)],
+            6,
+            4,
+            BLACK.mix(0.6).stroke_width(1),
+        ))?;
+    }
     Ok(())
 }

@@ -198,30 +198,8 @@ pub fn analyse(
     let both = ndarray::Array2::from_shape_fn((ny, nx), |(j, i)| lifted(j, i));
     let grid_lines = restrict(isolines(&grid_field, 0.0), xs, ys, &both.view());
 
-    // (a) The fitted surfaces, on a fine grid uniform in each axis (in log where it is spaced so).
-    let fine_axis = |v: &[f64], log: bool| -> Vec<f64> {
-        let (lo, hi) = (v[0], v[v.len() - 1]);
-        let n = (FINE - 1) as f64;
-        if log {
-            let (l0, l1) = (lo.log10(), hi.log10());
-            (0..FINE).map(|k| 10f64.powf(l0 + (l1 - l0) * k as f64 / n)).collect()
-        } else {
-            (0..FINE).map(|k| lo + (hi - lo) * k as f64 / n).collect()
-        }
-    };
-    let (fine_x, fine_y) = (fine_axis(xs, plane.log_x), fine_axis(ys, plane.log_y));
-    let fine =
-        ndarray::Array2::from_shape_fn((FINE, FINE), |(j, i)| delta_fit(fine_x[i], fine_y[j]));
-    let fit_lines = isolines(
-        &GridField {
-            xs: &fine_x,
-            ys: &fine_y,
-            values: fine.view(),
-            log_x: plane.log_x,
-            log_y: plane.log_y,
-        },
-        0.0,
-    );
+    // (a) The fitted surfaces' zero isoline.
+    let fit_lines = fit_isolines(plane, &delta_fit);
 
     // Verdicts on the simulated designs where both lifted off.
     let paper_line = Line::through(
@@ -245,24 +223,7 @@ pub fn analyse(
     }
     let share = |w: usize| if n == 0 { f64::NAN } else { w as f64 / n as f64 };
 
-    // Designs next to the simulated crossover: a neighbour on the other side.
-    let mut near = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            let s = delta_sim[[j, i]] > 0.0;
-            let flips = [(i + 1, j), (i, j + 1)]
-                .iter()
-                .any(|&(a, b)| a < nx && b < ny && (delta_sim[[b, a]] > 0.0) != s);
-            if flips && lifted(j, i) {
-                near.push((delta_fit(xs[i], ys[j]) - delta_sim[[j, i]]).powi(2));
-            }
-        }
-    }
-    let rms = if near.is_empty() {
-        f64::NAN
-    } else {
-        (near.iter().sum::<f64>() / near.len() as f64).sqrt()
-    };
+    let rms = residual_near_crossover(plane, &delta_sim.view(), &delta_fit);
 
     let grid_summary = LineSummary::of(&grid_lines);
     let paper_vs_grid = paper
@@ -306,6 +267,59 @@ pub fn analyse(
         fit_residual_near_line: rms,
         paper_vs_grid_log10_distance: paper_vs_grid,
     })
+}
+
+/// The zero isoline of Δ of the fitted surfaces (`delta_fit(x, y)`), contoured on a fine grid
+/// uniform in each axis (in log where the plane's axis is spaced so).
+fn fit_isolines(plane: &Plane, delta_fit: &dyn Fn(f64, f64) -> f64) -> Vec<Polyline> {
+    let fine_axis = |v: &[f64], log: bool| -> Vec<f64> {
+        let (lo, hi) = (v[0], v[v.len() - 1]);
+        let n = (FINE - 1) as f64;
+        if log {
+            let (l0, l1) = (lo.log10(), hi.log10());
+            (0..FINE).map(|k| 10f64.powf(l0 + (l1 - l0) * k as f64 / n)).collect()
+        } else {
+            (0..FINE).map(|k| lo + (hi - lo) * k as f64 / n).collect()
+        }
+    };
+    let (fine_x, fine_y) = (fine_axis(plane.x, plane.log_x), fine_axis(plane.y, plane.log_y));
+    let fine =
+        ndarray::Array2::from_shape_fn((FINE, FINE), |(j, i)| delta_fit(fine_x[i], fine_y[j]));
+    isolines(
+        &GridField {
+            xs: &fine_x,
+            ys: &fine_y,
+            values: fine.view(),
+            log_x: plane.log_x,
+            log_y: plane.log_y,
+        },
+        0.0,
+    )
+}
+
+/// The RMS of fit minus simulation over the designs next to the simulated crossover (a
+/// neighbour on the other side of Δ = 0, both strokes lifted off); NaN where there are none.
+fn residual_near_crossover(
+    plane: &Plane,
+    delta_sim: &ndarray::ArrayView2<f64>,
+    delta_fit: &dyn Fn(f64, f64) -> f64,
+) -> f64 {
+    let (xs, ys) = (plane.x, plane.y);
+    let (nx, ny) = (xs.len(), ys.len());
+    let lifted = |j: usize, i: usize| !plane.a[[j, i]].is_nan() && !plane.b[[j, i]].is_nan();
+    let mut near = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let s = delta_sim[[j, i]] > 0.0;
+            let flips = [(i + 1, j), (i, j + 1)]
+                .iter()
+                .any(|&(a, b)| a < nx && b < ny && (delta_sim[[b, a]] > 0.0) != s);
+            if flips && lifted(j, i) {
+                near.push((delta_fit(xs[i], ys[j]) - delta_sim[[j, i]]).powi(2));
+            }
+        }
+    }
+    if near.is_empty() { f64::NAN } else { (near.iter().sum::<f64>() / near.len() as f64).sqrt() }
 }
 
 #[cfg(test)]

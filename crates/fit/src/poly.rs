@@ -239,21 +239,7 @@ pub fn fit_plane(
             Mat::<f64>::from_fn(k, m + 1, |i, j| if j >= i { r.thin_R()[(i, j)] } else { 0.0 })
         })
         .collect();
-    let stacked_rows: usize = factors.iter().map(|f| f.nrows()).sum();
-    let mut a = Mat::<f64>::zeros(stacked_rows, m);
-    let mut rhs = Mat::<f64>::zeros(stacked_rows, 1);
-    let mut at = 0;
-    for f in &factors {
-        for i in 0..f.nrows() {
-            for c in 0..m {
-                a[(at + i, c)] = f[(i, c)];
-            }
-            rhs[(at + i, 0)] = f[(i, m)];
-        }
-        at += f.nrows();
-    }
-    let sol = a.col_piv_qr().solve_lstsq(&rhs);
-    let beta: Vec<f64> = (0..m).map(|i| sol[(i, 0)]).collect();
+    let beta = solve_stacked(&factors, m);
     // Pass 3: the residuals, block by block.
     let sse_parts: Vec<f64> = blocks
         .par_iter()
@@ -265,6 +251,26 @@ pub fn fit_plane(
         .collect();
     let sse: f64 = sse_parts.iter().sum();
     Ok(finish(model, n, beta, sse, sst, (xm, xs), (ym, ys)))
+}
+
+/// The least-squares solution of the blocks' stacked R factors of [A | z] (each `m + 1` wide):
+/// the same as that of the whole matrix, by column-pivoted QR.
+fn solve_stacked(factors: &[Mat<f64>], m: usize) -> Vec<f64> {
+    let stacked_rows: usize = factors.iter().map(|f| f.nrows()).sum();
+    let mut a = Mat::<f64>::zeros(stacked_rows, m);
+    let mut rhs = Mat::<f64>::zeros(stacked_rows, 1);
+    let mut at = 0;
+    for f in factors {
+        for i in 0..f.nrows() {
+            for c in 0..m {
+                a[(at + i, c)] = f[(i, c)];
+            }
+            rhs[(at + i, 0)] = f[(i, m)];
+        }
+        at += f.nrows();
+    }
+    let sol = a.col_piv_qr().solve_lstsq(&rhs);
+    (0..m).map(|i| sol[(i, 0)]).collect()
 }
 
 /// Fits `model` to the points (x\[k\], y\[k\], z\[k\]).

@@ -2,13 +2,13 @@
 //! front) and for every motor of a grid, as REPORT.md's section and its files.
 
 use csea_dynamics::{Integrator, LiftOff, ParamName, ParamValue, Params, Transmission, paper};
+use csea_grid::Grid;
 use csea_optimize::{Objective, PAPER_G0, PAPER_R, Problem, SearchBox};
-use csea_sweep::Grid;
 
 use crate::Artefact;
 use crate::error::Error;
+use crate::inputs::Inputs;
 use crate::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
-use crate::paper::Inputs;
 use crate::table::{Align, Table};
 
 /// The problem of the maps: the highest jump (`max-height`, the largest take-off velocity
@@ -103,9 +103,24 @@ fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
             100.0 * (opt.peak_output_force / l.peak_output_force - 1.0)
         ))
     ));
+    pareto_section(s, files, &sim2, paper_l, sea_l)?;
+    s.push_str("\n![Pareto front](pareto_sim2.png)\n\n");
+    Ok(())
+}
+
+/// The Pareto front of Simulation 2's motor: its files, its table, and the least peak force at
+/// the paper's CVT's take-off velocity.
+fn pareto_section(
+    s: &mut String,
+    files: &mut Vec<Artefact>,
+    sim2: &Problem,
+    paper_l: Option<LiftOff>,
+    sea_l: Option<LiftOff>,
+) -> Result<(), Error> {
+    let r = Align::Right;
     let extra: Vec<f64> = paper_l.map(|l| l.v_liftoff).into_iter().collect();
-    let front = csea_optimize::pareto(&sim2, 10, &extra)?;
-    let (csv, figure) = pareto_files(&sim2, &front, paper_l, sea_l)?;
+    let front = csea_optimize::pareto(sim2, 10, &extra)?;
+    let (csv, figure) = pareto_files(sim2, &front, paper_l, sea_l)?;
     files.push(Artefact::new("pareto_sim2.csv", csv));
     files.extend(Artefact::figure("pareto_sim2", figure));
     s.push_str(
@@ -138,7 +153,6 @@ fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
             l.peak_output_force
         ));
     }
-    s.push_str("\n![Pareto front](pareto_sim2.png)\n\n");
     Ok(())
 }
 
@@ -234,12 +248,17 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<
         stats(&gs_eq),
         gs_eq.iter().filter(|&&d| d < 0.0).count()
     ));
+    s.push_str(&sea_wins_line(&gains_sea));
+    files.extend(maps(grid, &rows, &mut s)?);
+    Ok((s, files, rows))
+}
+
+/// The line of the section that says where the SEA still beats the best CVT (the first ten
+/// motors of them listed).
+fn sea_wins_line(gains_sea: &[(f64, &MapRow)]) -> String {
     let sea_wins: Vec<&(f64, &MapRow)> = gains_sea.iter().filter(|(d, _)| *d < 0.0).collect();
     if sea_wins.is_empty() {
-        s.push_str(&format!(
-            "- The SEA beats the best CVT at none of the {} motors.\n\n",
-            gains_sea.len()
-        ));
+        format!("- The SEA beats the best CVT at none of the {} motors.\n\n", gains_sea.len())
     } else {
         let list: Vec<String> = sea_wins
             .iter()
@@ -248,15 +267,13 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<
                 format!("(km {:.3}, m2 {:.4} kg: {d:+.2e} m/s)", r.params.km, r.params.m2)
             })
             .collect();
-        s.push_str(&format!(
+        format!(
             "- The SEA still beats the best CVT at {} motors: {}{}.\n\n",
             sea_wins.len(),
             list.join(", "),
             if sea_wins.len() > 10 { ", …" } else { "" }
-        ));
+        )
     }
-    files.extend(maps(grid, &rows, &mut s)?);
-    Ok((s, files, rows))
 }
 
 /// The four maps of the best CVT over (km, m2).

@@ -6,17 +6,17 @@ use csea_dynamics::{
     Contact, Integrator, Knots, Params, Sample, Transmission, integrate, paper, simulate_traced,
 };
 use csea_figures::{BestShapes, ShapeCurve, ShapeCurves};
+use csea_grid::Grid;
 use csea_optimize::{
     GR_BOX, Optimum, PAPER_G0, PAPER_R, ShapeOptimum, ShapeProblem, line_knots,
     optimize_shape_from, with_shape,
 };
-use csea_sweep::Grid;
 
 use crate::Artefact;
 use crate::best_cvt::stats;
 use crate::error::Error;
+use crate::inputs::Inputs;
 use crate::optimum::{MapRow, ShapeRow, shape_map_bytes, shape_map_from};
-use crate::paper::Inputs;
 use crate::table::{Align, Table};
 
 /// Knots of the shapes of the report.
@@ -64,6 +64,76 @@ fn motor_use(p: &Params) -> Option<(f64, f64)> {
     Some((share, power / (p.stall_force * p.stall_force / (4.0 * p.km))))
 }
 
+/// The strokes of Simulation 2's motor under each design: its gear ratios, take-off, peaks and
+/// how the motor is used (a design that does not lift off is left out).
+fn designs_table(designs: &[(&str, Params, Option<Vec<f64>>)]) -> Table {
+    let r = Align::Right;
+    let mut t = Table::new(&[
+        ("transmission", Align::Left),
+        ("Gr at x_in = 0, 1/4, 1/2, 3/4, 1 of the stroke", Align::Left),
+        ("v_liftoff [m/s]", r),
+        ("x_liftoff [m]", r),
+        ("v_max [m/s]", r),
+        ("peak F_out [N]", r),
+        ("peak v_u [m/s]", r),
+        ("t_liftoff [s]", r),
+        ("time near best-power speed", r),
+        ("mean motor power / max", r),
+    ]);
+    for (name, p, gr) in designs {
+        let Some(l) = p.validate().ok().and_then(|d| integrate(&d).outcome.lift_off) else {
+            continue;
+        };
+        let knots = gr.as_ref().map_or("1 (no gearbox)".to_string(), |g| {
+            g.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ")
+        });
+        let (share, power) = motor_use(p).map_or(("-".into(), "-".into()), |(a, b)| {
+            (format!("{:.0} %", 100.0 * a), format!("{b:.3}"))
+        });
+        t.row(vec![
+            name.to_string(),
+            knots,
+            format!("{:.4}", l.v_liftoff),
+            format!("{:.4}", l.x_liftoff),
+            format!("{:.4}", l.v_max),
+            format!("{:.3}", l.peak_output_force),
+            format!("{:.3}", l.peak_actuator_velocity),
+            format!("{:.4}", l.t_liftoff),
+            share,
+            power,
+        ]);
+    }
+    t
+}
+
+/// How robust the best shape's take-off is: Euler at the paper's step and finer against the
+/// adaptive integrator, and what the bilateral rule (the foot held down until full extension)
+/// makes of the same shape.
+fn take_off_robustness(shape: &Params) -> String {
+    let lift = |p: &Params| p.validate().ok().and_then(|d| integrate(&d).outcome.lift_off);
+    let check = crate::optimum::euler_check(shape);
+    let v = |x: Option<f64>| x.map_or("no lift-off".to_string(), |v| format!("{v:.4} m/s"));
+    let euler: Vec<String> =
+        check.euler.iter().map(|e| format!("{} at dt = {:e} s", v(e.v_liftoff), e.dt)).collect();
+    let bilateral = Params { contact: Contact::Bilateral, ..*shape };
+    let said = match lift(&bilateral) {
+        Some(l) => format!(
+            "lifts off only at {:.4} s, at x_b = {:.4} m, with v_liftoff {:.4} m/s and v_max \
+             {:.4} m/s (the stretched spring pulls the body back while the foot is held down)",
+            l.t_liftoff, l.x_liftoff, l.v_liftoff, l.v_max
+        ),
+        None => format!("does not lift off within the {} s horizon", shape.horizon),
+    };
+    format!(
+        "\nThe semi-implicit Euler scheme agrees with the adaptive integrator's v_liftoff {} for \
+         this shape: {}. Under the bilateral rule (`contact = \"bilateral\"`, the reference \
+         specification's stroke end, in which the foot may pull the ground) the same shape {said}. \
+         That rule let an optimiser of v_max report shapes whose speed the body never kept.\n",
+        v(check.v_liftoff_adaptive),
+        euler.join(", "),
+    )
+}
+
 /// Simulation 2's motor: its best shape against the lines and the SEA, and what changes.
 fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
     let problem = template(paper::simulation2(Transmission::Cvt));
@@ -88,43 +158,7 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
         ("SEA", Params { transmission: Transmission::Sea, ..base }, None),
     ];
     s.push_str("### Simulation 2's motor (km = 2 N·s/m, m2 = 10 g)\n\n");
-    let r = Align::Right;
-    let mut t = Table::new(&[
-        ("transmission", Align::Left),
-        ("Gr at x_in = 0, 1/4, 1/2, 3/4, 1 of the stroke", Align::Left),
-        ("v_liftoff [m/s]", r),
-        ("x_liftoff [m]", r),
-        ("v_max [m/s]", r),
-        ("peak F_out [N]", r),
-        ("peak v_u [m/s]", r),
-        ("t_liftoff [s]", r),
-        ("time near best-power speed", r),
-        ("mean motor power / max", r),
-    ]);
-    for (name, p, gr) in &designs {
-        let Some(l) = p.validate().ok().and_then(|d| integrate(&d).outcome.lift_off) else {
-            continue;
-        };
-        let knots = gr.as_ref().map_or("1 (no gearbox)".to_string(), |g| {
-            g.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ")
-        });
-        let (share, power) = motor_use(p).map_or(("-".into(), "-".into()), |(a, b)| {
-            (format!("{:.0} %", 100.0 * a), format!("{b:.3}"))
-        });
-        t.row(vec![
-            name.to_string(),
-            knots,
-            format!("{:.4}", l.v_liftoff),
-            format!("{:.4}", l.x_liftoff),
-            format!("{:.4}", l.v_max),
-            format!("{:.3}", l.peak_output_force),
-            format!("{:.3}", l.peak_actuator_velocity),
-            format!("{:.4}", l.t_liftoff),
-            share,
-            power,
-        ]);
-    }
-    s.push_str(&t.markdown());
+    s.push_str(&designs_table(&designs).markdown());
     let lift = |p: &Params| p.validate().ok().and_then(|d| integrate(&d).outcome.lift_off);
     if let (Some(a), Some(b)) = (lift(&designs[1].1), lift(&designs[2].1)) {
         s.push_str(&format!(
@@ -145,29 +179,7 @@ fn sim2(s: &mut String) -> Result<(ShapeOptimum, Params), Error> {
             line.g0.max(line.g0 - line.r * stroke),
         ));
     }
-    // How robust the best shape's take-off is: Euler at the paper's step and finer, and what the
-    // bilateral rule (the foot held down until full extension) makes of the same shape.
-    let check = crate::optimum::euler_check(&designs[2].1);
-    let v = |x: Option<f64>| x.map_or("no lift-off".to_string(), |v| format!("{v:.4} m/s"));
-    let euler: Vec<String> =
-        check.euler.iter().map(|e| format!("{} at dt = {:e} s", v(e.v_liftoff), e.dt)).collect();
-    let bilateral = Params { contact: Contact::Bilateral, ..designs[2].1 };
-    let said = match lift(&bilateral) {
-        Some(l) => format!(
-            "lifts off only at {:.4} s, at x_b = {:.4} m, with v_liftoff {:.4} m/s and v_max \
-             {:.4} m/s (the stretched spring pulls the body back while the foot is held down)",
-            l.t_liftoff, l.x_liftoff, l.v_liftoff, l.v_max
-        ),
-        None => format!("does not lift off within the {} s horizon", base.horizon),
-    };
-    s.push_str(&format!(
-        "\nThe semi-implicit Euler scheme agrees with the adaptive integrator's v_liftoff {} for \
-         this shape: {}. Under the bilateral rule (`contact = \"bilateral\"`, the reference \
-         specification's stroke end, in which the foot may pull the ground) the same shape {said}. \
-         That rule let an optimiser of v_max report shapes whose speed the body never kept.\n",
-        v(check.v_liftoff_adaptive),
-        euler.join(", "),
-    ));
+    s.push_str(&take_off_robustness(&designs[2].1));
     s.push_str(&format!(
         "\nThe best shape raises v_liftoff by {:+.4} m/s over the best line and {} over the \
          paper's CVT ({} Nelder–Mead iterations, {} strokes; {} of its {KNOTS} gear ratios on a \

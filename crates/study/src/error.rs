@@ -29,7 +29,9 @@ pub enum Error {
     #[error(transparent)]
     Param(#[from] csea_dynamics::ParamError),
     #[error(transparent)]
-    Spec(#[from] csea_sweep::SpecError),
+    Spec(#[from] csea_grid::SpecError),
+    #[error(transparent)]
+    Results(#[from] csea_results::ResultsError),
     #[error(transparent)]
     Sweep(#[from] csea_sweep::SweepError),
     #[error(transparent)]
@@ -48,7 +50,7 @@ pub enum Error {
     #[error("{source} ({hint})")]
     StudySpec {
         #[source]
-        source: csea_sweep::SpecError,
+        source: csea_grid::SpecError,
         hint: String,
     },
     /// A run stopped by a signal: what was done, how to continue, and the exit code (128 + the
@@ -72,6 +74,7 @@ impl Error {
         match self {
             Error::Param(_) | Error::Spec(_) | Error::Fit(_) => true,
             Error::Grid { .. } | Error::Input { .. } | Error::StudySpec { .. } => true,
+            Error::Results(e) => e.is_input(),
             Error::Sweep(e) => e.is_input(),
             Error::Optimize(e) => e.is_input(),
             Error::Figure(_) | Error::Encode { .. } | Error::Interrupted { .. } => false,
@@ -90,13 +93,13 @@ impl Error {
 }
 
 impl Error {
-    /// A file-system operation on `path` that failed (as the sweep crate reports its own).
+    /// A file-system operation on `path` that failed (as the results crate reports its own).
     pub fn io(
         action: &'static str,
         path: &std::path::Path,
     ) -> impl FnOnce(std::io::Error) -> Error {
         let path = path.to_path_buf();
-        move |source| Error::Sweep(csea_sweep::SweepError::Io { action, path, source })
+        move |source| Error::Results(csea_results::ResultsError::Io { action, path, source })
     }
 }
 

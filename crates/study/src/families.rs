@@ -5,7 +5,8 @@
 use csea_fit::PolyModel;
 use csea_fit::Polyline;
 use csea_fit::crossover::YVar;
-use csea_sweep::{Cube, Spec};
+use csea_grid::Spec;
+use csea_results::Cube;
 
 use crate::analysis::{Compare, Request, report};
 use crate::map::{MapRequest, maps};
@@ -37,7 +38,7 @@ pub fn crossings(lines: &[Polyline], m2: f64) -> Vec<f64> {
 
 /// One family: its table, its figures (`NAME_map`, `NAME_family`), computed in memory.
 pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error> {
-    let outcomes = csea_sweep::run::compute_all(spec, None)?;
+    let outcomes = csea_sweep::execute::compute_all(spec, None)?;
     let cube = Cube::from_outcomes(spec, &outcomes, &["v_max"])?;
     let req = Request::fig5(PolyModel::parse("poly23")?, YVar::M2);
     let r = report(&cube, &req)?;
@@ -93,7 +94,7 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
         .map(|a| Artefact { path: format!("{}_{}", spec.name, a.path), ..a })
         .collect();
     let ids = cube.not_lifted();
-    let horizon = csea_sweep::run::horizon_check(spec.grid(), &ids);
+    let horizon = csea_sweep::horizon::horizon_check(spec.grid(), &ids);
     let mut s = format!(
         "### {} (`{label}`, {} designs, horizon {} s)\n\n{}\n\nShare: of the (km, m2) points of \
          the slice where both strokes lift off (\"both lift off\"), those where C-SEA's v_max is \
@@ -113,8 +114,8 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
 }
 
 /// Whether the strokes that did not lift off are the horizon's verdict, as a sentence of REPORT.md.
-pub fn horizon_sentence(h: &csea_sweep::run::HorizonCheck) -> String {
-    let f = csea_sweep::run::HORIZON_FACTOR;
+pub fn horizon_sentence(h: &csea_sweep::horizon::HorizonCheck) -> String {
+    let f = csea_sweep::horizon::HORIZON_FACTOR;
     match (h.no_lift_off, h.depends()) {
         (0, _) => "Every stroke lifts off within the horizon.".to_string(),
         (n, false) => format!(

@@ -7,7 +7,8 @@
 use csea_dynamics::{ParamName, ParamValue};
 use csea_fit::crossover::{Analysis, LineSummary, PAPER_LINE, Plane, YVar, analyse};
 use csea_fit::{Line, PolyModel};
-use csea_sweep::{Cube, Spec};
+use csea_grid::Spec;
+use csea_results::Cube;
 use ndarray::ArrayView2;
 use serde::Serialize;
 
@@ -161,7 +162,7 @@ pub fn fit_report(input: FitInput, model: PolyModel, y: YVar) -> Result<FitRepor
             else {
                 break; // not a ranged km × m2 sweep: no resolution study
             };
-            let outcomes = csea_sweep::run::compute_all(&s, None)?;
+            let outcomes = csea_sweep::execute::compute_all(&s, None)?;
             let cube = Cube::from_outcomes(&s, &outcomes, &["v_max"])?;
             let Ok(rg) = Fig5Plane::of(&cube, "v_max") else { break };
             let a = analyse(&rg.plane(), model, y, true)?;

@@ -5,12 +5,13 @@
 //! [`Artefact`]s go.
 
 pub mod analysis;
-pub mod bench;
 pub mod best_cvt;
 pub mod best_shape;
+pub mod commands;
 pub mod error;
 pub mod families;
 pub mod fig5;
+pub mod inputs;
 pub mod map;
 pub mod optimize_report;
 pub mod optimum;

@@ -4,7 +4,7 @@
 pub use csea_figures::Scale;
 use csea_figures::{Family, MapAxis, MapPanel, Maps};
 use csea_fit::{GridField, isolines};
-use csea_sweep::{Cube, CubeAxis};
+use csea_results::{Cube, CubeAxis};
 
 use crate::analysis::{AxisNames, Compare, slice_planes};
 use crate::{Artefact, Error};
@@ -78,6 +78,22 @@ fn axis_label(a: &CubeAxis) -> String {
     }
 }
 
+/// A panel's title: each slice axis with its value and unit (`spring_k = 30 N/m`), or "all
+/// designs" without slices.
+fn slice_title(axes: &[CubeAxis], slices: &[usize], at: &[usize]) -> String {
+    let parts: Vec<String> = slices
+        .iter()
+        .zip(at)
+        .map(|(&k, &i)| {
+            let unit = axes[k].name.unit();
+            let unit =
+                if unit.is_empty() || unit == "–" { String::new() } else { format!(" {unit}") };
+            format!("{} = {}{unit}", axes[k].name, axes[k].values[i])
+        })
+        .collect();
+    if parts.is_empty() { "all designs".to_string() } else { parts.join(", ") }
+}
+
 /// The figures of a request: `map.{png,svg}` (or `map-NNN.{png,svg}` per slice beyond
 /// [`MAX_PANELS`]) and, comparing with slices, `family.{png,svg}`.
 pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
@@ -93,21 +109,7 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     let compare = l.compare.map(|(k, a, b)| (k, [a, b]));
     let compare = compare.as_ref().map(|(k, ab)| (*k, &ab[..]));
     for (at, planes) in slice_planes(z, axes, &l.slices, compare, l.y, l.x) {
-        let title: Vec<String> = l
-            .slices
-            .iter()
-            .zip(&at)
-            .map(|(&k, &i)| {
-                let unit = axes[k].name.unit();
-                let unit = if unit.is_empty() || unit == "–" {
-                    String::new()
-                } else {
-                    format!(" {unit}")
-                };
-                format!("{} = {}{unit}", axes[k].name, axes[k].values[i])
-            })
-            .collect();
-        let title = if title.is_empty() { "all designs".to_string() } else { title.join(", ") };
+        let title = slice_title(axes, &l.slices, &at);
         let (values, lines) = match planes.as_slice() {
             [a, b] => {
                 let delta = ndarray::Zip::from(a).and(b).map_collect(|&a, &b| a - b);

@@ -3,12 +3,15 @@
 //! them, as bytes.
 
 use csea_dynamics::{LiftOff, ParamName, ParamValue, Params, Transmission, integrate};
+use csea_grid::{Grid, Spec};
 use csea_optimize::{
     Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem, ShapeOptimum,
     ShapeProblem,
 };
-use csea_sweep::table::{self, ColumnData, Engine, keys};
-use csea_sweep::{Grid, Progress, Spec};
+use csea_results::Engine;
+use csea_results::provenance::{self, keys};
+use csea_results::table::{self, ColumnData};
+use csea_sweep::Progress;
 
 use crate::error::Error;
 
@@ -166,7 +169,7 @@ pub fn optimum_map(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<MapRow>, Error> {
-    Ok(csea_sweep::run::map_grid(grid, threads, progress, |mut base| {
+    Ok(csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.base.integrator;
         let (v_paper, v_sea) = reference_velocities(&base, template.objective);
@@ -222,7 +225,7 @@ fn design_columns<'a>(
     cols
 }
 
-/// The parquet table of an optimised grid (columns in the README, "Optimising the CVT").
+/// The parquet table of an optimised grid (columns in docs/optimize.md).
 pub fn map_bytes(
     spec: &Spec,
     grid: &Grid,
@@ -261,7 +264,7 @@ pub fn map_bytes(
     let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
     let v_name = problem.objective.velocity_name();
     cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
-    let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
+    let mut kv = provenance::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     kv.push((keys::OPTIMIZE.into(), describe(problem)));
     Ok(table::columns_bytes(cols, kv, "the optimum table")?)
 }
@@ -346,7 +349,7 @@ pub fn shape_map_from(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<ShapeRow>, Error> {
-    Ok(csea_sweep::run::map_grid(grid, threads, progress, |mut base| {
+    Ok(csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.line.base.integrator;
         let line = Problem { base, ..template.line };
@@ -366,7 +369,7 @@ fn shape_ok(r: &ShapeRow) -> Option<&ShapeOptimum> {
 }
 
 /// The parquet table of a grid optimised for its shape: the axes, `gr_0` … `gr_{K−1}`, what a
-/// stroke of the shape achieves, the best line and the references (README, "Optimising the CVT").
+/// stroke of the shape achieves, the best line and the references (docs/optimize.md).
 pub fn shape_map_bytes(
     spec: &Spec,
     grid: &Grid,
@@ -414,7 +417,7 @@ pub fn shape_map_bytes(
     cols.extend(euler_columns(rows.iter().map(|r| r.euler.clone())));
     let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
     cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
-    let mut kv = table::provenance(&spec.text, &spec.sha256, grid, engine, 0);
+    let mut kv = provenance::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     let what = format!(
         "{}; shape of {} knots, gr in [{}, {}]{}",
         describe(&problem.line),

@@ -9,8 +9,8 @@ use csea_dynamics::{
 use csea_figures::{Fig5Maps, Panel, TracePair};
 use csea_fit::PolyModel;
 use csea_fit::crossover::YVar;
-use csea_sweep::table::{self, ColumnData, Engine};
-use csea_sweep::{Progress, Spec};
+use csea_grid::Spec;
+use csea_results::table::{self, ColumnData};
 
 use crate::analysis::{Exact, Request};
 use crate::error::Error;
@@ -21,25 +21,7 @@ use crate::{Artefact, optimum};
 /// Number of stages of [`reproduce`].
 pub const STAGES: usize = 11;
 
-/// What [`reproduce`] runs on.
-pub struct Inputs<'a> {
-    /// How the output directory is named in the report.
-    pub out_label: String,
-    /// The Fig. 5 sweep, and how its file is named in the report.
-    pub spec: Spec,
-    pub spec_label: String,
-    /// The grid of motors of the best-CVT section (axes m2 and km), and its file's name.
-    pub optimize_spec: Spec,
-    pub optimize_label: String,
-    /// The crossover families (Fig. 5's grid along one more axis), with their files' names.
-    pub families: Vec<(Spec, String)>,
-    /// The engine that runs (provenance of every table).
-    pub engine: Engine,
-    /// Told when each stage starts (`what`, 1-based number).
-    pub stage: &'a dyn Fn(usize, &str),
-    /// Progress of the best-CVT grids.
-    pub progress: &'a dyn Progress,
-}
+pub use crate::inputs::Inputs;
 
 /// The whole study: REPORT.md and every other file.
 pub struct Study {
@@ -55,7 +37,7 @@ impl Study {
 }
 
 /// Checks that the best-CVT grid has exactly the axes m2 and km (and optionally transmission).
-fn check_optimize_grid(spec: &Spec, file: &str) -> Result<csea_sweep::Grid, Error> {
+fn check_optimize_grid(spec: &Spec, file: &str) -> Result<csea_grid::Grid, Error> {
     let grid = optimum::cvt_grid(spec, file)?;
     let names: Vec<ParamName> = grid.axes().iter().map(|a| a.name).collect();
     if names.len() != 2 || !names.contains(&ParamName::M2) || !names.contains(&ParamName::Km) {
@@ -169,7 +151,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     let spec = &inp.spec;
     stage(5, &format!("Fig. 5 sweep: {} ({} designs)", inp.spec_label, spec.grid().len()));
-    let euler = csea_sweep::run::compute_all(spec, None)?;
+    let euler = csea_sweep::execute::compute_all(spec, None)?;
     files.push(Artefact::new(
         "fig5.parquet",
         csea_sweep::run::results_bytes(spec, &inp.engine, &euler)?,
@@ -177,7 +159,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     stage(6, "Fig. 5 fits and crossover");
     let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
-    let cube = csea_sweep::Cube::from_outcomes(spec, &euler, &["v_max", "v_liftoff"])?;
+    let cube = csea_results::Cube::from_outcomes(spec, &euler, &["v_max", "v_liftoff"])?;
     let input = FitInput { results, plane: Fig5Plane::of(&cube, "v_max")?, spec: spec.clone() };
     let plane = input.plane.plane();
     let fit = fit_report(
@@ -192,7 +174,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
         crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
     files.extend(Artefact::figure("fig5", fig5));
     let ids = cube.not_lifted();
-    let horizon = csea_sweep::run::horizon_check(spec.grid(), &ids);
+    let horizon = csea_sweep::horizon::horizon_check(spec.grid(), &ids);
     let horizon_note = format!(
         "Fig. 5 keeps the {} s horizon: it reproduces the paper's statement that strokes fail for \
          km > 5, and that boundary is the horizon's, not the model's. {}\n\n",
@@ -283,7 +265,7 @@ fn render(
 
 /// Fig. 5 judged by the take-off velocity v_liftoff (the paper's definition) beside its printed
 /// v_max: who wins where, both crossovers, and the designs that change side.
-fn liftoff_paragraph(cube: &csea_sweep::Cube, by_v_max: &FitReport) -> Result<String, Error> {
+fn liftoff_paragraph(cube: &csea_results::Cube, by_v_max: &FitReport) -> Result<String, Error> {
     let plane = Fig5Plane::of(cube, "v_liftoff")?;
     let v = Fig5Plane::of(cube, "v_max")?;
     let analysis =
@@ -337,7 +319,7 @@ fn contact_paragraph(
     use csea_dynamics::{Contact, simulate};
     let bilateral_spec =
         spec.with_base(&[(ParamName::Contact, ParamValue::Contact(Contact::Bilateral))])?;
-    let bilateral = csea_sweep::run::compute_all(&bilateral_spec, None)?;
+    let bilateral = csea_sweep::execute::compute_all(&bilateral_spec, None)?;
     let fig5_same = unilateral.iter().zip(&bilateral).filter(|(a, b)| a == b).count();
     let mut paper_same = 0;
     let cases = [paper::simulation1, paper::simulation2];
@@ -385,6 +367,27 @@ fn exact_paragraph(e: &Exact) -> String {
     )
 }
 
+/// The Fig. 5 designs whose side of the crossover the step size changes (Euler `e` against the
+/// adaptive integrator `a`, where all four strokes lift off), as REPORT.md lists them.
+fn side_changes(e: &Fig5Plane, a: &Fig5Plane) -> Vec<String> {
+    let mut out = Vec::new();
+    for ((j, i), &e_cvt) in e.cvt.indexed_iter() {
+        let (e_sea, a_cvt, a_sea) = (e.sea[[j, i]], a.cvt[[j, i]], a.sea[[j, i]]);
+        if [e_cvt, e_sea, a_cvt, a_sea].iter().all(|v| !v.is_nan())
+            && (e_cvt > e_sea) != (a_cvt > a_sea)
+        {
+            out.push(format!(
+                "(km {:.3}, m2 {:.4} kg: Δ {:+.2e} → {:+.2e} m/s)",
+                e.km[i],
+                e.m2[j],
+                e_cvt - e_sea,
+                a_cvt - a_sea
+            ));
+        }
+    }
+    out
+}
+
 /// Euler at several dt against the adaptive integrator for the paper's four strokes, and the
 /// Euler error of every Fig. 5 design at the paper's dt: the REPORT.md section, and its files.
 fn convergence_section(
@@ -421,10 +424,10 @@ fn convergence_section(
     // Every Fig. 5 design, both ways.
     let adaptive_spec =
         spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
-    let adaptive = csea_sweep::run::compute_all(&adaptive_spec, None)?;
+    let adaptive = csea_sweep::execute::compute_all(&adaptive_spec, None)?;
     let (cube_e, cube_a) = (
-        csea_sweep::Cube::from_outcomes(spec, euler, &["v_max"])?,
-        csea_sweep::Cube::from_outcomes(spec, &adaptive, &["v_max"])?,
+        csea_results::Cube::from_outcomes(spec, euler, &["v_max"])?,
+        csea_results::Cube::from_outcomes(spec, &adaptive, &["v_max"])?,
     );
     let ge = Fig5Plane::of(&cube_e, "v_max")?;
     let ga = Fig5Plane::of(&cube_a, "v_max")?;
@@ -436,21 +439,7 @@ fn convergence_section(
     let lifted = |v: &ndarray::ArrayView2<f64>| v.mapv(|x| !x.is_nan());
     let status_changes = (lifted(&ge.cvt) ^ lifted(&ga.cvt)).iter().filter(|&&c| c).count()
         + (lifted(&ge.sea) ^ lifted(&ga.sea)).iter().filter(|&&c| c).count();
-    let mut side_changes = Vec::new();
-    for ((j, i), &e_cvt) in ge.cvt.indexed_iter() {
-        let (e_sea, a_cvt, a_sea) = (ge.sea[[j, i]], ga.cvt[[j, i]], ga.sea[[j, i]]);
-        if [e_cvt, e_sea, a_cvt, a_sea].iter().all(|v| !v.is_nan())
-            && (e_cvt > e_sea) != (a_cvt > a_sea)
-        {
-            side_changes.push(format!(
-                "(km {:.3}, m2 {:.4} kg: Δ {:+.2e} → {:+.2e} m/s)",
-                ge.km[i],
-                ge.m2[j],
-                e_cvt - e_sea,
-                a_cvt - a_sea
-            ));
-        }
-    }
+    let side_changes = side_changes(&ge, &ga);
     let flat = |v: &ndarray::ArrayView2<f64>| ColumnData::F64(v.iter().copied().collect());
     let (ny, nx) = ge.cvt.dim();
     let cols = vec![

@@ -3,10 +3,11 @@
 //! horizon (checked on the batched kernel, every such design), so no share or crossover of theirs
 //! is the horizon's verdict. The paper's Fig. 5 keeps 0.2 s, and its check says so.
 
-use csea_sweep::Spec;
-use csea_sweep::run::{HORIZON_SAMPLE, compute_all, horizon_check};
+use csea_grid::Spec;
+use csea_sweep::compute_all;
+use csea_sweep::horizon::{HORIZON_SAMPLE, horizon_check};
 
-fn check(file: &str) -> csea_sweep::run::HorizonCheck {
+fn check(file: &str) -> csea_sweep::horizon::HorizonCheck {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps").join(file);
     let spec = Spec::read(&path).unwrap();
     let out = compute_all(&spec, None).unwrap();

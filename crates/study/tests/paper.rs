@@ -1,8 +1,10 @@
 //! The paper study as a library function: every file it returns, and REPORT.md pinned as a
 //! snapshot (the engine is fixed here, so the report holds no run-dependent line).
 
+use csea_grid::Spec;
+use csea_results::Engine;
 use csea_study::paper::{Inputs, STAGES, reproduce};
-use csea_sweep::{Engine, NoProgress, Spec};
+use csea_sweep::NoProgress;
 
 const FILES: &[&str] = &[
     "REPORT.md",

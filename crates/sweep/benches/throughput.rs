@@ -2,8 +2,9 @@
 //! `cargo bench -p csea-sweep --bench throughput`; see benches/README.md.
 
 use csea_dynamics::{Params, Transmission, simulate};
+use csea_grid::Spec;
+use csea_sweep::Kernel;
 use csea_sweep::bench::compute_only;
-use csea_sweep::{Kernel, Spec};
 
 fn main() {
     divan::main();
@@ -38,8 +39,8 @@ fn fig5_grid_batched(threads: usize) -> u64 {
 /// 1 thread.
 #[divan::bench(args = ["encode", "frame", "frame_encode"], sample_count = 20)]
 fn encode_chunk(bencher: divan::Bencher, what: &str) {
-    use csea_sweep::run::CHUNK_DESIGNS;
-    use csea_sweep::table::{self, TableWriter};
+    use csea_results::CHUNK_DESIGNS;
+    use csea_results::table::TableWriter;
     let spec = Spec::parse(
         "chunk.toml",
         "name = \"chunk\"\n[base]\nhorizon = 0.2\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
@@ -49,8 +50,8 @@ fn encode_chunk(bencher: divan::Bencher, what: &str) {
     .unwrap();
     let designs: Vec<_> =
         spec.grid().params_range(0, CHUNK_DESIGNS).map(|p| p.validate().unwrap()).collect();
-    let outcomes = csea_sweep::run::compute_block(&designs, Kernel::Batched);
-    let schema = table::frame(spec.grid(), 0, &[]).unwrap().schema().clone();
+    let outcomes = csea_sweep::execute::compute_block(&designs, Kernel::Batched);
+    let schema = csea_results::schema::schema(spec.grid());
     let w = TableWriter::new(Vec::new(), std::path::Path::new("x"), &schema, vec![]).unwrap();
     let encoder = w.encoder().clone();
     bencher.bench_local(|| {
@@ -58,7 +59,7 @@ fn encode_chunk(bencher: divan::Bencher, what: &str) {
         if what == "encode" {
             return encoder.encode_chunk(spec.grid(), 0, outcomes).unwrap().rows() as usize;
         }
-        let df = table::frame(spec.grid(), 0, outcomes).unwrap();
+        let df = csea_results::schema::frame(spec.grid(), 0, outcomes).unwrap();
         if what == "frame" {
             return df.height();
         }

@@ -3,12 +3,12 @@
 
 use std::time::Instant;
 
+use csea_grid::Spec;
+use csea_results::{CHUNK_DESIGNS, Engine};
+
 use crate::error::SweepError;
-use crate::run::{
-    CHUNK_DESIGNS, Kernel, NoProgress, RunOptions, chunks_in_order, compute_on_pool, pool,
-};
-use crate::spec::Spec;
-use crate::table::Engine;
+use crate::execute::{Kernel, NoProgress, chunks_in_order, compute_on_pool, pool};
+use crate::options::RunOptions;
 
 /// One measurement: designs computed and wall-clock seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,7 +123,7 @@ pub fn accuracy(
     let runs: Vec<csea_dynamics::Integrated> = pool.install(|| {
         designs
             .par_chunks(64)
-            .flat_map_iter(|block| crate::run::compute_block(block, Kernel::Batched))
+            .flat_map_iter(|block| crate::execute::compute_block(block, Kernel::Batched))
             .collect()
     });
     let seconds = t0.elapsed().as_secs_f64();

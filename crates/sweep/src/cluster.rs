@@ -2,7 +2,7 @@
 //! and the batch scripts `csea slurm` writes. Pure: the caller reads the environment, writes the
 //! files and runs `sbatch`.
 //!
-//! Layout of a cluster run directory `DIR` (see the README, "Running on a cluster"):
+//! Layout of a cluster run directory `DIR` (see docs/sweeps.md, "Running on a cluster"):
 //!
 //! | path | what |
 //! |---|---|
@@ -17,7 +17,7 @@
 use std::path::Path;
 
 use crate::error::SweepError;
-use crate::run::Shard;
+use csea_results::Shard;
 
 /// Which shard a SLURM array task computes.
 ///
@@ -86,7 +86,7 @@ impl ArrayJob {
                 format!(
                     "the grid has {chunks} chunk(s) of {} designs, and a task computes whole \
                      chunks; give at most {chunks}",
-                    crate::run::CHUNK_DESIGNS
+                    csea_results::CHUNK_DESIGNS
                 ),
             );
         }

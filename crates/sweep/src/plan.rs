@@ -8,16 +8,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use csea_dynamics::{Design, Integrated};
+use csea_dynamics::Design;
+use csea_grid::Spec;
+use csea_results::error::bytes;
+use csea_results::{CHUNK_DESIGNS, Engine, provenance, size};
 use rayon::prelude::*;
 
 use crate::error::SweepError;
-use crate::rowgroup::RowGroup;
-use crate::run::{
-    CHUNK_DESIGNS, Kernel, RunOptions, WINDOW_CHUNKS, compute_block, coverage, output_path, pool,
-};
-use crate::spec::Spec;
-use crate::table;
+use crate::execute::{Kernel, compute_block, pool};
+use crate::options::{RunOptions, WINDOW_CHUNKS, coverage, output_path};
 
 /// Designs computed to calibrate the time estimate (spread evenly over the grid).
 const CALIBRATION: u64 = 256;
@@ -127,58 +126,21 @@ fn plan_with(
             k as f64 / t0.elapsed().as_secs_f64().max(1e-9)
         }
     };
-    // Size: the run's first chunk encoded as the run encodes it, against an empty table: one row
-    // group's bytes and its footer entry, scaled to the rows. Its ids, axes and constant
-    // parameters are encoded exactly (a sample of rows alone would count a chunk's dictionaries
-    // as bytes per row); its outcome columns are those of designs spread over the run, computed,
-    // at their bytes per row encoded alone (repeated over the chunk they would compress better
-    // than strokes do).
+    // Size: a sample of designs spread over the run, computed on the batched kernel (its
+    // outcomes are the scalar one's, bit for bit, in a fraction of the time), in the run's first
+    // chunk as the run encodes it, with the file's provenance as the run writes it (for an
+    // engine of this version at a commit).
     let s = SIZE_SAMPLE.min(rows.max(1));
     let sample: Vec<Design> = (0..s)
         .map(|i| grid.params(cov.designs.0 + ((i as u128 * rows as u128) / s as u128) as u64))
         .map(|p| p.validate().expect("validated in Spec::parse"))
         .collect();
-    // The batched kernel: its outcomes are the scalar one's, bit for bit, in a fraction of the time.
     let outcomes = compute_block(&sample, Kernel::Batched);
-    let first = cov.designs.0.min(n.saturating_sub(1));
-    let chunk = CHUNK_DESIGNS.min(n - first) as usize;
-    let tiled: Vec<Integrated> = (0..chunk).map(|i| outcomes[i % outcomes.len()]).collect();
-    let estimating = || SweepError::parquet("estimating", &path);
-    let schema = table::frame(grid, 0, &[]).map_err(estimating())?.schema().clone();
-    let encoder = table::encoder(&schema, &path)?;
-    // The file's provenance as the run writes it, for an engine of this version at a commit.
-    let engine = table::Engine {
-        version: env!("CARGO_PKG_VERSION").into(),
-        git_commit: Some("0".repeat(40)),
-    };
-    let kv = crate::run::metadata(spec, &engine, opts.shard, cov);
-    let file_of = |group: Option<&RowGroup>| -> Result<u64, SweepError> {
-        let mut bytes = Vec::new();
-        let mut w = table::TableWriter::new(&mut bytes, &path, &schema, kv.clone())?;
-        if let Some(g) = group {
-            w.append(g)?;
-        }
-        w.finish()?;
-        Ok(bytes.len() as u64)
-    };
-    let lengths = |g: &RowGroup| -> Result<Vec<u64>, SweepError> {
-        Ok(encoder.layout().column_chunks(g).map_err(|e| estimating()(e.into()))?.lengths)
-    };
-    let full = encoder.encode_chunk(grid, first, &tiled).map_err(estimating())?;
-    let alone = encoder.encode_chunk(grid, first, &outcomes).map_err(estimating())?;
-    let (empty, one) = (file_of(None)?, file_of(Some(&full))?);
-    let outcome_columns = schema
-        .iter_names()
-        .map(|c| c.as_str() != "design" && csea_dynamics::ParamName::parse(c.as_str()).is_err());
-    let (mut repeated, mut measured) = (0u64, 0f64);
-    for ((is_outcome, a), b) in outcome_columns.zip(lengths(&full)?).zip(lengths(&alone)?) {
-        if is_outcome {
-            repeated += a;
-            measured += b as f64 * chunk as f64 / s.max(1) as f64;
-        }
-    }
-    let per_row = ((one.saturating_sub(empty + repeated)) as f64 + measured) / chunk.max(1) as f64;
-    let results_bytes = empty + (per_row * rows as f64) as u64;
+    let engine =
+        Engine { version: env!("CARGO_PKG_VERSION").into(), git_commit: Some("0".repeat(40)) };
+    let kv = provenance::of_run(spec, &engine, cov.shard(opts.shard));
+    let size = size::estimate(grid, &path, &kv, cov.designs.0, rows, &outcomes)?;
+    let (results_bytes, per_row) = (size.file, size.per_row);
     let window = (WINDOW_CHUNKS as u64 + 3) * CHUNK_DESIGNS;
     Ok(Plan {
         path: path.clone(),
@@ -201,7 +163,6 @@ fn plan_with(
 /// `csea sweep --dry-run`'s report.
 impl std::fmt::Display for Plan {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        use crate::error::bytes;
         let days = self.seconds / 86_400.0;
         let time =
             if days >= 2.0 { format!("{days:.1} days") } else { format!("{:.1} s", self.seconds) };

@@ -6,8 +6,10 @@ use std::collections::BTreeMap;
 use std::fs;
 
 use csea_dynamics::{COUNTS, OUTCOMES, ParamName};
-use csea_sweep::table;
-use csea_sweep::{Engine, NoProgress, RunOptions, Spec, run};
+use csea_grid::Spec;
+use csea_results::Engine;
+use csea_results::table;
+use csea_sweep::{NoProgress, RunOptions, run};
 use parquet::basic::Encoding;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;

@@ -1,12 +1,13 @@
-//! The results table's own encoder (`csea_sweep::encode`) against polars' writer: the same columns,
+//! The results table's own encoder (`csea_results::encode`) against polars' writer: the same columns,
 //! types and values read back, with the encodings and statistics it promises, checked by an
 //! independent reader (arrow-rs `parquet`).
 
 use std::fs::File;
 
-use csea_sweep::run::compute_all;
-use csea_sweep::table::{self, TableWriter};
-use csea_sweep::{NoProgress, RunOptions, Spec};
+use csea_grid::Spec;
+use csea_results::table::{self, TableWriter};
+use csea_sweep::execute::compute_all;
+use csea_sweep::{NoProgress, RunOptions};
 use parquet::basic::{Compression, Encoding};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use polars::prelude::*;
@@ -27,7 +28,7 @@ km = { spacing = "linear", from = 0.0, to = 20.0, points = 30 }
 fn frame() -> (Spec, DataFrame) {
     let spec = Spec::parse("enc.toml", SPEC).unwrap();
     let outcomes = compute_all(&spec, Some(2)).unwrap();
-    let df = table::frame(spec.grid(), 0, &outcomes).unwrap();
+    let df = csea_results::schema::frame(spec.grid(), 0, &outcomes).unwrap();
     (spec, df)
 }
 
@@ -121,7 +122,7 @@ fn a_sweep_file_holds_the_rows_computed_in_memory() {
     let (spec, df) = frame();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("enc.parquet");
-    let engine = csea_sweep::Engine { version: "test".into(), git_commit: None };
+    let engine = csea_results::Engine { version: "test".into(), git_commit: None };
     csea_sweep::run(&spec, &out, &RunOptions::default(), &engine, &NoProgress).unwrap();
     assert!(table::read(&out).unwrap().equals_missing(&df));
 }
@@ -142,13 +143,13 @@ fn a_chunk_encoded_from_its_outcomes_is_its_frame_encoded() {
 fn chunks_encode_as_their_frames(text: &str, ranges: &[(usize, usize)]) {
     let spec = Spec::parse("enc.toml", text).unwrap();
     let outcomes = compute_all(&spec, Some(2)).unwrap();
-    let schema = table::frame(spec.grid(), 0, &[]).unwrap().schema().clone();
+    let schema = csea_results::schema::schema(spec.grid());
     let writer =
         || TableWriter::new(Vec::new(), std::path::Path::new("x"), &schema, vec![]).unwrap();
     let (warm, fresh) = (writer(), writer());
     for &(start, end) in ranges {
         let rows = &outcomes[start..end];
-        let df = table::frame(spec.grid(), start as u64, rows).unwrap();
+        let df = csea_results::schema::frame(spec.grid(), start as u64, rows).unwrap();
         let bytes = |w: &TableWriter<Vec<u8>>, direct: bool| {
             let e = w.encoder();
             let group = if direct {

@@ -5,9 +5,11 @@ use std::fs;
 use std::path::Path;
 
 use csea_dynamics::{Params, Status, Transmission, simulate};
-use csea_sweep::checkpoint::Checkpoint;
-use csea_sweep::run::CHUNK_DESIGNS;
-use csea_sweep::{Engine, Kernel, NoProgress, RunOptions, Shard, Spec, SweepError, merge, run};
+use csea_grid::Spec;
+use csea_results::CHUNK_DESIGNS;
+use csea_results::checkpoint::Checkpoint;
+use csea_results::{Engine, ResultsError, Shard, merge};
+use csea_sweep::{Kernel, NoProgress, RunOptions, SweepError, run};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
 
@@ -161,7 +163,10 @@ fn an_existing_output_is_never_replaced_without_force() {
     let path = dir.path().join("r.parquet");
     fs::write(&path, b"precious").unwrap();
     let e = run(&s, &path, &opts(1), &engine(), &NoProgress).unwrap_err();
-    assert!(matches!(e, SweepError::OutputExists { .. }) && e.is_input(), "{e}");
+    assert!(
+        matches!(e, SweepError::Results(ResultsError::OutputExists { .. })) && e.is_input(),
+        "{e}"
+    );
     assert_eq!(fs::read(&path).unwrap(), b"precious");
     // --resume of a file that is not these results is refused too.
     let o = RunOptions { resume: true, ..opts(1) };

@@ -1,4 +1,4 @@
-//! `csea bench`: runs `csea_study::bench` and prints its report line by line.
+//! `csea bench`: runs `csea_bench` and prints its report line by line.
 
 use crate::output::Result;
 
@@ -10,7 +10,7 @@ fn say(line: &str) {
 /// output.
 pub fn bench(designs: u64, repeat: usize, json: bool) -> Result<()> {
     let to_stderr = |line: &str| eprintln!("{line}");
-    let figures = csea_study::bench::bench(designs, repeat, if json { &to_stderr } else { &say })?;
+    let figures = csea_bench::bench(designs, repeat, if json { &to_stderr } else { &say })?;
     if json {
         println!("{}", serde_json::to_string_pretty(&figures)?);
     }
@@ -18,9 +18,9 @@ pub fn bench(designs: u64, repeat: usize, json: bool) -> Result<()> {
 }
 
 pub fn equal_accuracy(target: f64, stride: usize) -> Result<()> {
-    csea_study::bench::equal_accuracy(target, stride, &say)
+    csea_bench::equal_accuracy(target, stride, &say)
 }
 
 pub fn analysis(designs: u64) -> Result<()> {
-    csea_study::bench::analysis(designs, &say)
+    csea_bench::analysis(designs, &say)
 }

@@ -4,7 +4,8 @@
 
 use std::path::Path;
 
-use csea_study::analysis::{Request, fit_file};
+use csea_study::analysis::Request;
+use csea_study::commands::fit::fit_file;
 
 use crate::output::{Result, check_overwrite, write};
 

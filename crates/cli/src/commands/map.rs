@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
+use csea_results::Cube;
+use csea_results::cube::{axes_of, spec_of};
 use csea_study::map::{MapRequest, check, maps};
-use csea_sweep::Cube;
-use csea_sweep::cube::{axes_of, spec_of};
 
 use crate::output::{Result, check_overwrite, write_all};
 

@@ -4,12 +4,12 @@
 use std::path::PathBuf;
 
 use csea_dynamics::Params;
+use csea_grid::Spec;
 use csea_optimize::{Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeProblem};
 use csea_study::optimize_report;
 use csea_study::optimum::{
     at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map, shape_map_bytes,
 };
-use csea_sweep::Spec;
 use serde_json::{Value, json};
 
 use super::params_from_design_args;
@@ -79,7 +79,7 @@ fn pareto(problem: &Problem, n: usize, args: &OptimizeArgs) -> Result<()> {
     }
     let paper = at(&problem.base, Some((PAPER_G0, PAPER_R)));
     let extra: Vec<f64> = paper.map(|p| p.v_liftoff).into_iter().collect();
-    let front = csea_sweep::run::pool(args.threads)?
+    let front = csea_sweep::execute::pool(args.threads)?
         .install(|| csea_optimize::pareto(problem, n, &extra))?;
     let sea = at(&problem.base, None);
     let (csv, figure) = pareto_files(problem, &front, paper, sea)?;
@@ -116,7 +116,7 @@ fn pareto(problem: &Problem, n: usize, args: &OptimizeArgs) -> Result<()> {
 
 fn sweep(
     spec: &Spec,
-    grid: &csea_sweep::Grid,
+    grid: &csea_grid::Grid,
     problem: &Problem,
     shape: Option<&ShapeProblem>,
     args: &OptimizeArgs,

@@ -3,9 +3,9 @@
 use std::path::Path;
 use std::time::Instant;
 
+use csea_grid::Spec;
 use csea_study::Error;
 use csea_study::paper::{Inputs, STAGES, reproduce as study};
-use csea_sweep::Spec;
 
 use crate::output::{Result, engine, write, write_all};
 use csea_sweep::progress::progress;
@@ -13,7 +13,7 @@ use csea_sweep::progress::progress;
 /// A sweep file the study needs: the file, or where a shipped file's path is given and no such
 /// file is here, the copy compiled into the binary (so `csea reproduce` runs from anywhere).
 fn read(path: &Path, flag: &str, default: &str) -> Result<Spec> {
-    let shipped = path.to_str().and_then(csea_sweep::shipped::find);
+    let shipped = path.to_str().and_then(csea_grid::shipped::find);
     if let (false, Some(s)) = (path.exists(), shipped) {
         return Ok(Spec::parse(s.path, s.text)?);
     }

@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use csea_grid::Spec;
+use csea_results::CHUNK_DESIGNS;
 use csea_study::Error;
-use csea_sweep::Spec;
 use csea_sweep::cluster::{ArrayJob, scripts};
-use csea_sweep::run::CHUNK_DESIGNS;
 
 use crate::args::SlurmArgs;
 use crate::output::{Result, write};

@@ -3,10 +3,11 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use csea_grid::Spec;
+use csea_results::info::info as read_info;
+use csea_results::provenance::keys;
 use csea_study::Error;
-use csea_sweep::info::info as read_info;
-use csea_sweep::table::keys;
-use csea_sweep::{Kernel, RunOptions, Spec, SweepError, cluster};
+use csea_sweep::{Kernel, RunOptions, SweepError, cluster};
 use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -105,7 +106,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
 }
 
 pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<()> {
-    let s = csea_sweep::merge(dir, out, force)?;
+    let s = csea_results::merge(dir, out, force)?;
     eprintln!("merged {} shards ({} designs) into {}", s.shards, s.rows, s.path.display());
     Ok(())
 }
@@ -144,8 +145,8 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         s += &format!("{t:<12} {} rows: {}; v_max {v}\n", g.rows, status.join(", "));
     }
     if !i.no_lift_off.is_empty() {
-        let spec = csea_sweep::cube::spec_of(path)?;
-        s += &horizon_line(&csea_sweep::run::horizon_check(spec.grid(), &i.no_lift_off));
+        let spec = csea_results::cube::spec_of(path)?;
+        s += &horizon_line(&csea_sweep::horizon::horizon_check(spec.grid(), &i.no_lift_off));
     }
     if show_spec {
         s += &format!("--- sweep file ---\n{}\n", m(keys::SPEC));
@@ -154,8 +155,8 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
 }
 
 /// The line that says whether a grid's `no_lift_off` designs are the horizon's verdict.
-pub(crate) fn horizon_line(h: &csea_sweep::run::HorizonCheck) -> String {
-    let f = csea_sweep::run::HORIZON_FACTOR;
+pub(crate) fn horizon_line(h: &csea_sweep::horizon::HorizonCheck) -> String {
+    let f = csea_sweep::horizon::HORIZON_FACTOR;
     let sample = if h.checked < h.no_lift_off {
         format!(" (an even sample of {})", h.checked)
     } else {

@@ -9,7 +9,7 @@ use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use crate::error::SweepError;
+use crate::error::ResultsError;
 
 /// A held lock; released when dropped (or when the process ends, however it ends).
 #[derive(Debug)]
@@ -60,10 +60,10 @@ fn utc(secs: u64) -> String {
 }
 
 /// Takes the lock of `path` (creating its directory and lock file), or fails naming the holder.
-pub fn lock(path: &Path) -> Result<OutputLock, SweepError> {
+pub fn lock(path: &Path) -> Result<OutputLock, ResultsError> {
     let lp = lock_path(path);
     if let Some(parent) = lp.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
+        std::fs::create_dir_all(parent).map_err(ResultsError::io("creating directory", parent))?;
     }
     let mut file = OpenOptions::new()
         .read(true)
@@ -71,7 +71,7 @@ pub fn lock(path: &Path) -> Result<OutputLock, SweepError> {
         .create(true)
         .truncate(false)
         .open(&lp)
-        .map_err(SweepError::io("opening the lock", &lp))?;
+        .map_err(ResultsError::io("opening the lock", &lp))?;
     match file.try_lock() {
         Ok(()) => {
             let since = std::time::SystemTime::now()
@@ -88,12 +88,12 @@ pub fn lock(path: &Path) -> Result<OutputLock, SweepError> {
             let mut who = String::new();
             let _ = file.read_to_string(&mut who);
             let who = who.trim();
-            Err(SweepError::Locked {
+            Err(ResultsError::Locked {
                 path: path.to_path_buf(),
                 holder: if who.is_empty() { "another process".into() } else { who.to_string() },
             })
         }
-        Err(TryLockError::Error(e)) => Err(SweepError::io("locking", &lp)(e)),
+        Err(TryLockError::Error(e)) => Err(ResultsError::io("locking", &lp)(e)),
     }
 }
 

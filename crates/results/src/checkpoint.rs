@@ -26,7 +26,7 @@ use std::path::Path;
 
 use polars_buffer::Buffer;
 
-use crate::error::SweepError;
+use crate::error::ResultsError;
 use crate::rowgroup::{ColumnChunks, Layout, RowGroup, back_to_back};
 
 const MAGIC: u64 = u64::from_le_bytes(*b"CSEACK03");
@@ -197,7 +197,7 @@ impl Checkpoint {
 /// Writes a checkpoint atomically against a killed process (temporary file, then rename), not
 /// synced to disk: a resume checks every chunk's size, hash and pages and recomputes one that did
 /// not survive an OS crash.
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
     crate::atomic::write_unsynced(path, bytes)
 }
 

@@ -197,6 +197,34 @@ fn parse_axis(
     let from = a.from.as_ref().ok_or_else(|| missing("from"))?;
     let to = a.to.as_ref().ok_or_else(|| missing("to"))?;
     let points = a.points.as_ref().ok_or_else(|| missing("points"))?;
+    let (spacing_kind, n, lo, hi) = check_range(ctx, &key, spacing, from, to, points)?;
+    let mut values: Vec<ParamValue> = Vec::with_capacity(n as usize + 1);
+    if a.include_zero.as_ref().is_some_and(|z| *z.get_ref()) {
+        if lo <= 0.0 {
+            return Err(ctx.err(
+                a.include_zero.as_ref().map(|z| z.span()).as_ref(),
+                &format!("{key}.include_zero"),
+                format!("true is not allowed with from = {lo}: 0 must come before the first point"),
+            ));
+        }
+        values.push(ParamValue::Number(0.0));
+    }
+    values
+        .extend(axis_points(spacing_kind, lo, hi, n as usize).into_iter().map(ParamValue::Number));
+    Ok(values)
+}
+
+/// A ranged axis's `spacing`, `points`, `from` and `to`, each checked: a known spacing, 1 to
+/// [`MAX_POINTS`] points, finite bounds in order (one point only where they are equal), and
+/// bounds above 0 for a geometric axis.
+fn check_range(
+    ctx: &Ctx,
+    key: &str,
+    spacing: &Spanned<String>,
+    from: &Spanned<f64>,
+    to: &Spanned<f64>,
+    points: &Spanned<i64>,
+) -> Result<(Spacing, i64, f64, f64), SpecError> {
     let spacing_kind = match spacing.get_ref().as_str() {
         "linear" => Spacing::Linear,
         "geometric" => Spacing::Geometric,
@@ -255,20 +283,7 @@ fn parse_axis(
             }
         }
     }
-    let mut values: Vec<ParamValue> = Vec::with_capacity(n as usize + 1);
-    if a.include_zero.as_ref().is_some_and(|z| *z.get_ref()) {
-        if lo <= 0.0 {
-            return Err(ctx.err(
-                a.include_zero.as_ref().map(|z| z.span()).as_ref(),
-                &format!("{key}.include_zero"),
-                format!("true is not allowed with from = {lo}: 0 must come before the first point"),
-            ));
-        }
-        values.push(ParamValue::Number(0.0));
-    }
-    values
-        .extend(axis_points(spacing_kind, lo, hi, n as usize).into_iter().map(ParamValue::Number));
-    Ok(values)
+    Ok((spacing_kind, n, lo, hi))
 }
 
 impl Spec {

@@ -23,7 +23,7 @@
 //! Physical types, statistics (min, max, null count per column chunk), page sizes and the arrow
 //! schema in the footer are those of polars' writer, which writes the file
 //! ([`crate::table::TableWriter`]); a reader sees the same columns and values either way. Pages are
-//! compressed with Snappy, except the outcomes of [`crate::table::UNCOMPRESSED`]. An
+//! compressed with Snappy, except the outcomes of [`crate::schema::UNCOMPRESSED`]. An
 //! [`Encoder`] is `Sync` and needs no file, so a sweep encodes each chunk on the worker thread that
 //! computed it and the writer thread only appends bytes.
 
@@ -31,8 +31,8 @@ use std::collections::HashMap;
 
 use csea_dynamics::{Integrated, ParamName, ParamValue};
 
-use crate::grid::Grid;
-use crate::table::ChunkColumn;
+use crate::schema::ChunkColumn;
+use csea_grid::Grid;
 use polars::prelude::*;
 use polars_arrow::array::{Array, DictionaryArray, PrimitiveArray, Utf8ViewArray};
 use polars_arrow::datatypes::{ArrowDataType, IntegerType};
@@ -71,7 +71,7 @@ enum Plan {
 pub struct Encoder {
     fields: Vec<ParquetType>,
     plans: Vec<Plan>,
-    /// Each column's compression (Snappy, but none for [`crate::table::UNCOMPRESSED`]).
+    /// Each column's compression (Snappy, but none for [`crate::schema::UNCOMPRESSED`]).
     codecs: Vec<CompressionOptions>,
     options: WriteOptions,
     layout: Layout,
@@ -149,7 +149,7 @@ impl Encoder {
             .collect();
         let codecs: Vec<CompressionOptions> = schema
             .iter_names()
-            .map(|name| match crate::table::UNCOMPRESSED.contains(&name.as_str()) {
+            .map(|name| match crate::schema::UNCOMPRESSED.contains(&name.as_str()) {
                 true => CompressionOptions::Uncompressed,
                 false => write_options().compression,
             })
@@ -185,7 +185,7 @@ impl Encoder {
     }
 
     /// The results rows of designs `start..start + results.len()` of `grid` as one row group: the
-    /// bytes [`Encoder::encode`] makes of their [`crate::table::frame`], without building the
+    /// bytes [`Encoder::encode`] makes of their [`crate::schema::frame`], without building the
     /// frame (a constant parameter's column is taken from the bytes kept for it).
     pub fn encode_chunk(
         &self,
@@ -197,7 +197,7 @@ impl Encoder {
         if rows == 0 {
             return Ok(RowGroup { rows, columns: Vec::new() });
         }
-        self.encode_columns(rows, crate::table::chunk_columns(grid, start, results))
+        self.encode_columns(rows, crate::schema::chunk_columns(grid, start, results))
     }
 
     fn encode_columns(
@@ -260,7 +260,7 @@ impl Encoder {
                     self.push_pages(&mut columns, pages, i, rows, key)?;
                     continue;
                 }
-                ChunkColumn::Constant(v) => crate::table::constant_column(name, v, rows as usize)
+                ChunkColumn::Constant(v) => crate::schema::constant_column(name, v, rows as usize)
                     .as_materialized_series()
                     .rechunk()
                     .to_arrow(0, CompatLevel::newest()),

@@ -8,7 +8,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::error::SweepError;
+use crate::error::ResultsError;
 
 /// The temporary sibling of `path` while it is written: `.NAME.tmp-PID` in the same directory
 /// (so the rename stays on one file system).
@@ -37,10 +37,10 @@ const BUFFER: usize = 1 << 20;
 impl AtomicFile {
     /// Starts writing `path` (its parent directory is created if needed; `path` itself is not
     /// touched until the commit).
-    pub fn create(path: &Path) -> Result<AtomicFile, SweepError> {
+    pub fn create(path: &Path) -> Result<AtomicFile, ResultsError> {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent)
-                .map_err(SweepError::io("creating directory", parent))?;
+                .map_err(ResultsError::io("creating directory", parent))?;
         }
         AtomicFile::open(path, tmp_path(path), false)
     }
@@ -48,12 +48,12 @@ impl AtomicFile {
     /// Starts writing `path` through the temporary file `tmp` (on the same file system), which a
     /// drop without [`AtomicFile::commit`] leaves in place: a sweep's results stream, in its
     /// checkpoint directory.
-    pub fn create_kept(path: &Path, tmp: PathBuf) -> Result<AtomicFile, SweepError> {
+    pub fn create_kept(path: &Path, tmp: PathBuf) -> Result<AtomicFile, ResultsError> {
         AtomicFile::open(path, tmp, true)
     }
 
-    fn open(path: &Path, tmp: PathBuf, keep: bool) -> Result<AtomicFile, SweepError> {
-        let file = File::create(&tmp).map_err(SweepError::io("creating", &tmp))?;
+    fn open(path: &Path, tmp: PathBuf, keep: bool) -> Result<AtomicFile, ResultsError> {
+        let file = File::create(&tmp).map_err(ResultsError::io("creating", &tmp))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
             tmp,
@@ -84,32 +84,32 @@ impl AtomicFile {
     }
 
     /// Syncs the bytes to disk and renames the temporary file over the target.
-    pub fn commit(self) -> Result<(), SweepError> {
+    pub fn commit(self) -> Result<(), ResultsError> {
         self.finish(true)
     }
 
     /// Renames without syncing: safe against a killed process, not against an OS crash (for
     /// checkpoints, which a resume verifies by their hash).
-    pub fn commit_unsynced(self) -> Result<(), SweepError> {
+    pub fn commit_unsynced(self) -> Result<(), ResultsError> {
         self.finish(false)
     }
 
-    fn finish(mut self, sync: bool) -> Result<(), SweepError> {
+    fn finish(mut self, sync: bool) -> Result<(), ResultsError> {
         let file = self.file.take().expect("an uncommitted file");
         let file = match file.into_inner() {
             Ok(file) => file,
             Err(e) => {
                 let _ = std::fs::remove_file(&self.tmp);
                 let source = e.into_error();
-                return Err(SweepError::Io { action: "writing", path: self.tmp.clone(), source });
+                return Err(ResultsError::Io { action: "writing", path: self.tmp.clone(), source });
             }
         };
         if sync {
-            file.sync_all().map_err(SweepError::io("syncing", &self.tmp))?;
+            file.sync_all().map_err(ResultsError::io("syncing", &self.tmp))?;
         }
         drop(file);
         std::fs::rename(&self.tmp, &self.path)
-            .map_err(SweepError::io("renaming into place", &self.path))
+            .map_err(ResultsError::io("renaming into place", &self.path))
     }
 }
 
@@ -138,21 +138,21 @@ impl Drop for AtomicFile {
 }
 
 /// Renames `from` to `to` (e.g. a results stream moved aside by a resume, which reads it back).
-pub fn move_aside(from: &Path, to: &Path) -> Result<(), SweepError> {
-    std::fs::rename(from, to).map_err(SweepError::io("moving aside", from))
+pub fn move_aside(from: &Path, to: &Path) -> Result<(), ResultsError> {
+    std::fs::rename(from, to).map_err(ResultsError::io("moving aside", from))
 }
 
 /// Writes `bytes` to `path` atomically (synced).
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
     let mut f = AtomicFile::create(path)?;
-    f.write_all(bytes).map_err(SweepError::io("writing", f.tmp.clone()))?;
+    f.write_all(bytes).map_err(ResultsError::io("writing", f.tmp.clone()))?;
     f.commit()
 }
 
 /// Writes `bytes` to `path` atomically without syncing (see [`AtomicFile::commit_unsynced`]).
-pub fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+pub fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
     let mut f = AtomicFile::create(path)?;
-    f.write_all(bytes).map_err(SweepError::io("writing", f.tmp.clone()))?;
+    f.write_all(bytes).map_err(ResultsError::io("writing", f.tmp.clone()))?;
     f.commit_unsynced()
 }
 

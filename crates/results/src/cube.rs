@@ -10,9 +10,10 @@ use csea_dynamics::{ParamName, ParamValue};
 use ndarray::{ArrayD, IxDyn};
 use polars::prelude::{DataType, ParquetReader, SerReader};
 
-use crate::error::SweepError;
-use crate::spec::Spec;
-use crate::table::{self, keys};
+use crate::error::ResultsError;
+use crate::provenance::{self, keys};
+use crate::table;
+use csea_grid::Spec;
 
 /// One axis of a cube: its parameter and its points (numbers, or labels of a choice).
 #[derive(Debug, Clone, PartialEq)]
@@ -79,8 +80,8 @@ pub struct Cube {
 impl Cube {
     /// Opens `path` (a results file, or a directory of the shard files of one sweep) and decodes
     /// only the requested numeric `columns` (and `v_max`, for the lift-off mask).
-    pub fn open(path: &Path, columns: &[&str]) -> Result<Cube, SweepError> {
-        let not = |reason: String| SweepError::NotResults { path: path.to_path_buf(), reason };
+    pub fn open(path: &Path, columns: &[&str]) -> Result<Cube, ResultsError> {
+        let not = |reason: String| ResultsError::NotResults { path: path.to_path_buf(), reason };
         let (files, spec) = if path.is_dir() {
             let (files, spec) = crate::merge::shards(path, None)?;
             (files.into_iter().map(|f| f.path).collect::<Vec<_>>(), spec)
@@ -105,13 +106,13 @@ impl Cube {
         if !wanted.contains(&"v_max") {
             wanted.push("v_max");
         }
-        let version = table::schema_version(&files[0], &table::read_metadata(&files[0])?.0)?;
+        let version = provenance::schema_version(&files[0], &table::read_metadata(&files[0])?.0)?;
         for c in &wanted {
             if !numeric.iter().any(|n| n == c) {
-                if let Some(e) = table::older_schema(path, version, c) {
+                if let Some(e) = provenance::older_schema(path, version, c) {
                     return Err(e);
                 }
-                return Err(SweepError::UnknownColumn {
+                return Err(ResultsError::UnknownColumn {
                     path: path.to_path_buf(),
                     column: c.to_string(),
                     columns: numeric.clone(),
@@ -126,8 +127,8 @@ impl Cube {
                 let col = df
                     .column(c)
                     .and_then(|s| s.cast(&DataType::Float64))
-                    .map_err(SweepError::parquet("decoding", f))?;
-                let ca = col.f64().map_err(SweepError::parquet("decoding", f))?;
+                    .map_err(ResultsError::parquet("decoding", f))?;
+                let ca = col.f64().map_err(ResultsError::parquet("decoding", f))?;
                 out.extend(ca.iter().map(|x| x.unwrap_or(f64::NAN)));
             }
         }
@@ -152,12 +153,12 @@ impl Cube {
         spec: &Spec,
         outcomes: &[csea_dynamics::Integrated],
         columns: &[&str],
-    ) -> Result<Cube, SweepError> {
+    ) -> Result<Cube, ResultsError> {
         let axes = axes_of(spec);
         let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
         let path = PathBuf::from(&spec.file);
-        let not = |reason: String| SweepError::NotResults { path: path.clone(), reason };
-        let value = |o: &csea_dynamics::Integrated, c: &str| -> Result<f64, SweepError> {
+        let not = |reason: String| ResultsError::NotResults { path: path.clone(), reason };
+        let value = |o: &csea_dynamics::Integrated, c: &str| -> Result<f64, ResultsError> {
             let l = o.outcome.lift_off;
             if let Some(col) = csea_dynamics::outcome_column(c) {
                 return Ok(l.map_or(f64::NAN, |l| (col.get)(&l)));
@@ -166,7 +167,7 @@ impl Cube {
                 "steps" => Some(o.outcome.steps as f64),
                 "rhs_evals" => Some(o.rhs_evals as f64),
                 other => {
-                    return Err(SweepError::UnknownColumn {
+                    return Err(ResultsError::UnknownColumn {
                         path: path.clone(),
                         column: other.to_string(),
                         columns: vec![],
@@ -209,11 +210,11 @@ pub fn axes_of(spec: &Spec) -> Vec<CubeAxis> {
 }
 
 /// The sweep a results file or shard directory holds, from its metadata alone (no rows decoded).
-pub fn spec_of(path: &Path) -> Result<Spec, SweepError> {
+pub fn spec_of(path: &Path) -> Result<Spec, ResultsError> {
     if path.is_dir() {
         return Ok(crate::merge::shards(path, None)?.1);
     }
-    let not = |reason: String| SweepError::NotResults { path: path.to_path_buf(), reason };
+    let not = |reason: String| ResultsError::NotResults { path: path.to_path_buf(), reason };
     let (meta, _) = table::read_metadata(path)?;
     let text = meta.get(keys::SPEC).ok_or_else(|| not("no csea.spec metadata".into()))?;
     Spec::parse(&path.display().to_string(), text)
@@ -221,11 +222,11 @@ pub fn spec_of(path: &Path) -> Result<Spec, SweepError> {
 }
 
 /// The names of the numeric columns of a parquet file (from its schema alone).
-fn numeric_columns(path: &Path) -> Result<Vec<String>, SweepError> {
-    let file = std::fs::File::open(path).map_err(SweepError::io("opening", path))?;
+fn numeric_columns(path: &Path) -> Result<Vec<String>, ResultsError> {
+    let file = std::fs::File::open(path).map_err(ResultsError::io("opening", path))?;
     let schema = ParquetReader::new(file)
         .schema()
-        .map_err(SweepError::parquet("reading the schema of", path))?;
+        .map_err(ResultsError::parquet("reading the schema of", path))?;
     Ok(schema
         .iter()
         .filter(|(_, f)| DataType::from_arrow_field(f).is_primitive_numeric())
@@ -246,9 +247,9 @@ impl Cube {
     /// with its values in order of first appearance; the base is the first row's other parameters.
     /// The frame must then be that grid, row for row in design order (not filtered, not
     /// re-sorted), which is checked; `what` names it in errors.
-    pub fn from_frame(df: &polars::prelude::DataFrame, what: &str) -> Result<Cube, SweepError> {
+    pub fn from_frame(df: &polars::prelude::DataFrame, what: &str) -> Result<Cube, ResultsError> {
         let path = PathBuf::from(what);
-        let not = |reason: String| SweepError::NotResults { path: path.clone(), reason };
+        let not = |reason: String| ResultsError::NotResults { path: path.clone(), reason };
         let names: Vec<String> = df.get_column_names().iter().map(|c| c.to_string()).collect();
         let (Some(0), Some(end)) =
             (names.iter().position(|c| c == "design"), names.iter().position(|c| c == "v_max"))
@@ -259,63 +260,14 @@ impl Cube {
                 names.join(", ")
             )));
         };
-        let values = |name: ParamName| -> Result<Vec<Option<String>>, SweepError> {
-            let c = df.column(name.as_str()).map_err(SweepError::parquet("reading", what))?;
-            let text = |v: Option<String>| v.filter(|t| !t.is_empty());
-            Ok(match name.is_numeric() {
-                true => {
-                    let c =
-                        c.cast(&DataType::Float64).map_err(SweepError::parquet("reading", what))?;
-                    let f = c.f64().map_err(SweepError::parquet("reading", what))?;
-                    f.iter().map(|x| x.map(|x| format!("{x:?}"))).collect()
-                }
-                false => {
-                    let c =
-                        c.cast(&DataType::String).map_err(SweepError::parquet("reading", what))?;
-                    let s = c.str().map_err(SweepError::parquet("reading", what))?;
-                    s.iter().map(|x| text(x.map(|x| format!("\"{x}\"")))).collect()
-                }
-            })
-        };
-        let param = |c: &str| {
-            ParamName::parse(c).map_err(|_| {
-                not(format!("column `{c}` sits among the axis columns but is not a parameter"))
-            })
-        };
-        let axis_names = names[1..end].iter().map(|c| param(c)).collect::<Result<Vec<_>, _>>()?;
-        let mut text = String::from("name = \"frame\"\n[base]\n");
-        for name in ParamName::ALL {
-            if axis_names.contains(&name) || !names.iter().any(|c| c == name.as_str()) {
-                continue;
-            }
-            // The first value that is not null: a CVT-only parameter is null on SEA rows.
-            if let Some(v) = values(name)?.into_iter().flatten().next() {
-                text += &format!("{} = {v}\n", name.as_str());
-            }
-        }
-        text += "[axes]\n";
-        let mut axis_columns = Vec::new();
-        for &name in &axis_names {
-            let column = values(name)?;
-            let mut distinct: Vec<&str> = Vec::new();
-            for v in &column {
-                let v = v.as_deref().ok_or_else(|| not(format!("axis `{name}` has nulls")))?;
-                if !distinct.contains(&v) {
-                    distinct.push(v);
-                }
-            }
-            text += &format!("{} = {{ values = [{}] }}\n", name.as_str(), distinct.join(", "));
-            axis_columns.push(column);
-        }
-        let spec = Spec::parse(what, &text)
-            .map_err(|e| not(format!("its columns do not make a sweep: {e}")))?;
+        let (spec, axis_names, axis_columns) = frame_spec(df, what, &names, end)?;
         let grid = spec.grid();
         let rows = df.height();
         let ids = df
             .column("design")
             .and_then(|c| c.cast(&DataType::UInt64))
-            .map_err(SweepError::parquet("reading", what))?;
-        let ids = ids.u64().map_err(SweepError::parquet("reading", what))?;
+            .map_err(ResultsError::parquet("reading", what))?;
+        let ids = ids.u64().map_err(ResultsError::parquet("reading", what))?;
         let in_order = ids.iter().enumerate().all(|(i, id)| id == Some(i as u64));
         let on_grid = grid.len() == rows as u64
             && grid.params_range(0, grid.len()).enumerate().all(|(i, p)| {
@@ -332,39 +284,110 @@ impl Cube {
                 axis_names.iter().map(|n| n.as_str()).collect::<Vec<_>>().join(", ")
             )));
         }
-        let present: Vec<&str> =
-            outcome_columns().filter(|c| names.iter().any(|n| n == c)).collect();
-        let frame_columns =
-            df.select(present.iter().copied()).map_err(SweepError::parquet("reading", what))?;
-        let mut outcomes = Vec::new();
-        for c in frame_columns.columns() {
-            let f = c.cast(&DataType::Float64).map_err(SweepError::parquet("reading", what))?;
-            let f = f.f64().map_err(SweepError::parquet("reading", what))?;
-            outcomes.push((
-                c.name().to_string(),
-                f.iter().map(|x| x.unwrap_or(f64::NAN)).collect::<Vec<f64>>(),
-            ));
-        }
         let axes = axes_of(&spec);
-        let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
-        let array = |v: Vec<f64>| {
-            ArrayD::from_shape_vec(IxDyn(&shape), v).map_err(|e| not(format!("shape: {e}")))
-        };
-        let mut columns = Vec::new();
-        let mut lifted = None;
-        for (c, v) in outcomes {
-            if c == "v_max" {
-                let mask: Vec<bool> = v.iter().map(|x| !x.is_nan()).collect();
-                lifted = Some(
-                    ArrayD::from_shape_vec(IxDyn(&shape), mask)
-                        .map_err(|e| not(format!("shape: {e}")))?,
-                );
-            }
-            columns.push((c, array(v)?));
-        }
-        let lifted = lifted.expect("v_max is a column");
+        let (columns, lifted) = frame_outcomes(df, what, &names, &axes)?;
         Ok(Cube { path, spec, axes, columns, lifted })
     }
+}
+
+/// One column of a frame as the text of its values in a sweep file (numbers as `{:?}`, choices
+/// quoted; null, and an empty choice, as `None`).
+fn frame_values(
+    df: &polars::prelude::DataFrame,
+    what: &str,
+    name: ParamName,
+) -> Result<Vec<Option<String>>, ResultsError> {
+    let c = df.column(name.as_str()).map_err(ResultsError::parquet("reading", what))?;
+    let text = |v: Option<String>| v.filter(|t| !t.is_empty());
+    Ok(match name.is_numeric() {
+        true => {
+            let c = c.cast(&DataType::Float64).map_err(ResultsError::parquet("reading", what))?;
+            let f = c.f64().map_err(ResultsError::parquet("reading", what))?;
+            f.iter().map(|x| x.map(|x| format!("{x:?}"))).collect()
+        }
+        false => {
+            let c = c.cast(&DataType::String).map_err(ResultsError::parquet("reading", what))?;
+            let s = c.str().map_err(ResultsError::parquet("reading", what))?;
+            s.iter().map(|x| text(x.map(|x| format!("\"{x}\"")))).collect()
+        }
+    })
+}
+
+/// The sweep a frame's columns describe: the axes are the parameter columns before `v_max`
+/// (column `end`), each with its values in order of first appearance; the base the first value
+/// that is not null of every other parameter. Returns it with the axes and their columns.
+#[allow(clippy::type_complexity)]
+fn frame_spec(
+    df: &polars::prelude::DataFrame,
+    what: &str,
+    names: &[String],
+    end: usize,
+) -> Result<(Spec, Vec<ParamName>, Vec<Vec<Option<String>>>), ResultsError> {
+    let not = |reason: String| ResultsError::NotResults { path: PathBuf::from(what), reason };
+    let param = |c: &str| {
+        ParamName::parse(c).map_err(|_| {
+            not(format!("column `{c}` sits among the axis columns but is not a parameter"))
+        })
+    };
+    let axis_names = names[1..end].iter().map(|c| param(c)).collect::<Result<Vec<_>, _>>()?;
+    let mut text = String::from("name = \"frame\"\n[base]\n");
+    for name in ParamName::ALL {
+        if axis_names.contains(&name) || !names.iter().any(|c| c == name.as_str()) {
+            continue;
+        }
+        // The first value that is not null: a CVT-only parameter is null on SEA rows.
+        if let Some(v) = frame_values(df, what, name)?.into_iter().flatten().next() {
+            text += &format!("{} = {v}\n", name.as_str());
+        }
+    }
+    text += "[axes]\n";
+    let mut axis_columns = Vec::new();
+    for &name in &axis_names {
+        let column = frame_values(df, what, name)?;
+        let mut distinct: Vec<&str> = Vec::new();
+        for v in &column {
+            let v = v.as_deref().ok_or_else(|| not(format!("axis `{name}` has nulls")))?;
+            if !distinct.contains(&v) {
+                distinct.push(v);
+            }
+        }
+        text += &format!("{} = {{ values = [{}] }}\n", name.as_str(), distinct.join(", "));
+        axis_columns.push(column);
+    }
+    let spec = Spec::parse(what, &text)
+        .map_err(|e| not(format!("its columns do not make a sweep: {e}")))?;
+    Ok((spec, axis_names, axis_columns))
+}
+
+/// The outcome columns a frame holds, as arrays over `axes` (NaN where a stroke did not lift
+/// off), and the lift-off mask from `v_max`.
+#[allow(clippy::type_complexity)]
+fn frame_outcomes(
+    df: &polars::prelude::DataFrame,
+    what: &str,
+    names: &[String],
+    axes: &[CubeAxis],
+) -> Result<(Vec<(String, ArrayD<f64>)>, ArrayD<bool>), ResultsError> {
+    let not = |reason: String| ResultsError::NotResults { path: PathBuf::from(what), reason };
+    let present: Vec<&str> = outcome_columns().filter(|c| names.iter().any(|n| n == c)).collect();
+    let frame_columns =
+        df.select(present.iter().copied()).map_err(ResultsError::parquet("reading", what))?;
+    let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
+    let mut columns = Vec::new();
+    let mut lifted = None;
+    for c in frame_columns.columns() {
+        let f = c.cast(&DataType::Float64).map_err(ResultsError::parquet("reading", what))?;
+        let f = f.f64().map_err(ResultsError::parquet("reading", what))?;
+        let v: Vec<f64> = f.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
+        if c.name() == "v_max" {
+            let mask: Vec<bool> = v.iter().map(|x| !x.is_nan()).collect();
+            let mask = ArrayD::from_shape_vec(IxDyn(&shape), mask);
+            lifted = Some(mask.map_err(|e| not(format!("shape: {e}")))?);
+        }
+        let array = ArrayD::from_shape_vec(IxDyn(&shape), v);
+        columns.push((c.name().to_string(), array.map_err(|e| not(format!("shape: {e}")))?));
+    }
+    Ok((columns, lifted.expect("v_max is a column")))
 }
 
 /// A parameter value as [`Cube::from_frame`] writes it into the sweep text (numbers as `{:?}`).

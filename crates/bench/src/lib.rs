@@ -1,9 +1,10 @@
-//! `csea bench` as a library: designs/s of the Fig. 5 grid at 1 thread and all threads, and the cost of
+//! `csea bench` as a library (the measurements of the README's performance table, and the only
+//! place that writes temporary files, its own sweeps'): designs/s of the Fig. 5 grid at 1 thread and all threads, and the cost of
 //! writing, progress and bookkeeping in a whole sweep of many designs.
 
 use serde_json::{Map, Value, json};
 
-use crate::Error;
+use csea_study::Error;
 
 type Result<T> = std::result::Result<T, Error>;
 
@@ -11,8 +12,8 @@ type Result<T> = std::result::Result<T, Error>;
 macro_rules! say {
     ($out:expr, $($t:tt)*) => { $out(&format!($($t)*)) };
 }
+use csea_grid::Spec;
 use csea_sweep::Kernel;
-use csea_sweep::Spec;
 use csea_sweep::bench::{Accuracy, Timing, accuracy, compute_only, divider_floor_ns, full_run};
 
 /// The shipped Fig. 5 sweep file.
@@ -71,7 +72,8 @@ pub fn equal_accuracy(target: f64, stride: usize, out: &dyn Fn(&str)) -> Result<
         ]
     };
     // The reference: the tightest adaptive setting.
-    let ref_runs = csea_sweep::run::compute_all(&fig5.with_base(&adaptive(1e-13, 1e-15))?, None)?;
+    let ref_runs =
+        csea_sweep::execute::compute_all(&fig5.with_base(&adaptive(1e-13, 1e-15))?, None)?;
     let reference: Vec<Option<f64>> =
         ref_runs.iter().map(|r| r.outcome.lift_off.map(|l| l.v_max)).collect();
     say!(
@@ -164,21 +166,43 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
         level.as_str(),
         level.lanes()
     );
-    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
-    let best = |threads: Option<usize>, spec: &Spec, kernel: Kernel| -> Result<Timing> {
-        // Each measurement repeats the grid until it has run for at least 0.3 s, so a grid
-        // that takes milliseconds is not timed by the clock's and the scheduler's noise.
-        let first = compute_only(spec, threads, kernel, 1)?;
-        let passes = (0.3 / first.seconds.max(1e-6)).ceil().clamp(1.0, 1000.0) as u64;
-        let mut best: Option<Timing> = None;
-        for _ in 0..repeat.max(1) {
-            let t = compute_only(spec, threads, kernel, passes)?;
-            if best.is_none_or(|b| t.seconds < b.seconds) {
-                best = Some(t);
-            }
+    report.insert("fig5".into(), fig5_figures(repeat, level, out)?);
+    if large > 0 {
+        large_grid(large, repeat, out, &mut report)?;
+    }
+    Ok(Value::Object(report))
+}
+
+/// The fastest of `repeat` computations of `spec` on `threads` threads with `kernel`, each
+/// repeating the grid until it has run for at least 0.3 s, so that a grid that takes
+/// milliseconds is not timed by the clock's and the scheduler's noise.
+fn best(threads: Option<usize>, spec: &Spec, kernel: Kernel, repeat: usize) -> Result<Timing> {
+    let first = compute_only(spec, threads, kernel, 1)?;
+    let passes = (0.3 / first.seconds.max(1e-6)).ceil().clamp(1.0, 1000.0) as u64;
+    let mut best: Option<Timing> = None;
+    for _ in 0..repeat.max(1) {
+        let t = compute_only(spec, threads, kernel, passes)?;
+        if best.is_none_or(|b| t.seconds < b.seconds) {
+            best = Some(t);
         }
-        Ok(best.expect("at least one repeat"))
-    };
+    }
+    Ok(best.expect("at least one repeat"))
+}
+
+fn ratio(a: &Timing, b: &Timing) -> f64 {
+    a.designs_per_second() / b.designs_per_second()
+}
+
+/// The Fig. 5 grid: both kernels at one and all threads, the divider floor, the transmissions
+/// apart and the cost of a `knots` profile.
+fn fig5_figures(
+    repeat: usize,
+    level: csea_dynamics::SimdLevel,
+    out: &dyn Fn(&str),
+) -> Result<Value> {
+    let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
+    let best =
+        |threads: Option<usize>, spec: &Spec, kernel: Kernel| best(threads, spec, kernel, repeat);
     let threads = rayon_threads();
     say!(
         out,
@@ -193,7 +217,6 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
     line(out, "batched, 1 thread", &b1);
     line(out, &format!("scalar, all threads ({threads})"), &sa);
     line(out, &format!("batched, all threads ({threads})"), &ba);
-    let ratio = |a: &Timing, b: &Timing| a.designs_per_second() / b.designs_per_second();
     say!(out, "  batched / scalar, 1 thread         {:.2}x", ratio(&b1, &s1));
     say!(out, "  batched / scalar, all threads      {:.2}x", ratio(&ba, &sa));
     say!(out, "  thread scaling, scalar             {:.2}x", ratio(&sa, &s1));
@@ -214,7 +237,21 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
          divisions, nothing else; SEA steps need neither)",
         level.as_str()
     );
-    // The two transmissions apart: C-SEA steps against the floor above, SEA steps without it.
+    transmissions_apart(repeat, floor, &mut fig5_json, out)?;
+    knots_cost(repeat, &mut fig5_json, out)?;
+    Ok(fig5_json)
+}
+
+/// The two transmissions apart, one thread: C-SEA steps against the divider floor, SEA steps
+/// without it.
+fn transmissions_apart(
+    repeat: usize,
+    floor: f64,
+    fig5_json: &mut Value,
+    out: &dyn Fn(&str),
+) -> Result<()> {
+    let best =
+        |threads: Option<usize>, spec: &Spec, kernel: Kernel| best(threads, spec, kernel, repeat);
     for (t, label) in [("cvt", "C-SEA"), ("sea", "SEA")] {
         let text = FIG5.replace(
             r#"transmission = { values = ["cvt", "sea"] }"#,
@@ -244,9 +281,15 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
         }
         fig5_json[format!("{t}_only")] = one;
     }
-    // The gear-ratio profile's cost: the C-SEA designs with the paper's line as eq. 2 and as a
-    // `knots` profile of 8 knots on that line (the same strokes, the same steps; only the
-    // segment search differs).
+    Ok(())
+}
+
+/// The gear-ratio profile's cost: the C-SEA designs with the paper's line as eq. 2 and as a
+/// `knots` profile of 8 knots on that line (the same strokes, the same steps; only the segment
+/// search differs).
+fn knots_cost(repeat: usize, fig5_json: &mut Value, out: &dyn Fn(&str)) -> Result<()> {
+    let best =
+        |threads: Option<usize>, spec: &Spec, kernel: Kernel| best(threads, spec, kernel, repeat);
     let cvt_only = FIG5.replace(
         r#"transmission = { values = ["cvt", "sea"] }"#,
         r#"transmission = { values = ["cvt"] }"#,
@@ -270,99 +313,107 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
     fig5_json["cvt_linear_batched_1_thread"] = timing(&linear);
     fig5_json["cvt_8_knots_batched_1_thread"] = timing(&eight);
     fig5_json["knots_8_over_linear"] = json!(ratio(&eight, &linear));
-    report.insert("fig5".into(), fig5_json);
+    Ok(())
+}
 
-    if large > 0 {
-        let k = 1000.min(large.div_ceil(2)).max(1);
-        let m = large.div_ceil(2 * k).max(1);
-        let spec = Spec::parse("bench", &large_spec(m, k))?;
-        say!(
-            out,
-            "Grid of {} designs (Fig. 5 ranges), best of {repeat} for every kernel and measurement:",
-            spec.grid().len()
-        );
-        let dir = tempfile_dir()?;
-        let file = dir.join("bench.parquet");
-        let best_of = |f: &dyn Fn() -> Result<Timing>| -> Result<Timing> {
-            let mut best: Option<Timing> = None;
-            for _ in 0..repeat.max(1) {
-                let t = f()?;
-                if best.is_none_or(|b| t.seconds < b.seconds) {
-                    best = Some(t);
-                }
+/// A grid of `large` designs over the Fig. 5 ranges: compute only and whole sweeps of both
+/// kernels, alternating, and the batched kernel's thread scaling.
+fn large_grid(
+    large: u64,
+    repeat: usize,
+    out: &dyn Fn(&str),
+    report: &mut Map<String, Value>,
+) -> Result<()> {
+    let threads = rayon_threads();
+    let k = 1000.min(large.div_ceil(2)).max(1);
+    let m = large.div_ceil(2 * k).max(1);
+    let spec = Spec::parse("bench", &large_spec(m, k))?;
+    say!(
+        out,
+        "Grid of {} designs (Fig. 5 ranges), best of {repeat} for every kernel and measurement:",
+        spec.grid().len()
+    );
+    let dir = tempfile_dir()?;
+    let file = dir.join("bench.parquet");
+    let best_of = |f: &dyn Fn() -> Result<Timing>| -> Result<Timing> {
+        let mut best: Option<Timing> = None;
+        for _ in 0..repeat.max(1) {
+            let t = f()?;
+            if best.is_none_or(|b| t.seconds < b.seconds) {
+                best = Some(t);
             }
-            Ok(best.expect("at least one repeat"))
-        };
-        let mut sweeps = Vec::new();
-        for kernel in [Kernel::Scalar, Kernel::Batched] {
-            // Compute-only and whole runs alternate, so that a drift of the machine's speed
-            // (other tenants, clocks) weighs on both alike; the best of each is kept.
-            let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
-            for _ in 0..repeat.max(1) {
-                let c = compute_only(&spec, None, kernel, 1)?;
-                let f = full_run(&spec, &file, None, kernel)?;
-                compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
-                full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
-            }
-            let (compute, full) = (compute.expect("a repeat"), full.expect("a repeat"));
-            let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
-            line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
-            say!(
-                out,
-                "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
-                 writing and bookkeeping {:+.1}% of the compute)",
-                format!("{}, whole csea sweep", kernel.as_str()),
-                full.designs,
-                full.seconds,
-                full.designs_per_second(),
-                size as f64 / 1e6,
-                100.0 * (full.seconds - compute.seconds) / compute.seconds
-            );
-            let overhead = (full.seconds - compute.seconds) / compute.seconds;
-            report.insert(
-                format!("grid_{}", kernel.as_str()),
-                json!({
-                    "compute_seconds": compute.seconds, "whole_sweep_seconds": full.seconds,
-                    "compute": timing(&compute), "whole_sweep": timing(&full),
-                    "parquet_bytes": size, "whole_over_compute": 1.0 + overhead,
-                }),
-            );
-            sweeps.push((compute, full));
         }
-        let _ = std::fs::remove_dir_all(&dir);
+        Ok(best.expect("at least one repeat"))
+    };
+    let mut sweeps = Vec::new();
+    for kernel in [Kernel::Scalar, Kernel::Batched] {
+        // Compute-only and whole runs alternate, so that a drift of the machine's speed
+        // (other tenants, clocks) weighs on both alike; the best of each is kept.
+        let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
+        for _ in 0..repeat.max(1) {
+            let c = compute_only(&spec, None, kernel, 1)?;
+            let f = full_run(&spec, &file, None, kernel)?;
+            compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
+            full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
+        }
+        let (compute, full) = (compute.expect("a repeat"), full.expect("a repeat"));
+        let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
+        line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
         say!(
             out,
-            "  compute only, batched / scalar     {:.2}x",
-            sweeps[0].0.seconds / sweeps[1].0.seconds
+            "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
+             writing and bookkeeping {:+.1}% of the compute)",
+            format!("{}, whole csea sweep", kernel.as_str()),
+            full.designs,
+            full.seconds,
+            full.designs_per_second(),
+            size as f64 / 1e6,
+            100.0 * (full.seconds - compute.seconds) / compute.seconds
         );
-        say!(
-            out,
-            "  whole sweep, batched / scalar      {:.2}x",
-            sweeps[0].1.seconds / sweeps[1].1.seconds
-        );
-        let one = best_of(&|| Ok(compute_only(&spec, Some(1), Kernel::Batched, 1)?))?;
-        line(out, "batched, compute only, 1 thread", &one);
-        say!(
-            out,
-            "  thread scaling, batched            {:.2}x (compute only, {threads} threads)",
-            one.seconds / sweeps[1].0.seconds
-        );
-        // The batched kernel's figures at the top level, the ones a script compares first.
-        report.insert("designs".into(), json!(spec.grid().len()));
-        report.insert("compute_seconds".into(), json!(sweeps[1].0.seconds));
-        report.insert("whole_sweep_seconds".into(), json!(sweeps[1].1.seconds));
-        report.insert("batched_1_thread_compute".into(), timing(&one));
-        report.insert("thread_scaling_batched".into(), json!(one.seconds / sweeps[1].0.seconds));
+        let overhead = (full.seconds - compute.seconds) / compute.seconds;
         report.insert(
-            "compute_batched_over_scalar".into(),
-            json!(sweeps[0].0.seconds / sweeps[1].0.seconds),
+            format!("grid_{}", kernel.as_str()),
+            json!({
+                "compute_seconds": compute.seconds, "whole_sweep_seconds": full.seconds,
+                "compute": timing(&compute), "whole_sweep": timing(&full),
+                "parquet_bytes": size, "whole_over_compute": 1.0 + overhead,
+            }),
         );
-        report.insert(
-            "whole_sweep_batched_over_scalar".into(),
-            json!(sweeps[0].1.seconds / sweeps[1].1.seconds),
-        );
+        sweeps.push((compute, full));
     }
-    Ok(Value::Object(report))
+    let _ = std::fs::remove_dir_all(&dir);
+    say!(
+        out,
+        "  compute only, batched / scalar     {:.2}x",
+        sweeps[0].0.seconds / sweeps[1].0.seconds
+    );
+    say!(
+        out,
+        "  whole sweep, batched / scalar      {:.2}x",
+        sweeps[0].1.seconds / sweeps[1].1.seconds
+    );
+    let one = best_of(&|| Ok(compute_only(&spec, Some(1), Kernel::Batched, 1)?))?;
+    line(out, "batched, compute only, 1 thread", &one);
+    say!(
+        out,
+        "  thread scaling, batched            {:.2}x (compute only, {threads} threads)",
+        one.seconds / sweeps[1].0.seconds
+    );
+    // The batched kernel's figures at the top level, the ones a script compares first.
+    report.insert("designs".into(), json!(spec.grid().len()));
+    report.insert("compute_seconds".into(), json!(sweeps[1].0.seconds));
+    report.insert("whole_sweep_seconds".into(), json!(sweeps[1].1.seconds));
+    report.insert("batched_1_thread_compute".into(), timing(&one));
+    report.insert("thread_scaling_batched".into(), json!(one.seconds / sweeps[1].0.seconds));
+    report.insert(
+        "compute_batched_over_scalar".into(),
+        json!(sweeps[0].0.seconds / sweeps[1].0.seconds),
+    );
+    report.insert(
+        "whole_sweep_batched_over_scalar".into(),
+        json!(sweeps[0].1.seconds / sweeps[1].1.seconds),
+    );
+    Ok(())
 }
 
 fn rayon_threads() -> usize {
@@ -385,11 +436,11 @@ fn status_kib(field: &str) -> Option<f64> {
 /// The analysis of a sweep: `csea fit --exact` on the Fig. 5 grid, and opening a results file of
 /// `designs` designs as a cube of one outcome (time, and the peak memory beyond the array).
 pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
-    use crate::analysis::{Request, report};
+    use csea_study::analysis::{Request, report};
     say!(out, "csea bench --analysis on {} (csea {})", machine(), env!("CARGO_PKG_VERSION"));
     let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
-    let outcomes = csea_sweep::run::compute_all(&fig5, None)?;
-    let cube = csea_sweep::Cube::from_outcomes(&fig5, &outcomes, &["v_max"])?;
+    let outcomes = csea_sweep::execute::compute_all(&fig5, None)?;
+    let cube = csea_results::Cube::from_outcomes(&fig5, &outcomes, &["v_max"])?;
     let model = csea_fit::PolyModel::parse("poly23")?;
     let req = Request::fig5(model, csea_fit::crossover::YVar::M2);
     let t0 = std::time::Instant::now();
@@ -427,7 +478,7 @@ pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let before = status_kib("VmRSS:");
     let t0 = std::time::Instant::now();
-    let cube = csea_sweep::Cube::open(&file, &["v_max"])?;
+    let cube = csea_results::Cube::open(&file, &["v_max"])?;
     let open_s = t0.elapsed().as_secs_f64();
     let peak = status_kib("VmHWM:");
     let array_mib =
@@ -447,8 +498,8 @@ pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
     // What `csea fit` computes for that file: the slice analysis and the Fig. 5 report.
     let t0 = std::time::Instant::now();
     let r = report(&cube, &Request::fig5(model, csea_fit::crossover::YVar::M2))?;
-    let input = crate::fig5::FitInput::of(&cube)?;
-    let f = crate::fig5::fit_report(input, model, csea_fit::crossover::YVar::M2)?;
+    let input = csea_study::fig5::FitInput::of(&cube)?;
+    let f = csea_study::fig5::fit_report(input, model, csea_fit::crossover::YVar::M2)?;
     let fit_s = t0.elapsed().as_secs_f64();
     let peak =
         status_kib("VmHWM:").map_or("unknown".to_string(), |p| format!("{:.0} MiB", p / 1024.0));

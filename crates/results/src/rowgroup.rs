@@ -22,7 +22,7 @@ use polars_parquet::parquet::write::{
     DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions,
 };
 
-use crate::error::SweepError;
+use crate::error::ResultsError;
 
 /// One row group, encoded and compressed: one list of pages per column.
 pub struct RowGroup {
@@ -193,9 +193,9 @@ pub struct FileRowGroups {
 }
 
 impl FileRowGroups {
-    pub fn open(path: &Path) -> Result<FileRowGroups, SweepError> {
-        let mut file = File::open(path).map_err(SweepError::io("opening", path))?;
-        let meta = read_metadata(&mut file).map_err(|e| SweepError::NotResults {
+    pub fn open(path: &Path) -> Result<FileRowGroups, ResultsError> {
+        let mut file = File::open(path).map_err(ResultsError::io("opening", path))?;
+        let meta = read_metadata(&mut file).map_err(|e| ResultsError::NotResults {
             path: path.to_path_buf(),
             reason: format!("not a readable parquet file: {e}"),
         })?;
@@ -209,8 +209,8 @@ impl FileRowGroups {
 
     /// Row group `i`, its pages copied from the file, in the columns of `layout` (an error naming
     /// the file if its columns are not those).
-    pub fn read(&mut self, i: usize, layout: &Layout) -> Result<RowGroup, SweepError> {
-        let bad = |reason: String| SweepError::NotResults { path: self.path.clone(), reason };
+    pub fn read(&mut self, i: usize, layout: &Layout) -> Result<RowGroup, ResultsError> {
+        let bad = |reason: String| ResultsError::NotResults { path: self.path.clone(), reason };
         let ours: Vec<_> = layout.schema.columns().iter().map(|c| &c.descriptor).collect();
         let theirs: Vec<_> =
             self.meta.schema_descr.columns().iter().map(|c| &c.descriptor).collect();
@@ -233,7 +233,7 @@ impl FileRowGroups {
         self.file
             .seek(SeekFrom::Start(first))
             .and_then(|_| self.file.read_exact(&mut bytes))
-            .map_err(SweepError::io("reading", &self.path))?;
+            .map_err(ResultsError::io("reading", &self.path))?;
         layout
             .row_group(Buffer::from(bytes), &spans, group.num_rows() as u64)
             .map_err(|e| bad(format!("row group {i}: {e}")))

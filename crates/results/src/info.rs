@@ -3,8 +3,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::error::SweepError;
-use crate::table::{self, keys};
+use crate::error::ResultsError;
+use crate::provenance::keys;
+use crate::table;
 
 /// Per-status counts and v_max range of one transmission (or of all rows).
 #[derive(Debug, Clone, PartialEq)]
@@ -33,10 +34,10 @@ pub struct Info {
 /// Reads the metadata and summarises the rows of a results file. The footer gives the metadata,
 /// the row count and the columns; the rows are read one row group at a time, three columns of
 /// it, so memory stays that of one row group whatever the file's size.
-pub fn info(path: &Path) -> Result<Info, SweepError> {
+pub fn info(path: &Path) -> Result<Info, ResultsError> {
     let (metadata, rows) = table::read_metadata(path)?;
     if !metadata.contains_key(keys::SPEC_SHA256) {
-        return Err(SweepError::NotResults {
+        return Err(ResultsError::NotResults {
             path: path.to_path_buf(),
             reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
         });
@@ -56,7 +57,7 @@ pub fn info(path: &Path) -> Result<Info, SweepError> {
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
     for df in table::row_groups(path, wanted)? {
         let df = df?;
-        let not = |what: &str| SweepError::NotResults {
+        let not = |what: &str| ResultsError::NotResults {
             path: path.to_path_buf(),
             reason: format!("column {what}"),
         };

@@ -4,11 +4,12 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::atomic::AtomicFile;
-use crate::error::SweepError;
+use crate::error::ResultsError;
+use crate::provenance::{self, Engine, SCHEMA_VERSION, keys};
+use crate::provenance::{CHUNK_DESIGNS, Shard, ShardRange};
 use crate::rowgroup::FileRowGroups;
-use crate::run::{CHUNK_DESIGNS, Shard, ShardRange};
-use crate::spec::Spec;
-use crate::table::{self, Engine, TableWriter, keys};
+use crate::table::{self, TableWriter};
+use csea_grid::Spec;
 
 /// One shard file found in a directory.
 #[derive(Debug, Clone)]
@@ -21,10 +22,10 @@ pub(crate) struct ShardFile {
     meta: BTreeMap<String, String>,
 }
 
-fn shard_file(path: &Path) -> Result<ShardFile, SweepError> {
+fn shard_file(path: &Path) -> Result<ShardFile, ResultsError> {
     let (meta, rows) = table::read_metadata(path)?;
     let not =
-        |reason: &str| SweepError::NotResults { path: path.to_path_buf(), reason: reason.into() };
+        |reason: &str| ResultsError::NotResults { path: path.to_path_buf(), reason: reason.into() };
     let shard: Shard = meta
         .get(keys::SHARD)
         .ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?
@@ -63,10 +64,10 @@ pub struct MergeSummary {
 pub(crate) fn shards(
     dir: &Path,
     skip: Option<&Path>,
-) -> Result<(Vec<ShardFile>, Spec), SweepError> {
+) -> Result<(Vec<ShardFile>, Spec), ResultsError> {
     let mut files = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(SweepError::io("listing", dir))? {
-        let path = entry.map_err(SweepError::io("listing", dir))?.path();
+    for entry in std::fs::read_dir(dir).map_err(ResultsError::io("listing", dir))? {
+        let path = entry.map_err(ResultsError::io("listing", dir))?.path();
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         if name.starts_with('.') || !name.ends_with(".parquet") || Some(path.as_path()) == skip {
             continue;
@@ -74,7 +75,7 @@ pub(crate) fn shards(
         files.push(shard_file(&path)?);
     }
     if files.is_empty() {
-        return Err(SweepError::NoShards { dir: dir.to_path_buf() });
+        return Err(ResultsError::NoShards { dir: dir.to_path_buf() });
     }
     files.sort_by_key(|f| (f.index, f.path.clone()));
     let first = &files[0];
@@ -83,7 +84,7 @@ pub(crate) fn shards(
         {
             if f.meta.get(key) != first.meta.get(key) {
                 let value = |f: &ShardFile| f.meta.get(key).cloned().unwrap_or("none".into());
-                return Err(SweepError::ShardsDiffer {
+                return Err(ResultsError::ShardsDiffer {
                     a: first.path.clone(),
                     b: f.path.clone(),
                     key,
@@ -93,9 +94,9 @@ pub(crate) fn shards(
             }
         }
         if f.count != first.count {
-            return Err(SweepError::ShardCounts {
+            return Err(ResultsError::ShardCounts {
                 path: f.path.clone(),
-                shard: Shard { index: f.index, count: f.count },
+                shard: Shard { index: f.index, count: f.count }.to_string(),
                 other: first.path.clone(),
                 other_count: first.count,
             });
@@ -103,7 +104,7 @@ pub(crate) fn shards(
     }
     for w in files.windows(2) {
         if w[0].index == w[1].index {
-            return Err(SweepError::DuplicateShard {
+            return Err(ResultsError::DuplicateShard {
                 index: w[0].index,
                 a: w[0].path.clone(),
                 b: w[1].path.clone(),
@@ -113,23 +114,24 @@ pub(crate) fn shards(
     let present: Vec<u64> = files.iter().map(|f| f.index).collect();
     let missing: Vec<u64> = (0..first.count).filter(|i| !present.contains(i)).collect();
     if !missing.is_empty() {
-        return Err(SweepError::MissingShards {
+        return Err(ResultsError::MissingShards {
             dir: dir.to_path_buf(),
             missing,
             count: first.count,
         });
     }
     // The spec stored in the shards: the grid it describes must be covered exactly.
-    let text = first.meta.get(keys::SPEC).ok_or_else(|| SweepError::NotResults {
+    let text = first.meta.get(keys::SPEC).ok_or_else(|| ResultsError::NotResults {
         path: first.path.clone(),
         reason: "no csea.spec metadata".into(),
     })?;
-    let spec = Spec::parse(&first.path.display().to_string(), text)
-        .map_err(|e| SweepError::NotResults { path: first.path.clone(), reason: e.to_string() })?;
+    let spec = Spec::parse(&first.path.display().to_string(), text).map_err(|e| {
+        ResultsError::NotResults { path: first.path.clone(), reason: e.to_string() }
+    })?;
     let mut next = 0;
     for f in &files {
         if f.first != next {
-            return Err(SweepError::ShardGap {
+            return Err(ResultsError::ShardGap {
                 path: f.path.clone(),
                 first: f.first,
                 expected: next,
@@ -138,30 +140,30 @@ pub(crate) fn shards(
         next += f.rows;
     }
     if next != spec.grid().len() {
-        return Err(SweepError::ShardTotal { rows: next, designs: spec.grid().len() });
+        return Err(ResultsError::ShardTotal { rows: next, designs: spec.grid().len() });
     }
     Ok((files, spec))
 }
 
 /// Merges every shard file in `dir` into `out`. Refuses shards of different specs or engines,
 /// duplicate or missing shards, and an existing `out` without `force`.
-pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepError> {
+pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, ResultsError> {
     let lock = crate::lock::lock(out)?;
     let (files, spec) = shards(dir, Some(out))?;
     let first = &files[0];
     let next: u64 = files.iter().map(|f| f.rows).sum();
     if out.exists() && !force {
-        return Err(SweepError::OutputExists { path: out.to_path_buf(), hint: "" });
+        return Err(ResultsError::OutputExists { path: out.to_path_buf(), hint: "" });
     }
     // Pages are copied as they are, so only shards of this engine's layout make its file.
     let version = first.meta.get(keys::SCHEMA_VERSION).map(String::as_str).unwrap_or("none");
-    if version != table::SCHEMA_VERSION {
-        return Err(SweepError::NotResults {
+    if version != SCHEMA_VERSION {
+        return Err(ResultsError::NotResults {
             path: first.path.clone(),
             reason: format!(
                 "shards of csea.schema_version {version}; this engine merges version {} only: \
                  re-run the shards with it",
-                table::SCHEMA_VERSION
+                SCHEMA_VERSION
             ),
         });
     }
@@ -170,11 +172,8 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
         version: first.meta.get(keys::ENGINE_VERSION).cloned().unwrap_or_default(),
         git_commit: first.meta.get(keys::GIT_COMMIT).filter(|c| *c != "unknown").cloned(),
     };
-    let kv = table::provenance(&spec.text, &spec.sha256, spec.grid(), &engine, CHUNK_DESIGNS);
-    let schema = table::frame(spec.grid(), 0, &[])
-        .map_err(SweepError::parquet("building the schema of", out))?
-        .schema()
-        .clone();
+    let kv = provenance::of_run(&spec, &engine, None);
+    let schema = crate::schema::schema(spec.grid());
     let mut target = AtomicFile::create(out)?;
     let mut w = TableWriter::new(&mut target, out, &schema, kv)?;
     let layout = w.encoder().layout().clone();
@@ -186,7 +185,7 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, SweepE
             let group = shard.read(i, &layout)?;
             let chunk = CHUNK_DESIGNS.min(next - at);
             if group.rows() != chunk {
-                return Err(SweepError::NotResults {
+                return Err(ResultsError::NotResults {
                     path: f.path.clone(),
                     reason: format!(
                         "row group {i} holds {} rows where the chunk of designs from {at} has \

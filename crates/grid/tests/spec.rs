@@ -2,7 +2,7 @@
 //! with the file, the line, the key, the value and what is allowed.
 
 use csea_dynamics::{ParamName, ParamValue, Transmission};
-use csea_sweep::{Spec, SpecError};
+use csea_grid::{Spec, SpecError};
 
 fn shipped(name: &str) -> Spec {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps").join(name);
@@ -184,7 +184,7 @@ fn spacing_and_zero_are_exact() {
 
 mod validation_without_visiting_every_design {
     use csea_dynamics::Params;
-    use csea_sweep::Spec;
+    use csea_grid::Spec;
     use proptest::prelude::*;
 
     /// An axis line of `values` (some of them invalid on purpose).
@@ -276,12 +276,12 @@ fn the_shipped_sweep_files_are_the_files_and_the_readme_lists_them() {
         .map(|e| format!("sweeps/{}", e.unwrap().file_name().to_string_lossy()))
         .filter(|p| p.ends_with(".toml"))
         .collect();
-    assert_eq!(on_disk.len(), csea_sweep::shipped::SWEEPS.len(), "{on_disk:?}");
-    for s in csea_sweep::shipped::SWEEPS {
+    assert_eq!(on_disk.len(), csea_grid::shipped::SWEEPS.len(), "{on_disk:?}");
+    for s in csea_grid::shipped::SWEEPS {
         assert_eq!(std::fs::read_to_string(root.join(s.path)).unwrap(), s.text, "{}", s.path);
-        csea_sweep::Spec::parse(s.path, s.text).unwrap();
+        csea_grid::Spec::parse(s.path, s.text).unwrap();
     }
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    let list = csea_sweep::shipped::markdown_list();
+    let list = csea_grid::shipped::markdown_list();
     assert!(readme.contains(&list), "README.md should list:\n{list}");
 }

@@ -1,0 +1,194 @@
+//! Where a results file comes from: its layout version, the key-value metadata every results file
+//! carries (the sweep file, its hash, the engine and commit, the grid's size and axes, the shard),
+//! and the shards of a sweep split across processes.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use csea_grid::{Grid, Spec};
+
+use crate::error::ResultsError;
+
+/// Designs per chunk: the unit of checkpointing and one row group of a results file.
+pub const CHUNK_DESIGNS: u64 = 8192;
+
+/// Version of the table layout; bumped when columns or metadata keys change meaning. Version 3
+/// added the `contact` parameter and the outcomes `v_liftoff`, `height_liftoff` and `x_liftoff`;
+/// version 4 writes the CVT-only parameters null on SEA rows (unless they are axes) and each
+/// column's unit in its field metadata. Files of versions 2 and 3 are still read (version 2 holds
+/// strokes of the `bilateral` rule).
+pub const SCHEMA_VERSION: &str = "4";
+
+/// The oldest layout this engine reads.
+pub const OLDEST_SCHEMA_VERSION: u32 = 2;
+
+/// The columns each layout version added, for the message that names a column an older file
+/// lacks.
+const ADDED_IN: [(&str, u32); 4] =
+    [("v_liftoff", 3), ("height_liftoff", 3), ("x_liftoff", 3), ("contact", 3)];
+
+/// The layout version of a results file's metadata (files without one are not csea's and are
+/// judged by their columns elsewhere); a version newer than this engine's is refused.
+pub fn schema_version(path: &Path, meta: &BTreeMap<String, String>) -> Result<u32, ResultsError> {
+    let supported: u32 = SCHEMA_VERSION.parse().expect("a whole number");
+    let Some(text) = meta.get(keys::SCHEMA_VERSION) else { return Ok(supported) };
+    match text.trim().parse::<u32>() {
+        Ok(v) if v <= supported => Ok(v),
+        _ => Err(ResultsError::NewerSchema {
+            path: path.to_path_buf(),
+            found: text.clone(),
+            supported: SCHEMA_VERSION,
+        }),
+    }
+}
+
+/// The error for a column `column` that a file of layout `version` lacks, if a later layout
+/// added it.
+pub fn older_schema(path: &Path, version: u32, column: &str) -> Option<ResultsError> {
+    let since = ADDED_IN.iter().find(|(c, v)| *c == column && version < *v)?.1;
+    Some(ResultsError::OlderSchema {
+        path: path.to_path_buf(),
+        column: column.to_string(),
+        found: version,
+        since,
+    })
+}
+
+/// Metadata keys written into every results file (parquet key-value metadata).
+pub mod keys {
+    /// The sweep file's text.
+    pub const SPEC: &str = "csea.spec";
+    /// SHA-256 (hex) of the sweep file's text.
+    pub const SPEC_SHA256: &str = "csea.spec_sha256";
+    /// The engine version that computed the rows.
+    pub const ENGINE_VERSION: &str = "csea.engine_version";
+    /// The git commit of the engine's source, or `unknown`.
+    pub const GIT_COMMIT: &str = "csea.git_commit";
+    /// Table layout version.
+    pub const SCHEMA_VERSION: &str = "csea.schema_version";
+    /// Designs in the whole grid.
+    pub const DESIGNS: &str = "csea.designs";
+    /// Rows per row group (a checkpoint unit).
+    pub const CHUNK_DESIGNS: &str = "csea.chunk_designs";
+    /// JSON list of the axis names, in order.
+    pub const AXES: &str = "csea.axes";
+    /// Only in shard files: `I/N`.
+    pub const SHARD: &str = "csea.shard";
+    /// Only in shard files: the first design id and the number of rows, `FIRST+ROWS`.
+    pub const SHARD_RANGE: &str = "csea.shard_range";
+    /// An optimised grid (`csea optimize --sweep`): the search, objective and constraints.
+    pub const OPTIMIZE: &str = "csea.optimize";
+}
+
+/// Who computed a table: the engine version and, where known, its git commit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Engine {
+    pub version: String,
+    pub git_commit: Option<String>,
+}
+
+/// The file-level metadata of a results file, as written.
+pub fn provenance(
+    spec_text: &str,
+    spec_sha256: &str,
+    grid: &Grid,
+    engine: &Engine,
+    chunk: u64,
+) -> Vec<(String, String)> {
+    let axes: Vec<String> = grid.axes().iter().map(|a| format!("\"{}\"", a.name)).collect();
+    vec![
+        (keys::SPEC.into(), spec_text.into()),
+        (keys::SPEC_SHA256.into(), spec_sha256.into()),
+        (keys::ENGINE_VERSION.into(), engine.version.clone()),
+        (keys::GIT_COMMIT.into(), engine.git_commit.clone().unwrap_or_else(|| "unknown".into())),
+        (keys::SCHEMA_VERSION.into(), SCHEMA_VERSION.into()),
+        (keys::DESIGNS.into(), grid.len().to_string()),
+        (keys::CHUNK_DESIGNS.into(), chunk.to_string()),
+        (keys::AXES.into(), format!("[{}]", axes.join(","))),
+    ]
+}
+
+/// The metadata of the results of `spec` computed by `engine`, of one shard (with the designs it
+/// holds) or of the whole grid.
+pub fn of_run(
+    spec: &Spec,
+    engine: &Engine,
+    shard: Option<(Shard, ShardRange)>,
+) -> Vec<(String, String)> {
+    let mut kv = provenance(&spec.text, &spec.sha256, spec.grid(), engine, CHUNK_DESIGNS);
+    if let Some((s, range)) = shard {
+        kv.push((keys::SHARD.into(), s.to_string()));
+        kv.push((keys::SHARD_RANGE.into(), range.to_string()));
+    }
+    kv
+}
+
+/// Shard `index` of `count` (0-based): a contiguous run of whole chunks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// Parses `I/N` with 0 ≤ I < N.
+    pub fn parse(text: &str) -> Result<Shard, ResultsError> {
+        text.parse()
+    }
+
+    /// The file name of this shard's results for sweep `name`.
+    pub fn file_name(&self, name: &str) -> String {
+        format!("{name}.shard-{:05}-of-{:05}.parquet", self.index, self.count)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = ResultsError;
+
+    /// `I/N` with whole numbers 0 ≤ I < N: the form of `--shard` and of the `csea.shard` metadata.
+    fn from_str(text: &str) -> Result<Shard, ResultsError> {
+        let bad = || ResultsError::BadShard { text: text.to_string() };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse::<u64>().map_err(|_| bad())?,
+            n.trim().parse::<u64>().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// The designs a shard file holds: `FIRST+ROWS`, the form of the `csea.shard_range` metadata.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShardRange {
+    /// The first design id.
+    pub first: u64,
+    /// The number of rows.
+    pub rows: u64,
+}
+
+impl std::str::FromStr for ShardRange {
+    type Err = ();
+
+    fn from_str(text: &str) -> Result<ShardRange, ()> {
+        let (first, rows) = text.split_once('+').ok_or(())?;
+        Ok(ShardRange {
+            first: first.parse().map_err(|_| ())?,
+            rows: rows.parse().map_err(|_| ())?,
+        })
+    }
+}
+
+impl std::fmt::Display for ShardRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}+{}", self.first, self.rows)
+    }
+}

@@ -1,0 +1,74 @@
+//! How many bytes a run's results file will take, from one chunk encoded as the run encodes it:
+//! what a plan before work (and the free-space check of every run) needs, without visiting every
+//! design.
+
+use std::path::Path;
+
+use csea_dynamics::{Integrated, ParamName};
+use csea_grid::Grid;
+
+use crate::encode::RowGroup;
+use crate::error::ResultsError;
+use crate::provenance::CHUNK_DESIGNS;
+use crate::schema::schema;
+use crate::table::{self, TableWriter};
+
+/// The estimated size of a results file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Size {
+    /// Bytes of the whole file.
+    pub file: u64,
+    /// Bytes per row, beyond the file's fixed part.
+    pub per_row: f64,
+}
+
+/// The size of the results file at `path` of the `rows` designs of `grid` from `first`, with file
+/// metadata `kv`, from `sample`: the outcomes of designs spread over those rows.
+///
+/// The run's first chunk is encoded as the run encodes it, against an empty table: one row
+/// group's bytes and its footer entry, scaled to the rows. Its ids, axes and constant parameters
+/// are encoded exactly (a sample of rows alone would count a chunk's dictionaries as bytes per
+/// row); its outcome columns are the sample's, at their bytes per row encoded alone (repeated
+/// over the chunk they would compress better than strokes do).
+pub fn estimate(
+    grid: &Grid,
+    path: &Path,
+    kv: &[(String, String)],
+    first: u64,
+    rows: u64,
+    sample: &[Integrated],
+) -> Result<Size, ResultsError> {
+    let estimating = || ResultsError::parquet("estimating", path);
+    let n = grid.len();
+    let first = first.min(n.saturating_sub(1));
+    let chunk = CHUNK_DESIGNS.min(n - first) as usize;
+    let tiled: Vec<Integrated> = (0..chunk).map(|i| sample[i % sample.len()]).collect();
+    let schema = schema(grid);
+    let encoder = table::encoder(&schema, path)?;
+    let file_of = |group: Option<&RowGroup>| -> Result<u64, ResultsError> {
+        let mut bytes = Vec::new();
+        let mut w = TableWriter::new(&mut bytes, path, &schema, kv.to_vec())?;
+        if let Some(g) = group {
+            w.append(g)?;
+        }
+        w.finish()?;
+        Ok(bytes.len() as u64)
+    };
+    let lengths = |g: &RowGroup| -> Result<Vec<u64>, ResultsError> {
+        Ok(encoder.layout().column_chunks(g).map_err(|e| estimating()(e.into()))?.lengths)
+    };
+    let full = encoder.encode_chunk(grid, first, &tiled).map_err(estimating())?;
+    let alone = encoder.encode_chunk(grid, first, sample).map_err(estimating())?;
+    let (empty, one) = (file_of(None)?, file_of(Some(&full))?);
+    let outcome_columns =
+        schema.iter_names().map(|c| c.as_str() != "design" && ParamName::parse(c).is_err());
+    let (mut repeated, mut measured) = (0u64, 0f64);
+    for ((is_outcome, a), b) in outcome_columns.zip(lengths(&full)?).zip(lengths(&alone)?) {
+        if is_outcome {
+            repeated += a;
+            measured += b as f64 * chunk as f64 / sample.len().max(1) as f64;
+        }
+    }
+    let per_row = ((one.saturating_sub(empty + repeated)) as f64 + measured) / chunk.max(1) as f64;
+    Ok(Size { file: empty + (per_row * rows as f64) as u64, per_row })
+}

@@ -1,0 +1,247 @@
+//! Writing and reading results files with polars: [`TableWriter`] streams row groups made by the
+//! [`Encoder`] into one parquet stream, with the provenance and each column's unit in the footer;
+//! the readers give frames, columns, row groups one at a time, the metadata and the units.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::Write;
+use std::path::Path;
+
+use polars::prelude::*;
+
+use crate::encode::{Encoder, RowGroup};
+use crate::error::ResultsError;
+use crate::provenance::schema_version;
+use crate::schema::{ARROW_SCHEMA_KEY, UNIT_KEY, with_units};
+
+/// Streams data frames into one parquet stream (a file, or bytes in memory), one row group per
+/// frame, each encoded by an [`Encoder`] (see [`crate::encode`]).
+pub struct TableWriter<W: Write> {
+    inner: polars::io::parquet::write::BatchedWriter<W>,
+    encoder: Encoder,
+    path: std::path::PathBuf,
+}
+
+impl<W: Write> TableWriter<W> {
+    /// Starts a parquet stream on `sink` for frames of `schema`, with file metadata `kv`; `path`
+    /// names the destination in errors.
+    pub fn new(
+        sink: W,
+        path: &Path,
+        schema: &Schema,
+        kv: Vec<(String, String)>,
+    ) -> Result<Self, ResultsError> {
+        // The arrow schema in the footer, each known column's unit in its field metadata (in
+        // place of the one polars would write without them).
+        let mut kv: Vec<(String, String)> =
+            kv.into_iter().filter(|(k, _)| k != ARROW_SCHEMA_KEY).collect();
+        let units = polars_parquet::write::schema_to_metadata_key(&with_units(schema));
+        kv.insert(0, (units.key, units.value.unwrap_or_default()));
+        let mut inner = ParquetWriter::new(sink)
+            .with_compression(ParquetCompression::Snappy)
+            .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
+            .set_parallel(false)
+            .batched(schema)
+            .map_err(ResultsError::parquet("writing", path))?;
+        let encoder = Encoder::new(schema, inner.parquet_schema());
+        Ok(TableWriter { inner, encoder, path: path.to_path_buf() })
+    }
+
+    /// The encoder of this stream's row groups, to encode them elsewhere (e.g. on worker threads).
+    pub fn encoder(&self) -> &Encoder {
+        &self.encoder
+    }
+
+    /// Appends one frame as one row group.
+    pub fn write(&mut self, df: &DataFrame) -> Result<(), ResultsError> {
+        let group =
+            self.encoder.encode(df).map_err(ResultsError::parquet("encoding", &self.path))?;
+        self.append(&group)
+    }
+
+    /// Appends a row group made by [`TableWriter::encoder`] (an empty one writes nothing).
+    pub fn append(&mut self, group: &RowGroup) -> Result<(), ResultsError> {
+        if group.rows == 0 {
+            return Ok(());
+        }
+        self.inner
+            .write_row_group(group.rows, &group.columns)
+            .map_err(ResultsError::parquet("writing", &self.path))
+    }
+
+    /// Writes the footer.
+    pub fn finish(self) -> Result<(), ResultsError> {
+        self.inner.finish().map_err(ResultsError::parquet("writing", &self.path))?;
+        Ok(())
+    }
+}
+
+/// The encoder of the row groups of tables of `schema` (those a [`TableWriter`] of it appends;
+/// `path` names the table in errors).
+pub fn encoder(schema: &Schema, path: &Path) -> Result<Encoder, ResultsError> {
+    Ok(TableWriter::new(std::io::sink(), path, schema, Vec::new())?.encoder.clone())
+}
+
+/// One data frame as the bytes of a parquet file with file metadata `kv` (`what` names it in
+/// errors).
+pub fn frame_bytes(
+    df: &DataFrame,
+    kv: Vec<(String, String)>,
+    what: &str,
+) -> Result<Vec<u8>, ResultsError> {
+    let mut bytes = Vec::new();
+    let mut w = TableWriter::new(&mut bytes, Path::new(what), df.schema(), kv)?;
+    w.write(df)?;
+    w.finish()?;
+    Ok(bytes)
+}
+
+/// Reads a whole parquet file.
+pub fn read(path: &Path) -> Result<DataFrame, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    ParquetReader::new(file).finish().map_err(ResultsError::parquet("reading", path))
+}
+
+/// Reads only the named columns of a parquet file (the others are not decoded).
+pub fn read_projection(path: &Path, columns: &[&str]) -> Result<DataFrame, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    ParquetReader::new(file)
+        .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
+        .finish()
+        .map_err(ResultsError::parquet("reading", path))
+}
+
+/// The column names of a parquet file, from its schema alone.
+pub fn read_schema_names(path: &Path) -> Result<Vec<String>, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let schema = ParquetReader::new(file)
+        .schema()
+        .map_err(ResultsError::parquet("reading the schema of", path))?;
+    Ok(schema.iter_names().map(|n| n.to_string()).collect())
+}
+
+/// The named columns of a parquet file, one data frame per row group, read as they are asked
+/// for (the footer once): what a summary of a file of any size reads.
+pub fn row_groups<'a>(
+    path: &'a Path,
+    columns: &'a [&'a str],
+) -> Result<impl Iterator<Item = Result<DataFrame, ResultsError>> + 'a, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta = reader
+        .get_metadata()
+        .map_err(ResultsError::parquet("reading the metadata of", path))?
+        .clone();
+    let mut offset = 0;
+    let sizes: Vec<usize> = meta.row_groups.iter().map(|g| g.num_rows()).collect();
+    Ok(sizes.into_iter().map(move |rows| {
+        let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+        let mut reader = ParquetReader::new(file);
+        reader.set_metadata(meta.clone());
+        let df = reader
+            .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
+            .with_slice(Some((offset, rows)))
+            .finish()
+            .map_err(ResultsError::parquet("reading", path))?;
+        offset += rows;
+        Ok(df)
+    }))
+}
+
+/// The file-level key-value metadata and the row count of a parquet file.
+pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta =
+        reader.get_metadata().map_err(ResultsError::parquet("reading the metadata of", path))?;
+    let kv = meta
+        .key_value_metadata()
+        .iter()
+        .flatten()
+        .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
+        .collect();
+    schema_version(path, &kv)?;
+    Ok((kv, meta.num_rows as u64))
+}
+
+/// A named f64 column of rows of `T`: how a table that is not a sweep result declares its schema
+/// beside the type of its rows (e.g. `csea_dynamics::Sample::COLUMNS`).
+pub type FieldColumn<T> = csea_dynamics::Column<T>;
+
+/// Rows of `T` as a data frame of f64 columns, one per (name, field).
+pub fn rows_frame<T>(
+    rows: &[T],
+    columns: &[FieldColumn<T>],
+    what: &str,
+) -> Result<DataFrame, ResultsError> {
+    let cols = columns
+        .iter()
+        .map(|(name, f)| Column::new((*name).into(), rows.iter().map(f).collect::<Vec<f64>>()))
+        .collect();
+    DataFrame::new(rows.len(), cols).map_err(ResultsError::parquet("building", what))
+}
+
+/// Rows of `T` as the bytes of a parquet file of f64 columns, one per (name, field).
+pub fn rows_bytes<T>(
+    rows: &[T],
+    columns: &[FieldColumn<T>],
+    what: &str,
+) -> Result<Vec<u8>, ResultsError> {
+    frame_bytes(&rows_frame(rows, columns, what)?, Vec::new(), what)
+}
+
+/// One column of a table built outside a sweep (e.g. `csea optimize --sweep`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnData {
+    F64(Vec<f64>),
+    /// Nullable f64 (null where there is no value).
+    OptF64(Vec<Option<f64>>),
+    U64(Vec<u64>),
+    Bool(Vec<bool>),
+    Str(Vec<String>),
+}
+
+/// Named columns (all of one length) as the bytes of a parquet file with file metadata `kv`.
+pub fn columns_bytes(
+    columns: Vec<(String, ColumnData)>,
+    kv: Vec<(String, String)>,
+    what: &str,
+) -> Result<Vec<u8>, ResultsError> {
+    let n = columns.first().map_or(0, |c| match &c.1 {
+        ColumnData::F64(v) => v.len(),
+        ColumnData::OptF64(v) => v.len(),
+        ColumnData::U64(v) => v.len(),
+        ColumnData::Bool(v) => v.len(),
+        ColumnData::Str(v) => v.len(),
+    });
+    let cols = columns
+        .into_iter()
+        .map(|(name, data)| match data {
+            ColumnData::F64(v) => Column::new(name.into(), v),
+            ColumnData::OptF64(v) => Column::new(name.into(), v),
+            ColumnData::U64(v) => Column::new(name.into(), v),
+            ColumnData::Bool(v) => Column::new(name.into(), v),
+            ColumnData::Str(v) => Column::new(name.into(), v),
+        })
+        .collect();
+    let df = DataFrame::new(n, cols).map_err(ResultsError::parquet("building", what))?;
+    frame_bytes(&df, kv, what)
+}
+
+/// The unit of each column of a parquet file that names one in its field metadata (the files of
+/// layout version 4 on), by column.
+pub fn read_units(path: &Path) -> Result<BTreeMap<String, String>, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta =
+        reader.get_metadata().map_err(ResultsError::parquet("reading the metadata of", path))?;
+    let schema = polars_parquet::read::infer_schema(meta)
+        .map_err(ResultsError::parquet("reading the schema of", path))?;
+    Ok(schema
+        .iter_values()
+        .filter_map(|f| {
+            let u = f.metadata.as_ref()?.get(UNIT_KEY)?;
+            Some((f.name.to_string(), u.to_string()))
+        })
+        .collect())
+}

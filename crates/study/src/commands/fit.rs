@@ -1,0 +1,103 @@
+//! `csea fit`: the analysis of a results file (or a whole frame) over its slices, with the Fig. 5
+//! report where the request is the paper's own, and the horizon check of the designs that did
+//! not lift off; its JSON and its text.
+
+use csea_dynamics::{ParamName, Params};
+use csea_results::Cube;
+use serde_json::Value;
+
+use crate::analysis::{self, Request, report, resolve};
+use crate::error::Error;
+use crate::fig5;
+
+/// What `csea fit` prints: its JSON (the Fig. 5 report's fields where the request is the paper's
+/// analysis on an unsliced grid, then the slices) and its text.
+#[derive(Debug, Clone)]
+pub struct FitOutput {
+    pub json: Value,
+    pub text: String,
+}
+
+/// `csea fit` of a results file or shard directory: the request checked against the file's axes
+/// (its metadata) before any row is decoded, then [`fit_cube`].
+pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<FitOutput, Error> {
+    let spec = csea_results::cube::spec_of(results)?;
+    resolve(&results.display().to_string(), &csea_results::cube::axes_of(&spec), req)?;
+    fit_cube(&Cube::open(results, &[&req.z])?, req)
+}
+
+/// Whether `base` is the paper's design (Sec. III-B) apart from the motor (m2, km), the
+/// transmission, the contact rule and the integrator's settings: where the paper's red line
+/// applies.
+pub fn paper_base(base: &Params) -> bool {
+    let free = [
+        ParamName::M2,
+        ParamName::Km,
+        ParamName::Transmission,
+        ParamName::Contact,
+        ParamName::Horizon,
+        ParamName::Dt,
+        ParamName::Integrator,
+        ParamName::Rtol,
+        ParamName::Atol,
+    ];
+    let paper = Params::default();
+    let mut p = *base;
+    for n in free {
+        p.set(n, paper.get(n)).expect("a value of the parameter's own kind");
+    }
+    p == paper
+}
+
+/// Whether the designs without lift-off are the horizon's verdict, in one line.
+pub fn horizon_text(h: &csea_sweep::horizon::HorizonCheck) -> String {
+    let f = csea_sweep::horizon::HORIZON_FACTOR;
+    match (h.no_lift_off, h.depends()) {
+        (0, _) => String::new(),
+        (_, true) => format!(
+            "warning: {} of the {} designs checked that did not lift off (of {}) lift off with \
+             {f}× the horizon: the answers at them are the horizon's, not the designs'\n",
+            h.lift_off_later, h.checked, h.no_lift_off
+        ),
+        (_, false) => format!(
+            "horizon: none of the {} designs checked that did not lift off (of {}) lifts off with \
+             {f}× the horizon\n",
+            h.checked, h.no_lift_off
+        ),
+    }
+}
+
+/// `csea fit` of a cube (its `v_max` column): the slices' analysis and, where the request is the
+/// paper's on an unsliced grid, the Fig. 5 report.
+pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
+    let resolved = resolve(&cube.path.display().to_string(), &cube.axes, req)?;
+    let r = report(cube, req)?;
+    // The paper's verdict (its red line) belongs to the paper's design only.
+    let paper = paper_base(cube.spec.grid().base());
+    let fig5 = if resolved.fig5 && resolved.slices.is_empty() && paper && req.z == "v_max" {
+        Some(fig5::fit_report(fig5::FitInput::of(cube)?, req.model, req.y_var)?)
+    } else {
+        None
+    };
+    let encode = |e: serde_json::Error| Error::Encode { what: "JSON", reason: e.to_string() };
+    let mut json = match &fig5 {
+        Some(f) => serde_json::to_value(f).map_err(encode)?,
+        None => serde_json::json!({ "results": r.results }),
+    };
+    if let (Value::Object(m), Value::Object(extra)) =
+        (&mut json, serde_json::to_value(&r).map_err(encode)?)
+    {
+        for (k, v) in extra {
+            m.entry(k).or_insert(v);
+        }
+    }
+    let ids = cube.not_lifted();
+    let horizon = csea_sweep::horizon::horizon_check(cube.spec.grid(), &ids);
+    if let Value::Object(m) = &mut json {
+        m.insert("horizon".into(), serde_json::to_value(horizon).map_err(encode)?);
+    }
+    let mut text = fig5.as_ref().map(fig5::text).unwrap_or_default();
+    text += &analysis::text(&r);
+    text += &horizon_text(&horizon);
+    Ok(FitOutput { json, text })
+}

@@ -1,0 +1,196 @@
+//! The executor of every grid run: designs in blocks across a rayon pool, the one place a sweep
+//! picks its kernel, and the progress every run reports.
+
+use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
+use csea_grid::{Grid, Spec};
+use csea_results::CHUNK_DESIGNS;
+use rayon::prelude::*;
+
+use crate::error::SweepError;
+
+/// Most designs per unit of parallel work (and per progress report): large enough that the batched
+/// kernel's lanes idle only for the last few strokes of a block (about 1.5 % of its work).
+const BLOCK: u64 = 1024;
+
+/// Fewest designs per unit of parallel work, for small ranges split finer so every thread has
+/// several blocks.
+const MIN_BLOCK: u64 = 256;
+
+/// Which kernel computes a sweep's Euler designs. Both give the same results bit for bit; designs
+/// with `integrator = "adaptive"` always run one at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// Many designs side by side in SIMD lanes ([`csea_dynamics::simulate_batch`]): the default.
+    #[default]
+    Batched,
+    /// One design at a time ([`csea_dynamics::simulate`]), the reference.
+    Scalar,
+}
+
+impl Kernel {
+    /// `batched` or `scalar`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kernel::Batched => "batched",
+            Kernel::Scalar => "scalar",
+        }
+    }
+}
+
+/// Told about progress; called from worker threads.
+pub trait Progress: Sync {
+    /// The run covers `total` designs, of which `done` come from checkpoints.
+    fn begin(&self, _total: u64, _done: u64) {}
+    /// `n` more designs computed.
+    fn advance(&self, _n: u64) {}
+    /// Assembling the results file.
+    fn assembling(&self) {}
+}
+
+/// A progress sink that ignores everything.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// Every design's outcome, in id order, computed in memory on `threads` threads (no files).
+pub fn compute_all(spec: &Spec, threads: Option<usize>) -> Result<Vec<Integrated>, SweepError> {
+    let pool = pool(threads)?;
+    Ok(pool.install(|| compute_on_pool(spec, 0, spec.grid().len(), Kernel::Batched, &NoProgress)))
+}
+
+/// [`compute_all`] with progress, in windows of two chunks per thread: when `stop` is set (to a
+/// signal number, say) the run ends after the current window with [`SweepError::Stopped`].
+pub fn compute_all_until(
+    spec: &Spec,
+    threads: Option<usize>,
+    stop: &std::sync::atomic::AtomicUsize,
+    progress: &dyn Progress,
+) -> Result<Vec<Integrated>, SweepError> {
+    let pool = pool(threads)?;
+    let total = spec.grid().len();
+    let window = 2 * CHUNK_DESIGNS * pool.current_num_threads() as u64;
+    progress.begin(total, 0);
+    let mut out = Vec::with_capacity(total as usize);
+    let mut lo = 0;
+    while lo < total {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) != 0 {
+            return Err(SweepError::Stopped { done: lo, total });
+        }
+        let hi = (lo + window).min(total);
+        out.extend(pool.install(|| compute_on_pool(spec, lo, hi, Kernel::Batched, progress)));
+        lo = hi;
+    }
+    progress.assembling();
+    Ok(out)
+}
+
+/// A pool of `threads` workers (`None`: rayon's default, all cores or `RAYON_NUM_THREADS`).
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t);
+    }
+    builder
+        .build()
+        .map_err(|e| SweepError::Threads { threads: threads.unwrap_or(0), reason: e.to_string() })
+}
+
+/// Runs `work` on each of `chunks` across `pool`, handing them out in order, one at a time, to
+/// whichever worker is free (so they finish nearly in order and few wait for the writer), with no
+/// barrier between them: a worker that finishes its chunk takes the next at once, and once none
+/// is left the idle workers share the blocks of the last ones. The first error stops the hand-out
+/// (chunks already taken finish) and is returned.
+pub(crate) fn chunks_in_order<E: Send>(
+    pool: &rayon::ThreadPool,
+    chunks: &[u64],
+    work: impl Fn(u64) -> Result<(), E> + Sync,
+) -> Result<(), E> {
+    use rayon::iter::ParallelBridge;
+    pool.install(|| chunks.iter().par_bridge().try_for_each(|&c| work(c)))
+}
+
+/// The executor of every grid run: designs `start..end` in blocks across the current rayon pool,
+/// `work(lo, hi)` giving the results of designs `lo..hi`, progress told after each block; the
+/// results in id order.
+pub fn execute<T: Send>(
+    start: u64,
+    end: u64,
+    progress: &dyn Progress,
+    work: impl Fn(u64, u64) -> Vec<T> + Sync,
+) -> Vec<T> {
+    let threads = rayon::current_num_threads() as u64;
+    let block = ((end - start) / (8 * threads)).clamp(MIN_BLOCK, BLOCK);
+    let blocks = (end - start).div_ceil(block);
+    let parts: Vec<Vec<T>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let lo = start + b * block;
+            let hi = (lo + block).min(end);
+            let v = work(lo, hi);
+            progress.advance(hi - lo);
+            v
+        })
+        .collect();
+    parts.into_iter().flatten().collect()
+}
+
+/// `f` of every design of `grid`, in id order, on `threads` threads (`None`: all cores), with
+/// progress: how grid runs other than sweeps (e.g. the best CVT per motor) use the executor.
+pub fn map_grid<T: Send>(
+    grid: &Grid,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+    f: impl Fn(csea_dynamics::Params) -> T + Sync,
+) -> Result<Vec<T>, SweepError> {
+    let pool = pool(threads)?;
+    progress.begin(grid.len(), 0);
+    let out = pool.install(|| {
+        execute(0, grid.len(), progress, |lo, hi| grid.params_range(lo, hi).map(&f).collect())
+    });
+    progress.assembling();
+    Ok(out)
+}
+
+/// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool: the one
+/// place where a sweep picks its kernel.
+pub(crate) fn compute_on_pool(
+    spec: &Spec,
+    start: u64,
+    end: u64,
+    kernel: Kernel,
+    progress: &dyn Progress,
+) -> Vec<Integrated> {
+    execute(start, end, progress, |lo, hi| {
+        // Every design was validated when the spec was parsed.
+        let designs: Vec<Design> = spec
+            .grid()
+            .params_range(lo, hi)
+            .map(|p| p.validate().expect("validated in Spec::parse"))
+            .collect();
+        compute_block(&designs, kernel)
+    })
+}
+
+/// One block of designs by `kernel`: the Euler designs batched, any adaptive ones one by one.
+pub fn compute_block(designs: &[Design], kernel: Kernel) -> Vec<Integrated> {
+    let euler = |d: &Design| d.params().integrator == Integrator::Euler;
+    if kernel == Kernel::Scalar || !designs.iter().any(euler) {
+        return designs.iter().map(integrate).collect();
+    }
+    // The usual block is all Euler: batch it in place, copying only for a mixed block.
+    let batch: std::borrow::Cow<[Design]> = if designs.iter().all(euler) {
+        designs.into()
+    } else {
+        designs.iter().copied().filter(euler).collect::<Vec<_>>().into()
+    };
+    let mut batched = simulate_batch(&batch).into_iter();
+    designs
+        .iter()
+        .map(|d| match euler(d) {
+            true => {
+                let outcome = batched.next().expect("one outcome per Euler design");
+                Integrated { outcome, rhs_evals: outcome.steps }
+            }
+            false => integrate(d),
+        })
+        .collect()
+}
