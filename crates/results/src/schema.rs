@@ -179,14 +179,20 @@ fn parameter_columns(
         }
         let column = match (transmission, name.cvt_only()) {
             _ if derived.contains(&name) => derived_column(name, &rows),
-            // A CVT-only parameter on a transmission axis: its value on CVT rows, null on SEA's.
+            // A CVT-only parameter on a transmission axis: its value on CVT rows, null on SEA's
+            // (a chunk of one transmission holds one of them).
             (Some((keys, order)), true) => {
                 let value = |t: &ParamValue| match t {
                     ParamValue::Transmission(Transmission::Sea) => NOT_APPLICABLE,
                     _ => base.get(name),
                 };
-                let values = param_array(name, order.iter().map(value), order.len());
-                ChunkColumn::Keys { keys: keys.clone(), values }
+                match order.as_slice() {
+                    [one] => ChunkColumn::Constant(value(one)),
+                    _ => {
+                        let values = param_array(name, order.iter().map(value), order.len());
+                        ChunkColumn::Keys { keys: keys.clone(), values }
+                    }
+                }
             }
             _ if !base.applies(name) => ChunkColumn::Constant(NOT_APPLICABLE),
             _ => ChunkColumn::Constant(base.get(name)),
