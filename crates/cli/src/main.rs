@@ -37,7 +37,7 @@ fn main() -> ExitCode {
                 eprintln!("  caused by: {c}");
                 cause = c.source();
             }
-            ExitCode::from(err.exit_code())
+            ExitCode::from(output::exit_code(&err))
         }
     }
 }

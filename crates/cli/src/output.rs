@@ -7,6 +7,16 @@ use csea_study::{Artefact, Error};
 
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// The process exit code of an error: 2 for bad input, 128 + the signal for a run a signal
+/// stopped (143 for SIGTERM, 130 for SIGINT), 1 for anything else.
+pub fn exit_code(e: &Error) -> u8 {
+    match e {
+        Error::Interrupted { code, .. } => *code,
+        e if e.is_input() => 2,
+        _ => 1,
+    }
+}
+
 /// Refuses to replace an existing file unless `force` is set.
 pub fn check_overwrite(path: &Path, force: bool) -> Result<()> {
     if path.exists() && !force {

@@ -80,16 +80,6 @@ impl Error {
             Error::Figure(_) | Error::Encode { .. } | Error::Interrupted { .. } => false,
         }
     }
-
-    /// The process exit code of this error: 2 for bad input, 128 + the signal for a stopped run,
-    /// 1 for anything else.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            Error::Interrupted { code, .. } => *code,
-            e if e.is_input() => 2,
-            _ => 1,
-        }
-    }
 }
 
 impl Error {
