@@ -62,10 +62,7 @@ fn design(assignments: &[String]) -> Result<Design, Error> {
 /// The engine that is running: this package's version and the commit it was built from (the
 /// same provenance as the CLI's, so a sweep started here resumes there and back).
 fn engine() -> csea_results::Engine {
-    csea_results::Engine {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        git_commit: option_env!("CSEA_GIT_COMMIT").map(str::to_string),
-    }
+    csea_results::Engine::of_build(option_env!("CSEA_GIT_COMMIT"))
 }
 
 /// Runs `work` on a thread of its own with the GIL released, while this thread checks Python's

@@ -54,8 +54,5 @@ pub fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>> {
 
 /// The engine that is running: this binary's version and the commit it was built from.
 pub fn engine() -> csea_results::Engine {
-    csea_results::Engine {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        git_commit: option_env!("CSEA_GIT_COMMIT").map(str::to_string),
-    }
+    csea_results::Engine::of_build(option_env!("CSEA_GIT_COMMIT"))
 }

@@ -87,6 +87,17 @@ pub struct Engine {
     pub git_commit: Option<String>,
 }
 
+impl Engine {
+    /// This engine, built from the commit `git_commit` (which the binaries' build scripts record
+    /// as `CSEA_GIT_COMMIT`): the workspace's version.
+    pub fn of_build(git_commit: Option<&str>) -> Engine {
+        Engine {
+            version: env!("CARGO_PKG_VERSION").into(),
+            git_commit: git_commit.map(str::to_string),
+        }
+    }
+}
+
 /// The file-level metadata of a results file, as written.
 pub fn provenance(
     spec_text: &str,

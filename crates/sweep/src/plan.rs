@@ -136,8 +136,7 @@ fn plan_with(
         .map(|p| p.validate().expect("validated in Spec::parse"))
         .collect();
     let outcomes = compute_block(&sample, Kernel::Batched);
-    let engine =
-        Engine { version: env!("CARGO_PKG_VERSION").into(), git_commit: Some("0".repeat(40)) };
+    let engine = Engine::of_build(Some(&"0".repeat(40)));
     let kv = provenance::of_run(spec, &engine, cov.shard(opts.shard));
     let size = size::estimate(grid, &path, &kv, cov.designs.0, rows, &outcomes)?;
     let (results_bytes, per_row) = (size.file, size.per_row);
