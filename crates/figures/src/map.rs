@@ -290,3 +290,28 @@ where
         .collect();
     colour_bar(&bar, (lo, hi), &f.by_label, &bands)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a signed (Δ) scale no band takes the scale's white (its colour at 0): a band next to 0
+    /// is coloured as the level farther from 0, so a lead of a tenth of the range shows as one.
+    #[test]
+    fn no_band_of_a_signed_scale_is_white() {
+        let values = Array2::from_shape_vec((1, 3), vec![-0.2, 0.02, 0.25]).unwrap();
+        let panel = MapPanel { title: String::new(), values, lines: Vec::new() };
+        let levels = scale(std::slice::from_ref(&panel), true);
+        let (lo, hi) = (levels[0], levels[levels.len() - 1]);
+        assert_eq!((lo, hi), (-0.25, 0.25), "a symmetric scale over the values");
+        let white = diverging(0.5);
+        for k in 0..levels.len() - 1 {
+            let at = band_level(&levels, k, true);
+            assert_ne!(diverging((at - lo) / (hi - lo)), white, "band {k} from {}", levels[k]);
+        }
+        // The band holding +0.02 (a lead of 0.02 m/s in a ±0.25 range) is red, not white.
+        let k = levels.windows(2).position(|w| w[0] <= 0.02 && 0.02 < w[1]).unwrap();
+        let c = diverging((band_level(&levels, k, true) - lo) / (hi - lo));
+        assert!(c.0 > c.2, "{c:?} is not red");
+    }
+}
