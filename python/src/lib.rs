@@ -32,7 +32,9 @@ use pyo3::types::{PyCapsule, PyDict};
 /// `FileNotFoundError`), anything else `RuntimeError`; the message is the CLI's.
 fn py_err(e: impl Into<Error>) -> PyErr {
     let e = e.into();
-    let message = e.to_string();
+    // The remedy in Python's terms.
+    let remedy = e.remedy().map(|r| format!("; {}", r.spelled("force=True", "resume=True")));
+    let message = format!("{e}{}", remedy.unwrap_or_default());
     match &e {
         Error::Results(ResultsError::Io { source, .. })
         | Error::Sweep(SweepError::Results(ResultsError::Io { source, .. })) => {

@@ -31,7 +31,9 @@ fn main() -> ExitCode {
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err}");
+            // The remedy in the command line's terms.
+            let remedy = err.remedy().map(|r| format!("; {}", r.spelled("--force", "--resume")));
+            eprintln!("error: {err}{}", remedy.unwrap_or_default());
             let mut cause = std::error::Error::source(&err);
             while let Some(c) = cause {
                 eprintln!("  caused by: {c}");

@@ -196,3 +196,41 @@ fn fit_compares_any_outcome() {
     let err = stderr_of(&["fit", "--z", "speed"], &r, 2);
     assert!(err.contains("--z speed") && err.contains("v_liftoff"), "{err}");
 }
+
+/// An existing output, and the checkpoints of an interrupted run, name the remedy in the command
+/// line's terms (the library's message is neutral; Python spells `force=True`), and the remedy
+/// works.
+#[test]
+fn an_existing_output_names_the_command_lines_remedy() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sweep(dir.path(), "coarse", FIG5);
+    let spec = dir.path().join("coarse.toml");
+    let o = csea().arg("sweep").arg(&spec).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let want = "exists; pass --force to overwrite it (or --resume to finish an interrupted run of \
+                the same spec)";
+    assert!(err.contains(want), "{err}");
+    let shards = dir.path().join("shards");
+    let shard = ["--shard", "0/1", "--quiet"];
+    csea().arg("sweep").arg(&spec).arg("--out").arg(&shards).args(shard).assert().success();
+    let o = csea().arg("merge").arg(&shards).arg("--out").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.ends_with("exists; pass --force to overwrite it\n"), "{err}");
+    // Checkpoints of an interrupted run beside a missing output.
+    std::fs::remove_file(&out).unwrap();
+    let partial = dir.path().join(".coarse.parquet.partial");
+    std::fs::create_dir_all(&partial).unwrap();
+    let o = csea().arg("sweep").arg(&spec).arg("--out").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    let want = "interrupted run; pass --resume to continue it or --force to start over";
+    assert!(err.contains(want), "{err}");
+    csea()
+        .arg("sweep")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .args(["--force", "--quiet"])
+        .assert()
+        .success();
+}

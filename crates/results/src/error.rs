@@ -4,12 +4,47 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+/// What a user can do about an error. The library's messages stay neutral; each edge spells the
+/// remedy in its own terms ([`Remedy::spelled`]: `--force` and `--resume` on the command line,
+/// `force=True` and `resume=True` in Python).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Remedy {
+    /// Replace the existing output.
+    Overwrite,
+    /// Replace the existing output, or finish an interrupted run of the same sweep into it.
+    OverwriteOrResume,
+    /// Replace finished results of another sweep.
+    Replace,
+    /// Continue the interrupted run, or start it over.
+    ResumeOrRestart,
+    /// Start the run over.
+    Restart,
+}
+
+impl Remedy {
+    /// The remedy as an edge spells it, given its words for "force" and "resume".
+    pub fn spelled(self, force: &str, resume: &str) -> String {
+        match self {
+            Remedy::Overwrite => format!("pass {force} to overwrite it"),
+            Remedy::OverwriteOrResume => format!(
+                "pass {force} to overwrite it (or {resume} to finish an interrupted run of the \
+                 same spec)"
+            ),
+            Remedy::Replace => format!("pass {force} to replace it"),
+            Remedy::ResumeOrRestart => {
+                format!("pass {resume} to continue it or {force} to start over")
+            }
+            Remedy::Restart => format!("pass {force} to start over"),
+        }
+    }
+}
+
 /// Why a results file could not be written, read or merged.
 #[derive(Debug, Error)]
 pub enum ResultsError {
-    /// The output exists and neither `--force` nor a matching `--resume` allows touching it.
-    #[error("{path} exists; pass --force to overwrite it{hint}")]
-    OutputExists { path: PathBuf, hint: &'static str },
+    /// The output exists and neither replacing it nor a matching resume was asked for.
+    #[error("{path} exists")]
+    OutputExists { path: PathBuf, remedy: Remedy },
     /// A `--shard` that is not `I/N` with 0 ≤ I < N.
     #[error(
         "--shard {text}: expected I/N with whole numbers 0 <= I < N (shards count from 0), e.g. 0/4"
@@ -93,6 +128,14 @@ pub fn bytes(n: u64) -> String {
 }
 
 impl ResultsError {
+    /// What the user can do about it, where the error has a remedy.
+    pub fn remedy(&self) -> Option<Remedy> {
+        match self {
+            ResultsError::OutputExists { remedy, .. } => Some(*remedy),
+            _ => None,
+        }
+    }
+
     /// Whether the error is in the user's input (exit code 2) rather than the environment.
     pub fn is_input(&self) -> bool {
         // A file the user named that is not there (or not a file) is bad input, not the machine.

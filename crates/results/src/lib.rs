@@ -22,6 +22,6 @@ pub mod size;
 pub mod table;
 
 pub use cube::{Cube, CubeAxis};
-pub use error::ResultsError;
+pub use error::{Remedy, ResultsError};
 pub use merge::{MergeSummary, merge};
 pub use provenance::{CHUNK_DESIGNS, Engine, Shard, ShardRange};

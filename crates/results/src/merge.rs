@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::atomic::AtomicFile;
-use crate::error::ResultsError;
+use crate::error::{Remedy, ResultsError};
 use crate::provenance::{self, Engine, SCHEMA_VERSION, keys};
 use crate::provenance::{CHUNK_DESIGNS, Shard, ShardRange};
 use crate::rowgroup::FileRowGroups;
@@ -153,7 +153,10 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, Result
     let first = &files[0];
     let next: u64 = files.iter().map(|f| f.rows).sum();
     if out.exists() && !force {
-        return Err(ResultsError::OutputExists { path: out.to_path_buf(), hint: "" });
+        return Err(ResultsError::OutputExists {
+            path: out.to_path_buf(),
+            remedy: Remedy::Overwrite,
+        });
     }
     // Pages are copied as they are, so only shards of this engine's layout make its file.
     let version = first.meta.get(keys::SCHEMA_VERSION).map(String::as_str).unwrap_or("none");

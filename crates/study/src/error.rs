@@ -69,6 +69,15 @@ impl Error {
         Error::Input { what: what.into(), allowed: allowed.into() }
     }
 
+    /// What the user can do about it, where the error has a remedy (each edge spells it).
+    pub fn remedy(&self) -> Option<csea_results::Remedy> {
+        match self {
+            Error::Results(e) => e.remedy(),
+            Error::Sweep(e) => e.remedy(),
+            _ => None,
+        }
+    }
+
     /// Whether the error is in the user's input (flags, parameters, sweep and results files).
     pub fn is_input(&self) -> bool {
         match self {

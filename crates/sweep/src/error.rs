@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use csea_results::ResultsError;
 use csea_results::error::bytes;
+use csea_results::{Remedy, ResultsError};
 use thiserror::Error;
 
 /// Why a sweep, resume or benchmark did not complete.
@@ -14,14 +14,11 @@ pub enum SweepError {
     #[error(transparent)]
     Results(#[from] ResultsError),
 
-    /// `--resume` against a run of a different spec or engine.
+    /// A resume against a run of a different spec or engine.
     #[error("cannot resume {path}: {reason}")]
-    ResumeMismatch { path: PathBuf, reason: String },
+    ResumeMismatch { path: PathBuf, reason: String, remedy: Remedy },
     /// An interrupted run's checkpoints exist and the user asked for neither resume nor force.
-    #[error(
-        "{path} holds the checkpoints of an interrupted run; pass --resume to continue it or \
-         --force to start over"
-    )]
+    #[error("{path} holds the checkpoints of an interrupted run")]
     Interrupted { path: PathBuf },
     /// `--shard slurm` outside a job array.
     #[error(
@@ -65,6 +62,16 @@ pub enum SweepError {
 }
 
 impl SweepError {
+    /// What the user can do about it, where the error has a remedy.
+    pub fn remedy(&self) -> Option<Remedy> {
+        match self {
+            SweepError::Results(e) => e.remedy(),
+            SweepError::ResumeMismatch { remedy, .. } => Some(*remedy),
+            SweepError::Interrupted { .. } => Some(Remedy::ResumeOrRestart),
+            _ => None,
+        }
+    }
+
     /// Whether the error is in the user's input (exit code 2) rather than the environment.
     pub fn is_input(&self) -> bool {
         match self {

@@ -29,7 +29,7 @@ use csea_results::provenance;
 use csea_results::rowgroup::back_to_back;
 use csea_results::schema::schema;
 use csea_results::table::{self, TableWriter};
-use csea_results::{CHUNK_DESIGNS, Engine, ResultsError};
+use csea_results::{CHUNK_DESIGNS, Engine, Remedy, ResultsError};
 
 use crate::error::SweepError;
 use crate::execute::{Progress, chunks_in_order, compute_on_pool, pool};
@@ -174,9 +174,9 @@ fn preflight(
             if !same {
                 return Err(SweepError::ResumeMismatch {
                     path: path.clone(),
-                    reason: "it holds the finished results of a different spec, engine or shard; \
-                             pass --force to replace it"
+                    reason: "it holds the finished results of a different spec, engine or shard"
                         .into(),
+                    remedy: Remedy::Replace,
                 });
             }
             if partial.exists() {
@@ -185,11 +185,8 @@ fn preflight(
             return Ok(true);
         }
         if !opts.force {
-            return Err(ResultsError::OutputExists {
-                path: path.clone(),
-                hint: " (or --resume to finish an interrupted run of the same spec)",
-            }
-            .into());
+            let remedy = Remedy::OverwriteOrResume;
+            return Err(ResultsError::OutputExists { path: path.clone(), remedy }.into());
         }
     }
     let want = manifest(t.spec, engine, t.cov);
@@ -206,9 +203,10 @@ fn preflight(
                 path: path.clone(),
                 reason: format!(
                     "its checkpoints in {} come from a different spec, engine or shard (the spec \
-                     file changed since the run started?); pass --force to start over",
+                     file changed since the run started?)",
                     partial.display()
                 ),
+                remedy: Remedy::Restart,
             });
         }
     }
