@@ -2,7 +2,8 @@
 //! to the results stream as it is finished, with a checkpoint per chunk.
 //!
 //! Layout while running `OUT` (a file): the hidden directory `.OUT.partial/` beside it holds
-//! `manifest.json` ([`Manifest`]: spec hash, engine version, chunk size, chunk range), the results
+//! `manifest.json` ([`Manifest`]: spec hash, engine version and commit, layout version, chunk size,
+//! chunk range), the results
 //! stream `results.tmp` (the file `OUT` will be: row groups in chunk order), and one
 //! `chunk-NNNNNNNNNN.bin` ([`csea_results::checkpoint`]) per finished chunk of [`CHUNK_DESIGNS`]
 //! designs, written atomically after its row group's bytes reached the stream: where those bytes
@@ -41,6 +42,10 @@ use crate::options::{Coverage, RunOptions, Summary, WINDOW_CHUNKS, coverage, out
 pub struct Manifest {
     pub spec_sha256: String,
     pub engine_version: String,
+    /// The commit the engine was built from, and the results layout it writes: a resume under
+    /// another build would mix rows of two engines (or two layouts) in one file.
+    pub git_commit: Option<String>,
+    pub schema_version: String,
     pub chunk_designs: u64,
     /// First and one-past-last chunk index of the run.
     pub chunks: [u64; 2],
@@ -59,6 +64,8 @@ fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> Manifest {
     Manifest {
         spec_sha256: spec.sha256.clone(),
         engine_version: engine.version.clone(),
+        git_commit: engine.git_commit.clone(),
+        schema_version: provenance::SCHEMA_VERSION.into(),
         chunk_designs: CHUNK_DESIGNS,
         chunks: [cov.chunks.0, cov.chunks.1],
     }

@@ -372,6 +372,45 @@ fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
     assert_eq!(fs::read(&path).unwrap(), fs::read(&reference).unwrap());
 }
 
+/// Checkpoints of another build (another commit, or another results layout) are refused, not
+/// mixed into one file with rows of this engine: the manifest names both.
+#[test]
+fn checkpoints_of_another_build_are_not_resumed() {
+    let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("r.parquet");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let o = RunOptions { stop: Some(stop.clone()), ..opts(1) };
+    assert!(run(&s, &path, &o, &engine(), &StopAtOnce(stop)).is_err());
+    let manifest = dir.path().join(".r.parquet.partial").join("manifest.json");
+    let text = fs::read_to_string(&manifest).unwrap();
+    let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(m["git_commit"], "abc");
+    assert_eq!(m["schema_version"], csea_results::provenance::SCHEMA_VERSION);
+    let resume = RunOptions { resume: true, ..opts(1) };
+    let other = Engine { git_commit: Some("def".into()), ..engine() };
+    let e = run(&s, &path, &resume, &other, &NoProgress).unwrap_err();
+    assert!(matches!(e, SweepError::ResumeMismatch { .. }), "{e}");
+    let older = text.replace(
+        &format!("\"schema_version\":\"{}\"", csea_results::provenance::SCHEMA_VERSION),
+        "\"schema_version\":\"3\"",
+    );
+    assert_ne!(older, text, "the manifest names the layout version");
+    fs::write(&manifest, older).unwrap();
+    let e = run(&s, &path, &resume, &engine(), &NoProgress).unwrap_err();
+    assert!(matches!(e, SweepError::ResumeMismatch { .. }), "{e}");
+    // A manifest of an engine that did not name them (no such fields) is another build's too.
+    fs::write(
+        &manifest,
+        r#"{"spec_sha256":"x","engine_version":"test","chunk_designs":8192,"chunks":[0,2]}"#,
+    )
+    .unwrap();
+    assert!(run(&s, &path, &resume, &engine(), &NoProgress).is_err());
+    // Starting over is allowed.
+    let force = RunOptions { force: true, ..opts(1) };
+    run(&s, &path, &force, &engine(), &NoProgress).unwrap();
+}
+
 /// The plan's estimate of the results file (what the free-space check and `--dry-run` use) is
 /// not below the file the run then writes and at most 1.4 times it, for a grid of two chunks and
 /// for one of many chunks whose fastest axis has hundreds of values (each chunk's dictionary of it
