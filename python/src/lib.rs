@@ -12,12 +12,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
+use csea_cube::Cube;
 use csea_dynamics::{Design, Params, Sample};
 use csea_fit::PolyModel;
 use csea_grid::Spec;
 use csea_optimize::SearchBox;
 use csea_results::CHUNK_DESIGNS;
-use csea_results::{Cube, ResultsError, table};
+use csea_results::{ResultsError, table};
 use csea_study::Error;
 use csea_study::analysis::{Compare, Request};
 use csea_study::commands::fit::{fit_cube, fit_file};

@@ -440,7 +440,7 @@ pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
     say!(out, "csea bench --analysis on {} (csea {})", machine(), env!("CARGO_PKG_VERSION"));
     let fig5 = Spec::parse("sweeps/fig5.toml", FIG5)?;
     let outcomes = csea_sweep::execute::compute_all(&fig5, None)?;
-    let cube = csea_results::Cube::from_outcomes(&fig5, &outcomes, &["v_max"])?;
+    let cube = csea_cube::Cube::from_outcomes(&fig5, &outcomes, &["v_max"])?;
     let model = csea_fit::PolyModel::parse("poly23")?;
     let req = Request::fig5(model, csea_fit::crossover::YVar::M2);
     let t0 = std::time::Instant::now();
@@ -478,7 +478,7 @@ pub fn analysis(designs: u64, out: &dyn Fn(&str)) -> Result<()> {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let before = status_kib("VmRSS:");
     let t0 = std::time::Instant::now();
-    let cube = csea_results::Cube::open(&file, &["v_max"])?;
+    let cube = csea_cube::Cube::open(&file, &["v_max"])?;
     let open_s = t0.elapsed().as_secs_f64();
     let peak = status_kib("VmHWM:");
     let array_mib =

@@ -6,7 +6,7 @@ mod layout;
 use std::path::Path;
 
 use assert_cmd::Command;
-use csea_dynamics::paper::table1_comparison;
+use csea_study::table1::table1_comparison;
 use serde_json::Value;
 
 const FILES: &[&str] = &[

@@ -3,7 +3,8 @@
 
 use csea_dynamics::paper::{simulation1, simulation2};
 use csea_dynamics::{
-    LiftOff, Params, Status, Tolerances, Transmission, simulate, simulate_adaptive,
+    Integrator, LiftOff, Params, Profile, Status, Tolerances, Transmission, simulate,
+    simulate_adaptive,
 };
 
 fn adaptive(p: Params, tol: Tolerances) -> LiftOff {
@@ -115,5 +116,49 @@ fn adaptive_agrees_with_fine_euler_over_the_fig5_ranges() {
                 );
             }
         }
+    }
+}
+
+/// The outcomes of strokes as the integrator gave them before it carried the first stage and
+/// the event functions from one step to the next (`csea stroke --json` of the engine without
+/// that reuse, whose only stroke end was full extension: `contact = "bilateral"`): equal bit
+/// for bit, at fewer right-hand-side evaluations (1764, 1477, 3745 and 1302 without it).
+#[test]
+fn carrying_a_steps_last_stage_changes_no_bit_of_a_stroke() {
+    let base = Params {
+        km: 2.0,
+        integrator: Integrator::Adaptive,
+        contact: csea_dynamics::Contact::Bilateral,
+        ..Params::default()
+    };
+    let mut shape = Params { profile: Profile::Knots, knots: 5.0, horizon: 0.2, ..base };
+    for (name, g) in csea_dynamics::GEAR_RATIOS.iter().zip([2.975841, 0.05, 0.05, 0.05, 0.261358]) {
+        shape.set(*name, csea_dynamics::ParamValue::Number(g)).unwrap();
+    }
+    let cases: [(Params, [f64; 3], u64, u64); 4] = [
+        (base, [3.812268133887644, 0.14370000266961147, 4.891758695415838], 209, 1516),
+        (
+            Params { transmission: Transmission::Sea, ..base },
+            [3.5692334044008716, 0.11459053593824216, 6.213596846217761],
+            174,
+            1273,
+        ),
+        (shape, [4.172818666176996, 0.17428905064954106, 147.14999999999566], 354, 3218),
+        (
+            Params { m2: 0.003, km: 0.5, g0: 3.1, r: -4.0, ..base },
+            [2.5200838141123283, 0.1568290176120787, 3.1570359427837693],
+            152,
+            1121,
+        ),
+    ];
+    for (p, [v, t, f], steps, evals) in cases {
+        let out = simulate_adaptive(&p.validate().unwrap(), Tolerances::default());
+        let l = out.outcome.lift_off.expect("lifts off");
+        assert_eq!(
+            [l.v_max.to_bits(), l.t_liftoff.to_bits(), l.peak_output_force.to_bits()],
+            [v.to_bits(), t.to_bits(), f.to_bits()],
+            "{p:?}"
+        );
+        assert_eq!((out.outcome.steps, out.rhs_evals), (steps, evals));
     }
 }

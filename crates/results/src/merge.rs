@@ -1,14 +1,12 @@
 //! Merging the shard files of one sweep into the table the unsharded run writes.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::atomic::AtomicFile;
 use crate::error::{Remedy, ResultsError};
-use crate::provenance::{self, Engine, SCHEMA_VERSION, keys};
-use crate::provenance::{CHUNK_DESIGNS, Shard, ShardRange};
+use crate::provenance::{self, CHUNK_DESIGNS, Provenance, SCHEMA_VERSION, Shard};
 use crate::rowgroup::FileRowGroups;
-use crate::table::{self, TableWriter};
+use crate::table::TableWriter;
 use csea_grid::Spec;
 
 /// One shard file found in a directory.
@@ -19,35 +17,41 @@ pub(crate) struct ShardFile {
     count: u64,
     first: u64,
     pub(crate) rows: u64,
-    meta: BTreeMap<String, String>,
+    provenance: Provenance,
 }
 
 fn shard_file(path: &Path) -> Result<ShardFile, ResultsError> {
-    let (meta, rows) = table::read_metadata(path)?;
-    let not =
-        |reason: &str| ResultsError::NotResults { path: path.to_path_buf(), reason: reason.into() };
-    let shard: Shard = meta
-        .get(keys::SHARD)
-        .ok_or_else(|| not("not a csea shard file (no csea.shard metadata)"))?
-        .parse()
-        .map_err(|_| not("malformed csea.shard metadata"))?;
-    let range: ShardRange = meta
-        .get(keys::SHARD_RANGE)
-        .ok_or_else(|| not("no csea.shard_range metadata"))?
-        .parse()
-        .map_err(|()| not("malformed csea.shard_range metadata"))?;
-    let f = ShardFile {
+    let (provenance, rows) = Provenance::read(path)?;
+    let (shard, range) = provenance.shard()?;
+    if range.rows != rows {
+        return Err(ResultsError::NotResults {
+            path: path.to_path_buf(),
+            reason: "its row count differs from its csea.shard_range: a truncated file?".into(),
+        });
+    }
+    Ok(ShardFile {
         path: path.to_path_buf(),
         index: shard.index,
         count: shard.count,
         first: range.first,
         rows,
-        meta: meta.clone(),
-    };
-    if range.rows != rows {
-        return Err(not("its row count differs from its csea.shard_range: a truncated file?"));
+        provenance,
+    })
+}
+
+/// The shard files of one sweep in `dir`, in order, with the sweep they hold (checked as
+/// [`merge()`] checks them).
+pub fn shard_paths(dir: &Path) -> Result<(Vec<PathBuf>, Spec), ResultsError> {
+    let (files, spec) = shards(dir, None)?;
+    Ok((files.into_iter().map(|f| f.path).collect(), spec))
+}
+
+/// The sweep a results file or shard directory holds, from its metadata alone (no rows decoded).
+pub fn spec_of(path: &Path) -> Result<Spec, ResultsError> {
+    if path.is_dir() {
+        return Ok(shards(path, None)?.1);
     }
-    Ok(f)
+    Provenance::read(path)?.0.spec()
 }
 
 /// What a merge wrote.
@@ -80,18 +84,14 @@ pub(crate) fn shards(
     files.sort_by_key(|f| (f.index, f.path.clone()));
     let first = &files[0];
     for f in &files {
-        for key in [keys::SCHEMA_VERSION, keys::SPEC_SHA256, keys::ENGINE_VERSION, keys::GIT_COMMIT]
-        {
-            if f.meta.get(key) != first.meta.get(key) {
-                let value = |f: &ShardFile| f.meta.get(key).cloned().unwrap_or("none".into());
-                return Err(ResultsError::ShardsDiffer {
-                    a: first.path.clone(),
-                    b: f.path.clone(),
-                    key,
-                    value_a: value(first),
-                    value_b: value(f),
-                });
-            }
+        if let Some((key, value_a, value_b)) = first.provenance.differs(&f.provenance) {
+            return Err(ResultsError::ShardsDiffer {
+                a: first.path.clone(),
+                b: f.path.clone(),
+                key,
+                value_a,
+                value_b,
+            });
         }
         if f.count != first.count {
             return Err(ResultsError::ShardCounts {
@@ -121,13 +121,7 @@ pub(crate) fn shards(
         });
     }
     // The spec stored in the shards: the grid it describes must be covered exactly.
-    let text = first.meta.get(keys::SPEC).ok_or_else(|| ResultsError::NotResults {
-        path: first.path.clone(),
-        reason: "no csea.spec metadata".into(),
-    })?;
-    let spec = Spec::parse(&first.path.display().to_string(), text).map_err(|e| {
-        ResultsError::NotResults { path: first.path.clone(), reason: e.to_string() }
-    })?;
+    let spec = first.provenance.spec()?;
     let mut next = 0;
     for f in &files {
         if f.first != next {
@@ -159,7 +153,7 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, Result
         });
     }
     // Pages are copied as they are, so only shards of this engine's layout make its file.
-    let version = first.meta.get(keys::SCHEMA_VERSION).map(String::as_str).unwrap_or("none");
+    let version = first.provenance.schema_version.as_deref().unwrap_or("none");
     if version != SCHEMA_VERSION {
         return Err(ResultsError::NotResults {
             path: first.path.clone(),
@@ -171,11 +165,7 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, Result
         });
     }
     // The metadata a direct run of the same spec and engine writes, so the files are equal.
-    let engine = Engine {
-        version: first.meta.get(keys::ENGINE_VERSION).cloned().unwrap_or_default(),
-        git_commit: first.meta.get(keys::GIT_COMMIT).filter(|c| *c != "unknown").cloned(),
-    };
-    let kv = provenance::of_run(&spec, &engine, None);
+    let kv = provenance::of_run(&spec, &first.provenance.engine(), None);
     let schema = crate::schema::schema(spec.grid());
     let mut target = AtomicFile::create(out)?;
     let mut w = TableWriter::new(&mut target, out, &schema, kv)?;

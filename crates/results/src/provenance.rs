@@ -134,6 +134,108 @@ pub fn of_run(
     kv
 }
 
+/// A results file's provenance read back from its key-value metadata: what [`of_run`] writes,
+/// typed. A key the file lacks is `None` (a file of another tool, or of an older layout).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Provenance {
+    /// The file it was read from, for messages.
+    pub path: std::path::PathBuf,
+    /// The sweep file's text and its SHA-256.
+    pub spec_text: Option<String>,
+    pub spec_sha256: Option<String>,
+    /// The engine version and the git commit (`unknown` where the build knew none).
+    pub engine_version: Option<String>,
+    pub git_commit: Option<String>,
+    /// The layout version, as written.
+    pub schema_version: Option<String>,
+    /// Only in shard files: `I/N` and `FIRST+ROWS`, as written.
+    pub shard: Option<String>,
+    pub shard_range: Option<String>,
+    /// Only in an optimised grid: what was searched.
+    pub optimize: Option<String>,
+}
+
+impl Provenance {
+    /// The provenance in the metadata `meta` of the file `path`.
+    pub fn of_metadata(path: &Path, meta: &BTreeMap<String, String>) -> Provenance {
+        let get = |k: &str| meta.get(k).cloned();
+        Provenance {
+            path: path.to_path_buf(),
+            spec_text: get(keys::SPEC),
+            spec_sha256: get(keys::SPEC_SHA256),
+            engine_version: get(keys::ENGINE_VERSION),
+            git_commit: get(keys::GIT_COMMIT),
+            schema_version: get(keys::SCHEMA_VERSION),
+            shard: get(keys::SHARD),
+            shard_range: get(keys::SHARD_RANGE),
+            optimize: get(keys::OPTIMIZE),
+        }
+    }
+
+    /// The provenance of a parquet file and its row count, from its footer alone.
+    pub fn read(path: &Path) -> Result<(Provenance, u64), ResultsError> {
+        let (meta, rows) = crate::table::read_metadata(path)?;
+        Ok((Provenance::of_metadata(path, &meta), rows))
+    }
+
+    fn not(&self, reason: impl Into<String>) -> ResultsError {
+        ResultsError::NotResults { path: self.path.clone(), reason: reason.into() }
+    }
+
+    /// Whether the file is a csea results file (it names its sweep file's hash).
+    pub fn is_results(&self) -> bool {
+        self.spec_sha256.is_some()
+    }
+
+    /// The sweep the file holds, parsed from its stored sweep file.
+    pub fn spec(&self) -> Result<Spec, ResultsError> {
+        let text = self.spec_text.as_deref().ok_or_else(|| self.not("no csea.spec metadata"))?;
+        Spec::parse(&self.path.display().to_string(), text)
+            .map_err(|e| self.not(format!("its stored sweep file: {e}")))
+    }
+
+    /// The engine that computed the rows (`unknown` commit as none).
+    pub fn engine(&self) -> Engine {
+        Engine {
+            version: self.engine_version.clone().unwrap_or_default(),
+            git_commit: self.git_commit.clone().filter(|c| c != "unknown"),
+        }
+    }
+
+    /// The shard and the designs it holds, of a shard file.
+    pub fn shard(&self) -> Result<(Shard, ShardRange), ResultsError> {
+        let shard = self.shard.as_deref();
+        let shard = shard.ok_or_else(|| self.not("not a csea shard file (no csea.shard metadata)"));
+        let shard: Shard = shard?.parse().map_err(|_| self.not("malformed csea.shard metadata"))?;
+        let range = self.shard_range.as_deref();
+        let range: ShardRange = range
+            .ok_or_else(|| self.not("no csea.shard_range metadata"))?
+            .parse()
+            .map_err(|()| self.not("malformed csea.shard_range metadata"))?;
+        Ok((shard, range))
+    }
+
+    /// The first of the keys that must agree between the files of one run (the layout, the
+    /// sweep file's hash, the engine and its commit) where `other` differs: (key, this file's
+    /// value, the other's; `none` where absent).
+    pub fn differs(&self, other: &Provenance) -> Option<(&'static str, String, String)> {
+        let fields = |p: &Provenance| {
+            [
+                (keys::SCHEMA_VERSION, p.schema_version.clone()),
+                (keys::SPEC_SHA256, p.spec_sha256.clone()),
+                (keys::ENGINE_VERSION, p.engine_version.clone()),
+                (keys::GIT_COMMIT, p.git_commit.clone()),
+            ]
+        };
+        let none = |v: Option<String>| v.unwrap_or_else(|| "none".into());
+        fields(self)
+            .into_iter()
+            .zip(fields(other))
+            .find(|((_, a), (_, b))| a != b)
+            .map(|((key, a), (_, b))| (key, none(a), none(b)))
+    }
+}
+
 /// Shard `index` of `count` (0-based): a contiguous run of whole chunks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {

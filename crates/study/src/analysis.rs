@@ -5,10 +5,10 @@
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor};
 use argmin::solver::brent::BrentRoot;
+use csea_cube::{Cube, CubeAxis};
 use csea_dynamics::{Integrator, ParamName, ParamValue, Params};
 use csea_fit::crossover::{Analysis, Plane, YVar, analyse};
 use csea_fit::{Fit, Gof, PolyModel, Polyline};
-use csea_results::{Cube, CubeAxis};
 use ndarray::{ArrayView2, ArrayViewD, Axis, Dimension};
 use rayon::prelude::*;
 use serde::Serialize;

@@ -2,11 +2,11 @@
 //! spring, the body mass): per slice the share of designs where C-SEA wins and where the
 //! crossover crosses m2 = 1 g, 10 g, 100 g, and the crossover family figure.
 
+use csea_cube::Cube;
 use csea_fit::PolyModel;
 use csea_fit::Polyline;
 use csea_fit::crossover::YVar;
 use csea_grid::Spec;
-use csea_results::Cube;
 
 use crate::analysis::{Compare, Request, report};
 use crate::map::{MapRequest, maps};

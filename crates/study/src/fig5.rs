@@ -4,11 +4,11 @@
 //! `reproduce` both call [`fit_report`]; its two renderings are [`text`] (terminal) and
 //! [`markdown`] (REPORT.md).
 
+use csea_cube::Cube;
 use csea_dynamics::{ParamName, ParamValue};
 use csea_fit::crossover::{Analysis, LineSummary, PAPER_LINE, Plane, YVar, analyse};
 use csea_fit::{Line, PolyModel};
 use csea_grid::Spec;
-use csea_results::Cube;
 use ndarray::ArrayView2;
 use serde::Serialize;
 

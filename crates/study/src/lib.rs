@@ -18,6 +18,7 @@ pub mod optimum;
 pub mod paper;
 pub mod single;
 pub mod table;
+pub mod table1;
 
 pub use error::{Error, GridError};
 

@@ -1,10 +1,10 @@
 //! `csea map`: any outcome column (or, comparing two values of an axis, its Δ) over any two axes,
 //! one panel per slice of the other axes, the crossover over Δ, and the crossover family.
 
+use csea_cube::{Cube, CubeAxis};
 pub use csea_figures::Scale;
 use csea_figures::{Family, MapAxis, MapPanel, Maps};
 use csea_fit::{GridField, isolines};
-use csea_results::{Cube, CubeAxis};
 
 use crate::analysis::{AxisNames, Compare, slice_planes};
 use crate::{Artefact, Error};

@@ -1,7 +1,9 @@
 //! The paper reproduced: every stage of `csea reproduce` as a function returning typed results and
 //! its files as [`Artefact`]s, and REPORT.md rendered from the computed values.
 
-use csea_dynamics::paper::{self, Comparison, table1_comparison};
+use csea_dynamics::paper;
+
+use crate::table1::{Comparison, table1_comparison};
 use csea_dynamics::{
     Design, Integrator, KinematicPoint, Outcome, ParamName, ParamValue, Params, Sample, Tolerances,
     Transmission, convergence, kinematic_profile, simulate_traced,
@@ -159,7 +161,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     stage(6, "Fig. 5 fits and crossover");
     let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
-    let cube = csea_results::Cube::from_outcomes(spec, &euler, &["v_max", "v_liftoff"])?;
+    let cube = csea_cube::Cube::from_outcomes(spec, &euler, &["v_max", "v_liftoff"])?;
     let input = FitInput { results, plane: Fig5Plane::of(&cube, "v_max")?, spec: spec.clone() };
     let plane = input.plane.plane();
     let fit = fit_report(
@@ -265,7 +267,7 @@ fn render(
 
 /// Fig. 5 judged by the take-off velocity v_liftoff (the paper's definition) beside its printed
 /// v_max: who wins where, both crossovers, and the designs that change side.
-fn liftoff_paragraph(cube: &csea_results::Cube, by_v_max: &FitReport) -> Result<String, Error> {
+fn liftoff_paragraph(cube: &csea_cube::Cube, by_v_max: &FitReport) -> Result<String, Error> {
     let plane = Fig5Plane::of(cube, "v_liftoff")?;
     let v = Fig5Plane::of(cube, "v_max")?;
     let analysis =
@@ -426,8 +428,8 @@ fn convergence_section(
         spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
     let adaptive = csea_sweep::execute::compute_all(&adaptive_spec, None)?;
     let (cube_e, cube_a) = (
-        csea_results::Cube::from_outcomes(spec, euler, &["v_max"])?,
-        csea_results::Cube::from_outcomes(spec, &adaptive, &["v_max"])?,
+        csea_cube::Cube::from_outcomes(spec, euler, &["v_max"])?,
+        csea_cube::Cube::from_outcomes(spec, &adaptive, &["v_max"])?,
     );
     let ge = Fig5Plane::of(&cube_e, "v_max")?;
     let ga = Fig5Plane::of(&cube_a, "v_max")?;

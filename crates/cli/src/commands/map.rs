@@ -2,8 +2,9 @@
 
 use std::path::Path;
 
-use csea_results::Cube;
-use csea_results::cube::{axes_of, spec_of};
+use csea_cube::Cube;
+use csea_cube::axes_of;
+use csea_results::spec_of;
 use csea_study::map::{MapRequest, check, maps};
 
 use crate::output::{Result, check_overwrite, write_all};

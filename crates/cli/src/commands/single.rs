@@ -2,11 +2,11 @@
 
 use std::path::Path;
 
-use csea_dynamics::paper::table1_comparison;
 use csea_dynamics::{Design, Params};
 use csea_study::paper::{kinematic_bytes, trace_bytes, traced};
 use csea_study::single::{stroke_json, stroke_text};
 use csea_study::table::{comparison_table, convergence_table};
+use csea_study::table1::table1_comparison;
 
 use crate::output::{Result, check_overwrite, csv_bytes, is_parquet, write};
 

@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use csea_cube::info::info as read_info;
 use csea_grid::Spec;
-use csea_results::info::info as read_info;
 use csea_results::provenance::keys;
 use csea_study::Error;
 use csea_sweep::{Kernel, RunOptions, SweepError, cluster};
@@ -145,7 +145,7 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         s += &format!("{t:<12} {} rows: {}; v_max {v}\n", g.rows, status.join(", "));
     }
     if !i.no_lift_off.is_empty() {
-        let spec = csea_results::cube::spec_of(path)?;
+        let spec = csea_results::spec_of(path)?;
         s += &horizon_line(&csea_sweep::horizon::horizon_check(spec.grid(), &i.no_lift_off));
     }
     if show_spec {

@@ -2,8 +2,8 @@
 //! report where the request is the paper's own, and the horizon check of the designs that did
 //! not lift off; its JSON and its text.
 
+use csea_cube::Cube;
 use csea_dynamics::{ParamName, Params};
-use csea_results::Cube;
 use serde_json::Value;
 
 use crate::analysis::{self, Request, report, resolve};
@@ -21,8 +21,8 @@ pub struct FitOutput {
 /// `csea fit` of a results file or shard directory: the request checked against the file's axes
 /// (its metadata) before any row is decoded, then [`fit_cube`].
 pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<FitOutput, Error> {
-    let spec = csea_results::cube::spec_of(results)?;
-    resolve(&results.display().to_string(), &csea_results::cube::axes_of(&spec), req)?;
+    let spec = csea_results::spec_of(results)?;
+    resolve(&results.display().to_string(), &csea_cube::axes_of(&spec), req)?;
     fit_cube(&Cube::open(results, &[&req.z])?, req)
 }
 

@@ -2,7 +2,9 @@
 //! array axis per sweep axis in the file's axis order, `NaN` where the stroke did not lift off
 //! (and a lift-off mask). Rows are in design-id order and the id is the mixed-radix index over
 //! the axes, last fastest, so the column in row order *is* the array in C order: no index
-//! arithmetic, no copies beyond the decoded column.
+//! arithmetic, no copies beyond the decoded column. [`info`] summarises a file's rows (`csea info`).
+
+pub mod info;
 
 use std::path::{Path, PathBuf};
 
@@ -10,10 +12,9 @@ use csea_dynamics::{ParamName, ParamValue};
 use ndarray::{ArrayD, IxDyn};
 use polars::prelude::{DataType, ParquetReader, SerReader};
 
-use crate::error::ResultsError;
-use crate::provenance::{self, keys};
-use crate::table;
 use csea_grid::Spec;
+use csea_results::provenance::{self, Provenance};
+use csea_results::{ResultsError, table};
 
 /// One axis of a cube: its parameter and its points (numbers, or labels of a choice).
 #[derive(Debug, Clone, PartialEq)]
@@ -83,16 +84,13 @@ impl Cube {
     pub fn open(path: &Path, columns: &[&str]) -> Result<Cube, ResultsError> {
         let not = |reason: String| ResultsError::NotResults { path: path.to_path_buf(), reason };
         let (files, spec) = if path.is_dir() {
-            let (files, spec) = crate::merge::shards(path, None)?;
-            (files.into_iter().map(|f| f.path).collect::<Vec<_>>(), spec)
+            csea_results::shard_paths(path)?
         } else {
-            let (meta, rows) = table::read_metadata(path)?;
-            if meta.contains_key(keys::SHARD) {
+            let (provenance, rows) = Provenance::read(path)?;
+            if provenance.shard.is_some() {
                 return Err(not("a shard file; open its directory (all shards) instead".into()));
             }
-            let text = meta.get(keys::SPEC).ok_or_else(|| not("no csea.spec metadata".into()))?;
-            let spec = Spec::parse(&path.display().to_string(), text)
-                .map_err(|e| not(format!("its stored sweep file: {e}")))?;
+            let spec = provenance.spec()?;
             if rows != spec.grid().len() {
                 return Err(not(format!(
                     "{rows} rows where the sweep has {} designs",
@@ -207,18 +205,6 @@ impl Cube {
 /// The axes of a sweep, as a cube has them.
 pub fn axes_of(spec: &Spec) -> Vec<CubeAxis> {
     spec.grid().axes().iter().map(|a| CubeAxis::new(a.name, a.values.clone())).collect()
-}
-
-/// The sweep a results file or shard directory holds, from its metadata alone (no rows decoded).
-pub fn spec_of(path: &Path) -> Result<Spec, ResultsError> {
-    if path.is_dir() {
-        return Ok(crate::merge::shards(path, None)?.1);
-    }
-    let not = |reason: String| ResultsError::NotResults { path: path.to_path_buf(), reason };
-    let (meta, _) = table::read_metadata(path)?;
-    let text = meta.get(keys::SPEC).ok_or_else(|| not("no csea.spec metadata".into()))?;
-    Spec::parse(&path.display().to_string(), text)
-        .map_err(|e| not(format!("its stored sweep file: {e}")))
 }
 
 /// The names of the numeric columns of a parquet file (from its schema alone).

@@ -3,9 +3,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::error::ResultsError;
-use crate::provenance::keys;
-use crate::table;
+use csea_results::table;
+use csea_results::{Provenance, ResultsError};
 
 /// Per-status counts and v_max range of one transmission (or of all rows).
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +26,7 @@ pub struct Info {
     /// Keyed by transmission (`cvt`, `sea`); one group (`best cvt`) for an optimised grid.
     pub groups: BTreeMap<String, Group>,
     /// The design ids whose status is `no_lift_off` (a sweep's results; empty for an optimised
-    /// grid), for [`crate::run::horizon_check`].
+    /// grid), for the horizon check (`csea_sweep::horizon`).
     pub no_lift_off: Vec<u64>,
 }
 
@@ -36,7 +35,8 @@ pub struct Info {
 /// it, so memory stays that of one row group whatever the file's size.
 pub fn info(path: &Path) -> Result<Info, ResultsError> {
     let (metadata, rows) = table::read_metadata(path)?;
-    if !metadata.contains_key(keys::SPEC_SHA256) {
+    let provenance = Provenance::of_metadata(path, &metadata);
+    if !provenance.is_results() {
         return Err(ResultsError::NotResults {
             path: path.to_path_buf(),
             reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
@@ -46,7 +46,7 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
     let units = table::read_units(path)?;
     // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
     let by_transmission = columns.iter().any(|c| c == "transmission");
-    let optimised = metadata.contains_key(keys::OPTIMIZE);
+    let optimised = provenance.optimize.is_some();
     let wanted: &[&str] = match (by_transmission, optimised) {
         (true, _) => &["design", "status", "transmission", "v_max"],
         (false, false) => &["design", "status", "v_max"],
