@@ -109,7 +109,7 @@ def stroke(transmission: str = "cvt", **params: Any) -> dict:
     take-off velocity), ``height_liftoff`` [m], ``x_liftoff`` [m] (``None`` without lift-off) and
     ``rhs_evals``. A parameter out of range raises :class:`ValueError` naming it.
     """
-    return json.loads(_csea.stroke([f"transmission={transmission}", *_assignments(params)]))
+    return _csea.stroke([f"transmission={transmission}", *_assignments(params)])
 
 
 def trace(transmission: str = "cvt", **params: Any) -> pl.DataFrame:
@@ -215,21 +215,12 @@ def fit(
     ``exact``: refine the crossover on the simulator (adaptive integrator, a root per grid edge).
     ``model``: the surface, ``polyIJ`` (MATLAB's names).
     """
-    if isinstance(compare, str):
-        axis, sep, values = compare.partition("=")
-        a, sep2, b = values.partition(",")
-        if not (sep and sep2 and axis.strip() and a.strip() and b.strip()):
-            raise ValueError(
-                f"compare = {compare!r}: expected AXIS=A,B, e.g. transmission=cvt,sea or r=0,9.9"
-            )
-        compare = (axis.strip(), a.strip(), b.strip())
-    axis, a, b = (str(v) for v in compare)
+    if not isinstance(compare, str):
+        compare = tuple(str(v) for v in compare)
     if hasattr(path_or_frame, "__arrow_c_stream__") and not isinstance(path_or_frame, (str, os.PathLike)):
         capsule = path_or_frame.__arrow_c_stream__()
-        body = _csea.fit(None, capsule, x, y, z, (axis, a, b), model, exact)
-    else:
-        body = _csea.fit(os.fspath(path_or_frame), None, x, y, z, (axis, a, b), model, exact)
-    return json.loads(body)
+        return _csea.fit(None, capsule, x, y, z, compare, model, exact)
+    return _csea.fit(os.fspath(path_or_frame), None, x, y, z, compare, model, exact)
 
 
 def optimize(
@@ -261,24 +252,16 @@ def optimize(
     gear ratios [-] in [``gr_min``, ``gr_max``] (default :data:`GR_BOX`), optionally with
     ``full_travel``. ``params`` set the rest of the design (its g0 and r are what is searched).
     """
-    if profile not in ("linear", "knots"):
-        raise ValueError(f'profile = {profile!r}: "linear" or "knots"')
-    shape = None
-    if profile == "knots":
-        if isinstance(knots, bool) or not isinstance(knots, int) or not 2 <= knots <= 8:
-            raise ValueError(f"knots = {knots!r}: an integer from 2 to 8")
-        shape = knots
-    gr = (GR_BOX[0] if gr_min is None else float(gr_min), GR_BOX[1] if gr_max is None else float(gr_max))
-    body = _csea.optimize(
+    return _csea.optimize(
         _assignments(params),
         objective,
-        None if min_v is None else float(min_v),
-        None if max_force is None else float(max_force),
+        min_v,
+        max_force,
         equal_stroke,
         full_travel,
-        shape,
-        (float(g0_min), float(g0_max)),
-        (float(r_min), None if r_max is None else float(r_max)),
-        gr,
+        profile,
+        knots,
+        (g0_min, g0_max),
+        (r_min, r_max),
+        (gr_min, gr_max),
     )
-    return json.loads(body)

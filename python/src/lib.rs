@@ -1,8 +1,9 @@
 //! `csea._csea`, the native module of the `csea` Python package: the project's crates behind
-//! PyO3, no physics of its own. The Python layer (`python/csea/__init__.py`) gives the public
-//! signatures and docstrings; here every call parses its input exactly as the CLI does (so a bad
-//! parameter raises `ValueError` with the CLI's message), computes with the GIL released, and
-//! hands tables over as Arrow streams ([`arrow`]).
+//! PyO3, no physics and no checks of its own. The Python layer (`python/csea/__init__.py`) gives
+//! the public signatures and docstrings; here every call converts its arguments into the same
+//! request the CLI builds (`csea_commands`), which checks them (so a bad parameter raises
+//! `ValueError` with the CLI's message), runs it with the GIL released, and hands reports over as
+//! dicts and tables as Arrow streams ([`arrow`]).
 
 mod arrow;
 
@@ -12,17 +13,19 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
+use csea_commands::fit::FitRequest;
+use csea_commands::optimize::{ObjectiveKind, OptimizeRequest, Shape};
+use csea_commands::stroke::StrokeRequest;
+use csea_commands::sweep::SweepRequest;
+use csea_commands::{DesignRequest, Error, Report};
 use csea_cube::Cube;
-use csea_dynamics::{Design, Params, Sample};
-use csea_fit::PolyModel;
+use csea_dynamics::{Assignment, Sample};
 use csea_grid::Spec;
 use csea_optimize::SearchBox;
 use csea_results::CHUNK_DESIGNS;
 use csea_results::{ResultsError, table};
-use csea_study::Error;
-use csea_study::analysis::{Compare, Request};
-use csea_study::commands::fit::{fit_cube, fit_file};
-use csea_sweep::{Kernel, RunOptions, SweepError};
+use csea_study::analysis::Compare;
+use csea_sweep::{Kernel, SweepError};
 use polars::prelude::DataFrame;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -49,17 +52,17 @@ fn py_err(e: impl Into<Error>) -> PyErr {
     }
 }
 
-/// The model defaults with `NAME=VALUE` assignments applied in order (as `--set` does).
-fn params(assignments: &[String]) -> Result<Params, Error> {
-    let mut p = Params::default();
-    for a in assignments {
-        p.set_assignment(a)?;
-    }
-    Ok(p)
+/// The design of `NAME=VALUE` assignments, applied in order to the model defaults (as `--set`
+/// does).
+fn design(assignments: &[String]) -> Result<DesignRequest, Error> {
+    let set = assignments.iter().map(|a| a.parse::<Assignment>());
+    Ok(DesignRequest { set: set.collect::<Result<_, _>>()? })
 }
 
-fn design(assignments: &[String]) -> Result<Design, Error> {
-    Ok(params(assignments)?.validate()?)
+/// A report as the dict (and lists) of its value.
+fn dict(py: Python<'_>, report: Report) -> PyResult<Bound<'_, PyAny>> {
+    pythonize::pythonize(py, &report.value)
+        .map_err(|e| PyRuntimeError::new_err(format!("csea: a report as Python values: {e}")))
 }
 
 /// The engine that is running: this package's version and the commit it was built from (the
@@ -105,17 +108,17 @@ fn interruptible<T: Send>(
     out.map_err(|_| PyRuntimeError::new_err("csea: the computation panicked"))
 }
 
-/// `csea.stroke`: the JSON of `csea stroke --json`.
+/// `csea.stroke`: the report of `csea stroke --json`, as a dict.
 #[pyfunction]
-fn stroke(py: Python<'_>, assignments: Vec<String>) -> PyResult<String> {
-    let d = design(&assignments).map_err(py_err)?;
-    Ok(py.detach(|| csea_study::single::stroke_json(&d).to_string()))
+fn stroke(py: Python<'_>, assignments: Vec<String>) -> PyResult<Bound<'_, PyAny>> {
+    let req = StrokeRequest { design: design(&assignments).map_err(py_err)? };
+    dict(py, py.detach(|| req.run()).map_err(py_err)?)
 }
 
 /// `csea.trace`: every Euler state of one stroke (columns [`Sample::COLUMNS`]).
 #[pyfunction]
 fn trace<'py>(py: Python<'py>, assignments: Vec<String>) -> PyResult<Bound<'py, PyCapsule>> {
-    let d = design(&assignments).map_err(py_err)?;
+    let d = design(&assignments).and_then(|d| d.design()).map_err(py_err)?;
     let df = py.detach(|| -> Result<DataFrame, Error> {
         let (_, samples) = csea_study::paper::traced(&d)?;
         Ok(table::rows_frame(&samples, Sample::COLUMNS, "a trace")?)
@@ -154,50 +157,28 @@ fn sweep<'py>(
     force: bool,
 ) -> PyResult<Bound<'py, PyCapsule>> {
     let spec = spec_of(text.as_deref(), &file)?;
-    if threads == Some(0) {
-        return Err(PyValueError::new_err("threads = 0: give at least 1 (or None for all cores)"));
-    }
     // Set to SIGINT by Ctrl-C; both runs check it between chunks (in memory: windows of them).
     let stop = Arc::new(AtomicUsize::new(0));
-    let bar = csea_sweep::progress::progress("sweep", !progress);
-    let frames = match out {
-        None => interruptible(py, &stop, || -> Result<Vec<DataFrame>, Error> {
-            let outcomes =
-                csea_sweep::execute::compute_all_until(&spec, threads, &stop, bar.as_ref())?;
-            let grid = spec.grid();
-            let frame = |(i, rows): (usize, &[csea_dynamics::Integrated])| {
-                let start = i as u64 * CHUNK_DESIGNS;
-                csea_results::schema::frame(grid, start, rows).map_err(|e| {
-                    Error::Results(ResultsError::Parquet {
-                        action: "building",
-                        path: PathBuf::from(&file),
-                        source: e,
-                    })
-                })
-            };
-            outcomes.chunks(CHUNK_DESIGNS as usize).enumerate().map(frame).collect()
-        })?,
-        Some(out) => {
-            if out.is_dir() {
-                return Err(PyValueError::new_err(format!(
-                    "out = {}: a directory; give a file path (…/NAME.parquet)",
-                    out.display()
-                )));
-            }
-            let opts = RunOptions {
-                threads,
-                resume,
-                force,
-                shard: None,
-                kernel: Kernel::Batched,
-                stop: Some(Arc::clone(&stop)),
-            };
-            interruptible(py, &stop, || -> Result<Vec<DataFrame>, Error> {
-                let summary = csea_sweep::run(&spec, &out, &opts, &engine(), bar.as_ref())?;
-                Ok(vec![table::read(&summary.path)?])
-            })?
-        }
+    let in_memory = out.is_none();
+    let req = SweepRequest {
+        spec,
+        out,
+        threads,
+        resume,
+        force,
+        shard: None,
+        kernel: Kernel::Batched,
+        stop: Some(Arc::clone(&stop)),
     };
+    req.options().map_err(py_err)?;
+    let bar = csea_sweep::progress::progress("sweep", !progress);
+    let frames = interruptible(py, &stop, || -> Result<Vec<DataFrame>, Error> {
+        if in_memory {
+            return req.compute(bar.as_ref());
+        }
+        let summary = req.run(&engine(), bar.as_ref())?;
+        Ok(vec![table::read(&summary.path)?])
+    })?;
     drop(bar);
     arrow::export(py, frames.map_err(py_err)?)
 }
@@ -230,78 +211,69 @@ fn units<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// `csea.fit`: the JSON of `csea fit --json`, of a results file or shard directory (`path`) or
-/// of a whole results frame (`frame`, its `__arrow_c_stream__()` capsule).
+/// `csea.fit`: the report of `csea fit --json` (a dict), of a results file or shard directory
+/// (`path`) or of a whole results frame (`frame`, its `__arrow_c_stream__()` capsule); `compare`
+/// is `(axis, A, B)` or `"AXIS=A,B"`.
 #[pyfunction]
 #[pyo3(signature = (path, frame, x, y, z, compare, model, exact))]
 #[allow(clippy::too_many_arguments)]
-fn fit(
-    py: Python<'_>,
+fn fit<'py>(
+    py: Python<'py>,
     path: Option<PathBuf>,
     frame: Option<Bound<'_, PyAny>>,
     x: String,
     y: String,
     z: String,
-    compare: (String, String, String),
+    compare: Bound<'_, PyAny>,
     model: String,
     exact: bool,
-) -> PyResult<String> {
-    let model = PolyModel::parse(&model).map_err(py_err)?;
-    let (axis, a, b) = compare;
-    let req = Request::new(&x, &y, Compare { axis, a, b }, model, exact).with_z(&z);
+) -> PyResult<Bound<'py, PyAny>> {
+    let compare = match compare.extract::<(String, String, String)>() {
+        Ok((axis, a, b)) => Compare { axis, a, b },
+        Err(_) => csea_commands::fit::compare(&compare.extract::<String>()?).map_err(py_err)?,
+    };
+    let model = csea_commands::fit::model(&model).map_err(py_err)?;
+    let req = FitRequest { x, y, z, compare, model, exact };
     let frame = frame.map(|f| arrow::import(&f)).transpose()?;
-    let out = py.detach(|| match (&path, frame) {
-        (Some(p), _) => fit_file(p, &req),
-        (None, Some(df)) => fit_cube(&Cube::from_frame(&df, "the frame")?, &req),
+    let report = py.detach(|| match (&path, frame) {
+        (Some(p), _) => req.run(p),
+        (None, Some(df)) => req.run_cube(&Cube::from_frame(&df, "the frame")?),
         (None, None) => Err(Error::input("fit", "give a results path or a frame")),
     });
-    Ok(out.map_err(py_err)?.json.to_string())
+    dict(py, report.map_err(py_err)?)
 }
 
-/// `csea.optimize`: the JSON of `csea optimize --json` for one design.
+/// `csea.optimize`: the report of `csea optimize --json` for one design (a dict).
 #[pyfunction]
-#[pyo3(signature = (assignments, objective, min_v, max_force, equal_stroke, full_travel, knots, g0, r, gr))]
+#[pyo3(signature = (assignments, objective, min_v, max_force, equal_stroke, full_travel, profile, knots, g0, r, gr))]
 #[allow(clippy::too_many_arguments)]
-fn optimize(
-    py: Python<'_>,
+fn optimize<'py>(
+    py: Python<'py>,
     assignments: Vec<String>,
     objective: String,
     min_v: Option<f64>,
     max_force: Option<f64>,
     equal_stroke: bool,
     full_travel: bool,
-    knots: Option<usize>,
+    profile: String,
+    knots: i64,
     g0: (f64, f64),
     r: (f64, Option<f64>),
-    gr: (f64, f64),
-) -> PyResult<String> {
-    let objective =
-        csea_study::optimize_report::ObjectiveKind::parse(&objective).map_err(py_err)?;
-    let base = params(&assignments).map_err(py_err)?;
-    let set = assignments
-        .iter()
-        .map(|a| a.parse::<csea_dynamics::Assignment>().map(|a| (a.name, a.value)))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(py_err)?;
-    let sea = base.transmission == csea_dynamics::Transmission::Sea;
-    let req = csea_study::optimize_report::Request {
-        base,
-        set: set
-            .into_iter()
-            .filter(|(n, _)| *n != csea_dynamics::ParamName::Transmission)
-            .collect(),
-        sea,
-        objective,
+    gr: (Option<f64>, Option<f64>),
+) -> PyResult<Bound<'py, PyAny>> {
+    let req = OptimizeRequest {
+        design: design(&assignments).map_err(py_err)?,
+        objective: ObjectiveKind::parse(&objective).map_err(py_err)?,
         min_v,
         max_force,
         equal_stroke,
         full_travel,
+        profile: Shape::parse(&profile).map_err(py_err)?,
         knots,
         gr,
         search: SearchBox { g0, r_min: r.0, r_max: r.1, ..SearchBox::default() },
     };
-    let (json, _) = py.detach(|| req.run()).map_err(py_err)?;
-    Ok(json.to_string())
+    dict(py, py.detach(|| req.run()).map_err(py_err)?)
 }
 
 /// `csea.outcomes`: every outcome column of a stroke (`csea_dynamics::OUTCOMES`, then the counts)

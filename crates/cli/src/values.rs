@@ -76,14 +76,6 @@ pub fn at_least_one() -> clap::builder::RangedU64ValueParser<usize> {
     clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
 }
 
-/// `--pareto N`: at least 2 points.
-pub fn pareto_points(text: &str) -> Result<usize, String> {
-    match text.parse::<usize>() {
-        Ok(n) if n >= 2 => Ok(n),
-        _ => Err("give at least 2 points".into()),
-    }
-}
-
 /// The parameter table shown after `--help` of the commands that take design flags.
 pub fn parameter_help() -> String {
     format!(

@@ -246,7 +246,7 @@ fn map_draws_any_outcome_and_the_crossover_family() {
     for (args, words) in [
         (&["--z", "speed"][..], &["no numeric column `speed`", "v_max, t_liftoff"][..]),
         (&["--x", "gravity"][..], &["no axis `gravity`", "spring_k, transmission, m2, km"][..]),
-        (&["--by", "m2"][..], &["--by m2"][..]),
+        (&["--by", "m2"][..], &["by = m2"][..]),
     ] {
         let o = csea()
             .arg("map")

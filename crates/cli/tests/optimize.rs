@@ -67,8 +67,11 @@ fn impossible_or_malformed_requests_exit_2_and_say_why() {
             &["optimize", "--km", "2", "--constraint", "peak_output_force<=0.5"][..],
             "the constraint peak_output_force <= 0.5 N cannot be met",
         ),
-        (&["optimize", "--objective", "min-peak-force"][..], "needs --constraint v_liftoff>=V"),
-        (&["optimize", "--constraint", "v_liftoff>=3"][..], "goes with --objective min-peak-force"),
+        (
+            &["optimize", "--objective", "min-peak-force"][..],
+            "needs a take-off velocity to keep, v_liftoff >= V",
+        ),
+        (&["optimize", "--constraint", "v_liftoff>=3"][..], "goes with objective min-peak-force"),
         (&["optimize", "--constraint", "v_max>=3"][..], "write v_liftoff>=V"),
         (&["optimize", "--constraint", "lighter"][..], "allowed: `v_liftoff>=V`"),
         (&["optimize", "--g0-min", "0"][..], "g0 lower bound = 0"),

@@ -328,8 +328,8 @@ fn slurm_scripts_are_written_and_bad_jobs_refused() {
     };
     for (args, says) in [
         (&["--tasks", "6"][..], "give at most 5"),
-        (&["--tasks", "2", "--time", "1h"][..], "--time \"1h\""),
-        (&["--tasks", "2", "--cpus-per-task", "0"][..], "--cpus-per-task 0"),
+        (&["--tasks", "2", "--time", "1h"][..], "time = \"1h\""),
+        (&["--tasks", "2", "--cpus-per-task", "0"][..], "cpus_per_task = 0"),
     ] {
         let out = csea(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

@@ -45,9 +45,9 @@ pub enum ResultsError {
     /// The output exists and neither replacing it nor a matching resume was asked for.
     #[error("{path} exists")]
     OutputExists { path: PathBuf, remedy: Remedy },
-    /// A `--shard` that is not `I/N` with 0 ≤ I < N.
+    /// A shard that is not `I/N` with 0 ≤ I < N.
     #[error(
-        "--shard {text}: expected I/N with whole numbers 0 <= I < N (shards count from 0), e.g. 0/4"
+        "shard = {text}: expected I/N with whole numbers 0 <= I < N (shards count from 0), e.g. 0/4"
     )]
     BadShard { text: String },
     /// A directory without shard files.
@@ -66,7 +66,8 @@ pub enum ResultsError {
     DuplicateShard { index: u64, a: PathBuf, b: PathBuf },
     /// Shards that are not there.
     #[error(
-        "{dir}: missing shard(s) {} of {count}; rerun them with `csea sweep SPEC --shard I/N --out {dir}`",
+        "{dir}: missing shard(s) {} of {count}; rerun them (each shard I/N of the same sweep, into \
+         {dir})",
         missing.iter().map(|i| format!("{i}/{count}")).collect::<Vec<_>>().join(", ")
     )]
     MissingShards { dir: PathBuf, missing: Vec<u64>, count: u64 },

@@ -111,12 +111,12 @@ pub struct AxisNames<'a> {
 }
 
 impl AxisNames<'_> {
-    /// The index of axis `name`, given with `flag`.
-    pub fn find(&self, flag: &str, name: &str) -> Result<usize, Error> {
+    /// The index of axis `name`, given as the request's `field`.
+    pub fn find(&self, field: &str, name: &str) -> Result<usize, Error> {
         self.axes.iter().position(|a| a.name.as_str() == name).ok_or_else(|| {
             let names: Vec<&str> = self.axes.iter().map(|a| a.name.as_str()).collect();
             Error::input(
-                format!("{flag} {name}"),
+                format!("{field} = {name}"),
                 format!("{} has no axis `{name}`; its axes are: {}", self.file, names.join(", ")),
             )
         })
@@ -124,21 +124,21 @@ impl AxisNames<'_> {
 
     /// Two different numeric axes x and y with at least `points` points each.
     pub fn plane(&self, x: &str, y: &str, points: usize) -> Result<(usize, usize), Error> {
-        let (xi, yi) = (self.find("--x", x)?, self.find("--y", y)?);
+        let (xi, yi) = (self.find("x", x)?, self.find("y", y)?);
         if xi == yi {
-            return Err(Error::input(format!("--x {x} --y {y}"), "give two different axes"));
+            return Err(Error::input(format!("x = {x}, y = {y}"), "give two different axes"));
         }
-        for (flag, i) in [("--x", xi), ("--y", yi)] {
+        for (field, i) in [("x", xi), ("y", yi)] {
             let a = &self.axes[i];
             if !a.is_numeric() {
                 return Err(Error::input(
-                    format!("{flag} {}", a.name),
-                    "a categorical axis cannot be x or y; compare its values with --compare",
+                    format!("{field} = {}", a.name),
+                    "a categorical axis cannot be x or y; compare its values (compare = AXIS=A,B)",
                 ));
             }
             if a.values.len() < points {
                 return Err(Error::input(
-                    format!("{flag} {} ({} points)", a.name, a.values.len()),
+                    format!("{field} = {} ({} points)", a.name, a.values.len()),
                     format!("x and y need at least {points} points each"),
                 ));
             }
@@ -148,17 +148,17 @@ impl AxisNames<'_> {
 
     /// The compared axis (neither x nor y) and the indices of its values A and B.
     pub fn compare(&self, c: &Compare, x: usize, y: usize) -> Result<(usize, usize, usize), Error> {
-        let k = self.find("--compare", &c.axis)?;
+        let k = self.find("compare", &c.axis)?;
         if k == x || k == y {
             return Err(Error::input(
-                format!("--compare {}", c.axis),
+                format!("compare = {}", c.axis),
                 "compare along an axis that is neither x nor y",
             ));
         }
         let at = |v: &str| {
             self.axes[k].position(v).ok_or_else(|| {
                 Error::input(
-                    format!("--compare {}={v}", c.axis),
+                    format!("compare = {}={v}", c.axis),
                     format!(
                         "`{v}` is not on the axis; its values are: {}",
                         self.axes[k].labels().join(", ")
@@ -169,7 +169,7 @@ impl AxisNames<'_> {
         let (a, b) = (at(&c.a)?, at(&c.b)?);
         if a == b {
             return Err(Error::input(
-                format!("--compare {}={},{}", c.axis, c.a, c.b),
+                format!("compare = {}={},{}", c.axis, c.a, c.b),
                 "give two different values",
             ));
         }
@@ -183,22 +183,22 @@ pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved,
     if csea_dynamics::outcome_column(&req.z).is_none() {
         let known: Vec<&str> = csea_dynamics::OUTCOMES.iter().map(|c| c.name).collect();
         return Err(Error::input(
-            format!("--z {}", req.z),
+            format!("z = {}", req.z),
             format!("one of the outcomes: {}", known.join(", ")),
         ));
     }
     if let Some(axis) = req.x.strip_prefix("log10_") {
         return Err(Error::input(
-            format!("--x {}", req.x),
+            format!("x = {}", req.x),
             format!(
-                "the log10_ prefix goes on --y only (the fits are polynomials in x and in y or \
-                 log10 y); give --x {axis}, or make {axis} the y axis: --y log10_{axis}"
+                "the log10_ prefix goes on y only (the fits are polynomials in x and in y or \
+                 log10 y); give x = {axis}, or make {axis} the y axis: y = log10_{axis}"
             ),
         ));
     }
     if req.y_var == YVar::Log10M2 && req.y == req.x {
         return Err(Error::input(
-            format!("--x {} --y log10_{}", req.x, req.y),
+            format!("x = {}, y = log10_{}", req.x, req.y),
             "log10 of the x axis is the same axis: give two different axes",
         ));
     }
@@ -209,7 +209,7 @@ pub fn resolve(file: &str, axes: &[CubeAxis], req: &Request) -> Result<Resolved,
     let points = axes[x].values.len() * axes[y].values.len();
     if terms >= points {
         return Err(Error::input(
-            format!("--model {}", req.model.name()),
+            format!("model = {}", req.model.name()),
             format!("{terms} terms need more than the {points} points of an (x, y) plane"),
         ));
     }
@@ -406,7 +406,7 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
     let r = resolve(&file, &cube.axes, req)?;
     let v_max = cube
         .column(&req.z)
-        .ok_or_else(|| Error::input(format!("--z {}", req.z), "a column these results hold"))?
+        .ok_or_else(|| Error::input(format!("z = {}", req.z), "a column these results hold"))?
         .view();
     let xs = cube.axes[r.x].numbers();
     let ys = cube.axes[r.y].numbers();

@@ -86,7 +86,54 @@ pub struct FitReport {
     /// a log axis, and on a linear axis.
     pub sim2_top_right_log_axis: bool,
     pub sim2_top_right_linear_axis: bool,
-    pub verdict: String,
+    pub verdict: Verdict,
+}
+
+/// Whether the simulated grid reproduces the paper's red line: `None` where the grid has no
+/// crossover (one transmission wins everywhere), else the rule's inputs and its answer. It is
+/// written (JSON, REPORT.md) as its sentence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    pub line: Option<VerdictLine>,
+}
+
+/// The comparison of the simulated crossover with the paper's line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerdictLine {
+    /// Mean distance of the simulated crossover from the paper's line \[decades of m2\].
+    pub distance: f64,
+    /// Share of the designs where C-SEA wins, simulated and top-right of the paper's line.
+    pub csea_wins_share: f64,
+    pub paper_share: f64,
+    /// The rule: within 0.1 decades and 5 percentage points.
+    pub reproduced: bool,
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Some(v) = self.line else {
+            return f.write_str(
+                "The simulated grid has no crossover: one transmission wins everywhere.",
+            );
+        };
+        write!(
+            f,
+            "This model {} the paper's red line: the simulated crossover lies on average {:.2} \
+             decades of m2 from it, and C-SEA wins on {:.1}% of the designs against {:.1}% \
+             top-right of the paper's line (read on a log m2 axis, the only reading under which \
+             Sim. 2's design, where C-SEA wins, lies top-right of it).",
+            if v.reproduced { "reproduces" } else { "does not reproduce" },
+            v.distance,
+            100.0 * v.csea_wins_share,
+            100.0 * v.paper_share,
+        )
+    }
+}
+
+impl Serialize for Verdict {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 /// A results table as the fit needs it: its name, the Fig. 5 plane of v_max, and its sweep file.
@@ -172,20 +219,13 @@ pub fn fit_report(input: FitInput, model: PolyModel, y: YVar) -> Result<FitRepor
     let d = primary.paper_vs_grid_log10_distance;
     let paper_share = primary.paper.as_ref().map_or(f64::NAN, |p| p.csea_wins_share);
     let share_gap = (primary.from_grid.csea_wins_share - paper_share).abs();
-    let reproduced = d.is_some_and(|d| d < 0.1) && share_gap < 0.05;
-    let verdict = match d {
-        None => {
-            "The simulated grid has no crossover: one transmission wins everywhere.".to_string()
-        }
-        Some(d) => format!(
-            "This model {} the paper's red line: the simulated crossover lies on average {d:.2} \
-             decades of m2 from it, and C-SEA wins on {:.1}% of the designs against {:.1}% \
-             top-right of the paper's line (read on a log m2 axis, the only reading under which \
-             Sim. 2's design, where C-SEA wins, lies top-right of it).",
-            if reproduced { "reproduces" } else { "does not reproduce" },
-            100.0 * primary.from_grid.csea_wins_share,
-            100.0 * paper_share,
-        ),
+    let verdict = Verdict {
+        line: d.map(|distance| VerdictLine {
+            distance,
+            csea_wins_share: primary.from_grid.csea_wins_share,
+            paper_share,
+            reproduced: distance < 0.1 && share_gap < 0.05,
+        }),
     };
     Ok(FitReport {
         results: input.results,
@@ -326,7 +366,7 @@ pub fn text(r: &FitReport) -> String {
     s.push_str(&comparison(r));
     s.push_str("sensitivity:\n");
     s.push_str(&sensitivity_table(r).text(2));
-    s.push_str(&r.verdict);
+    s.push_str(&r.verdict.to_string());
     s.push('\n');
     s
 }

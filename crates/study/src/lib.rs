@@ -7,16 +7,13 @@
 pub mod analysis;
 pub mod best_cvt;
 pub mod best_shape;
-pub mod commands;
 pub mod error;
 pub mod families;
 pub mod fig5;
 pub mod inputs;
 pub mod map;
-pub mod optimize_report;
 pub mod optimum;
 pub mod paper;
-pub mod single;
 pub mod table;
 pub mod table1;
 

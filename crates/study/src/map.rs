@@ -44,16 +44,16 @@ fn layout(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<Layout, Err
     let by = match &req.by {
         Some(b) if req.compare.is_none() => {
             return Err(Error::input(
-                format!("--by {b}"),
-                "draws the crossover family, which needs --compare AXIS=A,B (without it each \
-                 slice is a panel of its own already)",
+                format!("by = {b}"),
+                "draws the crossover family, which needs a comparison (compare = AXIS=A,B; \
+                 without it each slice is a panel of its own already)",
             ));
         }
         Some(b) => {
-            let k = names.find("--by", b)?;
+            let k = names.find("by", b)?;
             if !slices.contains(&k) || !axes[k].is_numeric() {
                 return Err(Error::input(
-                    format!("--by {b}"),
+                    format!("by = {b}"),
                     "give a numeric axis that is neither x, y nor compared",
                 ));
             }

@@ -154,7 +154,7 @@ pub fn cvt_grid(spec: &Spec, file: &str) -> Result<Grid, Error> {
         return Err(Error::input(
             format!("{file}: axis {}", a.name),
             "optimize chooses g0 and r itself, so they cannot be axes of the grid; bound the \
-             search with --g0-min, --g0-max, --r-min, --r-max",
+             search with g0_min, g0_max, r_min, r_max",
         ));
     }
     let axes = axes.iter().filter(|a| a.name != ParamName::Transmission).cloned().collect();

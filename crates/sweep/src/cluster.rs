@@ -77,11 +77,11 @@ impl ArrayJob {
             Err(SweepError::BadFlag { flag, value, allowed })
         };
         if self.tasks == 0 {
-            return bad("--tasks", "0".into(), "give at least 1".into());
+            return bad("tasks", "0".into(), "give at least 1".into());
         }
         if self.tasks > chunks {
             return bad(
-                "--tasks",
+                "tasks",
                 self.tasks.to_string(),
                 format!(
                     "the grid has {chunks} chunk(s) of {} designs, and a task computes whole \
@@ -91,13 +91,13 @@ impl ArrayJob {
             );
         }
         if self.cpus_per_task == 0 {
-            return bad("--cpus-per-task", "0".into(), "give at least 1".into());
+            return bad("cpus_per_task", "0".into(), "give at least 1".into());
         }
         if let Some(p) = &self.partition
             && (p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || "-_.,".contains(c)))
         {
             return bad(
-                "--partition",
+                "partition",
                 format!("{p:?}"),
                 "a partition name is letters, digits, '-', '_', '.' (',' between several)".into(),
             );
@@ -106,7 +106,7 @@ impl ArrayJob {
             && !valid_time(t)
         {
             return bad(
-                "--time",
+                "time",
                 format!("{t:?}"),
                 "use a SLURM time: MINUTES, MM:SS, HH:MM:SS, DAYS-HH, DAYS-HH:MM or DAYS-HH:MM:SS"
                     .into(),

@@ -20,10 +20,10 @@ pub enum SweepError {
     /// An interrupted run's checkpoints exist and the user asked for neither resume nor force.
     #[error("{path} holds the checkpoints of an interrupted run")]
     Interrupted { path: PathBuf },
-    /// `--shard slurm` outside a job array.
+    /// A SLURM shard outside a job array.
     #[error(
-        "--shard slurm: {name} is not set; run this inside a SLURM job array \
-         (sbatch --array=0-<N-1>, e.g. the script `csea slurm` writes), or give --shard I/N"
+        "shard = slurm: {name} is not set; run this inside a SLURM job array \
+         (sbatch --array=0-<N-1>, e.g. the script `csea slurm` writes), or give a shard I/N"
     )]
     SlurmUnset { name: &'static str },
     /// A SLURM variable that is not a whole number in range.
@@ -31,13 +31,13 @@ pub enum SweepError {
     SlurmValue { name: &'static str, value: String, min: u64 },
     /// A SLURM task id not below the shard count.
     #[error(
-        "--shard slurm: task id {index} is not below the shard count {count}; the array must \
-         count from 0 (--array=0-{}), or give the count with --shard slurm/N",
+        "shard = slurm: task id {index} is not below the shard count {count}; the array must \
+         count from 0 (sbatch --array=0-{}), or give the count (shard = slurm/N)",
         count.saturating_sub(1)
     )]
     SlurmTaskId { index: u64, count: u64 },
     /// A flag of a cluster job (`csea slurm`) out of its range.
-    #[error("{flag} {value}: {allowed}")]
+    #[error("{flag} = {value}: {allowed}")]
     BadFlag { flag: &'static str, value: String, allowed: String },
     /// A benchmark's own setting that does not validate.
     #[error("benchmark setting {label}: {source}")]

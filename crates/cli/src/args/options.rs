@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use csea_dynamics::Assignment;
 
-use crate::values::{Constraint, ShardArg, at_least_one, pareto_points};
+use crate::values::{Constraint, ShardArg, at_least_one};
 
 /// `csea sweep`'s arguments.
 #[derive(Debug, Args)]
@@ -75,8 +75,8 @@ pub struct OptimizeArgs {
     #[arg(long, value_enum, default_value_t = ProfileArg::Linear)]
     pub profile: ProfileArg,
     /// With --profile knots: the number of knots K (2 to 8).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u8).range(2..=8))]
-    pub knots: u8,
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
+    pub knots: i64,
     /// With --profile knots: the lower bound of every gear ratio [-].
     #[arg(long, default_value_t = csea_optimize::GR_BOX.0)]
     pub gr_min: f64,
@@ -92,7 +92,7 @@ pub struct OptimizeArgs {
     pub sweep: Option<PathBuf>,
     /// The Pareto front of take-off velocity v_liftoff against peak output force with N points,
     /// as CSV and a figure.
-    #[arg(long, value_name = "N", value_parser = pareto_points)]
+    #[arg(long, value_name = "N")]
     pub pareto: Option<usize>,
     /// Output: with --sweep the parquet file (default results/<name>.optimize.parquet); with
     /// --pareto the path stem of STEM.csv, STEM.png, STEM.svg (default results/pareto).

@@ -1,17 +1,15 @@
 //! `csea fit`: surfaces over any two axes of a sweep, slice by slice, and where A beats B
-//! (`csea_study::analysis`); on a Fig. 5-shaped file also the paper's analysis
-//! (`csea_study::fig5`).
+//! (`csea_commands::fit`).
 
 use std::path::Path;
 
-use csea_study::analysis::Request;
-use csea_study::commands::fit::fit_file;
+use csea_commands::fit::FitRequest;
 
 use crate::output::{Result, check_overwrite, write};
 
 pub fn fit(
     results: &Path,
-    req: &Request,
+    req: &FitRequest,
     json: bool,
     out: Option<&Path>,
     force: bool,
@@ -19,8 +17,8 @@ pub fn fit(
     if let Some(o) = out {
         check_overwrite(o, force)?;
     }
-    let fit = fit_file(results, req)?;
-    let body = serde_json::to_string_pretty(&fit.json)?;
+    let fit = req.run(results)?;
+    let body = serde_json::to_string_pretty(&fit.value)?;
     if let Some(o) = out {
         write(o, body.as_bytes())?;
     }

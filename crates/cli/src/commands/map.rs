@@ -1,19 +1,13 @@
-//! `csea map`: contour maps of any outcome over any two axes (`csea_study::map`).
+//! `csea map`: contour maps of any outcome over any two axes (`csea_commands::map`).
 
 use std::path::Path;
 
-use csea_cube::Cube;
-use csea_cube::axes_of;
-use csea_results::spec_of;
-use csea_study::map::{MapRequest, check, maps};
+use csea_commands::map::MapRequest;
 
 use crate::output::{Result, check_overwrite, write_all};
 
 pub fn map(results: &Path, req: &MapRequest, out: &Path, force: bool) -> Result<()> {
-    // The axes and the column are checked against the file's metadata and schema first.
-    check(&results.display().to_string(), &axes_of(&spec_of(results)?), req)?;
-    let cube = Cube::open(results, &[&req.z])?;
-    let files = maps(&cube, req)?;
+    let files = csea_commands::map::run(results, req)?;
     for f in &files {
         check_overwrite(&out.join(&f.path), force)?;
     }

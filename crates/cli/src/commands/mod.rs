@@ -10,16 +10,17 @@ mod single;
 mod slurm;
 mod sweep;
 
+use csea_commands::DesignRequest;
+use csea_commands::fit::FitRequest;
+use csea_commands::map::{MapRequest, Scale};
 use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
-use csea_study::analysis::Request;
-use csea_study::map::{MapRequest, Scale};
 
 use crate::args::{Cli, Command, DesignArgs, ScaleArg, TransmissionArg};
 use crate::output::Result;
 
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Stroke { design, json } => single::stroke(&design_from(&design)?, json),
+        Command::Stroke { design, json } => single::stroke(design_request(&design), json),
         Command::Table1 { dt, json } => single::table1(dt, json),
         Command::Converge { design, dts, json } => {
             single::converge(&design_from(&design)?, &dts, json)
@@ -34,7 +35,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
         Command::Fit { results, x, y, z, compare, model, exact, json, out, force } => {
-            let req = Request::new(&x, &y, compare, model, exact).with_z(&z);
+            let req = FitRequest { x, y, z, compare, model, exact };
             fit::fit(&results, &req, json, out.as_deref(), force)
         }
         Command::Map { results, x, y, z, compare, by, scale, out, force } => {
@@ -57,21 +58,20 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// The model defaults, changed by the explicit flags, then by each `--set` in order.
-pub fn params_from_design_args(args: &DesignArgs) -> Result<Params> {
-    let mut p = Params::default();
-    if let Some(t) = args.transmission {
-        p.transmission = match t {
-            TransmissionArg::Cvt => Transmission::Cvt,
-            TransmissionArg::Sea => Transmission::Sea,
-        };
-    }
-    for (name, value) in [(ParamName::M2, args.m2), (ParamName::Km, args.km)] {
-        if let Some(x) = value {
-            p.set(name, ParamValue::Number(x))?;
-        }
-    }
-    apply(&args.set, p)
+/// The design the flags describe: the model defaults changed by `--transmission`, `--m2`, `--km`
+/// and then each `--set`, in order.
+pub fn design_request(args: &DesignArgs) -> DesignRequest {
+    let transmission = args.transmission.map(|t| match t {
+        TransmissionArg::Cvt => Transmission::Cvt,
+        TransmissionArg::Sea => Transmission::Sea,
+    });
+    let flags = [
+        transmission.map(|t| (ParamName::Transmission, ParamValue::Transmission(t))),
+        args.m2.map(|x| (ParamName::M2, ParamValue::Number(x))),
+        args.km.map(|x| (ParamName::Km, ParamValue::Number(x))),
+    ];
+    let set = flags.into_iter().flatten().map(|(name, value)| Assignment { name, value });
+    DesignRequest { set: set.chain(args.set.iter().copied()).collect() }
 }
 
 fn apply(assignments: &[Assignment], mut p: Params) -> Result<Params> {
@@ -82,5 +82,5 @@ fn apply(assignments: &[Assignment], mut p: Params) -> Result<Params> {
 }
 
 fn design_from(args: &DesignArgs) -> Result<Design> {
-    Ok(params_from_design_args(args)?.validate()?)
+    Ok(design_request(args).design()?)
 }

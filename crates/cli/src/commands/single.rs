@@ -2,18 +2,20 @@
 
 use std::path::Path;
 
+use csea_commands::DesignRequest;
+use csea_commands::stroke::StrokeRequest;
 use csea_dynamics::{Design, Params};
 use csea_study::paper::{kinematic_bytes, trace_bytes, traced};
-use csea_study::single::{stroke_json, stroke_text};
 use csea_study::table::{comparison_table, convergence_table};
 use csea_study::table1::table1_comparison;
 
 use crate::output::{Result, check_overwrite, csv_bytes, is_parquet, write};
 
-pub fn stroke(design: &Design, as_json: bool) -> Result<()> {
+pub fn stroke(design: DesignRequest, as_json: bool) -> Result<()> {
+    let report = StrokeRequest { design }.run()?;
     match as_json {
-        true => println!("{}", stroke_json(design)),
-        false => print!("{}", stroke_text(design)),
+        true => println!("{}", report.value),
+        false => print!("{}", report.text),
     }
     Ok(())
 }

@@ -1,13 +1,14 @@
 //! Sweeps: `sweep`, `merge`, `info`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
+use csea_commands::Error;
+use csea_commands::sweep::SweepRequest;
 use csea_cube::info::info as read_info;
 use csea_grid::Spec;
 use csea_results::provenance::keys;
-use csea_study::Error;
-use csea_sweep::{Kernel, RunOptions, SweepError, cluster};
+use csea_sweep::{Kernel, SweepError, cluster};
 use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -26,51 +27,37 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             (Some(cluster::slurm_shard(env, count)?), args.threads.or(cluster::slurm_threads(env)?))
         }
     };
-    let out = match (&args.out, shard) {
-        (Some(o), _) => o.clone(),
-        (None, None) => PathBuf::from("results").join(format!("{}.parquet", spec.name)),
-        (None, Some(_)) => {
-            return Err(Error::input(
-                "--shard without --out",
-                "give --out DIR, the directory the shard files go into",
-            ));
-        }
-    };
-    if shard.is_none() && out.is_dir() {
-        return Err(Error::input(
-            format!("--out {} is a directory", out.display()),
-            "give a file path (…/NAME.parquet)",
-        ));
-    }
-    let kernel = match args.kernel {
-        KernelArg::Batched => Kernel::Batched,
-        KernelArg::Scalar => Kernel::Scalar,
-    };
     // SIGTERM (what SLURM sends before a time limit) and SIGINT stop the run at a clean point.
     let stop = Arc::new(AtomicUsize::new(0));
-    for sig in [SIGTERM, SIGINT] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
-            .map_err(Error::io("handling signals for", &out))?;
-    }
-    let opts = RunOptions {
+    let req = SweepRequest {
+        spec,
+        out: args.out.clone(),
         threads,
         resume: args.resume,
         force: args.force,
         shard,
-        kernel,
+        kernel: match args.kernel {
+            KernelArg::Batched => Kernel::Batched,
+            KernelArg::Scalar => Kernel::Scalar,
+        },
         stop: Some(Arc::clone(&stop)),
     };
+    let (out, _) = req.options()?;
+    for sig in [SIGTERM, SIGINT] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
+            .map_err(Error::io("handling signals for", &out))?;
+    }
     if args.dry_run {
-        print!("{}", csea_sweep::plan::plan(&spec, &out, &opts)?);
+        print!("{}", req.plan()?);
         return Ok(());
     }
     let started = Instant::now();
     let result = {
         let bar = progress("sweep", args.quiet);
-        csea_sweep::run(&spec, &out, &opts, &engine(), bar.as_ref())
+        req.run(&engine(), bar.as_ref())
     };
     let summary = match result {
-        Err(SweepError::Stopped { done, total }) => {
+        Err(Error::Sweep(SweepError::Stopped { done, total })) => {
             let code = 128 + stop.load(Ordering::Relaxed).min(127) as u8;
             let again: Vec<String> =
                 std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();

@@ -1,16 +1,19 @@
-//! `csea optimize`'s report of one optimisation — the best straight line (`--profile linear`) or
-//! the best shape of K knots (`--profile knots`) — as JSON and as text, with the paper's CVT and
-//! the SEA beside it.
+//! `optimize`: the best straight line (`profile = linear`) or the best shape of K knots
+//! (`profile = knots`) for one design, as a value and as text with the paper's CVT and the SEA
+//! beside it; the Pareto front of one design; and the best CVT of every design of a grid.
 
-use csea_dynamics::{Integrator, LiftOff, ParamName, ParamValue, Params, Transmission};
+use csea_dynamics::{Integrator, LiftOff, MAX_KNOTS, ParamName, ParamValue, Params, Transmission};
 use csea_optimize::{
-    Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeOptimum, ShapeProblem,
+    GR_BOX, Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeOptimum, ShapeProblem,
     with_shape,
 };
+use csea_study::optimum::{at, describe, euler_check};
 use serde_json::{Value, json};
 
-use crate::Error;
-use crate::optimum::{at, describe, euler_check};
+use crate::{DesignRequest, Error, Report};
+
+mod grid;
+pub use grid::{MapOutput, Pareto};
 
 /// The outcomes of the paper's CVT and of the SEA on the problem's base design.
 pub fn references(problem: &Problem) -> [Option<LiftOff>; 2] {
@@ -85,11 +88,7 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
         s += &format!(
             "  at a bound of the box: {}{}\n",
             if o.g0_at_bound { "g0 " } else { "" },
-            if o.r_at_bound {
-                "r (its lower bound, or the gear-ratio limit / --r-max)"
-            } else {
-                ""
-            }
+            if o.r_at_bound { "r (its lower bound, or the gear-ratio limit / r_max)" } else { "" }
         );
     }
     s + &references_text(problem)
@@ -234,15 +233,31 @@ impl ObjectiveKind {
     }
 }
 
-/// What to optimise, as `csea optimize`'s flags (and the Python package's `csea.optimize`) say it.
+/// The CVT's shape a request searches: a straight line (G0, R) or K gear ratios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shape {
+    #[default]
+    Linear,
+    Knots,
+}
+
+impl Shape {
+    /// `linear` or `knots`.
+    pub fn parse(text: &str) -> Result<Shape, Error> {
+        match text {
+            "linear" => Ok(Shape::Linear),
+            "knots" => Ok(Shape::Knots),
+            _ => Err(Error::input(format!("profile = {text:?}"), "allowed: \"linear\", \"knots\"")),
+        }
+    }
+}
+
+/// `optimize`: what to optimise for which design, as the command line's flags and the Python
+/// package's arguments say it.
 #[derive(Debug, Clone)]
-pub struct Request {
-    /// The base design, every assignment applied (its G0 and R are what is searched).
-    pub base: Params,
-    /// The parameters the user assigned (`--set NAME=VALUE`), with their values.
-    pub set: Vec<(ParamName, ParamValue)>,
-    /// The user asked for the SEA (which has no (G0, R) to search).
-    pub sea: bool,
+pub struct OptimizeRequest {
+    /// The design (its G0 and R, or its gear ratios, are what is searched).
+    pub design: DesignRequest,
     /// What is optimised.
     pub objective: ObjectiveKind,
     /// `v_liftoff>=V` \[m/s\].
@@ -251,43 +266,71 @@ pub struct Request {
     pub max_force: Option<f64>,
     pub equal_stroke: bool,
     pub full_travel: bool,
-    /// `Some(K)`: the best shape of K knots (`--profile knots`); `None`: the best line.
-    pub knots: Option<usize>,
-    /// The box of every gear ratio of a shape.
-    pub gr: (f64, f64),
+    pub profile: Shape,
+    /// The number of knots K of a shape (2 to [`MAX_KNOTS`]).
+    pub knots: i64,
+    /// The box of every gear ratio of a shape (default [`GR_BOX`]).
+    pub gr: (Option<f64>, Option<f64>),
     pub search: SearchBox,
 }
 
-impl Request {
-    /// The best-line problem the request describes, every inconsistency named first.
-    pub fn problem(&self) -> Result<Problem, Error> {
-        if self.sea {
+impl Default for OptimizeRequest {
+    fn default() -> OptimizeRequest {
+        OptimizeRequest {
+            design: DesignRequest::default(),
+            objective: ObjectiveKind::default(),
+            min_v: None,
+            max_force: None,
+            equal_stroke: false,
+            full_travel: false,
+            profile: Shape::Linear,
+            knots: 5,
+            gr: (None, None),
+            search: SearchBox::default(),
+        }
+    }
+}
+
+impl OptimizeRequest {
+    /// The best-line problem the request describes for the base design `base` (the request's
+    /// own design, or a grid's base), every inconsistency named first.
+    pub fn problem_at(&self, base: Params) -> Result<Problem, Error> {
+        let set = &self.design.set;
+        let sea = ParamValue::Transmission(Transmission::Sea);
+        if set.iter().any(|a| a.name == ParamName::Transmission && a.value == sea) {
             return Err(Error::input(
-                "--transmission sea",
+                "transmission = sea",
                 "optimize searches the CVT's (G0, R); the SEA has none (its v_max is reported \
                  beside the optimum)",
             ));
         }
-        let chosen = [ParamName::G0, ParamName::R, ParamName::Transmission];
-        if let Some((name, value)) = self.set.iter().find(|(n, _)| chosen.contains(n)) {
+        let chosen = [ParamName::G0, ParamName::R];
+        if let Some(a) = set.iter().find(|a| chosen.contains(&a.name)) {
             return Err(Error::input(
-                format!("--set {name}={value}"),
+                format!("{} = {}", a.name, a.value),
                 format!(
-                    "optimize chooses {name} itself; bound the search with --g0-min, --g0-max, \
-                     --r-min, --r-max instead"
+                    "optimize chooses {} itself; bound the search with g0_min, g0_max, r_min, \
+                     r_max instead",
+                    a.name
                 ),
             ));
         }
-        let mut base = self.base;
+        let mut base = base;
         base.transmission = Transmission::Cvt;
         // The adaptive integrator (smooth v_max) unless the user chose one.
-        if !self.set.iter().any(|(n, _)| *n == ParamName::Integrator) {
+        if !set.iter().any(|a| a.name == ParamName::Integrator) {
             base.integrator = Integrator::Adaptive;
         }
-        if self.full_travel && self.knots.is_none() {
+        if self.full_travel && self.profile == Shape::Linear {
             return Err(Error::input(
-                "--constraint full-travel",
-                "goes with --profile knots (for a line, x_out(stroke) = stroke is equal-stroke)",
+                "full_travel",
+                "goes with profile = knots (for a line, x_out(stroke) = stroke is equal_stroke)",
+            ));
+        }
+        if self.profile == Shape::Knots && !(2..=MAX_KNOTS as i64).contains(&self.knots) {
+            return Err(Error::input(
+                format!("knots = {}", self.knots),
+                format!("a whole number from 2 to {MAX_KNOTS}"),
             ));
         }
         let objective = match (self.objective, self.min_v) {
@@ -296,18 +339,18 @@ impl Request {
             (ObjectiveKind::MinPeakForce, Some(v)) => Objective::MinPeakForce { min_v: v },
             (kind, Some(v)) => {
                 return Err(Error::input(
-                    format!("--constraint v_liftoff>={v}"),
+                    format!("v_liftoff >= {v} (min_v)"),
                     format!(
-                        "goes with --objective min-peak-force ({} maximises a velocity)",
+                        "goes with objective min-peak-force ({} maximises a velocity)",
                         kind.name()
                     ),
                 ));
             }
             (ObjectiveKind::MinPeakForce, None) => {
                 return Err(Error::input(
-                    "--objective min-peak-force",
-                    "needs --constraint v_liftoff>=V: the take-off velocity to keep (without \
-                     one, the least force is a CVT that barely lifts off)",
+                    "objective = min-peak-force",
+                    "needs a take-off velocity to keep, v_liftoff >= V (min_v): without one, \
+                     the least force is a CVT that barely lifts off",
                 ));
             }
         };
@@ -320,20 +363,26 @@ impl Request {
         })
     }
 
-    /// The shape problem around the line problem `line`, where the request asks for knots.
-    pub fn shape(&self, line: Problem) -> Option<ShapeProblem> {
-        let (gr, full_travel) = (self.gr, self.full_travel);
-        self.knots.map(|knots| ShapeProblem { line, knots, gr, full_travel })
+    /// The best-line problem of the request's own design.
+    pub fn problem(&self) -> Result<Problem, Error> {
+        self.problem_at(self.design.params()?)
     }
 
-    /// Optimises one design: the report as JSON and as text.
-    pub fn run(&self) -> Result<(Value, String), Error> {
+    /// The shape problem around the line problem `line`, where the request asks for knots.
+    pub fn shape(&self, line: Problem) -> Option<ShapeProblem> {
+        let gr = (self.gr.0.unwrap_or(GR_BOX.0), self.gr.1.unwrap_or(GR_BOX.1));
+        let (knots, full_travel) = (self.knots as usize, self.full_travel);
+        (self.profile == Shape::Knots).then_some(ShapeProblem { line, knots, gr, full_travel })
+    }
+
+    /// Optimises the request's design: the report as a value and as text.
+    pub fn run(&self) -> Result<Report, Error> {
         let line = self.problem()?;
         if let Some(shape) = self.shape(line) {
             let o = csea_optimize::optimize_shape(&shape)?;
-            return Ok((shape_json(&shape, &o), shape_text(&shape, &o)));
+            return Ok(Report { value: shape_json(&shape, &o), text: shape_text(&shape, &o) });
         }
         let o = csea_optimize::optimize(&line)?;
-        Ok((line_json(&line, &o), line_text(&line, &o)))
+        Ok(Report { value: line_json(&line, &o), text: line_text(&line, &o) })
     }
 }

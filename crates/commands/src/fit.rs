@@ -1,26 +1,59 @@
-//! `csea fit`: the analysis of a results file (or a whole frame) over its slices, with the Fig. 5
+//! `fit`: the analysis of a results file (or a whole frame) over its slices, with the Fig. 5
 //! report where the request is the paper's own, and the horizon check of the designs that did
-//! not lift off; its JSON and its text.
+//! not lift off; as a value and as text.
 
 use csea_cube::Cube;
 use csea_dynamics::{ParamName, Params};
+use csea_fit::PolyModel;
+use csea_study::analysis::{self, Compare, Request, report, resolve};
+use csea_study::fig5;
 use serde_json::Value;
 
-use crate::analysis::{self, Request, report, resolve};
-use crate::error::Error;
-use crate::fig5;
+use crate::{Error, Report};
 
-/// What `csea fit` prints: its JSON (the Fig. 5 report's fields where the request is the paper's
-/// analysis on an unsliced grid, then the slices) and its text.
+/// `fit`: surfaces of outcome `z` over the axes `x` and `y` (`y = "log10_AXIS"` fits against
+/// log10 of the axis), and where `compare`'s A beats B.
 #[derive(Debug, Clone)]
-pub struct FitOutput {
-    pub json: Value,
-    pub text: String,
+pub struct FitRequest {
+    pub x: String,
+    pub y: String,
+    pub z: String,
+    pub compare: Compare,
+    pub model: PolyModel,
+    /// Refine the crossover on the simulator (adaptive integrator, a root per grid edge).
+    pub exact: bool,
 }
 
-/// `csea fit` of a results file or shard directory: the request checked against the file's axes
+impl FitRequest {
+    /// The analysis the request asks for.
+    pub fn analysis(&self) -> Request {
+        Request::new(&self.x, &self.y, self.compare.clone(), self.model, self.exact).with_z(&self.z)
+    }
+
+    /// The fit of a results file or shard directory.
+    pub fn run(&self, results: &std::path::Path) -> Result<Report, Error> {
+        fit_file(results, &self.analysis())
+    }
+
+    /// The fit of a whole results table already in memory.
+    pub fn run_cube(&self, cube: &Cube) -> Result<Report, Error> {
+        fit_cube(cube, &self.analysis())
+    }
+}
+
+/// The comparison `AXIS=A,B` (e.g. `transmission=cvt,sea`).
+pub fn compare(text: &str) -> Result<Compare, Error> {
+    text.parse().map_err(|e: String| Error::input(format!("compare = {text:?}"), e))
+}
+
+/// The surface model `polyIJ`.
+pub fn model(text: &str) -> Result<PolyModel, Error> {
+    Ok(PolyModel::parse(text)?)
+}
+
+/// The fit of a results file or shard directory: the request checked against the file's axes
 /// (its metadata) before any row is decoded, then [`fit_cube`].
-pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<FitOutput, Error> {
+pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<Report, Error> {
     let spec = csea_results::spec_of(results)?;
     resolve(&results.display().to_string(), &csea_cube::axes_of(&spec), req)?;
     fit_cube(&Cube::open(results, &[&req.z])?, req)
@@ -67,9 +100,9 @@ pub fn horizon_text(h: &csea_sweep::horizon::HorizonCheck) -> String {
     }
 }
 
-/// `csea fit` of a cube (its `v_max` column): the slices' analysis and, where the request is the
+/// The fit of a cube (its `v_max` column): the slices' analysis and, where the request is the
 /// paper's on an unsliced grid, the Fig. 5 report.
-pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
+pub fn fit_cube(cube: &Cube, req: &Request) -> Result<Report, Error> {
     let resolved = resolve(&cube.path.display().to_string(), &cube.axes, req)?;
     let r = report(cube, req)?;
     // The paper's verdict (its red line) belongs to the paper's design only.
@@ -99,5 +132,5 @@ pub fn fit_cube(cube: &Cube, req: &Request) -> Result<FitOutput, Error> {
     let mut text = fig5.as_ref().map(fig5::text).unwrap_or_default();
     text += &analysis::text(&r);
     text += &horizon_text(&horizon);
-    Ok(FitOutput { json, text })
+    Ok(Report { value: json, text })
 }

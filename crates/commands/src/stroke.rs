@@ -1,11 +1,26 @@
-//! One stroke, as `csea stroke` prints it: every parameter and every outcome with its unit
-//! ([`stroke_text`]), or one JSON object of the same names ([`stroke_json`]), which the Python
-//! package returns as a dict.
+//! `stroke`: one stroke, every parameter and every outcome with its unit ([`stroke_text`]), or
+//! one object of the same names ([`stroke_json`]).
 
 use std::fmt::Write as _;
 
 use csea_dynamics::{Design, OUTCOMES, Outcome, Params, integrate};
 use serde_json::{Map, Value, json};
+
+use crate::{DesignRequest, Error, Report};
+
+/// One stroke of a design.
+#[derive(Debug, Clone, Default)]
+pub struct StrokeRequest {
+    pub design: DesignRequest,
+}
+
+impl StrokeRequest {
+    /// Simulates the stroke: its parameters and outcomes as a value and as text.
+    pub fn run(&self) -> Result<Report, Error> {
+        let d = self.design.design()?;
+        Ok(Report { value: stroke_json(&d), text: stroke_text(&d) })
+    }
+}
 
 /// The parameters of a design as JSON values, keyed by their names.
 pub fn params_json(p: &Params) -> Map<String, Value> {

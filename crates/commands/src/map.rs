@@ -1,0 +1,19 @@
+//! `map`: contour maps of any outcome (or of its Δ between two values of an axis) over any two
+//! axes of a results file, as figures for the caller to write.
+
+use std::path::Path;
+
+use csea_cube::{Cube, axes_of};
+pub use csea_study::map::{MapRequest, Scale};
+use csea_study::map::{check, maps};
+
+use crate::{Artefact, Error};
+
+/// The figures of `req` over the results file or shard directory `results`: the request is
+/// checked against the file's axes and columns (its metadata and schema) before any row is
+/// decoded.
+pub fn run(results: &Path, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
+    check(&results.display().to_string(), &axes_of(&csea_results::spec_of(results)?), req)?;
+    let cube = Cube::open(results, &[&req.z])?;
+    maps(&cube, req)
+}

@@ -1,0 +1,129 @@
+//! `optimize` beyond one design: the Pareto front of take-off velocity against peak output force,
+//! and the best CVT (line or shape) of every design of a grid, as files for the caller to write.
+
+use csea_grid::Spec;
+use csea_optimize::{Optimum, PAPER_G0, PAPER_R};
+use csea_results::Engine;
+use csea_study::optimum::{
+    at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map, shape_map_bytes,
+};
+use csea_sweep::Progress;
+use serde_json::{Value, json};
+
+use super::OptimizeRequest;
+use crate::{Artefact, Error, Report};
+
+/// A Pareto front: its files (`STEM.csv`, `STEM.png`, `STEM.svg`) and its points.
+pub struct Pareto {
+    pub files: Vec<Artefact>,
+    pub report: Report,
+}
+
+impl Pareto {
+    /// The names of the files of a front written as `stem`.
+    pub fn file_names(stem: &str) -> [String; 3] {
+        ["csv", "png", "svg"].map(|ext| format!("{stem}.{ext}"))
+    }
+}
+
+/// The best CVT of every design of a grid: the results table's bytes and what it holds, in one
+/// line.
+pub struct MapOutput {
+    pub bytes: Vec<u8>,
+    pub designs: usize,
+    pub summary: String,
+}
+
+impl OptimizeRequest {
+    /// The front of `points` points (at least 2) of the request's design, its files named `stem`.
+    pub fn pareto(
+        &self,
+        points: usize,
+        threads: Option<usize>,
+        stem: &str,
+    ) -> Result<Pareto, Error> {
+        if points < 2 {
+            return Err(Error::input(format!("pareto = {points}"), "give at least 2 points"));
+        }
+        let problem = self.problem()?;
+        let paper = at(&problem.base, Some((PAPER_G0, PAPER_R)));
+        let extra: Vec<f64> = paper.map(|p| p.v_liftoff).into_iter().collect();
+        let front = csea_sweep::execute::pool(threads)?
+            .install(|| csea_optimize::pareto(&problem, points, &extra))?;
+        let sea = at(&problem.base, None);
+        let (csv, figure) = pareto_files(&problem, &front, paper, sea)?;
+        let mut files = vec![Artefact::new(format!("{stem}.csv"), csv)];
+        files.extend(Artefact::figure(stem, figure));
+        let value = Value::Array(
+            front
+                .iter()
+                .map(|p| {
+                    let o = &p.optimum;
+                    json!({"min_v_liftoff": p.min_v, "g0": o.g0, "r": o.r,
+                           "v_liftoff": o.v_liftoff, "v_max": o.v_max, "x_liftoff": o.x_liftoff,
+                           "peak_output_force": o.peak_output_force, "converged": o.converged})
+                })
+                .collect(),
+        );
+        let mut text = format!(
+            "Pareto front of take-off velocity against peak output force ({})\n",
+            describe(&problem)
+        );
+        text += &format!(
+            "  {:>10} {:>10} {:>16} {:>12} {:>12} {:>10}\n",
+            "g0", "r [1/m]", "v_liftoff [m/s]", "v_max [m/s]", "F_peak [N]", "converged"
+        );
+        for p in &front {
+            let o = &p.optimum;
+            text += &format!(
+                "  {:>10.5} {:>10.5} {:>16.6} {:>12.6} {:>12.6} {:>10}\n",
+                o.g0, o.r, o.v_liftoff, o.v_max, o.peak_output_force, o.converged
+            );
+        }
+        Ok(Pareto { files, report: Report { value, text } })
+    }
+
+    /// The best CVT of every design of `spec` (its file named `label` in messages; axes of the
+    /// motor and the body, not g0 or r), by the request's objective and constraints.
+    pub fn map(
+        &self,
+        spec: &Spec,
+        label: &str,
+        threads: Option<usize>,
+        progress: &dyn Progress,
+        engine: &Engine,
+    ) -> Result<MapOutput, Error> {
+        let grid = cvt_grid(spec, label)?;
+        let problem = self.problem_at(*spec.grid().base())?;
+        if let Some(shape) = self.shape(problem) {
+            let rows = shape_map(&grid, &shape, threads, progress)?;
+            let ok = rows.iter().filter(|r| r.optimum.is_ok()).count();
+            return Ok(MapOutput {
+                bytes: shape_map_bytes(spec, &grid, &shape, &rows, engine)?,
+                designs: rows.len(),
+                summary: format!("{ok} shapes optimised"),
+            });
+        }
+        let rows = optimum_map(&grid, &problem, threads, progress)?;
+        let ok: Vec<&Optimum> = rows.iter().filter_map(|r| r.optimum.as_ref().ok()).collect();
+        let sea_wins = rows
+            .iter()
+            .filter(|r| {
+                matches!((&r.optimum, r.v_sea),
+                    (Ok(o), Some(s)) if s > problem.objective.velocity_of_line(o))
+            })
+            .count();
+        let summary = format!(
+            "{} optimised ({} converged), {} without an optimum; the SEA beats the best CVT at \
+             {sea_wins}",
+            ok.len(),
+            ok.iter().filter(|o| o.converged).count(),
+            rows.len() - ok.len(),
+        );
+        Ok(MapOutput {
+            bytes: map_bytes(spec, &grid, &problem, &rows, engine)?,
+            designs: rows.len(),
+            summary,
+        })
+    }
+}
