@@ -5,6 +5,8 @@ import pytest
 
 import csea
 
+from _cli import cli, needs_cli
+
 SPEC = """
 name = "errors"
 [base]
@@ -23,3 +25,28 @@ def test_an_existing_output_names_pythons_remedy(tmp_path):
     assert "exists; pass force=True to overwrite it" in message, message
     assert "resume=True" in message and "--force" not in message and "--resume" not in message
     assert csea.sweep(SPEC, out=out, force=True).height == 2
+
+
+@needs_cli
+def test_both_edges_check_a_request_by_its_one_definition():
+    """The package checks nothing itself: a bad request gets the message the command line prints
+    for the same request (each names the request's field, never a flag)."""
+    for kwargs, args in [
+        ({"profile": "knots", "knots": 9}, ["--profile", "knots", "--knots", "9"]),
+        ({"objective": "min-peak-force"}, ["--objective", "min-peak-force"]),
+        ({"g0": 3.0}, ["--set", "g0=3"]),
+    ]:
+        with pytest.raises(ValueError) as e:
+            csea.optimize(**kwargs)
+        out = cli("optimize", *args, check=False)
+        assert out.returncode == 2, out.stderr
+        assert out.stderr.strip() == f"error: {e.value}", (kwargs, out.stderr, str(e.value))
+        assert "--" not in str(e.value), str(e.value)
+
+
+def test_reports_come_as_python_values():
+    """Reports are dicts of Python numbers and lists, not JSON text to parse."""
+    stroke = csea.stroke(km=2.0)
+    assert isinstance(stroke, dict) and isinstance(stroke["v_liftoff"], float)
+    best = csea.optimize(km=2.0)
+    assert isinstance(best["euler_check"]["euler"], list)

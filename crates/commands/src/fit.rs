@@ -129,7 +129,7 @@ pub fn fit_cube(cube: &Cube, req: &Request) -> Result<Report, Error> {
     if let Value::Object(m) = &mut json {
         m.insert("horizon".into(), serde_json::to_value(horizon).map_err(encode)?);
     }
-    let mut text = fig5.as_ref().map(fig5::text).unwrap_or_default();
+    let mut text = fig5.as_ref().map(csea_report::fig5::text).unwrap_or_default();
     text += &analysis::text(&r);
     text += &horizon_text(&horizon);
     Ok(Report { value: json, text })

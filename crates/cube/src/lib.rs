@@ -13,7 +13,7 @@ use ndarray::{ArrayD, IxDyn};
 use polars::prelude::{DataType, ParquetReader, SerReader};
 
 use csea_grid::Spec;
-use csea_results::provenance::{self, Provenance};
+use csea_results::provenance;
 use csea_results::{ResultsError, table};
 
 /// One axis of a cube: its parameter and its points (numbers, or labels of a choice).
@@ -86,7 +86,7 @@ impl Cube {
         let (files, spec) = if path.is_dir() {
             csea_results::shard_paths(path)?
         } else {
-            let (provenance, rows) = Provenance::read(path)?;
+            let (provenance, rows) = table::read_provenance(path)?;
             if provenance.shard.is_some() {
                 return Err(not("a shard file; open its directory (all shards) instead".into()));
             }

@@ -48,7 +48,7 @@ pub const PAPER_R: f64 = 9.9;
 const PENALTY: f64 = 1e4;
 
 /// Where the optimum is looked for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct SearchBox {
     /// Range of G0 \[-\].
     pub g0: (f64, f64),
@@ -186,7 +186,7 @@ pub struct Point {
 }
 
 /// The result of one optimisation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Optimum {
     pub g0: f64,
     pub r: f64,
@@ -573,7 +573,7 @@ fn along_curve(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
 }
 
 /// One point of the Pareto front of jump velocity v_liftoff against peak output force.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ParetoPoint {
     /// The v_liftoff required \[m/s\].
     pub min_v: f64,

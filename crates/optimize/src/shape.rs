@@ -44,7 +44,7 @@ pub struct ShapeProblem {
 pub const GR_BOX: (f64, f64) = (0.05, 6.0);
 
 /// The result of a shape optimisation.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ShapeOptimum {
     /// The K gear ratios gr_0 … gr_{K−1}.
     pub gr: Vec<f64>,

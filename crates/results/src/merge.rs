@@ -21,7 +21,7 @@ pub(crate) struct ShardFile {
 }
 
 fn shard_file(path: &Path) -> Result<ShardFile, ResultsError> {
-    let (provenance, rows) = Provenance::read(path)?;
+    let (provenance, rows) = crate::table::read_provenance(path)?;
     let (shard, range) = provenance.shard()?;
     if range.rows != rows {
         return Err(ResultsError::NotResults {
@@ -51,7 +51,7 @@ pub fn spec_of(path: &Path) -> Result<Spec, ResultsError> {
     if path.is_dir() {
         return Ok(shards(path, None)?.1);
     }
-    Provenance::read(path)?.0.spec()
+    crate::table::read_provenance(path)?.0.spec()
 }
 
 /// What a merge wrote.

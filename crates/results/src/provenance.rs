@@ -172,12 +172,6 @@ impl Provenance {
         }
     }
 
-    /// The provenance of a parquet file and its row count, from its footer alone.
-    pub fn read(path: &Path) -> Result<(Provenance, u64), ResultsError> {
-        let (meta, rows) = crate::table::read_metadata(path)?;
-        Ok((Provenance::of_metadata(path, &meta), rows))
-    }
-
     fn not(&self, reason: impl Into<String>) -> ResultsError {
         ResultsError::NotResults { path: self.path.clone(), reason: reason.into() }
     }

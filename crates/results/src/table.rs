@@ -148,6 +148,12 @@ pub fn row_groups<'a>(
     }))
 }
 
+/// The provenance of a parquet file and its row count, from its footer alone.
+pub fn read_provenance(path: &Path) -> Result<(crate::provenance::Provenance, u64), ResultsError> {
+    let (meta, rows) = read_metadata(path)?;
+    Ok((crate::provenance::Provenance::of_metadata(path, &meta), rows))
+}
+
 /// The file-level key-value metadata and the row count of a parquet file.
 pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), ResultsError> {
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;

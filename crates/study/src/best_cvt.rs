@@ -1,15 +1,97 @@
 //! Beyond the paper: the best CVT for Simulation 2's motor (optimum, equal-stroke optimum, Pareto
-//! front) and for every motor of a grid, as REPORT.md's section and its files.
+//! front) and for every motor of a grid, as REPORT.md's section (its values) and its files.
 
 use csea_dynamics::{Integrator, LiftOff, ParamName, ParamValue, Params, Transmission, paper};
 use csea_grid::Grid;
-use csea_optimize::{Objective, PAPER_G0, PAPER_R, Problem, SearchBox};
+use csea_optimize::{
+    Objective, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem, SearchBox, input_travel,
+};
+use serde::Serialize;
 
 use crate::Artefact;
 use crate::error::Error;
 use crate::inputs::Inputs;
 use crate::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
-use crate::table::{Align, Table};
+
+/// The section: the search, Simulation 2's motor, every motor of the grid.
+#[derive(Debug, Serialize)]
+pub struct BestCvtSection {
+    pub search: SearchBox,
+    /// The adaptive integrator's relative tolerance of the strokes.
+    pub rtol: f64,
+    pub sim2: Sim2Cvt,
+    pub grid: CvtGrid,
+}
+
+/// Simulation 2's motor: the paper's CVT, the best, the best with equal stroke, the SEA, and the
+/// Pareto front of v_liftoff against peak output force.
+#[derive(Debug, Serialize)]
+pub struct Sim2Cvt {
+    /// Gravity \[m/s²\] (the heights).
+    pub gravity: f64,
+    pub paper: Option<LiftOff>,
+    pub sea: Option<LiftOff>,
+    pub best: Optimum,
+    pub equal_stroke: Optimum,
+    /// The gear-ratio bound of R at the best G0 \[1/m\].
+    pub r_limit: f64,
+    pub pareto: Vec<ParetoPoint>,
+}
+
+/// Order statistics of gains (or ratios): their number, least, median and largest, and how many
+/// are below zero.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    pub n: usize,
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
+    pub below_zero: usize,
+}
+
+impl Stats {
+    /// The statistics of `v` (`None` when empty); the median is the upper one of an even count.
+    pub fn of(v: &[f64]) -> Option<Stats> {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        let below_zero = v.iter().filter(|&&d| d < 0.0).count();
+        let (min, max) = (*v.first()?, *v.last()?);
+        Some(Stats { n: v.len(), min, median: v[v.len() / 2], max, below_zero })
+    }
+}
+
+/// One motor and the best CVT's gain over the SEA there \[m/s\].
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct MotorGain {
+    pub km: f64,
+    pub m2: f64,
+    pub gain: f64,
+}
+
+/// Every motor of the grid.
+#[derive(Debug, Serialize)]
+pub struct CvtGrid {
+    pub label: String,
+    pub designs: usize,
+    pub optimised: usize,
+    pub converged: usize,
+    pub r_at_bound: usize,
+    pub g0_at_bound: usize,
+    /// Gain in v_liftoff \[m/s\] over the paper's CVT and over the SEA, where both lift off.
+    pub over_paper: Option<Stats>,
+    pub over_sea: Option<Stats>,
+    /// Motors whose best CVT needs an input travel beyond the actuator's stroke.
+    pub beyond_stroke: usize,
+    /// The same with equal input and output stroke.
+    pub equal_stroke_optimised: usize,
+    pub equal_stroke_over_paper: Option<Stats>,
+    pub equal_stroke_over_sea: Option<Stats>,
+    /// The motors where the SEA beats the best CVT, of those compared.
+    pub sea_wins: Vec<MotorGain>,
+    pub sea_compared: usize,
+    /// Whether the four maps were drawn (a full km × m2 grid).
+    pub maps: bool,
+}
 
 /// The problem of the maps: the highest jump (`max-height`, the largest take-off velocity
 /// v_liftoff), CVT strokes by the adaptive integrator.
@@ -23,15 +105,6 @@ pub(crate) fn template(base: Params) -> Problem {
     }
 }
 
-pub(crate) fn stats(v: &[f64]) -> String {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return "-".to_string();
-    }
-    format!("min {:+.4}, median {:+.4}, max {:+.4} m/s", v[0], v[v.len() / 2], v[v.len() - 1])
-}
-
 /// The numeric values of one axis of `grid` (empty if it is not an axis).
 pub(crate) fn axis_values(grid: &Grid, name: ParamName) -> Vec<f64> {
     let axis = grid.axes().iter().find(|a| a.name == name);
@@ -39,8 +112,9 @@ pub(crate) fn axis_values(grid: &Grid, name: ParamName) -> Vec<f64> {
     axis.map(|a| a.values.iter().filter_map(number).collect()).unwrap_or_default()
 }
 
-/// Simulation 2's motor: the optimum, the equal-stroke optimum and the Pareto front.
-fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
+/// Simulation 2's motor: the optimum, the equal-stroke optimum and the Pareto front (its CSV and
+/// figure).
+fn sim2(files: &mut Vec<Artefact>) -> Result<Sim2Cvt, Error> {
     let search = SearchBox::default();
     let sim2 = template(paper::simulation2(Transmission::Cvt));
     let opt = csea_optimize::optimize(&sim2)?;
@@ -50,110 +124,20 @@ fn sim2(s: &mut String, files: &mut Vec<Artefact>) -> Result<(), Error> {
     };
     let paper_l = at(Params { g0: PAPER_G0, r: PAPER_R, ..sim2.base });
     let sea_l = at(Params { transmission: Transmission::Sea, ..sim2.base });
-    s.push_str("### Simulation 2's motor (km = 2 N·s/m, m2 = 10 g)\n\n");
-    let r = Align::Right;
-    let mut t = Table::new(&[
-        ("CVT", Align::Left),
-        ("G0", r),
-        ("R [1/m]", r),
-        ("v_liftoff [m/s]", r),
-        ("height_liftoff [m]", r),
-        ("v_max [m/s]", r),
-        ("x_liftoff [m]", r),
-        ("peak F_out [N]", r),
-    ]);
-    let g = sim2.base.gravity;
-    let mut row = |name: &str, g0: String, r: String, [v, v_max, x, f]: [f64; 4]| {
-        let cells = [v, v * v / (2.0 * g), v_max, x, f].map(|x| format!("{x:.4}"));
-        t.row([name.to_string(), g0, r].into_iter().chain(cells).collect());
-    };
-    let of = |l: &LiftOff| [l.v_liftoff, l.v_max, l.x_liftoff, l.peak_output_force];
-    if let Some(l) = paper_l {
-        row("paper's", PAPER_G0.to_string(), PAPER_R.to_string(), of(&l));
-    }
-    for (name, o) in [("best (max-height)", &opt), ("best with equal input/output stroke", &eq)] {
-        let cells = [o.v_liftoff, o.v_max, o.x_liftoff, o.peak_output_force];
-        row(name, format!("{:.4}", o.g0), format!("{:.4}", o.r), cells);
-    }
-    if let Some(l) = sea_l {
-        row("none (SEA)", "-".into(), "-".into(), of(&l));
-    }
-    s.push_str(&t.markdown());
-    let limit = search.r_limit_fraction * opt.g0 * opt.g0 / (2.0 * sim2.base.stroke);
-    if eq.r_at_bound {
-        s.push_str(&format!(
-            "\nWith equal input and output stroke (R = 2·(G0 − 1)/stroke) the best CVT is where \
-             that curve meets the gear-ratio bound (G0 = {:.4}; at G0 = 2 the curve reaches \
-             R_crit = 10, where the ratio would be zero at the end of the stroke).\n",
-            eq.g0
-        ));
-    }
-    s.push_str(&format!(
-        "\nThe best CVT sits {} (R = {:.4} against the bound {:.4} 1/m there); it converged in {} \
-         Nelder–Mead iterations ({} strokes in all).{}\n\n",
-        if opt.r_at_bound { "on the gear-ratio limit" } else { "inside the box" },
-        opt.r,
-        limit,
-        opt.iterations,
-        opt.evaluations,
-        paper_l.map_or(String::new(), |l| format!(
-            " It raises v_liftoff by {:+.4} m/s over the paper's CVT, at {:+.1} % peak output \
-             force.",
-            opt.v_liftoff - l.v_liftoff,
-            100.0 * (opt.peak_output_force / l.peak_output_force - 1.0)
-        ))
-    ));
-    pareto_section(s, files, &sim2, paper_l, sea_l)?;
-    s.push_str("\n![Pareto front](pareto_sim2.png)\n\n");
-    Ok(())
-}
-
-/// The Pareto front of Simulation 2's motor: its files, its table, and the least peak force at
-/// the paper's CVT's take-off velocity.
-fn pareto_section(
-    s: &mut String,
-    files: &mut Vec<Artefact>,
-    sim2: &Problem,
-    paper_l: Option<LiftOff>,
-    sea_l: Option<LiftOff>,
-) -> Result<(), Error> {
-    let r = Align::Right;
     let extra: Vec<f64> = paper_l.map(|l| l.v_liftoff).into_iter().collect();
-    let front = csea_optimize::pareto(sim2, 10, &extra)?;
-    let (csv, figure) = pareto_files(sim2, &front, paper_l, sea_l)?;
+    let front = csea_optimize::pareto(&sim2, 10, &extra)?;
+    let (csv, figure) = pareto_files(&sim2, &front, paper_l, sea_l)?;
     files.push(Artefact::new("pareto_sim2.csv", csv));
     files.extend(Artefact::figure("pareto_sim2", figure));
-    s.push_str(
-        "Pareto front (`csea optimize --km 2 --pareto 10`): the least peak output force for each \
-         required take-off velocity v_liftoff, one CVT per point (`pareto_sim2.csv`).\n\n",
-    );
-    let mut t = Table::new(&[
-        ("required v_liftoff [m/s]", r),
-        ("G0", r),
-        ("R [1/m]", r),
-        ("v_liftoff [m/s]", r),
-        ("peak F_out [N]", r),
-    ]);
-    for p in &front {
-        let o = &p.optimum;
-        let cells = [p.min_v, o.g0, o.r, o.v_liftoff, o.peak_output_force];
-        t.row(cells.map(|x| format!("{x:.4}")).into());
-    }
-    s.push_str(&t.markdown());
-    if let Some(l) = paper_l
-        && let Some(p) = front.iter().find(|p| (p.min_v - l.v_liftoff).abs() < 1e-12)
-    {
-        s.push_str(&format!(
-            "\nAt the paper's CVT's take-off velocity ({:.4} m/s) the least peak force is {:.4} N \
-             (G0 = {:.4}, R = {:.4}), against {:.4} N for the paper's CVT.\n",
-            l.v_liftoff,
-            p.optimum.peak_output_force,
-            p.optimum.g0,
-            p.optimum.r,
-            l.peak_output_force
-        ));
-    }
-    Ok(())
+    Ok(Sim2Cvt {
+        gravity: sim2.base.gravity,
+        paper: paper_l,
+        sea: sea_l,
+        best: opt,
+        equal_stroke: eq,
+        r_limit: search.r_limit_fraction * opt.g0 * opt.g0 / (2.0 * sim2.base.stroke),
+        pareto: front,
+    })
 }
 
 /// Gains of the optimum over the paper's CVT and over the SEA, where both lift off.
@@ -164,25 +148,13 @@ fn gains(rows: &[MapRow]) -> (Vec<f64>, Vec<(f64, &MapRow)>) {
     (paper, sea)
 }
 
-/// The REPORT.md section and its files.
-pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<MapRow>), Error> {
-    let search = SearchBox::default();
-    let mut s = String::from("## Beyond the paper: the best CVT for every motor\n\n");
-    s.push_str(&format!(
-        "The paper fixes G0 = {PAPER_G0}, R = {PAPER_R}. Here (G0, R) is chosen per motor to \
-         maximise the take-off velocity v_liftoff, i.e. the jump's height (`csea optimize`, \
-         objective `max-height`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
-         where the gear ratio would reach zero at the end of the stroke; a 7 × 7 scan, then \
-         argmin's Nelder–Mead from the three best scan points and from the paper's CVT; strokes \
-         by the adaptive integrator (rtol {:e}), whose v_liftoff is smooth in (G0, R).\n\n",
-        search.g0.0,
-        search.g0.1,
-        search.r_min,
-        search.r_limit_fraction,
-        Params::default().rtol
-    ));
+/// The section, its files, and the best lines of the grid's motors (the shapes start from them).
+pub fn section(
+    inp: &Inputs,
+    grid: &Grid,
+) -> Result<(BestCvtSection, Vec<Artefact>, Vec<MapRow>), Error> {
     let mut files = Vec::new();
-    sim2(&mut s, &mut files)?;
+    let sim2 = sim2(&mut files)?;
 
     // Every motor of the grid.
     let spec = &inp.optimize_spec;
@@ -194,40 +166,11 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<
     ));
     let ok: Vec<_> = rows.iter().filter_map(|r| r.optimum.as_ref().ok()).collect();
     let (gains_paper, gains_sea) = gains(&rows);
-    s.push_str(&format!(
-        "### Every motor of `{}` ({} designs)\n\nOptimised: {} ({} converged; {} without an \
-         optimum). The optimum lies on the gear-ratio limit at {} motors and at a bound of G0 at \
-         {}.\n\n",
-        inp.optimize_label,
-        rows.len(),
-        ok.len(),
-        ok.iter().filter(|o| o.converged).count(),
-        rows.len() - ok.len(),
-        ok.iter().filter(|o| o.r_at_bound).count(),
-        ok.iter().filter(|o| o.g0_at_bound).count(),
-    ));
-    s.push_str(&format!(
-        "- Gain in v_liftoff over the paper's CVT (where both lift off): {}; worse than the paper's \
-         at {} motors.\n",
-        stats(&gains_paper),
-        gains_paper.iter().filter(|&&d| d < 0.0).count()
-    ));
-    let gs: Vec<f64> = gains_sea.iter().map(|(d, _)| *d).collect();
-    s.push_str(&format!("- Gain in v_liftoff over the SEA: {}.\n", stats(&gs)));
     let beyond = rows
         .iter()
         .filter_map(|r| r.optimum.as_ref().ok().map(|o| (r, o)))
-        .filter(|(r, o)| {
-            csea_optimize::input_travel(o.g0, o.r, r.params.stroke) > r.params.stroke * (1.0 + 1e-9)
-        })
+        .filter(|(r, o)| input_travel(o.g0, o.r, r.params.stroke) > r.params.stroke * (1.0 + 1e-9))
         .count();
-    s.push_str(&format!(
-        "- At {beyond} of them the best CVT needs a gearbox input travel x_in at lift-off beyond \
-         the actuator's stroke x_max (G0 + Gr at the end of the stroke below 2): the spring then \
-         ends the stroke stretched past the actuator's end stop and the body completes it on \
-         momentum. The model allows this; a designer who does not adds `--constraint \
-         equal-stroke` (x_in = x_out = x_max at the end, as the paper assumes), below.\n"
-    ));
     // The same map with the paper's equal input and output stroke.
     let template_eq = Problem { equal_stroke: true, ..template_all };
     let rows_eq = optimum_map(grid, &template_eq, None, inp.progress)?;
@@ -237,47 +180,42 @@ pub fn section(inp: &Inputs, grid: &Grid) -> Result<(String, Vec<Artefact>, Vec<
     ));
     let (gp_eq, gs_eq) = gains(&rows_eq);
     let gs_eq: Vec<f64> = gs_eq.iter().map(|(d, _)| *d).collect();
-    s.push_str(&format!(
-        "- With equal input and output stroke (`optimum_equal_stroke.parquet`, {} of {} \
-         optimised): gain over the paper's CVT {} (the paper's R = 9.9 is just off that curve, \
-         which has R = 10 at G0 = 2); over the SEA {} (G0 = 1, R = 0 on the curve is the SEA \
-         itself, so this best CVT is never worse than the SEA); the SEA beats it at {} motors.\n",
-        rows_eq.iter().filter(|r| r.optimum.is_ok()).count(),
-        rows_eq.len(),
-        stats(&gp_eq),
-        stats(&gs_eq),
-        gs_eq.iter().filter(|&&d| d < 0.0).count()
-    ));
-    s.push_str(&sea_wins_line(&gains_sea));
-    files.extend(maps(grid, &rows, &mut s)?);
-    Ok((s, files, rows))
-}
-
-/// The line of the section that says where the SEA still beats the best CVT (the first ten
-/// motors of them listed).
-fn sea_wins_line(gains_sea: &[(f64, &MapRow)]) -> String {
-    let sea_wins: Vec<&(f64, &MapRow)> = gains_sea.iter().filter(|(d, _)| *d < 0.0).collect();
-    if sea_wins.is_empty() {
-        format!("- The SEA beats the best CVT at none of the {} motors.\n\n", gains_sea.len())
-    } else {
-        let list: Vec<String> = sea_wins
-            .iter()
-            .take(10)
-            .map(|(d, r)| {
-                format!("(km {:.3}, m2 {:.4} kg: {d:+.2e} m/s)", r.params.km, r.params.m2)
-            })
-            .collect();
-        format!(
-            "- The SEA still beats the best CVT at {} motors: {}{}.\n\n",
-            sea_wins.len(),
-            list.join(", "),
-            if sea_wins.len() > 10 { ", …" } else { "" }
-        )
-    }
+    let gs: Vec<f64> = gains_sea.iter().map(|(d, _)| *d).collect();
+    let sea_wins = gains_sea
+        .iter()
+        .filter(|(d, _)| *d < 0.0)
+        .map(|(d, r)| MotorGain { km: r.params.km, m2: r.params.m2, gain: *d })
+        .collect();
+    let map_files = maps(grid, &rows)?;
+    let summary = CvtGrid {
+        label: inp.optimize_label.clone(),
+        designs: rows.len(),
+        optimised: ok.len(),
+        converged: ok.iter().filter(|o| o.converged).count(),
+        r_at_bound: ok.iter().filter(|o| o.r_at_bound).count(),
+        g0_at_bound: ok.iter().filter(|o| o.g0_at_bound).count(),
+        over_paper: Stats::of(&gains_paper),
+        over_sea: Stats::of(&gs),
+        beyond_stroke: beyond,
+        equal_stroke_optimised: rows_eq.iter().filter(|r| r.optimum.is_ok()).count(),
+        equal_stroke_over_paper: Stats::of(&gp_eq),
+        equal_stroke_over_sea: Stats::of(&gs_eq),
+        sea_wins,
+        sea_compared: gains_sea.len(),
+        maps: !map_files.is_empty(),
+    };
+    files.extend(map_files);
+    let section = BestCvtSection {
+        search: SearchBox::default(),
+        rtol: Params::default().rtol,
+        sim2,
+        grid: summary,
+    };
+    Ok((section, files, rows))
 }
 
 /// The four maps of the best CVT over (km, m2).
-fn maps(grid: &Grid, rows: &[MapRow], s: &mut String) -> Result<Vec<Artefact>, Error> {
+fn maps(grid: &Grid, rows: &[MapRow]) -> Result<Vec<Artefact>, Error> {
     let km = axis_values(grid, ParamName::Km);
     let m2 = axis_values(grid, ParamName::M2);
     if km.len() * m2.len() != rows.len() {
@@ -303,6 +241,5 @@ fn maps(grid: &Grid, rows: &[MapRow], s: &mut String) -> Result<Vec<Artefact>, E
         gain_over_paper: &cell(&|r| Some(opt(r)?.v_liftoff - r.v_paper?)),
         gain_over_sea: &cell(&|r| Some(opt(r)?.v_liftoff - r.v_sea?)),
     })?;
-    s.push_str("![Best CVT maps](optimum_maps.png)\n\n");
     Ok(Artefact::figure("optimum_maps", figure).into())
 }

@@ -1,6 +1,6 @@
 //! Beyond the paper: how the crossover moves. Fig. 5's grid swept again along one more axis (the
 //! spring, the body mass): per slice the share of designs where C-SEA wins and where the
-//! crossover crosses m2 = 1 g, 10 g, 100 g, and the crossover family figure.
+//! crossover crosses m2 = 1 g, 10 g, 100 g (REPORT.md's values), and the crossover family figure.
 
 use csea_cube::Cube;
 use csea_fit::PolyModel;
@@ -8,10 +8,41 @@ use csea_fit::Polyline;
 use csea_fit::crossover::YVar;
 use csea_grid::Spec;
 
+use csea_sweep::horizon::HorizonCheck;
+use serde::Serialize;
+
 use crate::analysis::{Compare, Request, report};
 use crate::map::{MapRequest, maps};
-use crate::table::{Align, Table};
 use crate::{Artefact, Error};
+
+/// One family: the sweep, its horizon's verdict, and a row per slice.
+#[derive(Debug, Serialize)]
+pub struct FamilySection {
+    pub name: String,
+    pub label: String,
+    pub description: String,
+    pub designs: u64,
+    pub horizon: f64,
+    pub horizon_check: HorizonCheck,
+    /// The slice axis and its unit.
+    pub axis: String,
+    pub unit: String,
+    pub rows: Vec<FamilyRow>,
+}
+
+/// One slice of a family.
+#[derive(Debug, Serialize)]
+pub struct FamilyRow {
+    /// The slice axis's value.
+    pub value: String,
+    /// Points where both strokes lift off, and C-SEA's share of wins among them.
+    pub both: usize,
+    pub share: Option<f64>,
+    /// Points where a stroke did not lift off.
+    pub undecided: usize,
+    /// The crossover's km \[N·s/m\] at each m2 of [`AT_M2`].
+    pub crossings: [Vec<f64>; 3],
+}
 
 /// The m2 values \[kg\] at which the crossover's km is tabulated.
 pub const AT_M2: [f64; 3] = [0.001, 0.01, 0.1];
@@ -36,8 +67,8 @@ pub fn crossings(lines: &[Polyline], m2: f64) -> Vec<f64> {
     out
 }
 
-/// One family: its table, its figures (`NAME_map`, `NAME_family`), computed in memory.
-pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error> {
+/// One family: its values and its figures (`NAME_map`, `NAME_family`), computed in memory.
+pub fn family(spec: &Spec, label: &str) -> Result<(FamilySection, Vec<Artefact>), Error> {
     let outcomes = csea_sweep::execute::compute_all(spec, None)?;
     let cube = Cube::from_outcomes(spec, &outcomes, &["v_max"])?;
     let req = Request::fig5(PolyModel::parse("poly23")?, YVar::M2);
@@ -45,39 +76,17 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
     let by: Vec<&String> = r.slices.first().map(|s| s.at.keys().collect()).unwrap_or_default();
     let by = by.first().map_or("slice".to_string(), |s| s.to_string());
     let unit = csea_dynamics::ParamName::parse(&by).map(|n| n.unit()).unwrap_or("");
-    let mut t = Table::new(&[
-        (&format!("{by} [{unit}]"), Align::Right),
-        ("both lift off", Align::Right),
-        ("C-SEA wins (grid)", Align::Right),
-        ("no verdict", Align::Right),
-        ("crossover km at m2 = 1 g", Align::Left),
-        ("at 10 g", Align::Left),
-        ("at 100 g", Align::Left),
-    ]);
-    for s in &r.slices {
-        let value = s.at.values().next().map_or("-".into(), |v| v.to_string());
-        let at = |m2| {
-            let k = crossings(&s.grid.polylines, m2);
-            if k.is_empty() {
-                "-".to_string()
-            } else {
-                k.iter().map(|k| format!("{k:.3}")).collect::<Vec<_>>().join(", ")
-            }
-        };
-        let share = match s.designs.both {
-            0 => "-".to_string(),
-            _ => format!("{:.1} %", 100.0 * s.grid.share_a),
-        };
-        t.row(vec![
-            value,
-            s.designs.both.to_string(),
-            share,
-            s.designs.undecided().to_string(),
-            at(AT_M2[0]),
-            at(AT_M2[1]),
-            at(AT_M2[2]),
-        ]);
-    }
+    let rows = r
+        .slices
+        .iter()
+        .map(|s| FamilyRow {
+            value: s.at.values().next().map_or("-".into(), |v| v.to_string()),
+            both: s.designs.both,
+            share: (s.designs.both > 0).then_some(s.grid.share_a),
+            undecided: s.designs.undecided(),
+            crossings: AT_M2.map(|m2| crossings(&s.grid.polylines, m2)),
+        })
+        .collect();
     let figures = maps(
         &cube,
         &MapRequest {
@@ -94,57 +103,30 @@ pub fn family(spec: &Spec, label: &str) -> Result<(String, Vec<Artefact>), Error
         .map(|a| Artefact { path: format!("{}_{}", spec.name, a.path), ..a })
         .collect();
     let ids = cube.not_lifted();
-    let horizon = csea_sweep::horizon::horizon_check(spec.grid(), &ids);
-    let mut s = format!(
-        "### {} (`{label}`, {} designs, horizon {} s)\n\n{}\n\nShare: of the (km, m2) points of \
-         the slice where both strokes lift off (\"both lift off\"), those where C-SEA's v_max is \
-         larger. \"No verdict\": points where a stroke did not lift off within the horizon, \
-         neither a win nor a loss. Crossover: the grid's zero line of Δ = v_max(C-SEA) − v_max(SEA) \
-         inside cells where both lift off, where it crosses the m2 given; `-` where it does not. \
-         {}\n\n",
-        spec.name,
-        spec.grid().len(),
-        spec.grid().base().horizon,
-        spec.description,
-        horizon_sentence(&horizon),
-    );
-    s.push_str(&t.markdown());
-    s.push_str(&format!("\n![{} family]({}_family.png)\n\n", spec.name, spec.name));
-    Ok((s, files))
+    let section = FamilySection {
+        name: spec.name.clone(),
+        label: label.to_string(),
+        description: spec.description.clone(),
+        designs: spec.grid().len(),
+        horizon: spec.grid().base().horizon,
+        horizon_check: csea_sweep::horizon::horizon_check(spec.grid(), &ids),
+        axis: by,
+        unit: unit.to_string(),
+        rows,
+    };
+    Ok((section, files))
 }
 
-/// Whether the strokes that did not lift off are the horizon's verdict, as a sentence of REPORT.md.
-pub fn horizon_sentence(h: &csea_sweep::horizon::HorizonCheck) -> String {
-    let f = csea_sweep::horizon::HORIZON_FACTOR;
-    match (h.no_lift_off, h.depends()) {
-        (0, _) => "Every stroke lifts off within the horizon.".to_string(),
-        (n, false) => format!(
-            "{n} strokes do not lift off within the horizon, and none of the {} checked does with \
-             {f}× the horizon: the horizon decides nothing here.",
-            h.checked
-        ),
-        (n, true) => format!(
-            "**Warning:** {n} strokes do not lift off within the horizon, and {} of the {} checked \
-             do with {f}× the horizon: those points are the horizon's verdict, counted apart.",
-            h.lift_off_later, h.checked
-        ),
-    }
-}
-
-/// REPORT.md's section over every family, and their files.
-pub fn section(families: &[(Spec, String)]) -> Result<(String, Vec<Artefact>), Error> {
-    let mut s = String::from(
-        "## Beyond the paper: how the crossover moves\n\nFig. 5's grid again, one more axis at a \
-         time, paper defaults otherwise (`csea fit` and `csea map --compare transmission=cvt,sea` \
-         on the same sweep files give these numbers and figures).\n\n",
-    );
+/// Every family, and their files.
+pub fn section(families: &[(Spec, String)]) -> Result<(Vec<FamilySection>, Vec<Artefact>), Error> {
+    let mut sections = Vec::new();
     let mut files = Vec::new();
     for (spec, label) in families {
-        let (text, f) = family(spec, label)?;
-        s.push_str(&text);
+        let (section, f) = family(spec, label)?;
+        sections.push(section);
         files.extend(f);
     }
-    Ok((s, files))
+    Ok((sections, files))
 }
 
 #[cfg(test)]

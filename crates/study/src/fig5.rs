@@ -1,8 +1,7 @@
 //! The Fig. 5 analysis of a results table (x = km, y = m2, C-SEA against SEA, no other axis):
 //! both crossovers (`csea_fit::crossover`), their sensitivity to the fit model, the second
 //! predictor and the grid resolution, and the verdict against the paper's line. `csea fit` and
-//! `reproduce` both call [`fit_report`]; its two renderings are [`text`] (terminal) and
-//! [`markdown`] (REPORT.md).
+//! `reproduce` both call [`fit_report`]; its renderings (terminal, REPORT.md) are `csea-report`'s.
 
 use csea_cube::Cube;
 use csea_dynamics::{ParamName, ParamValue};
@@ -14,7 +13,6 @@ use serde::Serialize;
 
 use crate::analysis::{Request, planes, resolve};
 use crate::error::{Error, GridError};
-use crate::table::{Align, Table};
 
 /// The Fig. 5 plane of a cube: km and m2 values, and v_max of C-SEA and SEA as (m2, km) arrays
 /// (NaN without lift-off). A cube with any other axis is not Fig. 5-shaped.
@@ -237,136 +235,4 @@ pub fn fit_report(input: FitInput, model: PolyModel, y: YVar) -> Result<FitRepor
         sim2_top_right_linear_axis: sim2_side(false),
         verdict,
     })
-}
-
-fn line(l: Option<Line>, digits: usize) -> String {
-    l.map_or("-".into(), |l| format!("{:+.d$} {:+.d$}·km", l.intercept, l.slope, d = digits))
-}
-
-fn percent(share: f64) -> String {
-    format!("{:.1} %", 100.0 * share)
-}
-
-/// The goodness of fit of both surfaces.
-fn gof_table(a: &Analysis) -> Table {
-    let r = Align::Right;
-    let mut t = Table::new(&[
-        ("surface", Align::Left),
-        ("designs fitted", r),
-        ("left out", r),
-        ("SSE", r),
-        ("R²", r),
-        ("adj. R²", r),
-        ("RMSE [m/s]", r),
-    ]);
-    for (name, f, left) in
-        [("C-SEA", &a.fit_cvt, a.left_out_cvt), ("SEA", &a.fit_sea, a.left_out_sea)]
-    {
-        t.row(vec![
-            format!("{name} ({})", f.model),
-            f.n.to_string(),
-            left.to_string(),
-            format!("{:.4e}", f.gof.sse),
-            format!("{:.6}", f.gof.r2),
-            format!("{:.6}", f.gof.adj_r2),
-            format!("{:.4e}", f.gof.rmse),
-        ]);
-    }
-    t
-}
-
-/// The three crossovers: the grid's, the fit's, the paper's line.
-fn crossover_table(a: &Analysis) -> Table {
-    let mut t = Table::new(&[
-        ("crossover", Align::Left),
-        ("log10 m2 = a + b·km", Align::Left),
-        ("m2 [kg] = a + b·km", Align::Left),
-        ("C-SEA wins (share of designs)", Align::Right),
-    ]);
-    for c in [Some(&a.from_grid), Some(&a.from_fit), a.paper.as_ref()].into_iter().flatten() {
-        t.row(vec![
-            c.method.clone(),
-            line(c.summary.log10_m2, 3),
-            line(c.summary.m2, 4),
-            percent(c.csea_wins_share),
-        ]);
-    }
-    t
-}
-
-/// The sensitivity study.
-fn sensitivity_table(r: &FitReport) -> Table {
-    let mut t = Table::new(&[
-        ("method", Align::Left),
-        ("y", Align::Left),
-        ("grid (km × m2)", Align::Left),
-        ("log10 m2 = a + b·km", Align::Left),
-        ("C-SEA wins", Align::Right),
-    ]);
-    for row in &r.sensitivity {
-        t.row(vec![
-            row.method.clone(),
-            row.y.clone(),
-            row.grid.clone(),
-            line(row.summary.log10_m2, 3),
-            percent(row.csea_wins_share),
-        ]);
-    }
-    t
-}
-
-/// The comparison of the fit with the grid and of the paper's line with both.
-fn comparison(r: &FitReport) -> String {
-    let a = &r.primary;
-    format!(
-        "The fitted and the simulated verdicts differ on {:.1} % of the designs; next to the simulated \
-         crossover the fit's Δ is off by {:.4} m/s (RMS). Mean distance of the simulated crossover from \
-         the paper's line: {} decades of m2.\nThe paper's line puts Sim. 2's design (km = 2, m2 = 10 g, \
-         where C-SEA wins) top-right on a log m2 axis: {}; on a linear m2 axis: {}.\n",
-        100.0 * a.disagreement_share,
-        a.fit_residual_near_line,
-        a.paper_vs_grid_log10_distance.map_or("-".into(), |d| format!("{d:.2}")),
-        r.sim2_top_right_log_axis,
-        r.sim2_top_right_linear_axis
-    )
-}
-
-/// The report's Fig. 5 section body (Markdown).
-pub fn markdown(r: &FitReport) -> String {
-    format!(
-        "{}\n{}\n{}\nSensitivity to the fit model, the second predictor and the grid resolution:\n\n{}\n**{}**\n",
-        gof_table(&r.primary).markdown(),
-        crossover_table(&r.primary).markdown(),
-        comparison(r),
-        sensitivity_table(r).markdown(),
-        r.verdict
-    )
-}
-
-/// `csea fit`'s summary on the terminal.
-pub fn text(r: &FitReport) -> String {
-    let a = &r.primary;
-    let y = if a.y == YVar::M2 { "m2 [kg]" } else { "log10(m2 / kg)" };
-    let mut s = format!("fit of {}: {}, x = km [N·s/m], y = {y}\n", r.results, a.model);
-    s.push_str(&gof_table(a).text(2));
-    for (name, f) in [("C-SEA", &a.fit_cvt), ("SEA", &a.fit_sea)] {
-        let c: Vec<String> = f
-            .coefficients
-            .iter()
-            .map(|c| format!("{} {:.6e} ({:.6e})", c.name, c.original, c.normalized))
-            .collect();
-        s.push_str(&format!(
-            "  {name} coefficients, original units (normalised), dfe {}: {}\n",
-            f.gof.dfe,
-            c.join(", ")
-        ));
-    }
-    s.push_str("crossover, Δ = v_max(C-SEA) − v_max(SEA) = 0:\n");
-    s.push_str(&crossover_table(a).text(2));
-    s.push_str(&comparison(r));
-    s.push_str("sensitivity:\n");
-    s.push_str(&sensitivity_table(r).text(2));
-    s.push_str(&r.verdict.to_string());
-    s.push('\n');
-    s
 }

@@ -1,8 +1,9 @@
 //! The studies `csea` runs on top of its libraries, as values: the paper reproduced
-//! ([`paper::reproduce`]: every stage typed, the report rendered to a string, every file as
-//! bytes), the Fig. 5 fit report of a results table ([`fig5`]), and the best CVT over a grid of
-//! motors ([`optimum`]). Nothing here writes a file or prints: the caller decides where the
-//! [`Artefact`]s go.
+//! ([`paper::reproduce`]: every stage a typed section of REPORT.md, every file as bytes), the
+//! analysis of any sweep ([`analysis`], [`map`]), the Fig. 5 fit report of a results table
+//! ([`fig5`]), and the best CVT over a grid of motors ([`optimum`]). Nothing here writes a file,
+//! prints or words a report: the caller decides where the [`Artefact`]s go, and `csea-report`
+//! renders the sections.
 
 pub mod analysis;
 pub mod best_cvt;
@@ -14,7 +15,6 @@ pub mod inputs;
 pub mod map;
 pub mod optimum;
 pub mod paper;
-pub mod table;
 pub mod table1;
 
 pub use error::{Error, GridError};

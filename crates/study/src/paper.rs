@@ -1,5 +1,6 @@
-//! The paper reproduced: every stage of `csea reproduce` as a function returning typed results and
-//! its files as [`Artefact`]s, and REPORT.md rendered from the computed values.
+//! The paper reproduced: every stage of `csea reproduce` as a function returning a typed section
+//! of REPORT.md ([`Sections`]: numbers, not prose) and its files as [`Artefact`]s. The report's
+//! text is rendered from the sections elsewhere (`csea-report`).
 
 use csea_dynamics::paper;
 
@@ -14,10 +15,16 @@ use csea_fit::crossover::YVar;
 use csea_grid::Spec;
 use csea_results::table::{self, ColumnData};
 
+use csea_fit::Line;
+use csea_sweep::horizon::HorizonCheck;
+use serde::Serialize;
+
 use crate::analysis::{Exact, Request};
+use crate::best_cvt::BestCvtSection;
+use crate::best_shape::BestShapeSection;
 use crate::error::Error;
+use crate::families::FamilySection;
 use crate::fig5::{Fig5Plane, FitInput, FitReport, fit_report};
-use crate::table::{comparison_table, convergence_table};
 use crate::{Artefact, optimum};
 
 /// Number of stages of [`reproduce`].
@@ -25,9 +32,9 @@ pub const STAGES: usize = 11;
 
 pub use crate::inputs::Inputs;
 
-/// The whole study: REPORT.md and every other file.
+/// The whole study: REPORT.md's sections and every other file.
 pub struct Study {
-    pub report: String,
+    pub sections: Sections,
     pub artefacts: Vec<Artefact>,
 }
 
@@ -36,6 +43,100 @@ impl Study {
     pub fn files(&self) -> Vec<&str> {
         std::iter::once("REPORT.md").chain(self.artefacts.iter().map(|a| a.path.as_str())).collect()
     }
+}
+
+/// Every section of REPORT.md, in order, as the values it states.
+#[derive(Debug, Serialize)]
+pub struct Sections {
+    /// How the run was made: the output directory as named, the engine and its commit.
+    pub out_label: String,
+    pub engine_version: String,
+    pub git_commit: Option<String>,
+    /// Table I, Simulation 2 and the Sec. IV-A claims.
+    pub table1: Vec<Comparison>,
+    pub fig5: Fig5Section,
+    pub convergence: ConvergenceSection,
+    pub best_cvt: BestCvtSection,
+    pub best_shape: BestShapeSection,
+    pub families: Vec<FamilySection>,
+    /// Every file of the run, REPORT.md first.
+    pub files: Vec<String>,
+}
+
+/// Fig. 5: the sweep, its fit, the exact crossover, and what the horizon, the take-off velocity
+/// and the contact rule change.
+#[derive(Debug, Serialize)]
+pub struct Fig5Section {
+    pub spec_label: String,
+    pub designs: u64,
+    pub spec_sha256: String,
+    pub fit: FitReport,
+    pub exact: Exact,
+    /// The exact crossover's straight lines: log10 m2 and m2 \[kg\] against km.
+    pub exact_log10_m2: Option<Line>,
+    pub exact_m2: Option<Line>,
+    /// The sweep's horizon \[s\] and whether its strokes without lift-off are its verdict.
+    pub horizon: f64,
+    pub horizon_check: HorizonCheck,
+    pub by_liftoff: ByLiftoff,
+    pub contact: ContactRule,
+}
+
+/// Fig. 5 judged by v_liftoff beside v_max.
+#[derive(Debug, Serialize)]
+pub struct ByLiftoff {
+    /// Designs where all four strokes lift off; of them, where C-SEA wins by v_liftoff, and where
+    /// the winner differs from v_max's.
+    pub both: usize,
+    pub wins: usize,
+    pub changed: usize,
+    /// C-SEA's share of wins by v_max (the grid's).
+    pub v_max_share: f64,
+    /// The crossover (log10 m2 against km) of the grid and of the poly23 fit, by each outcome.
+    pub grid_by_liftoff: Option<Line>,
+    pub grid_by_v_max: Option<Line>,
+    pub fit_by_liftoff: Option<Line>,
+    pub fit_by_v_max: Option<Line>,
+    /// Strokes where v_liftoff = v_max, of those that lift off.
+    pub cvt_equal: usize,
+    pub cvt_lifted: usize,
+    pub sea_equal: usize,
+    pub sea_lifted: usize,
+}
+
+/// The contact rule on the paper's designs: strokes equal bit for bit under both rules.
+#[derive(Debug, Serialize)]
+pub struct ContactRule {
+    pub paper_same: usize,
+    pub paper_strokes: usize,
+    pub fig5_same: usize,
+    pub fig5_designs: usize,
+}
+
+/// Euler against the adaptive integrator.
+#[derive(Debug, Serialize)]
+pub struct ConvergenceSection {
+    pub rtol: f64,
+    pub atol: f64,
+    /// The paper's four strokes, each at several dt and by the adaptive integrator.
+    pub cases: Vec<(String, Vec<csea_dynamics::ConvergenceRow>)>,
+    /// Every Fig. 5 design at the paper's dt \[s\]: the largest |Euler − adaptive| in v_max
+    /// \[m/s\], the designs whose lift-off differs, those that change side.
+    pub dt: f64,
+    pub largest_cvt: f64,
+    pub largest_sea: f64,
+    pub status_changes: usize,
+    pub side_changes: Vec<SideChange>,
+}
+
+/// A Fig. 5 design whose side of the crossover the step size changes: Δ = v_max(C-SEA) −
+/// v_max(SEA) \[m/s\] by Euler and by the adaptive integrator.
+#[derive(Debug, Serialize)]
+pub struct SideChange {
+    pub km: f64,
+    pub m2: f64,
+    pub delta_euler: f64,
+    pub delta_adaptive: f64,
 }
 
 /// Checks that the best-CVT grid has exactly the axes m2 and km (and optionally transmission).
@@ -118,15 +219,15 @@ fn fig2() -> Result<Vec<Artefact>, Error> {
     Ok(files)
 }
 
-/// Runs every stage and renders the report.
+/// Runs every stage: the report's sections and every other file.
 pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     let stage = |n: usize, what: &str| (inp.stage)(n, what);
     let opt_grid = check_optimize_grid(&inp.optimize_spec, &inp.optimize_label)?;
     let mut files = Vec::new();
 
     stage(1, "Table I and Simulation 2");
-    let rows = table1_comparison(1e-4)?;
-    files.push(Artefact::new("table1.json", serde_json::to_string_pretty(&rows)?));
+    let table1 = table1_comparison(1e-4)?;
+    files.push(Artefact::new("table1.json", serde_json::to_string_pretty(&table1)?));
 
     stage(2, "Fig. 2: kinematic CVT profile");
     files.extend(fig2()?);
@@ -160,34 +261,11 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     ));
 
     stage(6, "Fig. 5 fits and crossover");
-    let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
-    let cube = csea_cube::Cube::from_outcomes(spec, &euler, &["v_max", "v_liftoff"])?;
-    let input = FitInput { results, plane: Fig5Plane::of(&cube, "v_max")?, spec: spec.clone() };
-    let plane = input.plane.plane();
-    let fit = fit_report(
-        FitInput { plane: Fig5Plane::of(&cube, "v_max")?, ..input },
-        PolyModel::parse("poly23")?,
-        YVar::M2,
-    )?;
-    files.push(Artefact::new("fit.json", serde_json::to_string_pretty(&fit)?));
-    let fig5 = csea_figures::fig5(&Fig5Maps { grid: &plane, analysis: &fit.primary })?;
-    let exact_req = Request { exact: true, ..Request::fig5(PolyModel::parse("poly23")?, YVar::M2) };
-    let exact =
-        crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
-    files.extend(Artefact::figure("fig5", fig5));
-    let ids = cube.not_lifted();
-    let horizon = csea_sweep::horizon::horizon_check(spec.grid(), &ids);
-    let horizon_note = format!(
-        "Fig. 5 keeps the {} s horizon: it reproduces the paper's statement that strokes fail for \
-         km > 5, and that boundary is the horizon's, not the model's. {}\n\n",
-        spec.grid().base().horizon,
-        crate::families::horizon_sentence(&horizon)
-    );
-    let by_liftoff = liftoff_paragraph(&cube, &fit)?;
-    let contact = contact_paragraph(spec, &euler)?;
+    let (fig5, fig5_files) = fig5_section(inp, &euler)?;
+    files.extend(fig5_files);
 
     stage(7, "Convergence: Euler against the adaptive integrator");
-    let (conv, conv_files) = convergence_section(spec, &euler)?;
+    let (convergence, conv_files) = convergence_section(spec, &euler)?;
     files.extend(conv_files);
 
     let what = format!(
@@ -196,78 +274,78 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
         inp.optimize_label
     );
     stage(8, &what);
-    let (best, best_files, lines) = crate::best_cvt::section(inp, &opt_grid)?;
+    let (best_cvt, best_files, lines) = crate::best_cvt::section(inp, &opt_grid)?;
     files.extend(best_files);
 
     stage(9, &format!("Beyond the paper: the best CVT shape for {} motors", lines.len()));
-    let (shapes, shape_files) = crate::best_shape::section(inp, &opt_grid, &lines)?;
+    let (best_shape, shape_files) = crate::best_shape::section(inp, &opt_grid, &lines)?;
     files.extend(shape_files);
 
     stage(10, "Beyond the paper: how the crossover moves");
-    let (moves, moves_files) = crate::families::section(&inp.families)?;
+    let (families, moves_files) = crate::families::section(&inp.families)?;
     files.extend(moves_files);
 
     stage(11, "REPORT.md");
-    let best = best + &shapes + &moves;
-    // The Fig. 5 section ends with the take-off velocity's and the contact rule's paragraphs.
-    let after_fig5 = format!("{horizon_note}{by_liftoff}{contact}{conv}");
-    let report = render(inp, &rows, &fit, &exact, &after_fig5, &best, &files);
-    Ok(Study { report, artefacts: files })
+    let sections = Sections {
+        out_label: inp.out_label.clone(),
+        engine_version: inp.engine.version.clone(),
+        git_commit: inp.engine.git_commit.clone(),
+        table1,
+        fig5,
+        convergence,
+        best_cvt,
+        best_shape,
+        families,
+        files: std::iter::once("REPORT.md".to_string())
+            .chain(files.iter().map(|f| f.path.clone()))
+            .collect(),
+    };
+    Ok(Study { sections, artefacts: files })
 }
 
-/// REPORT.md from the computed sections.
-fn render(
+/// Fig. 5's fits, its exact crossover and what the horizon, v_liftoff and the contact rule say;
+/// `fit.json` and the figure.
+fn fig5_section(
     inp: &Inputs,
-    rows: &[Comparison],
-    fit: &FitReport,
-    exact: &Exact,
-    conv: &str,
-    best: &str,
-    files: &[Artefact],
-) -> String {
-    let e = &inp.engine;
-    let mut r = format!(
-        "# Sun & Zhou (TAROS 2024), reproduced by csea\n\nMade by `csea reproduce --out {}` (csea \
-         {}, git {}), from the model of docs/model.md with the paper's semi-implicit Euler step dt = \
-         1e-4 s. Every number below was computed in that run.\n\n",
-        inp.out_label,
-        e.version,
-        e.git_commit.as_deref().unwrap_or("unknown")
-    );
-    r.push_str("## Table I, Simulation 2 and the Sec. IV-A claims\n\n");
-    r.push_str(
-        "\"agrees\": within one unit in the paper's last printed place. The paper printed v_max, \
-         the largest body velocity up to lift-off, which is what its numbers reproduce; its text \
-         (Sec. II) defines the velocity *at* lift-off, v_liftoff, which \"directly determines the \
-         height the jump can reach\". Both are listed; for the SEA they differ, because its body \
-         slows down before it leaves the ground.\n\n",
-    );
-    r.push_str(&comparison_table(rows).markdown());
-    r.push_str("\n## Fig. 2: the kinematic CVT\n\n![Fig. 2](fig2.png)\n\n");
-    r.push_str("## Fig. 3: Simulation 1\n\n![Fig. 3](fig3.png)\n\n");
-    r.push_str("## Fig. 4: Simulation 2\n\n![Fig. 4](fig4.png)\n\n");
-    r.push_str("## Fig. 5: where C-SEA beats SEA\n\n");
-    r.push_str(&format!(
-        "Sweep `{}` ({} designs, spec sha256 `{}`).\n\n",
-        inp.spec_label,
-        inp.spec.grid().len(),
-        inp.spec.sha256
-    ));
-    r.push_str(&crate::fig5::markdown(fit));
-    r.push_str(&exact_paragraph(exact));
-    r.push_str("\n![Fig. 5](fig5.png)\n\n");
-    r.push_str(conv);
-    r.push_str(best);
-    r.push_str("## Files\n\n- `REPORT.md`\n");
-    for f in files {
-        r.push_str(&format!("- `{}`\n", f.path));
-    }
-    r
+    euler: &[csea_dynamics::Integrated],
+) -> Result<(Fig5Section, Vec<Artefact>), Error> {
+    let spec = &inp.spec;
+    let results = format!("{}/fig5.parquet", inp.out_label.trim_end_matches('/'));
+    let cube = csea_cube::Cube::from_outcomes(spec, euler, &["v_max", "v_liftoff"])?;
+    let input = FitInput { results, plane: Fig5Plane::of(&cube, "v_max")?, spec: spec.clone() };
+    let plane = input.plane.plane();
+    let fit = fit_report(
+        FitInput { plane: Fig5Plane::of(&cube, "v_max")?, ..input },
+        PolyModel::parse("poly23")?,
+        YVar::M2,
+    )?;
+    let mut files = vec![Artefact::new("fit.json", serde_json::to_string_pretty(&fit)?)];
+    let fig5 = csea_figures::fig5(&Fig5Maps { grid: &plane, analysis: &fit.primary })?;
+    let exact_req = Request { exact: true, ..Request::fig5(PolyModel::parse("poly23")?, YVar::M2) };
+    let exact =
+        crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
+    files.extend(Artefact::figure("fig5", fig5));
+    let ids = cube.not_lifted();
+    let pts = vec![exact.points.clone()];
+    let section = Fig5Section {
+        spec_label: inp.spec_label.clone(),
+        designs: spec.grid().len(),
+        spec_sha256: spec.sha256.clone(),
+        by_liftoff: by_liftoff(&cube, &fit)?,
+        contact: contact_rule(spec, euler)?,
+        exact_log10_m2: Line::fit(&pts, f64::log10),
+        exact_m2: Line::fit(&pts, |y| y),
+        exact,
+        fit,
+        horizon: spec.grid().base().horizon,
+        horizon_check: csea_sweep::horizon::horizon_check(spec.grid(), &ids),
+    };
+    Ok((section, files))
 }
 
 /// Fig. 5 judged by the take-off velocity v_liftoff (the paper's definition) beside its printed
 /// v_max: who wins where, both crossovers, and the designs that change side.
-fn liftoff_paragraph(cube: &csea_cube::Cube, by_v_max: &FitReport) -> Result<String, Error> {
+fn by_liftoff(cube: &csea_cube::Cube, by_v_max: &FitReport) -> Result<ByLiftoff, Error> {
     let plane = Fig5Plane::of(cube, "v_liftoff")?;
     let v = Fig5Plane::of(cube, "v_max")?;
     let analysis =
@@ -277,8 +355,6 @@ fn liftoff_paragraph(cube: &csea_cube::Cube, by_v_max: &FitReport) -> Result<Str
     let equal = |a: &ndarray::ArrayView2<f64>, b: &ndarray::ArrayView2<f64>| {
         a.iter().zip(b).filter(|(x, y)| !x.is_nan() && x == y).count()
     };
-    let (cvt_lifted, cvt_equal) = (lifted(&plane.cvt), equal(&plane.cvt, &v.cvt));
-    let (sea_lifted, sea_equal) = (lifted(&plane.sea), equal(&plane.sea, &v.sea));
     for ((j, i), &c) in plane.cvt.indexed_iter() {
         let (s, vc, vs) = (plane.sea[[j, i]], v.cvt[[j, i]], v.sea[[j, i]]);
         if [c, s, vc, vs].iter().any(|x| x.is_nan()) {
@@ -288,36 +364,29 @@ fn liftoff_paragraph(cube: &csea_cube::Cube, by_v_max: &FitReport) -> Result<Str
         wins += usize::from(c > s);
         changed += usize::from((c > s) != (vc > vs));
     }
-    let line = |c: &csea_fit::crossover::Crossover| {
-        c.summary
-            .log10_m2
-            .map_or("-".into(), |l| format!("log10 m2 = {:+.3} {:+.3}·km", l.intercept, l.slope))
-    };
     let p = &by_v_max.primary;
-    Ok(format!(
-        "### Fig. 5 by the take-off velocity\n\nThe paper's Fig. 5 compares v_max. Judged by \
-         v_liftoff, the velocity at lift-off that sets the jump's height, C-SEA wins on {:.1} % of \
-         the {both} designs where both lift off (by v_max: {:.1} %); {changed} designs ({:.1} %) \
-         change side. Crossover of the simulated grid: by v_liftoff {}, by v_max {}; of the poly23 \
-         fits: by v_liftoff {}, by v_max {}. v_liftoff equals v_max at {cvt_equal} of the \
-         {cvt_lifted} C-SEA strokes that lift off (the body still accelerates at lift-off) and at \
-         {sea_equal} of the {sea_lifted} SEA strokes.\n\n",
-        100.0 * wins as f64 / both.max(1) as f64,
-        100.0 * p.from_grid.csea_wins_share,
-        100.0 * changed as f64 / both.max(1) as f64,
-        line(&analysis.from_grid),
-        line(&p.from_grid),
-        line(&analysis.from_fit),
-        line(&p.from_fit),
-    ))
+    Ok(ByLiftoff {
+        both,
+        wins,
+        changed,
+        v_max_share: p.from_grid.csea_wins_share,
+        grid_by_liftoff: analysis.from_grid.summary.log10_m2,
+        grid_by_v_max: p.from_grid.summary.log10_m2,
+        fit_by_liftoff: analysis.from_fit.summary.log10_m2,
+        fit_by_v_max: p.from_fit.summary.log10_m2,
+        cvt_equal: equal(&plane.cvt, &v.cvt),
+        cvt_lifted: lifted(&plane.cvt),
+        sea_equal: equal(&plane.sea, &v.sea),
+        sea_lifted: lifted(&plane.sea),
+    })
 }
 
 /// Whether the contact rule changes any paper design: Table I's and Simulation 2's strokes and
 /// every Fig. 5 design, `unilateral` (the default) against `bilateral`, compared bit for bit.
-fn contact_paragraph(
+fn contact_rule(
     spec: &Spec,
     unilateral: &[csea_dynamics::Integrated],
-) -> Result<String, Error> {
+) -> Result<ContactRule, Error> {
     use csea_dynamics::{Contact, simulate};
     let bilateral_spec =
         spec.with_base(&[(ParamName::Contact, ParamValue::Contact(Contact::Bilateral))])?;
@@ -332,79 +401,36 @@ fn contact_paragraph(
             paper_same += usize::from(simulate(&p.validate()?) == simulate(&b.validate()?));
         }
     }
-    Ok(format!(
-        "### The contact rule on the paper's designs\n\nA foot can only push (`contact = \
-         \"unilateral\"`, the default): a stroke also ends where the ground force F_out reaches \
-         zero before the leg is fully extended. The rule of the reference specification \
-         (`bilateral`) holds the foot down until x_b = x_max. On the paper's designs the two agree \
-         bit for bit in every outcome: {paper_same} of the 4 strokes of Table I and Simulation 2, \
-         and {fig5_same} of the {} designs of the Fig. 5 grid.\n\n",
-        unilateral.len()
-    ))
-}
-
-/// The exact crossover of Fig. 5 beside the grid's and the fit's.
-fn exact_paragraph(e: &Exact) -> String {
-    let line = |l: Option<csea_fit::Line>, d: usize| {
-        l.map_or("-".into(), |l| format!("{:+.d$} {:+.d$}·km", l.intercept, l.slope, d = d))
-    };
-    let pts = vec![e.points.clone()];
-    let cells =
-        |d: Option<(f64, f64)>| d.map_or("-".into(), |(m, x)| format!("{m:.3} (largest {x:.3})"));
-    format!(
-        "\nThe exact crossover (`csea fit --exact`): on each of the {} grid edges where Δ changes \
-         sign, Brent's method on Δ by the adaptive integrator: {} crossing points (largest |Δ| \
-         there {:.1e} m/s), {} jumps where a stroke stops lifting off, {} edges where the converged \
-         Δ does not change sign. Its straight lines: log10 m2 = {}, m2 [kg] = {}. Mean distance \
-         along the edge, in cells, of the grid's crossover from it: {}; of the fit's: {}.\n",
-        e.edges,
-        e.points.len(),
-        e.max_abs_delta,
-        e.jumps.len(),
-        e.unbracketed,
-        line(csea_fit::Line::fit(&pts, f64::log10), 3),
-        line(csea_fit::Line::fit(&pts, |y| y), 4),
-        cells(Some(e.grid_distance)),
-        cells(e.fit_distance),
-    )
+    Ok(ContactRule { paper_same, paper_strokes: 4, fig5_same, fig5_designs: unilateral.len() })
 }
 
 /// The Fig. 5 designs whose side of the crossover the step size changes (Euler `e` against the
-/// adaptive integrator `a`, where all four strokes lift off), as REPORT.md lists them.
-fn side_changes(e: &Fig5Plane, a: &Fig5Plane) -> Vec<String> {
+/// adaptive integrator `a`, where all four strokes lift off).
+fn side_changes(e: &Fig5Plane, a: &Fig5Plane) -> Vec<SideChange> {
     let mut out = Vec::new();
     for ((j, i), &e_cvt) in e.cvt.indexed_iter() {
         let (e_sea, a_cvt, a_sea) = (e.sea[[j, i]], a.cvt[[j, i]], a.sea[[j, i]]);
         if [e_cvt, e_sea, a_cvt, a_sea].iter().all(|v| !v.is_nan())
             && (e_cvt > e_sea) != (a_cvt > a_sea)
         {
-            out.push(format!(
-                "(km {:.3}, m2 {:.4} kg: Δ {:+.2e} → {:+.2e} m/s)",
-                e.km[i],
-                e.m2[j],
-                e_cvt - e_sea,
-                a_cvt - a_sea
-            ));
+            out.push(SideChange {
+                km: e.km[i],
+                m2: e.m2[j],
+                delta_euler: e_cvt - e_sea,
+                delta_adaptive: a_cvt - a_sea,
+            });
         }
     }
     out
 }
 
 /// Euler at several dt against the adaptive integrator for the paper's four strokes, and the
-/// Euler error of every Fig. 5 design at the paper's dt: the REPORT.md section, and its files.
+/// Euler error of every Fig. 5 design at the paper's dt: the section and its files.
 fn convergence_section(
     spec: &Spec,
     euler: &[csea_dynamics::Integrated],
-) -> Result<(String, Vec<Artefact>), Error> {
+) -> Result<(ConvergenceSection, Vec<Artefact>), Error> {
     let tol = Tolerances::default();
-    let mut s = String::from(
-        "## Converged answers: the paper's Euler step against an adaptive integrator\n\n",
-    );
-    s.push_str(&format!(
-        "Reference: Dormand–Prince 5(4), rtol {:e}, atol {:e}, every switch of the hybrid model \
-         located as an event (`csea converge`).\n\n",
-        tol.rtol, tol.atol
-    ));
     let cases = [
         ("Sim. 1 C-SEA", paper::simulation1(Transmission::Cvt)),
         ("Sim. 1 SEA", paper::simulation1(Transmission::Sea)),
@@ -413,16 +439,8 @@ fn convergence_section(
     ];
     let mut rows = Vec::new();
     for (name, p) in cases {
-        rows.push((name, convergence(&p.validate()?, &[1e-4, 1e-5, 1e-6], tol)?));
+        rows.push((name.to_string(), convergence(&p.validate()?, &[1e-4, 1e-5, 1e-6], tol)?));
     }
-    let refs: Vec<(&str, &[csea_dynamics::ConvergenceRow])> =
-        rows.iter().map(|(n, r)| (*n, r.as_slice())).collect();
-    s.push_str(&convergence_table(&refs).markdown());
-    s.push_str(
-        "\nThe adaptive peak F_out is a located maximum (an event at dF_out/dt = 0) or its value \
-         at lift-off, whichever is larger.\n\n",
-    );
-
     // Every Fig. 5 design, both ways.
     let adaptive_spec =
         spec.with_base(&[(ParamName::Integrator, ParamValue::Integrator(Integrator::Adaptive))])?;
@@ -441,7 +459,6 @@ fn convergence_section(
     let lifted = |v: &ndarray::ArrayView2<f64>| v.mapv(|x| !x.is_nan());
     let status_changes = (lifted(&ge.cvt) ^ lifted(&ga.cvt)).iter().filter(|&&c| c).count()
         + (lifted(&ge.sea) ^ lifted(&ga.sea)).iter().filter(|&&c| c).count();
-    let side_changes = side_changes(&ge, &ga);
     let flat = |v: &ndarray::ArrayView2<f64>| ColumnData::F64(v.iter().copied().collect());
     let (ny, nx) = ge.cvt.dim();
     let cols = vec![
@@ -456,7 +473,16 @@ fn convergence_section(
     let opt = |v: &ndarray::Array2<f64>| -> Vec<Option<f64>> {
         v.iter().map(|x| (!x.is_nan()).then_some(*x)).collect()
     };
-    let (largest_cvt, largest_sea) = (max_abs(&ec), max_abs(&es));
+    let section = ConvergenceSection {
+        rtol: tol.rtol,
+        atol: tol.atol,
+        cases: rows,
+        dt,
+        largest_cvt: max_abs(&ec),
+        largest_sea: max_abs(&es),
+        status_changes,
+        side_changes: side_changes(&ge, &ga),
+    };
     let (ec, es) = (opt(&ec), opt(&es));
     let map = csea_figures::ErrorMap { km: &ge.km, m2: &ge.m2, cvt: &ec, sea: &es, dt };
     let mut files = vec![Artefact::new(
@@ -464,20 +490,5 @@ fn convergence_section(
         table::columns_bytes(cols, Vec::new(), "fig5_euler_error.parquet")?,
     )];
     files.extend(Artefact::figure("fig5_euler_error", csea_figures::error_map(&map)?));
-    s.push_str(&format!("### Every Fig. 5 design at the paper's dt = {dt:e} s\n\n"));
-    s.push_str(&format!(
-        "Largest |Euler − adaptive| in v_max: C-SEA {:.2e} m/s, SEA {:.2e} m/s. Designs whose \
-         lift-off status differs between the integrators: {status_changes}. Designs that change \
-         side of the crossover because of the step size: {}{}.\n\n",
-        largest_cvt,
-        largest_sea,
-        side_changes.len(),
-        if side_changes.is_empty() {
-            String::new()
-        } else {
-            format!(": {}", side_changes.join(", "))
-        }
-    ));
-    s.push_str("![Euler error map](fig5_euler_error.png)\n\n");
-    Ok((s, files))
+    Ok((section, files))
 }

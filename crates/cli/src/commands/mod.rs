@@ -82,5 +82,5 @@ fn apply(assignments: &[Assignment], mut p: Params) -> Result<Params> {
 }
 
 fn design_from(args: &DesignArgs) -> Result<Design> {
-    Ok(design_request(args).design()?)
+    design_request(args).design()
 }

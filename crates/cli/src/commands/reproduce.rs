@@ -56,7 +56,7 @@ pub fn reproduce(
     let done = study(&inputs)?;
     drop(bar);
     write_all(out, &done.artefacts)?;
-    write(&out.join("REPORT.md"), done.report.as_bytes())?;
+    write(&out.join("REPORT.md"), csea_report::render(&done.sections).as_bytes())?;
     eprintln!(
         "done in {:.1} s: {}",
         start.elapsed().as_secs_f64(),

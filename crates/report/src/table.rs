@@ -73,7 +73,7 @@ impl Table {
 
 /// Table I, Simulation 2 and the Sec. IV-A claims: paper, engine, difference (`csea table1` and
 /// REPORT.md).
-pub fn comparison_table(rows: &[crate::table1::Comparison]) -> Table {
+pub fn comparison_table(rows: &[csea_study::table1::Comparison]) -> Table {
     let (l, r) = (Align::Left, Align::Right);
     let mut t = Table::new(&[
         ("case", l),

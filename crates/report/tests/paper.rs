@@ -1,5 +1,7 @@
-//! The paper study as a library function: every file it returns, and REPORT.md pinned as a
-//! snapshot (the engine is fixed here, so the report holds no run-dependent line).
+//! The paper study as a library function: every file it returns, its typed sections pinned as a
+//! YAML snapshot (numbers to 10 significant digits; the fits and isolines are fit.json's), and
+//! REPORT.md, rendered from them, pinned beside it (the engine is fixed here, so neither holds a
+//! run-dependent line).
 
 use csea_grid::Spec;
 use csea_results::Engine;
@@ -91,5 +93,27 @@ fn the_paper_study_returns_every_file_and_its_report() {
     for a in &study.artefacts {
         assert!(!a.bytes.is_empty(), "{} is empty", a.path);
     }
-    insta::assert_snapshot!("report", study.report);
+    insta::assert_yaml_snapshot!(
+        "sections",
+        rounded(serde_json::to_value(&study.sections).unwrap())
+    );
+    insta::assert_snapshot!("report", csea_report::render(&study.sections));
+}
+
+/// A value with every number rounded to 10 significant digits and without the fit report's
+/// arrays (written whole as fit.json): what the sections state, not the last bits of each float.
+fn rounded(v: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match v {
+        Value::Number(n) if n.is_f64() => {
+            let x = n.as_f64().unwrap();
+            let r = format!("{x:.9e}").parse::<f64>().unwrap();
+            serde_json::Number::from_f64(r).map_or(Value::Null, Value::Number)
+        }
+        Value::Array(a) => Value::Array(a.into_iter().map(rounded).collect()),
+        Value::Object(m) => Value::Object(
+            m.into_iter().filter(|(k, _)| k != "fit").map(|(k, v)| (k, rounded(v))).collect(),
+        ),
+        other => other,
+    }
 }

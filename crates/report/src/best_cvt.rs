@@ -1,0 +1,193 @@
+//! REPORT.md's best-CVT section: Simulation 2's motor (the optimum, with equal stroke, the Pareto
+//! front) and every motor of the grid.
+
+use csea_dynamics::LiftOff;
+use csea_optimize::{PAPER_G0, PAPER_R};
+use csea_study::best_cvt::{BestCvtSection, CvtGrid, Sim2Cvt};
+
+use crate::stats;
+use crate::table::{Align, Table};
+
+/// The section.
+pub fn section(b: &BestCvtSection) -> String {
+    let search = &b.search;
+    let mut s = String::from("## Beyond the paper: the best CVT for every motor\n\n");
+    s.push_str(&format!(
+        "The paper fixes G0 = {PAPER_G0}, R = {PAPER_R}. Here (G0, R) is chosen per motor to \
+         maximise the take-off velocity v_liftoff, i.e. the jump's height (`csea optimize`, \
+         objective `max-height`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
+         where the gear ratio would reach zero at the end of the stroke; a 7 × 7 scan, then \
+         argmin's Nelder–Mead from the three best scan points and from the paper's CVT; strokes \
+         by the adaptive integrator (rtol {:e}), whose v_liftoff is smooth in (G0, R).\n\n",
+        search.g0.0, search.g0.1, search.r_min, search.r_limit_fraction, b.rtol
+    ));
+    s.push_str(&sim2(&b.sim2));
+    s.push_str(&grid(&b.grid));
+    s
+}
+
+/// Simulation 2's motor.
+fn sim2(m: &Sim2Cvt) -> String {
+    let mut s = String::from("### Simulation 2's motor (km = 2 N·s/m, m2 = 10 g)\n\n");
+    let r = Align::Right;
+    let mut t = Table::new(&[
+        ("CVT", Align::Left),
+        ("G0", r),
+        ("R [1/m]", r),
+        ("v_liftoff [m/s]", r),
+        ("height_liftoff [m]", r),
+        ("v_max [m/s]", r),
+        ("x_liftoff [m]", r),
+        ("peak F_out [N]", r),
+    ]);
+    let g = m.gravity;
+    let mut row = |name: &str, g0: String, r: String, [v, v_max, x, f]: [f64; 4]| {
+        let cells = [v, v * v / (2.0 * g), v_max, x, f].map(|x| format!("{x:.4}"));
+        t.row([name.to_string(), g0, r].into_iter().chain(cells).collect());
+    };
+    let of = |l: &LiftOff| [l.v_liftoff, l.v_max, l.x_liftoff, l.peak_output_force];
+    if let Some(l) = m.paper {
+        row("paper's", PAPER_G0.to_string(), PAPER_R.to_string(), of(&l));
+    }
+    let (opt, eq) = (&m.best, &m.equal_stroke);
+    for (name, o) in [("best (max-height)", opt), ("best with equal input/output stroke", eq)] {
+        let cells = [o.v_liftoff, o.v_max, o.x_liftoff, o.peak_output_force];
+        row(name, format!("{:.4}", o.g0), format!("{:.4}", o.r), cells);
+    }
+    if let Some(l) = m.sea {
+        row("none (SEA)", "-".into(), "-".into(), of(&l));
+    }
+    s.push_str(&t.markdown());
+    if eq.r_at_bound {
+        s.push_str(&format!(
+            "\nWith equal input and output stroke (R = 2·(G0 − 1)/stroke) the best CVT is where \
+             that curve meets the gear-ratio bound (G0 = {:.4}; at G0 = 2 the curve reaches \
+             R_crit = 10, where the ratio would be zero at the end of the stroke).\n",
+            eq.g0
+        ));
+    }
+    s.push_str(&format!(
+        "\nThe best CVT sits {} (R = {:.4} against the bound {:.4} 1/m there); it converged in {} \
+         Nelder–Mead iterations ({} strokes in all).{}\n\n",
+        if opt.r_at_bound { "on the gear-ratio limit" } else { "inside the box" },
+        opt.r,
+        m.r_limit,
+        opt.iterations,
+        opt.evaluations,
+        m.paper.map_or(String::new(), |l| format!(
+            " It raises v_liftoff by {:+.4} m/s over the paper's CVT, at {:+.1} % peak output \
+             force.",
+            opt.v_liftoff - l.v_liftoff,
+            100.0 * (opt.peak_output_force / l.peak_output_force - 1.0)
+        ))
+    ));
+    s.push_str(&pareto(m));
+    s.push_str("\n![Pareto front](pareto_sim2.png)\n\n");
+    s
+}
+
+/// The Pareto front of Simulation 2's motor, and the least peak force at the paper's CVT's
+/// take-off velocity.
+fn pareto(m: &Sim2Cvt) -> String {
+    let r = Align::Right;
+    let mut s = String::from(
+        "Pareto front (`csea optimize --km 2 --pareto 10`): the least peak output force for each \
+         required take-off velocity v_liftoff, one CVT per point (`pareto_sim2.csv`).\n\n",
+    );
+    let mut t = Table::new(&[
+        ("required v_liftoff [m/s]", r),
+        ("G0", r),
+        ("R [1/m]", r),
+        ("v_liftoff [m/s]", r),
+        ("peak F_out [N]", r),
+    ]);
+    for p in &m.pareto {
+        let o = &p.optimum;
+        let cells = [p.min_v, o.g0, o.r, o.v_liftoff, o.peak_output_force];
+        t.row(cells.map(|x| format!("{x:.4}")).into());
+    }
+    s.push_str(&t.markdown());
+    if let Some(l) = m.paper
+        && let Some(p) = m.pareto.iter().find(|p| (p.min_v - l.v_liftoff).abs() < 1e-12)
+    {
+        s.push_str(&format!(
+            "\nAt the paper's CVT's take-off velocity ({:.4} m/s) the least peak force is {:.4} N \
+             (G0 = {:.4}, R = {:.4}), against {:.4} N for the paper's CVT.\n",
+            l.v_liftoff,
+            p.optimum.peak_output_force,
+            p.optimum.g0,
+            p.optimum.r,
+            l.peak_output_force
+        ));
+    }
+    s
+}
+
+/// Every motor of the grid.
+fn grid(g: &CvtGrid) -> String {
+    let mut s = format!(
+        "### Every motor of `{}` ({} designs)\n\nOptimised: {} ({} converged; {} without an \
+         optimum). The optimum lies on the gear-ratio limit at {} motors and at a bound of G0 at \
+         {}.\n\n",
+        g.label,
+        g.designs,
+        g.optimised,
+        g.converged,
+        g.designs - g.optimised,
+        g.r_at_bound,
+        g.g0_at_bound,
+    );
+    s.push_str(&format!(
+        "- Gain in v_liftoff over the paper's CVT (where both lift off): {}; worse than the paper's \
+         at {} motors.\n",
+        stats(g.over_paper),
+        g.over_paper.map_or(0, |s| s.below_zero)
+    ));
+    s.push_str(&format!("- Gain in v_liftoff over the SEA: {}.\n", stats(g.over_sea)));
+    s.push_str(&format!(
+        "- At {} of them the best CVT needs a gearbox input travel x_in at lift-off beyond \
+         the actuator's stroke x_max (G0 + Gr at the end of the stroke below 2): the spring then \
+         ends the stroke stretched past the actuator's end stop and the body completes it on \
+         momentum. The model allows this; a designer who does not adds `--constraint \
+         equal-stroke` (x_in = x_out = x_max at the end, as the paper assumes), below.\n",
+        g.beyond_stroke
+    ));
+    s.push_str(&format!(
+        "- With equal input and output stroke (`optimum_equal_stroke.parquet`, {} of {} \
+         optimised): gain over the paper's CVT {} (the paper's R = 9.9 is just off that curve, \
+         which has R = 10 at G0 = 2); over the SEA {} (G0 = 1, R = 0 on the curve is the SEA \
+         itself, so this best CVT is never worse than the SEA); the SEA beats it at {} motors.\n",
+        g.equal_stroke_optimised,
+        g.designs,
+        stats(g.equal_stroke_over_paper),
+        stats(g.equal_stroke_over_sea),
+        g.equal_stroke_over_sea.map_or(0, |s| s.below_zero)
+    ));
+    s.push_str(&sea_wins_line(g));
+    if g.maps {
+        s.push_str("![Best CVT maps](optimum_maps.png)\n\n");
+    }
+    s
+}
+
+/// Where the SEA still beats the best CVT (the first ten motors of them listed).
+fn sea_wins_line(g: &CvtGrid) -> String {
+    if g.sea_wins.is_empty() {
+        return format!(
+            "- The SEA beats the best CVT at none of the {} motors.\n\n",
+            g.sea_compared
+        );
+    }
+    let list: Vec<String> = g
+        .sea_wins
+        .iter()
+        .take(10)
+        .map(|w| format!("(km {:.3}, m2 {:.4} kg: {:+.2e} m/s)", w.km, w.m2, w.gain))
+        .collect();
+    format!(
+        "- The SEA still beats the best CVT at {} motors: {}{}.\n\n",
+        g.sea_wins.len(),
+        list.join(", "),
+        if g.sea_wins.len() > 10 { ", …" } else { "" }
+    )
+}
