@@ -136,10 +136,8 @@ fn lines_below(src: &Path) -> usize {
 
 #[test]
 fn no_crate_is_over_3000_lines() {
-    let mut crates: Vec<PathBuf> = std::fs::read_dir(root().join("crates"))
-        .unwrap()
-        .map(|c| c.unwrap().path())
-        .collect();
+    let mut crates: Vec<PathBuf> =
+        std::fs::read_dir(root().join("crates")).unwrap().map(|c| c.unwrap().path()).collect();
     crates.push(root().join("python"));
     let mut big = Vec::new();
     for c in crates {
