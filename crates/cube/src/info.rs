@@ -18,7 +18,8 @@ pub struct Group {
 /// What `csea info` prints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Info {
-    pub metadata: BTreeMap<String, String>,
+    /// The file's provenance, typed.
+    pub provenance: Provenance,
     pub rows: u64,
     pub columns: Vec<String>,
     /// Each column's unit, from the file's field metadata (empty for files before layout 4).
@@ -34,8 +35,7 @@ pub struct Info {
 /// the row count and the columns; the rows are read one row group at a time, three columns of
 /// it, so memory stays that of one row group whatever the file's size.
 pub fn info(path: &Path) -> Result<Info, ResultsError> {
-    let (metadata, rows) = table::read_metadata(path)?;
-    let provenance = Provenance::of_metadata(path, &metadata);
+    let (provenance, rows) = table::read_provenance(path)?;
     if !provenance.is_results() {
         return Err(ResultsError::NotResults {
             path: path.to_path_buf(),
@@ -109,5 +109,5 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
             }
         }
     }
-    Ok(Info { metadata, rows, columns, units, groups, no_lift_off })
+    Ok(Info { provenance, rows, columns, units, groups, no_lift_off })
 }

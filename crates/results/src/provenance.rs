@@ -119,6 +119,19 @@ pub fn provenance(
     ]
 }
 
+/// The metadata of an optimised grid (`csea optimize --sweep`): the grid's provenance, with no
+/// chunking, and `what` was searched.
+pub fn of_optimized(
+    spec: &Spec,
+    grid: &Grid,
+    engine: &Engine,
+    what: String,
+) -> Vec<(String, String)> {
+    let mut kv = provenance(&spec.text, &spec.sha256, grid, engine, 0);
+    kv.push((keys::OPTIMIZE.into(), what));
+    kv
+}
+
 /// The metadata of the results of `spec` computed by `engine`, of one shard (with the designs it
 /// holds) or of the whole grid.
 pub fn of_run(
@@ -148,6 +161,9 @@ pub struct Provenance {
     pub git_commit: Option<String>,
     /// The layout version, as written.
     pub schema_version: Option<String>,
+    /// Designs in the whole grid, and the axis names (a JSON list), as written.
+    pub designs: Option<String>,
+    pub axes: Option<String>,
     /// Only in shard files: `I/N` and `FIRST+ROWS`, as written.
     pub shard: Option<String>,
     pub shard_range: Option<String>,
@@ -166,6 +182,8 @@ impl Provenance {
             engine_version: get(keys::ENGINE_VERSION),
             git_commit: get(keys::GIT_COMMIT),
             schema_version: get(keys::SCHEMA_VERSION),
+            designs: get(keys::DESIGNS),
+            axes: get(keys::AXES),
             shard: get(keys::SHARD),
             shard_range: get(keys::SHARD_RANGE),
             optimize: get(keys::OPTIMIZE),

@@ -9,7 +9,7 @@ use csea_optimize::{
     ShapeProblem,
 };
 use csea_results::Engine;
-use csea_results::provenance::{self, keys};
+use csea_results::provenance;
 use csea_results::table::{self, ColumnData};
 use csea_sweep::Progress;
 
@@ -264,8 +264,7 @@ pub fn map_bytes(
     let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
     let v_name = problem.objective.velocity_name();
     cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
-    let mut kv = provenance::provenance(&spec.text, &spec.sha256, grid, engine, 0);
-    kv.push((keys::OPTIMIZE.into(), describe(problem)));
+    let kv = provenance::of_optimized(spec, grid, engine, describe(problem));
     Ok(table::columns_bytes(cols, kv, "the optimum table")?)
 }
 
@@ -417,7 +416,6 @@ pub fn shape_map_bytes(
     cols.extend(euler_columns(rows.iter().map(|r| r.euler.clone())));
     let status = rows.iter().map(|r| r.optimum.as_ref().map(jump).map_err(|e| e.to_string()));
     cols.extend(reference_columns(v_name, status, rows.iter().map(|r| (r.v_paper, r.v_sea))));
-    let mut kv = provenance::provenance(&spec.text, &spec.sha256, grid, engine, 0);
     let what = format!(
         "{}; shape of {} knots, gr in [{}, {}]{}",
         describe(&problem.line),
@@ -426,6 +424,6 @@ pub fn shape_map_bytes(
         problem.gr.1,
         if problem.full_travel { ", full travel" } else { "" }
     );
-    kv.push((keys::OPTIMIZE.into(), what));
+    let kv = provenance::of_optimized(spec, grid, engine, what);
     Ok(table::columns_bytes(cols, kv, "the optimum shape table")?)
 }

@@ -7,7 +7,6 @@ use csea_commands::Error;
 use csea_commands::sweep::SweepRequest;
 use csea_cube::info::info as read_info;
 use csea_grid::Spec;
-use csea_results::provenance::keys;
 use csea_sweep::{Kernel, SweepError, cluster};
 use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::Arc;
@@ -101,16 +100,17 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<()> {
 /// `csea info`'s summary of a results file.
 pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     let i = read_info(path)?;
-    let m = |k: &str| i.metadata.get(k).map_or("-", String::as_str);
+    let p = &i.provenance;
+    let m = |v: &Option<String>| v.clone().unwrap_or_else(|| "-".into());
     let mut s = format!("results      {}\n", path.display());
-    s += &format!("rows         {} of {} designs in the grid\n", i.rows, m(keys::DESIGNS));
-    if let Some(shard) = i.metadata.get(keys::SHARD) {
-        s += &format!("shard        {shard} (designs {})\n", m(keys::SHARD_RANGE));
+    s += &format!("rows         {} of {} designs in the grid\n", i.rows, m(&p.designs));
+    if let Some(shard) = &p.shard {
+        s += &format!("shard        {shard} (designs {})\n", m(&p.shard_range));
     }
-    s += &format!("spec sha256  {}\n", m(keys::SPEC_SHA256));
-    s += &format!("engine       csea {} (git {})\n", m(keys::ENGINE_VERSION), m(keys::GIT_COMMIT));
-    s += &format!("axes         {}\n", m(keys::AXES));
-    if let Some(o) = i.metadata.get(keys::OPTIMIZE) {
+    s += &format!("spec sha256  {}\n", m(&p.spec_sha256));
+    s += &format!("engine       csea {} (git {})\n", m(&p.engine_version), m(&p.git_commit));
+    s += &format!("axes         {}\n", m(&p.axes));
+    if let Some(o) = &p.optimize {
         s += &format!("optimised    the best CVT per design: {o}\n");
     }
     // Each column with its unit, as the file's field metadata gives it.
@@ -136,7 +136,7 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         s += &horizon_line(&csea_sweep::horizon::horizon_check(spec.grid(), &i.no_lift_off));
     }
     if show_spec {
-        s += &format!("--- sweep file ---\n{}\n", m(keys::SPEC));
+        s += &format!("--- sweep file ---\n{}\n", m(&p.spec_text));
     }
     Ok(s)
 }
