@@ -167,10 +167,41 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
         level.lanes()
     );
     report.insert("fig5".into(), fig5_figures(repeat, level, out)?);
+    report.insert("optimizers".into(), optimizers(out)?);
     if large > 0 {
         large_grid(large, repeat, out, &mut report)?;
     }
     Ok(Value::Object(report))
+}
+
+/// The optimisers on one core: the best line (G0, R) of Simulation 2's motor and, from it, its
+/// best shape of 5 knots (objective `max-height`, adaptive strokes, as REPORT.md's maps run
+/// them), each timed once: seconds, strokes, strokes/s, and lines or shapes per second.
+fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
+    use csea_dynamics::{Transmission, paper::simulation2};
+    let shape = csea_study::best_shape::template(simulation2(Transmission::Cvt));
+    let pool = csea_sweep::execute::pool(Some(1))?;
+    let start = std::time::Instant::now();
+    let line = pool.install(|| csea_optimize::optimize(&shape.line))?;
+    let line_s = start.elapsed().as_secs_f64();
+    let start = std::time::Instant::now();
+    let best = pool.install(|| csea_optimize::optimize_shape_from(&shape, Some(line)))?;
+    let shape_s = start.elapsed().as_secs_f64();
+    let one = |what: &str, seconds: f64, strokes: u64| {
+        say!(
+            out,
+            "  best {what:<5} (Sim. 2's motor), 1 thread {seconds:>8.3} s  {strokes:>6} strokes  \
+             {:>8.0} strokes/s",
+            strokes as f64 / seconds
+        );
+        json!({"seconds": seconds, "strokes": strokes, "strokes_per_second": strokes as f64 / seconds,
+               "per_second": 1.0 / seconds})
+    };
+    say!(out, "optimisers (max-height, adaptive strokes, one search each):");
+    Ok(json!({
+        "line_1_thread": one("line", line_s, line.evaluations),
+        "shape_5_knots_1_thread": one("shape", shape_s, best.evaluations),
+    }))
 }
 
 /// The fastest of `repeat` computations of `spec` on `threads` threads with `kernel`, each

@@ -35,4 +35,12 @@ fn bench_json_holds_the_figures_the_report_prints() {
     for k in ["thread_scaling_batched", "thread_scaling_scalar", "knots_8_over_linear"] {
         assert!(num(&fig5[k]) > 0.0, "{k}");
     }
+    // The optimisers: strokes/s is strokes over seconds, and the report prints the strokes.
+    for k in ["line_1_thread", "shape_5_knots_1_thread"] {
+        let o = &j["optimizers"][k];
+        let (s, n) = (num(&o["seconds"]), num(&o["strokes"]));
+        assert!(s > 0.0 && n >= 2.0, "{k}: {o}");
+        assert!((num(&o["strokes_per_second"]) - n / s).abs() < 1e-6 * n / s, "{k}");
+        assert!(report.contains(&format!("{n:>6} strokes")), "{k}: {report}");
+    }
 }
