@@ -64,12 +64,12 @@ fn one_module_renames_files_into_place_and_no_figure_opens_a_path() {
 #[test]
 fn human_readable_outputs_are_pinned_by_snapshots() {
     let mut snaps = 0;
-    for dir in ["crates/cli/tests/snapshots", "crates/study/tests/snapshots"] {
+    for dir in ["crates/cli/tests/snapshots", "crates/report/tests/snapshots"] {
         for e in std::fs::read_dir(root().join(dir)).unwrap() {
             snaps += usize::from(e.unwrap().path().extension().is_some_and(|e| e == "snap"));
         }
     }
-    assert!(snaps >= 3, "{snaps} snapshot files");
+    assert!(snaps >= 4, "{snaps} snapshot files");
 }
 
 /// The lines of each function of `text` (its signature to its closing brace), by name, up to the
