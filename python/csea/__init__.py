@@ -36,6 +36,7 @@ __all__ = [
     "units",
     "fit",
     "optimize",
+    "verify",
     "parameters",
 ]
 
@@ -194,6 +195,16 @@ def units(path: Union[str, "os.PathLike[str]"]) -> dict:
     choices carry none). pyarrow shows the same: ``pq.read_schema(path).field("v_max").metadata``.
     """
     return dict(_csea.units(os.fspath(path)))
+
+
+def verify(path: Union[str, "os.PathLike[str]"], resimulate: Union[int, str] = 1000) -> dict:
+    """Checks a results file (or shard directory) against its own provenance, as ``csea verify
+    --json`` reports it (a dict): the row count, every design id, the layout, and ``resimulate``
+    designs (spread over the file, first and last included; ``"all"`` for every one) simulated
+    again and compared bit for bit. ``ok`` says whether all holds; ``differences`` lists each
+    stored outcome that differs (design, column, stored, computed).
+    """
+    return _csea.verify(os.fspath(path), str(resimulate))
 
 
 def fit(

@@ -276,6 +276,17 @@ fn optimize<'py>(
     dict(py, py.detach(|| req.run()).map_err(py_err)?)
 }
 
+/// `csea.verify`: the report of `csea verify --json` (a dict); `resimulate` is a number of
+/// designs or `"all"`.
+#[pyfunction]
+fn verify<'py>(py: Python<'py>, path: PathBuf, resimulate: String) -> PyResult<Bound<'py, PyAny>> {
+    use csea_commands::verify::{Resimulate, VerifyRequest};
+    let req = VerifyRequest { path, resimulate: Resimulate::parse(&resimulate).map_err(py_err)? };
+    let report = py.detach(|| req.run(&engine())).map_err(py_err)?;
+    pythonize::pythonize(py, &report)
+        .map_err(|e| PyRuntimeError::new_err(format!("csea: a report as Python values: {e}")))
+}
+
 /// `csea.outcomes`: every outcome column of a stroke (`csea_dynamics::OUTCOMES`, then the counts)
 /// as (name, unit, meaning).
 #[pyfunction]
@@ -318,6 +329,7 @@ fn _csea(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(units, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
     m.add_function(wrap_pyfunction!(outcomes, m)?)?;
     Ok(())

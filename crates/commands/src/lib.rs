@@ -1,4 +1,5 @@
-//! One typed request per command — [`stroke`], [`sweep`], [`optimize`], [`fit`], [`map`] — each
+//! One typed request per command — [`stroke`], [`sweep`], [`optimize`], [`fit`], [`map`],
+//! [`verify`] — each
 //! with its checks and its `run`, returning values: a [`Report`] (what `--json` prints and the
 //! Python package returns as a dict, and the text the command line prints), tables, or
 //! [`Artefact`]s for the caller to write. The command line (clap) and the Python package (PyO3)
@@ -11,6 +12,7 @@ pub mod map;
 pub mod optimize;
 pub mod stroke;
 pub mod sweep;
+pub mod verify;
 
 pub use csea_study::{Artefact, Error};
 pub use design::DesignRequest;

@@ -57,6 +57,9 @@ pub enum Error {
     /// signal: 143 for SIGTERM, 130 for SIGINT).
     #[error("{message}")]
     Interrupted { message: String, code: u8 },
+    /// A check that ran and found what it checks false (`csea verify`: exit 1).
+    #[error("{0}")]
+    Check(String),
     /// Encoding JSON or CSV failed (not expected).
     #[error("encoding {what}: {reason}")]
     Encode { what: &'static str, reason: String },
@@ -87,6 +90,7 @@ impl Error {
             Error::Sweep(e) => e.is_input(),
             Error::Optimize(e) => e.is_input(),
             Error::Figure(_) | Error::Encode { .. } | Error::Interrupted { .. } => false,
+            Error::Check(_) => false,
         }
     }
 }

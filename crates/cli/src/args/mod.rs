@@ -175,6 +175,19 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Check a results file (or shard directory) against its own provenance: the row count, every
+    /// design id, the layout, and N designs simulated again and compared bit for bit (exit 1 if
+    /// anything differs, 2 if the file cannot be read).
+    Verify {
+        /// A results file, or a directory of the shard files of one sweep.
+        results: PathBuf,
+        /// Designs simulated again per file (spread over it, first and last included), or `all`.
+        #[arg(long, value_name = "N|all", default_value = "1000")]
+        resimulate: String,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Reproduce the paper: every table and figure beside this engine's, and REPORT.md.
     Reproduce {
         /// Output directory (its files are replaced).

@@ -34,6 +34,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Optimize(args) => optimize::optimize(&args),
         Command::Merge { dir, out, force } => sweep::merge(&dir, &out, force),
         Command::Info { results, spec } => sweep::info(&results, spec),
+        Command::Verify { results, resimulate, json } => sweep::verify(&results, &resimulate, json),
         Command::Fit { results, x, y, z, compare, model, exact, json, out, force } => {
             let req = FitRequest { x, y, z, compare, model, exact };
             fit::fit(&results, &req, json, out.as_deref(), force)

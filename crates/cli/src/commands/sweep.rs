@@ -168,3 +168,18 @@ pub fn info(path: &Path, show_spec: bool) -> Result<()> {
     print!("{}", info_text(path, show_spec)?);
     Ok(())
 }
+
+pub fn verify(path: &Path, resimulate: &str, json: bool) -> Result<()> {
+    use csea_commands::verify::{Resimulate, VerifyRequest, text};
+    let req =
+        VerifyRequest { path: path.to_path_buf(), resimulate: Resimulate::parse(resimulate)? };
+    let report = req.run(&engine())?;
+    match json {
+        true => println!("{}", serde_json::to_string_pretty(&report)?),
+        false => print!("{}", text(&report)),
+    }
+    match report.ok {
+        true => Ok(()),
+        false => Err(Error::Check(format!("{}: not what its provenance says", path.display()))),
+    }
+}

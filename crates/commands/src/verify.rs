@@ -1,0 +1,303 @@
+//! `verify`: whether a results file (or a shard directory) holds what its own provenance says —
+//! the footer's row count and every design id against the grid of the sweep file stored in it,
+//! the layout version and the shard ranges — and whether the engine computes, bit for bit, the
+//! outcomes it stores for a sample of its designs (or all of them).
+
+use std::path::{Path, PathBuf};
+
+use csea_dynamics::{Integrated, OUTCOMES};
+use csea_results::provenance::SCHEMA_VERSION;
+use csea_results::{ResultsError, table};
+use csea_sweep::Kernel;
+use polars::prelude::DataFrame;
+use serde::Serialize;
+
+use crate::Error;
+
+/// How many designs are simulated again.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resimulate {
+    /// At most this many per file, evenly spread over it, its first and last design included.
+    Count(u64),
+    All,
+}
+
+impl Resimulate {
+    /// `N` (a whole number) or `all`.
+    pub fn parse(text: &str) -> Result<Resimulate, Error> {
+        match text {
+            "all" => Ok(Resimulate::All),
+            n => n.parse().map(Resimulate::Count).map_err(|_| {
+                Error::input(format!("resimulate = {n:?}"), "a whole number of designs, or all")
+            }),
+        }
+    }
+}
+
+/// `verify` of a results file or shard directory.
+#[derive(Debug, Clone)]
+pub struct VerifyRequest {
+    pub path: PathBuf,
+    pub resimulate: Resimulate,
+}
+
+/// What `verify` checked, per file, and whether all of it holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifyReport {
+    pub path: String,
+    pub ok: bool,
+    pub files: Vec<FileCheck>,
+}
+
+/// One file's checks.
+#[derive(Debug, Clone, Serialize)]
+pub struct FileCheck {
+    pub path: String,
+    pub schema_version: String,
+    /// The engine that wrote the file, and the one that verifies it.
+    pub written_by: String,
+    pub verified_by: String,
+    /// Rows in the footer, and the designs the provenance says the file holds (from `first`).
+    pub rows: u64,
+    pub expected_rows: u64,
+    pub first: u64,
+    pub row_groups: usize,
+    /// The first row whose design id is not its place in the grid: (row, id found).
+    pub id_out_of_place: Option<(u64, u64)>,
+    /// Designs simulated again, and every outcome that differs from the stored one.
+    pub resimulated: u64,
+    pub differences: Vec<Difference>,
+    /// Page checksums are not written by this engine yet: the pages are not checked.
+    pub pages_checked: bool,
+}
+
+/// A stored outcome that is not what the engine computes for its design.
+#[derive(Debug, Clone, Serialize)]
+pub struct Difference {
+    pub design: u64,
+    pub column: String,
+    pub stored: String,
+    pub computed: String,
+}
+
+impl FileCheck {
+    fn ok(&self) -> bool {
+        self.rows == self.expected_rows
+            && self.id_out_of_place.is_none()
+            && self.differences.is_empty()
+    }
+}
+
+impl VerifyRequest {
+    /// Checks every file; an unreadable file (or one that is not csea's) is an error.
+    pub fn run(&self, engine: &csea_results::Engine) -> Result<VerifyReport, Error> {
+        let files = match self.path.is_dir() {
+            true => csea_results::shard_paths(&self.path)?.0,
+            false => vec![self.path.clone()],
+        };
+        let files = files
+            .iter()
+            .map(|f| check_file(f, self.resimulate, engine))
+            .collect::<Result<Vec<_>, Error>>()?;
+        Ok(VerifyReport {
+            path: self.path.display().to_string(),
+            ok: files.iter().all(FileCheck::ok),
+            files,
+        })
+    }
+}
+
+/// The designs of `first..first + rows` simulated again: all, or `n` evenly spread, both ends in.
+fn sample(first: u64, rows: u64, how: Resimulate) -> Vec<u64> {
+    let n = match how {
+        Resimulate::All => rows,
+        Resimulate::Count(n) => n.min(rows),
+    };
+    match n {
+        0 => Vec::new(),
+        1 => vec![first],
+        _ if n == rows => (first..first + rows).collect(),
+        _ => (0..n)
+            .map(|k| first + (k as u128 * (rows - 1) as u128 / (n - 1) as u128) as u64)
+            .collect(),
+    }
+}
+
+fn check_file(
+    path: &Path,
+    how: Resimulate,
+    engine: &csea_results::Engine,
+) -> Result<FileCheck, Error> {
+    let (p, rows) = table::read_provenance(path)?;
+    if !p.is_results() {
+        return Err(Error::Results(ResultsError::NotResults {
+            path: path.to_path_buf(),
+            reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
+        }));
+    }
+    let version = p.schema_version.clone().unwrap_or_else(|| "none".into());
+    if version != SCHEMA_VERSION {
+        return Err(Error::input(
+            format!("{}: csea.schema_version {version}", path.display()),
+            format!(
+                "this engine verifies files of layout {SCHEMA_VERSION} (re-run the sweep with it)"
+            ),
+        ));
+    }
+    let spec = p.spec()?;
+    let grid = spec.grid();
+    let (first, expected_rows) = match p.shard {
+        Some(_) => {
+            let (_, range) = p.shard()?;
+            (range.first, range.rows)
+        }
+        None => (0, grid.len()),
+    };
+    let wanted = sample(first, expected_rows.min(rows), how);
+    let designs: Vec<csea_dynamics::Design> =
+        wanted.iter().map(|&id| grid.params(id).validate()).collect::<Result<_, _>>()?;
+    let computed = csea_sweep::execute::compute_block(&designs, Kernel::Batched);
+    let mut check = FileCheck {
+        path: path.display().to_string(),
+        schema_version: version,
+        written_by: describe(&p.engine()),
+        verified_by: describe(engine),
+        rows,
+        expected_rows,
+        first,
+        row_groups: 0,
+        id_out_of_place: None,
+        resimulated: wanted.len() as u64,
+        differences: Vec::new(),
+        pages_checked: false,
+    };
+    let mut columns: Vec<&str> = vec!["design", "status", "steps", "rhs_evals"];
+    columns.extend(OUTCOMES.iter().map(|c| c.name));
+    let mut at = 0u64; // rows before this row group
+    let mut next = 0usize; // the next sampled design
+    for df in table::row_groups(path, &columns)? {
+        let df = df?;
+        check.row_groups += 1;
+        let n = df.height() as u64;
+        compare_group(path, &df, first + at, &wanted, &computed, &mut next, &mut check)?;
+        at += n;
+    }
+    Ok(check)
+}
+
+fn describe(e: &csea_results::Engine) -> String {
+    format!("csea {} (git {})", e.version, e.git_commit.as_deref().unwrap_or("unknown"))
+}
+
+/// The checks of one row group holding the designs from `start`: its ids in place, and the stored
+/// outcomes of the sampled designs in it against the computed ones.
+fn compare_group(
+    path: &Path,
+    df: &DataFrame,
+    start: u64,
+    wanted: &[u64],
+    computed: &[Integrated],
+    next: &mut usize,
+    check: &mut FileCheck,
+) -> Result<(), Error> {
+    let bad = |what: &str| {
+        Error::Results(ResultsError::NotResults {
+            path: path.to_path_buf(),
+            reason: format!("column {what}"),
+        })
+    };
+    let ids = df
+        .column("design")
+        .and_then(|c| c.u64().cloned())
+        .map_err(|_| bad("design (u64) missing"))?;
+    for (row, id) in ids.iter().enumerate() {
+        let place = start + row as u64;
+        if check.id_out_of_place.is_none() && id != Some(place) {
+            check.id_out_of_place = Some((place - check.first, id.unwrap_or(u64::MAX)));
+        }
+    }
+    let end = start + df.height() as u64;
+    let status = df
+        .column("status")
+        .and_then(|c| c.str().cloned())
+        .map_err(|_| bad("status (string) missing"))?;
+    let counts = |name: &str| df.column(name).and_then(|c| c.u64().cloned()).map_err(|_| bad(name));
+    let (steps, evals) = (counts("steps")?, counts("rhs_evals")?);
+    let floats: Vec<_> = OUTCOMES
+        .iter()
+        .map(|c| df.column(c.name).and_then(|s| s.f64().cloned()).map_err(|_| bad(c.name)))
+        .collect::<Result<_, _>>()?;
+    while *next < wanted.len() && wanted[*next] < end {
+        let (id, r) = (wanted[*next], &computed[*next]);
+        let row = (id - start) as usize;
+        let mut differ = |column: &str, stored: String, computed: String| {
+            if stored != computed {
+                check.differences.push(Difference {
+                    design: id,
+                    column: column.into(),
+                    stored,
+                    computed,
+                });
+            }
+        };
+        differ(
+            "status",
+            status.get(row).unwrap_or("null").into(),
+            r.outcome.status.as_str().into(),
+        );
+        differ("steps", format!("{:?}", steps.get(row)), format!("{:?}", Some(r.outcome.steps)));
+        differ("rhs_evals", format!("{:?}", evals.get(row)), format!("{:?}", Some(r.rhs_evals)));
+        for (c, col) in OUTCOMES.iter().zip(&floats) {
+            // Bit for bit: the text of a float is its shortest exact form.
+            let stored = col.get(row).map_or("null".to_string(), |v| format!("{v:?}"));
+            let value = r.outcome.lift_off.map(|l| (c.get)(&l));
+            differ(c.name, stored, value.map_or("null".to_string(), |v| format!("{v:?}")));
+        }
+        *next += 1;
+    }
+    Ok(())
+}
+
+/// The report as the command line prints it.
+pub fn text(r: &VerifyReport) -> String {
+    let mut s = String::new();
+    for f in &r.files {
+        s += &format!("results      {}\n", f.path);
+        s += &format!("layout       {} (csea.schema_version)\n", f.schema_version);
+        s += &format!("written by   {}; verified by {}\n", f.written_by, f.verified_by);
+        let rows_ok = if f.rows == f.expected_rows { "as the provenance says" } else { "DIFFERS" };
+        s += &format!(
+            "rows         {} in {} row groups, {} expected from design {}: {rows_ok}\n",
+            f.rows, f.row_groups, f.expected_rows, f.first
+        );
+        s += &match f.id_out_of_place {
+            None => "design ids   every row's id is its place in the grid\n".to_string(),
+            Some((row, id)) => format!("design ids   DIFFER: row {row} holds design {id}\n"),
+        };
+        s += &format!(
+            "resimulated  {} designs, every outcome compared bit for bit: {}\n",
+            f.resimulated,
+            if f.differences.is_empty() {
+                "all equal".to_string()
+            } else {
+                format!("{} DIFFER", f.differences.len())
+            }
+        );
+        for d in f.differences.iter().take(20) {
+            s += &format!(
+                "  design {} {}: stored {}, computed {}\n",
+                d.design, d.column, d.stored, d.computed
+            );
+        }
+        if f.differences.len() > 20 {
+            s += &format!("  … and {} more\n", f.differences.len() - 20);
+        }
+        s += "pages        not checked: this engine writes no page checksums yet\n";
+    }
+    s += if r.ok {
+        "verified\n"
+    } else {
+        "NOT verified: the file is not what its provenance says\n"
+    };
+    s
+}
