@@ -147,8 +147,9 @@ fn timing(t: &Timing) -> Value {
 }
 
 /// `csea bench`: prints its report through `out` and returns every figure it printed as JSON
-/// (`csea bench --json`), so that a script can compare runs.
-pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
+/// (`csea bench --json`), so that a script can compare runs; with `reproduce`, also the time of
+/// each stage of the paper's study.
+pub fn bench(large: u64, repeat: usize, reproduce: bool, out: &dyn Fn(&str)) -> Result<Value> {
     let level = csea_dynamics::SimdLevel::detect();
     let mut report = Map::new();
     report.insert(
@@ -168,6 +169,9 @@ pub fn bench(large: u64, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
     );
     report.insert("fig5".into(), fig5_figures(repeat, level, out)?);
     report.insert("optimizers".into(), optimizers(out)?);
+    if reproduce {
+        report.insert("reproduce".into(), reproduce_stages(out)?);
+    }
     if large > 0 {
         large_grid(large, repeat, out, &mut report)?;
     }
@@ -202,6 +206,53 @@ fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
         "line_1_thread": one("line", line_s, line.evaluations),
         "shape_5_knots_1_thread": one("shape", shape_s, best.evaluations),
     }))
+}
+
+/// `csea reproduce`'s stages, timed: the paper's study on the shipped sweep files, in memory
+/// (nothing written), each stage's seconds from its start to the next one's.
+fn reproduce_stages(out: &dyn Fn(&str)) -> Result<Value> {
+    use csea_study::paper::{Inputs, reproduce};
+    let shipped = |path: &str| -> Result<(Spec, String)> {
+        let s = csea_grid::shipped::find(path).expect("a shipped sweep file");
+        Ok((Spec::parse(s.path, s.text)?, s.path.to_string()))
+    };
+    let (spec, spec_label) = shipped("sweeps/fig5.toml")?;
+    let (optimize_spec, optimize_label) = shipped("sweeps/fig5_optimize.toml")?;
+    let families = ["spring", "body_mass", "stroke"]
+        .iter()
+        .map(|f| shipped(&format!("sweeps/crossover_{f}.toml")))
+        .collect::<Result<Vec<_>>>()?;
+    let start = std::time::Instant::now();
+    let starts = std::sync::Mutex::new(Vec::new());
+    let stage = |n: usize, what: &str| {
+        starts.lock().expect("not poisoned").push((n, what.to_string(), start.elapsed()));
+    };
+    let inputs = Inputs {
+        out_label: "results".into(),
+        spec,
+        spec_label,
+        optimize_spec,
+        optimize_label,
+        families,
+        engine: csea_results::Engine::of_build(None),
+        stage: &stage,
+        progress: &csea_sweep::NoProgress,
+    };
+    reproduce(&inputs)?;
+    let total = start.elapsed().as_secs_f64();
+    let starts = starts.into_inner().expect("not poisoned");
+    say!(out, "csea reproduce, in memory: {total:.1} s");
+    let stages: Vec<Value> = starts
+        .iter()
+        .enumerate()
+        .map(|(i, (n, what, at))| {
+            let end = starts.get(i + 1).map_or(total, |s| s.2.as_secs_f64());
+            let seconds = end - at.as_secs_f64();
+            say!(out, "  stage {n:>2} {seconds:>7.2} s  {what}");
+            json!({"stage": n, "what": what, "seconds": seconds})
+        })
+        .collect();
+    Ok(json!({"seconds": total, "stages": stages}))
 }
 
 /// The fastest of `repeat` computations of `spec` on `threads` threads with `kernel`, each

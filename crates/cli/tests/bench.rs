@@ -7,7 +7,7 @@ use serde_json::Value;
 fn bench_json_holds_the_figures_the_report_prints() {
     let out = Command::cargo_bin("csea")
         .unwrap()
-        .args(["bench", "--json", "--designs", "20000", "--repeat", "1"])
+        .args(["bench", "--json", "--designs", "20000", "--repeat", "1", "--reproduce"])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -35,6 +35,13 @@ fn bench_json_holds_the_figures_the_report_prints() {
     for k in ["thread_scaling_batched", "thread_scaling_scalar", "knots_8_over_linear"] {
         assert!(num(&fig5[k]) > 0.0, "{k}");
     }
+    // `csea reproduce`'s stages: all eleven, in order, their seconds summing to the total.
+    let stages = j["reproduce"]["stages"].as_array().unwrap();
+    let n: Vec<u64> = stages.iter().map(|s| s["stage"].as_u64().unwrap()).collect();
+    assert_eq!(n, (1..=11).collect::<Vec<u64>>());
+    let sum: f64 = stages.iter().map(|s| num(&s["seconds"])).sum();
+    assert!((sum - num(&j["reproduce"]["seconds"])).abs() < 0.01 * sum.max(1.0), "{sum}");
+    assert!(stages.iter().all(|s| num(&s["seconds"]) >= 0.0));
     // The optimisers: strokes/s is strokes over seconds, and the report prints the strokes.
     for k in ["line_1_thread", "shape_5_knots_1_thread"] {
         let o = &j["optimizers"][k];

@@ -230,5 +230,8 @@ pub enum Command {
         /// standard error).
         #[arg(long, conflicts_with_all = ["accuracy", "analysis"])]
         json: bool,
+        /// Also time each stage of `csea reproduce` (the study in memory, nothing written).
+        #[arg(long, conflicts_with_all = ["accuracy", "analysis"])]
+        reproduce: bool,
     },
 }

@@ -8,9 +8,10 @@ fn say(line: &str) {
 
 /// With `json`, the report goes to standard error and its figures as one JSON object to standard
 /// output.
-pub fn bench(designs: u64, repeat: usize, json: bool) -> Result<()> {
+pub fn bench(designs: u64, repeat: usize, reproduce: bool, json: bool) -> Result<()> {
     let to_stderr = |line: &str| eprintln!("{line}");
-    let figures = csea_bench::bench(designs, repeat, if json { &to_stderr } else { &say })?;
+    let out: &dyn Fn(&str) = if json { &to_stderr } else { &say };
+    let figures = csea_bench::bench(designs, repeat, reproduce, out)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&figures)?);
     }

@@ -49,11 +49,13 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce { out, spec, optimize_spec, families } => {
             reproduce::reproduce(&out, &spec, &optimize_spec, &families)
         }
-        Command::Bench { designs, repeat, accuracy, analysis, euler_stride, json } => {
+        Command::Bench { designs, repeat, accuracy, analysis, euler_stride, json, reproduce } => {
             match (accuracy, analysis) {
                 (Some(target), _) => bench::equal_accuracy(target, euler_stride),
                 (None, true) => bench::analysis(designs.unwrap_or(10_000_000)),
-                (None, false) => bench::bench(designs.unwrap_or(1_000_000), repeat, json),
+                (None, false) => {
+                    bench::bench(designs.unwrap_or(1_000_000), repeat, reproduce, json)
+                }
             }
         }
     }
