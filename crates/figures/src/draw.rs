@@ -375,6 +375,18 @@ where
     Ok(())
 }
 
+/// A colour bar's tick label: plotters' own text of the value, but a zero that rounding made
+/// negative (a tick at −1e-17 of a scale through zero) without its sign.
+pub(crate) fn bar_tick(v: &f64) -> String {
+    use plotters::coord::ranged1d::ValueFormatter;
+    use plotters::coord::types::RangedCoordf64;
+    let text = <RangedCoordf64 as ValueFormatter<f64>>::format(v);
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
 /// A colour bar: a small chart of coloured bands from `lo` to `hi`, titled `label`.
 pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -399,6 +411,7 @@ where
     bar.configure_mesh()
         .disable_x_mesh()
         .disable_x_axis()
+        .y_label_formatter(&bar_tick)
         .y_desc(label)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))

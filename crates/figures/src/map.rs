@@ -314,4 +314,14 @@ mod tests {
         let c = diverging((band_level(&levels, k, true) - lo) / (hi - lo));
         assert!(c.0 > c.2, "{c:?} is not red");
     }
+
+    /// A colour bar's ticks read as plotters writes them, but no zero carries a sign.
+    #[test]
+    fn a_colour_bar_tick_at_zero_has_no_sign() {
+        use crate::draw::bar_tick;
+        assert_eq!(bar_tick(&-1e-17), bar_tick(&0.0));
+        assert!(!bar_tick(&-1e-17).starts_with('-'), "{}", bar_tick(&-1e-17));
+        assert_eq!(bar_tick(&-0.25), "-0.25");
+        assert_eq!(bar_tick(&0.1), "0.1");
+    }
 }
