@@ -139,23 +139,3 @@ pub fn convergence_table(cases: &[(&str, &[csea_dynamics::ConvergenceRow])]) -> 
     }
     t
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn both_renderings_hold_every_cell_in_order() {
-        let mut t = Table::new(&[("case", Align::Left), ("v [m/s]", Align::Right)]);
-        t.row(vec!["Sim. 1".into(), "3.9".into()]);
-        t.row(vec!["Sim. 2 SEA".into(), "12.25".into()]);
-        assert_eq!(
-            t.markdown(),
-            "| case | v [m/s] |\n|---|---:|\n| Sim. 1 | 3.9 |\n| Sim. 2 SEA | 12.25 |\n"
-        );
-        assert_eq!(
-            t.text(2),
-            "  case        v [m/s]\n  Sim. 1          3.9\n  Sim. 2 SEA    12.25\n"
-        );
-    }
-}

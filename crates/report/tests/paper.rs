@@ -117,3 +117,17 @@ fn rounded(v: serde_json::Value) -> serde_json::Value {
         other => other,
     }
 }
+
+/// The one table type: both renderings hold every cell in order.
+#[test]
+fn both_renderings_of_a_table_hold_every_cell_in_order() {
+    use csea_report::table::{Align, Table};
+    let mut t = Table::new(&[("case", Align::Left), ("v [m/s]", Align::Right)]);
+    t.row(vec!["Sim. 1".into(), "3.9".into()]);
+    t.row(vec!["Sim. 2 SEA".into(), "12.25".into()]);
+    assert_eq!(
+        t.markdown(),
+        "| case | v [m/s] |\n|---|---:|\n| Sim. 1 | 3.9 |\n| Sim. 2 SEA | 12.25 |\n"
+    );
+    assert_eq!(t.text(2), "  case        v [m/s]\n  Sim. 1          3.9\n  Sim. 2 SEA    12.25\n");
+}

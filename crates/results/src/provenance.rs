@@ -317,3 +317,35 @@ impl std::fmt::Display for ShardRange {
         write!(f, "{}+{}", self.first, self.rows)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What a run writes reads back typed; two runs' files differ by their first key; a file
+    /// without provenance is named as not csea's.
+    #[test]
+    fn what_a_run_writes_reads_back_typed() {
+        let read_back = |kv: Vec<(String, String)>| {
+            Provenance::of_metadata(Path::new("p.parquet"), &kv.into_iter().collect())
+        };
+        let spec =
+            Spec::parse("p.toml", "name = \"p\"\n[axes]\nkm = { values = [1.0, 2.0, 3.0] }\n");
+        let spec = spec.unwrap();
+        let engine = Engine { version: "9.9.9".into(), git_commit: Some("abc".into()) };
+        let shard = (Shard { index: 1, count: 3 }, ShardRange { first: 8192, rows: 1 });
+        let p = read_back(of_run(&spec, &engine, Some(shard)));
+        assert!(p.is_results() && p.spec().unwrap().sha256 == spec.sha256);
+        assert_eq!((p.engine(), p.shard().unwrap()), (engine.clone(), shard));
+        assert_eq!((p.designs.as_deref(), p.axes.as_deref()), (Some("3"), Some("[\"km\"]")));
+        assert_eq!(p.schema_version.as_deref(), Some(SCHEMA_VERSION));
+        // An unknown commit reads back as none; a whole-grid file has no shard.
+        let whole = read_back(of_run(&spec, &Engine { git_commit: None, ..engine }, None));
+        assert!(whole.engine().git_commit.is_none() && whole.shard().is_err());
+        assert_eq!(whole.differs(&p), Some(("csea.git_commit", "unknown".into(), "abc".into())));
+        assert_eq!(p.differs(&p), None);
+        let none = read_back(Vec::new());
+        let e = none.spec().unwrap_err().to_string();
+        assert!(!none.is_results() && e.contains("p.parquet") && e.contains("no csea.spec"), "{e}");
+    }
+}
