@@ -8,7 +8,8 @@ Units are SI throughout: kg, m, s, N, N·s/m. Parameters are keyword arguments w
 docs/model.md and of ``csea stroke --set`` (``m2``, ``km``, ``spring_k``, ...; see :func:`parameters`).
 
 Errors: bad input (a parameter, a sweep file, a fit request) raises :class:`ValueError` with the
-message the CLI prints; a file that cannot be read or written raises :class:`OSError` (e.g.
+message the CLI prints, and a results file with a page that fails its CRC-32 its subclass
+:class:`CorruptFileError` (naming the row group, the column and the designs); a file that cannot be read or written raises :class:`OSError` (e.g.
 :class:`FileNotFoundError`); anything else :class:`RuntimeError`. Ctrl-C interrupts a sweep
 between chunks with :class:`KeyboardInterrupt`.
 """
@@ -26,7 +27,9 @@ import polars as pl
 from . import _csea
 
 __version__: str = _csea.__version__
+CorruptFileError = _csea.CorruptFileError
 __all__ = [
+    "CorruptFileError",
     "outcomes",
     "stroke",
     "trace",

@@ -31,15 +31,28 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyCapsule, PyDict};
 
+pyo3::create_exception!(
+    _csea,
+    CorruptFileError,
+    PyValueError,
+    "A results file with a page whose bytes fail its CRC-32: refused, never read into a wrong \
+     number. The message names the file, the row group, the column and the designs."
+);
+
 /// A library error as the Python exception the package documents: the user's input
-/// `ValueError`, the file system `OSError` (with its errno, so a missing file is
-/// `FileNotFoundError`), anything else `RuntimeError`; the message is the CLI's.
+/// `ValueError` (a corrupted results file its subclass `CorruptFileError`), the file system
+/// `OSError` (with its errno, so a missing file is `FileNotFoundError`), anything else
+/// `RuntimeError`; the message is the CLI's.
 fn py_err(e: impl Into<Error>) -> PyErr {
     let e = e.into();
     // The remedy in Python's terms.
     let remedy = e.remedy().map(|r| format!("; {}", r.spelled("force=True", "resume=True")));
     let message = format!("{e}{}", remedy.unwrap_or_default());
     match &e {
+        Error::Results(ResultsError::Corrupt { .. })
+        | Error::Sweep(SweepError::Results(ResultsError::Corrupt { .. })) => {
+            CorruptFileError::new_err(message)
+        }
         Error::Results(ResultsError::Io { source, .. })
         | Error::Sweep(SweepError::Results(ResultsError::Io { source, .. })) => {
             match source.raw_os_error() {
@@ -320,6 +333,7 @@ fn _csea(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("CHUNK_DESIGNS", CHUNK_DESIGNS)?;
     m.add("GR_BOX", csea_optimize::GR_BOX)?;
+    m.add("CorruptFileError", m.py().get_type::<CorruptFileError>())?;
     m.add_function(wrap_pyfunction!(toml_of_json, m)?)?;
     m.add_function(wrap_pyfunction!(stroke, m)?)?;
     m.add_function(wrap_pyfunction!(trace, m)?)?;

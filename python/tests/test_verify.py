@@ -22,9 +22,10 @@ km = { values = [1.0, 2.0] }
 
 
 def rewrite(path, table):
-    """Writes `table` over `path`, the file's key-value metadata (its provenance) kept."""
+    """Writes `table` over `path` with valid page checksums, the file's key-value metadata (its
+    provenance) kept."""
     kept = {k: v for k, v in pq.read_metadata(path).metadata.items() if k != b"ARROW:schema"}
-    pq.write_table(table.replace_schema_metadata(kept), path)
+    pq.write_table(table.replace_schema_metadata(kept), path, write_page_checksum=True)
 
 
 def tamper(path, design, column):
@@ -49,6 +50,9 @@ def test_a_changed_value_is_caught_naming_the_design_and_both_values(tmp_path):
     assert csea.metadata(out)["csea.spec"] == SPEC, "pyarrow kept the provenance"
     report = csea.verify(out, resimulate="all")
     assert not report["ok"]
+    # Every page passes its CRC-32 (pyarrow wrote valid ones): only re-simulation catches it.
+    assert report["files"][0]["corrupt"] is None and report["files"][0]["pages_unchecked"] == 0
+    assert report["files"][0]["pages_checked"] > 0
     assert report["files"][0]["differences"] == [
         {"design": 4, "column": "v_max", "stored": repr(new), "computed": repr(old)}
     ]

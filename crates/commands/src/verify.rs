@@ -1,13 +1,14 @@
 //! `verify`: whether a results file (or a shard directory) holds what its own provenance says —
 //! the footer's row count and every design id against the grid of the sweep file stored in it,
-//! the layout version and the shard ranges — and whether the engine computes, bit for bit, the
-//! outcomes it stores for a sample of its designs (or all of them).
+//! the layout version and the shard ranges, every page against its CRC-32 — and whether the
+//! engine computes, bit for bit, the outcomes it stores for a sample of its designs (or all of
+//! them).
 
 use std::path::{Path, PathBuf};
 
 use csea_dynamics::{Integrated, OUTCOMES};
 use csea_results::provenance::SCHEMA_VERSION;
-use csea_results::{ResultsError, table};
+use csea_results::{ResultsError, checked, table};
 use csea_sweep::Kernel;
 use polars::prelude::DataFrame;
 use serde::Serialize;
@@ -67,8 +68,22 @@ pub struct FileCheck {
     /// Designs simulated again, and every outcome that differs from the stored one.
     pub resimulated: u64,
     pub differences: Vec<Difference>,
-    /// Page checksums are not written by this engine yet: the pages are not checked.
-    pub pages_checked: bool,
+    /// Pages checked against their CRC-32, and pages without one (a file another tool wrote).
+    pub pages_checked: u64,
+    pub pages_unchecked: u64,
+    /// The first page that fails its CRC-32 (the rows are then not compared: their values
+    /// cannot be trusted).
+    pub corrupt: Option<CorruptPage>,
+}
+
+/// A page whose bytes fail its CRC-32.
+#[derive(Debug, Clone, Serialize)]
+pub struct CorruptPage {
+    pub row_group: usize,
+    pub column: String,
+    /// The designs of its row group.
+    pub designs: String,
+    pub fault: String,
 }
 
 /// A stored outcome that is not what the engine computes for its design.
@@ -83,6 +98,7 @@ pub struct Difference {
 impl FileCheck {
     fn ok(&self) -> bool {
         self.rows == self.expected_rows
+            && self.corrupt.is_none()
             && self.id_out_of_place.is_none()
             && self.differences.is_empty()
     }
@@ -169,8 +185,21 @@ fn check_file(
         id_out_of_place: None,
         resimulated: wanted.len() as u64,
         differences: Vec::new(),
-        pages_checked: false,
+        pages_checked: 0,
+        pages_unchecked: 0,
+        corrupt: None,
     };
+    match checked::pages(path, None) {
+        Ok(pages) => {
+            (check.pages_checked, check.pages_unchecked) = (pages.checked, pages.unchecked)
+        }
+        Err(ResultsError::Corrupt { row_group, column, designs, fault, .. }) => {
+            check.corrupt = Some(CorruptPage { row_group, column, designs, fault });
+            check.resimulated = 0;
+            return Ok(check);
+        }
+        Err(e) => return Err(e.into()),
+    }
     let mut columns: Vec<&str> = vec!["design", "status", "steps", "rhs_evals"];
     columns.extend(OUTCOMES.iter().map(|c| c.name));
     let mut at = 0u64; // rows before this row group
@@ -266,10 +295,29 @@ pub fn text(r: &VerifyReport) -> String {
         s += &format!("layout       {} (csea.schema_version)\n", f.schema_version);
         s += &format!("written by   {}; verified by {}\n", f.written_by, f.verified_by);
         let rows_ok = if f.rows == f.expected_rows { "as the provenance says" } else { "DIFFERS" };
+        s += &match (&f.corrupt, f.pages_unchecked) {
+            (Some(c), _) => format!(
+                "pages        CORRUPTED: row group {}, column {} ({}): {}; the rows were not \
+                 compared\n",
+                c.row_group, c.column, c.designs, c.fault
+            ),
+            (None, 0) => format!(
+                "pages        all {} checked against their CRC-32: intact\n",
+                f.pages_checked
+            ),
+            (None, u) => format!(
+                "pages        {} checked against their CRC-32: intact; {u} without one (written by \
+                 another tool?): unchecked\n",
+                f.pages_checked
+            ),
+        };
         s += &format!(
-            "rows         {} in {} row groups, {} expected from design {}: {rows_ok}\n",
-            f.rows, f.row_groups, f.expected_rows, f.first
+            "rows         {} in the footer, {} expected from design {}: {rows_ok}\n",
+            f.rows, f.expected_rows, f.first
         );
+        if f.corrupt.is_some() {
+            continue;
+        }
         s += &match f.id_out_of_place {
             None => "design ids   every row's id is its place in the grid\n".to_string(),
             Some((row, id)) => format!("design ids   DIFFER: row {row} holds design {id}\n"),
@@ -292,7 +340,6 @@ pub fn text(r: &VerifyReport) -> String {
         if f.differences.len() > 20 {
             s += &format!("  … and {} more\n", f.differences.len() - 20);
         }
-        s += "pages        not checked: this engine writes no page checksums yet\n";
     }
     s += if r.ok {
         "verified\n"

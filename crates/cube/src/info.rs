@@ -3,8 +3,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use csea_results::table;
+use csea_parquet::Pages;
 use csea_results::{Provenance, ResultsError};
+use csea_results::{checked, table};
 
 /// Per-status counts and v_max range of one transmission (or of all rows).
 #[derive(Debug, Clone, PartialEq)]
@@ -26,14 +27,18 @@ pub struct Info {
     pub units: BTreeMap<String, String>,
     /// Keyed by transmission (`cvt`, `sea`); one group (`best cvt`) for an optimised grid.
     pub groups: BTreeMap<String, Group>,
+    /// The file's pages checked against their CRC-32 (every page of every column), and those
+    /// without one (a file another tool wrote).
+    pub pages: Pages,
     /// The design ids whose status is `no_lift_off` (a sweep's results; empty for an optimised
     /// grid), for the horizon check (`csea_sweep::horizon`).
     pub no_lift_off: Vec<u64>,
 }
 
 /// Reads the metadata and summarises the rows of a results file. The footer gives the metadata,
-/// the row count and the columns; the rows are read one row group at a time, three columns of
-/// it, so memory stays that of one row group whatever the file's size.
+/// the row count and the columns; every page is checked against its CRC-32 (a column chunk at a
+/// time); the rows are read one row group at a time, three columns of it, so memory stays that of
+/// one row group whatever the file's size.
 pub fn info(path: &Path) -> Result<Info, ResultsError> {
     let (provenance, rows) = table::read_provenance(path)?;
     if !provenance.is_results() {
@@ -42,6 +47,7 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
             reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
         });
     }
+    let pages = checked::pages(path, None)?;
     let columns = table::read_schema_names(path)?;
     let units = table::read_units(path)?;
     // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
@@ -109,5 +115,5 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
             }
         }
     }
-    Ok(Info { provenance, rows, columns, units, groups, no_lift_off })
+    Ok(Info { provenance, rows, columns, units, groups, pages, no_lift_off })
 }

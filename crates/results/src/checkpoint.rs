@@ -19,7 +19,8 @@
 //! | 8 | FNV-1a hash (over 64-bit words) of everything before it |
 //!
 //! A checkpoint of the wrong size, magic, range or hash, or whose bytes in the stream are missing,
-//! differ from its hash or do not fill their column chunks, does not count: the chunk is recomputed.
+//! differ from its hash, hold a page without its CRC-32 or failing it, or do not fill their column
+//! chunks, does not count: the chunk is recomputed.
 
 use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
@@ -27,7 +28,7 @@ use std::path::Path;
 use polars_buffer::Buffer;
 
 use crate::error::ResultsError;
-use crate::rowgroup::{ColumnChunks, Layout, RowGroup, back_to_back};
+use csea_parquet::{ColumnChunks, Layout, RowGroup, back_to_back};
 
 const MAGIC: u64 = u64::from_le_bytes(*b"CSEACK03");
 
@@ -169,7 +170,8 @@ impl Checkpoint {
         Some(Checkpoint { first, rows, lengths, offsets, hash: word(4 + 2 * k)? })
     }
 
-    /// Its column chunks, read from the results stream `stream` and checked against the hash.
+    /// Its column chunks, read from the results stream `stream` and checked against the hash and
+    /// each page against its CRC-32.
     pub fn chunks(&self, stream: &mut (impl Read + Seek)) -> Option<ColumnChunks> {
         let total = self.lengths.iter().try_fold(0u64, |a, &l| a.checked_add(l))?;
         let mut bytes = vec![0; usize::try_from(total).ok()?];
@@ -180,7 +182,11 @@ impl Checkpoint {
             stream.read_exact(bytes.get_mut(at..at + len)?).ok()?;
             at += len;
         }
-        (hash(&bytes) == self.hash).then(|| ColumnChunks {
+        let pages_hold = back_to_back(&self.lengths).iter().all(|&(start, len)| {
+            let chunk = &bytes[start as usize..(start + len) as usize];
+            csea_parquet::check_chunk(chunk, start).is_ok_and(|p| p.unchecked == 0)
+        });
+        (hash(&bytes) == self.hash && pages_hold).then(|| ColumnChunks {
             rows: self.rows,
             lengths: self.lengths.clone(),
             bytes,

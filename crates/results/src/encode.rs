@@ -52,8 +52,8 @@ use std::sync::{Arc, Mutex};
 
 use polars_buffer::Buffer;
 
-pub use crate::rowgroup::RowGroup;
-use crate::rowgroup::{Layout, read_pages};
+pub use csea_parquet::RowGroup;
+use csea_parquet::{Layout, read_pages};
 
 /// How one column is encoded.
 #[derive(Debug, Clone, PartialEq)]
@@ -166,7 +166,7 @@ impl Encoder {
     }
 
     /// The parquet columns of the row groups this encoder makes: how they are written as bytes and
-    /// read back ([`crate::rowgroup`]).
+    /// read back (`csea_parquet::pages`).
     pub fn layout(&self) -> &Layout {
         &self.layout
     }

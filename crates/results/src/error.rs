@@ -80,6 +80,12 @@ pub enum ResultsError {
     /// A results file that is not what csea writes.
     #[error("{path}: {reason}")]
     NotResults { path: PathBuf, reason: String },
+    /// A results file with a page whose bytes fail its CRC-32: refused, never misread.
+    #[error(
+        "{path} is corrupted: row group {row_group}, column `{column}` ({designs}): {fault}; its \
+         numbers cannot be trusted (copy or compute the file again)"
+    )]
+    Corrupt { path: PathBuf, row_group: usize, column: String, designs: String, fault: String },
     /// A results file of a newer layout than this engine reads: refused, never misread.
     #[error(
         "{path}: results of csea.schema_version {found}, newer than this engine's {supported}; \

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::atomic::AtomicFile;
+use crate::checked::FileRowGroups;
 use crate::error::{Remedy, ResultsError};
 use crate::provenance::{self, CHUNK_DESIGNS, Provenance, SCHEMA_VERSION, Shard};
-use crate::rowgroup::FileRowGroups;
 use crate::table::TableWriter;
 use csea_grid::Spec;
 

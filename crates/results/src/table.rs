@@ -9,17 +9,27 @@ use std::path::Path;
 
 use polars::prelude::*;
 
+use csea_parquet::FileStream;
+
+use crate::checked;
 use crate::encode::{Encoder, RowGroup};
 use crate::error::ResultsError;
 use crate::provenance::schema_version;
 use crate::schema::{ARROW_SCHEMA_KEY, UNIT_KEY, with_units};
 
 /// Streams data frames into one parquet stream (a file, or bytes in memory), one row group per
-/// frame, each encoded by an [`Encoder`] (see [`crate::encode`]).
+/// frame, each encoded by an [`Encoder`] (see [`crate::encode`]), every page with its CRC-32
+/// ([`csea_parquet::write`]).
 pub struct TableWriter<W: Write> {
-    inner: polars::io::parquet::write::BatchedWriter<W>,
+    inner: FileStream<W>,
     encoder: Encoder,
+    kv: Vec<(String, String)>,
     path: std::path::PathBuf,
+}
+
+/// What a results file's footer names as its writer.
+fn created_by() -> String {
+    format!("csea {}", env!("CARGO_PKG_VERSION"))
 }
 
 impl<W: Write> TableWriter<W> {
@@ -31,20 +41,19 @@ impl<W: Write> TableWriter<W> {
         schema: &Schema,
         kv: Vec<(String, String)>,
     ) -> Result<Self, ResultsError> {
-        // The arrow schema in the footer, each known column's unit in its field metadata (in
-        // place of the one polars would write without them).
+        // The arrow schema in the footer (as polars writes it), each known column's unit in its
+        // field metadata.
         let mut kv: Vec<(String, String)> =
             kv.into_iter().filter(|(k, _)| k != ARROW_SCHEMA_KEY).collect();
         let units = polars_parquet::write::schema_to_metadata_key(&with_units(schema));
         kv.insert(0, (units.key, units.value.unwrap_or_default()));
-        let mut inner = ParquetWriter::new(sink)
-            .with_compression(ParquetCompression::Snappy)
-            .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
-            .set_parallel(false)
-            .batched(schema)
-            .map_err(ResultsError::parquet("writing", path))?;
-        let encoder = Encoder::new(schema, inner.parquet_schema());
-        Ok(TableWriter { inner, encoder, path: path.to_path_buf() })
+        let parquet =
+            polars_parquet::write::to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))
+                .map_err(ResultsError::parquet("writing", path))?;
+        let encoder = Encoder::new(schema, &parquet);
+        let inner = FileStream::new(sink, encoder.layout().clone(), &created_by())
+            .map_err(|e| ResultsError::parquet("writing", path)(e.into()))?;
+        Ok(TableWriter { inner, encoder, kv, path: path.to_path_buf() })
     }
 
     /// The encoder of this stream's row groups, to encode them elsewhere (e.g. on worker threads).
@@ -61,17 +70,15 @@ impl<W: Write> TableWriter<W> {
 
     /// Appends a row group made by [`TableWriter::encoder`] (an empty one writes nothing).
     pub fn append(&mut self, group: &RowGroup) -> Result<(), ResultsError> {
-        if group.rows == 0 {
-            return Ok(());
-        }
-        self.inner
-            .write_row_group(group.rows, &group.columns)
-            .map_err(ResultsError::parquet("writing", &self.path))
+        self.inner.append(group).map_err(|e| ResultsError::parquet("writing", &self.path)(e.into()))
     }
 
     /// Writes the footer.
     pub fn finish(self) -> Result<(), ResultsError> {
-        self.inner.finish().map_err(ResultsError::parquet("writing", &self.path))?;
+        let path = self.path;
+        self.inner
+            .finish(self.kv)
+            .map_err(|e| ResultsError::parquet("writing", &path)(e.into()))?;
         Ok(())
     }
 }
@@ -79,7 +86,7 @@ impl<W: Write> TableWriter<W> {
 /// The encoder of the row groups of tables of `schema` (those a [`TableWriter`] of it appends;
 /// `path` names the table in errors).
 pub fn encoder(schema: &Schema, path: &Path) -> Result<Encoder, ResultsError> {
-    Ok(TableWriter::new(std::io::sink(), path, schema, Vec::new())?.encoder.clone())
+    Ok(TableWriter::new(std::io::sink(), path, schema, Vec::new())?.encoder)
 }
 
 /// One data frame as the bytes of a parquet file with file metadata `kv` (`what` names it in
@@ -96,14 +103,18 @@ pub fn frame_bytes(
     Ok(bytes)
 }
 
-/// Reads a whole parquet file.
+/// Reads a whole parquet file, every page checked against its CRC-32 first.
 pub fn read(path: &Path) -> Result<DataFrame, ResultsError> {
+    checked::pages(path, None)?;
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     ParquetReader::new(file).finish().map_err(ResultsError::parquet("reading", path))
 }
 
-/// Reads only the named columns of a parquet file (the others are not decoded).
+/// Reads only the named columns of a parquet file (the others are not decoded), after checking
+/// every page of the file against its CRC-32 (not only the projection's: an analysis does not run
+/// on a file that is partly corrupted).
 pub fn read_projection(path: &Path, columns: &[&str]) -> Result<DataFrame, ResultsError> {
+    checked::pages(path, None)?;
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     ParquetReader::new(file)
         .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
@@ -121,11 +132,13 @@ pub fn read_schema_names(path: &Path) -> Result<Vec<String>, ResultsError> {
 }
 
 /// The named columns of a parquet file, one data frame per row group, read as they are asked
-/// for (the footer once): what a summary of a file of any size reads.
+/// for (the footer once): what a summary of a file of any size reads. Their pages are checked
+/// against their CRC-32 first, a column chunk at a time.
 pub fn row_groups<'a>(
     path: &'a Path,
     columns: &'a [&'a str],
 ) -> Result<impl Iterator<Item = Result<DataFrame, ResultsError>> + 'a, ResultsError> {
+    checked::pages(path, Some(columns))?;
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     let mut reader = ParquetReader::new(file);
     let meta = reader

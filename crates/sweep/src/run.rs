@@ -23,11 +23,11 @@ use std::path::{Path, PathBuf};
 
 use csea_dynamics::Integrated;
 use csea_grid::Spec;
+use csea_parquet::back_to_back;
 use csea_results::atomic::{self, AtomicFile};
 use csea_results::checkpoint::{self, Checkpoint};
 use csea_results::encode::RowGroup;
 use csea_results::provenance;
-use csea_results::rowgroup::back_to_back;
 use csea_results::schema::schema;
 use csea_results::table::{self, TableWriter};
 use csea_results::{CHUNK_DESIGNS, Engine, Remedy, ResultsError};

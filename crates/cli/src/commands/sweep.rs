@@ -123,6 +123,7 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         })
         .collect();
     s += &format!("columns      {}\n", columns.join(", "));
+    s += &pages_line(&i.pages);
     if i.units.is_empty() {
         s += "units        none stored (a file of layout 3 or older): see the README's tables\n";
     }
@@ -139,6 +140,19 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         s += &format!("--- sweep file ---\n{}\n", m(&p.spec_text));
     }
     Ok(s)
+}
+
+/// The line that says how many pages were checked against their CRC-32 (and how many had none).
+fn pages_line(p: &csea_parquet::Pages) -> String {
+    match (p.checked, p.unchecked) {
+        (n, 0) => format!("pages        all {n} checked against their CRC-32: intact\n"),
+        (0, u) => format!(
+            "pages        unchecked: none of the {u} pages has a CRC-32 (written by another tool?)\n"
+        ),
+        (n, u) => format!(
+            "pages        {n} checked against their CRC-32: intact; {u} without one: unchecked\n"
+        ),
+    }
 }
 
 /// The line that says whether a grid's `no_lift_off` designs are the horizon's verdict.

@@ -1,0 +1,11 @@
+//! Parquet files as csea writes and checks them: row groups encoded as pages ([`pages`]), the file
+//! written with every page's CRC-32 ([`write`]), and the pages a reader reads checked against
+//! theirs ([`check`]). Nothing here knows a results table's columns; that is `csea-results`'.
+
+pub mod check;
+pub mod pages;
+pub mod write;
+
+pub use check::{CheckError, Corrupt, Fault, Pages, check_chunk, check_file};
+pub use pages::{ColumnChunks, Layout, RowGroup, back_to_back, read_pages};
+pub use write::FileStream;

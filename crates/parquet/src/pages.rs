@@ -1,0 +1,267 @@
+//! Row groups as bytes: the column chunks of an encoded [`RowGroup`] exactly as a results file holds
+//! them (each page header with the CRC-32 of its page), and column chunks read back page by page,
+//! compressed pages and all, without decoding a value.
+//!
+//! This is how a checkpoint stores a chunk (its column chunks), how a resumed run appends it, and
+//! how `csea merge` copies the row groups of shard files into one file: a page read back is
+//! appended unchanged (the same page header, the same compressed bytes, so the same CRC), and the
+//! file written from copied pages is byte for byte the file written from freshly encoded ones.
+
+use std::io::Cursor;
+
+use polars_buffer::Buffer;
+use polars_parquet::parquet::compression::Compression;
+use polars_parquet::parquet::error::{ParquetError, ParquetResult};
+use polars_parquet::parquet::fallible_streaming_iterator;
+use polars_parquet::parquet::metadata::{Descriptor, SchemaDescriptor};
+use polars_parquet::parquet::page::CompressedPage;
+use polars_parquet::parquet::read::{PageMetaData, PageReader};
+use polars_parquet::parquet::write::{
+    DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions,
+};
+use polars_parquet_format::{ColumnMetaData, PageType, Statistics};
+
+use crate::check::{crc32, read_header, write_header};
+
+/// One row group, encoded and compressed: one list of pages per column.
+pub struct RowGroup {
+    pub rows: u64,
+    pub columns: Vec<Vec<CompressedPage>>,
+}
+
+impl RowGroup {
+    /// Its rows.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Its pages in the form polars' parquet file writer takes them.
+    fn iter(&self) -> DynIter<'_, ParquetResult<ColumnPages<'_>>> {
+        DynIter::new(self.columns.iter().map(|pages| {
+            Ok(DynStreamingIterator::new(fallible_streaming_iterator::convert(
+                pages.iter().map(ParquetResult::Ok),
+            )))
+        }))
+    }
+}
+
+/// A column chunk out of the parquet format's rules.
+fn oos(message: impl Into<String>) -> ParquetError {
+    ParquetError::OutOfSpec(message.into())
+}
+
+type ColumnPages<'a> = DynStreamingIterator<'a, CompressedPage, ParquetError>;
+
+/// The column chunks of one row group as bytes: each column's pages (header and compressed data)
+/// back to back, as in a file, and the length of each column's chunk.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ColumnChunks {
+    pub rows: u64,
+    pub lengths: Vec<u64>,
+    pub bytes: Vec<u8>,
+}
+
+/// The parquet columns of a results table and the codec of each: what pages are written as and
+/// read back into.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    schema: SchemaDescriptor,
+    codecs: Vec<Compression>,
+}
+
+impl Layout {
+    pub fn new(schema: SchemaDescriptor, codecs: Vec<Compression>) -> Layout {
+        debug_assert_eq!(schema.columns().len(), codecs.len());
+        Layout { schema, codecs }
+    }
+
+    /// The layout of a table of column `i` of this one alone.
+    pub fn column(&self, i: usize) -> Layout {
+        let field = self.schema.fields()[i].clone();
+        Layout {
+            schema: SchemaDescriptor::new(self.schema.name().into(), vec![field]),
+            codecs: vec![self.codecs[i]],
+        }
+    }
+
+    /// The codec of column `i`'s pages.
+    pub fn codec(&self, i: usize) -> Compression {
+        self.codecs[i]
+    }
+
+    /// The descriptor of column `i`.
+    pub fn descriptor(&self, i: usize) -> Descriptor {
+        self.schema.columns()[i].descriptor.clone()
+    }
+
+    /// The parquet columns.
+    pub fn schema(&self) -> &SchemaDescriptor {
+        &self.schema
+    }
+
+    /// The codec of each column's pages.
+    pub fn codecs(&self) -> &[Compression] {
+        &self.codecs
+    }
+
+    /// The column chunks of `group` as a results file holds them.
+    pub fn column_chunks(&self, group: &RowGroup) -> ParquetResult<ColumnChunks> {
+        let chunks = self.chunks(group)?;
+        let lengths = chunks.iter().map(|c| c.bytes.len() as u64).collect();
+        let bytes = chunks.into_iter().flat_map(|c| c.bytes).collect();
+        Ok(ColumnChunks { rows: group.rows, lengths, bytes })
+    }
+
+    /// The column chunks of `group`, each with its metadata and the place of its pages.
+    ///
+    /// polars' file writer encodes the chunks (page headers, the column metadata and its
+    /// statistics); each page header is then written again with its `crc`, the CRC-32 of the
+    /// page's bytes as stored (polars leaves it out), and the metadata's offsets and sizes follow.
+    pub(crate) fn chunks(&self, group: &RowGroup) -> ParquetResult<Vec<Chunk>> {
+        let options = WriteOptions { write_statistics: false, version: Version::V1 };
+        let mut w = FileWriter::new(Vec::new(), self.schema.clone(), options, None);
+        w.write(group.rows, group.iter())?;
+        w.end(None)?;
+        let (bytes, meta) = w.into_inner_and_metadata();
+        let columns = meta.row_groups.into_iter().next().map(|g| g.columns).unwrap_or_default();
+        columns
+            .into_iter()
+            .map(|column| {
+                let m =
+                    column.meta_data.ok_or_else(|| oos("a column chunk without its metadata"))?;
+                let start = m.dictionary_page_offset.unwrap_or(m.data_page_offset) as usize;
+                let len = m.total_compressed_size as usize;
+                let chunk =
+                    bytes.get(start..start + len).ok_or_else(|| oos("a chunk past the end"))?;
+                Chunk::checksummed(chunk, m)
+            })
+            .collect()
+    }
+
+    /// The row group of `rows` rows whose column chunks are `data[start..start + len]` for each
+    /// `(start, len)` of `spans`; an error unless every column's pages fill its chunk exactly.
+    pub fn row_group(
+        &self,
+        data: Buffer<u8>,
+        spans: &[(u64, u64)],
+        rows: u64,
+    ) -> ParquetResult<RowGroup> {
+        let columns = self.schema.columns();
+        if spans.len() != columns.len() {
+            return Err(oos(format!(
+                "{} column chunks for a table of {} columns",
+                spans.len(),
+                columns.len()
+            )));
+        }
+        let mut pages = Vec::with_capacity(columns.len());
+        for ((column, &(start, len)), &codec) in columns.iter().zip(spans).zip(&self.codecs) {
+            pages.push(read_pages(&data, start, len, rows, column.descriptor.clone(), codec)?);
+        }
+        Ok(RowGroup { rows, columns: pages })
+    }
+}
+
+/// The spans of column chunks of `lengths` bytes stored back to back.
+pub fn back_to_back(lengths: &[u64]) -> Vec<(u64, u64)> {
+    let mut start = 0;
+    lengths
+        .iter()
+        .map(|&len| {
+            start += len;
+            (start - len, len)
+        })
+        .collect()
+}
+
+/// The pages of the column chunk at `data[start..start + len]`, which holds `rows` values of a
+/// flat column (so a data page's rows are its values).
+pub fn read_pages(
+    data: &Buffer<u8>,
+    start: u64,
+    len: u64,
+    rows: u64,
+    descriptor: Descriptor,
+    compression: Compression,
+) -> ParquetResult<Vec<CompressedPage>> {
+    let end = start.checked_add(len).filter(|&e| e <= data.len() as u64);
+    let end = end.ok_or_else(|| oos("a column chunk past the end of its bytes"))?;
+    let mut cursor = Cursor::new(data.clone().sliced(..end as usize));
+    cursor.set_position(start);
+    let meta = PageMetaData::new(start, rows as i64, compression, descriptor);
+    let mut reader = PageReader::new_with_page_meta(cursor, meta, Vec::new(), len as usize);
+    let mut pages = Vec::new();
+    for page in reader.by_ref() {
+        let mut page = page?;
+        if let CompressedPage::Data(d) = &mut page {
+            d.num_rows = Some(d.num_values());
+        }
+        pages.push(page);
+    }
+    if reader.into_inner().0.position() != end {
+        return Err(oos("a column chunk whose pages do not fill it"));
+    }
+    Ok(pages)
+}
+
+/// One column chunk as stored: its pages back to back (each header with its CRC-32), its column
+/// metadata with offsets from the chunk's first byte, and where each page is.
+pub(crate) struct Chunk {
+    pub bytes: Vec<u8>,
+    pub meta: ColumnMetaData,
+    pub pages: Vec<PageSpot>,
+}
+
+/// Where a page of a column chunk is and what its header says of it.
+pub(crate) struct PageSpot {
+    /// Its first byte (of its header), from the chunk's first byte.
+    pub offset: u64,
+    /// Its header and data, in bytes.
+    pub size: u64,
+    /// Its rows (a data page of a flat column: its values; a dictionary page: none).
+    pub rows: u64,
+    pub dictionary: bool,
+    pub statistics: Option<Statistics>,
+}
+
+impl Chunk {
+    /// The chunk of the pages `written` (as polars wrote them, without CRCs) whose metadata is
+    /// `meta` (offsets in polars' file), each page header written again with its CRC.
+    fn checksummed(written: &[u8], mut meta: ColumnMetaData) -> ParquetResult<Chunk> {
+        let mut bytes = Vec::with_capacity(written.len() + 8 * 4);
+        let mut pages = Vec::new();
+        let mut at = 0;
+        while at < written.len() {
+            let (mut header, size) = read_header(&written[at..])?;
+            let data_at = at + size;
+            let len = usize::try_from(header.compressed_page_size)
+                .map_err(|_| oos("a page of negative size"))?;
+            let data =
+                written.get(data_at..data_at + len).ok_or_else(|| oos("a page past its chunk"))?;
+            header.crc = Some(crc32(data) as i32);
+            let offset = bytes.len() as u64;
+            write_header(&mut bytes, &header)?;
+            bytes.extend_from_slice(data);
+            let dictionary = header.type_ == PageType::DICTIONARY_PAGE;
+            let (rows, statistics) = match header.data_page_header {
+                Some(h) => (h.num_values as u64, h.statistics),
+                None => (0, None),
+            };
+            pages.push(PageSpot {
+                offset,
+                size: bytes.len() as u64 - offset,
+                rows,
+                dictionary,
+                statistics,
+            });
+            at = data_at + len;
+        }
+        let grown = (bytes.len() - written.len()) as i64;
+        meta.total_compressed_size += grown;
+        meta.total_uncompressed_size += grown;
+        meta.dictionary_page_offset = pages.first().filter(|p| p.dictionary).map(|_| 0);
+        let first_data = pages.iter().find(|p| !p.dictionary);
+        meta.data_page_offset = first_data.map_or(0, |p| p.offset as i64);
+        Ok(Chunk { bytes, meta, pages })
+    }
+}

@@ -1,0 +1,200 @@
+//! A parquet file written row group by row group, every page with its CRC-32.
+//!
+//! It is the file polars' writer writes (the same pages, the column metadata after each column
+//! chunk, the column and offset indexes, the footer), with each page header's `crc` set
+//! ([`crate::pages`]). The footer's schema, version and column orders are those polars' writer
+//! gives the same columns; the key-value metadata and `created_by` are the caller's.
+
+use std::io::Write;
+
+use polars_parquet::parquet::error::ParquetResult;
+use polars_parquet::parquet::write::{ColumnOffsetsMetadata, FileWriter, Version, WriteOptions};
+use polars_parquet_format::thrift::protocol::TCompactOutputProtocol;
+use polars_parquet_format::{
+    BoundaryOrder, ColumnChunk, ColumnIndex, FileMetaData, KeyValue, OffsetIndex, PageLocation,
+    RowGroup as GroupMeta,
+};
+
+use crate::pages::{Chunk, Layout, PageSpot, RowGroup};
+
+/// The magic bytes a parquet file starts and ends with.
+const MAGIC: &[u8; 4] = b"PAR1";
+
+/// A parquet file being written to a sink: `PAR1`, row groups as they are appended, and the
+/// footer when it is finished.
+pub struct FileStream<W: Write> {
+    sink: W,
+    layout: Layout,
+    /// Bytes written so far (0 before the first row group: the magic is written with it).
+    offset: u64,
+    footer: FileMetaData,
+    /// The column index (if every data page has statistics) and offset index of each column
+    /// chunk written, row group after row group: written after the last row group.
+    indexes: Vec<(Option<ColumnIndex>, OffsetIndex)>,
+}
+
+impl<W: Write> FileStream<W> {
+    /// A file of the columns of `layout` on `sink`, its footer naming `created_by`.
+    pub fn new(sink: W, layout: Layout, created_by: &str) -> ParquetResult<FileStream<W>> {
+        // The footer of the same columns with no row group, as polars' writer writes it.
+        let options = WriteOptions { write_statistics: false, version: Version::V1 };
+        let mut empty =
+            FileWriter::new(Vec::new(), layout.schema().clone(), options, Some(created_by.into()));
+        empty.end(None)?;
+        let (_, footer) = empty.into_inner_and_metadata();
+        Ok(FileStream { sink, layout, offset: 0, footer, indexes: Vec::new() })
+    }
+
+    /// The columns of this file.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    fn put(&mut self, bytes: &[u8]) -> ParquetResult<()> {
+        self.sink.write_all(bytes)?;
+        self.offset += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Appends `group` as one row group (an empty one writes nothing).
+    pub fn append(&mut self, group: &RowGroup) -> ParquetResult<()> {
+        if group.rows == 0 {
+            return Ok(());
+        }
+        let chunks = self.layout.chunks(group)?;
+        if self.offset == 0 {
+            self.put(MAGIC)?;
+        }
+        let mut columns = Vec::with_capacity(chunks.len());
+        for Chunk { bytes, mut meta, pages } in chunks {
+            let base = self.offset;
+            self.put(&bytes)?;
+            meta.data_page_offset += base as i64;
+            meta.dictionary_page_offset = meta.dictionary_page_offset.map(|o| o + base as i64);
+            let mut protocol = TCompactOutputProtocol::new(&mut self.sink);
+            self.offset += meta.write_to_out_protocol(&mut protocol)? as u64;
+            self.indexes.push((column_index(&pages), offset_index(&pages, base)?));
+            columns.push(ColumnChunk {
+                file_path: None,
+                file_offset: meta.data_page_offset + meta.total_compressed_size,
+                meta_data: Some(meta),
+                offset_index_offset: None,
+                offset_index_length: None,
+                column_index_offset: None,
+                column_index_length: None,
+                crypto_metadata: None,
+                encrypted_column_metadata: None,
+            });
+        }
+        let file_offset = columns
+            .first()
+            .and_then(|c| ColumnOffsetsMetadata::from_column_chunk(c).calc_row_group_file_offset());
+        let meta =
+            |c: &ColumnChunk| c.meta_data.as_ref().expect("written with its metadata").clone();
+        let ordinal = self.footer.row_groups.len().try_into().ok();
+        self.footer.row_groups.push(GroupMeta {
+            total_byte_size: columns.iter().map(|c| meta(c).total_uncompressed_size).sum(),
+            total_compressed_size: Some(
+                columns.iter().map(|c| meta(c).total_compressed_size).sum(),
+            ),
+            num_rows: group.rows as i64,
+            sorting_columns: None,
+            file_offset,
+            ordinal,
+            columns,
+        });
+        Ok(())
+    }
+
+    /// Writes the column indexes, the offset indexes and the footer with `key_value` metadata;
+    /// the sink back.
+    pub fn finish(mut self, key_value: Vec<(String, String)>) -> ParquetResult<W> {
+        if self.offset == 0 {
+            self.put(MAGIC)?;
+        }
+        let indexes = std::mem::take(&mut self.indexes);
+        let chunks: Vec<(usize, usize)> = (self.footer.row_groups.iter().enumerate())
+            .flat_map(|(g, group)| (0..group.columns.len()).map(move |c| (g, c)))
+            .collect();
+        for (&(g, c), (column, _)) in chunks.iter().zip(&indexes) {
+            if let Some(index) = column {
+                let at = self.offset;
+                let mut protocol = TCompactOutputProtocol::new(&mut self.sink);
+                self.offset += index.write_to_out_protocol(&mut protocol)? as u64;
+                let chunk = &mut self.footer.row_groups[g].columns[c];
+                chunk.column_index_offset = Some(at as i64);
+                chunk.column_index_length = Some((self.offset - at) as i32);
+            }
+        }
+        for (&(g, c), (_, offsets)) in chunks.iter().zip(&indexes) {
+            let at = self.offset;
+            let mut protocol = TCompactOutputProtocol::new(&mut self.sink);
+            self.offset += offsets.write_to_out_protocol(&mut protocol)? as u64;
+            let chunk = &mut self.footer.row_groups[g].columns[c];
+            chunk.offset_index_offset = Some(at as i64);
+            chunk.offset_index_length = Some((self.offset - at) as i32);
+        }
+        self.footer.num_rows = self.footer.row_groups.iter().map(|g| g.num_rows).sum();
+        self.footer.key_value_metadata = Some(
+            key_value
+                .into_iter()
+                .map(|(key, value)| KeyValue { key, value: Some(value) })
+                .collect(),
+        );
+        let mut footer = Vec::new();
+        let len =
+            self.footer.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut footer))?;
+        footer.extend_from_slice(&(len as i32).to_le_bytes());
+        footer.extend_from_slice(MAGIC);
+        self.put(&footer)?;
+        self.sink.flush()?;
+        Ok(self.sink)
+    }
+}
+
+/// The column index of a chunk's data pages (their minima, maxima and null counts), as polars
+/// writes it; none unless every data page has statistics with a null count.
+fn column_index(pages: &[PageSpot]) -> Option<ColumnIndex> {
+    let data: Vec<&PageSpot> = pages.iter().filter(|p| !p.dictionary).collect();
+    let mut index = ColumnIndex {
+        null_pages: Vec::with_capacity(data.len()),
+        min_values: Vec::with_capacity(data.len()),
+        max_values: Vec::with_capacity(data.len()),
+        boundary_order: BoundaryOrder::UNORDERED,
+        null_counts: Some(Vec::with_capacity(data.len())),
+        repetition_level_histograms: None,
+        definition_level_histograms: None,
+    };
+    for page in data {
+        let stats = page.statistics.as_ref()?;
+        index.null_counts.as_mut()?.push(stats.null_count?);
+        match (&stats.min_value, &stats.max_value) {
+            (Some(min), Some(max)) => {
+                index.min_values.push(min.clone());
+                index.max_values.push(max.clone());
+                index.null_pages.push(false);
+            }
+            _ => {
+                index.min_values.push(vec![0]);
+                index.max_values.push(vec![0]);
+                index.null_pages.push(true);
+            }
+        }
+    }
+    Some(index)
+}
+
+/// The offset index of a chunk's data pages, the chunk starting at byte `base`.
+fn offset_index(pages: &[PageSpot], base: u64) -> ParquetResult<OffsetIndex> {
+    let mut first_row_index = 0;
+    let mut page_locations = Vec::with_capacity(pages.len());
+    for page in pages.iter().filter(|p| !p.dictionary) {
+        page_locations.push(PageLocation {
+            offset: (base + page.offset).try_into()?,
+            compressed_page_size: page.size.try_into()?,
+            first_row_index,
+        });
+        first_row_index += page.rows as i64;
+    }
+    Ok(OffsetIndex { page_locations, unencoded_byte_array_data_bytes: None })
+}
