@@ -107,7 +107,8 @@ fn a_flipped_byte_in_any_data_page_is_refused_naming_the_column() {
     let info = String::from_utf8(info.stdout).unwrap();
     assert!(info.contains("checked against their CRC-32: intact"), "{info}");
     let reader = SerializedFileReader::new(std::fs::File::open(&out).unwrap()).unwrap();
-    assert_eq!(reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).count(), 9800);
+    let rows: Vec<_> = reader.get_row_iter(None).unwrap().collect::<Result<_, _>>().unwrap();
+    assert_eq!(rows.len(), 9800);
     let (_, v) = report(&[out.as_os_str(), "--resimulate".as_ref(), "0".as_ref()]);
     let pages = &v["files"][0];
     assert!(pages["pages_checked"].as_u64().unwrap() >= 2 * 38, "{v}");
