@@ -463,6 +463,8 @@ fn large_grid(
         );
         sweeps.push((compute, full));
     }
+    // The file of the last whole run (the batched kernel's), read back.
+    report.insert("reading".into(), reading(&file, repeat, out)?);
     let _ = std::fs::remove_dir_all(&dir);
     say!(
         out,
@@ -496,6 +498,69 @@ fn large_grid(
         json!(sweeps[0].1.seconds / sweeps[1].1.seconds),
     );
     Ok(())
+}
+
+/// Reading a results file back, best of `repeat` each: every page checked against its CRC-32,
+/// `csea info` (its summary, which checks the pages of the 4 columns it reads, joined with the
+/// check of every page), the summary alone, a cube of
+/// `v_max` (which checks the pages of `v_max`), and `csea verify` of 1,000 designs; the checks'
+/// share of info and of the cube (their time over the rest).
+fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
+    use csea_results::checked;
+    let best = |f: &dyn Fn() -> Result<()>| -> Result<f64> {
+        let mut best = f64::INFINITY;
+        for _ in 0..repeat.max(1) {
+            let t0 = std::time::Instant::now();
+            f()?;
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
+        Ok(best)
+    };
+    let pages = checked::pages(file, None)?;
+    let check = best(&|| Ok(checked::pages(file, None).map(|_| ())?))?;
+    let info_columns = ["design", "status", "transmission", "v_max"];
+    let check_info = best(&|| Ok(checked::pages(file, Some(&info_columns)).map(|_| ())?))?;
+    let info = best(&|| Ok(csea_cube::info::info(file).map(|_| ())?))?;
+    let summary = best(&|| Ok(csea_cube::info::summary(file).map(|_| ())?))?;
+    let check_cube = best(&|| Ok(checked::pages(file, Some(&["v_max"])).map(|_| ())?))?;
+    let cube = best(&|| Ok(csea_cube::Cube::open(file, &["v_max"]).map(|_| ())?))?;
+    let verify = csea_commands::verify::VerifyRequest {
+        path: file.to_path_buf(),
+        resimulate: csea_commands::verify::Resimulate::Count(1000),
+    };
+    let engine = csea_results::Engine::of_build(None);
+    let verify = best(&|| verify.run(&engine).map(|_| ()))?;
+    // info = its summary (which checks the pages of its 4 columns) joined with the check of every
+    // page on the other threads: the check's cost is info's time over the summary's, plus the
+    // summary's own check.
+    let info_share = (info - summary + check_info) / (summary - check_info);
+    let cube_share = check_cube / (cube - check_cube);
+    say!(
+        out,
+        "  every page's CRC-32 checked         {:>9} pages    {:>8.4} s  ({:.2} GB/s of file)",
+        pages.checked,
+        check,
+        std::fs::metadata(file).map_or(0.0, |m| m.len() as f64) / check / 1e9
+    );
+    say!(
+        out,
+        "  csea info (checks included)        {:>8.4} s  (the checks: {:+.1}% of the rest)",
+        info,
+        100.0 * info_share
+    );
+    say!(
+        out,
+        "  cube of v_max (its check included)  {:>8.4} s  (the check: {:+.1}% of the rest)",
+        cube,
+        100.0 * cube_share
+    );
+    say!(out, "  csea verify --resimulate 1000      {verify:>8.4} s");
+    Ok(json!({
+        "pages": pages.checked, "check_seconds": check, "check_info_columns_seconds": check_info,
+        "check_cube_columns_seconds": check_cube,
+        "info_seconds": info, "info_summary_seconds": summary, "cube_open_seconds": cube, "verify_1000_seconds": verify,
+        "check_share_of_info": info_share, "check_share_of_cube_open": cube_share,
+    }))
 }
 
 fn rayon_threads() -> usize {

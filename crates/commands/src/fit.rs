@@ -52,10 +52,12 @@ pub fn model(text: &str) -> Result<PolyModel, Error> {
 }
 
 /// The fit of a results file or shard directory: the request checked against the file's axes
-/// (its metadata) before any row is decoded, then [`fit_cube`].
+/// (its metadata) and every page against its CRC-32 before any row is decoded, then
+/// [`fit_cube`].
 pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<Report, Error> {
     let spec = csea_results::spec_of(results)?;
     resolve(&results.display().to_string(), &csea_cube::axes_of(&spec), req)?;
+    csea_cube::check_every_page(results)?;
     fit_cube(&Cube::open(results, &[&req.z])?, req)
 }
 

@@ -10,10 +10,11 @@ use csea_study::map::{check, maps};
 use crate::{Artefact, Error};
 
 /// The figures of `req` over the results file or shard directory `results`: the request is
-/// checked against the file's axes and columns (its metadata and schema) before any row is
-/// decoded.
+/// checked against the file's axes and columns (its metadata and schema), and every page
+/// against its CRC-32, before any row is decoded.
 pub fn run(results: &Path, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     check(&results.display().to_string(), &axes_of(&csea_results::spec_of(results)?), req)?;
+    csea_cube::check_every_page(results)?;
     let cube = Cube::open(results, &[&req.z])?;
     maps(&cube, req)
 }

@@ -35,11 +35,21 @@ pub struct Info {
     pub no_lift_off: Vec<u64>,
 }
 
-/// Reads the metadata and summarises the rows of a results file. The footer gives the metadata,
-/// the row count and the columns; every page is checked against its CRC-32 (a column chunk at a
-/// time); the rows are read one row group at a time, three columns of it, so memory stays that of
-/// one row group whatever the file's size.
+/// Reads the metadata and summarises the rows of a results file, every page checked against its
+/// CRC-32: the pages of the columns the summary reads before they are decoded, and every other
+/// page meanwhile, on the other threads ([`summary`] and [`checked::pages`] joined), so that a
+/// corrupted page anywhere in the file refuses it.
 pub fn info(path: &Path) -> Result<Info, ResultsError> {
+    let (pages, info) = rayon::join(|| checked::pages(path, None), || summary(path));
+    let pages = pages?;
+    Ok(Info { pages, ..info? })
+}
+
+/// [`info`] without the check of the pages it does not read (its `pages` counts none). The
+/// footer gives the metadata, the row count and the columns; the rows are read one row group at a
+/// time, four columns of it (their pages checked first), so memory stays that of one row group
+/// whatever the file's size.
+pub fn summary(path: &Path) -> Result<Info, ResultsError> {
     let (provenance, rows) = table::read_provenance(path)?;
     if !provenance.is_results() {
         return Err(ResultsError::NotResults {
@@ -47,7 +57,6 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
             reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
         });
     }
-    let pages = checked::pages(path, None)?;
     let columns = table::read_schema_names(path)?;
     let units = table::read_units(path)?;
     // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
@@ -115,5 +124,6 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
             }
         }
     }
+    let pages = Pages::default();
     Ok(Info { provenance, rows, columns, units, groups, pages, no_lift_off })
 }

@@ -80,7 +80,8 @@ pub struct Cube {
 
 impl Cube {
     /// Opens `path` (a results file, or a directory of the shard files of one sweep) and decodes
-    /// only the requested numeric `columns` (and `v_max`, for the lift-off mask).
+    /// only the requested numeric `columns` (and `v_max`, for the lift-off mask), their pages
+    /// checked against their CRC-32 ([`check_every_page`] checks the others too).
     pub fn open(path: &Path, columns: &[&str]) -> Result<Cube, ResultsError> {
         let not = |reason: String| ResultsError::NotResults { path: path.to_path_buf(), reason };
         let (files, spec) = if path.is_dir() {
@@ -200,6 +201,23 @@ impl Cube {
     pub fn column(&self, name: &str) -> Option<&ArrayD<f64>> {
         self.columns.iter().find(|(c, _)| c == name).map(|(_, a)| a)
     }
+}
+
+/// Every page of `path` (a results file, or each shard file of a directory) checked against its
+/// CRC-32, whatever columns a cube of it would decode: what an analysis of the whole file checks
+/// first (`csea fit`, `csea map`), so that it does not run on a file that is partly corrupted.
+pub fn check_every_page(path: &Path) -> Result<csea_parquet::Pages, ResultsError> {
+    let files = match path.is_dir() {
+        true => csea_results::shard_paths(path)?.0,
+        false => vec![path.to_path_buf()],
+    };
+    let mut pages = csea_parquet::Pages::default();
+    for f in &files {
+        let p = csea_results::checked::pages(f, None)?;
+        pages.checked += p.checked;
+        pages.unchecked += p.unchecked;
+    }
+    Ok(pages)
 }
 
 /// The axes of a sweep, as a cube has them.

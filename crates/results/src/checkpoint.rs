@@ -170,8 +170,7 @@ impl Checkpoint {
         Some(Checkpoint { first, rows, lengths, offsets, hash: word(4 + 2 * k)? })
     }
 
-    /// Its column chunks, read from the results stream `stream` and checked against the hash and
-    /// each page against its CRC-32.
+    /// Its column chunks, read from the results stream `stream` and checked against the hash.
     pub fn chunks(&self, stream: &mut (impl Read + Seek)) -> Option<ColumnChunks> {
         let total = self.lengths.iter().try_fold(0u64, |a, &l| a.checked_add(l))?;
         let mut bytes = vec![0; usize::try_from(total).ok()?];
@@ -182,21 +181,24 @@ impl Checkpoint {
             stream.read_exact(bytes.get_mut(at..at + len)?).ok()?;
             at += len;
         }
-        let pages_hold = back_to_back(&self.lengths).iter().all(|&(start, len)| {
-            let chunk = &bytes[start as usize..(start + len) as usize];
-            csea_parquet::check_chunk(chunk, start).is_ok_and(|p| p.unchecked == 0)
-        });
-        (hash(&bytes) == self.hash && pages_hold).then(|| ColumnChunks {
+        (hash(&bytes) == self.hash).then(|| ColumnChunks {
             rows: self.rows,
             lengths: self.lengths.clone(),
             bytes,
         })
     }
 
-    /// Its row group of `layout`, read from `stream` (see [`Checkpoint::chunks`]).
+    /// Its row group of `layout`, read from `stream` (see [`Checkpoint::chunks`]), every page
+    /// with its CRC-32 and passing it.
     pub fn row_group(&self, stream: &mut (impl Read + Seek), layout: &Layout) -> Option<RowGroup> {
         let chunks = self.chunks(stream)?;
-        layout.row_group(Buffer::from(chunks.bytes), &back_to_back(&chunks.lengths), self.rows).ok()
+        let spans = back_to_back(&chunks.lengths);
+        let pages_hold = spans.iter().all(|&(start, len)| {
+            let chunk = &chunks.bytes[start as usize..(start + len) as usize];
+            csea_parquet::check_chunk(chunk, start).is_ok_and(|p| p.unchecked == 0)
+        });
+        pages_hold.then_some(())?;
+        layout.row_group(Buffer::from(chunks.bytes), &spans, self.rows).ok()
     }
 }
 
@@ -321,9 +323,21 @@ mod tests {
             // (an independent serialisation of the same pages), byte for byte.
             let mut stream = vec![0; *at as usize];
             stream.extend_from_slice(bytes);
-            let chunks = c.chunks(&mut Cursor::new(stream)).unwrap();
+            let chunks = c.chunks(&mut Cursor::new(stream.clone())).unwrap();
             assert_eq!(chunks, encoder.layout().column_chunks(group).unwrap(), "row group {i}");
             assert!(c.offsets.windows(2).all(|w| w[0] < w[1]) && c.offsets[0] >= *at);
+            let mut stream = Cursor::new(stream);
+            assert!(c.row_group(&mut stream, encoder.layout()).is_some(), "row group {i}");
+            // A byte of the last column's last page flipped, and the hash made to match: the
+            // page's CRC-32 still refuses it.
+            let last = (c.offsets[2] + c.lengths[2] - 4) as usize;
+            stream.get_mut()[last] ^= 1;
+            let bytes: Vec<u8> = (c.offsets.iter().zip(&c.lengths))
+                .flat_map(|(&o, &l)| stream.get_ref()[o as usize..(o + l) as usize].to_vec())
+                .collect();
+            let forged = Checkpoint { hash: hash(&bytes), ..c };
+            assert!(forged.chunks(&mut stream).is_some(), "the forged hash matches");
+            assert!(forged.row_group(&mut stream, encoder.layout()).is_none(), "row group {i}");
         }
         // Bytes that are not the row group's pages are refused, never misread.
         let (group, at, bytes) = &groups[1];

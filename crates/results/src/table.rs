@@ -110,11 +110,10 @@ pub fn read(path: &Path) -> Result<DataFrame, ResultsError> {
     ParquetReader::new(file).finish().map_err(ResultsError::parquet("reading", path))
 }
 
-/// Reads only the named columns of a parquet file (the others are not decoded), after checking
-/// every page of the file against its CRC-32 (not only the projection's: an analysis does not run
-/// on a file that is partly corrupted).
+/// Reads only the named columns of a parquet file (the others are not decoded), their pages
+/// checked against their CRC-32 first.
 pub fn read_projection(path: &Path, columns: &[&str]) -> Result<DataFrame, ResultsError> {
-    checked::pages(path, None)?;
+    checked::pages(path, Some(columns))?;
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     ParquetReader::new(file)
         .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))

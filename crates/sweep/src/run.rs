@@ -23,7 +23,6 @@ use std::path::{Path, PathBuf};
 
 use csea_dynamics::Integrated;
 use csea_grid::Spec;
-use csea_parquet::back_to_back;
 use csea_results::atomic::{self, AtomicFile};
 use csea_results::checkpoint::{self, Checkpoint};
 use csea_results::encode::RowGroup;
@@ -376,12 +375,10 @@ fn write_in_order(
                 path: previous_path.clone(),
                 source: std::io::Error::other("it changed since the run started"),
             };
-            let chunks = previous.as_mut().and_then(|p| record.chunks(p)).ok_or_else(changed)?;
-            let buffer = polars_buffer::Buffer::from(chunks.bytes.clone());
-            encoder
-                .layout()
-                .row_group(buffer, &back_to_back(&chunks.lengths), chunks.rows)
-                .map_err(|_| changed())?
+            previous
+                .as_mut()
+                .and_then(|p| record.row_group(p, encoder.layout()))
+                .ok_or_else(changed)?
         } else {
             // Chunks are taken in order but finish in any order; the few that finish before an
             // earlier one wait here.
