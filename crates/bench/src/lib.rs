@@ -516,13 +516,17 @@ fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<
         }
         Ok(best)
     };
+    // The checks as the readers run them: on the footer they have read.
+    let footer = checked::read_footer(file)?;
+    let check_of = |columns: Option<&[&str]>| -> Result<f64> {
+        best(&|| Ok(checked::pages_of(file, &footer, columns).map(|_| ())?))
+    };
     let pages = checked::pages(file, None)?;
-    let check = best(&|| Ok(checked::pages(file, None).map(|_| ())?))?;
-    let info_columns = ["design", "status", "transmission", "v_max"];
-    let check_info = best(&|| Ok(checked::pages(file, Some(&info_columns)).map(|_| ())?))?;
+    let check = check_of(None)?;
+    let check_info = check_of(Some(&["design", "status", "transmission", "v_max"]))?;
     let info = best(&|| Ok(csea_cube::info::info(file).map(|_| ())?))?;
     let summary = best(&|| Ok(csea_cube::info::summary(file).map(|_| ())?))?;
-    let check_cube = best(&|| Ok(checked::pages(file, Some(&["v_max"])).map(|_| ())?))?;
+    let check_cube = check_of(Some(&["v_max"]))?;
     let cube = best(&|| Ok(csea_cube::Cube::open(file, &["v_max"]).map(|_| ())?))?;
     let verify = csea_commands::verify::VerifyRequest {
         path: file.to_path_buf(),

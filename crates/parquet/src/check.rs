@@ -6,6 +6,7 @@
 use std::fmt;
 use std::fs::File;
 use std::io::Write;
+use std::os::unix::fs::FileExt;
 
 use rayon::prelude::*;
 
@@ -125,14 +126,14 @@ pub enum CheckError {
 
 /// Checks every page of columns `columns` (indices of the schema's leaves; every column if
 /// `None`) in every row group of `file`, whose footer is `meta`: the row groups in parallel
-/// (rayon), each read where it is mapped into memory (no copy), one row group at a time per
-/// thread (so memory stays that of a row group whatever the file's size). Of several corrupted
-/// chunks, the first in the file's order is named.
+/// (rayon), each read into a buffer of its thread (so memory stays that of a few row groups
+/// whatever the file's size). Of several corrupted chunks, the first in the file's order is named.
 pub fn check_file(
     file: &File,
     meta: &FileMetadata,
     columns: Option<&[usize]>,
 ) -> Result<Pages, CheckError> {
+    let size = file.metadata().map_err(CheckError::Io)?.len();
     let mut first_rows = Vec::with_capacity(meta.row_groups.len());
     let mut first_row = 0;
     for group in &meta.row_groups {
@@ -141,7 +142,10 @@ pub fn check_file(
     }
     let checked: Vec<Result<Pages, CheckError>> = (0..meta.row_groups.len())
         .into_par_iter()
-        .map(|g| check_group(file, meta, g, first_rows[g], columns))
+        .map_init(Vec::new, |buffer, g| {
+            let group = Group { file, size, meta, g, first_row: first_rows[g] };
+            group.check(columns, buffer)
+        })
         .collect();
     let mut pages = Pages::default();
     for c in checked {
@@ -150,53 +154,73 @@ pub fn check_file(
     Ok(pages)
 }
 
-/// [`check_file`] of row group `g`, whose first row is `first_row`.
-fn check_group(
-    file: &File,
-    meta: &FileMetadata,
+/// Row group `g` of a file of `size` bytes whose footer is `meta`, its first row `first_row`.
+struct Group<'a> {
+    file: &'a File,
+    size: u64,
+    meta: &'a FileMetadata,
     g: usize,
     first_row: u64,
-    columns: Option<&[usize]>,
-) -> Result<Pages, CheckError> {
-    let group = &meta.row_groups[g];
-    let chunks = group.parquet_columns();
-    let all: Vec<usize> = (0..chunks.len()).collect();
-    let wanted: Vec<usize> =
-        columns.unwrap_or(&all).iter().copied().filter(|&c| c < chunks.len()).collect();
-    let corrupt = |c: usize, fault: Fault| {
+}
+
+impl Group<'_> {
+    fn corrupt(&self, c: usize, fault: Fault) -> CheckError {
+        let group = &self.meta.row_groups[self.g];
         CheckError::Corrupt(Corrupt {
-            row_group: g,
-            column: chunks[c].descriptor().path_in_schema.join("."),
-            first_row,
+            row_group: self.g,
+            column: group.parquet_columns()[c].descriptor().path_in_schema.join("."),
+            first_row: self.first_row,
             rows: group.num_rows() as u64,
             fault,
         })
-    };
-    let (Some(start), Some(end)) = (
-        wanted.iter().map(|&c| chunks[c].byte_range().start).min(),
-        wanted.iter().map(|&c| chunks[c].byte_range().end).max(),
-    ) else {
-        return Ok(Pages::default());
-    };
-    let size = file.metadata().map_err(CheckError::Io)?.len();
-    if end > size {
-        let c = wanted.iter().copied().find(|&c| chunks[c].byte_range().end > size).unwrap_or(0);
-        let reason = format!("its column chunk ends at byte {end}, past the file's {size}");
-        return Err(corrupt(c, Fault::Header { page: 0, offset: start, reason }));
     }
-    // SAFETY: the map is only read, as bytes, while this function runs. A file changed by
-    // another process meanwhile can only make the check see changed bytes (and fail or pass on
-    // them), as a read of the file would; polars' reader maps results files the same way.
-    let map =
-        unsafe { memmap2::MmapOptions::new().offset(start).len((end - start) as usize).map(file) }
-            .map_err(CheckError::Io)?;
-    let mut pages = Pages::default();
-    for c in wanted {
-        let range = chunks[c].byte_range();
-        let bytes = &map[(range.start - start) as usize..(range.end - start) as usize];
-        pages.add(check_chunk(bytes, range.start).map_err(|fault| corrupt(c, fault))?);
+
+    /// Its chunks of `columns` checked, read into `buffer`: in one read where they fill most of
+    /// the row group's bytes, else one read each.
+    fn check(&self, columns: Option<&[usize]>, buffer: &mut Vec<u8>) -> Result<Pages, CheckError> {
+        let chunks = self.meta.row_groups[self.g].parquet_columns();
+        let all: Vec<usize> = (0..chunks.len()).collect();
+        let wanted: Vec<usize> =
+            columns.unwrap_or(&all).iter().copied().filter(|&c| c < chunks.len()).collect();
+        if let Some(&c) = wanted.iter().find(|&&c| chunks[c].byte_range().end > self.size) {
+            let range = chunks[c].byte_range();
+            let reason = format!(
+                "its column chunk ends at byte {}, past the file's {}",
+                range.end, self.size
+            );
+            return Err(self.corrupt(c, Fault::Header { page: 0, offset: range.start, reason }));
+        }
+        let (Some(start), Some(end)) = (
+            wanted.iter().map(|&c| chunks[c].byte_range().start).min(),
+            wanted.iter().map(|&c| chunks[c].byte_range().end).max(),
+        ) else {
+            return Ok(Pages::default());
+        };
+        let bytes: u64 =
+            wanted.iter().map(|&c| chunks[c].byte_range()).map(|r| r.end - r.start).sum();
+        let read = |buffer: &mut Vec<u8>, from: u64, to: u64| {
+            buffer.resize((to - from) as usize, 0);
+            self.file.read_exact_at(buffer, from).map_err(CheckError::Io)
+        };
+        let whole = 2 * bytes >= end - start;
+        if whole {
+            read(buffer, start, end)?;
+        }
+        let mut pages = Pages::default();
+        for c in wanted {
+            let range = chunks[c].byte_range();
+            let at = match whole {
+                true => (range.start - start) as usize,
+                false => {
+                    read(buffer, range.start, range.end)?;
+                    0
+                }
+            };
+            let chunk = &buffer[at..at + (range.end - range.start) as usize];
+            pages.add(check_chunk(chunk, range.start).map_err(|fault| self.corrupt(c, fault))?);
+        }
+        Ok(pages)
     }
-    Ok(pages)
 }
 
 #[cfg(test)]

@@ -18,6 +18,12 @@ use polars_parquet::parquet::read::read_metadata;
 use crate::error::ResultsError;
 use crate::provenance::Provenance;
 
+/// The footer of `path`.
+pub fn read_footer(path: &Path) -> Result<FileMetadata, ResultsError> {
+    let mut file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    footer(path, &mut file)
+}
+
 fn footer(path: &Path, file: &mut File) -> Result<FileMetadata, ResultsError> {
     read_metadata(file).map_err(|e| ResultsError::NotResults {
         path: path.to_path_buf(),
@@ -74,8 +80,18 @@ fn leaves(meta: &FileMetadata, names: &[&str]) -> Vec<usize> {
 pub fn pages(path: &Path, columns: Option<&[&str]>) -> Result<Pages, ResultsError> {
     let mut file = File::open(path).map_err(ResultsError::io("opening", path))?;
     let meta = footer(path, &mut file)?;
-    let leaves = columns.map(|names| leaves(&meta, names));
-    check_file(&file, &meta, leaves.as_deref()).map_err(|e| refused(path, &meta, e))
+    pages_of(path, &meta, columns)
+}
+
+/// [`pages`] of `path` whose footer `meta` a reader has already read.
+pub fn pages_of(
+    path: &Path,
+    meta: &FileMetadata,
+    columns: Option<&[&str]>,
+) -> Result<Pages, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let leaves = columns.map(|names| leaves(meta, names));
+    check_file(&file, meta, leaves.as_deref()).map_err(|e| refused(path, meta, e))
 }
 
 /// A parquet file opened for its row groups: the footer is read once, each row group on demand,

@@ -103,19 +103,31 @@ pub fn frame_bytes(
     Ok(bytes)
 }
 
+/// A reader of `path` whose pages of `columns` (all if `None`) have been checked against their
+/// CRC-32 (the footer read once, for both).
+fn checked_reader(
+    path: &Path,
+    columns: Option<&[&str]>,
+) -> Result<ParquetReader<File>, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let mut reader = ParquetReader::new(file);
+    let meta = reader
+        .get_metadata()
+        .map_err(ResultsError::parquet("reading the metadata of", path))?
+        .clone();
+    checked::pages_of(path, &meta, columns)?;
+    Ok(reader)
+}
+
 /// Reads a whole parquet file, every page checked against its CRC-32 first.
 pub fn read(path: &Path) -> Result<DataFrame, ResultsError> {
-    checked::pages(path, None)?;
-    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
-    ParquetReader::new(file).finish().map_err(ResultsError::parquet("reading", path))
+    checked_reader(path, None)?.finish().map_err(ResultsError::parquet("reading", path))
 }
 
 /// Reads only the named columns of a parquet file (the others are not decoded), their pages
 /// checked against their CRC-32 first.
 pub fn read_projection(path: &Path, columns: &[&str]) -> Result<DataFrame, ResultsError> {
-    checked::pages(path, Some(columns))?;
-    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
-    ParquetReader::new(file)
+    checked_reader(path, Some(columns))?
         .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
         .finish()
         .map_err(ResultsError::parquet("reading", path))
@@ -137,13 +149,13 @@ pub fn row_groups<'a>(
     path: &'a Path,
     columns: &'a [&'a str],
 ) -> Result<impl Iterator<Item = Result<DataFrame, ResultsError>> + 'a, ResultsError> {
-    checked::pages(path, Some(columns))?;
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     let mut reader = ParquetReader::new(file);
     let meta = reader
         .get_metadata()
         .map_err(ResultsError::parquet("reading the metadata of", path))?
         .clone();
+    checked::pages_of(path, &meta, Some(columns))?;
     let mut offset = 0;
     let sizes: Vec<usize> = meta.row_groups.iter().map(|g| g.num_rows()).collect();
     Ok(sizes.into_iter().map(move |rows| {
