@@ -507,33 +507,45 @@ fn large_grid(
 /// share of info and of the cube (their time over the rest).
 fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
     use csea_results::checked;
-    let best = |f: &dyn Fn() -> Result<()>| -> Result<f64> {
-        let mut best = f64::INFINITY;
-        for _ in 0..repeat.max(1) {
-            let t0 = std::time::Instant::now();
-            f()?;
-            best = best.min(t0.elapsed().as_secs_f64());
+    // Milliseconds each: 5 times the repeats, every measurement of a pair taken in turn, so that
+    // a drift of the machine's speed weighs on both alike; the best of each is kept.
+    let runs = 5 * repeat.max(1);
+    let time = |f: &dyn Fn() -> Result<()>| -> Result<f64> {
+        let t0 = std::time::Instant::now();
+        f()?;
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    let best = |fs: &[&dyn Fn() -> Result<()>]| -> Result<Vec<f64>> {
+        let mut best = vec![f64::INFINITY; fs.len()];
+        for _ in 0..runs {
+            for (b, f) in best.iter_mut().zip(fs) {
+                *b = b.min(time(*f)?);
+            }
         }
         Ok(best)
     };
     // The checks as the readers run them: on the footer they have read.
-    let footer = checked::read_footer(file)?;
-    let check_of = |columns: Option<&[&str]>| -> Result<f64> {
-        best(&|| Ok(checked::pages_of(file, &footer, columns).map(|_| ())?))
+    let footer = &checked::read_footer(file)?;
+    let check_of = |columns: Option<&'static [&'static str]>| {
+        move || Ok(checked::pages_of(file, footer, columns).map(|_| ())?)
     };
     let pages = checked::pages(file, None)?;
-    let check = check_of(None)?;
-    let check_info = check_of(Some(&["design", "status", "transmission", "v_max"]))?;
-    let info = best(&|| Ok(csea_cube::info::info(file).map(|_| ())?))?;
-    let summary = best(&|| Ok(csea_cube::info::summary(file).map(|_| ())?))?;
-    let check_cube = check_of(Some(&["v_max"]))?;
-    let cube = best(&|| Ok(csea_cube::Cube::open(file, &["v_max"]).map(|_| ())?))?;
+    let info_columns: &'static [&'static str] = &["design", "status", "transmission", "v_max"];
+    let [check, check_info, check_cube] =
+        best(&[&check_of(None), &check_of(Some(info_columns)), &check_of(Some(&["v_max"]))])?[..]
+    else {
+        unreachable!("three measurements")
+    };
+    let info_of = || Ok(csea_cube::info::info(file).map(|_| ())?);
+    let summary_of = || Ok(csea_cube::info::summary(file).map(|_| ())?);
+    let [info, summary] = best(&[&info_of, &summary_of])?[..] else { unreachable!("two") };
+    let cube = best(&[&|| Ok(csea_cube::Cube::open(file, &["v_max"]).map(|_| ())?)])?[0];
     let verify = csea_commands::verify::VerifyRequest {
         path: file.to_path_buf(),
         resimulate: csea_commands::verify::Resimulate::Count(1000),
     };
     let engine = csea_results::Engine::of_build(None);
-    let verify = best(&|| verify.run(&engine).map(|_| ()))?;
+    let verify = best(&[&|| verify.run(&engine).map(|_| ())])?[0];
     // info = its summary (which checks the pages of its 4 columns) joined with the check of every
     // page on the other threads: the check's cost is info's time over the summary's, plus the
     // summary's own check.

@@ -204,7 +204,7 @@ fn check_file(
     columns.extend(OUTCOMES.iter().map(|c| c.name));
     let mut at = 0u64; // rows before this row group
     let mut next = 0usize; // the next sampled design
-    for df in table::row_groups(path, &columns)? {
+    for df in table::row_groups(path, &columns)?.1 {
         let df = df?;
         check.row_groups += 1;
         let n = df.height() as u64;

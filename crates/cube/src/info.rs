@@ -37,19 +37,39 @@ pub struct Info {
 
 /// Reads the metadata and summarises the rows of a results file, every page checked against its
 /// CRC-32: the pages of the columns the summary reads before they are decoded, and every other
-/// page meanwhile, on the other threads ([`summary`] and [`checked::pages`] joined), so that a
-/// corrupted page anywhere in the file refuses it.
+/// page meanwhile, on another thread ([`checked::other_pages`] beside [`summary`]'s reading), so
+/// that a corrupted page anywhere in the file refuses it.
 pub fn info(path: &Path) -> Result<Info, ResultsError> {
-    let (pages, info) = rayon::join(|| checked::pages(path, None), || summary(path));
-    let pages = pages?;
-    Ok(Info { pages, ..info? })
+    let head = head(path)?;
+    let (others, info) =
+        rayon::join(|| checked::other_pages(path, head.wanted), || summarise(path, head.clone()));
+    let (info, others) = (info?, others?);
+    let pages = Pages {
+        checked: info.pages.checked + others.checked,
+        unchecked: info.pages.unchecked + others.unchecked,
+    };
+    Ok(Info { pages, ..info })
 }
 
-/// [`info`] without the check of the pages it does not read (its `pages` counts none). The
-/// footer gives the metadata, the row count and the columns; the rows are read one row group at a
-/// time, four columns of it (their pages checked first), so memory stays that of one row group
-/// whatever the file's size.
+/// [`info`] without the check of the pages it does not read (its `pages` counts those it
+/// reads). The footer gives the metadata, the row count and the columns; the rows are read one
+/// row group at a time, four columns of it (their pages checked first), so memory stays that of
+/// one row group whatever the file's size.
 pub fn summary(path: &Path) -> Result<Info, ResultsError> {
+    summarise(path, head(path)?)
+}
+
+/// What the footer says of a results file, and the columns its summary reads.
+#[derive(Clone)]
+struct Head {
+    provenance: Provenance,
+    rows: u64,
+    columns: Vec<String>,
+    units: BTreeMap<String, String>,
+    wanted: &'static [&'static str],
+}
+
+fn head(path: &Path) -> Result<Head, ResultsError> {
     let (provenance, rows) = table::read_provenance(path)?;
     if !provenance.is_results() {
         return Err(ResultsError::NotResults {
@@ -61,16 +81,23 @@ pub fn summary(path: &Path) -> Result<Info, ResultsError> {
     let units = table::read_units(path)?;
     // An optimised grid (`csea optimize --sweep`) has no transmission column: one group.
     let by_transmission = columns.iter().any(|c| c == "transmission");
-    let optimised = provenance.optimize.is_some();
-    let wanted: &[&str] = match (by_transmission, optimised) {
+    let wanted: &[&str] = match (by_transmission, provenance.optimize.is_some()) {
         (true, _) => &["design", "status", "transmission", "v_max"],
         (false, false) => &["design", "status", "v_max"],
         (false, true) => &["status", "v_max"],
     };
+    Ok(Head { provenance, rows, columns, units, wanted })
+}
+
+fn summarise(path: &Path, head: Head) -> Result<Info, ResultsError> {
+    let Head { provenance, rows, columns, units, wanted } = head;
+    let by_transmission = columns.iter().any(|c| c == "transmission");
+    let optimised = provenance.optimize.is_some();
     let single = if optimised { "best cvt" } else { "all" };
     let mut no_lift_off = Vec::new();
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
-    for df in table::row_groups(path, wanted)? {
+    let (pages, frames) = table::row_groups(path, wanted)?;
+    for df in frames {
         let df = df?;
         let not = |what: &str| ResultsError::NotResults {
             path: path.to_path_buf(),
@@ -124,6 +151,5 @@ pub fn summary(path: &Path) -> Result<Info, ResultsError> {
             }
         }
     }
-    let pages = Pages::default();
     Ok(Info { provenance, rows, columns, units, groups, pages, no_lift_off })
 }

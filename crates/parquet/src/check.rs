@@ -133,6 +133,25 @@ pub fn check_file(
     meta: &FileMetadata,
     columns: Option<&[usize]>,
 ) -> Result<Pages, CheckError> {
+    check_file_on(file, meta, columns, true)
+}
+
+/// [`check_file`] on the calling thread alone: a check beside other work that has the other
+/// cores.
+pub fn check_file_sequential(
+    file: &File,
+    meta: &FileMetadata,
+    columns: Option<&[usize]>,
+) -> Result<Pages, CheckError> {
+    check_file_on(file, meta, columns, false)
+}
+
+fn check_file_on(
+    file: &File,
+    meta: &FileMetadata,
+    columns: Option<&[usize]>,
+    parallel: bool,
+) -> Result<Pages, CheckError> {
     let size = file.metadata().map_err(CheckError::Io)?.len();
     let mut first_rows = Vec::with_capacity(meta.row_groups.len());
     let mut first_row = 0;
@@ -140,13 +159,17 @@ pub fn check_file(
         first_rows.push(first_row);
         first_row += group.num_rows() as u64;
     }
-    let checked: Vec<Result<Pages, CheckError>> = (0..meta.row_groups.len())
-        .into_par_iter()
-        .map_init(Vec::new, |buffer, g| {
-            let group = Group { file, size, meta, g, first_row: first_rows[g] };
-            group.check(columns, buffer)
-        })
-        .collect();
+    let check = |buffer: &mut Vec<u8>, g: usize| {
+        Group { file, size, meta, g, first_row: first_rows[g] }.check(columns, buffer)
+    };
+    let groups = 0..meta.row_groups.len();
+    let checked: Vec<Result<Pages, CheckError>> = match parallel {
+        true => groups.into_par_iter().map_init(Vec::new, check).collect(),
+        false => {
+            let mut buffer = Vec::new();
+            groups.map(|g| check(&mut buffer, g)).collect()
+        }
+    };
     let mut pages = Pages::default();
     for c in checked {
         pages.add(c?);

@@ -6,6 +6,8 @@ pub mod check;
 pub mod pages;
 pub mod write;
 
-pub use check::{CheckError, Corrupt, Fault, Pages, check_chunk, check_file};
+pub use check::{
+    CheckError, Corrupt, Fault, Pages, check_chunk, check_file, check_file_sequential,
+};
 pub use pages::{ColumnChunks, Layout, RowGroup, back_to_back, read_pages};
 pub use write::FileStream;

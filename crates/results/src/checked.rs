@@ -83,6 +83,18 @@ pub fn pages(path: &Path, columns: Option<&[&str]>) -> Result<Pages, ResultsErro
     pages_of(path, &meta, columns)
 }
 
+/// [`pages`] on the calling thread alone, the columns `except` left out: the check of the pages
+/// a reader does not read, beside its reading (which has the other cores and checks its own).
+pub fn other_pages(path: &Path, except: &[&str]) -> Result<Pages, ResultsError> {
+    let mut file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let meta = footer(path, &mut file)?;
+    let read = leaves(&meta, except);
+    let others: Vec<usize> =
+        (0..meta.schema_descr.columns().len()).filter(|c| !read.contains(c)).collect();
+    csea_parquet::check_file_sequential(&file, &meta, Some(&others))
+        .map_err(|e| refused(path, &meta, e))
+}
+
 /// [`pages`] of `path` whose footer `meta` a reader has already read.
 pub fn pages_of(
     path: &Path,
