@@ -15,6 +15,10 @@ __version__: str
 CHUNK_DESIGNS: int
 GR_BOX: Tuple[float, float]
 
+class CorruptFileError(ValueError):
+    """A results file with a page whose bytes fail its CRC-32: refused, never read into a wrong
+    number; the message names the file, the row group, the column and the designs."""
+
 _Path = Union[str, "os.PathLike[str]"]
 _Param = Union[float, int, str]
 
@@ -48,6 +52,11 @@ def sweep(
 
 def read(path: _Path) -> pl.DataFrame:
     """A results file (or any parquet table csea wrote) as a frame."""
+
+def verify(path: _Path, resimulate: Union[int, str] = 1000) -> dict[str, Any]:
+    """``csea verify --json`` of a results file or shard directory: every page's CRC-32, the row
+    count, every design id, and ``resimulate`` designs (or ``"all"``) simulated again and
+    compared bit for bit; ``ok`` says whether all holds."""
 
 def metadata(path: _Path) -> dict[str, str]:
     """A results file's provenance: its parquet key-value metadata (``csea.spec``, ...)."""
