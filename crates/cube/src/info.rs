@@ -43,12 +43,9 @@ pub fn info(path: &Path) -> Result<Info, ResultsError> {
     let head = head(path)?;
     let (others, info) =
         rayon::join(|| checked::other_pages(path, head.wanted), || summarise(path, head.clone()));
-    let (info, others) = (info?, others?);
-    let pages = Pages {
-        checked: info.pages.checked + others.checked,
-        unchecked: info.pages.unchecked + others.unchecked,
-    };
-    Ok(Info { pages, ..info })
+    let mut info = info?;
+    info.pages += others?;
+    Ok(info)
 }
 
 /// [`info`] without the check of the pages it does not read (its `pages` counts those it

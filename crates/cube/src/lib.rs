@@ -213,9 +213,7 @@ pub fn check_every_page(path: &Path) -> Result<csea_parquet::Pages, ResultsError
     };
     let mut pages = csea_parquet::Pages::default();
     for f in &files {
-        let p = csea_results::checked::pages(f, None)?;
-        pages.checked += p.checked;
-        pages.unchecked += p.unchecked;
+        pages += csea_results::checked::pages(f, None)?;
     }
     Ok(pages)
 }

@@ -42,8 +42,8 @@ pub struct Pages {
     pub unchecked: u64,
 }
 
-impl Pages {
-    fn add(&mut self, other: Pages) {
+impl std::ops::AddAssign for Pages {
+    fn add_assign(&mut self, other: Pages) {
         self.checked += other.checked;
         self.unchecked += other.unchecked;
     }
@@ -172,7 +172,7 @@ fn check_file_on(
     };
     let mut pages = Pages::default();
     for c in checked {
-        pages.add(c?);
+        pages += c?;
     }
     Ok(pages)
 }
@@ -240,7 +240,7 @@ impl Group<'_> {
                 }
             };
             let chunk = &buffer[at..at + (range.end - range.start) as usize];
-            pages.add(check_chunk(chunk, range.start).map_err(|fault| self.corrupt(c, fault))?);
+            pages += check_chunk(chunk, range.start).map_err(|fault| self.corrupt(c, fault))?;
         }
         Ok(pages)
     }

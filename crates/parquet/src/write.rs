@@ -89,14 +89,13 @@ impl<W: Write> FileStream<W> {
         let file_offset = columns
             .first()
             .and_then(|c| ColumnOffsetsMetadata::from_column_chunk(c).calc_row_group_file_offset());
-        let meta =
-            |c: &ColumnChunk| c.meta_data.as_ref().expect("written with its metadata").clone();
+        let metas = || columns.iter().filter_map(|c| c.meta_data.as_ref());
+        let total_byte_size = metas().map(|m| m.total_uncompressed_size).sum();
+        let total_compressed_size = Some(metas().map(|m| m.total_compressed_size).sum());
         let ordinal = self.footer.row_groups.len().try_into().ok();
         self.footer.row_groups.push(GroupMeta {
-            total_byte_size: columns.iter().map(|c| meta(c).total_uncompressed_size).sum(),
-            total_compressed_size: Some(
-                columns.iter().map(|c| meta(c).total_compressed_size).sum(),
-            ),
+            total_byte_size,
+            total_compressed_size,
             num_rows: group.rows as i64,
             sorting_columns: None,
             file_offset,
