@@ -12,12 +12,14 @@
 //! − r_lo).
 //!
 //! **Method.** The landscape has its optima on the box's edges and near the r limit, so a local
-//! method alone is not enough: a 7 × 7 scan of the box, then argmin's Nelder–Mead from the three
-//! best scan points and from the paper's CVT (G0 = 2, R = 9.9, when inside the box), each on the
-//! objective evaluated at the point clamped into the box (so a simplex pressing against an edge
-//! converges onto it). With the paper's equal input/output stroke (x_out(x_max) = x_max, i.e.
+//! method alone is not enough: a 9 × 9 scan of the box by Euler strokes in SIMD lanes, then the
+//! shared search (the `search` module: a compass search in lanes, polished and converged by
+//! strokes of the problem's integrator, Brent or Nelder–Mead on the coordinates off the box's
+//! edges) from the four best scan points and from the paper's CVT (G0 = 2, R = 9.9, when inside
+//! the box), on the objective evaluated at the point clamped into the box. With the paper's equal input/output stroke (x_out(x_max) = x_max, i.e.
 //! r = 2·(g0 − 1)/stroke) the search is one-dimensional: argmin's bounded Brent on each feasible
-//! interval of g0, around the best of a scan, with the interval's ends compared too.
+//! interval of g0, around the best of a scan, with the interval's ends compared too (by single
+//! strokes: Euler's error along the curve hides which of its local maxima is highest).
 //!
 //! **Objective.** Strokes run with the integrator the base design names; `csea optimize` uses the
 //! adaptive one, whose velocities are smooth functions of (G0, R) (Euler's change in steps of dt).
@@ -30,11 +32,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
 use argmin::solver::brent::BrentOpt;
-use argmin::solver::neldermead::NelderMead;
 use csea_dynamics::{Design, Integrated, LiftOff, ParamError, Params, Transmission, integrate};
+
 use rayon::prelude::*;
 
+mod search;
 mod shape;
+pub use search::Work;
 pub use shape::{
     GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, optimize_shape_from, with_shape,
 };
@@ -203,8 +207,11 @@ pub struct Optimum {
     pub objective: f64,
     /// Iterations of the local method from the winning start.
     pub iterations: u64,
-    /// Strokes simulated in all (scan and every start).
+    /// Strokes of the problem's integrator in all (every start, the polish and the local solve).
     pub evaluations: u64,
+    /// How the search went: Euler strokes screened in lanes, their batches, polish strokes
+    /// (all zero along the equal-stroke curve, which is searched by single strokes alone).
+    pub search: Work,
     /// The local method from the winning start stopped on its tolerance, not its iteration cap.
     pub converged: bool,
     /// G0 is at a bound of its range.
@@ -320,18 +327,6 @@ pub(crate) fn check_constraints(
     Ok(())
 }
 
-/// Nelder–Mead's view: cost at normalised (a, b).
-struct Plane<'a, 'b>(&'a Evaluator<'b>);
-
-impl CostFunction for Plane<'_, '_> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
-        let (g0, r) = self.0.map(x[0], x[1]);
-        Ok(self.0.cost_of(&self.0.point(g0, r)))
-    }
-}
-
 /// Brent's view: cost at g0 on the equal-stroke curve.
 struct Curve<'a, 'b>(&'a Evaluator<'b>);
 
@@ -409,9 +404,14 @@ pub fn optimize(problem: &Problem) -> Result<Optimum, OptimizeError> {
     };
     probe.validate()?;
     let ev = Evaluator { problem, strokes: AtomicU64::new(0) };
-    let (best, iterations, converged) =
-        if problem.equal_stroke { along_curve(&ev)? } else { over_plane(&ev)? };
-    finish(&ev, best, iterations, converged)
+    let (best, iterations, converged, work) = if problem.equal_stroke {
+        // One-dimensional: by single strokes alone.
+        let (p, i, c) = along_curve(&ev)?;
+        (p, i, c, Work::default())
+    } else {
+        over_plane(&ev)?
+    };
+    finish(&ev, best, iterations, converged, work)
 }
 
 fn finish(
@@ -419,6 +419,7 @@ fn finish(
     best: Point,
     iterations: u64,
     converged: bool,
+    work: Work,
 ) -> Result<Optimum, OptimizeError> {
     let problem = ev.problem;
     let Some(l) = best.lift else {
@@ -444,55 +445,58 @@ fn finish(
         peak_output_force: l.peak_output_force,
         objective: problem.objective.value(&l),
         iterations,
-        evaluations: ev.strokes.load(Ordering::Relaxed),
+        evaluations: ev.strokes.load(Ordering::Relaxed) + work.strokes,
+        search: work,
         converged,
         g0_at_bound: near(best.g0, s.g0.0) || near(best.g0, s.g0.1),
         r_at_bound: near(best.r, s.r_min) || near(best.r, r_hi),
     })
 }
 
-const SCAN: usize = 7;
+/// Points per side of the scan in lanes that picks the starts of the search over the plane.
+const SCAN: usize = 9;
+/// Best scan points the search starts from (besides the paper's CVT).
+const SCAN_STARTS: usize = 4;
 
-fn over_plane(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
-    // The scan.
-    let mut scanned: Vec<((f64, f64), f64)> = Vec::with_capacity(SCAN * SCAN + 1);
-    for i in 0..SCAN {
-        for j in 0..SCAN {
-            let (a, b) = (i as f64 / (SCAN - 1) as f64, j as f64 / (SCAN - 1) as f64);
-            let (g0, r) = ev.map(a, b);
-            scanned.push(((a, b), ev.cost_of(&ev.point(g0, r))));
-        }
+/// Distinct screened points polished.
+const POLISHED: usize = 2;
+
+/// The plane (a, b) as the shared search sees it.
+impl search::Space for Evaluator<'_> {
+    fn design(&self, t: &[f64]) -> Option<Design> {
+        let (g0, r) = self.map(t[0], t[1]);
+        Params { transmission: Transmission::Cvt, g0, r, ..self.problem.base }.validate().ok()
     }
-    scanned.sort_by(|x, y| x.1.total_cmp(&y.1));
-    let mut starts: Vec<(f64, f64)> = scanned.iter().take(3).map(|s| s.0).collect();
-    let stroke = ev.stroke_len();
-    if ev.problem.search.contains(PAPER_G0, PAPER_R, stroke) {
-        starts.push(ev.unmap(PAPER_G0, PAPER_R));
+    fn cost(&self, lift: Option<&LiftOff>) -> f64 {
+        cost(self.problem, &Point { g0: f64::NAN, r: f64::NAN, lift: lift.copied() })
     }
-    let mut best: Option<(f64, Vec<f64>, u64, bool)> = None;
-    for (a, b) in starts {
-        let h = 0.08;
-        let step = |x: f64| if x + h <= 1.0 { x + h } else { x - h };
-        let simplex = vec![vec![a, b], vec![step(a), b], vec![a, step(b)]];
-        let solver = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-11)
-            .map_err(|e| OptimizeError::Solver(e.to_string()))?;
-        let res = Executor::new(Plane(ev), solver)
-            .configure(|s| s.max_iters(400))
-            .run()
-            .map_err(|e| OptimizeError::Solver(e.to_string()))?;
-        let state = res.state();
-        let cost = state.get_best_cost();
-        let param = state.get_best_param().cloned().unwrap_or_else(|| vec![a, b]);
-        let converged =
-            matches!(state.get_termination_reason(), Some(TerminationReason::SolverConverged));
-        if best.as_ref().is_none_or(|b| cost < b.0) {
-            best = Some((cost, param, state.get_iter(), converged));
-        }
+}
+
+fn over_plane(ev: &Evaluator) -> Result<(Point, u64, bool, Work), OptimizeError> {
+    // The scan, in lanes: its best points start the search.
+    let grid: Vec<Vec<f64>> = (0..SCAN * SCAN)
+        .map(|k| vec![(k / SCAN) as f64 / (SCAN - 1) as f64, (k % SCAN) as f64 / (SCAN - 1) as f64])
+        .collect();
+    let mut work = Work::default();
+    let costs = search::lanes(ev, &grid, &mut work);
+    let mut order: Vec<usize> = (0..grid.len()).collect();
+    order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]));
+    let mut starts: Vec<Vec<f64>> =
+        order.iter().take(SCAN_STARTS).map(|&k| grid[k].clone()).collect();
+    // The paper's CVT starts the screen, and is polished as it is too: where two maxima lie along
+    // the gear-ratio limit within Euler's error of each other, the screen cannot tell which is
+    // higher.
+    let mut paper = Vec::new();
+    if ev.problem.search.contains(PAPER_G0, PAPER_R, ev.stroke_len()) {
+        let (a, b) = ev.unmap(PAPER_G0, PAPER_R);
+        starts.push(vec![a, b]);
+        paper.push(vec![a, b]);
     }
-    let (_, param, iters, converged) = best.expect("at least one start");
-    let (g0, r) = ev.map(param[0], param[1]);
-    Ok((ev.point(g0, r), iters, converged))
+    let step = 1.0 / (SCAN - 1) as f64;
+    let found = search::minimize(ev, &starts, &paper, step, POLISHED, 1e-11)?;
+    work.add(&found.work);
+    let (g0, r) = ev.map(found.t[0], found.t[1]);
+    Ok((ev.point(g0, r), found.work.iterations, found.converged, work))
 }
 
 /// The feasible intervals of g0 on the equal-stroke curve: r = 2(g0 − 1)/stroke within

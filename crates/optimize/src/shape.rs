@@ -5,24 +5,25 @@
 //! positive until the output reaches the stroke; an invalid profile costs as a stroke that does not
 //! lift off).
 //!
-//! **Method.** First the best straight line ([`crate::optimize`] on the same problem). Then
-//! argmin's Nelder–Mead in the K normalised coordinates t ∈ [0, 1]^K (gr_j = lo + t_j·(hi − lo),
-//! clamped into the box) from two starts, run in parallel: the best line's K knots and the
-//! paper's line's (clamped into the box). The answer is the best of those searches and of the best
-//! line itself written as K knots (evaluated as such, even where a knot of it lies outside the
-//! box), so it is never worse than the best line; every reported number is a stroke of the reported
-//! shape.
+//! **Method.** First the best straight line ([`crate::optimize`] on the same problem). Then the
+//! shared search (the crate's `search` module) in the K normalised coordinates t ∈ [0, 1]^K (gr_j =
+//! lo + t_j·(hi − lo), clamped into the box): a compass search in SIMD lanes of the Euler kernel
+//! from the best line's K knots and the paper's line's (clamped into the box), then polished and
+//! converged by strokes of the problem's integrator. The answer is the better of that search and
+//! of the best line itself written as K knots (evaluated as such, even where a knot of it lies
+//! outside the box), so it is never worse than the best line; every reported number is a stroke
+//! of the reported shape.
 
-use std::sync::atomic::{AtomicU64, Ordering};
-
-use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
-use argmin::solver::neldermead::NelderMead;
 use csea_dynamics::{
-    GEAR_RATIOS, Knots, MAX_KNOTS, ParamValue, Params, Profile, Transmission, integrate,
+    Design, GEAR_RATIOS, Knots, LiftOff, MAX_KNOTS, ParamValue, Params, Profile, Transmission,
+    integrate,
 };
-use rayon::prelude::*;
 
+use crate::search::{self, Space, Work};
 use crate::{Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, Point, Problem};
+
+/// The screen's first compass step in the normalised gear ratios.
+const SCREEN_STEP: f64 = 0.25;
 
 /// One shape optimisation: the problem of the straight line (its base design, objective and box),
 /// the number of knots and the box of every gear ratio.
@@ -59,11 +60,13 @@ pub struct ShapeOptimum {
     /// The objective's value (v_liftoff for `max-height`, v_max for `max-v`, the peak force for
     /// `min-peak-force`).
     pub objective: f64,
-    /// Iterations of Nelder–Mead from the winning start (0 if the best line won).
+    /// Iterations of the search (compass steps of the polish, Brent's or Nelder–Mead's).
     pub iterations: u64,
-    /// Strokes simulated for the shape (the line's search not included).
+    /// Strokes of the problem's integrator for the shape (the line's search not included).
     pub evaluations: u64,
-    /// The winning search stopped on its tolerance (true if the best line won).
+    /// How the search went: Euler strokes screened in lanes, their batches, polish strokes.
+    pub search: Work,
+    /// The search's last local solve stopped on its tolerance (true if the best line won).
     pub converged: bool,
     /// The best straight line for the same objective, found first (None if no line meets the
     /// objective's constraint: the search then starts from the fastest line).
@@ -95,11 +98,9 @@ pub fn line_knots(g0: f64, r: f64, stroke: f64, k: usize) -> Vec<f64> {
 
 struct Shapes<'a> {
     problem: &'a ShapeProblem,
-    strokes: AtomicU64,
 }
 
 impl Shapes<'_> {
-    /// A stroke of shape `gr` (None where the profile is invalid or does not lift off).
     /// Whether `gr` meets the travel rule (always, without `full_travel`).
     fn travels(&self, gr: &[f64]) -> bool {
         let stroke = self.problem.line.base.stroke;
@@ -107,12 +108,16 @@ impl Shapes<'_> {
             || Knots::new(gr, stroke).at_input(stroke).1 >= stroke * (1.0 - 1e-12)
     }
 
-    fn point(&self, gr: &[f64]) -> Point {
-        self.strokes.fetch_add(1, Ordering::Relaxed);
-        let lift = Some(with_shape(&self.problem.line.base, gr))
+    /// The design of shape `gr` (None where it breaks the travel rule or is invalid).
+    fn design_of(&self, gr: &[f64]) -> Option<Design> {
+        Some(with_shape(&self.problem.line.base, gr))
             .filter(|_| self.travels(gr))
             .and_then(|p| p.validate().ok())
-            .and_then(|d| integrate(&d).outcome.lift_off);
+    }
+
+    /// A stroke of shape `gr` by the problem's integrator (no lift-off where it is invalid).
+    fn point(&self, gr: &[f64]) -> Point {
+        let lift = self.design_of(gr).and_then(|d| integrate(&d).outcome.lift_off);
         Point { g0: gr[0], r: f64::NAN, lift }
     }
 
@@ -131,14 +136,12 @@ impl Shapes<'_> {
     }
 }
 
-/// Nelder–Mead's view: cost at normalised t.
-struct View<'a, 'b>(&'a Shapes<'b>);
-
-impl CostFunction for View<'_, '_> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, t: &Vec<f64>) -> Result<f64, ArgminError> {
-        Ok(self.0.cost(&self.0.gr(t)))
+impl Space for Shapes<'_> {
+    fn design(&self, t: &[f64]) -> Option<Design> {
+        self.design_of(&self.gr(t))
+    }
+    fn cost(&self, lift: Option<&LiftOff>) -> f64 {
+        crate::cost(&self.problem.line, &Point { g0: f64::NAN, r: f64::NAN, lift: lift.copied() })
     }
 }
 
@@ -165,9 +168,6 @@ fn check(problem: &ShapeProblem) -> Result<(), OptimizeError> {
     }
     Ok(())
 }
-
-/// One Nelder–Mead search: (cost, gear ratios, iterations, converged).
-type Search = (f64, Vec<f64>, u64, bool);
 
 /// Finds the shape of K knots that optimises the problem's objective (see the module docs).
 pub fn optimize_shape(problem: &ShapeProblem) -> Result<ShapeOptimum, OptimizeError> {
@@ -196,7 +196,7 @@ pub fn optimize_shape_from(
     };
     let k = problem.knots;
     let stroke = problem.line.base.stroke;
-    let shapes = Shapes { problem, strokes: AtomicU64::new(0) };
+    let shapes = Shapes { problem };
     let best_line = line_knots(start.g0, start.r, stroke, k);
     let mut starts = vec![best_line.clone(), line_knots(PAPER_G0, PAPER_R, stroke, k)];
     // With full travel, the best equal-stroke line (x_out(stroke) = stroke) starts too.
@@ -207,46 +207,22 @@ pub fn optimize_shape_from(
         false => None,
     };
     starts.extend(equal.clone());
-    let searched: Vec<Result<Search, OptimizeError>> = starts
-        .par_iter()
-        .map(|start| {
-            let t0 = shapes.t(start);
-            let h = 0.05;
-            let mut simplex = vec![t0.clone()];
-            for i in 0..k {
-                let mut v = t0.clone();
-                v[i] = if v[i] + h <= 1.0 { v[i] + h } else { v[i] - h };
-                simplex.push(v);
-            }
-            let solver = NelderMead::new(simplex)
-                .with_sd_tolerance(1e-10)
-                .map_err(|e| OptimizeError::Solver(e.to_string()))?;
-            let res = Executor::new(View(&shapes), solver)
-                .configure(|s| s.max_iters(300 * k as u64))
-                .run()
-                .map_err(|e| OptimizeError::Solver(e.to_string()))?;
-            let state = res.state();
-            let t = state.get_best_param().cloned().unwrap_or(t0);
-            let converged =
-                matches!(state.get_termination_reason(), Some(TerminationReason::SolverConverged));
-            Ok((state.get_best_cost(), shapes.gr(&t), state.get_iter(), converged))
-        })
-        .collect();
+    let starts: Vec<Vec<f64>> = starts.iter().map(|g| shapes.t(g)).collect();
+    let found = search::minimize(&shapes, &starts, &[], SCREEN_STEP, 1, 1e-10)?;
     // The best line itself (and the best equal-stroke line), as K knots, are candidates too.
-    let mut best = (shapes.cost(&best_line), best_line, 0, true, line.is_some());
+    let mut best = (shapes.cost(&best_line), best_line, true, line.is_some());
+    let mut strokes = 1;
     if let Some(e) = equal {
         let cost = shapes.cost(&e);
+        strokes += 1;
         if cost < best.0 {
-            best = (cost, e, 0, true, true);
+            best = (cost, e, true, true);
         }
     }
-    for s in searched {
-        let (cost, gr, iterations, converged) = s?;
-        if cost < best.0 {
-            best = (cost, gr, iterations, converged, false);
-        }
+    if found.cost < best.0 {
+        best = (found.cost, shapes.gr(&found.t), found.converged, false);
     }
-    let (_, gr, iterations, converged, line_won) = best;
+    let (_, gr, converged, line_won) = best;
     let p = shapes.point(&gr);
     let Some(l) = p.lift else {
         return Err(OptimizeError::Infeasible {
@@ -265,8 +241,9 @@ pub fn optimize_shape_from(
         x_liftoff: l.x_liftoff,
         peak_output_force: l.peak_output_force,
         objective: problem.line.objective.value(&l),
-        iterations,
-        evaluations: shapes.strokes.load(Ordering::Relaxed),
+        iterations: found.work.iterations,
+        evaluations: found.work.strokes + strokes + 1,
+        search: found.work,
         converged,
         line,
         line_won,

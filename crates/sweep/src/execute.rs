@@ -117,8 +117,19 @@ pub fn execute<T: Send>(
     progress: &dyn Progress,
     work: impl Fn(u64, u64) -> Vec<T> + Sync,
 ) -> Vec<T> {
+    execute_in_blocks(start, end, (MIN_BLOCK, BLOCK), progress, work)
+}
+
+/// [`execute`] with blocks of `lo..=hi` designs (eight per thread where that fits).
+fn execute_in_blocks<T: Send>(
+    start: u64,
+    end: u64,
+    (lo, hi): (u64, u64),
+    progress: &dyn Progress,
+    work: impl Fn(u64, u64) -> Vec<T> + Sync,
+) -> Vec<T> {
     let threads = rayon::current_num_threads() as u64;
-    let block = ((end - start) / (8 * threads)).clamp(MIN_BLOCK, BLOCK);
+    let block = ((end - start) / (8 * threads)).clamp(lo, hi);
     let blocks = (end - start).div_ceil(block);
     let parts: Vec<Vec<T>> = (0..blocks)
         .into_par_iter()
@@ -133,6 +144,10 @@ pub fn execute<T: Send>(
     parts.into_iter().flatten().collect()
 }
 
+/// Most designs per unit of parallel work of [`map_grid`], whose every design is a search of many
+/// strokes: small blocks keep every thread busy to the end of a grid of a few hundred designs.
+const MAP_BLOCK: u64 = 16;
+
 /// `f` of every design of `grid`, in id order, on `threads` threads (`None`: all cores), with
 /// progress: how grid runs other than sweeps (e.g. the best CVT per motor) use the executor.
 pub fn map_grid<T: Send>(
@@ -144,7 +159,9 @@ pub fn map_grid<T: Send>(
     let pool = pool(threads)?;
     progress.begin(grid.len(), 0);
     let out = pool.install(|| {
-        execute(0, grid.len(), progress, |lo, hi| grid.params_range(lo, hi).map(&f).collect())
+        execute_in_blocks(0, grid.len(), (1, MAP_BLOCK), progress, |lo, hi| {
+            grid.params_range(lo, hi).map(&f).collect()
+        })
     });
     progress.assembling();
     Ok(out)

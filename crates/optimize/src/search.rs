@@ -1,0 +1,396 @@
+//! The search both optimisers share, over a box [0, 1]^n of normalised coordinates (a point
+//! outside it is clamped into it): candidates screened in SIMD lanes by the batched Euler kernel,
+//! then polished by strokes of the problem's own integrator (the adaptive one for `csea optimize`).
+//!
+//! 1. **Screen (lanes).** A compass search from every start at once: each iteration polls every
+//!    start's 2n neighbours t ± s·e_i (those the box does not clamp back onto the point itself),
+//!    all in one batch of [`csea_dynamics::simulate_batch`]; a start moves to its best poll if that
+//!    is better and doubles its step s, else halves it, from `screen_step` down to [`SCREEN_MIN`].
+//! 2. **Polish (the problem's integrator).** From each of the best few distinct screened points,
+//!    and from any points the caller names (in parallel), the same compass search
+//!    by single strokes (the polls of an iteration in parallel; the adaptive integrator at a
+//!    relative tolerance of [`POLISH_RTOL`]), from 2·[`SCREEN_MIN`] down to [`POLISH_MIN`].
+//! 3. **Converge.** The coordinates the polish left free (inside the box) are solved for with the
+//!    others held at their bounds: argmin's Brent for one, its Nelder–Mead for more, to `tol`.
+//!    Then every coordinate is polled at ±[`POLISH_MIN`]; if one improves, steps 2–3 run again from
+//!    there (at most [`ROUNDS`] times). The best polished point is the answer.
+//!
+//! Every cost the answer is judged by is a stroke of the problem's integrator; the kernel only
+//! chooses where to look. The screen's Euler strokes at the design's dt are off the adaptive
+//! values by up to about 1e-2 m/s for the stiffest shapes, which the polish, starting at a step
+//! twice the screen's last, leaves behind.
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
+use argmin::solver::brent::BrentOpt;
+use argmin::solver::neldermead::NelderMead;
+use csea_dynamics::{Design, LiftOff, Params, integrate, simulate_batch};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::OptimizeError;
+
+/// The screen's smallest compass step (in normalised coordinates).
+pub const SCREEN_MIN: f64 = 1.0 / 128.0;
+/// The adaptive integrator's relative tolerance in the polish's compass search (at least; a
+/// design asking for a looser one keeps it): the local solve and every reported number use the
+/// design's own.
+pub const POLISH_RTOL: f64 = 1e-8;
+/// The polish's smallest compass step.
+pub const POLISH_MIN: f64 = 1.0 / 1024.0;
+/// The largest compass step of the polish (a success doubles the step, a failure halves it).
+const MAX_STEP: f64 = 0.25;
+/// Most rounds of polish and convergence.
+pub const ROUNDS: usize = 3;
+/// Most compass iterations of one phase (a cap that no smooth problem reaches).
+const MAX_COMPASS: usize = 200;
+
+/// A problem in normalised coordinates: the design at a point (None: infeasible, costs as no
+/// lift-off) and the cost of a stroke's outcomes (None: no lift-off).
+pub(crate) trait Space: Sync {
+    fn design(&self, t: &[f64]) -> Option<Design>;
+    fn cost(&self, lift: Option<&LiftOff>) -> f64;
+}
+
+/// How the answer was found: the strokes and batches it took.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Work {
+    /// Euler strokes screened in SIMD lanes.
+    pub lane_strokes: u64,
+    /// Batches those ran in.
+    pub batches: u64,
+    /// Strokes of the problem's integrator (polish and convergence).
+    pub strokes: u64,
+    /// Iterations: compass steps of the polish, and Brent's or Nelder–Mead's.
+    pub iterations: u64,
+    /// Rounds of polish and convergence.
+    pub rounds: u64,
+}
+
+impl Work {
+    /// Adds the work of another search.
+    pub fn add(&mut self, other: &Work) {
+        self.lane_strokes += other.lane_strokes;
+        self.batches += other.batches;
+        self.strokes += other.strokes;
+        self.iterations += other.iterations;
+        self.rounds += other.rounds;
+    }
+}
+
+/// The best point found, its cost, whether the last local solve met its tolerance, and the work.
+#[derive(Debug, Clone)]
+pub(crate) struct Found {
+    pub t: Vec<f64>,
+    pub cost: f64,
+    pub converged: bool,
+    pub work: Work,
+}
+
+/// Counts the strokes of one search.
+struct Counter<'a, S: Space> {
+    space: &'a S,
+    strokes: AtomicU64,
+}
+
+impl<S: Space> Counter<'_, S> {
+    /// The cost at `t` by one stroke of the design's integrator.
+    fn stroke(&self, t: &[f64]) -> f64 {
+        self.stroke_at(t, false)
+    }
+
+    /// [`Counter::stroke`], with `loose`: the adaptive integrator's relative tolerance at least
+    /// [`POLISH_RTOL`].
+    fn stroke_at(&self, t: &[f64], loose: bool) -> f64 {
+        let t = clamp(t);
+        let design = self.space.design(&t).and_then(|d| match loose {
+            true => loosen(&d),
+            false => Some(d),
+        });
+        match design {
+            Some(d) => {
+                self.strokes.fetch_add(1, Ordering::Relaxed);
+                self.space.cost(integrate(&d).outcome.lift_off.as_ref())
+            }
+            None => self.space.cost(None),
+        }
+    }
+}
+
+/// The design `d` with the adaptive integrator's relative tolerance at least [`POLISH_RTOL`].
+fn loosen(d: &Design) -> Option<Design> {
+    let p = d.params();
+    match p.rtol < POLISH_RTOL {
+        true => Params { rtol: POLISH_RTOL, ..*p }.validate().ok(),
+        false => Some(*d),
+    }
+}
+
+fn clamp(t: &[f64]) -> Vec<f64> {
+    t.iter().map(|x| x.clamp(0.0, 1.0)).collect()
+}
+
+/// The compass polls of `t` at step `s`: t ± s·e_i clamped into the box, leaving out those
+/// that clamp back onto `t`.
+fn polls(t: &[f64], s: f64) -> Vec<Vec<f64>> {
+    let mut out = Vec::with_capacity(2 * t.len());
+    for i in 0..t.len() {
+        for sign in [1.0, -1.0] {
+            let x = (t[i] + sign * s).clamp(0.0, 1.0);
+            if x != t[i] {
+                let mut p = t.to_vec();
+                p[i] = x;
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// One compass iteration's decision: the index of the best poll if it beats `cost`.
+fn best_poll(costs: &[f64], cost: f64) -> Option<usize> {
+    let (i, c) = costs.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))?;
+    (*c < cost).then_some(i)
+}
+
+/// The costs at `ts` by Euler strokes in SIMD lanes, one batch.
+pub(crate) fn lanes<S: Space>(space: &S, ts: &[Vec<f64>], work: &mut Work) -> Vec<f64> {
+    let designs: Vec<Option<Design>> = ts.iter().map(|t| space.design(&clamp(t))).collect();
+    let valid: Vec<Design> = designs.iter().flatten().copied().collect();
+    work.lane_strokes += valid.len() as u64;
+    work.batches += u64::from(!valid.is_empty());
+    let mut outcomes = simulate_batch(&valid).into_iter();
+    designs
+        .iter()
+        .map(|d| match d {
+            Some(_) => space.cost(outcomes.next().expect("one per design").lift_off.as_ref()),
+            None => space.cost(None),
+        })
+        .collect()
+}
+
+/// Step 1: the compass search from every start in lockstep on the Euler kernel.
+fn screen<S: Space>(
+    space: &S,
+    starts: &[Vec<f64>],
+    step: f64,
+    work: &mut Work,
+) -> Vec<(f64, Vec<f64>)> {
+    let starts: Vec<Vec<f64>> = starts.iter().map(|t| clamp(t)).collect();
+    let costs = lanes(space, &starts, work);
+    let mut state: Vec<(f64, Vec<f64>, f64)> =
+        costs.into_iter().zip(starts).map(|(c, t)| (c, t, step)).collect();
+    for _ in 0..MAX_COMPASS {
+        let active: Vec<usize> = (0..state.len()).filter(|&k| state[k].2 >= SCREEN_MIN).collect();
+        if active.is_empty() {
+            break;
+        }
+        let asked: Vec<(usize, Vec<Vec<f64>>)> =
+            active.iter().map(|&k| (k, polls(&state[k].1, state[k].2))).collect();
+        let flat: Vec<Vec<f64>> = asked.iter().flat_map(|(_, p)| p.iter().cloned()).collect();
+        let costs = lanes(space, &flat, work);
+        let mut at = 0;
+        for (k, p) in asked {
+            let c = &costs[at..at + p.len()];
+            at += p.len();
+            match best_poll(c, state[k].0) {
+                Some(i) => {
+                    (state[k].0, state[k].1) = (c[i], p[i].clone());
+                    state[k].2 = (2.0 * state[k].2).min(step);
+                }
+                None => state[k].2 *= 0.5,
+            }
+        }
+    }
+    state.into_iter().map(|(c, t, _)| (c, t)).collect()
+}
+
+/// Step 2: the compass search by single strokes from `t` (cost `cost`), steps `from` down to
+/// [`POLISH_MIN`].
+fn polish<S: Space>(
+    counter: &Counter<S>,
+    mut t: Vec<f64>,
+    mut cost: f64,
+    from: f64,
+    work: &mut Work,
+) -> (f64, Vec<f64>) {
+    let mut s = from;
+    for _ in 0..MAX_COMPASS {
+        if s < POLISH_MIN {
+            break;
+        }
+        let p = polls(&t, s);
+        let costs: Vec<f64> = p.par_iter().map(|x| counter.stroke_at(x, true)).collect();
+        work.iterations += 1;
+        match best_poll(&costs, cost) {
+            Some(i) => {
+                (cost, t) = (costs[i], p[i].clone());
+                s = (2.0 * s).min(MAX_STEP);
+            }
+            None => s *= 0.5,
+        }
+    }
+    (cost, t)
+}
+
+/// The cost along free coordinates, the others fixed.
+struct Sub<'a, 'b, S: Space> {
+    counter: &'a Counter<'b, S>,
+    at: &'a [f64],
+    free: &'a [usize],
+}
+
+impl<S: Space> Sub<'_, '_, S> {
+    fn point(&self, x: &[f64]) -> Vec<f64> {
+        let mut t = self.at.to_vec();
+        for (&i, &v) in self.free.iter().zip(x) {
+            t[i] = v;
+        }
+        clamp(&t)
+    }
+}
+
+impl<S: Space> CostFunction for Sub<'_, '_, S> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
+        Ok(self.counter.stroke(&self.point(x)))
+    }
+}
+
+/// Brent's view of one free coordinate.
+struct Line<'a, 'b, 'c, S: Space>(&'a Sub<'b, 'c, S>);
+
+impl<S: Space> CostFunction for Line<'_, '_, '_, S> {
+    type Param = f64;
+    type Output = f64;
+    fn cost(&self, x: &f64) -> Result<f64, ArgminError> {
+        Ok(self.0.counter.stroke(&self.0.point(&[*x])))
+    }
+}
+
+fn solver_error(e: ArgminError) -> OptimizeError {
+    OptimizeError::Solver(e.to_string())
+}
+
+/// Step 3: the free coordinates of `t` solved for, to `tol` (Brent's in the coordinate, Nelder–
+/// Mead's in the standard deviation of the simplex's costs): (cost, point, converged).
+fn converge<S: Space>(
+    counter: &Counter<S>,
+    t: &[f64],
+    cost: f64,
+    tol: f64,
+    work: &mut Work,
+) -> Result<(f64, Vec<f64>, bool), OptimizeError> {
+    let free: Vec<usize> = (0..t.len()).filter(|&i| t[i] > 0.0 && t[i] < 1.0).collect();
+    let sub = Sub { counter, at: t, free: &free };
+    let reach = 2.0 * POLISH_MIN;
+    let (c, x, iters, converged) = match free.len() {
+        0 => return Ok((cost, t.to_vec(), true)),
+        1 => {
+            let i = free[0];
+            let (lo, hi) = ((t[i] - reach).max(0.0), (t[i] + reach).min(1.0));
+            let res = Executor::new(Line(&sub), BrentOpt::new(lo, hi).set_tolerance(tol, tol))
+                .configure(|s| s.max_iters(200))
+                .run()
+                .map_err(solver_error)?;
+            let st = res.state();
+            let conv =
+                matches!(st.get_termination_reason(), Some(TerminationReason::SolverConverged));
+            (st.get_best_cost(), vec![*st.get_best_param().unwrap_or(&t[i])], st.get_iter(), conv)
+        }
+        n => {
+            let x0: Vec<f64> = free.iter().map(|&i| t[i]).collect();
+            let mut simplex = vec![x0.clone()];
+            for k in 0..n {
+                let mut v = x0.clone();
+                v[k] = if v[k] + reach <= 1.0 { v[k] + reach } else { v[k] - reach };
+                simplex.push(v);
+            }
+            let solver = NelderMead::new(simplex).with_sd_tolerance(tol).map_err(solver_error)?;
+            let res = Executor::new(Sub { counter, at: t, free: &free }, solver)
+                .configure(|s| s.max_iters(300 * n as u64))
+                .run()
+                .map_err(solver_error)?;
+            let st = res.state();
+            let conv =
+                matches!(st.get_termination_reason(), Some(TerminationReason::SolverConverged));
+            (st.get_best_cost(), st.get_best_param().cloned().unwrap_or(x0), st.get_iter(), conv)
+        }
+    };
+    work.iterations += iters;
+    if c < cost { Ok((c, sub.point(&x), converged)) } else { Ok((cost, t.to_vec(), converged)) }
+}
+
+/// Minimises `space`'s cost from `starts` (see the module docs): `screen_step` is the screen's
+/// first compass step, `keep` how many of the distinct screened points are polished (in parallel,
+/// with the points `also`, polished as they are; the best is the answer), `tol` the local solve's
+/// tolerance.
+pub(crate) fn minimize<S: Space>(
+    space: &S,
+    starts: &[Vec<f64>],
+    also: &[Vec<f64>],
+    screen_step: f64,
+    keep: usize,
+    tol: f64,
+) -> Result<Found, OptimizeError> {
+    let mut work = Work::default();
+    let mut screened = screen(space, starts, screen_step, &mut work);
+    screened.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Distinct: apart by more than twice the screen's last step in some coordinate.
+    let mut kept: Vec<Vec<f64>> = Vec::new();
+    for (_, t) in screened {
+        let apart = |u: &Vec<f64>| u.iter().zip(&t).any(|(x, y)| (x - y).abs() > 2.0 * SCREEN_MIN);
+        if kept.len() < keep.max(1) && kept.iter().all(apart) {
+            kept.push(t);
+        }
+    }
+    kept.extend(also.iter().map(|t| clamp(t)));
+    let polished: Vec<Result<Found, OptimizeError>> =
+        kept.into_par_iter().map(|t| polish_from(space, t, tol)).collect();
+    let mut best: Option<Found> = None;
+    for f in polished {
+        let f = f?;
+        work.add(&f.work);
+        if best.as_ref().is_none_or(|b| f.cost < b.cost) {
+            best = Some(f);
+        }
+    }
+    let best = best.expect("at least one start");
+    Ok(Found { work, ..best })
+}
+
+/// Steps 2 and 3 from the screened point `t0`.
+fn polish_from<S: Space>(space: &S, t0: Vec<f64>, tol: f64) -> Result<Found, OptimizeError> {
+    let mut work = Work::default();
+    let counter = Counter { space, strokes: AtomicU64::new(0) };
+    let mut t = t0;
+    let mut step = 2.0 * SCREEN_MIN;
+    let mut converged = false;
+    let mut cost;
+    for _ in 0..ROUNDS {
+        work.rounds += 1;
+        let loose = counter.stroke_at(&t, true);
+        (_, t) = polish(&counter, t, loose, step, &mut work);
+        cost = counter.stroke(&t);
+        let c;
+        (c, t, converged) = converge(&counter, &t, cost, tol, &mut work)?;
+        cost = c;
+        // Optimal to the polish's resolution? Every coordinate polled once more.
+        let p = polls(&t, POLISH_MIN);
+        let costs: Vec<f64> = p.par_iter().map(|x| counter.stroke(x)).collect();
+        match best_poll(&costs, cost) {
+            Some(i) => {
+                t = p[i].clone();
+                step = POLISH_MIN;
+            }
+            None => {
+                work.strokes = counter.strokes.load(Ordering::Relaxed);
+                return Ok(Found { t, cost, converged, work });
+            }
+        }
+    }
+    // The rounds ran out on an improving poll: judged by itself.
+    let cost = counter.stroke(&t);
+    work.strokes = counter.strokes.load(Ordering::Relaxed);
+    Ok(Found { t, cost, converged, work })
+}
