@@ -180,7 +180,8 @@ pub fn bench(large: u64, repeat: usize, reproduce: bool, out: &dyn Fn(&str)) -> 
 
 /// The optimisers on one core: the best line (G0, R) of Simulation 2's motor and, from it, its
 /// best shape of 5 knots (objective `max-height`, adaptive strokes, as REPORT.md's maps run
-/// them), each timed once: seconds, strokes, strokes/s, and lines or shapes per second.
+/// them), each timed once: seconds, strokes of the adaptive integrator, strokes/s, Euler strokes in
+/// lanes and their batches, and lines or shapes per second.
 fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
     use csea_dynamics::{Transmission, paper::simulation2};
     let shape = csea_study::best_shape::template(simulation2(Transmission::Cvt));
@@ -191,20 +192,23 @@ fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
     let start = std::time::Instant::now();
     let best = pool.install(|| csea_optimize::optimize_shape_from(&shape, Some(line)))?;
     let shape_s = start.elapsed().as_secs_f64();
-    let one = |what: &str, seconds: f64, strokes: u64| {
+    let one = |what: &str, seconds: f64, strokes: u64, work: csea_optimize::Work| {
         say!(
             out,
             "  best {what:<5} (Sim. 2's motor), 1 thread {seconds:>8.3} s  {strokes:>6} strokes  \
-             {:>8.0} strokes/s",
-            strokes as f64 / seconds
+             {:>8.0} strokes/s  ({} Euler strokes in lanes, {} batches)",
+            strokes as f64 / seconds,
+            work.lane_strokes,
+            work.batches
         );
         json!({"seconds": seconds, "strokes": strokes, "strokes_per_second": strokes as f64 / seconds,
-               "per_second": 1.0 / seconds})
+               "per_second": 1.0 / seconds, "lane_strokes": work.lane_strokes,
+               "batches": work.batches})
     };
     say!(out, "optimisers (max-height, adaptive strokes, one search each):");
     Ok(json!({
-        "line_1_thread": one("line", line_s, line.evaluations),
-        "shape_5_knots_1_thread": one("shape", shape_s, best.evaluations),
+        "line_1_thread": one("line", line_s, line.evaluations, line.search),
+        "shape_5_knots_1_thread": one("shape", shape_s, best.evaluations, best.search),
     }))
 }
 

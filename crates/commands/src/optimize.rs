@@ -5,7 +5,7 @@
 use csea_dynamics::{Integrator, LiftOff, MAX_KNOTS, ParamName, ParamValue, Params, Transmission};
 use csea_optimize::{
     GR_BOX, Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeOptimum, ShapeProblem,
-    with_shape,
+    Work, with_shape,
 };
 use csea_study::optimum::{at, describe, euler_check};
 use serde_json::{Value, json};
@@ -58,6 +58,7 @@ pub fn line_json(problem: &Problem, o: &Optimum) -> Value {
         "v_max": o.v_max, "peak_output_force": o.peak_output_force,
         "converged": o.converged, "objective": objective, "objective_value": o.objective,
         "iterations": o.iterations, "evaluations": o.evaluations,
+        "lane_strokes": o.search.lane_strokes, "batches": o.search.batches,
         "g0_at_bound": o.g0_at_bound, "r_at_bound": o.r_at_bound, "min_v_liftoff": min_v,
         "max_peak_output_force": problem.max_force,
         "equal_stroke": problem.equal_stroke,
@@ -81,7 +82,7 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
     s += &outcome_lines(
         [o.v_liftoff, o.x_liftoff, o.v_max, o.peak_output_force, o.objective],
         unit,
-        (o.iterations, o.evaluations, o.converged),
+        (o.iterations, o.evaluations, o.converged, o.search),
     );
     s += &euler_lines(&Params { g0: o.g0, r: o.r, ..problem.base });
     if o.g0_at_bound || o.r_at_bound {
@@ -98,13 +99,15 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
 fn outcome_lines(
     [v_liftoff, x_liftoff, v_max, force, objective]: [f64; 5],
     unit: &str,
-    (iterations, evaluations, converged): (u64, u64, bool),
+    (iterations, evaluations, converged, work): (u64, u64, bool, Work),
 ) -> String {
     format!(
         "  v_liftoff              {v_liftoff:.6} m/s\n  x_liftoff              {x_liftoff:.6} m\n  \
          v_max                  {v_max:.6} m/s\n  peak_output_force      {force:.6} N\n  \
-         objective              {objective:.6} {unit}\n  search                 {iterations} \
-         iterations from the best start, {evaluations} strokes, converged: {converged}\n"
+         objective              {objective:.6} {unit}\n  search                 {} Euler strokes \
+         in {} batches of lanes, then {evaluations} strokes of its integrator ({iterations} \
+         iterations), converged: {converged}\n",
+        work.lane_strokes, work.batches
     )
 }
 
@@ -149,6 +152,7 @@ pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
         "max_peak_output_force": problem.line.max_force,
         "euler_check": euler_check(&params),
         "converged": o.converged, "iterations": o.iterations, "evaluations": o.evaluations,
+        "lane_strokes": o.search.lane_strokes, "batches": o.search.batches,
         "gr_at_bound": o.at_bound, "line_won": o.line_won,
         "search": { "gr_min": problem.gr.0, "gr_max": problem.gr.1 },
         "full_travel": problem.full_travel,
@@ -180,7 +184,7 @@ pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
     s += &outcome_lines(
         [o.v_liftoff, o.x_liftoff, o.v_max, o.peak_output_force, o.objective],
         unit,
-        (o.iterations, o.evaluations, o.converged),
+        (o.iterations, o.evaluations, o.converged, o.search),
     );
     s += &euler_lines(&with_shape(&problem.line.base, &o.gr));
     s += &match &o.line {

@@ -15,9 +15,11 @@ pub fn section(b: &BestShapeSection) -> String {
          gear ratio is piecewise linear through {k} knots at x_in = 0, 1/4, …, 1 of the stroke \
          (docs/profiles.md), each ratio in [{}, {}], and chosen per motor for the highest jump \
          (the largest take-off velocity v_liftoff, objective `max-height`) \
-         (`csea optimize --profile knots --knots {k}`): argmin's Nelder–Mead over the {k} \
-         ratios from the best line's knots and the paper's line's; the answer is never worse than \
-         the best line. Strokes by the adaptive integrator, each knot a located event.\n\n",
+         (`csea optimize --profile knots --knots {k}`): a compass search over the {k} ratios \
+         from the best line's knots and the paper's line's by Euler strokes in SIMD lanes, then \
+         one by adaptive strokes (rtol 1e-8) and argmin's Brent (or Nelder–Mead) on the ratios off \
+         the box's bounds; the answer is never worse than the best line. Every number is a stroke \
+         by the adaptive integrator, each knot a located event.\n\n",
         b.gr_box.0, b.gr_box.1
     ));
     s.push_str(&sim2(b));
@@ -118,7 +120,8 @@ fn sim2(b: &BestShapeSection) -> String {
     s.push_str(&take_off_robustness(m));
     s.push_str(&format!(
         "\nThe best shape raises v_liftoff by {:+.4} m/s over the best line and {} over the \
-         paper's CVT ({} Nelder–Mead iterations, {} strokes; {} of its {k} gear ratios on a \
+         paper's CVT ({} Euler strokes in {} batches of lanes, then {} iterations and {} \
+         adaptive strokes; {} of its {k} gear ratios on a \
          bound of the box [{}, {}]); requiring full travel (`--constraint full-travel`, \
          x_out(x_in = stroke) ≥ stroke) gives {:.4} m/s ({:+.4} m/s over the best line) at {:.3} \
          N. \"Near best-power speed\": the share of the stroke's time the motor runs within 25 % \
@@ -128,6 +131,8 @@ fn sim2(b: &BestShapeSection) -> String {
         o.v_liftoff - line.v_liftoff,
         m.paper_lift_off
             .map_or("-".to_string(), |l| format!("{:+.4} m/s", o.v_liftoff - l.v_liftoff)),
+        o.search.lane_strokes,
+        o.search.batches,
         o.iterations,
         o.evaluations,
         o.at_bound.iter().filter(|&&b| b).count(),

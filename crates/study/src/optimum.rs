@@ -254,6 +254,8 @@ pub fn map_bytes(
         ("objective", opt(|o| o.objective)),
         ("iterations", count(|o| o.iterations)),
         ("evaluations", count(|o| o.evaluations)),
+        ("lane_strokes", count(|o| o.search.lane_strokes)),
+        ("batches", count(|o| o.search.batches)),
         ("converged", flag(|o| o.converged)),
         ("g0_at_bound", flag(|o| o.g0_at_bound)),
         ("r_at_bound", flag(|o| o.r_at_bound)),
@@ -404,6 +406,18 @@ pub fn shape_map_bytes(
             "evaluations".into(),
             ColumnData::U64(
                 rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.evaluations)).collect(),
+            ),
+        ),
+        (
+            "lane_strokes".into(),
+            ColumnData::U64(
+                rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.search.lane_strokes)).collect(),
+            ),
+        ),
+        (
+            "batches".into(),
+            ColumnData::U64(
+                rows.iter().map(|r| shape_ok(r).map_or(0, |o| o.search.batches)).collect(),
             ),
         ),
         ("converged".into(), flag(|o| o.converged)),

@@ -83,8 +83,9 @@ pub enum Command {
     },
     /// Run a grid sweep from a sweep file and write its results as parquet.
     Sweep(SweepArgs),
-    /// The best CVT (G0, R) for a motor: the largest v_max, or the least peak output force at a
-    /// required v_max; for one design, every design of a sweep file, or as a Pareto front.
+    /// The best CVT for a motor (a line G0, R or a shape of K knots): the highest jump (largest
+    /// take-off velocity v_liftoff), the largest v_max, or the least peak output force at a
+    /// required v_liftoff; for one design, every design of a sweep file, or as a Pareto front.
     Optimize(OptimizeArgs),
     /// Write (and with --submit, submit) a SLURM job array that runs a sweep in shards, and a
     /// dependent job that merges them.
