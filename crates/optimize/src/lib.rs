@@ -19,7 +19,8 @@
 //! the box), on the objective evaluated at the point clamped into the box. With the paper's equal input/output stroke (x_out(x_max) = x_max, i.e.
 //! r = 2·(g0 − 1)/stroke) the search is one-dimensional: argmin's bounded Brent on each feasible
 //! interval of g0, around the best of a scan, with the interval's ends compared too (by single
-//! strokes: Euler's error along the curve hides which of its local maxima is highest).
+//! strokes at the polish's relative tolerance, 1e-8: Euler's error along the curve hides which
+//! of its local maxima is highest), the answer judged by a stroke at the design's own.
 //!
 //! **Objective.** Strokes run with the integrator the base design names; `csea optimize` uses the
 //! adaptive one, whose velocities are smooth functions of (G0, R) (Euler's change in steps of dt).
@@ -240,8 +241,15 @@ impl Evaluator<'_> {
     }
 
     fn point(&self, g0: f64, r: f64) -> Point {
+        self.point_at(g0, r, self.problem.base.rtol)
+    }
+
+    /// [`Evaluator::point`] with the adaptive integrator's relative tolerance at least `rtol`.
+    fn point_at(&self, g0: f64, r: f64, rtol: f64) -> Point {
         self.strokes.fetch_add(1, Ordering::Relaxed);
-        let p = Params { transmission: Transmission::Cvt, g0, r, ..self.problem.base };
+        let base = &self.problem.base;
+        let p =
+            Params { transmission: Transmission::Cvt, g0, r, rtol: rtol.max(base.rtol), ..*base };
         let lift = p
             .validate()
             .ok()
@@ -327,7 +335,8 @@ pub(crate) fn check_constraints(
     Ok(())
 }
 
-/// Brent's view: cost at g0 on the equal-stroke curve.
+/// Brent's view: cost at g0 on the equal-stroke curve (strokes at the polish's tolerance; the
+/// answer is judged by a stroke at the design's own).
 struct Curve<'a, 'b>(&'a Evaluator<'b>);
 
 impl CostFunction for Curve<'_, '_> {
@@ -335,7 +344,7 @@ impl CostFunction for Curve<'_, '_> {
     type Output = f64;
     fn cost(&self, g0: &f64) -> Result<f64, ArgminError> {
         let r = self.0.equal_stroke_r(*g0);
-        Ok(self.0.cost_of(&self.0.point(*g0, r)))
+        Ok(self.0.cost_of(&self.0.point_at(*g0, r, search::POLISH_RTOL)))
     }
 }
 
@@ -499,6 +508,10 @@ fn over_plane(ev: &Evaluator) -> Result<(Point, u64, bool, Work), OptimizeError>
     Ok((ev.point(g0, r), found.work.iterations, found.converged, work))
 }
 
+/// Brent's tolerance in g0 along the equal-stroke curve: the objective's error from it is of the
+/// order of its curvature times the tolerance squared, far below the velocities' last digit.
+const BRENT_TOL: f64 = 1e-8;
+
 /// The feasible intervals of g0 on the equal-stroke curve: r = 2(g0 − 1)/stroke within
 /// [r_min, r_hi(g0)], found on a fine sample of g0 and refined by bisection.
 fn curve_intervals(ev: &Evaluator) -> Vec<(f64, f64)> {
@@ -560,7 +573,7 @@ fn along_curve(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
         consider(costs[m - 1], gs[m - 1], 0, true);
         if hi > lo {
             let (a, b) = (gs[k.saturating_sub(1)], gs[(k + 1).min(m - 1)]);
-            let solver = BrentOpt::new(a, b).set_tolerance(1e-10, 1e-10);
+            let solver = BrentOpt::new(a, b).set_tolerance(BRENT_TOL, BRENT_TOL);
             let res = Executor::new(Curve(ev), solver)
                 .configure(|s| s.max_iters(200))
                 .run()

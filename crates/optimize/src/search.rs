@@ -8,15 +8,18 @@
 //!    is better and doubles its step s, else halves it, from `screen_step` down to [`SCREEN_MIN`].
 //! 2. **Polish (the problem's integrator).** From each of the best few distinct screened points,
 //!    and from any points the caller names (in parallel), the same compass search
-//!    by single strokes (the polls of an iteration in parallel; the adaptive integrator at a
-//!    relative tolerance of [`POLISH_RTOL`]), from 2·[`SCREEN_MIN`] down to [`POLISH_MIN`].
+//!    by single strokes (the polls of an iteration in parallel), from 2·[`SCREEN_MIN`] down to
+//!    [`POLISH_MIN`]. The polish and step 3 run the adaptive integrator at a relative tolerance of
+//!    [`POLISH_RTOL`], a few times cheaper than 1e-10 for a stiff shape; the answer is then judged
+//!    by one stroke at the design's own tolerance.
 //! 3. **Converge.** The coordinates the polish left free (inside the box) are solved for with the
-//!    others held at their bounds: argmin's Brent for one, its Nelder–Mead for more, to `tol`.
+//!    others held at their bounds: argmin's Brent for one (to [`BRENT_TOL`] in the coordinate),
+//!    its Nelder–Mead for more (to `tol` in the spread of the simplex's costs).
 //!    Then every coordinate is polled at ±[`POLISH_MIN`]; if one improves, steps 2–3 run again from
 //!    there (at most [`ROUNDS`] times). The best polished point is the answer.
 //!
-//! Every cost the answer is judged by is a stroke of the problem's integrator; the kernel only
-//! chooses where to look. The screen's Euler strokes at the design's dt are off the adaptive
+//! The cost the answer is judged by is a stroke of the problem's integrator at the design's own
+//! tolerance; the kernel and the looser strokes only choose where to look. The screen's Euler strokes at the design's dt are off the adaptive
 //! values by up to about 1e-2 m/s for the stiffest shapes, which the polish, starting at a step
 //! twice the screen's last, leaves behind.
 
@@ -31,14 +34,16 @@ use crate::OptimizeError;
 
 /// The screen's smallest compass step (in normalised coordinates).
 pub const SCREEN_MIN: f64 = 1.0 / 128.0;
-/// The adaptive integrator's relative tolerance in the polish's compass search (at least; a
-/// design asking for a looser one keeps it): the local solve and every reported number use the
-/// design's own.
+/// The adaptive integrator's relative tolerance in the polish and the local solve (at least; a
+/// design asking for a looser one keeps it): every reported number uses the design's own.
 pub const POLISH_RTOL: f64 = 1e-8;
 /// The polish's smallest compass step.
 pub const POLISH_MIN: f64 = 1.0 / 1024.0;
 /// The largest compass step of the polish (a success doubles the step, a failure halves it).
 const MAX_STEP: f64 = 0.25;
+/// Brent's tolerance in a normalised coordinate: the cost's error from it is of the order of its
+/// curvature times the tolerance squared (about 1e-16 m/s), far below every printed digit.
+const BRENT_TOL: f64 = 1e-8;
 /// Most rounds of polish and convergence.
 pub const ROUNDS: usize = 3;
 /// Most compass iterations of one phase (a cap that no smooth problem reaches).
@@ -253,7 +258,7 @@ impl<S: Space> CostFunction for Sub<'_, '_, S> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
-        Ok(self.counter.stroke(&self.point(x)))
+        Ok(self.counter.stroke_at(&self.point(x), true))
     }
 }
 
@@ -264,7 +269,7 @@ impl<S: Space> CostFunction for Line<'_, '_, '_, S> {
     type Param = f64;
     type Output = f64;
     fn cost(&self, x: &f64) -> Result<f64, ArgminError> {
-        Ok(self.0.counter.stroke(&self.0.point(&[*x])))
+        Ok(self.0.counter.stroke_at(&self.0.point(&[*x]), true))
     }
 }
 
@@ -272,8 +277,9 @@ fn solver_error(e: ArgminError) -> OptimizeError {
     OptimizeError::Solver(e.to_string())
 }
 
-/// Step 3: the free coordinates of `t` solved for, to `tol` (Brent's in the coordinate, Nelder–
-/// Mead's in the standard deviation of the simplex's costs): (cost, point, converged).
+/// Step 3: the free coordinates of `t` solved for: Brent's to [`BRENT_TOL`] in the coordinate,
+/// Nelder–Mead's to `tol` in the standard deviation of the simplex's costs: (cost, point,
+/// converged).
 fn converge<S: Space>(
     counter: &Counter<S>,
     t: &[f64],
@@ -289,10 +295,13 @@ fn converge<S: Space>(
         1 => {
             let i = free[0];
             let (lo, hi) = ((t[i] - reach).max(0.0), (t[i] + reach).min(1.0));
-            let res = Executor::new(Line(&sub), BrentOpt::new(lo, hi).set_tolerance(tol, tol))
-                .configure(|s| s.max_iters(200))
-                .run()
-                .map_err(solver_error)?;
+            let res = Executor::new(
+                Line(&sub),
+                BrentOpt::new(lo, hi).set_tolerance(BRENT_TOL, BRENT_TOL),
+            )
+            .configure(|s| s.max_iters(200))
+            .run()
+            .map_err(solver_error)?;
             let st = res.state();
             let conv =
                 matches!(st.get_termination_reason(), Some(TerminationReason::SolverConverged));
@@ -359,37 +368,31 @@ pub(crate) fn minimize<S: Space>(
     Ok(Found { work, ..best })
 }
 
-/// Steps 2 and 3 from the screened point `t0`.
+/// Steps 2 and 3 from the screened point `t0`, every stroke at the polish's tolerance; the
+/// answer's cost is then one stroke at the design's own.
 fn polish_from<S: Space>(space: &S, t0: Vec<f64>, tol: f64) -> Result<Found, OptimizeError> {
     let mut work = Work::default();
     let counter = Counter { space, strokes: AtomicU64::new(0) };
     let mut t = t0;
     let mut step = 2.0 * SCREEN_MIN;
     let mut converged = false;
-    let mut cost;
     for _ in 0..ROUNDS {
         work.rounds += 1;
-        let loose = counter.stroke_at(&t, true);
-        (_, t) = polish(&counter, t, loose, step, &mut work);
-        cost = counter.stroke(&t);
+        let cost = counter.stroke_at(&t, true);
+        let (cost, polished) = polish(&counter, t, cost, step, &mut work);
         let c;
-        (c, t, converged) = converge(&counter, &t, cost, tol, &mut work)?;
-        cost = c;
+        (c, t, converged) = converge(&counter, &polished, cost, tol, &mut work)?;
         // Optimal to the polish's resolution? Every coordinate polled once more.
         let p = polls(&t, POLISH_MIN);
-        let costs: Vec<f64> = p.par_iter().map(|x| counter.stroke(x)).collect();
-        match best_poll(&costs, cost) {
+        let costs: Vec<f64> = p.par_iter().map(|x| counter.stroke_at(x, true)).collect();
+        match best_poll(&costs, c) {
             Some(i) => {
                 t = p[i].clone();
                 step = POLISH_MIN;
             }
-            None => {
-                work.strokes = counter.strokes.load(Ordering::Relaxed);
-                return Ok(Found { t, cost, converged, work });
-            }
+            None => break,
         }
     }
-    // The rounds ran out on an improving poll: judged by itself.
     let cost = counter.stroke(&t);
     work.strokes = counter.strokes.load(Ordering::Relaxed);
     Ok(Found { t, cost, converged, work })

@@ -95,6 +95,36 @@ pub fn euler_velocities(p: &Params) -> Vec<Option<f64>> {
     euler_strokes(p).into_iter().map(|e| e.v_liftoff).collect()
 }
 
+/// [`euler_velocities`] of many designs (None: no optimum, so no check), by the batched kernel
+/// on the current rayon pool: the same numbers, bit for bit, in SIMD lanes.
+pub fn euler_velocities_batched(designs: &[Option<Params>]) -> Vec<Vec<Option<f64>>> {
+    use rayon::prelude::*;
+    let mut out = vec![vec![None; EULER_CHECK_DTS.len()]; designs.len()];
+    for (k, &dt) in EULER_CHECK_DTS.iter().enumerate() {
+        let valid: Vec<(usize, csea_dynamics::Design)> = designs
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let q = Params { integrator: csea_dynamics::Integrator::Euler, dt, ..(*p)? };
+                Some((i, q.validate().ok()?))
+            })
+            .collect();
+        let v: Vec<Option<f64>> = valid
+            .par_chunks(64)
+            .flat_map_iter(|c| {
+                let ds: Vec<_> = c.iter().map(|(_, d)| *d).collect();
+                csea_dynamics::simulate_batch(&ds)
+                    .into_iter()
+                    .map(|o| o.lift_off.map(|l| l.v_liftoff))
+            })
+            .collect();
+        for ((i, _), v) in valid.iter().zip(v) {
+            out[*i][k] = v;
+        }
+    }
+    out
+}
+
 /// The columns of the Euler check of an optimised grid: `euler_v_liftoff_dt_1e-4`, … \[m/s\].
 fn euler_columns(rows: impl Iterator<Item = Vec<Option<f64>>>) -> Vec<(String, ColumnData)> {
     let rows: Vec<Vec<Option<f64>>> = rows.collect();
@@ -169,17 +199,23 @@ pub fn optimum_map(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<MapRow>, Error> {
-    Ok(csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
+    let mut rows = csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.base.integrator;
         let (v_paper, v_sea) = reference_velocities(&base, template.objective);
         let optimum = csea_optimize::optimize(&Problem { base, ..*template });
-        let euler = match &optimum {
-            Ok(o) => euler_velocities(&Params { g0: o.g0, r: o.r, ..base }),
-            Err(_) => vec![None; EULER_CHECK_DTS.len()],
-        };
-        MapRow { params: base, optimum, v_paper, v_sea, euler }
-    })?)
+        MapRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
+    })?;
+    let designs: Vec<Option<Params>> = rows
+        .iter()
+        .map(|r| r.optimum.as_ref().ok().map(|o| Params { g0: o.g0, r: o.r, ..r.params }))
+        .collect();
+    // The Euler checks afterwards, all in lanes.
+    let pool = csea_sweep::execute::pool(threads)?;
+    for (r, e) in rows.iter_mut().zip(pool.install(|| euler_velocities_batched(&designs))) {
+        r.euler = e;
+    }
+    Ok(rows)
 }
 
 /// The columns every optimised grid ends with: the velocity `v` (`v_liftoff`, or `v_max` for
@@ -350,19 +386,25 @@ pub fn shape_map_from(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<ShapeRow>, Error> {
-    Ok(csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
+    let mut rows = csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.line.base.integrator;
         let line = Problem { base, ..template.line };
         let problem = ShapeProblem { line, ..*template };
         let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
         let optimum = csea_optimize::optimize_shape_from(&problem, known(&base));
-        let euler = match &optimum {
-            Ok(o) => euler_velocities(&csea_optimize::with_shape(&base, &o.gr)),
-            Err(_) => vec![None; EULER_CHECK_DTS.len()],
-        };
-        ShapeRow { params: base, optimum, v_paper, v_sea, euler }
-    })?)
+        ShapeRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
+    })?;
+    let designs: Vec<Option<Params>> = rows
+        .iter()
+        .map(|r| r.optimum.as_ref().ok().map(|o| csea_optimize::with_shape(&r.params, &o.gr)))
+        .collect();
+    // The Euler checks afterwards, all in lanes.
+    let pool = csea_sweep::execute::pool(threads)?;
+    for (r, e) in rows.iter_mut().zip(pool.install(|| euler_velocities_batched(&designs))) {
+        r.euler = e;
+    }
+    Ok(rows)
 }
 
 fn shape_ok(r: &ShapeRow) -> Option<&ShapeOptimum> {
