@@ -191,6 +191,39 @@ pub fn cvt_grid(spec: &Spec, file: &str) -> Result<Grid, Error> {
     Ok(Grid::new(*spec.grid().base(), axes).expect("a sub-grid of a valid grid"))
 }
 
+/// What a map of the same grid and objective already computed for a design: its best line (None
+/// where that search found none) and the objective's velocity with the paper's CVT and as an
+/// SEA.
+#[derive(Debug, Clone, Copy)]
+pub struct Known {
+    pub line: Option<Optimum>,
+    pub v_paper: Option<f64>,
+    pub v_sea: Option<f64>,
+}
+
+/// Looks a design up among what an earlier map computed (None: not there).
+pub type Lookup<'a> = &'a (dyn Fn(&Params) -> Option<Known> + Sync);
+
+impl MapRow {
+    /// What this row knows, for a later map of the same grid and objective.
+    pub fn known(&self) -> Known {
+        Known {
+            line: self.optimum.as_ref().ok().copied(),
+            v_paper: self.v_paper,
+            v_sea: self.v_sea,
+        }
+    }
+}
+
+/// The references of `base` from `known`, else computed.
+fn references(
+    known: Option<Known>,
+    base: &Params,
+    objective: Objective,
+) -> (Option<f64>, Option<f64>) {
+    known.map_or_else(|| reference_velocities(base, objective), |k| (k.v_paper, k.v_sea))
+}
+
 /// The optimum of every design of `grid` (each a copy of `template` with that design as its
 /// base), with the paper's CVT and the SEA beside it.
 pub fn optimum_map(
@@ -199,10 +232,22 @@ pub fn optimum_map(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<MapRow>, Error> {
+    optimum_map_from(grid, template, &|_| None, threads, progress)
+}
+
+/// [`optimum_map`] with the references of each design given by `known` where a map of the same
+/// grid and objective computed them already.
+pub fn optimum_map_from(
+    grid: &Grid,
+    template: &Problem,
+    known: Lookup,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+) -> Result<Vec<MapRow>, Error> {
     let mut rows = csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.base.integrator;
-        let (v_paper, v_sea) = reference_velocities(&base, template.objective);
+        let (v_paper, v_sea) = references(known(&base), &base, template.objective);
         let optimum = csea_optimize::optimize(&Problem { base, ..*template });
         MapRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
     })?;
@@ -377,12 +422,13 @@ pub fn shape_map(
     shape_map_from(grid, template, &|_| None, threads, progress)
 }
 
-/// [`shape_map`] with the best line of each design given by `known` where it is known already
-/// (e.g. from [`optimum_map`] of the same line problem), so it is not searched again.
+/// [`shape_map`] with the best line and the references of each design given by `known` where
+/// they are known already (e.g. from [`optimum_map`] of the same line problem), so they are not
+/// computed again.
 pub fn shape_map_from(
     grid: &Grid,
     template: &ShapeProblem,
-    known: &(dyn Fn(&Params) -> Option<Optimum> + Sync),
+    known: Lookup,
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<ShapeRow>, Error> {
@@ -391,8 +437,9 @@ pub fn shape_map_from(
         base.integrator = template.line.base.integrator;
         let line = Problem { base, ..template.line };
         let problem = ShapeProblem { line, ..*template };
-        let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
-        let optimum = csea_optimize::optimize_shape_from(&problem, known(&base));
+        let k = known(&base);
+        let (v_paper, v_sea) = references(k, &base, template.line.objective);
+        let optimum = csea_optimize::optimize_shape_from(&problem, k.and_then(|k| k.line));
         ShapeRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
     })?;
     let designs: Vec<Option<Params>> = rows
