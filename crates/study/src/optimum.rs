@@ -95,9 +95,18 @@ pub fn euler_velocities(p: &Params) -> Vec<Option<f64>> {
     euler_strokes(p).into_iter().map(|e| e.v_liftoff).collect()
 }
 
-/// [`euler_velocities`] of many designs (None: no optimum, so no check), by the batched kernel
-/// on the current rayon pool: the same numbers, bit for bit, in SIMD lanes.
-pub fn euler_velocities_batched(designs: &[Option<Params>]) -> Vec<Vec<Option<f64>>> {
+/// [`euler_velocities`] of many designs (None: no optimum, so no check), by the batched kernel on
+/// `threads` threads: the same numbers, bit for bit, in SIMD lanes (a map's Euler checks, after
+/// its searches).
+pub fn euler_velocities_batched(
+    designs: &[Option<Params>],
+    threads: Option<usize>,
+) -> Result<Vec<Vec<Option<f64>>>, Error> {
+    let pool = csea_sweep::execute::pool(threads)?;
+    Ok(pool.install(|| euler_batched(designs)))
+}
+
+fn euler_batched(designs: &[Option<Params>]) -> Vec<Vec<Option<f64>>> {
     use rayon::prelude::*;
     let mut out = vec![vec![None; EULER_CHECK_DTS.len()]; designs.len()];
     for (k, &dt) in EULER_CHECK_DTS.iter().enumerate() {
@@ -255,9 +264,7 @@ pub fn optimum_map_from(
         .iter()
         .map(|r| r.optimum.as_ref().ok().map(|o| Params { g0: o.g0, r: o.r, ..r.params }))
         .collect();
-    // The Euler checks afterwards, all in lanes.
-    let pool = csea_sweep::execute::pool(threads)?;
-    for (r, e) in rows.iter_mut().zip(pool.install(|| euler_velocities_batched(&designs))) {
+    for (r, e) in rows.iter_mut().zip(euler_velocities_batched(&designs, threads)?) {
         r.euler = e;
     }
     Ok(rows)
@@ -446,9 +453,7 @@ pub fn shape_map_from(
         .iter()
         .map(|r| r.optimum.as_ref().ok().map(|o| csea_optimize::with_shape(&r.params, &o.gr)))
         .collect();
-    // The Euler checks afterwards, all in lanes.
-    let pool = csea_sweep::execute::pool(threads)?;
-    for (r, e) in rows.iter_mut().zip(pool.install(|| euler_velocities_batched(&designs))) {
+    for (r, e) in rows.iter_mut().zip(euler_velocities_batched(&designs, threads)?) {
         r.euler = e;
     }
     Ok(rows)
@@ -529,4 +534,28 @@ pub fn shape_map_bytes(
     );
     let kv = provenance::of_optimized(spec, grid, engine, what);
     Ok(table::columns_bytes(cols, kv, "the optimum shape table")?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The maps' Euler checks in lanes are the scalar strokes' numbers, bit for bit, and None
+    /// where there is no optimum.
+    #[test]
+    fn batched_euler_checks_equal_the_scalar_ones() {
+        let base = Params { transmission: Transmission::Cvt, horizon: 1.0, ..Params::default() };
+        let designs: Vec<Option<Params>> = (0..70)
+            .map(|i| match i % 7 {
+                3 => None,
+                _ => Some(Params { km: 0.07 * i as f64, g0: 2.0 + 0.01 * i as f64, ..base }),
+            })
+            .collect();
+        let batched = euler_velocities_batched(&designs, Some(2)).unwrap();
+        for (d, b) in designs.iter().zip(&batched) {
+            let scalar = d.map_or(vec![None; EULER_CHECK_DTS.len()], |p| euler_velocities(&p));
+            assert_eq!(&scalar, b, "{d:?}");
+        }
+        assert!(batched.iter().flatten().filter(|v| v.is_some()).count() >= 100);
+    }
 }
