@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::Artefact;
 use crate::error::Error;
 use crate::inputs::Inputs;
-use crate::optimum::{MapRow, map_bytes, optimum_map, optimum_map_from, pareto_files};
+use crate::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
 
 /// The section: the search, Simulation 2's motor, every motor of the grid.
 #[derive(Debug, Serialize)]
@@ -173,9 +173,7 @@ pub fn section(
         .count();
     // The same map with the paper's equal input and output stroke.
     let template_eq = Problem { equal_stroke: true, ..template_all };
-    // Its references are those of the map above (same motors, same objective).
-    let known = |p: &Params| rows.iter().find(|r| r.params == *p).map(MapRow::known);
-    let rows_eq = optimum_map_from(grid, &template_eq, &known, None, inp.progress)?;
+    let rows_eq = optimum_map(grid, &template_eq, None, inp.progress)?;
     files.push(Artefact::new(
         "optimum_equal_stroke.parquet",
         map_bytes(spec, grid, &template_eq, &rows_eq, &inp.engine)?,

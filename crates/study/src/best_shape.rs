@@ -200,7 +200,9 @@ pub fn section(
 ) -> Result<(BestShapeSection, Vec<Artefact>), Error> {
     let sim2 = sim2()?;
     let template_all = template(*grid.base());
-    let known = |p: &Params| lines.iter().find(|r| r.params == *p).map(MapRow::known);
+    let known = |p: &Params| -> Option<Optimum> {
+        lines.iter().find(|r| r.params == *p).and_then(|r| r.optimum.as_ref().ok().copied())
+    };
     let rows = shape_map_from(grid, &template_all, &known, None, inp.progress)?;
     let mut files = vec![Artefact::new(
         "optimum_shape.parquet",

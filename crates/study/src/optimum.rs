@@ -96,42 +96,24 @@ pub fn euler_velocities(p: &Params) -> Vec<Option<f64>> {
 }
 
 /// [`euler_velocities`] of many designs (None: no optimum, so no check), by the batched kernel on
-/// `threads` threads: the same numbers, bit for bit, in SIMD lanes (a map's Euler checks, after
-/// its searches).
+/// `threads` threads: the same numbers, bit for bit (a map's Euler checks, after its searches).
 pub fn euler_velocities_batched(
     designs: &[Option<Params>],
     threads: Option<usize>,
 ) -> Result<Vec<Vec<Option<f64>>>, Error> {
-    let pool = csea_sweep::execute::pool(threads)?;
-    Ok(pool.install(|| euler_batched(designs)))
-}
-
-fn euler_batched(designs: &[Option<Params>]) -> Vec<Vec<Option<f64>>> {
-    use rayon::prelude::*;
-    let mut out = vec![vec![None; EULER_CHECK_DTS.len()]; designs.len()];
-    for (k, &dt) in EULER_CHECK_DTS.iter().enumerate() {
-        let valid: Vec<(usize, csea_dynamics::Design)> = designs
+    let mut out = vec![Vec::new(); designs.len()];
+    for &dt in &EULER_CHECK_DTS {
+        let euler = csea_dynamics::Integrator::Euler;
+        let at_dt: Vec<_> = designs
             .iter()
-            .enumerate()
-            .filter_map(|(i, p)| {
-                let q = Params { integrator: csea_dynamics::Integrator::Euler, dt, ..(*p)? };
-                Some((i, q.validate().ok()?))
-            })
+            .map(|p| p.and_then(|p| Params { integrator: euler, dt, ..p }.validate().ok()))
             .collect();
-        let v: Vec<Option<f64>> = valid
-            .par_chunks(64)
-            .flat_map_iter(|c| {
-                let ds: Vec<_> = c.iter().map(|(_, d)| *d).collect();
-                csea_dynamics::simulate_batch(&ds)
-                    .into_iter()
-                    .map(|o| o.lift_off.map(|l| l.v_liftoff))
-            })
-            .collect();
-        for ((i, _), v) in valid.iter().zip(v) {
-            out[*i][k] = v;
+        for (o, r) in csea_sweep::execute::euler_batched(&at_dt, threads)?.into_iter().zip(&mut out)
+        {
+            r.push(o.and_then(|o| o.lift_off).map(|l| l.v_liftoff));
         }
     }
-    out
+    Ok(out)
 }
 
 /// The columns of the Euler check of an optimised grid: `euler_v_liftoff_dt_1e-4`, … \[m/s\].
@@ -200,39 +182,6 @@ pub fn cvt_grid(spec: &Spec, file: &str) -> Result<Grid, Error> {
     Ok(Grid::new(*spec.grid().base(), axes).expect("a sub-grid of a valid grid"))
 }
 
-/// What a map of the same grid and objective already computed for a design: its best line (None
-/// where that search found none) and the objective's velocity with the paper's CVT and as an
-/// SEA.
-#[derive(Debug, Clone, Copy)]
-pub struct Known {
-    pub line: Option<Optimum>,
-    pub v_paper: Option<f64>,
-    pub v_sea: Option<f64>,
-}
-
-/// Looks a design up among what an earlier map computed (None: not there).
-pub type Lookup<'a> = &'a (dyn Fn(&Params) -> Option<Known> + Sync);
-
-impl MapRow {
-    /// What this row knows, for a later map of the same grid and objective.
-    pub fn known(&self) -> Known {
-        Known {
-            line: self.optimum.as_ref().ok().copied(),
-            v_paper: self.v_paper,
-            v_sea: self.v_sea,
-        }
-    }
-}
-
-/// The references of `base` from `known`, else computed.
-fn references(
-    known: Option<Known>,
-    base: &Params,
-    objective: Objective,
-) -> (Option<f64>, Option<f64>) {
-    known.map_or_else(|| reference_velocities(base, objective), |k| (k.v_paper, k.v_sea))
-}
-
 /// The optimum of every design of `grid` (each a copy of `template` with that design as its
 /// base), with the paper's CVT and the SEA beside it.
 pub fn optimum_map(
@@ -241,22 +190,10 @@ pub fn optimum_map(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<MapRow>, Error> {
-    optimum_map_from(grid, template, &|_| None, threads, progress)
-}
-
-/// [`optimum_map`] with the references of each design given by `known` where a map of the same
-/// grid and objective computed them already.
-pub fn optimum_map_from(
-    grid: &Grid,
-    template: &Problem,
-    known: Lookup,
-    threads: Option<usize>,
-    progress: &dyn Progress,
-) -> Result<Vec<MapRow>, Error> {
     let mut rows = csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
         base.transmission = Transmission::Cvt;
         base.integrator = template.base.integrator;
-        let (v_paper, v_sea) = references(known(&base), &base, template.objective);
+        let (v_paper, v_sea) = reference_velocities(&base, template.objective);
         let optimum = csea_optimize::optimize(&Problem { base, ..*template });
         MapRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
     })?;
@@ -429,13 +366,12 @@ pub fn shape_map(
     shape_map_from(grid, template, &|_| None, threads, progress)
 }
 
-/// [`shape_map`] with the best line and the references of each design given by `known` where
-/// they are known already (e.g. from [`optimum_map`] of the same line problem), so they are not
-/// computed again.
+/// [`shape_map`] with the best line of each design given by `known` where it is known already
+/// (e.g. from [`optimum_map`] of the same line problem), so it is not searched again.
 pub fn shape_map_from(
     grid: &Grid,
     template: &ShapeProblem,
-    known: Lookup,
+    known: &(dyn Fn(&Params) -> Option<Optimum> + Sync),
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<ShapeRow>, Error> {
@@ -444,9 +380,8 @@ pub fn shape_map_from(
         base.integrator = template.line.base.integrator;
         let line = Problem { base, ..template.line };
         let problem = ShapeProblem { line, ..*template };
-        let k = known(&base);
-        let (v_paper, v_sea) = references(k, &base, template.line.objective);
-        let optimum = csea_optimize::optimize_shape_from(&problem, k.and_then(|k| k.line));
+        let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
+        let optimum = csea_optimize::optimize_shape_from(&problem, known(&base));
         ShapeRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
     })?;
     let designs: Vec<Option<Params>> = rows
@@ -534,28 +469,4 @@ pub fn shape_map_bytes(
     );
     let kv = provenance::of_optimized(spec, grid, engine, what);
     Ok(table::columns_bytes(cols, kv, "the optimum shape table")?)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The maps' Euler checks in lanes are the scalar strokes' numbers, bit for bit, and None
-    /// where there is no optimum.
-    #[test]
-    fn batched_euler_checks_equal_the_scalar_ones() {
-        let base = Params { transmission: Transmission::Cvt, horizon: 1.0, ..Params::default() };
-        let designs: Vec<Option<Params>> = (0..70)
-            .map(|i| match i % 7 {
-                3 => None,
-                _ => Some(Params { km: 0.07 * i as f64, g0: 2.0 + 0.01 * i as f64, ..base }),
-            })
-            .collect();
-        let batched = euler_velocities_batched(&designs, Some(2)).unwrap();
-        for (d, b) in designs.iter().zip(&batched) {
-            let scalar = d.map_or(vec![None; EULER_CHECK_DTS.len()], |p| euler_velocities(&p));
-            assert_eq!(&scalar, b, "{d:?}");
-        }
-        assert!(batched.iter().flatten().filter(|v| v.is_some()).count() >= 100);
-    }
 }

@@ -167,6 +167,26 @@ pub fn map_grid<T: Send>(
     Ok(out)
 }
 
+/// The Euler strokes of `designs` (None: no design, no stroke) in SIMD lanes on `threads` threads,
+/// in order: how a grid run other than a sweep runs many Euler strokes at once.
+pub fn euler_batched(
+    designs: &[Option<Design>],
+    threads: Option<usize>,
+) -> Result<Vec<Option<csea_dynamics::Outcome>>, SweepError> {
+    let valid: Vec<(usize, Design)> =
+        designs.iter().enumerate().filter_map(|(i, d)| Some((i, (*d)?))).collect();
+    let outcomes: Vec<csea_dynamics::Outcome> = pool(threads)?.install(|| {
+        let batch =
+            |c: &[(usize, Design)]| simulate_batch(&c.iter().map(|x| x.1).collect::<Vec<_>>());
+        valid.par_chunks(64).flat_map_iter(batch).collect()
+    });
+    let mut out = vec![None; designs.len()];
+    for ((i, _), o) in valid.iter().zip(outcomes) {
+        out[*i] = Some(o);
+    }
+    Ok(out)
+}
+
 /// Outcomes of designs `start..end`, in id order, computed in parallel on the current pool: the one
 /// place where a sweep picks its kernel.
 pub(crate) fn compute_on_pool(
