@@ -94,6 +94,11 @@ impl SweepRequest {
                 })
             })
         };
-        outcomes.chunks(CHUNK_DESIGNS as usize).enumerate().map(frame).collect()
+        // Each chunk's frame on the run's threads, as a file's row groups are encoded.
+        let pool = csea_sweep::execute::pool(self.threads)?;
+        pool.install(|| {
+            use rayon::prelude::*;
+            outcomes.par_chunks(CHUNK_DESIGNS as usize).enumerate().map(frame).collect()
+        })
     }
 }
