@@ -56,6 +56,7 @@ pub fn model(text: &str) -> Result<PolyModel, Error> {
 /// [`fit_cube`].
 pub fn fit_file(results: &std::path::Path, req: &Request) -> Result<Report, Error> {
     let spec = csea_results::spec_of(results)?;
+    crate::sensitivity::grid_only(results, &spec)?;
     resolve(&results.display().to_string(), &csea_cube::axes_of(&spec), req)?;
     csea_cube::check_every_page(results)?;
     fit_cube(&Cube::open(results, &[&req.z])?, req)

@@ -1,5 +1,5 @@
 //! One typed request per command — [`stroke`], [`sweep`], [`optimize`], [`fit`], [`map`],
-//! [`verify`] — each
+//! [`sensitivity`], [`verify`] — each
 //! with its checks and its `run`, returning values: a [`Report`] (what `--json` prints and the
 //! Python package returns as a dict, and the text the command line prints), tables, or
 //! [`Artefact`]s for the caller to write. The command line (clap) and the Python package (PyO3)
@@ -10,6 +10,7 @@ pub mod design;
 pub mod fit;
 pub mod map;
 pub mod optimize;
+pub mod sensitivity;
 pub mod stroke;
 pub mod sweep;
 pub mod verify;

@@ -13,7 +13,9 @@ use crate::{Artefact, Error};
 /// checked against the file's axes and columns (its metadata and schema), and every page
 /// against its CRC-32, before any row is decoded.
 pub fn run(results: &Path, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
-    check(&results.display().to_string(), &axes_of(&csea_results::spec_of(results)?), req)?;
+    let spec = csea_results::spec_of(results)?;
+    crate::sensitivity::grid_only(results, &spec)?;
+    check(&results.display().to_string(), &axes_of(&spec), req)?;
     csea_cube::check_every_page(results)?;
     let cube = Cube::open(results, &[&req.z])?;
     maps(&cube, req)

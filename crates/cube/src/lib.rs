@@ -100,6 +100,15 @@ impl Cube {
             }
             (vec![path.to_path_buf()], spec)
         };
+        if let Some(sample) = &spec.sample {
+            return Err(not(format!(
+                "a sampled sweep ({} points, method \"{}\" over {}), not a grid: fits and maps \
+                 need a grid; analyse it with `csea sensitivity`",
+                sample.rows(),
+                sample.method.as_str(),
+                sample.axes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+            )));
+        }
         let numeric = numeric_columns(&files[0])?;
         let mut wanted: Vec<&str> = columns.to_vec();
         if !wanted.contains(&"v_max") {

@@ -107,8 +107,54 @@ impl Derived {
     }
 }
 
+/// Parameters given per sample point: a table whose rows are points and whose columns are
+/// parameters (a sweep file's `[sample]`, or a designs table).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled {
+    names: Vec<ParamName>,
+    /// Row-major: row i is `values[i * names.len()..][..names.len()]`.
+    values: std::sync::Arc<Vec<f64>>,
+}
+
+impl Sampled {
+    /// A table of `values` (row-major) over `names`; `None` if there are no names, two are the
+    /// same, one is not numeric, or the values do not fill whole rows.
+    pub fn new(names: Vec<ParamName>, values: Vec<f64>) -> Option<Sampled> {
+        let ok = !names.is_empty()
+            && names.iter().all(|n| n.is_numeric())
+            && names.iter().enumerate().all(|(i, n)| !names[..i].contains(n))
+            && values.len().is_multiple_of(names.len())
+            && !values.is_empty();
+        ok.then(|| Sampled { names, values: std::sync::Arc::new(values) })
+    }
+
+    /// The sampled parameters, in the table's column order.
+    pub fn names(&self) -> &[ParamName] {
+        &self.names
+    }
+
+    /// Number of rows (sample points).
+    pub fn rows(&self) -> u64 {
+        (self.values.len() / self.names.len()) as u64
+    }
+
+    /// The values of row `i`, in the order of [`Sampled::names`].
+    pub fn row(&self, i: u64) -> &[f64] {
+        let d = self.names.len();
+        &self.values[i as usize * d..(i as usize + 1) * d]
+    }
+
+    fn set(&self, p: &mut Params, row: u64) {
+        for (&name, &x) in self.names.iter().zip(self.row(row)) {
+            let _ = p.set(name, ParamValue::Number(x));
+        }
+    }
+}
+
 /// The Cartesian product of the axes over a base design, with derived parameters evaluated per
-/// design. Design `id` decodes in mixed radix, the last axis varying fastest.
+/// design. Design `id` decodes in mixed radix, the last axis varying fastest; with a sample, the
+/// sample's row is the first and slowest digit (every sample point crossed with every axis
+/// combination, so the designs of one point sit together).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     base: Params,
@@ -116,6 +162,9 @@ pub struct Grid {
     len: u64,
     /// In order of evaluation.
     derived: Vec<Derived>,
+    sample: Option<Sampled>,
+    /// Designs per sample row: the product of the axes' lengths.
+    axes_len: u64,
 }
 
 impl Grid {
@@ -128,7 +177,30 @@ impl Grid {
             }
             len = len.checked_mul(a.values.len() as u64)?;
         }
-        Some(Grid { base, axes, len, derived: Vec::new() })
+        Some(Grid { base, axes, len, derived: Vec::new(), sample: None, axes_len: len })
+    }
+
+    /// The grid crossed with `sample` (its rows the slowest digit of a design id); `None` if the
+    /// product overflows u64.
+    pub fn with_sample(self, sample: Sampled) -> Option<Grid> {
+        let len = self.axes_len.checked_mul(sample.rows())?;
+        Some(Grid { len, sample: Some(sample), ..self })
+    }
+
+    /// The sampled parameters, if the grid has a sample.
+    pub fn sample(&self) -> Option<&Sampled> {
+        self.sample.as_ref()
+    }
+
+    /// Designs per sample row (the product of the axes' lengths; the grid's length without a
+    /// sample).
+    pub fn axes_len(&self) -> u64 {
+        self.axes_len
+    }
+
+    /// Whether parameter `name` is sampled.
+    pub fn is_sampled(&self, name: ParamName) -> bool {
+        self.sample.as_ref().is_some_and(|s| s.names.contains(&name))
     }
 
     /// The grid with parameters derived per design, in their order of evaluation (each reads
@@ -178,7 +250,7 @@ impl Grid {
     pub fn indices(&self, id: u64, out: &mut Vec<usize>) {
         out.clear();
         out.resize(self.axes.len(), 0);
-        let mut rest = id;
+        let mut rest = id % self.axes_len;
         for (slot, axis) in out.iter_mut().zip(&self.axes).rev() {
             let n = axis.values.len() as u64;
             *slot = (rest % n) as usize;
@@ -192,33 +264,47 @@ impl Grid {
         let mut idx = Vec::new();
         self.indices(lo, &mut idx);
         let mut p = self.params(lo);
+        let mut row = lo / self.axes_len;
         let mut first = true;
         (lo..hi).map(move |_| {
             if !first && !self.derived.is_empty() {
                 // Derived values read the axes: decode afresh (the odometer below would keep the
                 // previous design's derived values as inputs).
+                let mut carried = true;
                 for (k, axis) in self.axes.iter().enumerate().rev() {
                     idx[k] += 1;
                     if idx[k] < axis.values.len() {
+                        carried = false;
                         break;
                     }
                     idx[k] = 0;
                 }
+                row += carried as u64;
                 p = self.base;
+                if let Some(s) = &self.sample {
+                    s.set(&mut p, row);
+                }
                 for (k, axis) in self.axes.iter().enumerate() {
                     let _ = p.set(axis.name, axis.values[idx[k]]);
                 }
                 self.derive(&mut p);
             } else if !first {
-                // Advance the last axis, carrying into the ones before it.
+                // Advance the last axis, carrying into the ones before it and, past the first,
+                // into the sample's row.
+                let mut carried = true;
                 for (k, axis) in self.axes.iter().enumerate().rev() {
                     idx[k] += 1;
                     if idx[k] < axis.values.len() {
                         let _ = p.set(axis.name, axis.values[idx[k]]);
+                        carried = false;
                         break;
                     }
                     idx[k] = 0;
                     let _ = p.set(axis.name, axis.values[0]);
+                }
+                if carried && let Some(s) = &self.sample {
+                    row += 1;
+                    s.set(&mut p, row);
                 }
             }
             first = false;
@@ -229,7 +315,10 @@ impl Grid {
     /// The parameters of design `id` (`id < len`).
     pub fn params(&self, id: u64) -> Params {
         let mut p = self.base;
-        let mut rest = id;
+        if let Some(s) = &self.sample {
+            s.set(&mut p, id / self.axes_len);
+        }
+        let mut rest = id % self.axes_len;
         for axis in self.axes.iter().rev() {
             let n = axis.values.len() as u64;
             let v = axis.values[(rest % n) as usize];
@@ -270,6 +359,45 @@ mod tests {
             let direct: Vec<Params> = (lo..g.len()).map(|id| g.params(id)).collect();
             assert_eq!(walked, direct, "from {lo}");
         }
+    }
+
+    #[test]
+    fn a_sample_is_the_slowest_digit() {
+        use csea_dynamics::ParamValue as V;
+        let axes = vec![
+            Axis {
+                name: ParamName::Transmission,
+                values: vec![
+                    V::Transmission(Transmission::Cvt),
+                    V::Transmission(Transmission::Sea),
+                ],
+            },
+            Axis { name: ParamName::Km, values: vec![V::Number(0.0), V::Number(1.0)] },
+        ];
+        let sample = Sampled::new(
+            vec![ParamName::M2, ParamName::BodyMass],
+            vec![0.01, 1.0, 0.02, 2.0, 0.03, 3.0],
+        )
+        .unwrap();
+        let g = Grid::new(Params::default(), axes).unwrap().with_sample(sample).unwrap();
+        assert_eq!((g.len(), g.axes_len()), (12, 4));
+        let p = g.params(6);
+        assert_eq!((p.m2, p.body_mass, p.transmission, p.km), (0.02, 2.0, Transmission::Sea, 0.0));
+        for lo in 0..g.len() {
+            let walked: Vec<Params> = g.params_range(lo, g.len()).collect();
+            let direct: Vec<Params> = (lo..g.len()).map(|id| g.params(id)).collect();
+            assert_eq!(walked, direct, "from {lo}");
+        }
+        let with_derived = g
+            .clone()
+            .with_derived(vec![Derived::parse(ParamName::SpringK, "100 * body_mass").unwrap()]);
+        for lo in 0..g.len() {
+            let walked: Vec<Params> = with_derived.params_range(lo, g.len()).collect();
+            let direct: Vec<Params> = (lo..g.len()).map(|id| with_derived.params(id)).collect();
+            assert_eq!(walked, direct, "from {lo}, derived");
+        }
+        assert!(Sampled::new(vec![ParamName::M2, ParamName::M2], vec![1.0, 2.0]).is_none());
+        assert!(Sampled::new(vec![ParamName::Transmission], vec![1.0]).is_none());
     }
 
     #[test]

@@ -7,9 +7,11 @@
 
 pub mod error;
 pub mod grid;
+pub mod sample;
 pub mod shipped;
 pub mod spec;
 
 pub use error::SpecError;
-pub use grid::{Axis, Derived, DerivedError, Grid, Spacing, axis_points};
+pub use grid::{Axis, Derived, DerivedError, Grid, Sampled, Spacing, axis_points};
+pub use sample::{SampleSpec, SampledAxis};
 pub use spec::Spec;

@@ -29,6 +29,7 @@ use toml::Spanned;
 
 use crate::error::SpecError;
 use crate::grid::{Axis, Derived, DerivedError, Grid, Spacing, axis_points};
+use crate::sample::SampleSpec;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -42,6 +43,7 @@ struct RawSpec {
     axes: IndexMap<Spanned<String>, Spanned<RawAxis>>,
     #[serde(default)]
     derived: IndexMap<Spanned<String>, Spanned<String>>,
+    sample: Option<Spanned<IndexMap<Spanned<String>, Spanned<toml::Value>>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -68,6 +70,8 @@ pub struct Spec {
     pub text: String,
     /// SHA-256 of the text, hex: the identity checked on resume and merge.
     pub sha256: String,
+    /// The `[sample]` table, if the sweep samples parameters.
+    pub sample: Option<SampleSpec>,
     /// The designs (private: every design in it has been validated).
     grid: Grid,
 }
@@ -78,7 +82,7 @@ pub const MAX_DESIGNS: u64 = 1 << 53;
 /// Points one ranged axis may have.
 pub const MAX_POINTS: i64 = 100_000_000;
 
-struct Ctx<'a> {
+pub(crate) struct Ctx<'a> {
     file: &'a str,
     text: &'a str,
 }
@@ -89,7 +93,7 @@ impl Ctx<'_> {
         self.text[..end].matches('\n').count() + 1
     }
 
-    fn err(&self, span: Option<&Range<usize>>, key: &str, message: String) -> SpecError {
+    pub(crate) fn err(&self, span: Option<&Range<usize>>, key: &str, message: String) -> SpecError {
         SpecError {
             file: self.file.to_string(),
             line: span.map(|s| self.line(s)),
@@ -350,19 +354,22 @@ impl Spec {
             axes.push(Axis { name: pname, values });
         }
         let derived = parse_derived(&ctx, &raw, &mut source)?;
-        let grid =
-            Grid::new(base, axes).filter(|g| g.len() <= MAX_DESIGNS).ok_or_else(|| SpecError {
-                file: file.to_string(),
-                line: None,
-                key: Some("axes".to_string()),
-                message: format!("`axes`: the grid has more than {MAX_DESIGNS} designs"),
-            })?;
+        let too_many = |key: &str| SpecError {
+            file: file.to_string(),
+            line: None,
+            key: Some(key.to_string()),
+            message: format!("`{key}`: the sweep has more than {MAX_DESIGNS} designs"),
+        };
+        let grid = Grid::new(base, axes)
+            .filter(|g| g.len() <= MAX_DESIGNS)
+            .ok_or_else(|| too_many("axes"))?;
         let grid = grid.with_derived(derived);
+        let (grid, sample) = with_sample(&ctx, &raw, grid, &mut source)?;
 
         // Every design must be one the model accepts: find one that is not, without visiting
         // every design (see `first_invalid`); derived parameters depend on the axes in ways no
         // group captures, so with them every design is checked.
-        let invalid = match grid.derived().is_empty() {
+        let invalid = match grid.derived().is_empty() && grid.sample().is_none() {
             true => first_invalid(&grid),
             false => (0..grid.len()).into_par_iter().find_first(|&id| design_bad(&grid, id)),
         };
@@ -376,6 +383,7 @@ impl Spec {
             description: raw.description,
             text: text.to_string(),
             sha256: sha256_hex(text.as_bytes()),
+            sample,
             grid,
         })
     }
@@ -444,6 +452,46 @@ impl Spec {
     }
 }
 
+/// The `[sample]` table, if any, parsed and drawn into the grid (its rows the slowest digit).
+fn with_sample(
+    ctx: &Ctx,
+    raw: &RawSpec,
+    grid: Grid,
+    source: &mut Vec<(ParamName, Range<usize>, String)>,
+) -> Result<(Grid, Option<SampleSpec>), SpecError> {
+    let Some(table) = &raw.sample else {
+        return Ok((grid, None));
+    };
+    let elsewhere = |name: &str| -> Option<&'static str> {
+        if raw.base.keys().any(|k| k.get_ref() == name) {
+            Some("base")
+        } else if raw.axes.keys().any(|k| k.get_ref() == name) {
+            Some("axes")
+        } else if raw.derived.keys().any(|k| k.get_ref() == name) {
+            Some("derived")
+        } else {
+            None
+        }
+    };
+    let spec = crate::sample::parse(ctx, table.get_ref(), table.span(), &elsewhere, source)?;
+    if (spec.rows() as u128) * (grid.len() as u128) > MAX_DESIGNS as u128 {
+        return Err(too_many(ctx.file, "sample"));
+    }
+    let drawn = spec.draw().map_err(|e| ctx.err(Some(&table.span()), "sample", e.to_string()))?;
+    let grid = grid.with_sample(drawn).ok_or_else(|| too_many(ctx.file, "sample"))?;
+    Ok((grid, Some(spec)))
+}
+
+/// A sweep of more than [`MAX_DESIGNS`] designs, found at `key`.
+fn too_many(file: &str, key: &str) -> SpecError {
+    SpecError {
+        file: file.to_string(),
+        line: None,
+        key: Some(key.to_string()),
+        message: format!("`{key}`: the sweep has more than {MAX_DESIGNS} designs"),
+    }
+}
+
 /// The `[derived]` table: each entry a numeric parameter given as an expression of other
 /// numeric parameters, none of them also in `[base]` or `[axes]`, in an order of evaluation where
 /// each reads only what is known before it. Unknown names and cycles are refused, naming the
@@ -458,9 +506,14 @@ fn parse_derived(
         let pname = parse_name(ctx, key, "derived")?;
         let path = format!("derived.{pname}");
         let at = Some(&key.span());
+        let sampled = raw
+            .sample
+            .as_ref()
+            .is_some_and(|t| t.get_ref().keys().any(|k| k.get_ref() == key.get_ref()));
         let elsewhere = [("base", raw.base.keys().any(|k| k.get_ref() == key.get_ref()))]
             .into_iter()
-            .chain([("axes", raw.axes.keys().any(|k| k.get_ref() == key.get_ref()))]);
+            .chain([("axes", raw.axes.keys().any(|k| k.get_ref() == key.get_ref()))])
+            .chain([("sample", sampled)]);
         for (table, found) in elsewhere {
             if found {
                 return Err(ctx.err(
@@ -604,8 +657,12 @@ fn design_error(
         },
     };
     let err = &err;
-    let at: Vec<String> =
-        grid.axes().iter().map(|a| format!("{} = {}", a.name, p.get(a.name))).collect();
+    let sampled = grid.sample().map(|s| s.names().to_vec()).unwrap_or_default();
+    let at: Vec<String> = sampled
+        .iter()
+        .chain(grid.axes().iter().map(|a| &a.name))
+        .map(|&n| format!("{n} = {}", p.get(n)))
+        .collect();
     let design =
         if at.is_empty() { String::new() } else { format!(" in design {id} ({})", at.join(", ")) };
     let pname = err.parameter().and_then(|n| ParamName::parse(n).ok());

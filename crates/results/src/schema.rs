@@ -1,5 +1,6 @@
 //! The results table's columns, as a value of the grid: one row per design, in design-id order:
-//! `design` (u64), one column per axis (in axis order), the outcomes of `csea_dynamics::OUTCOMES`
+//! `design` (u64), one column per sampled parameter (in the sample's order, f64), one column per
+//! axis (in axis order), the outcomes of `csea_dynamics::OUTCOMES`
 //! in their order (f64, null without lift-off), `steps` (u64), `status` (string), `rhs_evals`
 //! (u64), then every parameter that is not an axis (its value; null where it does not apply: a
 //! profile's unset knot parameters, the CVT's own on SEA rows). Numbers are SI, each column's unit
@@ -99,10 +100,19 @@ pub fn chunk_columns(
         Vec::with_capacity(8 + ParamName::ALL.len());
     let ids: Vec<u64> = (start..start + n as u64).collect();
     columns.push(("design", Values(Box::new(PrimitiveArray::from_vec(ids)))));
+    // Each sampled parameter's own value on every row (the sample's row is the slowest digit).
+    if let Some(sample) = grid.sample() {
+        let per = grid.axes_len();
+        for (k, name) in sample.names().iter().enumerate() {
+            let values: Vec<f64> =
+                (start..start + n as u64).map(|id| sample.row(id / per)[k]).collect();
+            columns.push((name.as_str(), Values(Box::new(PrimitiveArray::from_vec(values)))));
+        }
+    }
     // Each axis column by the mixed-radix rule (design id = index over the axes, last fastest):
     // the value index of axis k at id is (id / stride_k) % len_k, walked from `start` without a
     // division per row (it moves on every stride_k ids and wraps at len_k).
-    let mut stride = grid.len();
+    let mut stride = grid.axes_len();
     // The transmission axis's keys and values, for the CVT-only parameters (null on SEA rows).
     let mut transmission: Option<(Vec<u32>, Vec<ParamValue>)> = None;
     for axis in grid.axes() {
@@ -174,7 +184,7 @@ fn parameter_columns(
     let base = grid.base();
     let mut columns = Vec::new();
     for name in ParamName::ALL {
-        if grid.axes().iter().any(|a| a.name == name) {
+        if grid.axes().iter().any(|a| a.name == name) || grid.is_sampled(name) {
             continue;
         }
         let column = match (transmission, name.cvt_only()) {

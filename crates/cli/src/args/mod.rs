@@ -144,6 +144,45 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Sobol' sensitivity indices (first order, total, second order) of an outcome over the
+    /// sampled parameters of a Saltelli sweep (`[sample] method = "saltelli"`), for each
+    /// combination of its grid axes and, with --compare, of their difference per sample point.
+    Sensitivity {
+        /// A results file of a sampled sweep, or a directory of its shard files.
+        results: PathBuf,
+        /// The outcome analysed (e.g. `v_liftoff`, the take-off speed).
+        #[arg(long)]
+        z: String,
+        /// Also the indices of Δ = z(A) − z(B) per sample point, for two values of a grid axis.
+        #[arg(long, value_name = "AXIS=A,B")]
+        compare: Option<Compare>,
+        /// Bootstrap resamples for the confidence intervals.
+        #[arg(long, default_value_t = 100)]
+        bootstrap: usize,
+        /// Confidence level of the intervals.
+        #[arg(long, default_value_t = 0.95)]
+        level: f64,
+        /// Seed of the bootstrap draws.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Designs that did not lift off (no outcome): refused unless `zero` (counted as 0) or
+        /// `drop` (every base point with one left out).
+        #[arg(long, value_name = "refuse|zero|drop", default_value = "refuse")]
+        no_lift_off: String,
+        /// For a file without its own `[sample]`: its rows are a Saltelli layout of N base points
+        /// (design order), over the parameters of --params.
+        #[arg(long, value_name = "N", requires = "params")]
+        saltelli: Option<usize>,
+        /// The parameters of a stated layout, in its column order.
+        #[arg(long, value_delimiter = ',', requires = "saltelli")]
+        params: Vec<String>,
+        /// A stated layout has the B_A rows of second-order indices.
+        #[arg(long, requires = "saltelli")]
+        second_order: bool,
+        /// Print the full JSON instead of the summary.
+        #[arg(long)]
+        json: bool,
+    },
     /// Filled contour maps of any outcome (or, with --compare, of Δ between two values of an axis)
     /// over any two axes, one panel per slice of the other axes; with --compare also the crossover
     /// family (every slice's crossover on one plane, coloured by --by).

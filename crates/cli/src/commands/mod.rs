@@ -39,6 +39,36 @@ pub fn run(cli: Cli) -> Result<()> {
             let req = FitRequest { x, y, z, compare, model, exact };
             fit::fit(&results, &req, json, out.as_deref(), force)
         }
+        Command::Sensitivity {
+            results,
+            z,
+            compare,
+            bootstrap,
+            level,
+            seed,
+            no_lift_off,
+            saltelli,
+            params,
+            second_order,
+            json,
+        } => {
+            use csea_commands::sensitivity::{
+                Bootstrap, NoLiftOff, SensitivityRequest, StatedLayout,
+            };
+            let req = SensitivityRequest {
+                z,
+                compare,
+                bootstrap: Bootstrap { resamples: bootstrap, level, seed },
+                no_lift_off: NoLiftOff::parse(&no_lift_off)?,
+                layout: saltelli.map(|base| StatedLayout { base, params, second_order }),
+            };
+            let report = req.run(&results)?;
+            match json {
+                true => println!("{}", serde_json::to_string_pretty(&report.value)?),
+                false => print!("{}", report.text),
+            }
+            Ok(())
+        }
         Command::Map { results, x, y, z, compare, by, scale, out, force } => {
             let scale = match scale {
                 ScaleArg::Shared => Scale::Shared,

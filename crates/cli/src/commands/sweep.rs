@@ -110,6 +110,9 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     s += &format!("spec sha256  {}\n", m(&p.spec_sha256));
     s += &format!("engine       csea {} (git {})\n", m(&p.engine_version), m(&p.git_commit));
     s += &format!("axes         {}\n", m(&p.axes));
+    if let Some(sample) = p.spec().ok().and_then(|spec| spec.sample) {
+        s += &format!("sample       {}\n", sample.describe());
+    }
     if let Some(o) = &p.optimize {
         s += &format!("optimised    the best CVT per design: {o}\n");
     }

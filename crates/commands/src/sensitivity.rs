@@ -1,0 +1,361 @@
+//! `sensitivity`: the Sobol' indices of an outcome over the sampled parameters of a Saltelli
+//! sweep, for each combination of its grid axes (e.g. C-SEA and SEA) and, with `compare`, of
+//! their difference Δ = z(A) − z(B) per sample point.
+//!
+//! The layout (parameters, base points, second order) is read from the file's own `[sample]`; a
+//! file that does not carry one states it (`saltelli`, `params`, `second_order`), its rows then
+//! taken in design order.
+
+use std::path::Path;
+
+use csea_grid::Spec;
+pub use csea_sample::Bootstrap;
+use csea_sample::{Indices, Layout, sobol_indices};
+use serde::Serialize;
+use serde_json::json;
+
+use crate::{Error, Report};
+
+/// What to do with designs that did not lift off (their outcome is null).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoLiftOff {
+    /// Refuse, naming how many (the default).
+    Refuse,
+    /// Count their outcome as 0.
+    Zero,
+    /// Leave out every base point (its whole block of rows) with one.
+    Drop,
+}
+
+impl NoLiftOff {
+    pub fn parse(text: &str) -> Result<NoLiftOff, Error> {
+        match text {
+            "refuse" => Ok(NoLiftOff::Refuse),
+            "zero" => Ok(NoLiftOff::Zero),
+            "drop" => Ok(NoLiftOff::Drop),
+            _ => Err(Error::input(
+                format!("no_lift_off = {text:?}"),
+                "\"refuse\", \"zero\" or \"drop\"",
+            )),
+        }
+    }
+}
+
+/// A layout stated for a file that does not carry its own `[sample]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatedLayout {
+    pub base: usize,
+    pub params: Vec<String>,
+    pub second_order: bool,
+}
+
+#[derive(Debug, Clone)]
+pub struct SensitivityRequest {
+    pub z: String,
+    /// `AXIS=A,B`: also the indices of Δ = z(A) − z(B).
+    pub compare: Option<csea_study::analysis::Compare>,
+    pub bootstrap: Bootstrap,
+    pub no_lift_off: NoLiftOff,
+    pub layout: Option<StatedLayout>,
+}
+
+/// The indices of one series of outputs.
+#[derive(Debug, Clone, Serialize)]
+pub struct Analysis {
+    /// `transmission = cvt`, or `Δ cvt − sea` (with the other axes' values).
+    pub series: String,
+    pub indices: Indices,
+}
+
+impl SensitivityRequest {
+    pub fn run(&self, results: &Path) -> Result<Report, Error> {
+        let what = results.display().to_string();
+        let spec = csea_results::spec_of(results)?;
+        let (layout, names) = self.layout_of(&what, &spec)?;
+        let grid = spec.grid();
+        let per = grid.axes_len() as usize;
+        if (layout.rows() as u64).checked_mul(per as u64) != Some(grid.len()) {
+            return Err(Error::input(
+                format!("{what}: {} designs", grid.len()),
+                format!(
+                    "{} rows of the layout ({} parameters, {} base points) × {per} per sample \
+                     point",
+                    layout.rows(),
+                    layout.params,
+                    layout.base
+                ),
+            ));
+        }
+        csea_cube::check_every_page(results)?;
+        let z = read_column(results, &self.z)?;
+        let series = self.series(&spec, &z, per)?;
+        // Base points whose block holds a design that did not lift off, in any series used.
+        let step = layout.step();
+        let missing: Vec<usize> = series
+            .iter()
+            .flat_map(|(_, ys)| ys.iter().enumerate())
+            .filter(|(_, y)| y.is_nan())
+            .map(|(i, _)| i)
+            .collect();
+        let designs_missing = z.iter().filter(|y| y.is_nan()).count();
+        let mut bad_blocks: Vec<usize> = missing.iter().map(|i| i / step).collect();
+        bad_blocks.sort_unstable();
+        bad_blocks.dedup();
+        if designs_missing > 0 && self.no_lift_off == NoLiftOff::Refuse {
+            return Err(Error::input(
+                format!(
+                    "{what}: {designs_missing} of {} designs did not lift off (no `{}`), in {} of \
+                     {} base points",
+                    z.len(),
+                    self.z,
+                    bad_blocks.len(),
+                    layout.base
+                ),
+                "expected every design to lift off; or choose no_lift_off = \"zero\" (count them as 0) or \"drop\" \
+                 (leave out the base points with one)",
+            ));
+        }
+        let keep: Vec<bool> =
+            (0..layout.base).map(|b| bad_blocks.binary_search(&b).is_err()).collect();
+        let kept = keep.iter().filter(|k| **k).count();
+        if kept < 2 {
+            return Err(Error::input(
+                format!(
+                    "{what}: {kept} base points left after dropping those that did not lift off"
+                ),
+                "at least 2",
+            ));
+        }
+        let used = Layout {
+            base: if self.no_lift_off == NoLiftOff::Drop { kept } else { layout.base },
+            ..layout
+        };
+        let mut analyses = Vec::new();
+        for (label, ys) in &series {
+            let ys: Vec<f64> = match self.no_lift_off {
+                NoLiftOff::Drop => ys
+                    .chunks(step)
+                    .zip(&keep)
+                    .filter(|(_, k)| **k)
+                    .flat_map(|(c, _)| c.iter().copied())
+                    .collect(),
+                _ => ys.iter().map(|y| if y.is_nan() { 0.0 } else { *y }).collect(),
+            };
+            let indices = sobol_indices(&ys, used, self.bootstrap)
+                .map_err(|e| Error::input(format!("{what}: `{}`", self.z), e.to_string()))?;
+            analyses.push(Analysis { series: label.clone(), indices });
+        }
+        let value = json!({
+            "results": what,
+            "z": self.z,
+            "params": names,
+            "layout": used,
+            "bootstrap": {"resamples": self.bootstrap.resamples, "level": self.bootstrap.level, "seed": self.bootstrap.seed},
+            "no_lift_off": {"policy": self.no_lift_off, "designs": designs_missing, "base_points": bad_blocks.len()},
+            "analyses": analyses,
+        });
+        let text = text(&self.z, &names, used, &analyses, designs_missing, self.no_lift_off);
+        Ok(Report { value, text })
+    }
+
+    /// The layout and the names of its parameters: the file's `[sample]`, or the stated one.
+    fn layout_of(&self, what: &str, spec: &Spec) -> Result<(Layout, Vec<String>), Error> {
+        match (&self.layout, &spec.sample) {
+            (Some(s), _) => {
+                if s.params.is_empty() || s.base == 0 {
+                    return Err(Error::input(
+                        format!("{what}: saltelli = {}, params = {:?}", s.base, s.params),
+                        "at least one parameter and one base point",
+                    ));
+                }
+                Ok((
+                    Layout { params: s.params.len(), base: s.base, second_order: s.second_order },
+                    s.params.clone(),
+                ))
+            }
+            (None, Some(sample)) => match sample.layout() {
+                Some(l) => {
+                    Ok((l, sample.axes.iter().map(|a| a.name.as_str().to_string()).collect()))
+                }
+                None => Err(Error::input(
+                    format!("{what}: a sample of method \"{}\"", sample.method.as_str()),
+                    "a Saltelli sample (method = \"saltelli\"): Sobol' indices need its layout",
+                )),
+            },
+            (None, None) => Err(Error::input(
+                format!("{what}: a grid sweep, not a sample"),
+                "a sweep with [sample] method = \"saltelli\", or the layout stated (saltelli = N, params = [...], second_order)",
+            )),
+        }
+    }
+
+    /// The series analysed: one per combination of the grid axes, then with `compare` one Δ per
+    /// combination of the other axes; each a value per sample row, in row order.
+    fn series(&self, spec: &Spec, z: &[f64], per: usize) -> Result<Vec<(String, Vec<f64>)>, Error> {
+        let grid = spec.grid();
+        let axes = grid.axes();
+        let mut idx = Vec::new();
+        let label = |g: usize, skip: Option<usize>, idx: &mut Vec<usize>| -> String {
+            grid.indices(g as u64, idx);
+            let parts: Vec<String> = axes
+                .iter()
+                .enumerate()
+                .filter(|(k, a)| Some(*k) != skip && a.values.len() > 1)
+                .map(|(k, a)| format!("{} = {}", a.name, a.values[idx[k]]))
+                .collect();
+            parts.join(", ")
+        };
+        let rows = z.len() / per;
+        let column = |g: usize| -> Vec<f64> { (0..rows).map(|r| z[r * per + g]).collect() };
+        let mut out: Vec<(String, Vec<f64>)> = (0..per)
+            .map(|g| {
+                let l = label(g, None, &mut idx);
+                (if l.is_empty() { "all".to_string() } else { l }, column(g))
+            })
+            .collect();
+        let Some(c) = &self.compare else {
+            return Ok(out);
+        };
+        let k = axes.iter().position(|a| a.name.as_str() == c.axis).ok_or_else(|| {
+            Error::input(
+                format!("compare = {}={},{}", c.axis, c.a, c.b),
+                format!(
+                    "an axis of the sweep: {}",
+                    axes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?;
+        let find = |v: &str| {
+            axes[k].values.iter().position(|x| x.to_string().trim_matches('"') == v).ok_or_else(
+                || {
+                    Error::input(
+                        format!("compare = {}={},{}: {v}", c.axis, c.a, c.b),
+                        format!(
+                            "values of the axis: {}",
+                            axes[k]
+                                .values
+                                .iter()
+                                .map(|x| x.to_string())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                },
+            )
+        };
+        let (ia, ib) = (find(&c.a)?, find(&c.b)?);
+        for g in 0..per {
+            grid.indices(g as u64, &mut idx);
+            if idx[k] != ia {
+                continue;
+            }
+            // The same combination of the other axes, with B on the compared one.
+            let mut other = idx.clone();
+            other[k] = ib;
+            let gb = other.iter().zip(axes).fold(0usize, |acc, (&i, a)| acc * a.values.len() + i);
+            let (za, zb) = (column(g), column(gb));
+            let rest = label(g, Some(k), &mut idx);
+            let name = format!(
+                "Δ {} − {}{}",
+                c.a,
+                c.b,
+                if rest.is_empty() { String::new() } else { format!(" ({rest})") }
+            );
+            out.push((name, za.iter().zip(&zb).map(|(a, b)| a - b).collect()));
+        }
+        Ok(out)
+    }
+}
+
+/// Refuses a sampled sweep where an analysis needs a grid (`fit`, `map`), pointing to
+/// `sensitivity`.
+pub fn grid_only(results: &Path, spec: &Spec) -> Result<(), Error> {
+    match &spec.sample {
+        None => Ok(()),
+        Some(s) => Err(Error::input(
+            format!(
+                "{}: a sampled sweep ({} rows, method \"{}\" over {})",
+                results.display(),
+                s.rows(),
+                s.method.as_str(),
+                s.axes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+            ),
+            "fits and maps need a grid sweep; analyse a sample with `csea sensitivity`",
+        )),
+    }
+}
+
+/// Column `z` of a results file (or shard directory), in design order; null as NaN.
+fn read_column(results: &Path, z: &str) -> Result<Vec<f64>, Error> {
+    let files = match results.is_dir() {
+        true => csea_results::shard_paths(results)?.0,
+        false => vec![results.to_path_buf()],
+    };
+    let mut out = Vec::new();
+    for f in &files {
+        let df = csea_results::table::read_projection(f, &[z])?;
+        let col = df
+            .column(z)
+            .and_then(|s| s.cast(&polars::prelude::DataType::Float64))
+            .map_err(|e| Error::input(format!("{}: column `{z}`", f.display()), e.to_string()))?;
+        let ca = col
+            .f64()
+            .map_err(|e| Error::input(format!("{}: column `{z}`", f.display()), e.to_string()))?;
+        out.extend(ca.iter().map(|x| x.unwrap_or(f64::NAN)));
+    }
+    Ok(out)
+}
+
+fn text(
+    z: &str,
+    names: &[String],
+    layout: Layout,
+    analyses: &[Analysis],
+    missing: usize,
+    policy: NoLiftOff,
+) -> String {
+    let mut s = format!(
+        "Sobol' indices of {z} over {} ({} base points, {} rows per series{})\n",
+        names.join(", "),
+        layout.base,
+        layout.rows(),
+        if layout.second_order { ", second order" } else { "" }
+    );
+    if missing > 0 {
+        s += &format!(
+            "no lift-off  {missing} designs, {}\n",
+            match policy {
+                NoLiftOff::Zero => "counted as 0",
+                NoLiftOff::Drop => "their base points left out",
+                NoLiftOff::Refuse => "refused",
+            }
+        );
+    }
+    let w = names.iter().map(|n| n.len()).max().unwrap_or(0).max(9);
+    for a in analyses {
+        s += &format!(
+            "\n{}\n  {:w$}  {:>17}  {:>17}\n",
+            a.series, "parameter", "S1 ± conf", "ST ± conf"
+        );
+        for (j, n) in names.iter().enumerate() {
+            let i = &a.indices;
+            s += &format!(
+                "  {n:w$}  {:>8.4} ± {:<6.4}  {:>8.4} ± {:<6.4}\n",
+                i.s1[j], i.s1_conf[j], i.st[j], i.st_conf[j]
+            );
+        }
+        if let (Some(s2), Some(c2)) = (&a.indices.s2, &a.indices.s2_conf) {
+            s += "  second order (S2 ± conf)\n";
+            for j in 0..names.len() {
+                for k in j + 1..names.len() {
+                    s += &format!(
+                        "    {} × {}  {:.4} ± {:.4}\n",
+                        names[j], names[k], s2[j][k], c2[j][k]
+                    );
+                }
+            }
+        }
+    }
+    s
+}
