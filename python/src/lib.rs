@@ -133,7 +133,7 @@ fn stroke(py: Python<'_>, assignments: Vec<String>) -> PyResult<Bound<'_, PyAny>
 fn trace<'py>(py: Python<'py>, assignments: Vec<String>) -> PyResult<Bound<'py, PyCapsule>> {
     let d = design(&assignments).and_then(|d| d.design()).map_err(py_err)?;
     let df = py.detach(|| -> Result<DataFrame, Error> {
-        let (_, samples) = csea_study::paper::traced(&d)?;
+        let (_, samples) = csea_paper::paper::traced(&d)?;
         Ok(table::rows_frame(&samples, Sample::COLUMNS, "a trace")?)
     });
     arrow::export(py, vec![df.map_err(py_err)?])

@@ -184,7 +184,7 @@ pub fn bench(large: u64, repeat: usize, reproduce: bool, out: &dyn Fn(&str)) -> 
 /// lanes and their batches, and lines or shapes per second.
 fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
     use csea_dynamics::{Transmission, paper::simulation2};
-    let shape = csea_study::best_shape::template(simulation2(Transmission::Cvt));
+    let shape = csea_paper::best_shape::template(simulation2(Transmission::Cvt));
     let pool = csea_sweep::execute::pool(Some(1))?;
     let start = std::time::Instant::now();
     let line = pool.install(|| csea_optimize::optimize(&shape.line))?;
@@ -215,7 +215,7 @@ fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
 /// `csea reproduce`'s stages, timed: the paper's study on the shipped sweep files, in memory
 /// (nothing written), each stage's seconds from its start to the next one's.
 fn reproduce_stages(out: &dyn Fn(&str)) -> Result<Value> {
-    use csea_study::paper::{Inputs, reproduce};
+    use csea_paper::paper::{Inputs, reproduce};
     let shipped = |path: &str| -> Result<(Spec, String)> {
         let s = csea_grid::shipped::find(path).expect("a shipped sweep file");
         Ok((Spec::parse(s.path, s.text)?, s.path.to_string()))
@@ -238,6 +238,7 @@ fn reproduce_stages(out: &dyn Fn(&str)) -> Result<Value> {
         optimize_spec,
         optimize_label,
         families,
+        sensitivity: shipped("sweeps/sensitivity.toml")?,
         engine: csea_results::Engine::of_build(None),
         stage: &stage,
         progress: &csea_sweep::NoProgress,

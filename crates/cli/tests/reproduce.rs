@@ -44,6 +44,10 @@ const FILES: &[&str] = &[
     "crossover_body_mass_family.svg",
     "crossover_stroke_map.png",
     "crossover_stroke_family.svg",
+    "sensitivity.parquet",
+    "sensitivity.json",
+    "sensitivity.png",
+    "sensitivity.svg",
 ];
 
 /// Each figure of `csea reproduce`: its smallest size, the texts it must show (titles, axis titles
@@ -156,6 +160,12 @@ const FIGURES: &[FigureCheck] = &[
     ("crossover_spring_family", (1000, 800), &["spring_k [N/m]", "km [N·s/m]"], 0),
     ("crossover_body_mass_family", (1000, 800), &["body_mass [kg]", "m2 [kg] (log scale)"], 0),
     ("crossover_stroke_family", (1000, 800), &["stroke [m]"], 0),
+    (
+        "sensitivity",
+        (1600, 600),
+        &["C-SEA", "SEA", "Δ = C-SEA − SEA", "stall_force", "Sobol' index [–]", "ST (total)"],
+        0,
+    ),
 ];
 
 /// Decodes a PNG and returns (width, height, distinct colours, share of non-white pixels).
@@ -195,7 +205,7 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stages = String::from_utf8_lossy(&o.stderr);
-    assert!(stages.contains("[11/11"), "progress per stage: {stages}");
+    assert!(stages.contains("[12/12"), "progress per stage: {stages}");
 
     for f in FILES {
         assert!(out.join(f).is_file(), "{f} missing");
@@ -211,6 +221,7 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         "pareto_sim2.png",
         "crossover_spring_family.png",
         "crossover_body_mass_family.png",
+        "sensitivity.png",
     ] {
         let (w, h, colours, ink) = png_stats(&out.join(f));
         assert!(w >= 1000 && h >= 600, "{f}: {w}×{h}");
@@ -252,6 +263,31 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     let min: f64 = line.split("min ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
     assert!(min >= -1e-4, "{line}");
     assert!(report.contains("](best_shapes.png)"));
+    // What matters for the jump: the indices `csea sensitivity` computes from the section's own
+    // results file, to the bit.
+    assert!(report.contains("](sensitivity.png)"));
+    let o = Command::cargo_bin("csea")
+        .unwrap()
+        .arg("sensitivity")
+        .arg(out.join("sensitivity.parquet"))
+        .args(["--z", "v_liftoff", "--compare", "transmission=cvt,sea", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let section: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sensitivity.json")).unwrap())
+            .unwrap();
+    for (k, label) in ["transmission = cvt", "transmission = sea", "Δ cvt − sea"].iter().enumerate()
+    {
+        let a = cli["analyses"].as_array().unwrap().iter().find(|a| a["series"] == *label).unwrap();
+        for index in ["s1", "st", "s1_conf", "st_conf", "s2"] {
+            assert_eq!(
+                a["indices"][index], section["series"][k]["indices"][index],
+                "{label} {index}"
+            );
+        }
+    }
     // The crossover: what `csea fit` computes from the same results.
     let fit = Command::cargo_bin("csea")
         .unwrap()

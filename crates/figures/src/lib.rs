@@ -5,9 +5,11 @@
 //! backend, so no system font library is needed. Each function takes the data behind the figure
 //! (computed elsewhere) and returns a [`Figure`]. No path is opened here.
 
+mod bars;
 mod draw;
 mod map;
 
+pub use bars::{IndicesBars, IndicesPanel};
 pub use draw::{
     BestShapes, ErrorMap, Fig5Maps, OptimumMaps, ParetoFront, ShapeCurve, ShapeCurves, TracePair,
 };
@@ -119,6 +121,12 @@ pub fn fig5(maps: &Fig5Maps) -> Result<Figure, FigureError> {
 }
 
 pub use draw::Panel;
+
+/// Sobol' indices S1 and ST with their intervals, one panel per series.
+pub fn indices(b: &IndicesBars) -> Result<Figure, FigureError> {
+    let width = 150 + 500 * b.panels.len().max(1) as u32;
+    both!("indices", (width, 650), |root| bars::indices(root, b))
+}
 
 /// The Euler error of every Fig. 5 design (two panels, C-SEA and SEA).
 pub fn error_map(map: &ErrorMap) -> Result<Figure, FigureError> {

@@ -29,6 +29,7 @@ shipped! {
     "crossover_spring.toml": "Fig. 5's grid at five spring constants: how the crossover moves with k (`csea reproduce`)";
     "crossover_body_mass.toml": "Fig. 5's grid at five body masses: how the crossover moves with M (`csea reproduce`)";
     "crossover_stroke.toml": "Fig. 5's grid at three strokes, the paper's design criteria derived per design (`[derived]`; `csea reproduce`)";
+    "sensitivity.toml": "a Saltelli sample of six parameters around the paper's design, C-SEA and SEA: what matters for the jump (`[sample]`; `csea sensitivity`, `csea reproduce`)";
     "cvt_slope.toml": "the CVT slope R from −10 to 9.9 over the motors: how bending the ratio changes v_max";
     "cvt_knots.toml": "a 4-knot CVT profile with its third knot as an axis (docs/profiles.md)";
 }

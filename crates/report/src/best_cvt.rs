@@ -3,7 +3,7 @@
 
 use csea_dynamics::LiftOff;
 use csea_optimize::{PAPER_G0, PAPER_R};
-use csea_study::best_cvt::{BestCvtSection, CvtGrid, Sim2Cvt};
+use csea_paper::best_cvt::{BestCvtSection, CvtGrid, Sim2Cvt};
 
 use crate::stats;
 use crate::table::{Align, Table};

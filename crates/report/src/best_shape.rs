@@ -1,7 +1,7 @@
 //! REPORT.md's best-shape section: Simulation 2's motor (its designs, what changes, how robust the
 //! take-off is) and every motor of the grid.
 
-use csea_study::best_shape::{BestShapeSection, ShapeDesign, ShapeGrid, Sim2Shape};
+use csea_paper::best_shape::{BestShapeSection, ShapeDesign, ShapeGrid, Sim2Shape};
 
 use crate::stats;
 use crate::table::{Align, Table};

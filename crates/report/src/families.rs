@@ -1,6 +1,6 @@
 //! REPORT.md's section on how the crossover moves: one table per family of Fig. 5's grid.
 
-use csea_study::families::FamilySection;
+use csea_paper::families::FamilySection;
 
 use crate::horizon_sentence;
 use crate::table::{Align, Table};

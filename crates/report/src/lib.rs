@@ -6,12 +6,13 @@ mod best_shape;
 mod families;
 pub mod fig5;
 mod paper;
+mod sensitivity;
 pub mod table;
 
 pub use paper::render;
 
 /// A gain statistic as REPORT.md states it: `min +a, median +b, max +c m/s`, or `-`.
-fn stats(s: Option<csea_study::best_cvt::Stats>) -> String {
+fn stats(s: Option<csea_paper::best_cvt::Stats>) -> String {
     s.map_or("-".to_string(), |s| {
         format!("min {:+.4}, median {:+.4}, max {:+.4} m/s", s.min, s.median, s.max)
     })

@@ -2,7 +2,7 @@
 //! the sections beyond the paper and the list of files.
 
 use csea_fit::Line;
-use csea_study::paper::{ByLiftoff, ContactRule, ConvergenceSection, Fig5Section, Sections};
+use csea_paper::paper::{ByLiftoff, ContactRule, ConvergenceSection, Fig5Section, Sections};
 
 use crate::table::{comparison_table, convergence_table};
 
@@ -33,6 +33,7 @@ pub fn render(s: &Sections) -> String {
     r.push_str(&crate::best_cvt::section(&s.best_cvt));
     r.push_str(&crate::best_shape::section(&s.best_shape));
     r.push_str(&crate::families::section(&s.families));
+    r.push_str(&crate::sensitivity::section(&s.sensitivity));
     r.push_str("## Files\n\n");
     for f in &s.files {
         r.push_str(&format!("- `{f}`\n"));

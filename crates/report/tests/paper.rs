@@ -4,8 +4,8 @@
 //! run-dependent line).
 
 use csea_grid::Spec;
+use csea_paper::paper::{Inputs, STAGES, reproduce};
 use csea_results::Engine;
-use csea_study::paper::{Inputs, STAGES, reproduce};
 use csea_sweep::NoProgress;
 
 const FILES: &[&str] = &[
@@ -52,6 +52,10 @@ const FILES: &[&str] = &[
     "crossover_stroke_map.svg",
     "crossover_stroke_family.png",
     "crossover_stroke_family.svg",
+    "sensitivity.parquet",
+    "sensitivity.json",
+    "sensitivity.png",
+    "sensitivity.svg",
 ];
 
 #[test]
@@ -75,6 +79,10 @@ fn the_paper_study_returns_every_file_and_its_report() {
                 (spec, format!("sweeps/{n}.toml"))
             })
             .collect(),
+        sensitivity: (
+            Spec::read(format!("{root}sensitivity.toml").as_ref()).unwrap(),
+            "sweeps/sensitivity.toml".into(),
+        ),
         engine: engine.clone(),
         stage: &record,
         progress: &NoProgress,
@@ -90,6 +98,12 @@ fn the_paper_study_returns_every_file_and_its_report() {
     csea_sweep::run(&spec, &out, &opts, &engine, &NoProgress).unwrap();
     let fig5 = study.artefacts.iter().find(|a| a.path == "fig5.parquet").unwrap();
     assert!(std::fs::read(&out).unwrap() == fig5.bytes, "fig5.parquet differs from csea sweep's");
+    // So is the sensitivity section's sample, for its sweep file.
+    let sample = Spec::read(format!("{root}sensitivity.toml").as_ref()).unwrap();
+    let out = dir.path().join("sensitivity.parquet");
+    csea_sweep::run(&sample, &out, &opts, &engine, &NoProgress).unwrap();
+    let written = study.artefacts.iter().find(|a| a.path == "sensitivity.parquet").unwrap();
+    assert!(std::fs::read(&out).unwrap() == written.bytes, "sensitivity.parquet differs");
     for a in &study.artefacts {
         assert!(!a.bytes.is_empty(), "{} is empty", a.path);
     }

@@ -1,20 +1,14 @@
-//! The studies `csea` runs on top of its libraries, as values: the paper reproduced
-//! ([`paper::reproduce`]: every stage a typed section of REPORT.md, every file as bytes), the
-//! analysis of any sweep ([`analysis`], [`map`]), the Fig. 5 fit report of a results table
-//! ([`fig5`]), and the best CVT over a grid of motors ([`optimum`]). Nothing here writes a file,
-//! prints or words a report: the caller decides where the [`Artefact`]s go, and `csea-report`
-//! renders the sections.
+//! The analyses `csea` runs on top of its libraries, as values: the analysis of any sweep
+//! ([`analysis`], [`map`]), the Fig. 5 fit report of a results table ([`fig5`]), the best CVT over
+//! a grid of motors ([`optimum`]) and the paper's Table I beside the engine's ([`table1`]).
+//! Nothing here writes a file, prints or words a report: the caller decides where the
+//! [`Artefact`]s go (`csea-paper` composes them into `csea reproduce`).
 
 pub mod analysis;
-pub mod best_cvt;
-pub mod best_shape;
 pub mod error;
-pub mod families;
 pub mod fig5;
-pub mod inputs;
 pub mod map;
 pub mod optimum;
-pub mod paper;
 pub mod table1;
 
 pub use error::{Error, GridError};

@@ -246,6 +246,10 @@ pub enum Command {
             default_value = "sweeps/crossover_spring.toml,sweeps/crossover_body_mass.toml,sweeps/crossover_stroke.toml"
         )]
         families: Vec<PathBuf>,
+        /// The Saltelli sample of "What matters for the jump" (`[sample] method = "saltelli"`
+        /// crossed with `transmission = ["cvt", "sea"]`).
+        #[arg(long, default_value = "sweeps/sensitivity.toml")]
+        sensitivity_spec: PathBuf,
     },
     /// Measure throughput: the Fig. 5 grid at 1 thread and all threads, and a large whole sweep.
     Bench {

@@ -76,8 +76,8 @@ pub fn run(cli: Cli) -> Result<()> {
             };
             map::map(&results, &MapRequest { x, y, z, compare, by, scale }, &out, force)
         }
-        Command::Reproduce { out, spec, optimize_spec, families } => {
-            reproduce::reproduce(&out, &spec, &optimize_spec, &families)
+        Command::Reproduce { out, spec, optimize_spec, families, sensitivity_spec } => {
+            reproduce::reproduce(&out, &spec, &optimize_spec, &families, &sensitivity_spec)
         }
         Command::Bench { designs, repeat, accuracy, analysis, euler_stride, json, reproduce } => {
             match (accuracy, analysis) {

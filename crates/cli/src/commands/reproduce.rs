@@ -1,11 +1,11 @@
-//! `csea reproduce`: runs the paper study (`csea_study::paper`) and writes what it returns.
+//! `csea reproduce`: runs the paper study (`csea_paper::paper`) and writes what it returns.
 
 use std::path::Path;
 use std::time::Instant;
 
 use csea_grid::Spec;
+use csea_paper::paper::{Inputs, STAGES, reproduce as study};
 use csea_study::Error;
-use csea_study::paper::{Inputs, STAGES, reproduce as study};
 
 use crate::output::{Result, engine, write, write_all};
 use csea_sweep::progress::progress;
@@ -28,6 +28,7 @@ pub fn reproduce(
     spec_path: &Path,
     optimize_path: &Path,
     families: &[std::path::PathBuf],
+    sensitivity_path: &Path,
 ) -> Result<()> {
     let start = Instant::now();
     let stage = |n: usize, what: &str| {
@@ -49,6 +50,10 @@ pub fn reproduce(
                 ))
             })
             .collect::<Result<_>>()?,
+        sensitivity: (
+            read(sensitivity_path, "--sensitivity-spec", "sweeps/sensitivity.toml")?,
+            sensitivity_path.display().to_string(),
+        ),
         engine: engine(),
         stage: &stage,
         progress: bar.as_ref(),

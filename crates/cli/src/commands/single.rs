@@ -5,8 +5,8 @@ use std::path::Path;
 use csea_commands::DesignRequest;
 use csea_commands::stroke::StrokeRequest;
 use csea_dynamics::{Design, Params};
+use csea_paper::paper::{kinematic_bytes, trace_bytes, traced};
 use csea_report::table::{comparison_table, convergence_table};
-use csea_study::paper::{kinematic_bytes, trace_bytes, traced};
 use csea_study::table1::table1_comparison;
 
 use crate::output::{Result, check_overwrite, csv_bytes, is_parquet, write};

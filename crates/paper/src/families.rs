@@ -11,9 +11,9 @@ use csea_grid::Spec;
 use csea_sweep::horizon::HorizonCheck;
 use serde::Serialize;
 
-use crate::analysis::{Compare, Request, report};
-use crate::map::{MapRequest, maps};
-use crate::{Artefact, Error};
+use csea_study::analysis::{Compare, Request, report};
+use csea_study::map::{MapRequest, maps};
+use csea_study::{Artefact, Error};
 
 /// One family: the sweep, its horizon's verdict, and a row per slice.
 #[derive(Debug, Serialize)]

@@ -8,10 +8,10 @@ use csea_optimize::{
 };
 use serde::Serialize;
 
-use crate::Artefact;
-use crate::error::Error;
 use crate::inputs::Inputs;
-use crate::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
+use csea_study::Artefact;
+use csea_study::Error;
+use csea_study::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
 
 /// The section: the search, Simulation 2's motor, every motor of the grid.
 #[derive(Debug, Serialize)]

@@ -4,7 +4,6 @@
 
 use csea_dynamics::paper;
 
-use crate::table1::{Comparison, table1_comparison};
 use csea_dynamics::{
     Design, Integrator, KinematicPoint, Outcome, ParamName, ParamValue, Params, Sample, Tolerances,
     Transmission, convergence, kinematic_profile, simulate_traced,
@@ -14,21 +13,22 @@ use csea_fit::PolyModel;
 use csea_fit::crossover::YVar;
 use csea_grid::Spec;
 use csea_results::table::{self, ColumnData};
+use csea_study::table1::{Comparison, table1_comparison};
 
 use csea_fit::Line;
 use csea_sweep::horizon::HorizonCheck;
 use serde::Serialize;
 
-use crate::analysis::{Exact, Request};
 use crate::best_cvt::BestCvtSection;
 use crate::best_shape::BestShapeSection;
-use crate::error::Error;
 use crate::families::FamilySection;
-use crate::fig5::{Fig5Plane, FitInput, FitReport, fit_report};
-use crate::{Artefact, optimum};
+use csea_study::Error;
+use csea_study::analysis::{Exact, Request};
+use csea_study::fig5::{Fig5Plane, FitInput, FitReport, fit_report};
+use csea_study::{Artefact, optimum};
 
 /// Number of stages of [`reproduce`].
-pub const STAGES: usize = 11;
+pub const STAGES: usize = 12;
 
 pub use crate::inputs::Inputs;
 
@@ -59,6 +59,7 @@ pub struct Sections {
     pub best_cvt: BestCvtSection,
     pub best_shape: BestShapeSection,
     pub families: Vec<FamilySection>,
+    pub sensitivity: crate::sensitivity::SensitivitySection,
     /// Every file of the run, REPORT.md first.
     pub files: Vec<String>,
 }
@@ -285,7 +286,15 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     let (families, moves_files) = crate::families::section(&inp.families)?;
     files.extend(moves_files);
 
-    stage(11, "REPORT.md");
+    let (spec, label) = &inp.sensitivity;
+    stage(
+        11,
+        &format!("Beyond the paper: what matters for the jump ({} designs)", spec.grid().len()),
+    );
+    let (sensitivity, sensitivity_files) = crate::sensitivity::section(spec, label, &inp.engine)?;
+    files.extend(sensitivity_files);
+
+    stage(12, "REPORT.md");
     let sections = Sections {
         out_label: inp.out_label.clone(),
         engine_version: inp.engine.version.clone(),
@@ -296,6 +305,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
         best_cvt,
         best_shape,
         families,
+        sensitivity,
         files: std::iter::once("REPORT.md".to_string())
             .chain(files.iter().map(|f| f.path.clone()))
             .collect(),
@@ -323,7 +333,7 @@ fn fig5_section(
     let fig5 = csea_figures::fig5(&Fig5Maps { grid: &plane, analysis: &fit.primary })?;
     let exact_req = Request { exact: true, ..Request::fig5(PolyModel::parse("poly23")?, YVar::M2) };
     let exact =
-        crate::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
+        csea_study::analysis::report(&cube, &exact_req)?.slices.remove(0).exact.expect("asked for");
     files.extend(Artefact::figure("fig5", fig5));
     let ids = cube.not_lifted();
     let pts = vec![exact.points.clone()];

@@ -18,6 +18,8 @@ pub struct Inputs<'a> {
     pub optimize_label: String,
     /// The crossover families (Fig. 5's grid along one more axis), with their files' names.
     pub families: Vec<(Spec, String)>,
+    /// The Saltelli sample of the sensitivity section, and its file's name.
+    pub sensitivity: (Spec, String),
     /// The engine that runs (provenance of every table).
     pub engine: Engine,
     /// Told when each stage starts (`what`, 1-based number).

@@ -16,11 +16,11 @@ use csea_optimize::{
 
 use serde::Serialize;
 
-use crate::Artefact;
 use crate::best_cvt::Stats;
-use crate::error::Error;
 use crate::inputs::Inputs;
-use crate::optimum::{EulerCheck, MapRow, ShapeRow, shape_map_bytes, shape_map_from};
+use csea_study::Artefact;
+use csea_study::Error;
+use csea_study::optimum::{EulerCheck, MapRow, ShapeRow, shape_map_bytes, shape_map_from};
 
 /// The section: Simulation 2's motor and every motor of the grid.
 #[derive(Debug, Serialize)]
@@ -181,7 +181,7 @@ fn sim2() -> Result<Sim2Shape, Error> {
         line_lift_off: lift(&list[1].1),
         shape_lift_off: lift(shape),
         paper_lift_off: lift(&list[0].1),
-        euler_check: crate::optimum::euler_check(shape),
+        euler_check: csea_study::optimum::euler_check(shape),
         bilateral: lift(&Params { contact: Contact::Bilateral, ..*shape }),
         horizon: shape.horizon,
         best_power_speed: base.stall_force / (2.0 * base.km),
