@@ -108,3 +108,48 @@ def test_designs_that_did_not_lift_off_are_refused_unless_chosen(tmp_path):
     assert "did not lift off" in r.stderr and "no_lift_off" in r.stderr
     fit = cli("fit", out, check=False)
     assert fit.returncode == 2 and "sensitivity" in fit.stderr
+
+
+@needs_cli
+def test_a_salib_sample_through_a_designs_file_gives_salibs_indices(tmp_path):
+    """SALib's own Saltelli sample (scrambled, four parameters, second order) as a designs table,
+    crossed with both transmissions by a sweep file's [axes]; the layout stated on the command
+    line."""
+    n = 64
+    names = list(RANGES)
+    problem = {"num_vars": 4, "names": names, "bounds": [[lo, hi] for lo, hi, _ in RANGES.values()]}
+    problem["bounds"][0] = [0.005, 0.05]
+    X = SALib_sample.sample(problem, n, calc_second_order=True, seed=7)
+    designs = tmp_path / "salib.csv"
+    pl.DataFrame({name: X[:, j] for j, name in enumerate(names)}).write_csv(designs)
+    spec = tmp_path / "base.toml"
+    spec.write_text('name = "salib"\n[base]\nhorizon = 1.0\n[axes]\ntransmission = { values = ["cvt", "sea"] }\n')
+    out = tmp_path / "salib.parquet"
+    cli("sweep", spec, "--designs", designs, "--out", out)
+    df = pl.read_parquet(out)
+    assert df.height == 2 * len(X)
+    args = ["--saltelli", n, "--second-order", "--params", ",".join(names), "--z", "v_liftoff", "--json"]
+    report = json.loads(cli("sensitivity", out, *args).stdout)
+    for t in ["cvt", "sea"]:
+        rows = df.filter(pl.col("transmission") == t)
+        np.testing.assert_array_equal(rows.select(names).to_numpy(), X)
+        want = SALib_analyze.analyze(problem, rows["v_liftoff"].to_numpy(), calc_second_order=True)
+        got = next(a["indices"] for a in report["analyses"] if a["series"] == f"transmission = {t}")
+        np.testing.assert_allclose(got["s1"], want["S1"], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got["st"], want["ST"], rtol=0, atol=1e-9)
+        s2 = np.array([[np.nan if v is None else v for v in row] for row in got["s2"]])
+        mask = ~np.isnan(want["S2"])
+        np.testing.assert_allclose(s2[mask], want["S2"][mask], rtol=0, atol=1e-9)
+
+
+@needs_cli
+def test_a_bad_designs_file_is_refused_naming_its_row_and_column(tmp_path):
+    designs = tmp_path / "bad.csv"
+    designs.write_text("m2,km\n0.01,0.5\n0.02,-1.0\n")
+    r = cli("sweep", "--designs", designs, "--out", tmp_path / "bad.parquet", check=False)
+    assert r.returncode == 2
+    assert "row 1 (line 3)" in r.stderr and "km" in r.stderr and "-1" in r.stderr
+    assert not (tmp_path / "bad.parquet").exists()
+    designs.write_text("m2,k_m\n0.01,0.5\n")
+    r = cli("sweep", "--designs", designs, "--out", tmp_path / "bad.parquet", check=False)
+    assert r.returncode == 2 and "column `k_m` is not a parameter" in r.stderr

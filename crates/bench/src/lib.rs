@@ -468,7 +468,9 @@ fn large_grid(
         );
         sweeps.push((compute, full));
     }
+    report.insert("sampled".into(), sampled_vs_grid(&spec, &file, repeat, out)?);
     // The file of the last whole run (the batched kernel's), read back.
+    full_run(&spec, &file, None, Kernel::Batched)?;
     report.insert("reading".into(), reading(&file, repeat, out)?);
     let _ = std::fs::remove_dir_all(&dir);
     say!(
@@ -488,11 +490,21 @@ fn large_grid(
         "  thread scaling, batched            {:.2}x (compute only, {threads} threads)",
         one.seconds / sweeps[1].0.seconds
     );
-    // The batched kernel's figures at the top level, the ones a script compares first.
+    top_level(report, &spec, &sweeps, &one);
+    Ok(())
+}
+
+/// The batched kernel's figures at the top level of the report, the ones a script compares first.
+fn top_level(
+    report: &mut Map<String, Value>,
+    spec: &Spec,
+    sweeps: &[(Timing, Timing)],
+    one: &Timing,
+) {
     report.insert("designs".into(), json!(spec.grid().len()));
     report.insert("compute_seconds".into(), json!(sweeps[1].0.seconds));
     report.insert("whole_sweep_seconds".into(), json!(sweeps[1].1.seconds));
-    report.insert("batched_1_thread_compute".into(), timing(&one));
+    report.insert("batched_1_thread_compute".into(), timing(one));
     report.insert("thread_scaling_batched".into(), json!(one.seconds / sweeps[1].0.seconds));
     report.insert(
         "compute_batched_over_scalar".into(),
@@ -502,7 +514,52 @@ fn large_grid(
         "whole_sweep_batched_over_scalar".into(),
         json!(sweeps[0].1.seconds / sweeps[1].1.seconds),
     );
-    Ok(())
+}
+
+/// A sampled sweep against the grid `grid` of the same size: a Sobol' sample of half as many
+/// points over the same ranges (m2 and km geometric), crossed with both transmissions, each a
+/// whole `csea sweep` with the batched kernel, in turn, best of `repeat`. Designs differ in their
+/// steps, so the time per Euler step (each sweep's steps counted by a compute-only pass) compares
+/// the engines' work; designs/s is given beside it.
+fn sampled_vs_grid(
+    grid: &Spec,
+    file: &std::path::Path,
+    repeat: usize,
+    out: &dyn Fn(&str),
+) -> Result<Value> {
+    let points = grid.grid().len().div_ceil(2);
+    let text = format!(
+        "name = \"bench_sample\"\n[base]\nhorizon = 0.2\n[sample]\nmethod = \"sobol\"\n\
+         points = {points}\nm2 = {{ from = 0.001, to = 0.1, spacing = \"geometric\" }}\n\
+         km = {{ from = 0.01, to = 5.0, spacing = \"geometric\" }}\n[axes]\n\
+         transmission = {{ values = [\"cvt\", \"sea\"] }}\n"
+    );
+    let sample = Spec::parse("bench_sample", &text)?;
+    let steps =
+        |spec: &Spec| -> Result<u64> { Ok(compute_only(spec, None, Kernel::Batched, 1)?.steps) };
+    let (grid_steps, sample_steps) = (steps(grid)?, steps(&sample)?);
+    let (mut g, mut s): (Option<Timing>, Option<Timing>) = (None, None);
+    for _ in 0..repeat.max(1) {
+        let a = full_run(grid, file, None, Kernel::Batched)?;
+        let b = full_run(&sample, file, None, Kernel::Batched)?;
+        g = Some(g.map_or(a, |x| if a.seconds < x.seconds { a } else { x }));
+        s = Some(s.map_or(b, |x| if b.seconds < x.seconds { b } else { x }));
+    }
+    let (g, s) = (g.expect("a repeat"), s.expect("a repeat"));
+    let (g, s) = (Timing { steps: grid_steps, ..g }, Timing { steps: sample_steps, ..s });
+    line(out, "batched, whole sweep of the grid", &g);
+    line(out, "batched, whole sweep of a Sobol' sample", &s);
+    let per_step = s.ns_per_step() / g.ns_per_step();
+    say!(
+        out,
+        "  sampled / grid                     {per_step:.3}x time per step, {:.3}x designs/s",
+        s.designs_per_second() / g.designs_per_second()
+    );
+    Ok(json!({
+        "grid": timing(&g), "sample": timing(&s),
+        "sample_over_grid_time_per_step": per_step,
+        "sample_over_grid_designs_per_second": s.designs_per_second() / g.designs_per_second(),
+    }))
 }
 
 /// Reading a results file back, best of `repeat` each: every page checked against its CRC-32,

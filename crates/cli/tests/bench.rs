@@ -21,6 +21,12 @@ fn bench_json_holds_the_figures_the_report_prints() {
     let (compute, whole) = (num(&j["compute_seconds"]), num(&j["whole_sweep_seconds"]));
     assert!(compute > 0.0 && whole > 0.0, "compute {compute} s, whole {whole} s");
     assert_eq!(j["grid_batched"]["compute_seconds"], j["compute_seconds"]);
+    // A sampled sweep beside the grid of the same size: its ratios are those of the timings.
+    let sampled = &j["sampled"];
+    let per_step = num(&sampled["sample"]["ns_per_step"]) / num(&sampled["grid"]["ns_per_step"]);
+    assert!((num(&sampled["sample_over_grid_time_per_step"]) - per_step).abs() < 1e-12);
+    assert_eq!(sampled["sample"]["designs"], sampled["grid"]["designs"]);
+    assert!(report.contains(&format!("sampled / grid                     {per_step:.3}x")));
     // Ratios are the ratios of the timings they name, and the report prints them as it rounds.
     let fig5 = &j["fig5"];
     let rate = |k: &str| num(&fig5[k]["designs_per_second"]);
@@ -35,10 +41,10 @@ fn bench_json_holds_the_figures_the_report_prints() {
     for k in ["thread_scaling_batched", "thread_scaling_scalar", "knots_8_over_linear"] {
         assert!(num(&fig5[k]) > 0.0, "{k}");
     }
-    // `csea reproduce`'s stages: all eleven, in order, their seconds summing to the total.
+    // `csea reproduce`'s stages: all twelve, in order, their seconds summing to the total.
     let stages = j["reproduce"]["stages"].as_array().unwrap();
     let n: Vec<u64> = stages.iter().map(|s| s["stage"].as_u64().unwrap()).collect();
-    assert_eq!(n, (1..=11).collect::<Vec<u64>>());
+    assert_eq!(n, (1..=12).collect::<Vec<u64>>());
     let sum: f64 = stages.iter().map(|s| num(&s["seconds"])).sum();
     assert!((sum - num(&j["reproduce"]["seconds"])).abs() < 0.01 * sum.max(1.0), "{sum}");
     assert!(stages.iter().all(|s| num(&s["seconds"]) >= 0.0));

@@ -7,6 +7,7 @@
 //! of its own. Messages name the request's fields (`x`, `compare`, `knots`), never a flag.
 
 pub mod design;
+pub mod designs;
 pub mod fit;
 pub mod map;
 pub mod optimize;

@@ -113,19 +113,27 @@ impl Derived {
 pub struct Sampled {
     names: Vec<ParamName>,
     /// Row-major: row i is `values[i * names.len()..][..names.len()]`.
-    values: std::sync::Arc<Vec<f64>>,
+    values: std::sync::Arc<Vec<ParamValue>>,
 }
 
 impl Sampled {
-    /// A table of `values` (row-major) over `names`; `None` if there are no names, two are the
-    /// same, one is not numeric, or the values do not fill whole rows.
-    pub fn new(names: Vec<ParamName>, values: Vec<f64>) -> Option<Sampled> {
+    /// A table of `values` (row-major) over `names`; `None` if there are no names or rows, two
+    /// names are the same, or the values do not fill whole rows. Values are of their column's
+    /// kind (the caller parsed them so).
+    pub fn new(names: Vec<ParamName>, values: Vec<ParamValue>) -> Option<Sampled> {
         let ok = !names.is_empty()
-            && names.iter().all(|n| n.is_numeric())
             && names.iter().enumerate().all(|(i, n)| !names[..i].contains(n))
             && values.len().is_multiple_of(names.len())
             && !values.is_empty();
         ok.then(|| Sampled { names, values: std::sync::Arc::new(values) })
+    }
+
+    /// A table of numbers (each name numeric).
+    pub fn of_numbers(names: Vec<ParamName>, values: Vec<f64>) -> Option<Sampled> {
+        if !names.iter().all(|n| n.is_numeric()) {
+            return None;
+        }
+        Sampled::new(names, values.into_iter().map(ParamValue::Number).collect())
     }
 
     /// The sampled parameters, in the table's column order.
@@ -139,14 +147,22 @@ impl Sampled {
     }
 
     /// The values of row `i`, in the order of [`Sampled::names`].
-    pub fn row(&self, i: u64) -> &[f64] {
+    pub fn row(&self, i: u64) -> &[ParamValue] {
         let d = self.names.len();
         &self.values[i as usize * d..(i as usize + 1) * d]
     }
 
+    /// The number in column `k` of row `i` (NaN for a choice).
+    pub fn number(&self, i: u64, k: usize) -> f64 {
+        match self.row(i)[k] {
+            ParamValue::Number(x) => x,
+            _ => f64::NAN,
+        }
+    }
+
     fn set(&self, p: &mut Params, row: u64) {
-        for (&name, &x) in self.names.iter().zip(self.row(row)) {
-            let _ = p.set(name, ParamValue::Number(x));
+        for (&name, &v) in self.names.iter().zip(self.row(row)) {
+            let _ = p.set(name, v);
         }
     }
 }
@@ -374,7 +390,7 @@ mod tests {
             },
             Axis { name: ParamName::Km, values: vec![V::Number(0.0), V::Number(1.0)] },
         ];
-        let sample = Sampled::new(
+        let sample = Sampled::of_numbers(
             vec![ParamName::M2, ParamName::BodyMass],
             vec![0.01, 1.0, 0.02, 2.0, 0.03, 3.0],
         )
@@ -396,8 +412,8 @@ mod tests {
             let direct: Vec<Params> = (lo..g.len()).map(|id| with_derived.params(id)).collect();
             assert_eq!(walked, direct, "from {lo}, derived");
         }
-        assert!(Sampled::new(vec![ParamName::M2, ParamName::M2], vec![1.0, 2.0]).is_none());
-        assert!(Sampled::new(vec![ParamName::Transmission], vec![1.0]).is_none());
+        assert!(Sampled::of_numbers(vec![ParamName::M2, ParamName::M2], vec![1.0, 2.0]).is_none());
+        assert!(Sampled::of_numbers(vec![ParamName::Transmission], vec![1.0]).is_none());
     }
 
     #[test]

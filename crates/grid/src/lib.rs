@@ -5,12 +5,14 @@
 //!
 //! Pure: no IO but reading the sweep file [`Spec::read`] is given.
 
+pub mod designs;
 pub mod error;
 pub mod grid;
 pub mod sample;
 pub mod shipped;
 pub mod spec;
 
+pub use designs::{DesignsColumn, DesignsRef, DesignsTable};
 pub use error::SpecError;
 pub use grid::{Axis, Derived, DerivedError, Grid, Sampled, Spacing, axis_points};
 pub use sample::{SampleSpec, SampledAxis};

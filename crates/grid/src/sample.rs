@@ -146,7 +146,7 @@ impl SampleSpec {
         let unit = self.plan().draw()?;
         let d = self.axes.len();
         let values = unit.values.iter().enumerate().map(|(k, &u)| self.axes[k % d].at(u)).collect();
-        Ok(Sampled::new(self.axes.iter().map(|a| a.name).collect(), values)
+        Ok(Sampled::of_numbers(self.axes.iter().map(|a| a.name).collect(), values)
             .expect("distinct numeric names, whole rows"))
     }
 }

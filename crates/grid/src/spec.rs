@@ -27,6 +27,7 @@ use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use toml::Spanned;
 
+use crate::designs::{DesignsRef, DesignsTable};
 use crate::error::SpecError;
 use crate::grid::{Axis, Derived, DerivedError, Grid, Spacing, axis_points};
 use crate::sample::SampleSpec;
@@ -44,6 +45,14 @@ struct RawSpec {
     #[serde(default)]
     derived: IndexMap<Spanned<String>, Spanned<String>>,
     sample: Option<Spanned<IndexMap<Spanned<String>, Spanned<toml::Value>>>>,
+    designs: Option<Spanned<RawDesigns>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDesigns {
+    /// The designs table (CSV or parquet), relative to the sweep file's directory.
+    file: Spanned<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -72,6 +81,8 @@ pub struct Spec {
     pub sha256: String,
     /// The `[sample]` table, if the sweep samples parameters.
     pub sample: Option<SampleSpec>,
+    /// The designs table (`[designs]`), if the sweep's designs are a table's rows.
+    pub designs: Option<DesignsRef>,
     /// The designs (private: every design in it has been validated).
     grid: Grid,
 }
@@ -298,6 +309,23 @@ impl Spec {
 
     /// Parses and validates a sweep file's `text`; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Spec, SpecError> {
+        Spec::parse_with(file, text, None)
+    }
+
+    /// The `[designs] file = …` a sweep file's text names, if any (relative to the sweep file's
+    /// directory): what a reader must read and pass to [`Spec::parse_with`].
+    pub fn designs_file(text: &str) -> Option<String> {
+        let doc: toml::Table = toml::from_str(text).ok()?;
+        doc.get("designs")?.get("file")?.as_str().map(str::to_string)
+    }
+
+    /// Parses and validates a sweep file's `text` whose `[designs]` table was read as `designs`
+    /// (`None` for a sweep without one).
+    pub fn parse_with(
+        file: &str,
+        text: &str,
+        designs: Option<DesignsTable>,
+    ) -> Result<Spec, SpecError> {
         let ctx = Ctx { file, text };
         let raw: RawSpec = toml::from_str(text).map_err(|e| {
             let line = e.span().map(|s| ctx.line(&s));
@@ -365,25 +393,24 @@ impl Spec {
             .ok_or_else(|| too_many("axes"))?;
         let grid = grid.with_derived(derived);
         let (grid, sample) = with_sample(&ctx, &raw, grid, &mut source)?;
+        let (grid, designs) = with_designs(&ctx, &raw, grid, designs)?;
 
-        // Every design must be one the model accepts: find one that is not, without visiting
-        // every design (see `first_invalid`); derived parameters depend on the axes in ways no
-        // group captures, so with them every design is checked.
-        let invalid = match grid.derived().is_empty() && grid.sample().is_none() {
-            true => first_invalid(&grid),
-            false => (0..grid.len()).into_par_iter().find_first(|&id| design_bad(&grid, id)),
+        check_designs(&ctx, &grid, &source, designs.as_ref())?;
+        // A designs sweep is its text and its table: the identity resume and merge check.
+        let sha256 = match &designs {
+            None => sha256_hex(text.as_bytes()),
+            Some(t) => {
+                sha256_hex(format!("{text}\0designs sha256 {}", t.reference.sha256).as_bytes())
+            }
         };
-        if let Some(id) = invalid {
-            return Err(design_error(&ctx, &grid, &source, id));
-        }
-
         Ok(Spec {
             file: file.to_string(),
             name: name.clone(),
             description: raw.description,
             text: text.to_string(),
-            sha256: sha256_hex(text.as_bytes()),
+            sha256,
             sample,
+            designs: designs.map(|t| t.reference),
             grid,
         })
     }
@@ -452,6 +479,31 @@ impl Spec {
     }
 }
 
+/// Every design of `grid` must be one the model accepts: finds one that is not, without visiting
+/// every design where the rules allow (see `first_invalid`, `sample_invalid`); derived
+/// parameters depend on the axes in ways no group captures, so with them every design is checked.
+fn check_designs(
+    ctx: &Ctx,
+    grid: &Grid,
+    source: &[(ParamName, Range<usize>, String)],
+    designs: Option<&DesignsTable>,
+) -> Result<(), SpecError> {
+    let invalid = match (grid.derived().is_empty(), grid.sample()) {
+        (true, None) => first_invalid(grid),
+        (true, Some(s)) if !s.names().iter().any(|n| coupled().iter().any(|g| g.contains(n))) => {
+            sample_invalid(grid)
+        }
+        _ => (0..grid.len()).into_par_iter().find_first(|&id| design_bad(grid, id)),
+    };
+    if let Some(id) = invalid {
+        if let Some(t) = designs {
+            return Err(designs_error(t, grid, id));
+        }
+        return Err(design_error(ctx, grid, source, id));
+    }
+    Ok(())
+}
+
 /// The `[sample]` table, if any, parsed and drawn into the grid (its rows the slowest digit).
 fn with_sample(
     ctx: &Ctx,
@@ -480,6 +532,95 @@ fn with_sample(
     let drawn = spec.draw().map_err(|e| ctx.err(Some(&table.span()), "sample", e.to_string()))?;
     let grid = grid.with_sample(drawn).ok_or_else(|| too_many(ctx.file, "sample"))?;
     Ok((grid, Some(spec)))
+}
+
+/// The `[designs]` table, if any, as read (`designs`), crossed with the axes as a sample is.
+fn with_designs(
+    ctx: &Ctx,
+    raw: &RawSpec,
+    grid: Grid,
+    designs: Option<DesignsTable>,
+) -> Result<(Grid, Option<DesignsTable>), SpecError> {
+    let (raw_designs, table) = match (&raw.designs, designs) {
+        (None, None) => return Ok((grid, None)),
+        (None, Some(t)) => {
+            return Err(ctx.err(
+                None,
+                "designs",
+                format!(
+                    "a designs table ({}) was given, but the sweep file has no [designs]",
+                    t.reference.file
+                ),
+            ));
+        }
+        (Some(d), None) => {
+            return Err(ctx.err(
+                Some(&d.span()),
+                "designs.file",
+                format!(
+                    "\"{}\" was not read: a sweep with [designs] is read with its table",
+                    d.get_ref().file.get_ref()
+                ),
+            ));
+        }
+        (Some(d), Some(t)) => (d, t),
+    };
+    if raw.sample.is_some() {
+        return Err(ctx.err(
+            Some(&raw_designs.span()),
+            "designs",
+            "and [sample] both give the designs: give one of them".into(),
+        ));
+    }
+    for column in &t_names(&table) {
+        let tables = [
+            ("base", raw.base.keys().any(|k| k.get_ref() == column)),
+            ("axes", raw.axes.keys().any(|k| k.get_ref() == column)),
+            ("derived", raw.derived.keys().any(|k| k.get_ref() == column)),
+        ];
+        if let Some((t, _)) = tables.iter().find(|(_, found)| *found) {
+            return Err(SpecError {
+                file: table.reference.file.clone(),
+                line: table.lines.as_ref().map(|_| 1),
+                key: Some(column.clone()),
+                message: format!(
+                    "column `{column}` is also set in [{t}] of {}: set it in one place",
+                    ctx.file
+                ),
+            });
+        }
+    }
+    if (table.rows.rows() as u128) * (grid.len() as u128) > MAX_DESIGNS as u128 {
+        return Err(too_many(ctx.file, "designs"));
+    }
+    let grid = grid.with_sample(table.rows.clone()).ok_or_else(|| too_many(ctx.file, "designs"))?;
+    Ok((grid, Some(table)))
+}
+
+fn t_names(t: &DesignsTable) -> Vec<String> {
+    t.reference.columns.clone()
+}
+
+/// Design `id` of a designs sweep that the model refuses: the row and, where the rule broken is
+/// one column's, that column, in the designs file's terms.
+fn designs_error(t: &DesignsTable, grid: &Grid, id: u64) -> SpecError {
+    let row = id / grid.axes_len();
+    let p = grid.params(id);
+    let why = match p.validate() {
+        Err(e) => e.to_string(),
+        Ok(_) => {
+            format!("more than {MAX_STEPS:e} Euler steps (horizon/dt = {:.3e})", p.horizon / p.dt)
+        }
+    };
+    let axes: Vec<String> =
+        grid.axes().iter().map(|a| format!("{} = {}", a.name, p.get(a.name))).collect();
+    let with = if axes.is_empty() { String::new() } else { format!(" (with {})", axes.join(", ")) };
+    SpecError {
+        file: t.reference.file.clone(),
+        line: t.lines.as_ref().map(|l| l[row as usize] as usize),
+        key: None,
+        message: format!("{}{with}: {why}", t.at(row)),
+    }
 }
 
 /// A sweep of more than [`MAX_DESIGNS`] designs, found at `key`.
@@ -634,6 +775,16 @@ fn first_invalid(grid: &Grid) -> Option<u64> {
         }
     }
     None
+}
+
+/// A design of a sampled `grid` that the model does not accept, where no sampled parameter is in
+/// a coupled group and none is derived: a sampled value's rules read it alone, so each row is
+/// checked at the first axis combination, and the axes by [`first_invalid`] at the first row.
+fn sample_invalid(grid: &Grid) -> Option<u64> {
+    let per = grid.axes_len();
+    let rows = grid.len() / per;
+    let row = (0..rows).into_par_iter().find_first(|&r| design_bad(grid, r * per));
+    row.map(|r| r * per).or_else(|| first_invalid(grid))
 }
 
 fn design_error(

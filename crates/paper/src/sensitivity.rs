@@ -174,7 +174,11 @@ fn wins(
     let points: Vec<(Vec<f64>, f64)> = kept_blocks
         .iter()
         .enumerate()
-        .map(|(k, &b)| (rows.row((b * step) as u64).to_vec(), delta[k * step]))
+        .map(|(k, &b)| {
+            let row = (b * step) as u64;
+            let x = (0..rows.names().len()).map(|j| rows.number(row, j)).collect();
+            (x, delta[k * step])
+        })
         .collect();
     let share = |p: &[&(Vec<f64>, f64)]| {
         p.iter().filter(|(_, d)| *d > 0.0).count() as f64 / p.len().max(1) as f64

@@ -15,7 +15,6 @@ pub mod lock;
 mod merge;
 pub mod provenance;
 pub mod schema;
-pub mod size;
 pub mod table;
 
 pub use error::{Remedy, ResultsError};

@@ -121,7 +121,8 @@ pub(crate) fn shards(
         });
     }
     // The spec stored in the shards: the grid it describes must be covered exactly.
-    let spec = first.provenance.spec()?;
+    let paths: Vec<PathBuf> = files.iter().map(|f| f.path.clone()).collect();
+    let spec = first.provenance.spec_in(&paths)?;
     let mut next = 0;
     for f in &files {
         if f.first != next {

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use csea_grid::{Grid, Spec};
+use csea_grid::{DesignsColumn, DesignsRef, DesignsTable, Grid, Spec};
 
 use crate::error::ResultsError;
 
@@ -78,6 +78,8 @@ pub mod keys {
     pub const SHARD_RANGE: &str = "csea.shard_range";
     /// An optimised grid (`csea optimize --sweep`): the search, objective and constraints.
     pub const OPTIMIZE: &str = "csea.optimize";
+    /// A designs sweep (`[designs]`): its table's file, SHA-256, rows and columns (JSON).
+    pub const DESIGNS_TABLE: &str = "csea.designs_table";
 }
 
 /// Who computed a table: the engine version and, where known, its git commit.
@@ -128,6 +130,7 @@ pub fn of_optimized(
     what: String,
 ) -> Vec<(String, String)> {
     let mut kv = provenance(&spec.text, &spec.sha256, grid, engine, 0);
+    kv.extend(designs_table(spec));
     kv.push((keys::OPTIMIZE.into(), what));
     kv
 }
@@ -140,11 +143,18 @@ pub fn of_run(
     shard: Option<(Shard, ShardRange)>,
 ) -> Vec<(String, String)> {
     let mut kv = provenance(&spec.text, &spec.sha256, spec.grid(), engine, CHUNK_DESIGNS);
+    kv.extend(designs_table(spec));
     if let Some((s, range)) = shard {
         kv.push((keys::SHARD.into(), s.to_string()));
         kv.push((keys::SHARD_RANGE.into(), range.to_string()));
     }
     kv
+}
+
+/// The designs table's entry of a designs sweep's metadata.
+fn designs_table(spec: &Spec) -> Option<(String, String)> {
+    let d = spec.designs.as_ref()?;
+    Some((keys::DESIGNS_TABLE.into(), serde_json::to_string(d).expect("strings and numbers")))
 }
 
 /// A results file's provenance read back from its key-value metadata: what [`of_run`] writes,
@@ -169,6 +179,8 @@ pub struct Provenance {
     pub shard_range: Option<String>,
     /// Only in an optimised grid: what was searched.
     pub optimize: Option<String>,
+    /// Only in a designs sweep: its table (JSON of a `DesignsRef`).
+    pub designs_table: Option<String>,
 }
 
 impl Provenance {
@@ -187,6 +199,7 @@ impl Provenance {
             shard: get(keys::SHARD),
             shard_range: get(keys::SHARD_RANGE),
             optimize: get(keys::OPTIMIZE),
+            designs_table: get(keys::DESIGNS_TABLE),
         }
     }
 
@@ -199,11 +212,71 @@ impl Provenance {
         self.spec_sha256.is_some()
     }
 
-    /// The sweep the file holds, parsed from its stored sweep file.
+    /// The sweep the file holds, parsed from its stored sweep file (a designs sweep's table
+    /// read back from the file's own rows: a shard alone cannot give it).
     pub fn spec(&self) -> Result<Spec, ResultsError> {
+        if self.designs_table.is_some() && self.shard.is_some() {
+            return Err(
+                self.not("a shard of a designs sweep: open the directory of all its shards")
+            );
+        }
+        self.spec_in(std::slice::from_ref(&self.path))
+    }
+
+    /// The sweep the files hold (this one, or every shard of its run in order), parsed from the
+    /// stored sweep file, a designs sweep's table read back from their rows.
+    pub fn spec_in(&self, files: &[std::path::PathBuf]) -> Result<Spec, ResultsError> {
         let text = self.spec_text.as_deref().ok_or_else(|| self.not("no csea.spec metadata"))?;
-        Spec::parse(&self.path.display().to_string(), text)
+        let designs = match &self.designs_table {
+            None => None,
+            Some(json) => Some(self.designs_in(files, json)?),
+        };
+        Spec::parse_with(&self.path.display().to_string(), text, designs)
             .map_err(|e| self.not(format!("its stored sweep file: {e}")))
+    }
+
+    /// A designs sweep's table, as its rows hold it: the table's columns at every
+    /// (designs per table row)-th design.
+    fn designs_in(
+        &self,
+        files: &[std::path::PathBuf],
+        json: &str,
+    ) -> Result<DesignsTable, ResultsError> {
+        let r: DesignsRef = serde_json::from_str(json)
+            .map_err(|e| self.not(format!("malformed csea.designs_table: {e}")))?;
+        let names: Vec<&str> = r.columns.iter().map(String::as_str).collect();
+        let mut frames = Vec::new();
+        for f in files {
+            frames.push(crate::table::read_projection(f, &names)?);
+        }
+        let total: usize = frames.iter().map(|f| f.height()).sum();
+        let per =
+            (total as u64).checked_div(r.rows).filter(|p| *p > 0 && p * r.rows == total as u64);
+        let per = per
+            .ok_or_else(|| self.not(format!("{total} rows for a designs table of {}", r.rows)))?
+            as usize;
+        let parquet = |e| crate::ResultsError::parquet("reading", &self.path)(e);
+        let mut columns = Vec::new();
+        for name in &names {
+            let mut numbers = Vec::new();
+            let mut texts = Vec::new();
+            for f in &frames {
+                let c = f.column(name).map_err(parquet)?;
+                if c.dtype() == &polars::prelude::DataType::String {
+                    let ca = c.str().map_err(parquet)?;
+                    texts.extend(ca.iter().map(|t| t.map(str::to_string)));
+                } else {
+                    let c = c.cast(&polars::prelude::DataType::Float64).map_err(parquet)?;
+                    numbers.extend(c.f64().map_err(parquet)?.iter().map(|x| x.unwrap_or(f64::NAN)));
+                }
+            }
+            columns.push(match texts.is_empty() {
+                true => DesignsColumn::Numbers(numbers.into_iter().step_by(per).collect()),
+                false => DesignsColumn::Texts(texts.into_iter().step_by(per).collect()),
+            });
+        }
+        DesignsTable::new(&r.file, &r.sha256, &r.columns, columns, None)
+            .map_err(|e| self.not(format!("its designs table: {e}")))
     }
 
     /// The engine that computed the rows (`unknown` commit as none).

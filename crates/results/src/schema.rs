@@ -103,10 +103,14 @@ pub fn chunk_columns(
     // Each sampled parameter's own value on every row (the sample's row is the slowest digit).
     if let Some(sample) = grid.sample() {
         let per = grid.axes_len();
-        for (k, name) in sample.names().iter().enumerate() {
-            let values: Vec<f64> =
-                (start..start + n as u64).map(|id| sample.row(id / per)[k]).collect();
-            columns.push((name.as_str(), Values(Box::new(PrimitiveArray::from_vec(values)))));
+        // The rows of the chunk, in order: row r's key is r − the first row (first appearance).
+        let (first, last) = (start / per, (start + n as u64).div_ceil(per));
+        let keys: Vec<u32> =
+            (start..start + n as u64).map(|id| (id / per - first) as u32).collect();
+        for (k, &name) in sample.names().iter().enumerate() {
+            let values = (first..last).map(|r| sample.row(r)[k]);
+            let values = param_array(name, values, (last - first) as usize);
+            columns.push((name.as_str(), ChunkColumn::Keys { keys: keys.clone(), values }));
         }
     }
     // Each axis column by the mixed-radix rule (design id = index over the axes, last fastest):

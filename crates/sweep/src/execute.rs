@@ -1,7 +1,7 @@
 //! The executor of every grid run: designs in blocks across a rayon pool, the one place a sweep
 //! picks its kernel, and the progress every run reports.
 
-use csea_dynamics::{Design, Integrated, Integrator, integrate, simulate_batch};
+use csea_dynamics::{Design, Integrated, Integrator, Transmission, integrate, simulate_batch};
 use csea_grid::{Grid, Spec};
 use csea_results::CHUNK_DESIGNS;
 use rayon::prelude::*;
@@ -197,13 +197,31 @@ pub(crate) fn compute_on_pool(
     progress: &dyn Progress,
 ) -> Vec<Integrated> {
     execute(start, end, progress, |lo, hi| {
-        // Every design was validated when the spec was parsed.
-        let designs: Vec<Design> = spec
-            .grid()
-            .params_range(lo, hi)
-            .map(|p| p.validate().expect("validated in Spec::parse"))
-            .collect();
-        compute_block(&designs, kernel)
+        // Every design was validated when the spec was parsed. C-SEA and SEA designs go to the
+        // kernel apart (an SEA stroke in a lane beside C-SEA ones waits through their CVT's
+        // steps): a block that mixes them (a transmission axis last, or crossing a sample) is
+        // computed as two, each in its order; the outcomes are the same bit for bit.
+        let mut groups: [(Vec<usize>, Vec<Design>); 2] = Default::default();
+        for (i, p) in spec.grid().params_range(lo, hi).enumerate() {
+            let d = p.validate().expect("validated in Spec::parse");
+            let g = &mut groups[usize::from(p.transmission == Transmission::Sea)];
+            g.0.push(i);
+            g.1.push(d);
+        }
+        match &groups {
+            [(_, one), (_, none)] | [(_, none), (_, one)] if none.is_empty() => {
+                compute_block(one, kernel)
+            }
+            _ => {
+                let mut out: Vec<Option<Integrated>> = vec![None; (hi - lo) as usize];
+                for (at, designs) in &groups {
+                    for (&i, o) in at.iter().zip(compute_block(designs, kernel)) {
+                        out[i] = Some(o);
+                    }
+                }
+                out.into_iter().map(|o| o.expect("every design in one group")).collect()
+            }
+        }
     })
 }
 

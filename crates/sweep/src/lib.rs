@@ -16,6 +16,7 @@ pub mod options;
 pub mod plan;
 pub mod progress;
 pub mod run;
+pub mod size;
 
 pub use error::SweepError;
 pub use execute::{Kernel, NoProgress, Progress, compute_all, map_grid};

@@ -8,10 +8,11 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::size;
 use csea_dynamics::Design;
 use csea_grid::Spec;
 use csea_results::error::bytes;
-use csea_results::{CHUNK_DESIGNS, Engine, provenance, size};
+use csea_results::{CHUNK_DESIGNS, Engine, provenance};
 use rayon::prelude::*;
 
 use crate::error::SweepError;

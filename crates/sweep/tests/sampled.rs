@@ -122,3 +122,62 @@ fn bad_sample_tables_are_refused_naming_the_key() {
         assert!(message.starts_with("bad.toml:"), "{message}");
     }
 }
+
+/// A designs table of `rows` rows over m2 and km (the k-th changed by `bump` in km).
+fn designs(rows: usize, bump: f64) -> csea_grid::DesignsTable {
+    use csea_grid::DesignsColumn::Numbers;
+    let m2 = (0..rows).map(|i| 0.001 + 0.099 * (i as f64 / rows as f64)).collect();
+    let km = (0..rows).map(|i| 5.0 * ((i * 7919) % rows) as f64 / rows as f64 + bump).collect();
+    let names = ["m2".to_string(), "km".to_string()];
+    csea_grid::DesignsTable::new(
+        "d.csv",
+        &format!("sha-{bump}"),
+        &names,
+        vec![Numbers(m2), Numbers(km)],
+        None,
+    )
+    .unwrap()
+}
+
+const DESIGNS: &str = r#"
+name = "designs"
+[base]
+horizon = 0.2
+dt = 5e-4
+[designs]
+file = "d.csv"
+[axes]
+transmission = { values = ["cvt", "sea"] }
+"#;
+
+#[test]
+fn a_stopped_designs_sweep_resumes_to_the_same_file_and_refuses_a_changed_table() {
+    let s = Spec::parse_with("designs.toml", DESIGNS, Some(designs(10_000, 0.0))).unwrap();
+    assert_eq!(s.grid().len(), 20_000);
+    let p = s.grid().params(2 * 1234 + 1);
+    assert_eq!(p.m2, 0.001 + 0.099 * (1234.0 / 10_000.0));
+    let dir = tempfile::tempdir().unwrap();
+    let opts = |threads| RunOptions { threads: Some(threads), ..RunOptions::default() };
+    let reference = dir.path().join("reference.parquet");
+    run(&s, &reference, &opts(2), &engine(), &NoProgress).unwrap();
+    let bytes = fs::read(&reference).unwrap();
+
+    let path = dir.path().join("stopped.parquet");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let o = RunOptions { stop: Some(stop.clone()), ..opts(1) };
+    assert!(run(&s, &path, &o, &engine(), &StopAtOnce(stop)).is_err());
+    // The same sweep file over a changed table is another sweep: its resume is refused.
+    let changed = Spec::parse_with("designs.toml", DESIGNS, Some(designs(10_000, 1e-3))).unwrap();
+    assert_ne!(changed.sha256, s.sha256);
+    let resume = RunOptions { resume: true, ..opts(2) };
+    let e = run(&changed, &path, &resume, &engine(), &NoProgress).unwrap_err();
+    assert!(e.to_string().contains("sha256") || e.to_string().contains("changed"), "{e}");
+    let sum = run(&s, &path, &resume, &engine(), &NoProgress).unwrap();
+    assert!(sum.resumed > 0 && sum.computed > 0, "{sum:?}");
+    assert_eq!(bytes, fs::read(&path).unwrap(), "resumed vs uninterrupted");
+
+    // The file's own rows give its table back: its sweep reads as the one that ran.
+    let read = csea_results::spec_of(&reference).unwrap();
+    assert_eq!(read.sha256, s.sha256);
+    assert_eq!(read.grid().params(2 * 1234 + 1), p);
+}

@@ -10,8 +10,14 @@ use crate::values::{Constraint, ShardArg, at_least_one};
 /// `csea sweep`'s arguments.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// The sweep file (TOML; see sweeps/).
-    pub spec: PathBuf,
+    /// The sweep file (TOML; see sweeps/). With --designs it gives the base, axes and derived
+    /// parameters of the table's designs.
+    #[arg(required_unless_present = "designs")]
+    pub spec: Option<PathBuf>,
+    /// A designs table (CSV with a header of parameter names, or parquet): one design per row,
+    /// the other parameters from the sweep file's [base] and the defaults.
+    #[arg(long, value_name = "FILE.csv|FILE.parquet")]
+    pub designs: Option<PathBuf>,
     /// Output file (default results/<name>.parquet); with --shard, a directory.
     #[arg(long)]
     pub out: Option<PathBuf>,

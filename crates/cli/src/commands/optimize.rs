@@ -49,7 +49,12 @@ fn request(args: &OptimizeArgs) -> OptimizeRequest {
 pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     let req = request(args);
     if let Some(path) = &args.sweep {
-        return sweep(&req, &Spec::read(path)?, &path.display().to_string(), args);
+        return sweep(
+            &req,
+            &csea_commands::designs::read_spec(path)?,
+            &path.display().to_string(),
+            args,
+        );
     }
     if let Some(n) = args.pareto {
         return pareto(&req, n, args);

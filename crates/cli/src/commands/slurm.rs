@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use csea_grid::Spec;
 use csea_results::CHUNK_DESIGNS;
 use csea_study::Error;
 use csea_sweep::cluster::{ArrayJob, scripts};
@@ -17,7 +16,7 @@ fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> Error
 }
 
 pub fn slurm(args: &SlurmArgs) -> Result<()> {
-    let spec = Spec::read(&args.spec)?;
+    let spec = csea_commands::designs::read_spec(&args.spec)?;
     let job = ArrayJob {
         name: spec.name.clone(),
         tasks: args.tasks,

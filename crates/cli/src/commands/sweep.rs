@@ -4,9 +4,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use csea_commands::Error;
+use csea_commands::designs::{designs_sweep, read_spec};
 use csea_commands::sweep::SweepRequest;
 use csea_cube::info::info as read_info;
-use csea_grid::Spec;
 use csea_sweep::{Kernel, SweepError, cluster};
 use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::Arc;
@@ -17,7 +17,11 @@ use crate::output::{Result, engine};
 use csea_sweep::progress::progress;
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
-    let spec = Spec::read(&args.spec)?;
+    let spec = match (&args.designs, &args.spec) {
+        (Some(d), s) => designs_sweep(s.as_deref(), d)?,
+        (None, Some(s)) => read_spec(s)?,
+        (None, None) => unreachable!("clap requires the sweep file or --designs"),
+    };
     let env = |k: &str| std::env::var(k).ok();
     let (shard, threads) = match args.shard {
         None => (None, args.threads),
@@ -112,6 +116,19 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     s += &format!("axes         {}\n", m(&p.axes));
     if let Some(sample) = p.spec().ok().and_then(|spec| spec.sample) {
         s += &format!("sample       {}\n", sample.describe());
+    }
+    if let Some(d) = p
+        .designs_table
+        .as_deref()
+        .and_then(|j| serde_json::from_str::<csea_grid::DesignsRef>(j).ok())
+    {
+        s += &format!(
+            "designs      {}: {} rows, columns {} (sha256 {})\n",
+            d.file,
+            d.rows,
+            d.columns.join(", "),
+            d.sha256
+        );
     }
     if let Some(o) = &p.optimize {
         s += &format!("optimised    the best CVT per design: {o}\n");

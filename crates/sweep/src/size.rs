@@ -7,11 +7,11 @@ use std::path::Path;
 use csea_dynamics::{Integrated, ParamName};
 use csea_grid::Grid;
 
-use crate::encode::RowGroup;
-use crate::error::ResultsError;
-use crate::provenance::CHUNK_DESIGNS;
-use crate::schema::schema;
-use crate::table::{self, TableWriter};
+use csea_results::ResultsError;
+use csea_results::encode::RowGroup;
+use csea_results::provenance::CHUNK_DESIGNS;
+use csea_results::schema::schema;
+use csea_results::table::{self, TableWriter};
 
 /// The estimated size of a results file.
 #[derive(Debug, Clone, Copy, PartialEq)]
