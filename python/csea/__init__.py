@@ -137,17 +137,22 @@ def _spec_source(spec: Any) -> Tuple[Optional[str], str]:
 
 
 def sweep(
-    spec: Union[str, "os.PathLike[str]", Mapping[str, Any]],
+    spec: Union[str, "os.PathLike[str]", Mapping[str, Any], None] = None,
     threads: Optional[int] = None,
     progress: bool = False,
     out: Union[str, "os.PathLike[str]", None] = None,
     resume: bool = False,
     force: bool = False,
+    designs: Any = None,
 ) -> pl.DataFrame:
-    """Runs a grid sweep and returns its results table.
+    """Runs a grid, sampled or designs-table sweep and returns its results table.
 
     ``spec`` is a sweep file's TOML text, the path of a sweep file, or a dict of the same
-    structure (``{"name": ..., "base": {...}, "axes": {...}}``; see docs/sweeps.md). The
+    structure (``{"name": ..., "base": {...}, "axes": {...}}``; see docs/sweeps.md).
+    ``designs``: a polars (or pandas) frame whose rows are designs and whose columns are
+    parameter names (SI units; ``transmission`` as text); the other parameters come from
+    ``spec``'s ``[base]`` (``spec`` may then be left out), and its ``[axes]`` cross the rows
+    (docs/sensitivity.md). The
     frame has the columns, types and order of the parquet file ``csea sweep`` writes: ``design``,
     the axes, the outcomes (``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
     ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``v_liftoff`` [m/s],
@@ -163,10 +168,16 @@ def sweep(
     of designs and raises :class:`KeyboardInterrupt` (with ``out``, finished chunks stay as
     checkpoints).
     """
-    text, file = _spec_source(spec)
+    text, file = (None, None) if spec is None else _spec_source(spec)
+    if spec is None and designs is None:
+        raise TypeError("sweep: give spec, designs, or both")
+    stream = None
+    if designs is not None:
+        frame = designs if isinstance(designs, pl.DataFrame) else pl.from_pandas(designs)
+        stream = frame.__arrow_c_stream__()
     target = None if out is None else os.fspath(out)
     try:
-        capsule = _csea.sweep(text, file, threads, progress, target, resume, force)
+        capsule = _csea.sweep(text, file, threads, progress, target, resume, force, stream)
     except KeyboardInterrupt:
         hint = (
             f"; finished chunks are kept as checkpoints beside {target}: continue with resume=True"

@@ -157,19 +157,37 @@ fn spec_of(text: Option<&str>, file: &str) -> PyResult<Spec> {
 /// `csea.sweep`: the results table of a sweep, computed in memory, or (with `out`) written to a
 /// parquet file as `csea sweep` writes it (resumable from either) and read back.
 #[pyfunction]
-#[pyo3(signature = (text, file, threads=None, progress=false, out=None, resume=false, force=false))]
+#[pyo3(signature = (text, file, threads=None, progress=false, out=None, resume=false, force=false, designs=None))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     text: Option<String>,
-    file: String,
+    file: Option<String>,
     threads: Option<usize>,
     progress: bool,
     out: Option<PathBuf>,
     resume: bool,
     force: bool,
+    designs: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyCapsule>> {
-    let spec = spec_of(text.as_deref(), &file)?;
+    let spec = match designs {
+        None => spec_of(text.as_deref(), file.as_deref().unwrap_or("<sweep text>"))?,
+        Some(frame) => {
+            let df = arrow::import(&frame)?;
+            let table = csea_commands::designs::frame_table(&df, "<frame>").map_err(py_err)?;
+            let spec = match (text, file) {
+                (Some(t), f) => Some((f.unwrap_or_else(|| "<sweep text>".into()), t)),
+                (None, Some(f)) => {
+                    let t = std::fs::read_to_string(&f).map_err(|e| {
+                        py_err(Error::io("reading the sweep file", Path::new(&f))(e))
+                    })?;
+                    Some((f, t))
+                }
+                (None, None) => None,
+            };
+            csea_commands::designs::frame_sweep(spec, table).map_err(py_err)?
+        }
+    };
     // Set to SIGINT by Ctrl-C; both runs check it between chunks (in memory: windows of them).
     let stop = Arc::new(AtomicUsize::new(0));
     let in_memory = out.is_none();

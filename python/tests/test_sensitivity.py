@@ -153,3 +153,27 @@ def test_a_bad_designs_file_is_refused_naming_its_row_and_column(tmp_path):
     designs.write_text("m2,k_m\n0.01,0.5\n")
     r = cli("sweep", "--designs", designs, "--out", tmp_path / "bad.parquet", check=False)
     assert r.returncode == 2 and "column `k_m` is not a parameter" in r.stderr
+
+
+@needs_cli
+def test_csea_sweep_takes_a_designs_frame_as_the_cli_takes_its_file(tmp_path):
+    import csea
+
+    frame = pl.DataFrame({"m2": [0.01, 0.02, 0.005], "km": [0.5, 1.0, 0.0], "transmission": ["cvt", "sea", "cvt"]})
+    base = 'name = "frame"\n[base]\nhorizon = 1.0\n'
+    got = csea.sweep(base, designs=frame)
+    csv = tmp_path / "frame.csv"
+    frame.write_csv(csv)
+    spec = tmp_path / "base.toml"
+    spec.write_text(base)
+    out = tmp_path / "frame.parquet"
+    cli("sweep", spec, "--designs", csv, "--out", out)
+    want = pl.read_parquet(out)
+    assert got.columns == want.columns
+    assert got["design"].to_list() == [0, 1, 2]
+    assert got.select("m2", "km", "transmission", "v_liftoff", "v_max").equals(want.select("m2", "km", "transmission", "v_liftoff", "v_max"))
+    with pytest.raises(ValueError, match="row 1, column `km`"):
+        csea.sweep(designs=pl.DataFrame({"m2": [0.01, 0.02], "km": [0.5, -1.0]}))
+    pandas = pytest.importorskip("pandas")
+    again = csea.sweep(base, designs=frame.to_pandas())
+    assert again["v_liftoff"].to_list() == got["v_liftoff"].to_list()

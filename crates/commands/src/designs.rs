@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use csea_grid::spec::sha256_hex;
 use csea_grid::{DesignsColumn, DesignsTable, Spec, SpecError};
-use polars::prelude::{DataType, ParquetReader, SerReader};
+use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
 
 fn error(file: &str, message: String) -> SpecError {
     SpecError { file: file.to_string(), line: None, key: None, message }
@@ -57,6 +57,37 @@ fn parquet_table(bytes: Vec<u8>, file: &str, sha: &str) -> Result<DesignsTable, 
     let df = ParquetReader::new(std::io::Cursor::new(bytes))
         .finish()
         .map_err(|e| error(file, format!("not a parquet file: {e}")))?;
+    frame_columns(&df, file, sha)
+}
+
+/// A data frame (e.g. handed over from Python) as a designs table named `file`; its SHA-256 is
+/// of its contents (each column's name, then its values: a number's 8 bytes, a text's bytes).
+pub fn frame_table(df: &DataFrame, file: &str) -> Result<DesignsTable, SpecError> {
+    let mut bytes = Vec::new();
+    for c in df.columns() {
+        bytes.extend(c.name().as_bytes());
+        bytes.push(0);
+        let bad =
+            |e: polars::prelude::PolarsError| error(file, format!("column `{}`: {e}", c.name()));
+        match c.dtype() {
+            DataType::String => {
+                for t in c.str().map_err(bad)?.iter() {
+                    bytes.extend(t.map_or(&[0xff][..], str::as_bytes));
+                    bytes.push(0);
+                }
+            }
+            _ => {
+                let f = c.cast(&DataType::Float64).map_err(bad)?;
+                for x in f.f64().map_err(bad)?.iter() {
+                    bytes.extend(x.unwrap_or(f64::NAN).to_le_bytes());
+                }
+            }
+        }
+    }
+    frame_columns(df, file, &sha256_hex(&bytes))
+}
+
+fn frame_columns(df: &DataFrame, file: &str, sha: &str) -> Result<DesignsTable, SpecError> {
     let mut names = Vec::new();
     let mut columns = Vec::new();
     for c in df.columns() {
@@ -106,13 +137,38 @@ pub fn designs_sweep(spec: Option<&Path>, designs: &Path) -> Result<Spec, SpecEr
     let shown = designs.display().to_string();
     let absolute = std::path::absolute(designs)
         .map_err(|e| error(&shown, format!("cannot resolve the designs table's path: {e}")))?;
-    let entry =
-        format!("\n[designs]\nfile = {}\n", toml::Value::String(absolute.display().to_string()));
-    let (file, text) = match spec {
+    let spec = match spec {
+        None => None,
         Some(p) => {
             let file = p.display().to_string();
             let text = std::fs::read_to_string(p)
                 .map_err(|e| error(&file, format!("cannot read the sweep file: {e}")))?;
+            Some((file, text))
+        }
+    };
+    let stem = designs.file_stem().and_then(|s| s.to_str()).unwrap_or("designs");
+    let table = read_table(&absolute, &shown)?;
+    with_table(spec, &absolute.display().to_string(), stem, &shown, table)
+}
+
+/// The sweep of a designs table `table` (from a frame, named `<frame>`), alone or with the sweep
+/// file `spec` (its name and text).
+pub fn frame_sweep(spec: Option<(String, String)>, table: DesignsTable) -> Result<Spec, SpecError> {
+    with_table(spec, "<frame>", "designs", "<frame>", table)
+}
+
+/// `spec` (name and text; or a sweep named `stem` alone) with `[designs] file = "entry"` added,
+/// parsed with `table` (`shown` in messages).
+fn with_table(
+    spec: Option<(String, String)>,
+    entry: &str,
+    stem: &str,
+    shown: &str,
+    table: DesignsTable,
+) -> Result<Spec, SpecError> {
+    let entry = format!("\n[designs]\nfile = {}\n", toml::Value::String(entry.to_string()));
+    let (file, text) = match spec {
+        Some((file, text)) => {
             if Spec::designs_file(&text).is_some() {
                 return Err(SpecError {
                     key: Some("designs".into()),
@@ -122,7 +178,6 @@ pub fn designs_sweep(spec: Option<&Path>, designs: &Path) -> Result<Spec, SpecEr
             (file, text + &entry)
         }
         None => {
-            let stem = designs.file_stem().and_then(|s| s.to_str()).unwrap_or("designs");
             let name: String = stem
                 .chars()
                 .map(|c| {
@@ -131,19 +186,8 @@ pub fn designs_sweep(spec: Option<&Path>, designs: &Path) -> Result<Spec, SpecEr
                 .collect();
             let name = name.trim_start_matches('.').to_string();
             let name = if name.is_empty() { "designs".to_string() } else { name };
-            (shown.clone(), format!("name = {}\n{entry}", toml::Value::String(name)))
+            (shown.to_string(), format!("name = {}\n{entry}", toml::Value::String(name)))
         }
     };
-    let table = read_table(&absolute, &shown)?;
-    Spec::parse_with(
-        &file,
-        &text,
-        Some(DesignsTable {
-            reference: csea_grid::DesignsRef {
-                file: absolute.display().to_string(),
-                ..table.reference
-            },
-            ..table
-        }),
-    )
+    Spec::parse_with(&file, &text, Some(table))
 }

@@ -606,10 +606,14 @@ fn t_names(t: &DesignsTable) -> Vec<String> {
 fn designs_error(t: &DesignsTable, grid: &Grid, id: u64) -> SpecError {
     let row = id / grid.axes_len();
     let p = grid.params(id);
-    let why = match p.validate() {
-        Err(e) => e.to_string(),
+    let (why, column) = match p.validate() {
+        Err(e) => {
+            let column = e.parameter().filter(|n| t.reference.columns.iter().any(|c| c == n));
+            (e.to_string(), column.map(|c| format!(", column `{c}`")).unwrap_or_default())
+        }
         Ok(_) => {
-            format!("more than {MAX_STEPS:e} Euler steps (horizon/dt = {:.3e})", p.horizon / p.dt)
+            let steps = format!("horizon/dt = {:.3e}", p.horizon / p.dt);
+            (format!("more than {MAX_STEPS:e} Euler steps ({steps})"), String::new())
         }
     };
     let axes: Vec<String> =
@@ -619,7 +623,7 @@ fn designs_error(t: &DesignsTable, grid: &Grid, id: u64) -> SpecError {
         file: t.reference.file.clone(),
         line: t.lines.as_ref().map(|l| l[row as usize] as usize),
         key: None,
-        message: format!("{}{with}: {why}", t.at(row)),
+        message: format!("{}{column}{with}: {why}", t.at(row)),
     }
 }
 
