@@ -74,7 +74,10 @@ def test_saltelli_sample_and_indices_equal_salibs(tmp_path, second_order):
     df = pl.read_parquet(out)
     problem = {"num_vars": 4, "names": list(RANGES), "bounds": [[0, 1]] * 4}
     X = SALib_sample.sample(problem, n, calc_second_order=second_order, scramble=False)
-    report = json.loads(cli("sensitivity", out, "--z", "v_liftoff", "--compare", "transmission=cvt,sea", "--json").stdout)
+    charts = tmp_path / "charts"
+    report = json.loads(cli("sensitivity", out, "--z", "v_liftoff", "--compare", "transmission=cvt,sea", "--json", "--out", charts).stdout)
+    assert (charts / "sensitivity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "transmission = cvt" in (charts / "sensitivity.svg").read_text()
     assert report["params"] == list(RANGES)
     series = {a["series"]: a["indices"] for a in report["analyses"]}
     ys = {}

@@ -14,7 +14,7 @@ use csea_sample::{Indices, Layout, sobol_indices};
 use serde::Serialize;
 use serde_json::json;
 
-use crate::{Error, Report};
+use crate::{Artefact, Error, Report};
 
 /// What to do with designs that did not lift off (their outcome is null).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -159,6 +159,48 @@ impl SensitivityRequest {
         Ok(Report { value, text })
     }
 
+    /// The bar chart of a report of [`SensitivityRequest::run`]: S1 and ST with their intervals,
+    /// one panel per series (`sensitivity.png`, `sensitivity.svg`).
+    pub fn chart(&self, report: &Report) -> Result<Vec<Artefact>, Error> {
+        let v = &report.value;
+        let numbers = |x: &serde_json::Value| -> Vec<f64> {
+            x.as_array()
+                .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
+                .unwrap_or_default()
+        };
+        let names: Vec<String> = v["params"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|n| n.as_str().map(str::to_string)).collect())
+            .unwrap_or_default();
+        let panels = v["analyses"]
+            .as_array()
+            .map(|a| a.as_slice())
+            .unwrap_or_default()
+            .iter()
+            .map(|a| {
+                let i = &a["indices"];
+                csea_figures::IndicesPanel {
+                    title: a["series"].as_str().unwrap_or("").to_string(),
+                    s1: numbers(&i["s1"]),
+                    s1_conf: numbers(&i["s1_conf"]),
+                    st: numbers(&i["st"]),
+                    st_conf: numbers(&i["st_conf"]),
+                }
+            })
+            .collect();
+        let bars = csea_figures::IndicesBars {
+            title: format!(
+                "Sobol' indices of {} ({} base points, {} % intervals)",
+                self.z,
+                v["layout"]["base"],
+                100.0 * self.bootstrap.level
+            ),
+            names,
+            panels,
+        };
+        Ok(Artefact::figure("sensitivity", csea_figures::indices(&bars)?).to_vec())
+    }
+
     /// The layout and the names of its parameters: the file's `[sample]`, or the stated one.
     fn layout_of(&self, what: &str, spec: &Spec) -> Result<(Layout, Vec<String>), Error> {
         match (&self.layout, &spec.sample) {
@@ -271,19 +313,19 @@ impl SensitivityRequest {
 /// Refuses a sampled sweep where an analysis needs a grid (`fit`, `map`), pointing to
 /// `sensitivity`.
 pub fn grid_only(results: &Path, spec: &Spec) -> Result<(), Error> {
-    match &spec.sample {
-        None => Ok(()),
-        Some(s) => Err(Error::input(
-            format!(
-                "{}: a sampled sweep ({} rows, method \"{}\" over {})",
-                results.display(),
-                s.rows(),
-                s.method.as_str(),
-                s.axes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
-            ),
-            "fits and maps need a grid sweep; analyse a sample with `csea sensitivity`",
-        )),
-    }
+    let Some(rows) = spec.grid().sample() else {
+        return Ok(());
+    };
+    let what = match (&spec.sample, &spec.designs) {
+        (Some(s), _) => format!("a sampled sweep (method \"{}\")", s.method.as_str()),
+        (None, Some(d)) => format!("a designs sweep (the table {})", d.file),
+        (None, None) => "a sampled sweep".to_string(),
+    };
+    let names: Vec<&str> = rows.names().iter().map(|n| n.as_str()).collect();
+    Err(Error::input(
+        format!("{}: {what}, {} rows over {}", results.display(), rows.rows(), names.join(", ")),
+        "fits and maps need a grid sweep; analyse a sample with `csea sensitivity`",
+    ))
 }
 
 /// Column `z` of a results file (or shard directory), in design order; null as NaN.

@@ -160,7 +160,11 @@ fn check_file(
             ),
         ));
     }
-    let spec = p.spec()?;
+    // A designs sweep's table is in its rows: all of them, for a shard its directory's.
+    let spec = match (&p.designs_table, &p.shard) {
+        (Some(_), Some(_)) => csea_results::spec_of(path.parent().unwrap_or(Path::new(".")))?,
+        _ => csea_results::spec_in(&p, &[path.to_path_buf()])?,
+    };
     let grid = spec.grid();
     let (first, expected_rows) = match p.shard {
         Some(_) => {

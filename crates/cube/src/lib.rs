@@ -91,7 +91,7 @@ impl Cube {
             if provenance.shard.is_some() {
                 return Err(not("a shard file; open its directory (all shards) instead".into()));
             }
-            let spec = provenance.spec()?;
+            let spec = csea_results::spec_in(&provenance, &[path.to_path_buf()])?;
             if rows != spec.grid().len() {
                 return Err(not(format!(
                     "{rows} rows where the sweep has {} designs",
@@ -100,13 +100,18 @@ impl Cube {
             }
             (vec![path.to_path_buf()], spec)
         };
-        if let Some(sample) = &spec.sample {
+        if let Some(rows) = spec.grid().sample() {
+            let what = match (&spec.sample, &spec.designs) {
+                (Some(s), _) => format!("a sampled sweep (method \"{}\")", s.method.as_str()),
+                (None, Some(d)) => format!("a designs sweep (the table {})", d.file),
+                (None, None) => "a sampled sweep".to_string(),
+            };
+            let names: Vec<&str> = rows.names().iter().map(|n| n.as_str()).collect();
             return Err(not(format!(
-                "a sampled sweep ({} points, method \"{}\" over {}), not a grid: fits and maps \
-                 need a grid; analyse it with `csea sensitivity`",
-                sample.rows(),
-                sample.method.as_str(),
-                sample.axes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+                "{what}, {} rows over {}, not a grid: fits and maps need a grid; analyse it with \
+                 `csea sensitivity`",
+                rows.rows(),
+                names.join(", ")
             )));
         }
         let numeric = numeric_columns(&files[0])?;

@@ -1,5 +1,7 @@
 //! A sweep file that cannot be run ([`SpecError`]).
 
+use std::ops::Range;
+
 use thiserror::Error;
 
 /// A sweep file that cannot be run. Found before any design is computed or any output touched.
@@ -21,5 +23,27 @@ impl SpecError {
     /// A bad sweep file is always the user's input (exit code 2).
     pub fn is_input(&self) -> bool {
         true
+    }
+}
+
+/// A sweep file being read: its name and text, for errors that name a line.
+pub(crate) struct Ctx<'a> {
+    pub(crate) file: &'a str,
+    pub(crate) text: &'a str,
+}
+
+impl Ctx<'_> {
+    pub(crate) fn line(&self, span: &Range<usize>) -> usize {
+        let end = span.start.min(self.text.len());
+        self.text[..end].matches('\n').count() + 1
+    }
+
+    pub(crate) fn err(&self, span: Option<&Range<usize>>, key: &str, message: String) -> SpecError {
+        SpecError {
+            file: self.file.to_string(),
+            line: span.map(|s| self.line(s)),
+            key: Some(key.to_string()),
+            message: format!("`{key}`: {message}"),
+        }
     }
 }

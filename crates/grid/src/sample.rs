@@ -24,9 +24,8 @@ use indexmap::IndexMap;
 use serde::Serialize;
 use toml::Spanned;
 
-use crate::error::SpecError;
+use crate::error::{Ctx, SpecError};
 use crate::grid::{Sampled, Spacing};
-use crate::spec::Ctx;
 
 /// One sampled parameter: its range and how the unit coordinate is spread over it.
 #[derive(Debug, Clone, PartialEq, Serialize)]

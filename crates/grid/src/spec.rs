@@ -28,7 +28,7 @@ use sha2::{Digest, Sha256};
 use toml::Spanned;
 
 use crate::designs::{DesignsRef, DesignsTable};
-use crate::error::SpecError;
+use crate::error::{Ctx, SpecError};
 use crate::grid::{Axis, Derived, DerivedError, Grid, Spacing, axis_points};
 use crate::sample::SampleSpec;
 
@@ -92,27 +92,6 @@ pub const MAX_DESIGNS: u64 = 1 << 53;
 
 /// Points one ranged axis may have.
 pub const MAX_POINTS: i64 = 100_000_000;
-
-pub(crate) struct Ctx<'a> {
-    file: &'a str,
-    text: &'a str,
-}
-
-impl Ctx<'_> {
-    fn line(&self, span: &Range<usize>) -> usize {
-        let end = span.start.min(self.text.len());
-        self.text[..end].matches('\n').count() + 1
-    }
-
-    pub(crate) fn err(&self, span: Option<&Range<usize>>, key: &str, message: String) -> SpecError {
-        SpecError {
-            file: self.file.to_string(),
-            line: span.map(|s| self.line(s)),
-            key: Some(key.to_string()),
-            message: format!("`{key}`: {message}"),
-        }
-    }
-}
 
 /// Renders a TOML value for a message.
 fn show(v: &toml::Value) -> String {

@@ -18,5 +18,5 @@ pub mod schema;
 pub mod table;
 
 pub use error::{Remedy, ResultsError};
-pub use merge::{MergeSummary, merge, shard_paths, spec_of};
+pub use merge::{MergeSummary, merge, shard_paths, spec_in, spec_of};
 pub use provenance::{CHUNK_DESIGNS, Engine, Provenance, Shard, ShardRange};

@@ -7,7 +7,7 @@ use crate::checked::FileRowGroups;
 use crate::error::{Remedy, ResultsError};
 use crate::provenance::{self, CHUNK_DESIGNS, Provenance, SCHEMA_VERSION, Shard};
 use crate::table::TableWriter;
-use csea_grid::Spec;
+use csea_grid::{DesignsColumn, DesignsRef, DesignsTable, Spec};
 
 /// One shard file found in a directory.
 #[derive(Debug, Clone)]
@@ -46,12 +46,68 @@ pub fn shard_paths(dir: &Path) -> Result<(Vec<PathBuf>, Spec), ResultsError> {
     Ok((files.into_iter().map(|f| f.path).collect(), spec))
 }
 
-/// The sweep a results file or shard directory holds, from its metadata alone (no rows decoded).
+/// The sweep a results file or shard directory holds, from its metadata (a designs sweep's
+/// table from its rows).
 pub fn spec_of(path: &Path) -> Result<Spec, ResultsError> {
     if path.is_dir() {
         return Ok(shards(path, None)?.1);
     }
-    crate::table::read_provenance(path)?.0.spec()
+    let p = crate::table::read_provenance(path)?.0;
+    if p.designs_table.is_some() && p.shard.is_some() {
+        return Err(
+            p.not_results("a shard of a designs sweep: open the directory of all its shards")
+        );
+    }
+    spec_in(&p, std::slice::from_ref(&p.path))
+}
+
+/// The sweep that `files` (a whole file, or every shard of a run in order) hold, by their
+/// provenance `p`: a designs sweep's table read back from their rows.
+pub fn spec_in(p: &Provenance, files: &[PathBuf]) -> Result<Spec, ResultsError> {
+    let designs = match &p.designs_table {
+        None => None,
+        Some(json) => Some(designs_in(p, files, json)?),
+    };
+    p.spec_with(designs)
+}
+
+/// A designs sweep's table, as its rows hold it: the table's columns at every
+/// (designs per table row)-th design.
+fn designs_in(p: &Provenance, files: &[PathBuf], json: &str) -> Result<DesignsTable, ResultsError> {
+    let r: DesignsRef = serde_json::from_str(json)
+        .map_err(|e| p.not_results(format!("malformed csea.designs_table: {e}")))?;
+    let names: Vec<&str> = r.columns.iter().map(String::as_str).collect();
+    let mut frames = Vec::new();
+    for f in files {
+        frames.push(crate::table::read_projection(f, &names)?);
+    }
+    let total: usize = frames.iter().map(|f| f.height()).sum();
+    let per = (total as u64).checked_div(r.rows).filter(|p| *p > 0 && p * r.rows == total as u64);
+    let per = per
+        .ok_or_else(|| p.not_results(format!("{total} rows for a designs table of {}", r.rows)))?
+        as usize;
+    let parquet = |e| crate::ResultsError::parquet("reading", &p.path)(e);
+    let mut columns = Vec::new();
+    for name in &names {
+        let mut numbers = Vec::new();
+        let mut texts = Vec::new();
+        for f in &frames {
+            let c = f.column(name).map_err(parquet)?;
+            if c.dtype() == &polars::prelude::DataType::String {
+                let ca = c.str().map_err(parquet)?;
+                texts.extend(ca.iter().map(|t| t.map(str::to_string)));
+            } else {
+                let c = c.cast(&polars::prelude::DataType::Float64).map_err(parquet)?;
+                numbers.extend(c.f64().map_err(parquet)?.iter().map(|x| x.unwrap_or(f64::NAN)));
+            }
+        }
+        columns.push(match texts.is_empty() {
+            true => DesignsColumn::Numbers(numbers.into_iter().step_by(per).collect()),
+            false => DesignsColumn::Texts(texts.into_iter().step_by(per).collect()),
+        });
+    }
+    DesignsTable::new(&r.file, &r.sha256, &r.columns, columns, None)
+        .map_err(|e| p.not_results(format!("its designs table: {e}")))
 }
 
 /// What a merge wrote.
@@ -122,7 +178,7 @@ pub(crate) fn shards(
     }
     // The spec stored in the shards: the grid it describes must be covered exactly.
     let paths: Vec<PathBuf> = files.iter().map(|f| f.path.clone()).collect();
-    let spec = first.provenance.spec_in(&paths)?;
+    let spec = spec_in(&first.provenance, &paths)?;
     let mut next = 0;
     for f in &files {
         if f.first != next {

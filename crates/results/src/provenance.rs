@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use csea_grid::{DesignsColumn, DesignsRef, DesignsTable, Grid, Spec};
+use csea_grid::{DesignsTable, Grid, Spec};
 
 use crate::error::ResultsError;
 
@@ -212,71 +212,25 @@ impl Provenance {
         self.spec_sha256.is_some()
     }
 
-    /// The sweep the file holds, parsed from its stored sweep file (a designs sweep's table
-    /// read back from the file's own rows: a shard alone cannot give it).
-    pub fn spec(&self) -> Result<Spec, ResultsError> {
-        if self.designs_table.is_some() && self.shard.is_some() {
-            return Err(
-                self.not("a shard of a designs sweep: open the directory of all its shards")
-            );
-        }
-        self.spec_in(std::slice::from_ref(&self.path))
-    }
-
-    /// The sweep the files hold (this one, or every shard of its run in order), parsed from the
-    /// stored sweep file, a designs sweep's table read back from their rows.
-    pub fn spec_in(&self, files: &[std::path::PathBuf]) -> Result<Spec, ResultsError> {
+    /// The sweep the file holds, parsed from its stored sweep file; `designs` is a designs
+    /// sweep's table, read back from its rows (`csea_results::spec_in` reads it).
+    pub fn spec_with(&self, designs: Option<DesignsTable>) -> Result<Spec, ResultsError> {
         let text = self.spec_text.as_deref().ok_or_else(|| self.not("no csea.spec metadata"))?;
-        let designs = match &self.designs_table {
-            None => None,
-            Some(json) => Some(self.designs_in(files, json)?),
-        };
         Spec::parse_with(&self.path.display().to_string(), text, designs)
             .map_err(|e| self.not(format!("its stored sweep file: {e}")))
     }
 
-    /// A designs sweep's table, as its rows hold it: the table's columns at every
-    /// (designs per table row)-th design.
-    fn designs_in(
-        &self,
-        files: &[std::path::PathBuf],
-        json: &str,
-    ) -> Result<DesignsTable, ResultsError> {
-        let r: DesignsRef = serde_json::from_str(json)
-            .map_err(|e| self.not(format!("malformed csea.designs_table: {e}")))?;
-        let names: Vec<&str> = r.columns.iter().map(String::as_str).collect();
-        let mut frames = Vec::new();
-        for f in files {
-            frames.push(crate::table::read_projection(f, &names)?);
+    /// The sweep the file holds, parsed from its stored sweep file (of a designs sweep, whose
+    /// table is in its rows: `csea_results::spec_in`).
+    pub fn spec(&self) -> Result<Spec, ResultsError> {
+        if self.designs_table.is_some() {
+            return Err(self.not("a designs sweep: its table is read back from its rows (spec_in)"));
         }
-        let total: usize = frames.iter().map(|f| f.height()).sum();
-        let per =
-            (total as u64).checked_div(r.rows).filter(|p| *p > 0 && p * r.rows == total as u64);
-        let per = per
-            .ok_or_else(|| self.not(format!("{total} rows for a designs table of {}", r.rows)))?
-            as usize;
-        let parquet = |e| crate::ResultsError::parquet("reading", &self.path)(e);
-        let mut columns = Vec::new();
-        for name in &names {
-            let mut numbers = Vec::new();
-            let mut texts = Vec::new();
-            for f in &frames {
-                let c = f.column(name).map_err(parquet)?;
-                if c.dtype() == &polars::prelude::DataType::String {
-                    let ca = c.str().map_err(parquet)?;
-                    texts.extend(ca.iter().map(|t| t.map(str::to_string)));
-                } else {
-                    let c = c.cast(&polars::prelude::DataType::Float64).map_err(parquet)?;
-                    numbers.extend(c.f64().map_err(parquet)?.iter().map(|x| x.unwrap_or(f64::NAN)));
-                }
-            }
-            columns.push(match texts.is_empty() {
-                true => DesignsColumn::Numbers(numbers.into_iter().step_by(per).collect()),
-                false => DesignsColumn::Texts(texts.into_iter().step_by(per).collect()),
-            });
-        }
-        DesignsTable::new(&r.file, &r.sha256, &r.columns, columns, None)
-            .map_err(|e| self.not(format!("its designs table: {e}")))
+        self.spec_with(None)
+    }
+
+    pub(crate) fn not_results(&self, reason: impl Into<String>) -> ResultsError {
+        self.not(reason)
     }
 
     /// The engine that computed the rows (`unknown` commit as none).

@@ -7,7 +7,22 @@
 
 use serde::Serialize;
 
-use crate::sequence::UnitSample;
+/// A sample: `rows()` points of `dims` coordinates in [0, 1), row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitSample {
+    pub dims: usize,
+    pub values: Vec<f64>,
+}
+
+impl UnitSample {
+    pub fn rows(&self) -> usize {
+        self.values.len().checked_div(self.dims).unwrap_or(0)
+    }
+
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.values[i * self.dims..(i + 1) * self.dims]
+    }
+}
 
 /// Where the rows of a Saltelli sample come from: d parameters, N base points, with or without
 /// the B_A rows.

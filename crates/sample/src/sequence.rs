@@ -23,6 +23,8 @@ use serde::Serialize;
 use sobol_qmc::Sobol;
 use sobol_qmc::params::JoeKuoD6;
 
+pub use crate::saltelli::UnitSample;
+
 /// How a sample's points are placed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -92,23 +94,6 @@ pub const MAX_DIMS: usize = 1000;
 
 /// Most rows of a sample (2^32: its coordinates stay in memory as f64).
 pub const MAX_ROWS: usize = 1 << 32;
-
-/// A sample: `rows()` points of `dims` coordinates in [0, 1), row-major.
-#[derive(Debug, Clone, PartialEq)]
-pub struct UnitSample {
-    pub dims: usize,
-    pub values: Vec<f64>,
-}
-
-impl UnitSample {
-    pub fn rows(&self) -> usize {
-        self.values.len().checked_div(self.dims).unwrap_or(0)
-    }
-
-    pub fn row(&self, i: usize) -> &[f64] {
-        &self.values[i * self.dims..(i + 1) * self.dims]
-    }
-}
 
 impl Plan {
     /// Rows the sample has.

@@ -180,4 +180,14 @@ fn a_stopped_designs_sweep_resumes_to_the_same_file_and_refuses_a_changed_table(
     let read = csea_results::spec_of(&reference).unwrap();
     assert_eq!(read.sha256, s.sha256);
     assert_eq!(read.grid().params(2 * 1234 + 1), p);
+    // Shards of it merge to the one run's file, their table read back from all of them.
+    let shards = dir.path().join("shards");
+    for i in 0..3 {
+        let o = RunOptions { shard: Some(Shard { index: i, count: 3 }), ..opts(2) };
+        run(&s, &shards, &o, &engine(), &NoProgress).unwrap();
+    }
+    assert_eq!(csea_results::spec_of(&shards).unwrap().sha256, s.sha256);
+    let merged = dir.path().join("merged.parquet");
+    merge(&shards, &merged, false).unwrap();
+    assert_eq!(bytes, fs::read(&merged).unwrap(), "merged shards vs one run");
 }

@@ -182,6 +182,13 @@ pub enum Command {
         /// Print the full JSON instead of the summary.
         #[arg(long)]
         json: bool,
+        /// Also draw the indices as bars with their intervals into this directory
+        /// (`sensitivity.png`, `sensitivity.svg`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite existing --out files.
+        #[arg(long)]
+        force: bool,
     },
     /// Filled contour maps of any outcome (or, with --compare, of Δ between two values of an axis)
     /// over any two axes, one panel per slice of the other axes; with --compare also the crossover

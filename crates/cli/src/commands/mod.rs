@@ -51,6 +51,8 @@ pub fn run(cli: Cli) -> Result<()> {
             params,
             second_order,
             json,
+            out,
+            force,
         } => {
             use csea_commands::sensitivity::{
                 Bootstrap, NoLiftOff, SensitivityRequest, StatedLayout,
@@ -62,7 +64,15 @@ pub fn run(cli: Cli) -> Result<()> {
                 no_lift_off: NoLiftOff::parse(&no_lift_off)?,
                 layout: saltelli.map(|base| StatedLayout { base, params, second_order }),
             };
+            if let Some(dir) = &out {
+                for f in ["sensitivity.png", "sensitivity.svg"] {
+                    crate::output::check_overwrite(&dir.join(f), force)?;
+                }
+            }
             let report = req.run(&results)?;
+            if let Some(dir) = &out {
+                crate::output::write_all(dir, &req.chart(&report)?)?;
+            }
             match json {
                 true => println!("{}", serde_json::to_string_pretty(&report.value)?),
                 false => print!("{}", report.text),

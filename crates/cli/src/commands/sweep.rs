@@ -114,7 +114,7 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     s += &format!("spec sha256  {}\n", m(&p.spec_sha256));
     s += &format!("engine       csea {} (git {})\n", m(&p.engine_version), m(&p.git_commit));
     s += &format!("axes         {}\n", m(&p.axes));
-    if let Some(sample) = p.spec().ok().and_then(|spec| spec.sample) {
+    if let Some(sample) = p.spec_with(None).ok().and_then(|spec| spec.sample) {
         s += &format!("sample       {}\n", sample.describe());
     }
     if let Some(d) = p
