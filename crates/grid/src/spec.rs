@@ -551,7 +551,7 @@ fn with_designs(
             "and [sample] both give the designs: give one of them".into(),
         ));
     }
-    for column in &t_names(&table) {
+    for column in &table.reference.columns {
         let tables = [
             ("base", raw.base.keys().any(|k| k.get_ref() == column)),
             ("axes", raw.axes.keys().any(|k| k.get_ref() == column)),
@@ -574,10 +574,6 @@ fn with_designs(
     }
     let grid = grid.with_sample(table.rows.clone()).ok_or_else(|| too_many(ctx.file, "designs"))?;
     Ok((grid, Some(table)))
-}
-
-fn t_names(t: &DesignsTable) -> Vec<String> {
-    t.reference.columns.clone()
 }
 
 /// Design `id` of a designs sweep that the model refuses: the row and, where the rule broken is

@@ -5,7 +5,9 @@
 
 use csea_dynamics::{ParamValue, Transmission};
 use csea_grid::{SampleSpec, Spec};
-use csea_sample::{Bootstrap, Indices, sobol_indices};
+use csea_sample::{Bootstrap, Indices};
+use csea_study::analysis::Compare;
+use csea_study::sensitivity::{NoLiftOff, analyse};
 use serde::Serialize;
 
 use csea_study::{Artefact, Error};
@@ -91,31 +93,20 @@ pub fn section(
     let get = csea_dynamics::outcome_column(Z).expect("an outcome").get;
     let z: Vec<f64> =
         outcomes.iter().map(|o| o.outcome.lift_off.as_ref().map_or(f64::NAN, get)).collect();
-    let no_lift_off = z.iter().filter(|v| v.is_nan()).count();
-    let step = layout.step();
-    // Base points whose block holds a design without lift-off are left out whole.
-    let keep: Vec<bool> = (0..layout.base)
-        .map(|b| (b * step * 2..(b + 1) * step * 2).all(|i| !z[i].is_nan()))
-        .collect();
-    let kept = keep.iter().filter(|k| **k).count();
-    let pick = |g: usize| -> Vec<f64> {
-        (0..layout.base)
-            .filter(|&b| keep[b])
-            .flat_map(|b| (0..step).map(move |r| (b * step + r) * 2 + g))
-            .map(|i| z[i])
-            .collect()
-    };
-    let (a, b) = (pick(0), pick(1));
-    let delta: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
-    let used = csea_sample::Layout { base: kept, ..layout };
+    // The shared analysis (`csea sensitivity`'s): C-SEA, SEA and their Δ, base points with a
+    // design that did not lift off left out.
     let boot = Bootstrap::default();
-    let mut series = Vec::new();
-    for (name, ys) in [("C-SEA", &a), ("SEA", &b), ("Δ = C-SEA − SEA", &delta)] {
-        let indices = sobol_indices(ys, used, boot)
-            .map_err(|e| Error::input(format!("{label}: `{Z}` of {name}"), e.to_string()))?;
-        series.push(Series { label: name.to_string(), indices });
-    }
-    let wins = wins(&sample, grid, &keep, step, &delta);
+    let compare = Compare::default();
+    let a = analyse(label, spec, layout, Z, &z, Some(&compare), boot, NoLiftOff::Drop)?;
+    let names = ["C-SEA", "SEA", "Δ = C-SEA − SEA"];
+    let series: Vec<Series> = a
+        .analyses
+        .into_iter()
+        .zip(names)
+        .map(|(s, name)| Series { label: name.to_string(), indices: s.indices })
+        .collect();
+    let (no_lift_off, kept, step) = (a.designs_missing, a.used.base, layout.step());
+    let wins = wins(&sample, grid, &a.keep, step, &z);
     let section = SensitivitySection {
         label: label.to_string(),
         description: spec.description.clone(),
@@ -159,25 +150,22 @@ pub fn section(
     Ok((section, files))
 }
 
-/// C-SEA's wins over the A rows of the kept base points: overall, and per parameter in each half
-/// of its range.
+/// C-SEA's wins over the A rows of the kept base points (`z` in design order, C-SEA then SEA per
+/// row): overall, and per parameter in each half of its range.
 fn wins(
     sample: &SampleSpec,
     grid: &csea_grid::Grid,
     keep: &[bool],
     step: usize,
-    delta: &[f64],
+    z: &[f64],
 ) -> Wins {
     let rows = grid.sample().expect("a sampled grid");
-    // Row k of `delta` is block k / step, row k % step of the kept blocks; the A row is r = 0.
-    let kept_blocks: Vec<usize> = (0..keep.len()).filter(|&b| keep[b]).collect();
-    let points: Vec<(Vec<f64>, f64)> = kept_blocks
-        .iter()
-        .enumerate()
-        .map(|(k, &b)| {
-            let row = (b * step) as u64;
-            let x = (0..rows.names().len()).map(|j| rows.number(row, j)).collect();
-            (x, delta[k * step])
+    let points: Vec<(Vec<f64>, f64)> = (0..keep.len())
+        .filter(|&b| keep[b])
+        .map(|b| {
+            let row = b * step;
+            let x = (0..rows.names().len()).map(|j| rows.number(row as u64, j)).collect();
+            (x, z[row * 2] - z[row * 2 + 1])
         })
         .collect();
     let share = |p: &[&(Vec<f64>, f64)]| {

@@ -1,6 +1,7 @@
 //! The analyses `csea` runs on top of its libraries, as values: the analysis of any sweep
 //! ([`analysis`], [`map`]), the Fig. 5 fit report of a results table ([`fig5`]), the best CVT over
-//! a grid of motors ([`optimum`]) and the paper's Table I beside the engine's ([`table1`]).
+//! a grid of motors ([`optimum`]), the Sobol' indices of a Saltelli sweep ([`sensitivity`]) and
+//! the paper's Table I beside the engine's ([`table1`]).
 //! Nothing here writes a file, prints or words a report: the caller decides where the
 //! [`Artefact`]s go (`csea-paper` composes them into `csea reproduce`).
 
@@ -9,6 +10,7 @@ pub mod error;
 pub mod fig5;
 pub mod map;
 pub mod optimum;
+pub mod sensitivity;
 pub mod table1;
 
 pub use error::{Error, GridError};
