@@ -231,6 +231,13 @@ macro_rules! parameters {
         }
 
         impl Params {
+            /// Every number's own range check ([`check_number`]), one parameter after another
+            /// (no dispatch by name: this runs for every design).
+            fn check_numbers(&self) -> Result<(), ParamError> {
+                $( check_number(ParamName::$variant, Check::$check, self.$field.into_value())?; )*
+                Ok(())
+            }
+
             /// The value of one parameter.
             pub fn get(&self, name: ParamName) -> ParamValue {
                 match name { $( ParamName::$variant => self.$field.into_value(), )* }
@@ -522,23 +529,7 @@ impl Params {
     /// non-positive `g0` or a slope `r ≥ g0²/(2·stroke)` (the gear ratio would reach zero inside
     /// the stroke). The SEA ignores `g0` and `r` but still requires them finite.
     pub fn validate(&self) -> Result<Design, ParamError> {
-        for name in ParamName::ALL {
-            let ParamValue::Number(x) = self.get(name) else { continue };
-            // The profile's knot parameters may be unset (NaN); their rules are below.
-            let optional = name == ParamName::Knots || GEAR_RATIOS.contains(&name);
-            if !(x.is_finite() || optional && x.is_nan()) {
-                return Err(invalid(name, x, "a finite number".to_string()));
-            }
-            match name.check() {
-                Check::Positive if x <= 0.0 => {
-                    return Err(invalid(name, x, format!("> 0 {}", name.unit())));
-                }
-                Check::NonNegative if x < 0.0 => {
-                    return Err(invalid(name, x, format!(">= 0 {}", name.unit())));
-                }
-                _ => {}
-            }
-        }
+        self.check_numbers()?;
         if self.dt > self.horizon {
             return Err(invalid(
                 ParamName::Dt,
@@ -576,6 +567,22 @@ impl Params {
             }
         }
         Ok(Design { params: *self, max_steps: steps as u64 })
+    }
+}
+
+/// One parameter's own rule, for a number: finite (the profile's knot parameters may also be
+/// unset, NaN: their rules are [`Params::validate`]'s) and within its [`Check`]. A choice passes.
+#[inline(always)]
+fn check_number(name: ParamName, check: Check, value: ParamValue) -> Result<(), ParamError> {
+    let ParamValue::Number(x) = value else { return Ok(()) };
+    let optional = name == ParamName::Knots || GEAR_RATIOS.contains(&name);
+    if !(x.is_finite() || optional && x.is_nan()) {
+        return Err(invalid(name, x, "a finite number".to_string()));
+    }
+    match check {
+        Check::Positive if x <= 0.0 => Err(invalid(name, x, format!("> 0 {}", name.unit()))),
+        Check::NonNegative if x < 0.0 => Err(invalid(name, x, format!(">= 0 {}", name.unit()))),
+        _ => Ok(()),
     }
 }
 

@@ -9,8 +9,11 @@ use rayon::prelude::*;
 use crate::error::SweepError;
 
 /// Most designs per unit of parallel work (and per progress report): large enough that the batched
-/// kernel's lanes idle only for the last few strokes of a block (about 1.5 % of its work).
-const BLOCK: u64 = 1024;
+/// kernel's lanes idle only for the last few strokes of a block. Those strokes are the longest of
+/// the block's last designs; in a grid, neighbours take about as long and the lanes finish
+/// together (under 1 % of the work idles), while a sample's neighbours differ and its last lanes
+/// idle longer: about 2 % of the work at 1,024 designs per transmission, 8 % at 256.
+const BLOCK: u64 = 2048;
 
 /// Fewest designs per unit of parallel work, for small ranges split finer so every thread has
 /// several blocks.
@@ -117,19 +120,23 @@ pub fn execute<T: Send>(
     progress: &dyn Progress,
     work: impl Fn(u64, u64) -> Vec<T> + Sync,
 ) -> Vec<T> {
-    execute_in_blocks(start, end, (MIN_BLOCK, BLOCK), progress, work)
+    execute_in_blocks(start, end, (MIN_BLOCK, BLOCK, 2), progress, work)
 }
 
-/// [`execute`] with blocks of `lo..=hi` designs (eight per thread where that fits).
+/// [`execute`] with blocks of `lo..=hi` designs, `per_thread` of them per thread where that fits.
+/// A sweep takes two: its chunk of 8,192 designs is four blocks of 2,048 on two threads (the
+/// chunks themselves keep every thread busy), and a range in one call ends with a block of at
+/// most a few milliseconds of one thread's work. A map, whose every design is a search, takes
+/// eight, of at most [`MAP_BLOCK`].
 fn execute_in_blocks<T: Send>(
     start: u64,
     end: u64,
-    (lo, hi): (u64, u64),
+    (lo, hi, per_thread): (u64, u64, u64),
     progress: &dyn Progress,
     work: impl Fn(u64, u64) -> Vec<T> + Sync,
 ) -> Vec<T> {
     let threads = rayon::current_num_threads() as u64;
-    let block = ((end - start) / (8 * threads)).clamp(lo, hi);
+    let block = ((end - start) / (per_thread * threads)).clamp(lo, hi);
     let blocks = (end - start).div_ceil(block);
     let parts: Vec<Vec<T>> = (0..blocks)
         .into_par_iter()
@@ -159,7 +166,7 @@ pub fn map_grid<T: Send>(
     let pool = pool(threads)?;
     progress.begin(grid.len(), 0);
     let out = pool.install(|| {
-        execute_in_blocks(0, grid.len(), (1, MAP_BLOCK), progress, |lo, hi| {
+        execute_in_blocks(0, grid.len(), (1, MAP_BLOCK, 8), progress, |lo, hi| {
             grid.params_range(lo, hi).map(&f).collect()
         })
     });
