@@ -562,16 +562,16 @@ fn sampled_vs_grid(
     }))
 }
 
-/// Reading a results file back, best of `repeat` each: every page checked against its CRC-32,
-/// `csea info` (its summary, which checks the pages of the 4 columns it reads, joined with the
-/// check of every page), the summary alone, a cube of
-/// `v_max` (which checks the pages of `v_max`), and `csea verify` of 1,000 designs; the checks'
-/// share of info and of the cube (their time over the rest).
+/// Reading a results file back, best of `repeat` each: every page checked against its CRC-32
+/// alone (on the footer read), `csea info` and a cube of `v_max` with their checks and without
+/// ([`PageCheck::Skip`], the same work less the check), and `csea verify` of 1,000 designs; what
+/// the checks add to info and to the cube (checked over unchecked, less one).
 fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
+    use csea_cube::PageCheck::{Crc, Skip};
     use csea_results::checked;
-    // Milliseconds each: 5 times the repeats, every measurement of a pair taken in turn, so that
+    // Milliseconds each: 20 times the repeats, every measurement of a pair taken in turn, so that
     // a drift of the machine's speed weighs on both alike; the best of each is kept.
-    let runs = 5 * repeat.max(1);
+    let runs = 20 * repeat.max(1);
     let time = |f: &dyn Fn() -> Result<()>| -> Result<f64> {
         let t0 = std::time::Instant::now();
         f()?;
@@ -586,33 +586,25 @@ fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<
         }
         Ok(best)
     };
-    // The checks as the readers run them: on the footer they have read.
     let footer = &checked::read_footer(file)?;
-    let check_of = |columns: Option<&'static [&'static str]>| {
-        move || Ok(checked::pages_of(file, footer, columns).map(|_| ())?)
-    };
     let pages = checked::pages(file, None)?;
-    let info_columns: &'static [&'static str] = &["design", "status", "transmission", "v_max"];
-    let [check, check_info, check_cube] =
-        best(&[&check_of(None), &check_of(Some(info_columns)), &check_of(Some(&["v_max"]))])?[..]
-    else {
-        unreachable!("three measurements")
+    let check = best(&[&|| Ok(checked::pages_of(file, footer, None).map(|_| ())?)])?[0];
+    let info_of = |c| move || Ok(csea_cube::info::info_with(file, c).map(|_| ())?);
+    let [info, info_unchecked] = best(&[&info_of(Crc), &info_of(Skip)])?[..] else {
+        unreachable!("two measurements")
     };
-    let info_of = || Ok(csea_cube::info::info(file).map(|_| ())?);
-    let summary_of = || Ok(csea_cube::info::summary(file).map(|_| ())?);
-    let [info, summary] = best(&[&info_of, &summary_of])?[..] else { unreachable!("two") };
-    let cube = best(&[&|| Ok(csea_cube::Cube::open(file, &["v_max"]).map(|_| ())?)])?[0];
+    let cube_of = |c| move || Ok(csea_cube::Cube::open_with(file, &["v_max"], c).map(|_| ())?);
+    let [cube, cube_unchecked] = best(&[&cube_of(Crc), &cube_of(Skip)])?[..] else {
+        unreachable!("two measurements")
+    };
     let verify = csea_commands::verify::VerifyRequest {
         path: file.to_path_buf(),
         resimulate: csea_commands::verify::Resimulate::Count(1000),
     };
     let engine = csea_results::Engine::of_build(None);
     let verify = best(&[&|| verify.run(&engine).map(|_| ())])?[0];
-    // info = its summary (which checks the pages of its 4 columns) joined with the check of every
-    // page on the other threads: the check's cost is info's time over the summary's, plus the
-    // summary's own check.
-    let info_share = (info - summary + check_info) / (summary - check_info);
-    let cube_share = check_cube / (cube - check_cube);
+    let info_share = info / info_unchecked - 1.0;
+    let cube_share = cube / cube_unchecked - 1.0;
     say!(
         out,
         "  every page's CRC-32 checked         {:>9} pages    {:>8.4} s  ({:.2} GB/s of file)",
@@ -622,21 +614,22 @@ fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<
     );
     say!(
         out,
-        "  csea info (checks included)        {:>8.4} s  (the checks: {:+.1}% of the rest)",
-        info,
+        "  csea info                          {info:>8.4} s  ({info_unchecked:.4} s unchecked: \
+         the checks add {:+.1}%)",
         100.0 * info_share
     );
     say!(
         out,
-        "  cube of v_max (its check included)  {:>8.4} s  (the check: {:+.1}% of the rest)",
-        cube,
+        "  cube of v_max                      {cube:>8.4} s  ({cube_unchecked:.4} s unchecked: \
+         the check adds {:+.1}%)",
         100.0 * cube_share
     );
     say!(out, "  csea verify --resimulate 1000      {verify:>8.4} s");
     Ok(json!({
-        "pages": pages.checked, "check_seconds": check, "check_info_columns_seconds": check_info,
-        "check_cube_columns_seconds": check_cube,
-        "info_seconds": info, "info_summary_seconds": summary, "cube_open_seconds": cube, "verify_1000_seconds": verify,
+        "pages": pages.checked, "check_seconds": check,
+        "info_seconds": info, "info_unchecked_seconds": info_unchecked,
+        "cube_open_seconds": cube, "cube_open_unchecked_seconds": cube_unchecked,
+        "verify_1000_seconds": verify,
         "check_share_of_info": info_share, "check_share_of_cube_open": cube_share,
     }))
 }

@@ -6,9 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
+use csea_cube::reading::{Checking, PageCheck};
 use csea_dynamics::{Integrated, OUTCOMES};
 use csea_results::provenance::SCHEMA_VERSION;
-use csea_results::{ResultsError, checked, table};
+use csea_results::{ResultsError, table};
 use csea_sweep::Kernel;
 use polars::prelude::DataFrame;
 use serde::Serialize;
@@ -193,9 +194,16 @@ fn check_file(
         pages_unchecked: 0,
         corrupt: None,
     };
-    match checked::pages(path, None) {
-        Ok(pages) => {
-            (check.pages_checked, check.pages_unchecked) = (pages.checked, pages.unchecked)
+    let mut columns: Vec<&str> = vec!["design", "status", "steps", "rhs_evals"];
+    columns.extend(OUTCOMES.iter().map(|c| c.name));
+    // The pages of the columns compared, then every other page, before any row is compared.
+    let checking = Checking::start(path, &columns, true, PageCheck::Crc);
+    let read = checking.first().and_then(|c| Ok((checking.rest()?, c)));
+    let checked = match read {
+        Ok((rest, checked)) => {
+            check.pages_checked = checked.pages.checked + rest.checked;
+            check.pages_unchecked = checked.pages.unchecked + rest.unchecked;
+            checked
         }
         Err(ResultsError::Corrupt { row_group, column, designs, fault, .. }) => {
             check.corrupt = Some(CorruptPage { row_group, column, designs, fault });
@@ -203,12 +211,10 @@ fn check_file(
             return Ok(check);
         }
         Err(e) => return Err(e.into()),
-    }
-    let mut columns: Vec<&str> = vec!["design", "status", "steps", "rhs_evals"];
-    columns.extend(OUTCOMES.iter().map(|c| c.name));
+    };
     let mut at = 0u64; // rows before this row group
     let mut next = 0usize; // the next sampled design
-    for df in table::row_groups(path, &columns)?.1 {
+    for df in checked.row_groups(&columns) {
         let df = df?;
         check.row_groups += 1;
         let n = df.height() as u64;

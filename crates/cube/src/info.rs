@@ -4,8 +4,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use csea_parquet::Pages;
+use csea_results::table;
 use csea_results::{Provenance, ResultsError};
-use csea_results::{checked, table};
+
+use crate::reading::{Checked, Checking, PageCheck};
 
 /// Per-status counts and v_max range of one transmission (or of all rows).
 #[derive(Debug, Clone, PartialEq)]
@@ -36,28 +38,28 @@ pub struct Info {
 }
 
 /// Reads the metadata and summarises the rows of a results file, every page checked against its
-/// CRC-32: the pages of the columns the summary reads before they are decoded, and every other
-/// page meanwhile, on another thread ([`checked::other_pages`] beside [`summary`]'s reading), so
-/// that a corrupted page anywhere in the file refuses it.
+/// CRC-32 ([`crate::reading`]): the pages of the columns the summary reads while it reads the
+/// footer's metadata, and before it decodes them; every other page meanwhile, on the same other
+/// thread, so that a corrupted page anywhere in the file refuses it.
 pub fn info(path: &Path) -> Result<Info, ResultsError> {
+    info_with(path, PageCheck::Crc)
+}
+
+/// [`info`] with its pages checked or not ([`PageCheck::Skip`] only to measure the check). The
+/// footer gives the metadata, the row count and the columns; the rows are read one row group at
+/// a time, four columns of it, so memory stays that of one row group whatever the file's size.
+pub fn info_with(path: &Path, check: PageCheck) -> Result<Info, ResultsError> {
+    let checking = Checking::start(path, SUMMARY_COLUMNS, true, check);
     let head = head(path)?;
-    let (others, info) =
-        rayon::join(|| checked::other_pages(path, head.wanted), || summarise(path, head.clone()));
-    let mut info = info?;
-    info.pages += others?;
+    let mut info = summarise(path, head, &checking.first()?)?;
+    info.pages += checking.rest()?;
     Ok(info)
 }
 
-/// [`info`] without the check of the pages it does not read (its `pages` counts those it
-/// reads). The footer gives the metadata, the row count and the columns; the rows are read one
-/// row group at a time, four columns of it (their pages checked first), so memory stays that of
-/// one row group whatever the file's size.
-pub fn summary(path: &Path) -> Result<Info, ResultsError> {
-    summarise(path, head(path)?)
-}
+/// The columns a summary may read (those a file has, see [`Head::wanted`]).
+const SUMMARY_COLUMNS: &[&str] = &["design", "status", "transmission", "v_max"];
 
 /// What the footer says of a results file, and the columns its summary reads.
-#[derive(Clone)]
 struct Head {
     provenance: Provenance,
     rows: u64,
@@ -86,15 +88,15 @@ fn head(path: &Path) -> Result<Head, ResultsError> {
     Ok(Head { provenance, rows, columns, units, wanted })
 }
 
-fn summarise(path: &Path, head: Head) -> Result<Info, ResultsError> {
+fn summarise(path: &Path, head: Head, checked: &Checked) -> Result<Info, ResultsError> {
     let Head { provenance, rows, columns, units, wanted } = head;
     let by_transmission = columns.iter().any(|c| c == "transmission");
     let optimised = provenance.optimize.is_some();
     let single = if optimised { "best cvt" } else { "all" };
     let mut no_lift_off = Vec::new();
     let mut groups: BTreeMap<String, Group> = BTreeMap::new();
-    let (pages, frames) = table::row_groups(path, wanted)?;
-    for df in frames {
+    let pages = checked.pages;
+    for df in checked.row_groups(wanted) {
         let df = df?;
         let not = |what: &str| ResultsError::NotResults {
             path: path.to_path_buf(),

@@ -5,6 +5,7 @@
 //! arithmetic, no copies beyond the decoded column. [`info`] summarises a file's rows (`csea info`).
 
 pub mod info;
+pub mod reading;
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +16,9 @@ use polars::prelude::{DataType, ParquetReader, SerReader};
 use csea_grid::Spec;
 use csea_results::provenance;
 use csea_results::{ResultsError, table};
+
+use reading::Checking;
+pub use reading::PageCheck;
 
 /// One axis of a cube: its parameter and its points (numbers, or labels of a choice).
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +87,24 @@ impl Cube {
     /// only the requested numeric `columns` (and `v_max`, for the lift-off mask), their pages
     /// checked against their CRC-32 ([`check_every_page`] checks the others too).
     pub fn open(path: &Path, columns: &[&str]) -> Result<Cube, ResultsError> {
+        Cube::open_with(path, columns, PageCheck::Crc)
+    }
+
+    /// [`Cube::open`] with its pages checked or not ([`PageCheck::Skip`] only to measure the
+    /// check). A file's pages are checked on a thread of their own while its footer's metadata is
+    /// read here ([`reading`]), and decoded only once they have passed.
+    pub fn open_with(
+        path: &Path,
+        columns: &[&str],
+        check: PageCheck,
+    ) -> Result<Cube, ResultsError> {
         let not = |reason: String| ResultsError::NotResults { path: path.to_path_buf(), reason };
+        let mut wanted: Vec<&str> = columns.to_vec();
+        if !wanted.contains(&"v_max") {
+            wanted.push("v_max");
+        }
+        let start = |f: &Path| Checking::start(f, &wanted, false, check);
+        let mut first = (!path.is_dir()).then(|| start(path));
         let (files, spec) = if path.is_dir() {
             csea_results::shard_paths(path)?
         } else {
@@ -115,10 +136,6 @@ impl Cube {
             )));
         }
         let numeric = numeric_columns(&files[0])?;
-        let mut wanted: Vec<&str> = columns.to_vec();
-        if !wanted.contains(&"v_max") {
-            wanted.push("v_max");
-        }
         let version = provenance::schema_version(&files[0], &table::read_metadata(&files[0])?.0)?;
         for c in &wanted {
             if !numeric.iter().any(|n| n == c) {
@@ -135,7 +152,7 @@ impl Cube {
         let n = spec.grid().len() as usize;
         let mut data: Vec<Vec<f64>> = wanted.iter().map(|_| Vec::with_capacity(n)).collect();
         for f in &files {
-            let df = table::read_projection(f, &wanted)?;
+            let df = first.take().unwrap_or_else(|| start(f)).first()?.read(&wanted)?;
             for (c, out) in wanted.iter().zip(&mut data) {
                 let col = df
                     .column(c)

@@ -83,16 +83,32 @@ pub fn pages(path: &Path, columns: Option<&[&str]>) -> Result<Pages, ResultsErro
     pages_of(path, &meta, columns)
 }
 
-/// [`pages`] on the calling thread alone, the columns `except` left out: the check of the pages
-/// a reader does not read, beside its reading (which has the other cores and checks its own).
-pub fn other_pages(path: &Path, except: &[&str]) -> Result<Pages, ResultsError> {
-    let mut file = File::open(path).map_err(ResultsError::io("opening", path))?;
-    let meta = footer(path, &mut file)?;
-    let read = leaves(&meta, except);
-    let others: Vec<usize> =
-        (0..meta.schema_descr.columns().len()).filter(|c| !read.contains(c)).collect();
-    csea_parquet::check_file_sequential(&file, &meta, Some(&others))
-        .map_err(|e| refused(path, &meta, e))
+/// The columns of a file whose pages [`pages_here`] checks.
+#[derive(Debug, Clone, Copy)]
+pub enum Columns<'a> {
+    /// The named ones (names the file lacks are left to the reader to refuse).
+    Only(&'a [&'a str]),
+    /// Every column but the named ones.
+    Except(&'a [&'a str]),
+}
+
+/// [`pages_of`] on the calling thread alone: a check beside a reader's own work, which has the
+/// other cores.
+pub fn pages_here(
+    path: &Path,
+    meta: &FileMetadata,
+    columns: Columns,
+) -> Result<Pages, ResultsError> {
+    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
+    let leaves = match columns {
+        Columns::Only(names) => leaves(meta, names),
+        Columns::Except(names) => {
+            let read = leaves(meta, names);
+            (0..meta.schema_descr.columns().len()).filter(|c| !read.contains(c)).collect()
+        }
+    };
+    csea_parquet::check_file_sequential(&file, meta, Some(&leaves))
+        .map_err(|e| refused(path, meta, e))
 }
 
 /// [`pages`] of `path` whose footer `meta` a reader has already read.

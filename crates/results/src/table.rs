@@ -142,42 +142,6 @@ pub fn read_schema_names(path: &Path) -> Result<Vec<String>, ResultsError> {
     Ok(schema.iter_names().map(|n| n.to_string()).collect())
 }
 
-/// The named columns of a parquet file, one data frame per row group, read as they are asked
-/// for (the footer once): what a summary of a file of any size reads. Their pages are checked
-/// against their CRC-32 first, a column chunk at a time: how many, and the frames.
-pub fn row_groups<'a>(
-    path: &'a Path,
-    columns: &'a [&'a str],
-) -> Result<
-    (csea_parquet::Pages, impl Iterator<Item = Result<DataFrame, ResultsError>> + 'a),
-    ResultsError,
-> {
-    let file = File::open(path).map_err(ResultsError::io("opening", path))?;
-    let mut reader = ParquetReader::new(file);
-    let meta = reader
-        .get_metadata()
-        .map_err(ResultsError::parquet("reading the metadata of", path))?
-        .clone();
-    let pages = checked::pages_of(path, &meta, Some(columns))?;
-    let mut offset = 0;
-    let sizes: Vec<usize> = meta.row_groups.iter().map(|g| g.num_rows()).collect();
-    Ok((
-        pages,
-        sizes.into_iter().map(move |rows| {
-            let file = File::open(path).map_err(ResultsError::io("opening", path))?;
-            let mut reader = ParquetReader::new(file);
-            reader.set_metadata(meta.clone());
-            let df = reader
-                .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
-                .with_slice(Some((offset, rows)))
-                .finish()
-                .map_err(ResultsError::parquet("reading", path))?;
-            offset += rows;
-            Ok(df)
-        }),
-    ))
-}
-
 /// The provenance of a parquet file and its row count, from its footer alone.
 pub fn read_provenance(path: &Path) -> Result<(crate::provenance::Provenance, u64), ResultsError> {
     let (meta, rows) = read_metadata(path)?;
