@@ -41,7 +41,8 @@ mod search;
 mod shape;
 pub use search::Work;
 pub use shape::{
-    GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, optimize_shape_from, with_shape,
+    GR_BOX, ShapeOptimum, ShapeProblem, line_knots, optimize_shape, optimize_shape_from,
+    optimize_shapes_from, with_shape,
 };
 
 /// The paper's CVT: G0 = 2, R = 9.9 (docs/model.md).
@@ -403,8 +404,39 @@ fn check_box(problem: &Problem) -> Result<(), OptimizeError> {
 
 /// Finds the CVT that optimises `problem.objective` (see the crate docs for the method).
 pub fn optimize(problem: &Problem) -> Result<Optimum, OptimizeError> {
+    optimize_many(std::slice::from_ref(problem)).pop().expect("one problem")
+}
+
+/// [`optimize`] of each problem (e.g. the motors of a map), their searches over the plane in
+/// lockstep: the scans of all in one batch of SIMD lanes and their screens one batch per
+/// iteration for all, where one search alone leaves most of the lanes idle; then each polish,
+/// in parallel. Every answer is the one [`optimize`] gives for its problem alone, bit for bit.
+pub fn optimize_many(problems: &[Problem]) -> Vec<Result<Optimum, OptimizeError>> {
+    let evs: Vec<Evaluator> =
+        problems.iter().map(|problem| Evaluator { problem, strokes: AtomicU64::new(0) }).collect();
+    let mut out: Vec<Option<Result<Optimum, OptimizeError>>> =
+        evs.iter().map(|ev| check_problem(ev.problem).err().map(Err)).collect();
+    // One-dimensional along the equal-stroke curve: by single strokes alone, one by one.
+    for (o, ev) in out.iter_mut().zip(&evs) {
+        if o.is_none() && ev.problem.equal_stroke {
+            *o = Some(along_curve(ev).and_then(|(p, i, c)| finish(ev, p, i, c, Work::default())));
+        }
+    }
+    let planar: Vec<usize> = (0..evs.len()).filter(|&i| out[i].is_none()).collect();
+    let evs_planar: Vec<&Evaluator> = planar.iter().map(|&i| &evs[i]).collect();
+    for (&i, found) in planar.iter().zip(over_plane(&evs_planar)) {
+        let ev = &evs[i];
+        out[i] = Some(found.and_then(|(best, iterations, converged, work)| {
+            finish(ev, best, iterations, converged, work)
+        }));
+    }
+    out.into_iter().map(|o| o.expect("every problem answered")).collect()
+}
+
+/// The box, the limits and the base design (valid apart from its CVT, checked with a CVT inside
+/// the box) of a problem.
+fn check_problem(problem: &Problem) -> Result<(), OptimizeError> {
     check_box(problem)?;
-    // The base design must be valid apart from its CVT (checked with a CVT inside the box).
     let probe = Params {
         transmission: Transmission::Cvt,
         g0: problem.search.g0.1,
@@ -412,15 +444,7 @@ pub fn optimize(problem: &Problem) -> Result<Optimum, OptimizeError> {
         ..problem.base
     };
     probe.validate()?;
-    let ev = Evaluator { problem, strokes: AtomicU64::new(0) };
-    let (best, iterations, converged, work) = if problem.equal_stroke {
-        // One-dimensional: by single strokes alone.
-        let (p, i, c) = along_curve(&ev)?;
-        (p, i, c, Work::default())
-    } else {
-        over_plane(&ev)?
-    };
-    finish(&ev, best, iterations, converged, work)
+    Ok(())
 }
 
 fn finish(
@@ -481,31 +505,50 @@ impl search::Space for Evaluator<'_> {
     }
 }
 
-fn over_plane(ev: &Evaluator) -> Result<(Point, u64, bool, Work), OptimizeError> {
-    // The scan, in lanes: its best points start the search.
+/// The searches over the plane of several problems, in lockstep: (point, iterations, converged,
+/// work) of each.
+fn over_plane(evs: &[&Evaluator]) -> Vec<Result<(Point, u64, bool, Work), OptimizeError>> {
+    // The scans, in lanes: each one's best points start its search.
     let grid: Vec<Vec<f64>> = (0..SCAN * SCAN)
         .map(|k| vec![(k / SCAN) as f64 / (SCAN - 1) as f64, (k % SCAN) as f64 / (SCAN - 1) as f64])
         .collect();
-    let mut work = Work::default();
-    let costs = search::lanes(ev, &grid, &mut work);
-    let mut order: Vec<usize> = (0..grid.len()).collect();
-    order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]));
-    let mut starts: Vec<Vec<f64>> =
-        order.iter().take(SCAN_STARTS).map(|&k| grid[k].clone()).collect();
-    // The paper's CVT starts the screen, and is polished as it is too: where two maxima lie along
-    // the gear-ratio limit within Euler's error of each other, the screen cannot tell which is
-    // higher.
-    let mut paper = Vec::new();
-    if ev.problem.search.contains(PAPER_G0, PAPER_R, ev.stroke_len()) {
-        let (a, b) = ev.unmap(PAPER_G0, PAPER_R);
-        starts.push(vec![a, b]);
-        paper.push(vec![a, b]);
-    }
+    let mut works = vec![Work::default(); evs.len()];
+    let asks: Vec<(&Evaluator, &[Vec<f64>])> = evs.iter().map(|&ev| (ev, &grid[..])).collect();
+    let scans = search::lanes_many(&asks, &mut works);
     let step = 1.0 / (SCAN - 1) as f64;
-    let found = search::minimize(ev, &starts, &paper, step, POLISHED, 1e-11)?;
-    work.add(&found.work);
-    let (g0, r) = ev.map(found.t[0], found.t[1]);
-    Ok((ev.point(g0, r), found.work.iterations, found.converged, work))
+    let searches: Vec<search::Search<Evaluator>> = (evs.iter().zip(scans))
+        .map(|(&ev, costs)| {
+            let mut order: Vec<usize> = (0..grid.len()).collect();
+            order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]));
+            let mut starts: Vec<Vec<f64>> =
+                order.iter().take(SCAN_STARTS).map(|&k| grid[k].clone()).collect();
+            // The paper's CVT starts the screen, and is polished as it is too: where two maxima
+            // lie along the gear-ratio limit within Euler's error of each other, the screen
+            // cannot tell which is higher.
+            let mut also = Vec::new();
+            if ev.problem.search.contains(PAPER_G0, PAPER_R, ev.stroke_len()) {
+                let (a, b) = ev.unmap(PAPER_G0, PAPER_R);
+                starts.push(vec![a, b]);
+                also.push(vec![a, b]);
+            }
+            search::Search {
+                space: ev,
+                starts,
+                also,
+                screen_step: step,
+                keep: POLISHED,
+                tol: 1e-11,
+            }
+        })
+        .collect();
+    (search::minimize_many(&searches).into_iter().zip(works).zip(evs))
+        .map(|((found, mut work), ev)| {
+            let found = found?;
+            work.add(&found.work);
+            let (g0, r) = ev.map(found.t[0], found.t[1]);
+            Ok((ev.point(g0, r), found.work.iterations, found.converged, work))
+        })
+        .collect()
 }
 
 /// Brent's tolerance in g0 along the equal-stroke curve: the objective's error from it is of the

@@ -6,6 +6,10 @@
 //!    start's 2n neighbours t ± s·e_i (those the box does not clamp back onto the point itself),
 //!    all in one batch of [`csea_dynamics::simulate_batch`]; a start moves to its best poll if that
 //!    is better and doubles its step s, else halves it, from `screen_step` down to [`SCREEN_MIN`].
+//!    The searches of a map's motors screen in lockstep ([`minimize_many`]): one batch per
+//!    iteration holds the polls of all, so the lanes are full where one search's few polls would
+//!    leave most of them idle; each lane is its scalar stroke bit for bit, so every search goes
+//!    as it would alone.
 //! 2. **Polish (the problem's integrator).** From each of the best few distinct screened points,
 //!    and from any points the caller names (in parallel), the same compass search
 //!    by single strokes (the polls of an iteration in parallel), from 2·[`SCREEN_MIN`] down to
@@ -157,56 +161,93 @@ fn best_poll(costs: &[f64], cost: f64) -> Option<usize> {
     (*c < cost).then_some(i)
 }
 
-/// The costs at `ts` by Euler strokes in SIMD lanes, one batch.
-pub(crate) fn lanes<S: Space>(space: &S, ts: &[Vec<f64>], work: &mut Work) -> Vec<f64> {
-    let designs: Vec<Option<Design>> = ts.iter().map(|t| space.design(&clamp(t))).collect();
-    let valid: Vec<Design> = designs.iter().flatten().copied().collect();
-    work.lane_strokes += valid.len() as u64;
-    work.batches += u64::from(!valid.is_empty());
-    let mut outcomes = simulate_batch(&valid).into_iter();
-    designs
+/// The costs at the points of several searches (each its own space and points) by Euler strokes
+/// in SIMD lanes, all in one batch: the lanes stay full where one search alone would leave most
+/// idle. Every lane is the scalar stroke bit for bit, so each search's costs are those it would
+/// get alone; each search counts its strokes and the batch (if it had a stroke in it).
+pub(crate) fn lanes_many<S: Space>(
+    asks: &[(&S, &[Vec<f64>])],
+    works: &mut [Work],
+) -> Vec<Vec<f64>> {
+    let designs: Vec<Vec<Option<Design>>> = asks
         .iter()
-        .map(|d| match d {
-            Some(_) => space.cost(outcomes.next().expect("one per design").lift_off.as_ref()),
-            None => space.cost(None),
+        .map(|(space, ts)| ts.iter().map(|t| space.design(&clamp(t))).collect())
+        .collect();
+    let valid: Vec<Design> = designs.iter().flatten().flatten().copied().collect();
+    for (d, work) in designs.iter().zip(works.iter_mut()) {
+        let n = d.iter().flatten().count() as u64;
+        work.lane_strokes += n;
+        work.batches += u64::from(n > 0);
+    }
+    let mut outcomes = simulate_batch(&valid).into_iter();
+    (designs.iter().zip(asks))
+        .map(|(ds, (space, _))| {
+            ds.iter()
+                .map(|d| match d {
+                    Some(_) => {
+                        space.cost(outcomes.next().expect("one per design").lift_off.as_ref())
+                    }
+                    None => space.cost(None),
+                })
+                .collect()
         })
         .collect()
 }
 
-/// Step 1: the compass search from every start in lockstep on the Euler kernel.
-fn screen<S: Space>(
-    space: &S,
-    starts: &[Vec<f64>],
-    step: f64,
-    work: &mut Work,
-) -> Vec<(f64, Vec<f64>)> {
-    let starts: Vec<Vec<f64>> = starts.iter().map(|t| clamp(t)).collect();
-    let costs = lanes(space, &starts, work);
-    let mut state: Vec<(f64, Vec<f64>, f64)> =
-        costs.into_iter().zip(starts).map(|(c, t)| (c, t, step)).collect();
+/// One search's screen: a compass search's state from each of its starts (cost, point, step).
+type Screened = Vec<(f64, Vec<f64>, f64)>;
+
+/// Step 1: the compass search from every start of every search in lockstep on the Euler kernel
+/// (each search its space, its starts and its first step), one batch per iteration for all.
+fn screen_many<S: Space>(
+    searches: &[(&S, &[Vec<f64>], f64)],
+    works: &mut [Work],
+) -> Vec<Vec<(f64, Vec<f64>)>> {
+    let starts: Vec<Vec<Vec<f64>>> =
+        searches.iter().map(|(_, ts, _)| ts.iter().map(|t| clamp(t)).collect()).collect();
+    let asks: Vec<(&S, &[Vec<f64>])> =
+        searches.iter().zip(&starts).map(|((s, _, _), ts)| (*s, &ts[..])).collect();
+    let costs = lanes_many(&asks, works);
+    let mut state: Vec<Screened> = (costs.into_iter().zip(starts).zip(searches))
+        .map(|((c, ts), (_, _, step))| c.into_iter().zip(ts).map(|(c, t)| (c, t, *step)).collect())
+        .collect();
     for _ in 0..MAX_COMPASS {
-        let active: Vec<usize> = (0..state.len()).filter(|&k| state[k].2 >= SCREEN_MIN).collect();
-        if active.is_empty() {
+        // Each search's active starts and their polls.
+        let asked: Vec<Vec<(usize, Vec<Vec<f64>>)>> = (state.iter())
+            .map(|st| {
+                (0..st.len())
+                    .filter(|&k| st[k].2 >= SCREEN_MIN)
+                    .map(|k| (k, polls(&st[k].1, st[k].2)))
+                    .collect()
+            })
+            .collect();
+        if asked.iter().all(Vec::is_empty) {
             break;
         }
-        let asked: Vec<(usize, Vec<Vec<f64>>)> =
-            active.iter().map(|&k| (k, polls(&state[k].1, state[k].2))).collect();
-        let flat: Vec<Vec<f64>> = asked.iter().flat_map(|(_, p)| p.iter().cloned()).collect();
-        let costs = lanes(space, &flat, work);
-        let mut at = 0;
-        for (k, p) in asked {
-            let c = &costs[at..at + p.len()];
-            at += p.len();
-            match best_poll(c, state[k].0) {
-                Some(i) => {
-                    (state[k].0, state[k].1) = (c[i], p[i].clone());
-                    state[k].2 = (2.0 * state[k].2).min(step);
+        let flat: Vec<Vec<Vec<f64>>> = (asked.iter())
+            .map(|a| a.iter().flat_map(|(_, p)| p.iter().cloned()).collect())
+            .collect();
+        let asks: Vec<(&S, &[Vec<f64>])> =
+            searches.iter().zip(&flat).map(|((s, _, _), ts)| (*s, &ts[..])).collect();
+        let costs = lanes_many(&asks, works);
+        for (((st, asked), costs), (_, _, step)) in
+            state.iter_mut().zip(asked).zip(costs).zip(searches)
+        {
+            let mut at = 0;
+            for (k, p) in asked {
+                let c = &costs[at..at + p.len()];
+                at += p.len();
+                match best_poll(c, st[k].0) {
+                    Some(i) => {
+                        (st[k].0, st[k].1) = (c[i], p[i].clone());
+                        st[k].2 = (2.0 * st[k].2).min(*step);
+                    }
+                    None => st[k].2 *= 0.5,
                 }
-                None => state[k].2 *= 0.5,
             }
         }
     }
-    state.into_iter().map(|(c, t, _)| (c, t)).collect()
+    state.into_iter().map(|st| st.into_iter().map(|(c, t, _)| (c, t)).collect()).collect()
 }
 
 /// Step 2: the compass search by single strokes from `t` (cost `cost`), steps `from` down to
@@ -330,32 +371,51 @@ fn converge<S: Space>(
     if c < cost { Ok((c, sub.point(&x), converged)) } else { Ok((cost, t.to_vec(), converged)) }
 }
 
-/// Minimises `space`'s cost from `starts` (see the module docs): `screen_step` is the screen's
-/// first compass step, `keep` how many of the distinct screened points are polished (in parallel,
-/// with the points `also`, polished as they are; the best is the answer), `tol` the local solve's
-/// tolerance.
-pub(crate) fn minimize<S: Space>(
-    space: &S,
-    starts: &[Vec<f64>],
-    also: &[Vec<f64>],
-    screen_step: f64,
-    keep: usize,
-    tol: f64,
+/// One minimisation of [`minimize_many`]: `space`'s cost from `starts` (see the module docs),
+/// `screen_step` the screen's first compass step, `keep` how many of the distinct screened points
+/// are polished (in parallel, with the points `also`, polished as they are; the best is the
+/// answer), `tol` the local solve's tolerance.
+pub(crate) struct Search<'a, S> {
+    pub space: &'a S,
+    pub starts: Vec<Vec<f64>>,
+    pub also: Vec<Vec<f64>>,
+    pub screen_step: f64,
+    pub keep: usize,
+    pub tol: f64,
+}
+
+/// Minimises each search's cost: their screens in lockstep (one batch of lanes per iteration for
+/// all), then each one's polish, in parallel. Each answer is the one its search gets alone.
+pub(crate) fn minimize_many<S: Space>(searches: &[Search<S>]) -> Vec<Result<Found, OptimizeError>> {
+    let mut works = vec![Work::default(); searches.len()];
+    let asks: Vec<(&S, &[Vec<f64>], f64)> =
+        searches.iter().map(|s| (s.space, &s.starts[..], s.screen_step)).collect();
+    let screened = screen_many(&asks, &mut works);
+    (searches, screened, works)
+        .into_par_iter()
+        .map(|(s, screened, work)| polish_screened(s, screened, work))
+        .collect()
+}
+
+/// Steps 2 and 3 of one search from its screened points: the best `keep` distinct ones and its
+/// points `also`, polished in parallel; the best is the answer.
+fn polish_screened<S: Space>(
+    search: &Search<S>,
+    mut screened: Vec<(f64, Vec<f64>)>,
+    mut work: Work,
 ) -> Result<Found, OptimizeError> {
-    let mut work = Work::default();
-    let mut screened = screen(space, starts, screen_step, &mut work);
     screened.sort_by(|a, b| a.0.total_cmp(&b.0));
     // Distinct: apart by more than twice the screen's last step in some coordinate.
     let mut kept: Vec<Vec<f64>> = Vec::new();
     for (_, t) in screened {
         let apart = |u: &Vec<f64>| u.iter().zip(&t).any(|(x, y)| (x - y).abs() > 2.0 * SCREEN_MIN);
-        if kept.len() < keep.max(1) && kept.iter().all(apart) {
+        if kept.len() < search.keep.max(1) && kept.iter().all(apart) {
             kept.push(t);
         }
     }
-    kept.extend(also.iter().map(|t| clamp(t)));
+    kept.extend(search.also.iter().map(|t| clamp(t)));
     let polished: Vec<Result<Found, OptimizeError>> =
-        kept.into_par_iter().map(|t| polish_from(space, t, tol)).collect();
+        kept.into_par_iter().map(|t| polish_from(search.space, t, search.tol)).collect();
     let mut best: Option<Found> = None;
     for f in polished {
         let f = f?;

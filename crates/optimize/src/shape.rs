@@ -180,8 +180,76 @@ pub fn optimize_shape_from(
     problem: &ShapeProblem,
     known_line: Option<Optimum>,
 ) -> Result<ShapeOptimum, OptimizeError> {
-    check(problem)?;
-    let line = match known_line.map(Ok).unwrap_or_else(|| crate::optimize(&problem.line)) {
+    let mut out = optimize_shapes_from(std::slice::from_ref(problem), &[known_line]);
+    out.pop().expect("one problem")
+}
+
+/// [`optimize_shape_from`] of each problem (e.g. the motors of a map), with its best line where
+/// `known` gives it: the best lines still to find by [`crate::optimize_many`], then the screens of
+/// all shapes in lockstep (one batch of SIMD lanes per iteration for all), then each polish, in
+/// parallel. Every answer is the one [`optimize_shape_from`] gives for its problem alone.
+pub fn optimize_shapes_from(
+    problems: &[ShapeProblem],
+    known: &[Option<Optimum>],
+) -> Vec<Result<ShapeOptimum, OptimizeError>> {
+    let checked: Vec<Result<(), OptimizeError>> = problems.iter().map(check).collect();
+    // The best lines not known yet, in lockstep.
+    let asked: Vec<usize> = (0..problems.len())
+        .filter(|&i| checked[i].is_ok() && known.get(i).copied().flatten().is_none())
+        .collect();
+    let lines = crate::optimize_many(&asked.iter().map(|&i| problems[i].line).collect::<Vec<_>>());
+    let mut line_of: Vec<Option<Result<Optimum, OptimizeError>>> =
+        (0..problems.len()).map(|i| known.get(i).copied().flatten().map(Ok)).collect();
+    for (&i, l) in asked.iter().zip(lines) {
+        line_of[i] = Some(l);
+    }
+    let starts: Vec<Result<Start, OptimizeError>> = (problems.iter().zip(checked).zip(line_of))
+        .map(|((problem, ok), line)| {
+            ok?;
+            start(problem, line.expect("a line for every problem that passed its check"))
+        })
+        .collect();
+    let shapes: Vec<Shapes> = problems.iter().map(|problem| Shapes { problem }).collect();
+    let ready: Vec<usize> = (0..problems.len()).filter(|&i| starts[i].is_ok()).collect();
+    let searches: Vec<search::Search<Shapes>> = (ready.iter())
+        .map(|&i| {
+            let s = starts[i].as_ref().expect("ready");
+            let starts = s.starts.iter().map(|g| shapes[i].t(g)).collect();
+            search::Search {
+                space: &shapes[i],
+                starts,
+                also: Vec::new(),
+                screen_step: SCREEN_STEP,
+                keep: 1,
+                tol: 1e-10,
+            }
+        })
+        .collect();
+    let mut found: Vec<Option<Result<search::Found, OptimizeError>>> =
+        (0..problems.len()).map(|_| None).collect();
+    for (&i, f) in ready.iter().zip(search::minimize_many(&searches)) {
+        found[i] = Some(f);
+    }
+    (starts.into_iter().zip(found).zip(&shapes))
+        .map(|((start, found), shapes)| finish(shapes, start?, found.expect("searched")?))
+        .collect()
+}
+
+/// Where one shape search starts: the best line (None if no line meets the constraints), its
+/// knots, and the knots of every start of the screen (the best line's, the paper's line's and,
+/// with full travel, the best equal-stroke line's).
+struct Start {
+    line: Option<Optimum>,
+    best_line: Vec<f64>,
+    equal: Option<Vec<f64>>,
+    starts: Vec<Vec<f64>>,
+}
+
+fn start(
+    problem: &ShapeProblem,
+    line: Result<Optimum, OptimizeError>,
+) -> Result<Start, OptimizeError> {
+    let line = match line {
         Ok(o) => Some(o),
         Err(OptimizeError::Infeasible { .. }) => None,
         Err(e) => return Err(e),
@@ -196,7 +264,6 @@ pub fn optimize_shape_from(
     };
     let k = problem.knots;
     let stroke = problem.line.base.stroke;
-    let shapes = Shapes { problem };
     let best_line = line_knots(start.g0, start.r, stroke, k);
     let mut starts = vec![best_line.clone(), line_knots(PAPER_G0, PAPER_R, stroke, k)];
     // With full travel, the best equal-stroke line (x_out(stroke) = stroke) starts too.
@@ -207,8 +274,18 @@ pub fn optimize_shape_from(
         false => None,
     };
     starts.extend(equal.clone());
-    let starts: Vec<Vec<f64>> = starts.iter().map(|g| shapes.t(g)).collect();
-    let found = search::minimize(&shapes, &starts, &[], SCREEN_STEP, 1, 1e-10)?;
+    Ok(Start { line, best_line, equal, starts })
+}
+
+/// The answer of one shape search: the better of its search and of the best line itself (and the
+/// best equal-stroke line) as K knots, its constraints checked.
+fn finish(
+    shapes: &Shapes,
+    start: Start,
+    found: search::Found,
+) -> Result<ShapeOptimum, OptimizeError> {
+    let problem = shapes.problem;
+    let Start { line, best_line, equal, .. } = start;
     // The best line itself (and the best equal-stroke line), as K knots, are candidates too.
     let mut best = (shapes.cost(&best_line), best_line, true, line.is_some());
     let mut strokes = 1;

@@ -3,10 +3,12 @@
 //! Nelder–Mead searches) no best line and no best shape is lower by more than 1e-4 m/s; every
 //! reported optimum is an adaptive stroke of the reported design (it re-simulates to its value);
 //! Euler at dt = 1e-5 s agrees with it within 1e-3 m/s; and the search used the kernel's lanes.
+//! Searches screened in lockstep (a map's block of motors) give each the answer it gets alone.
 
 use csea_dynamics::{Integrator, Params, Transmission, integrate};
 use csea_optimize::{
-    GR_BOX, Objective, Problem, SearchBox, ShapeProblem, optimize, optimize_shape_from, with_shape,
+    GR_BOX, Objective, Problem, SearchBox, ShapeProblem, optimize, optimize_many,
+    optimize_shape_from, optimize_shapes_from, with_shape,
 };
 
 /// (design id, m2, km, v_liftoff of the previous best line, of the previous best 5-knot shape).
@@ -81,5 +83,34 @@ fn no_optimum_is_below_the_previous_searches_and_each_re_simulates_to_its_value(
                 found.v_liftoff
             );
         }
+    }
+}
+
+#[test]
+fn searches_in_lockstep_give_each_the_answer_it_gets_alone() {
+    let mut lines: Vec<Problem> = previous().iter().map(|m| problem(m.1, m.2)).collect();
+    // One along the equal-stroke curve (single strokes, beside the others) and one whose box is
+    // refused: each keeps its own answer in place.
+    lines.push(Problem { equal_stroke: true, ..problem(0.01, 2.0) });
+    lines.push(Problem { search: SearchBox { g0: (3.0, 1.0), ..SearchBox::default() }, ..lines[0] });
+    let together = optimize_many(&lines);
+    assert_eq!(together.len(), lines.len());
+    for (p, t) in lines.iter().zip(&together) {
+        // Debug prints every f64 in its shortest round-trip form: equal text, equal bits.
+        assert_eq!(format!("{t:?}"), format!("{:?}", optimize(p)), "{p:?}");
+    }
+    assert!(together.last().unwrap().is_err(), "the refused box");
+    // Shapes, half of them from a known best line, half searching their own.
+    let shapes: Vec<ShapeProblem> = (lines[..10].iter())
+        .map(|&line| ShapeProblem { line, knots: 5, gr: GR_BOX, full_travel: false })
+        .collect();
+    let known: Vec<_> = (together.iter().take(10).enumerate())
+        .map(|(i, o)| o.as_ref().ok().copied().filter(|_| i % 2 == 0))
+        .collect();
+    let together = optimize_shapes_from(&shapes, &known);
+    for ((s, k), t) in shapes.iter().zip(&known).zip(&together) {
+        let alone = optimize_shape_from(s, *k);
+        assert_eq!(format!("{t:?}"), format!("{alone:?}"), "{s:?}");
+        assert!(t.as_ref().is_ok_and(|o| o.search.batches > 0));
     }
 }

@@ -190,12 +190,21 @@ pub fn optimum_map(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<MapRow>, Error> {
-    let mut rows = csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
-        base.transmission = Transmission::Cvt;
-        base.integrator = template.base.integrator;
-        let (v_paper, v_sea) = reference_velocities(&base, template.objective);
-        let optimum = csea_optimize::optimize(&Problem { base, ..*template });
-        MapRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
+    // A block's motors at once: their searches screen in lockstep, in full lanes.
+    let mut rows = csea_sweep::execute::map_grid_blocks(grid, threads, progress, |block| {
+        let problems: Vec<Problem> = (block.into_iter())
+            .map(|mut base| {
+                base.transmission = Transmission::Cvt;
+                base.integrator = template.base.integrator;
+                Problem { base, ..*template }
+            })
+            .collect();
+        (problems.iter().zip(csea_optimize::optimize_many(&problems)))
+            .map(|(p, optimum)| {
+                let (v_paper, v_sea) = reference_velocities(&p.base, template.objective);
+                MapRow { params: p.base, optimum, v_paper, v_sea, euler: Vec::new() }
+            })
+            .collect()
     })?;
     let designs: Vec<Option<Params>> = rows
         .iter()
@@ -375,14 +384,23 @@ pub fn shape_map_from(
     threads: Option<usize>,
     progress: &dyn Progress,
 ) -> Result<Vec<ShapeRow>, Error> {
-    let mut rows = csea_sweep::execute::map_grid(grid, threads, progress, |mut base| {
-        base.transmission = Transmission::Cvt;
-        base.integrator = template.line.base.integrator;
-        let line = Problem { base, ..template.line };
-        let problem = ShapeProblem { line, ..*template };
-        let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
-        let optimum = csea_optimize::optimize_shape_from(&problem, known(&base));
-        ShapeRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
+    // A block's motors at once: their searches screen in lockstep, in full lanes.
+    let mut rows = csea_sweep::execute::map_grid_blocks(grid, threads, progress, |block| {
+        let problems: Vec<ShapeProblem> = (block.into_iter())
+            .map(|mut base| {
+                base.transmission = Transmission::Cvt;
+                base.integrator = template.line.base.integrator;
+                ShapeProblem { line: Problem { base, ..template.line }, ..*template }
+            })
+            .collect();
+        let lines: Vec<Option<Optimum>> = problems.iter().map(|p| known(&p.line.base)).collect();
+        (problems.iter().zip(csea_optimize::optimize_shapes_from(&problems, &lines)))
+            .map(|(p, optimum)| {
+                let base = p.line.base;
+                let (v_paper, v_sea) = reference_velocities(&base, template.line.objective);
+                ShapeRow { params: base, optimum, v_paper, v_sea, euler: Vec::new() }
+            })
+            .collect()
     })?;
     let designs: Vec<Option<Params>> = rows
         .iter()

@@ -163,11 +163,25 @@ pub fn map_grid<T: Send>(
     progress: &dyn Progress,
     f: impl Fn(csea_dynamics::Params) -> T + Sync,
 ) -> Result<Vec<T>, SweepError> {
+    map_grid_blocks(grid, threads, progress, |block| block.into_iter().map(&f).collect())
+}
+
+/// [`map_grid`] with `f` given a block of consecutive designs at once (at most [`MAP_BLOCK`]),
+/// returning one result per design in order: for work that gains from doing a block's designs
+/// together (the optimisers' searches of a block's motors, screened in lockstep).
+pub fn map_grid_blocks<T: Send>(
+    grid: &Grid,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+    f: impl Fn(Vec<csea_dynamics::Params>) -> Vec<T> + Sync,
+) -> Result<Vec<T>, SweepError> {
     let pool = pool(threads)?;
     progress.begin(grid.len(), 0);
     let out = pool.install(|| {
         execute_in_blocks(0, grid.len(), (1, MAP_BLOCK, 8), progress, |lo, hi| {
-            grid.params_range(lo, hi).map(&f).collect()
+            let out = f(grid.params_range(lo, hi).collect());
+            assert_eq!(out.len() as u64, hi - lo, "one result per design of the block");
+            out
         })
     });
     progress.assembling();
