@@ -565,7 +565,8 @@ fn sampled_vs_grid(
 /// Reading a results file back, best of `repeat` each: every page checked against its CRC-32
 /// alone (on the footer read), `csea info` and a cube of `v_max` with their checks and without
 /// ([`PageCheck::Skip`], the same work less the check), and `csea verify` of 1,000 designs; what
-/// the checks add to info and to the cube (checked over unchecked, less one).
+/// the checks add to info and to the cube (the median over pairs of checked over unchecked, less
+/// one).
 fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<Value> {
     use csea_cube::PageCheck::{Crc, Skip};
     use csea_results::checked;
@@ -589,22 +590,28 @@ fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<
     let footer = &checked::read_footer(file)?;
     let pages = checked::pages(file, None)?;
     let check = best(&[&|| Ok(checked::pages_of(file, footer, None).map(|_| ())?)])?[0];
+    // Checked against unchecked, in pairs taken back to back: the median of the pairs' ratios
+    // (a drift of the machine's speed weighs on both of a pair alike), and the best of each.
+    let paired = |checked: &dyn Fn() -> Result<()>, unchecked: &dyn Fn() -> Result<()>| {
+        let (mut ratios, mut best) = (Vec::with_capacity(runs), [f64::INFINITY; 2]);
+        for _ in 0..runs {
+            let (c, u) = (time(checked)?, time(unchecked)?);
+            (best[0], best[1]) = (best[0].min(c), best[1].min(u));
+            ratios.push(c / u);
+        }
+        ratios.sort_by(f64::total_cmp);
+        Ok::<_, Error>((best, ratios[ratios.len() / 2] - 1.0))
+    };
     let info_of = |c| move || Ok(csea_cube::info::info_with(file, c).map(|_| ())?);
-    let [info, info_unchecked] = best(&[&info_of(Crc), &info_of(Skip)])?[..] else {
-        unreachable!("two measurements")
-    };
+    let ([info, info_unchecked], info_share) = paired(&info_of(Crc), &info_of(Skip))?;
     let cube_of = |c| move || Ok(csea_cube::Cube::open_with(file, &["v_max"], c).map(|_| ())?);
-    let [cube, cube_unchecked] = best(&[&cube_of(Crc), &cube_of(Skip)])?[..] else {
-        unreachable!("two measurements")
-    };
+    let ([cube, cube_unchecked], cube_share) = paired(&cube_of(Crc), &cube_of(Skip))?;
     let verify = csea_commands::verify::VerifyRequest {
         path: file.to_path_buf(),
         resimulate: csea_commands::verify::Resimulate::Count(1000),
     };
     let engine = csea_results::Engine::of_build(None);
     let verify = best(&[&|| verify.run(&engine).map(|_| ())])?[0];
-    let info_share = info / info_unchecked - 1.0;
-    let cube_share = cube / cube_unchecked - 1.0;
     say!(
         out,
         "  every page's CRC-32 checked         {:>9} pages    {:>8.4} s  ({:.2} GB/s of file)",
@@ -614,14 +621,14 @@ fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<
     );
     say!(
         out,
-        "  csea info                          {info:>8.4} s  ({info_unchecked:.4} s unchecked: \
-         the checks add {:+.1}%)",
+        "  csea info                          {info:>8.4} s  ({info_unchecked:.4} s unchecked; \
+         the checks add {:+.1}%, median of pairs)",
         100.0 * info_share
     );
     say!(
         out,
-        "  cube of v_max                      {cube:>8.4} s  ({cube_unchecked:.4} s unchecked: \
-         the check adds {:+.1}%)",
+        "  cube of v_max                      {cube:>8.4} s  ({cube_unchecked:.4} s unchecked; \
+         the check adds {:+.1}%, median of pairs)",
         100.0 * cube_share
     );
     say!(out, "  csea verify --resimulate 1000      {verify:>8.4} s");

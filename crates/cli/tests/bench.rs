@@ -27,15 +27,16 @@ fn bench_json_holds_the_figures_the_report_prints() {
     assert!((num(&sampled["sample_over_grid_time_per_step"]) - per_step).abs() < 1e-12);
     assert_eq!(sampled["sample"]["designs"], sampled["grid"]["designs"]);
     assert!(report.contains(&format!("sampled / grid                     {per_step:.3}x")));
-    // What the page checks add to `csea info` and to a cube: checked over unchecked, less one.
+    // What the page checks add to `csea info` and to a cube (the median over pairs of checked
+    // over unchecked, less one), as the report prints it, beside the best of each.
     let r = &j["reading"];
     for (share, with, without) in [
         ("check_share_of_info", "info_seconds", "info_unchecked_seconds"),
         ("check_share_of_cube_open", "cube_open_seconds", "cube_open_unchecked_seconds"),
     ] {
-        let expected = num(&r[with]) / num(&r[without]) - 1.0;
-        assert!((num(&r[share]) - expected).abs() < 1e-12, "{share}");
-        assert!(report.contains(&format!("{:+.1}%)", 100.0 * expected)), "{share}: {report}");
+        let x = num(&r[share]);
+        assert!(x > -1.0 && num(&r[with]) > 0.0 && num(&r[without]) > 0.0, "{share}");
+        assert!(report.contains(&format!("{:+.1}%, median of pairs)", 100.0 * x)), "{share}");
     }
     // Ratios are the ratios of the timings they name, and the report prints them as it rounds.
     let fig5 = &j["fig5"];

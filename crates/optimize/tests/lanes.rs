@@ -92,7 +92,8 @@ fn searches_in_lockstep_give_each_the_answer_it_gets_alone() {
     // One along the equal-stroke curve (single strokes, beside the others) and one whose box is
     // refused: each keeps its own answer in place.
     lines.push(Problem { equal_stroke: true, ..problem(0.01, 2.0) });
-    lines.push(Problem { search: SearchBox { g0: (3.0, 1.0), ..SearchBox::default() }, ..lines[0] });
+    lines
+        .push(Problem { search: SearchBox { g0: (3.0, 1.0), ..SearchBox::default() }, ..lines[0] });
     let together = optimize_many(&lines);
     assert_eq!(together.len(), lines.len());
     for (p, t) in lines.iter().zip(&together) {
