@@ -6,8 +6,12 @@ use csea_paper::sensitivity::{SensitivitySection, Z};
 
 use crate::table::{Align, Table};
 
+/// An index and the half-width of its interval, to 3 decimals (an estimate that rounds to zero
+/// prints as 0.000, whatever its sign).
 fn pm(v: f64, c: f64) -> String {
-    format!("{v:.3} ± {c:.3}")
+    let v = format!("{v:.3}");
+    let v = if v == "-0.000" { "0.000".to_string() } else { v };
+    format!("{v} ± {c:.3}")
 }
 
 /// The parameters in decreasing order of a series' total index, with it.
