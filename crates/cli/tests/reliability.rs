@@ -1,7 +1,7 @@
 //! One writer per output, and clean stops on SIGTERM and SIGINT: a second run on a held output
 //! exits 2 naming the holder, whatever its flags; a signalled run exits 143 / 130 within 2 s,
 //! keeps its checkpoints and says how to resume; the resumed or the held run's table equals the
-//! uninterrupted one byte for byte.
+//! uninterrupted one byte for byte; so for an optimiser map (`csea optimize --sweep`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command as Process, Stdio};
@@ -160,4 +160,70 @@ fn a_plan_before_work_and_no_run_that_cannot_fit_on_the_disk() {
         "{msg}"
     );
     assert!(!out.exists() && !dir.path().join(".huge.parquet.partial").exists(), "no work done");
+}
+
+/// `csea optimize --sweep` runs on the same footing: `--dry-run` plans without work; SIGINT stops
+/// the map at a chunk, keeping the finished ones; `--resume` computes the rest and writes the
+/// uninterrupted map's table byte for byte.
+#[test]
+fn an_interrupted_optimiser_map_resumes_to_the_uninterrupted_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("motors.toml");
+    // 384 motors: three chunks of 128.
+    std::fs::write(
+        &spec,
+        "name = \"motors\"\n[base]\nhorizon = 1.0\n[axes]\n\
+         m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 16 }\n\
+         km = { spacing = \"geometric\", from = 0.01, to = 5.0, points = 24 }\n",
+    )
+    .unwrap();
+    let optimize = |out: &Path, flags: &[&str]| {
+        Command::cargo_bin("csea")
+            .unwrap()
+            .args(["optimize", "--profile", "knots", "--knots", "3", "--sweep"])
+            .arg(&spec)
+            .arg("--out")
+            .arg(out)
+            .args(flags)
+            .output()
+            .unwrap()
+    };
+    let reference = dir.path().join("reference.parquet");
+    let o = optimize(&reference, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let out = dir.path().join("map.parquet");
+    let plan = optimize(&out, &["--dry-run"]);
+    let text = String::from_utf8_lossy(&plan.stdout);
+    assert!(plan.status.success() && text.contains("384 motors") && text.contains("3 chunks"));
+    assert!(!out.exists() && !dir.path().join(".map.parquet.partial").exists(), "{text}");
+
+    let mut child = Process::new(cargo_bin("csea"))
+        .args(["optimize", "--profile", "knots", "--knots", "3", "--threads", "1", "--sweep"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = dir.path().join(".map.parquet.partial");
+    wait_for("a checkpoint", || {
+        std::fs::read_dir(&partial)
+            .is_ok_and(|d| d.flatten().any(|e| e.file_name().to_string_lossy().ends_with(".bin")))
+    });
+    assert!(
+        Process::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap().success()
+    );
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted:") && err.contains("--resume"), "{err}");
+    assert!(!out.exists(), "no table before the map is complete");
+    let o = optimize(&out, &["--resume"]);
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{said}");
+    assert!(!said.contains(" 0 from checkpoints"), "the checkpoints were used: {said}");
+    assert!(std::fs::read(&out).unwrap() == std::fs::read(&reference).unwrap(), "{said}");
+    assert!(!partial.exists(), "the checkpoints are removed once the table is written");
 }

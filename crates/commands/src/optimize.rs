@@ -13,7 +13,7 @@ use serde_json::{Value, json};
 use crate::{DesignRequest, Error, Report};
 
 mod grid;
-pub use grid::{MapOutput, Pareto};
+pub use grid::{MapJob, MapOutput, Pareto};
 
 /// The outcomes of the paper's CVT and of the SEA on the problem's base design.
 pub fn references(problem: &Problem) -> [Option<LiftOff>; 2] {

@@ -173,12 +173,36 @@ pub enum OptimizeError {
     /// The optimiser itself failed (not expected).
     #[error("the optimiser failed: {0}")]
     Solver(String),
+    /// An error an earlier run recorded (a map's checkpoint), as it printed.
+    #[error("{0}")]
+    Recorded(String),
+}
+
+/// Serde for a search's answer or its error, as a map's checkpoint keeps it: the error as the
+/// text it prints, read back as [`OptimizeError::Recorded`] (which prints the same).
+pub mod recorded {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::OptimizeError;
+
+    pub fn serialize<T: Serialize, S: Serializer>(
+        r: &Result<T, OptimizeError>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        r.as_ref().map_err(|e| e.to_string()).serialize(s)
+    }
+
+    pub fn deserialize<'de, T: Deserialize<'de>, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Result<T, OptimizeError>, D::Error> {
+        Ok(Result::<T, String>::deserialize(d)?.map_err(OptimizeError::Recorded))
+    }
 }
 
 impl OptimizeError {
     /// Whether the error is in the user's input (exit code 2): everything but a solver failure.
     pub fn is_input(&self) -> bool {
-        !matches!(self, OptimizeError::Solver(_))
+        !matches!(self, OptimizeError::Solver(_) | OptimizeError::Recorded(_))
     }
 }
 
@@ -192,7 +216,7 @@ pub struct Point {
 }
 
 /// The result of one optimisation.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Optimum {
     pub g0: f64,
     pub r: f64,

@@ -61,7 +61,7 @@ pub(crate) trait Space: Sync {
 }
 
 /// How the answer was found: the strokes and batches it took.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Work {
     /// Euler strokes screened in SIMD lanes.
     pub lane_strokes: u64,

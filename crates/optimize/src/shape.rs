@@ -45,7 +45,7 @@ pub struct ShapeProblem {
 pub const GR_BOX: (f64, f64) = (0.05, 6.0);
 
 /// The result of a shape optimisation.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShapeOptimum {
     /// The K gear ratios gr_0 … gr_{K−1}.
     pub gr: Vec<f64>,

@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::inputs::Inputs;
 use csea_study::Artefact;
 use csea_study::Error;
-use csea_study::optimum::{MapRow, map_bytes, optimum_map, pareto_files};
+use csea_study::optimum::{MapExec, MapRow, map_bytes, optimum_map, pareto_files};
 
 /// The section: the search, Simulation 2's motor, every motor of the grid.
 #[derive(Debug, Serialize)]
@@ -159,7 +159,7 @@ pub fn section(
     // Every motor of the grid.
     let spec = &inp.optimize_spec;
     let template_all = template(*grid.base());
-    let rows = optimum_map(grid, &template_all, None, inp.progress)?;
+    let rows = optimum_map(grid, &template_all, None, inp.progress, MapExec::Memory)?;
     files.push(Artefact::new(
         "optimum.parquet",
         map_bytes(spec, grid, &template_all, &rows, &inp.engine)?,
@@ -173,7 +173,7 @@ pub fn section(
         .count();
     // The same map with the paper's equal input and output stroke.
     let template_eq = Problem { equal_stroke: true, ..template_all };
-    let rows_eq = optimum_map(grid, &template_eq, None, inp.progress)?;
+    let rows_eq = optimum_map(grid, &template_eq, None, inp.progress, MapExec::Memory)?;
     files.push(Artefact::new(
         "optimum_equal_stroke.parquet",
         map_bytes(spec, grid, &template_eq, &rows_eq, &inp.engine)?,

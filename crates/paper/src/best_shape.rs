@@ -20,7 +20,7 @@ use crate::best_cvt::Stats;
 use crate::inputs::Inputs;
 use csea_study::Artefact;
 use csea_study::Error;
-use csea_study::optimum::{EulerCheck, MapRow, ShapeRow, shape_map_bytes, shape_map_from};
+use csea_study::optimum::{EulerCheck, MapExec, MapRow, ShapeRow, shape_map_bytes, shape_map_from};
 
 /// The section: Simulation 2's motor and every motor of the grid.
 #[derive(Debug, Serialize)]
@@ -203,7 +203,7 @@ pub fn section(
     let known = |p: &Params| -> Option<Optimum> {
         lines.iter().find(|r| r.params == *p).and_then(|r| r.optimum.as_ref().ok().copied())
     };
-    let rows = shape_map_from(grid, &template_all, &known, None, inp.progress)?;
+    let rows = shape_map_from(grid, &template_all, &known, None, inp.progress, MapExec::Memory)?;
     let mut files = vec![Artefact::new(
         "optimum_shape.parquet",
         shape_map_bytes(&inp.optimize_spec, grid, &template_all, &rows, &inp.engine)?,

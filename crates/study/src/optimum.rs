@@ -12,6 +12,8 @@ use csea_results::Engine;
 use csea_results::provenance;
 use csea_results::table::{self, ColumnData};
 use csea_sweep::Progress;
+use csea_sweep::maprun::MapRun;
+use std::sync::atomic::AtomicUsize;
 
 use crate::error::Error;
 
@@ -154,10 +156,11 @@ pub fn describe(p: &Problem) -> String {
     text
 }
 
-/// One design of an optimised grid.
-#[derive(Debug)]
+/// One design of an optimised grid (a map's checkpoint keeps it as MessagePack).
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct MapRow {
     pub params: Params,
+    #[serde(with = "csea_optimize::recorded")]
     pub optimum: Result<Optimum, OptimizeError>,
     /// The objective's velocity (v_liftoff, or v_max for `max-v`) \[m/s\] with the paper's CVT
     /// and as an SEA (None: no lift-off).
@@ -182,6 +185,30 @@ pub fn cvt_grid(spec: &Spec, file: &str) -> Result<Grid, Error> {
     Ok(Grid::new(*spec.grid().base(), axes).expect("a sub-grid of a valid grid"))
 }
 
+/// How a map runs: in memory (`csea reproduce`), or in chunks kept as checkpoints, which a stop
+/// request (set to a signal number) ends and a resume continues (`csea optimize --sweep`).
+#[derive(Clone, Copy)]
+pub enum MapExec<'a> {
+    Memory,
+    Checkpointed { run: &'a MapRun, stop: &'a AtomicUsize },
+}
+
+/// `f` of each block of `grid`'s designs, run as `exec` says.
+fn run_blocks<T: serde::Serialize + serde::de::DeserializeOwned + Send>(
+    grid: &Grid,
+    threads: Option<usize>,
+    progress: &dyn Progress,
+    exec: MapExec,
+    f: impl Fn(Vec<Params>) -> Vec<T> + Sync,
+) -> Result<Vec<T>, Error> {
+    Ok(match exec {
+        MapExec::Memory => csea_sweep::execute::map_grid_blocks(grid, threads, progress, f)?,
+        MapExec::Checkpointed { run, stop } => {
+            csea_sweep::maprun::run_map(grid, run, threads, stop, progress, f)?
+        }
+    })
+}
+
 /// The optimum of every design of `grid` (each a copy of `template` with that design as its
 /// base), with the paper's CVT and the SEA beside it.
 pub fn optimum_map(
@@ -189,9 +216,10 @@ pub fn optimum_map(
     template: &Problem,
     threads: Option<usize>,
     progress: &dyn Progress,
+    exec: MapExec,
 ) -> Result<Vec<MapRow>, Error> {
     // A block's motors at once: their searches screen in lockstep, in full lanes.
-    let mut rows = csea_sweep::execute::map_grid_blocks(grid, threads, progress, |block| {
+    let mut rows = run_blocks(grid, threads, progress, exec, |block| {
         let problems: Vec<Problem> = (block.into_iter())
             .map(|mut base| {
                 base.transmission = Transmission::Cvt;
@@ -354,9 +382,10 @@ pub fn pareto_files(
 }
 
 /// One design of a grid optimised for its shape (`csea optimize --sweep --profile knots`).
-#[derive(Debug)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct ShapeRow {
     pub params: Params,
+    #[serde(with = "csea_optimize::recorded")]
     pub optimum: Result<ShapeOptimum, OptimizeError>,
     pub v_paper: Option<f64>,
     pub v_sea: Option<f64>,
@@ -371,8 +400,9 @@ pub fn shape_map(
     template: &ShapeProblem,
     threads: Option<usize>,
     progress: &dyn Progress,
+    exec: MapExec,
 ) -> Result<Vec<ShapeRow>, Error> {
-    shape_map_from(grid, template, &|_| None, threads, progress)
+    shape_map_from(grid, template, &|_| None, threads, progress, exec)
 }
 
 /// [`shape_map`] with the best line of each design given by `known` where it is known already
@@ -383,9 +413,10 @@ pub fn shape_map_from(
     known: &(dyn Fn(&Params) -> Option<Optimum> + Sync),
     threads: Option<usize>,
     progress: &dyn Progress,
+    exec: MapExec,
 ) -> Result<Vec<ShapeRow>, Error> {
     // A block's motors at once: their searches screen in lockstep, in full lanes.
-    let mut rows = csea_sweep::execute::map_grid_blocks(grid, threads, progress, |block| {
+    let mut rows = run_blocks(grid, threads, progress, exec, |block| {
         let problems: Vec<ShapeProblem> = (block.into_iter())
             .map(|mut base| {
                 base.transmission = Transmission::Cvt;

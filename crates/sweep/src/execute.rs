@@ -128,7 +128,7 @@ pub fn execute<T: Send>(
 /// chunks themselves keep every thread busy), and a range in one call ends with a block of at
 /// most a few milliseconds of one thread's work. A map, whose every design is a search, takes
 /// eight, of at most [`MAP_BLOCK`].
-fn execute_in_blocks<T: Send>(
+pub(crate) fn execute_in_blocks<T: Send>(
     start: u64,
     end: u64,
     (lo, hi, per_thread): (u64, u64, u64),
@@ -153,7 +153,7 @@ fn execute_in_blocks<T: Send>(
 
 /// Most designs per unit of parallel work of [`map_grid`], whose every design is a search of many
 /// strokes: small blocks keep every thread busy to the end of a grid of a few hundred designs.
-const MAP_BLOCK: u64 = 16;
+pub(crate) const MAP_BLOCK: u64 = 16;
 
 /// `f` of every design of `grid`, in id order, on `threads` threads (`None`: all cores), with
 /// progress: how grid runs other than sweeps (e.g. the best CVT per motor) use the executor.

@@ -12,6 +12,7 @@ pub mod cluster;
 pub mod error;
 pub mod execute;
 pub mod horizon;
+pub mod maprun;
 pub mod options;
 pub mod plan;
 pub mod progress;

@@ -104,9 +104,17 @@ pub struct OptimizeArgs {
     /// --pareto the path stem of STEM.csv, STEM.png, STEM.svg (default results/pareto).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite existing outputs.
+    /// Overwrite existing outputs (with --sweep, also start over from no checkpoints).
     #[arg(long)]
     pub force: bool,
+    /// With --sweep: continue an interrupted run from its checkpoints (`.OUT.partial/` beside the
+    /// output), computing only the chunks of motors that are missing.
+    #[arg(long, requires = "sweep")]
+    pub resume: bool,
+    /// With --sweep: print the plan (motors, chunks, checkpoints, estimated time from one motor's
+    /// search) and stop before any work.
+    #[arg(long, requires = "sweep")]
+    pub dry_run: bool,
     /// Worker threads for --sweep and --pareto (default: all cores).
     #[arg(long, value_parser = at_least_one())]
     pub threads: Option<usize>,

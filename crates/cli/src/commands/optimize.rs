@@ -3,9 +3,15 @@
 
 use std::path::PathBuf;
 
-use csea_commands::optimize::{ObjectiveKind, OptimizeRequest, Pareto, Shape};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use csea_commands::Error;
+use csea_commands::optimize::{MapJob, ObjectiveKind, OptimizeRequest, Pareto, Shape};
 use csea_grid::Spec;
 use csea_optimize::SearchBox;
+use csea_sweep::SweepError;
+use signal_hook::consts::{SIGINT, SIGTERM};
 
 use super::design_request;
 use crate::args::{Constraint, ObjectiveArg, OptimizeArgs, ProfileArg};
@@ -95,13 +101,41 @@ fn sweep(req: &OptimizeRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("results").join(format!("{}.optimize.parquet", spec.name))
     });
-    check_overwrite(&out, args.force)?;
+    // SIGTERM and SIGINT stop the map at its next chunk, the finished ones kept.
+    let stop = Arc::new(AtomicUsize::new(0));
+    let job =
+        MapJob { out: &out, resume: args.resume, force: args.force && !args.resume, stop: &stop };
+    if args.dry_run {
+        print!("{}", req.map_plan(spec, label, args.threads, &engine(), &job)?);
+        return Ok(());
+    }
+    check_overwrite(&out, args.force || args.resume)?;
+    for sig in [SIGTERM, SIGINT] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
+            .map_err(Error::io("handling signals for", &out))?;
+    }
     let started = std::time::Instant::now();
     let map = {
         let bar = progress("optimize", false);
-        req.map(spec, label, args.threads, bar.as_ref(), &engine())?
+        req.map(spec, label, args.threads, bar.as_ref(), &engine(), &job)
+    };
+    let map = match map {
+        Err(Error::Sweep(SweepError::Stopped { done, total })) => {
+            let again: Vec<String> =
+                std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();
+            return Err(Error::Interrupted {
+                message: format!(
+                    "interrupted: {done} of {total} motors done (kept as checkpoints); continue \
+                     with: csea {} --resume",
+                    again.join(" ")
+                ),
+                code: 128 + stop.load(Ordering::Relaxed).min(127) as u8,
+            });
+        }
+        m => m?,
     };
     write(&out, &map.bytes)?;
+    map.checkpoints.finish().map_err(Error::Sweep)?;
     let (t, n) = (started.elapsed().as_secs_f64(), map.designs);
     eprintln!("wrote {n} designs to {} in {t:.1} s: {}", out.display(), map.summary);
     Ok(())

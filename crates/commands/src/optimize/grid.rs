@@ -1,13 +1,19 @@
 //! `optimize` beyond one design: the Pareto front of take-off velocity against peak output force,
 //! and the best CVT (line or shape) of every design of a grid, as files for the caller to write.
 
+use std::path::Path;
+use std::sync::atomic::AtomicUsize;
+
 use csea_grid::Spec;
+use csea_grid::spec::sha256_hex;
 use csea_optimize::{Optimum, PAPER_G0, PAPER_R};
 use csea_results::Engine;
 use csea_study::optimum::{
-    at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map, shape_map_bytes,
+    MapExec, at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map,
+    shape_map_bytes,
 };
 use csea_sweep::Progress;
+use csea_sweep::maprun::{MAP_CHUNK, MapRun};
 use serde_json::{Value, json};
 
 use super::OptimizeRequest;
@@ -27,11 +33,43 @@ impl Pareto {
 }
 
 /// The best CVT of every design of a grid: the results table's bytes and what it holds, in one
-/// line.
+/// line, and the checkpoints to remove once the table is written.
 pub struct MapOutput {
     pub bytes: Vec<u8>,
     pub designs: usize,
     pub summary: String,
+    pub checkpoints: MapRun,
+}
+
+/// How `csea optimize --sweep` runs its map: its output file (the checkpoints beside it),
+/// whether to resume or start over, and the stop request (set to a signal number by SIGINT or
+/// SIGTERM).
+pub struct MapJob<'a> {
+    pub out: &'a Path,
+    pub resume: bool,
+    pub force: bool,
+    pub stop: &'a AtomicUsize,
+}
+
+impl MapJob<'_> {
+    /// The checkpointed run of `spec`'s map searched as `search` (any change of either, or of the
+    /// engine, is another run).
+    fn run(&self, spec: &Spec, search: &str, engine: &Engine) -> MapRun {
+        let search = sha256_hex(search.as_bytes());
+        MapRun {
+            out: self.out.to_path_buf(),
+            identity: format!(
+                "sweep file sha256 {}, search {}, csea {} (git {})",
+                &spec.sha256[..12.min(spec.sha256.len())],
+                &search[..12],
+                engine.version,
+                engine.git_commit.as_deref().unwrap_or("unknown")
+            ),
+            chunk: MAP_CHUNK,
+            resume: self.resume,
+            force: self.force,
+        }
+    }
 }
 
 impl OptimizeRequest {
@@ -84,7 +122,9 @@ impl OptimizeRequest {
     }
 
     /// The best CVT of every design of `spec` (its file named `label` in messages; axes of the
-    /// motor and the body, not g0 or r), by the request's objective and constraints.
+    /// motor and the body, not g0 or r), by the request's objective and constraints, in chunks
+    /// kept as checkpoints beside `job.out` (a stop request ends the run with
+    /// `SweepError::Stopped`; `job.resume` continues it).
     pub fn map(
         &self,
         spec: &Spec,
@@ -92,19 +132,25 @@ impl OptimizeRequest {
         threads: Option<usize>,
         progress: &dyn Progress,
         engine: &Engine,
+        job: &MapJob,
     ) -> Result<MapOutput, Error> {
         let grid = cvt_grid(spec, label)?;
         let problem = self.problem_at(*spec.grid().base())?;
         if let Some(shape) = self.shape(problem) {
-            let rows = shape_map(&grid, &shape, threads, progress)?;
+            let run = job.run(spec, &format!("{shape:?}"), engine);
+            let exec = MapExec::Checkpointed { run: &run, stop: job.stop };
+            let rows = shape_map(&grid, &shape, threads, progress, exec)?;
             let ok = rows.iter().filter(|r| r.optimum.is_ok()).count();
             return Ok(MapOutput {
                 bytes: shape_map_bytes(spec, &grid, &shape, &rows, engine)?,
                 designs: rows.len(),
                 summary: format!("{ok} shapes optimised"),
+                checkpoints: run,
             });
         }
-        let rows = optimum_map(&grid, &problem, threads, progress)?;
+        let run = job.run(spec, &format!("{problem:?}"), engine);
+        let exec = MapExec::Checkpointed { run: &run, stop: job.stop };
+        let rows = optimum_map(&grid, &problem, threads, progress, exec)?;
         let ok: Vec<&Optimum> = rows.iter().filter_map(|r| r.optimum.as_ref().ok()).collect();
         let sea_wins = rows
             .iter()
@@ -124,6 +170,66 @@ impl OptimizeRequest {
             bytes: map_bytes(spec, &grid, &problem, &rows, engine)?,
             designs: rows.len(),
             summary,
+            checkpoints: run,
         })
+    }
+
+    /// What [`OptimizeRequest::map`] would do, without doing it (`--dry-run`): the motors, the
+    /// chunks (and how many a resume would keep), where the checkpoints go, and an estimate of
+    /// the time from one motor's search, timed here.
+    pub fn map_plan(
+        &self,
+        spec: &Spec,
+        label: &str,
+        threads: Option<usize>,
+        engine: &Engine,
+        job: &MapJob,
+    ) -> Result<String, Error> {
+        let grid = cvt_grid(spec, label)?;
+        let problem = self.problem_at(*spec.grid().base())?;
+        let shape = self.shape(problem);
+        let run = match &shape {
+            Some(s) => job.run(spec, &format!("{s:?}"), engine),
+            None => job.run(spec, &format!("{problem:?}"), engine),
+        };
+        let (chunks, done) = run.chunks(grid.len());
+        let first = grid.params_range(0, 1).next().expect("a grid has a design");
+        let at = csea_optimize::Problem {
+            base: csea_dynamics::Params {
+                transmission: csea_dynamics::Transmission::Cvt,
+                integrator: problem.base.integrator,
+                ..first
+            },
+            ..problem
+        };
+        let t0 = std::time::Instant::now();
+        let _ = match &shape {
+            Some(s) => {
+                csea_optimize::optimize_shape(&csea_optimize::ShapeProblem { line: at, ..*s })
+                    .map(|_| ())
+            }
+            None => csea_optimize::optimize(&at).map(|_| ()),
+        };
+        let one = t0.elapsed().as_secs_f64();
+        let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+        let left = grid.len().saturating_sub(done * MAP_CHUNK) as f64;
+        Ok(format!(
+            "plan: {} motors, best {} each, in {chunks} chunks of {MAP_CHUNK} into {}\n  \
+             checkpoints  {}{}\n  compute      about {:.1} s on {threads} threads (one motor's \
+             search took {:.3} s here)\n",
+            grid.len(),
+            if shape.is_some() { "shape" } else { "CVT (G0, R)" },
+            job.out.display(),
+            run.partial().display(),
+            match (job.resume, done) {
+                (true, d) => format!(" ({d} of the chunks done: a resume keeps them)"),
+                (false, _) if run.partial().exists() => {
+                    " (an interrupted run's: --resume continues it, --force starts over)".into()
+                }
+                _ => String::new(),
+            },
+            left * one / threads as f64,
+            one,
+        ))
     }
 }
