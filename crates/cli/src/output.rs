@@ -2,6 +2,8 @@
 //! (`csea_results::atomic`), never over an existing output without `--force`.
 
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use csea_study::{Artefact, Error};
 
@@ -55,4 +57,22 @@ pub fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>> {
 /// The engine that is running: this binary's version and the commit it was built from.
 pub fn engine() -> csea_results::Engine {
     csea_results::Engine::of_build(option_env!("CSEA_GIT_COMMIT"))
+}
+
+/// Makes SIGTERM (what SLURM sends before a time limit) and SIGINT set `stop` to their number, so
+/// a run writing `out` stops at its next clean point.
+pub fn stop_on_signals(stop: &Arc<AtomicUsize>, out: &Path) -> Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    for sig in [SIGTERM, SIGINT] {
+        signal_hook::flag::register_usize(sig, Arc::clone(stop), sig as usize)
+            .map_err(Error::io("handling signals for", out))?;
+    }
+    Ok(())
+}
+
+/// The error of a run that a signal stopped with `done` of its `total` `things` kept.
+pub fn interrupted(things: &str, done: u64, total: u64, stop: &AtomicUsize) -> Error {
+    let again: Vec<String> =
+        std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();
+    Error::stopped(things, done, total, stop.load(Ordering::Relaxed), &again)
 }

@@ -96,6 +96,20 @@ impl Error {
 }
 
 impl Error {
+    /// A run that a signal (its number in `stop`) stopped with `done` of its `total` `things`
+    /// kept as checkpoints: exit 128 + the signal, and `again` (the command line without
+    /// `--resume` and `--force`) with `--resume` continues it.
+    pub fn stopped(things: &str, done: u64, total: u64, stop: usize, again: &[String]) -> Error {
+        Error::Interrupted {
+            message: format!(
+                "interrupted: {done} of {total} {things} done (kept as checkpoints); continue \
+                 with: csea {} --resume",
+                again.join(" ")
+            ),
+            code: 128 + stop.min(127) as u8,
+        }
+    }
+
     /// A file-system operation on `path` that failed (as the results crate reports its own).
     pub fn io(
         action: &'static str,

@@ -107,12 +107,10 @@ pub struct OptimizeArgs {
     /// Overwrite existing outputs (with --sweep, also start over from no checkpoints).
     #[arg(long)]
     pub force: bool,
-    /// With --sweep: continue an interrupted run from its checkpoints (`.OUT.partial/` beside the
-    /// output), computing only the chunks of motors that are missing.
+    /// With --sweep: continue an interrupted run from its checkpoints (`.OUT.partial/`).
     #[arg(long, requires = "sweep")]
     pub resume: bool,
-    /// With --sweep: print the plan (motors, chunks, checkpoints, estimated time from one motor's
-    /// search) and stop before any work.
+    /// With --sweep: print the plan (motors, chunks, checkpoints, estimated time) and stop.
     #[arg(long, requires = "sweep")]
     pub dry_run: bool,
     /// Worker threads for --sweep and --pareto (default: all cores).

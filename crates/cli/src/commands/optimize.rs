@@ -4,18 +4,19 @@
 use std::path::PathBuf;
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::AtomicUsize;
 
 use csea_commands::Error;
 use csea_commands::optimize::{MapJob, ObjectiveKind, OptimizeRequest, Pareto, Shape};
 use csea_grid::Spec;
 use csea_optimize::SearchBox;
 use csea_sweep::SweepError;
-use signal_hook::consts::{SIGINT, SIGTERM};
 
 use super::design_request;
 use crate::args::{Constraint, ObjectiveArg, OptimizeArgs, ProfileArg};
-use crate::output::{Result, check_overwrite, engine, write, write_all};
+use crate::output::{
+    Result, check_overwrite, engine, interrupted, stop_on_signals, write, write_all,
+};
 use csea_sweep::progress::progress;
 
 /// The request the flags describe.
@@ -110,30 +111,16 @@ fn sweep(req: &OptimizeRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -
         return Ok(());
     }
     check_overwrite(&out, args.force || args.resume)?;
-    for sig in [SIGTERM, SIGINT] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
-            .map_err(Error::io("handling signals for", &out))?;
-    }
+    stop_on_signals(&stop, &out)?;
     let started = std::time::Instant::now();
-    let map = {
-        let bar = progress("optimize", false);
-        req.map(spec, label, args.threads, bar.as_ref(), &engine(), &job)
-    };
-    let map = match map {
+    let bar = progress("optimize", false);
+    let map = match req.map(spec, label, args.threads, bar.as_ref(), &engine(), &job) {
         Err(Error::Sweep(SweepError::Stopped { done, total })) => {
-            let again: Vec<String> =
-                std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();
-            return Err(Error::Interrupted {
-                message: format!(
-                    "interrupted: {done} of {total} motors done (kept as checkpoints); continue \
-                     with: csea {} --resume",
-                    again.join(" ")
-                ),
-                code: 128 + stop.load(Ordering::Relaxed).min(127) as u8,
-            });
+            return Err(interrupted("motors", done, total, &stop));
         }
         m => m?,
     };
+    drop(bar);
     write(&out, &map.bytes)?;
     map.checkpoints.finish().map_err(Error::Sweep)?;
     let (t, n) = (started.elapsed().as_secs_f64(), map.designs);

@@ -8,12 +8,11 @@ use csea_commands::designs::{designs_sweep, read_spec};
 use csea_commands::sweep::SweepRequest;
 use csea_cube::info::info as read_info;
 use csea_sweep::{Kernel, SweepError, cluster};
-use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::AtomicUsize;
 
 use crate::args::{KernelArg, ShardArg, SweepArgs};
-use crate::output::{Result, engine};
+use crate::output::{Result, engine, interrupted, stop_on_signals};
 use csea_sweep::progress::progress;
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
@@ -46,10 +45,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         stop: Some(Arc::clone(&stop)),
     };
     let (out, _) = req.options()?;
-    for sig in [SIGTERM, SIGINT] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
-            .map_err(Error::io("handling signals for", &out))?;
-    }
+    stop_on_signals(&stop, &out)?;
     if args.dry_run {
         print!("{}", req.plan()?);
         return Ok(());
@@ -61,17 +57,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     };
     let summary = match result {
         Err(Error::Sweep(SweepError::Stopped { done, total })) => {
-            let code = 128 + stop.load(Ordering::Relaxed).min(127) as u8;
-            let again: Vec<String> =
-                std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();
-            return Err(Error::Interrupted {
-                message: format!(
-                    "interrupted: {done} of {total} designs done (kept as checkpoints); continue \
-                     with: csea {} --resume",
-                    again.join(" ")
-                ),
-                code,
-            });
+            return Err(interrupted("designs", done, total, &stop));
         }
         r => r?,
     };
