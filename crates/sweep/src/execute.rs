@@ -111,23 +111,27 @@ pub(crate) fn chunks_in_order<E: Send>(
     pool.install(|| chunks.iter().par_bridge().try_for_each(|&c| work(c)))
 }
 
-/// The executor of every grid run: designs `start..end` in blocks across the current rayon pool,
-/// `work(lo, hi)` giving the results of designs `lo..hi`, progress told after each block; the
-/// results in id order.
+/// The executor of every grid run: designs `start..end` of a run of `run` designs in blocks across
+/// the current rayon pool, `work(lo, hi)` giving the results of designs `lo..hi`, progress told
+/// after each block; the results in id order. A run of many chunks per thread takes two blocks
+/// per thread of each chunk (its chunk of 8,192 designs is four blocks of 2,048 on two threads,
+/// while the chunks keep every thread busy); a smaller one, eight (its few chunks shared finely,
+/// so C-SEA and SEA blocks, whose strokes differ in cost, balance).
 pub fn execute<T: Send>(
     start: u64,
     end: u64,
+    run: u64,
     progress: &dyn Progress,
     work: impl Fn(u64, u64) -> Vec<T> + Sync,
 ) -> Vec<T> {
-    execute_in_blocks(start, end, (MIN_BLOCK, BLOCK, 2), progress, work)
+    let threads = rayon::current_num_threads() as u64;
+    let per_thread = if run >= 8 * CHUNK_DESIGNS * threads { 2 } else { 8 };
+    execute_in_blocks(start, end, (MIN_BLOCK, BLOCK, per_thread), progress, work)
 }
 
-/// [`execute`] with blocks of `lo..=hi` designs, `per_thread` of them per thread where that fits.
-/// A sweep takes two: its chunk of 8,192 designs is four blocks of 2,048 on two threads (the
-/// chunks themselves keep every thread busy), and a range in one call ends with a block of at
-/// most a few milliseconds of one thread's work. A map, whose every design is a search, takes
-/// eight, of at most [`MAP_BLOCK`].
+/// [`execute`] with blocks of `lo..=hi` designs, `per_thread` of them per thread where that fits
+/// (a range in one call ends with a block of at most a few milliseconds of one thread's work). A
+/// map, whose every design is a search, takes eight, of at most [`MAP_BLOCK`].
 pub(crate) fn execute_in_blocks<T: Send>(
     start: u64,
     end: u64,
@@ -217,7 +221,7 @@ pub(crate) fn compute_on_pool(
     kernel: Kernel,
     progress: &dyn Progress,
 ) -> Vec<Integrated> {
-    execute(start, end, progress, |lo, hi| {
+    execute(start, end, spec.grid().len(), progress, |lo, hi| {
         // Every design was validated when the spec was parsed. C-SEA and SEA designs go to the
         // kernel apart (an SEA stroke in a lane beside C-SEA ones waits through their CVT's
         // steps): a block that mixes them (a transmission axis last, or crossing a sample) is
