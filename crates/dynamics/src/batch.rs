@@ -445,7 +445,14 @@ impl<const L: usize> Lanes<L> {
     /// step) taken off by ground force.
     #[inline(always)]
     fn finished<const KIND: u8>(&self, j: usize) -> bool {
-        self.lifted(j) || self.steps[j] == self.n[j] || self.pushed_off::<KIND>(j)
+        self.lifted(j) | (self.steps[j] == self.n[j]) | self.pushed_off::<KIND>(j)
+    }
+
+    /// [`Lanes::finished`] of every lane, as bit j of the mask (without a branch per lane).
+    #[inline(always)]
+    fn ended<const KIND: u8>(&self) -> u64 {
+        const { assert!(L <= 64, "a bit per lane") };
+        (0..L).fold(0, |m, j| m | (u64::from(self.finished::<KIND>(j)) << j))
     }
 
     /// Spring force F_in (eq. 1) and output force F_out (eq. 4) of a CVT lane at (x_u, x_b): eq. 4
@@ -519,10 +526,12 @@ fn run<const L: usize, const KIND: u8, const MAXNUM: bool>(
         if !lanes.step::<KIND, MAXNUM>() {
             continue;
         }
-        for j in 0..L {
-            if !lanes.finished::<KIND>(j) {
-                continue;
-            }
+        // The lanes whose stroke ended, a bit each, taken in order: as many visits as lanes
+        // ended (a sample's lanes end one at a time, a grid's together).
+        let mut ended = lanes.ended::<KIND>();
+        while ended != 0 {
+            let j = ended.trailing_zeros() as usize;
+            ended &= ended - 1;
             let slot = lanes.slot[j];
             if slot == IDLE {
                 lanes.load(j, &designs[first], IDLE); // an idle copy lifted off: restart it
