@@ -162,9 +162,9 @@ fn a_plan_before_work_and_no_run_that_cannot_fit_on_the_disk() {
     assert!(!out.exists() && !dir.path().join(".huge.parquet.partial").exists(), "no work done");
 }
 
-/// `csea optimize --sweep` runs on the same footing: `--dry-run` plans without work; SIGINT stops
-/// the map at a chunk, keeping the finished ones; `--resume` computes the rest and writes the
-/// uninterrupted map's table byte for byte.
+/// `csea optimize --sweep` runs on the same footing: `--dry-run` plans without work; a second run
+/// on a held output is refused; SIGINT stops the map at a chunk, keeping the finished ones;
+/// `--resume` computes the rest and writes the uninterrupted map's table byte for byte.
 #[test]
 fn an_interrupted_optimiser_map_resumes_to_the_uninterrupted_table() {
     let dir = tempfile::tempdir().unwrap();
@@ -211,6 +211,11 @@ fn an_interrupted_optimiser_map_resumes_to_the_uninterrupted_table() {
         std::fs::read_dir(&partial)
             .is_ok_and(|d| d.flatten().any(|e| e.file_name().to_string_lossy().ends_with(".bin")))
     });
+    // One writer per output: a second run on it is refused, naming the first.
+    let second = optimize(&out, &["--resume"]);
+    let msg = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{msg}");
+    assert!(msg.contains(&format!("is being written by pid {}", child.id())), "{msg}");
     assert!(
         Process::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap().success()
     );

@@ -122,8 +122,8 @@ fn sweep(req: &OptimizeRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -
     };
     drop(bar);
     write(&out, &map.bytes)?;
-    map.checkpoints.finish().map_err(Error::Sweep)?;
     let (t, n) = (started.elapsed().as_secs_f64(), map.designs);
     eprintln!("wrote {n} designs to {} in {t:.1} s: {}", out.display(), map.summary);
+    map.written()?;
     Ok(())
 }

@@ -8,6 +8,7 @@ use csea_grid::Spec;
 use csea_grid::spec::sha256_hex;
 use csea_optimize::{Optimum, PAPER_G0, PAPER_R};
 use csea_results::Engine;
+use csea_results::lock::OutputLock;
 use csea_study::optimum::{
     MapExec, at, cvt_grid, describe, map_bytes, optimum_map, pareto_files, shape_map,
     shape_map_bytes,
@@ -33,12 +34,22 @@ impl Pareto {
 }
 
 /// The best CVT of every design of a grid: the results table's bytes and what it holds, in one
-/// line, and the checkpoints to remove once the table is written.
+/// line; the lock on the output and the checkpoints, for [`MapOutput::written`].
 pub struct MapOutput {
     pub bytes: Vec<u8>,
     pub designs: usize,
     pub summary: String,
-    pub checkpoints: MapRun,
+    checkpoints: MapRun,
+    lock: OutputLock,
+}
+
+impl MapOutput {
+    /// Once the table is written: its checkpoints removed and the lock on its output released.
+    pub fn written(self) -> Result<(), Error> {
+        self.checkpoints.finish()?;
+        self.lock.release();
+        Ok(())
+    }
 }
 
 /// How `csea optimize --sweep` runs its map: its output file (the checkpoints beside it),
@@ -136,6 +147,8 @@ impl OptimizeRequest {
     ) -> Result<MapOutput, Error> {
         let grid = cvt_grid(spec, label)?;
         let problem = self.problem_at(*spec.grid().base())?;
+        // One writer per output, as for a sweep: a second run on it is refused, naming this one.
+        let lock = csea_results::lock::lock(job.out)?;
         if let Some(shape) = self.shape(problem) {
             let run = job.run(spec, &format!("{shape:?}"), engine);
             let exec = MapExec::Checkpointed { run: &run, stop: job.stop };
@@ -146,6 +159,7 @@ impl OptimizeRequest {
                 designs: rows.len(),
                 summary: format!("{ok} shapes optimised"),
                 checkpoints: run,
+                lock,
             });
         }
         let run = job.run(spec, &format!("{problem:?}"), engine);
@@ -171,6 +185,7 @@ impl OptimizeRequest {
             designs: rows.len(),
             summary,
             checkpoints: run,
+            lock,
         })
     }
 
