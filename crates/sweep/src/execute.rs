@@ -131,8 +131,8 @@ pub fn execute<T: Send>(
 
 /// [`execute`] with blocks of `lo..=hi` designs, `per_thread` of them per thread where that fits
 /// (a range in one call ends with a block of at most a few milliseconds of one thread's work). A
-/// map, whose every design is a search, takes eight, of at most [`MAP_BLOCK`].
-pub(crate) fn execute_in_blocks<T: Send>(
+/// map, whose every design is a search, takes eight, of at most [`MAP_BLOCK`] ([`map_range`]).
+fn execute_in_blocks<T: Send>(
     start: u64,
     end: u64,
     (lo, hi, per_thread): (u64, u64, u64),
@@ -155,24 +155,14 @@ pub(crate) fn execute_in_blocks<T: Send>(
     parts.into_iter().flatten().collect()
 }
 
-/// Most designs per unit of parallel work of [`map_grid`], whose every design is a search of many
+/// Most designs per unit of parallel work of [`map_grid_blocks`], whose every design is a search of many
 /// strokes: small blocks keep every thread busy to the end of a grid of a few hundred designs.
-pub(crate) const MAP_BLOCK: u64 = 16;
+const MAP_BLOCK: u64 = 16;
 
-/// `f` of every design of `grid`, in id order, on `threads` threads (`None`: all cores), with
-/// progress: how grid runs other than sweeps (e.g. the best CVT per motor) use the executor.
-pub fn map_grid<T: Send>(
-    grid: &Grid,
-    threads: Option<usize>,
-    progress: &dyn Progress,
-    f: impl Fn(csea_dynamics::Params) -> T + Sync,
-) -> Result<Vec<T>, SweepError> {
-    map_grid_blocks(grid, threads, progress, |block| block.into_iter().map(&f).collect())
-}
-
-/// [`map_grid`] with `f` given a block of consecutive designs at once (at most [`MAP_BLOCK`]),
-/// returning one result per design in order: for work that gains from doing a block's designs
-/// together (the optimisers' searches of a block's motors, screened in lockstep).
+/// `f` of every design of `grid`, a block of consecutive designs at a time (at most
+/// [`MAP_BLOCK`]), one result per design, in id order, on `threads` threads (`None`: all cores),
+/// with progress: how grid runs other than sweeps (the best CVT per motor, whose searches of a
+/// block's motors screen in lockstep) use the executor.
 pub fn map_grid_blocks<T: Send>(
     grid: &Grid,
     threads: Option<usize>,
@@ -181,15 +171,25 @@ pub fn map_grid_blocks<T: Send>(
 ) -> Result<Vec<T>, SweepError> {
     let pool = pool(threads)?;
     progress.begin(grid.len(), 0);
-    let out = pool.install(|| {
-        execute_in_blocks(0, grid.len(), (1, MAP_BLOCK, 8), progress, |lo, hi| {
-            let out = f(grid.params_range(lo, hi).collect());
-            assert_eq!(out.len() as u64, hi - lo, "one result per design of the block");
-            out
-        })
-    });
+    let out = pool.install(|| map_range(grid, 0, grid.len(), progress, &f));
     progress.assembling();
     Ok(out)
+}
+
+/// The results of [`map_grid_blocks`]'s `f` for designs `lo..hi` of `grid`, on the current pool:
+/// the one place a map's range is cut into blocks (eight per thread, at most [`MAP_BLOCK`]).
+pub(crate) fn map_range<T: Send>(
+    grid: &Grid,
+    lo: u64,
+    hi: u64,
+    progress: &dyn Progress,
+    f: &(impl Fn(Vec<csea_dynamics::Params>) -> Vec<T> + Sync),
+) -> Vec<T> {
+    execute_in_blocks(lo, hi, (1, MAP_BLOCK, 8), progress, |a, b| {
+        let out = f(grid.params_range(a, b).collect());
+        assert_eq!(out.len() as u64, b - a, "one result per design of the block");
+        out
+    })
 }
 
 /// The Euler strokes of `designs` (None: no design, no stroke) in SIMD lanes on `threads` threads,

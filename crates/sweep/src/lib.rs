@@ -20,6 +20,6 @@ pub mod run;
 pub mod size;
 
 pub use error::SweepError;
-pub use execute::{Kernel, NoProgress, Progress, compute_all, map_grid};
+pub use execute::{Kernel, NoProgress, Progress, compute_all, map_grid_blocks};
 pub use options::{RunOptions, Summary};
 pub use run::{Manifest, run};

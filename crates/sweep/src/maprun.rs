@@ -23,7 +23,7 @@ use serde::de::DeserializeOwned;
 use sha2::{Digest, Sha256};
 
 use crate::error::SweepError;
-use crate::execute::{Progress, chunks_in_order, execute_in_blocks, pool};
+use crate::execute::{Progress, chunks_in_order, map_range, pool};
 
 /// Designs per chunk of a map by default: at a few milliseconds of search each, a chunk is a
 /// second or so of work on two cores, so a stop comes soon and a checkpoint costs nothing.
@@ -120,11 +120,7 @@ pub fn run_map<T: Serialize + DeserializeOwned + Send>(
             return Err(None);
         }
         let (lo, hi) = range(c);
-        let out = execute_in_blocks(lo, hi, (1, crate::execute::MAP_BLOCK, 8), progress, |a, b| {
-            let out = f(grid.params_range(a, b).collect());
-            assert_eq!(out.len() as u64, b - a, "one row per design of the block");
-            out
-        });
+        let out = map_range(grid, lo, hi, progress, &f);
         write_chunk(&chunk_path(&dir, c), &out).map_err(Some)?;
         computed.lock().unwrap_or_else(|e| e.into_inner()).push((c, out));
         Ok(())
