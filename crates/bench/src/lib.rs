@@ -170,6 +170,7 @@ pub fn bench(large: u64, repeat: usize, reproduce: bool, out: &dyn Fn(&str)) -> 
     report.insert("fig5".into(), fig5_figures(repeat, level, out)?);
     report.insert("optimizers".into(), optimizers(out)?);
     if reproduce {
+        report.insert("maps".into(), maps(out)?);
         report.insert("reproduce".into(), reproduce_stages(out)?);
     }
     if large > 0 {
@@ -209,6 +210,64 @@ fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
     Ok(json!({
         "line_1_thread": one("line", line_s, line.evaluations, line.search),
         "shape_5_knots_1_thread": one("shape", shape_s, best.evaluations, best.search),
+    }))
+}
+
+/// The optima the search found before its polish was replaced, for every motor of
+/// `sweeps/fig5_optimize.toml` (the file's header says how they were computed).
+const PREVIOUS: &str = include_str!("../data/fig5_optimize_previous.csv");
+
+/// The maps of `csea optimize --sweep sweeps/fig5_optimize.toml`, on every core, in memory: the
+/// best line of each of the 625 motors, and the best 5-knot shape (its lines searched first, as
+/// that command does), each timed once; then every optimum against the previous search's
+/// ([`PREVIOUS`]): the least difference (new − previous) \[m/s\] and how many are below it by more
+/// than 1e-4 m/s.
+fn maps(out: &dyn Fn(&str)) -> Result<Value> {
+    use csea_study::optimum::{MapExec, optimum_map, shape_map};
+    let s = csea_grid::shipped::find("sweeps/fig5_optimize.toml").expect("a shipped sweep file");
+    let grid = Spec::parse(s.path, s.text)?.grid().clone();
+    let template = csea_paper::best_shape::template(*grid.base());
+    let none = &csea_sweep::NoProgress;
+    let start = std::time::Instant::now();
+    let lines = optimum_map(&grid, &template.line, None, none, MapExec::Memory)?;
+    let line_s = start.elapsed().as_secs_f64();
+    let start = std::time::Instant::now();
+    let shapes = shape_map(&grid, &template, None, none, MapExec::Memory)?;
+    let shape_s = start.elapsed().as_secs_f64();
+    let previous: Vec<Vec<f64>> = (PREVIOUS.lines())
+        .filter(|l| !l.starts_with('#') && !l.starts_with("design"))
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    assert_eq!(previous.len(), grid.len() as usize, "one previous optimum per motor");
+    let mut worst = [f64::INFINITY; 2];
+    let mut below = [0u64; 2];
+    for ((l, s), prev) in lines.iter().zip(&shapes).zip(&previous) {
+        assert!(l.params.m2 == prev[1] && l.params.km == prev[2], "the motors in grid order");
+        let new = [
+            l.optimum.as_ref().map_or(f64::NAN, |o| o.v_liftoff),
+            s.optimum.as_ref().map_or(f64::NAN, |o| o.v_liftoff),
+        ];
+        for k in 0..2 {
+            let d = new[k] - prev[3 + k];
+            worst[k] = if d.is_nan() { f64::NEG_INFINITY } else { worst[k].min(d) };
+            below[k] += u64::from(d.is_nan() || d < -1e-4);
+        }
+    }
+    say!(out, "optimiser maps (sweeps/fig5_optimize.toml, {} motors, every core):", grid.len());
+    let one = |what: &str, seconds: f64, k: usize| {
+        say!(
+            out,
+            "  best {what:<5} map {seconds:>8.3} s  least v_liftoff − previous search's {:+.1e} m/s, \
+             {} below it by more than 1e-4",
+            worst[k],
+            below[k]
+        );
+        json!({"seconds": seconds, "least_over_previous": worst[k], "below_previous_by_1e-4": below[k]})
+    };
+    Ok(json!({
+        "motors": grid.len(),
+        "line": one("line", line_s, 0),
+        "shape_5_knots": one("shape", shape_s, 1),
     }))
 }
 

@@ -59,6 +59,20 @@ fn bench_json_holds_the_figures_the_report_prints() {
     let sum: f64 = stages.iter().map(|s| num(&s["seconds"])).sum();
     assert!((sum - num(&j["reproduce"]["seconds"])).abs() < 0.01 * sum.max(1.0), "{sum}");
     assert!(stages.iter().all(|s| num(&s["seconds"]) >= 0.0));
+    // The maps of every motor of `sweeps/fig5_optimize.toml`: no best line or shape below the
+    // previous search's (the bench crate's `data/fig5_optimize_previous.csv`) by more than
+    // 1e-4 m/s, as the report prints it.
+    let maps = &j["maps"];
+    assert_eq!(maps["motors"], 625);
+    for (k, what) in [("line", "line "), ("shape_5_knots", "shape")] {
+        let m = &maps[k];
+        assert!(num(&m["seconds"]) > 0.0, "{k}: {m}");
+        assert_eq!(m["below_previous_by_1e-4"], 0, "{k}: {m}");
+        let least = num(&m["least_over_previous"]);
+        assert!(least >= -1e-4, "{k}: {m}");
+        assert!(report.contains(&format!("best {what} map")), "{k}: {report}");
+        assert!(report.contains(&format!("previous search's {least:+.1e} m/s, 0 below")), "{k}");
+    }
     // The optimisers: strokes/s is strokes over seconds, and the report prints the strokes.
     for k in ["line_1_thread", "shape_5_knots_1_thread"] {
         let o = &j["optimizers"][k];

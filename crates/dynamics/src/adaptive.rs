@@ -109,10 +109,13 @@ impl Model {
     /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out, 8: take-off by ground force
     /// (F_out falling through 0 off the ground; `unilateral` only), 9 …: knots. Inactive events
     /// are −1.
-    fn events(&self, y: &State, mode: Mode, unilateral: bool) -> [f64; EVENTS] {
+    fn events(&self, y: &State, mode: Mode, watch: Watch) -> [f64; EVENTS] {
         let (f_in, f_out, _) = self.forces(y);
-        let (a_u, a_b) = self.accelerations(y);
         let off = -1.0;
+        let (a_u, a_b) = match watch.peaks {
+            true => self.accelerations(y),
+            false => (0.0, 0.0),
+        };
         // 8 …: the body passing knot j + 1 of a profile, where Gr's slope jumps (the step ends
         // there, so no step straddles a kink of the right-hand side).
         let breaks = self.gear.breaks();
@@ -126,10 +129,10 @@ impl Model {
             if mode.stopped { off } else { y[0] - self.x_max },
             if mode.stopped { -(self.f0 - f_in - self.m2 * self.g) } else { off },
             y[2] - self.x_max,
-            if mode.ground { off } else { -a_b },
-            if mode.stopped { off } else { -a_u },
-            -self.output_force_rate(y, mode),
-            if unilateral && !mode.ground { -f_out } else { off },
+            if mode.ground || !watch.peaks { off } else { -a_b },
+            if mode.stopped || !watch.peaks { off } else { -a_u },
+            if watch.peaks { -self.output_force_rate(y, mode) } else { off },
+            if watch.unilateral && !mode.ground { -f_out } else { off },
             knot(0),
             knot(1),
             knot(2),
@@ -138,6 +141,15 @@ impl Model {
             knot(5),
         ]
     }
+}
+
+/// What a stroke watches for besides its switches: take-off by ground force (`unilateral`), and
+/// the maxima of v_b, v_u and F_out (`peaks`; without them the peaks are the largest values at
+/// the ends of steps and events, not located maxima).
+#[derive(Debug, Clone, Copy)]
+struct Watch {
+    unilateral: bool,
+    peaks: bool,
 }
 
 /// Number of event functions: the model's 9 and one per knot where a profile's slope jumps.
@@ -232,7 +244,16 @@ fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
 /// Runs one stroke with the adaptive integrator (the design's `dt` is ignored; its `horizon`
 /// holds).
 pub fn simulate_adaptive(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
-    run(design, tol, None)
+    run(design, tol, true, None)
+}
+
+/// [`simulate_adaptive`] for the lift-off alone: the maxima of v_b, v_u and F_out are not
+/// located (the outcome's `v_max` and `peak_output_force` are the largest values at the ends of
+/// steps, at most one step's change below the true maxima), which saves their event location and
+/// the steps they cut. The lift-off (time, position, velocity) is located as in
+/// [`simulate_adaptive`], to the same tolerance.
+pub fn simulate_adaptive_lift_off(design: &Design, tol: Tolerances) -> AdaptiveOutcome {
+    run(design, tol, false, None)
 }
 
 /// [`simulate_adaptive`] with every state it reaches: the start, each accepted step's end and
@@ -243,18 +264,19 @@ pub fn simulate_adaptive_traced(
     tol: Tolerances,
 ) -> (AdaptiveOutcome, Vec<crate::Sample>) {
     let mut trace = Vec::new();
-    let out = run(design, tol, Some(&mut trace));
+    let out = run(design, tol, true, Some(&mut trace));
     (out, trace)
 }
 
 fn run(
     design: &Design,
     tol: Tolerances,
+    peaks: bool,
     mut trace: Option<&mut Vec<crate::Sample>>,
 ) -> AdaptiveOutcome {
     let p = design.params();
     let model = Model::new(p);
-    let unilateral = p.contact == Contact::Unilateral;
+    let watch = Watch { unilateral: p.contact == Contact::Unilateral, peaks };
     let mut y: State = [0.0; 4];
     let mut t = 0.0;
     let mut sample = |t: f64, y: &State| {
@@ -296,10 +318,10 @@ fn run(
             continue;
         }
         // Accepted: look for the earliest event in (t, t + h_try].
-        let g0 = *g_start.get_or_insert_with(|| model.events(&y, mode, unilateral));
-        let g1 = model.events(&y1, mode, unilateral);
+        let g0 = *g_start.get_or_insert_with(|| model.events(&y, mode, watch));
+        let g1 = model.events(&y1, mode, watch);
         let first =
-            first_event(&model, (&y, &k_start), (mode, unilateral), h_try, (&g0, &g1), &mut evals);
+            first_event(&model, (&y, &k_start), (mode, watch), h_try, (&g0, &g1), &mut evals);
         steps += 1;
         let Some((tau, j)) = first else {
             t += h_try;
@@ -347,7 +369,7 @@ fn run(
 fn first_event(
     model: &Model,
     (y, k): (&State, &State),
-    (mode, unilateral): (Mode, bool),
+    (mode, watch): (Mode, Watch),
     h: f64,
     (g0, g1): (&[f64; EVENTS], &[f64; EVENTS]),
     evals: &mut u64,
@@ -361,13 +383,13 @@ fn first_event(
                 // Move off the boundary until g is distinguishable from 0 in floating point.
                 a = probe;
                 let (ya, _, _) = dp_step(model, y, k, mode, a, evals);
-                ga = model.events(&ya, mode, unilateral)[j];
+                ga = model.events(&ya, mode, watch)[j];
                 probe *= 16.0;
             }
             let tau = if ga > 0.0 {
                 a
             } else {
-                locate(model, (y, k), (mode, unilateral), (a, h), j, (ga, g1[j]), evals)
+                locate(model, (y, k), (mode, watch), (a, h), j, (ga, g1[j]), evals)
             };
             if first.is_none_or(|(best, _)| tau < best) {
                 first = Some((tau, j));
@@ -408,7 +430,7 @@ fn switch(model: &Model, j: usize, y: &mut State, mode: &mut Mode) {
 fn locate(
     model: &Model,
     (y, k0): (&State, &State),
-    (mode, unilateral): (Mode, bool),
+    (mode, watch): (Mode, Watch),
     (a, b): (f64, f64),
     j: usize,
     (fa, fb): (f64, f64),
@@ -425,7 +447,7 @@ fn locate(
             c = 0.5 * (a + b);
         }
         let (yc, _, _) = dp_step(model, y, k0, mode, c, evals);
-        let fc = model.events(&yc, mode, unilateral)[j];
+        let fc = model.events(&yc, mode, watch)[j];
         if fc >= 0.0 {
             b = c;
             fb = fc;

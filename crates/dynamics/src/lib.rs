@@ -25,7 +25,7 @@ pub mod transmission;
 
 pub use adaptive::{
     AdaptiveOutcome, ConvergenceRow, Tolerances, convergence, simulate_adaptive,
-    simulate_adaptive_traced,
+    simulate_adaptive_lift_off, simulate_adaptive_traced,
 };
 pub use batch::{
     SimdLevel, divider_probe, simulate_batch, simulate_batch_configurations, simulate_batch_on,

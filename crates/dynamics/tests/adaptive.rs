@@ -4,7 +4,7 @@
 use csea_dynamics::paper::{simulation1, simulation2};
 use csea_dynamics::{
     Integrator, LiftOff, Params, Profile, Status, Tolerances, Transmission, simulate,
-    simulate_adaptive,
+    simulate_adaptive, simulate_adaptive_lift_off,
 };
 
 fn adaptive(p: Params, tol: Tolerances) -> LiftOff {
@@ -35,6 +35,44 @@ fn adaptive_matches_model_md_converged_values() {
     for ((name, p), v) in cases().into_iter().zip(expected) {
         let got = adaptive(p, Tolerances::default()).v_max;
         assert!((got - v).abs() < 1e-4, "{name}: {got} vs {v}");
+    }
+}
+
+/// The stroke for the lift-off alone (no maxima located) lifts off where the full stroke does, to
+/// its tolerance, in fewer right-hand-side evaluations; its peaks are sampled values, not above
+/// the located maxima (to the tolerance). On the paper's cases and on a 5-knot shape, at the polish's rtol 1e-8 and
+/// at the default 1e-10.
+#[test]
+fn a_stroke_for_the_lift_off_alone_lifts_off_where_the_full_stroke_does() {
+    let mut shape =
+        Params { profile: Profile::Knots, knots: 5.0, ..simulation2(Transmission::Cvt) };
+    for (name, g) in csea_dynamics::GEAR_RATIOS.iter().zip([2.3, 1.9, 1.2, 0.8, 0.3]) {
+        shape.set(*name, csea_dynamics::ParamValue::Number(g)).unwrap();
+    }
+    let all: Vec<(&str, Params)> = cases().into_iter().chain([("5 knots", shape)]).collect();
+    for (name, p) in all {
+        for rtol in [1e-8, 1e-10] {
+            let tol = Tolerances { rtol, ..Tolerances::default() };
+            let d = p.validate().unwrap();
+            let (full, lean) = (simulate_adaptive(&d, tol), simulate_adaptive_lift_off(&d, tol));
+            let (a, b) = (full.outcome.lift_off.unwrap(), lean.outcome.lift_off.unwrap());
+            assert!(
+                (a.v_liftoff - b.v_liftoff).abs() < 100.0 * rtol,
+                "{name} {rtol:e}: {a:?} {b:?}"
+            );
+            assert!((a.t_liftoff - b.t_liftoff).abs() < 100.0 * rtol * a.t_liftoff, "{name}");
+            assert!((a.x_liftoff - b.x_liftoff).abs() < 1e-12, "{name}");
+            // Sampled, not located: at most the located maxima (to the strokes' tolerance).
+            let slack = |x: f64| x * (1.0 + 100.0 * rtol);
+            assert!(b.v_max <= slack(a.v_max), "{name}: v_max {} vs {}", b.v_max, a.v_max);
+            assert!(b.peak_output_force <= slack(a.peak_output_force), "{name}: peak force");
+            assert!(
+                lean.rhs_evals < full.rhs_evals,
+                "{name}: {} vs {}",
+                lean.rhs_evals,
+                full.rhs_evals
+            );
+        }
     }
 }
 

@@ -13,14 +13,14 @@
 //!
 //! **Method.** The landscape has its optima on the box's edges and near the r limit, so a local
 //! method alone is not enough: a 9 × 9 scan of the box by Euler strokes in SIMD lanes, then the
-//! shared search (the `search` module: a compass search in lanes, polished and converged by
-//! strokes of the problem's integrator, Brent or Nelder–Mead on the coordinates off the box's
-//! edges) from the four best scan points and from the paper's CVT (G0 = 2, R = 9.9, when inside
+//! shared search (the `search` module: a compass search in lanes, then Brent or Nelder–Mead on
+//! the coordinates off the box's edges by strokes of the problem's integrator) from the four best scan points and from the paper's CVT (G0 = 2, R = 9.9, when inside
 //! the box), on the objective evaluated at the point clamped into the box. With the paper's equal input/output stroke (x_out(x_max) = x_max, i.e.
 //! r = 2·(g0 − 1)/stroke) the search is one-dimensional: argmin's bounded Brent on each feasible
 //! interval of g0, around the best of a scan, with the interval's ends compared too (by single
-//! strokes at the polish's relative tolerance, 1e-8: Euler's error along the curve hides which
-//! of its local maxima is highest), the answer judged by a stroke at the design's own.
+//! polish strokes, at a relative tolerance of 1e-8 and, for `max-height` without a force limit,
+//! for the lift-off alone: Euler's error along the curve hides which of its local maxima is
+//! highest), the answer judged by a stroke at the design's own.
 //!
 //! **Objective.** Strokes run with the integrator the base design names; `csea optimize` uses the
 //! adaptive one, whose velocities are smooth functions of (G0, R) (Euler's change in steps of dt).
@@ -33,7 +33,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
 use argmin::solver::brent::BrentOpt;
-use csea_dynamics::{Design, Integrated, LiftOff, ParamError, Params, Transmission, integrate};
+use csea_dynamics::{Design, LiftOff, ParamError, Params, Transmission, integrate};
 
 use rayon::prelude::*;
 
@@ -141,6 +141,30 @@ impl Objective {
             Objective::MaxV => l.v_max,
             Objective::MinPeakForce { .. } => l.peak_output_force,
         }
+    }
+}
+
+impl Problem {
+    /// Whether the problem has a constraint beside its box: a required v_liftoff
+    /// (`min-peak-force`) or a force limit.
+    fn constrained(&self) -> bool {
+        matches!(self.objective, Objective::MinPeakForce { .. }) || self.max_force.is_some()
+    }
+}
+
+/// A polish stroke of `design`: at the polish's tolerance ([`search::POLISH_RTOL`], at least), and,
+/// where the problem's cost needs the lift-off alone (`max-height` without a force limit),
+/// without locating the maxima of v_b, v_u and F_out (`simulate_adaptive_lift_off`).
+pub(crate) fn polish_stroke(problem: &Problem, design: &Design) -> Option<LiftOff> {
+    let p = design.params();
+    let lean = problem.objective == Objective::MaxHeight && problem.max_force.is_none();
+    match (p.integrator, lean) {
+        (csea_dynamics::Integrator::Adaptive, true) => {
+            let tol =
+                csea_dynamics::Tolerances { rtol: p.rtol.max(search::POLISH_RTOL), atol: p.atol };
+            csea_dynamics::simulate_adaptive_lift_off(design, tol).outcome.lift_off
+        }
+        _ => search::loosen(design).and_then(|d| integrate(&d).outcome.lift_off),
     }
 }
 
@@ -266,20 +290,17 @@ impl Evaluator<'_> {
     }
 
     fn point(&self, g0: f64, r: f64) -> Point {
-        self.point_at(g0, r, self.problem.base.rtol)
+        self.strokes.fetch_add(1, Ordering::Relaxed);
+        let p = Params { transmission: Transmission::Cvt, g0, r, ..self.problem.base };
+        let lift = p.validate().ok().and_then(|d| integrate(&d).outcome.lift_off);
+        Point { g0, r, lift }
     }
 
-    /// [`Evaluator::point`] with the adaptive integrator's relative tolerance at least `rtol`.
-    fn point_at(&self, g0: f64, r: f64, rtol: f64) -> Point {
+    /// [`Evaluator::point`] by a polish stroke ([`polish_stroke`]).
+    fn polish_point(&self, g0: f64, r: f64) -> Point {
         self.strokes.fetch_add(1, Ordering::Relaxed);
-        let base = &self.problem.base;
-        let p =
-            Params { transmission: Transmission::Cvt, g0, r, rtol: rtol.max(base.rtol), ..*base };
-        let lift = p
-            .validate()
-            .ok()
-            .map(|d: Design| integrate(&d))
-            .and_then(|Integrated { outcome, .. }| outcome.lift_off);
+        let p = Params { transmission: Transmission::Cvt, g0, r, ..self.problem.base };
+        let lift = p.validate().ok().and_then(|d| polish_stroke(self.problem, &d));
         Point { g0, r, lift }
     }
 
@@ -369,7 +390,7 @@ impl CostFunction for Curve<'_, '_> {
     type Output = f64;
     fn cost(&self, g0: &f64) -> Result<f64, ArgminError> {
         let r = self.0.equal_stroke_r(*g0);
-        Ok(self.0.cost_of(&self.0.point_at(*g0, r, search::POLISH_RTOL)))
+        Ok(self.0.cost_of(&self.0.polish_point(*g0, r)))
     }
 }
 
@@ -527,6 +548,12 @@ impl search::Space for Evaluator<'_> {
     fn cost(&self, lift: Option<&LiftOff>) -> f64 {
         cost(self.problem, &Point { g0: f64::NAN, r: f64::NAN, lift: lift.copied() })
     }
+    fn polish_stroke(&self, design: &Design) -> Option<LiftOff> {
+        polish_stroke(self.problem, design)
+    }
+    fn constrained(&self) -> bool {
+        self.problem.constrained()
+    }
 }
 
 /// The searches over the plane of several problems, in lockstep: (point, iterations, converged,
@@ -546,9 +573,10 @@ fn over_plane(evs: &[&Evaluator]) -> Vec<Result<(Point, u64, bool, Work), Optimi
             order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]));
             let mut starts: Vec<Vec<f64>> =
                 order.iter().take(SCAN_STARTS).map(|&k| grid[k].clone()).collect();
-            // The paper's CVT starts the screen, and is polished as it is too: where two maxima
-            // lie along the gear-ratio limit within Euler's error of each other, the screen
-            // cannot tell which is higher.
+            // The paper's CVT starts the screen, and is screened from a small step too, its
+            // screened end polished: where two maxima lie along the gear-ratio limit within
+            // Euler's error of each other, the screen cannot tell which is higher, and every
+            // start may climb to the one Euler ranks first.
             let mut also = Vec::new();
             if ev.problem.search.contains(PAPER_G0, PAPER_R, ev.stroke_len()) {
                 let (a, b) = ev.unmap(PAPER_G0, PAPER_R);
@@ -570,14 +598,16 @@ fn over_plane(evs: &[&Evaluator]) -> Vec<Result<(Point, u64, bool, Work), Optimi
             let found = found?;
             work.add(&found.work);
             let (g0, r) = ev.map(found.t[0], found.t[1]);
-            Ok((ev.point(g0, r), found.work.iterations, found.converged, work))
+            Ok((Point { g0, r, lift: found.lift }, found.work.iterations, found.converged, work))
         })
         .collect()
 }
 
 /// Brent's tolerance in g0 along the equal-stroke curve: the objective's error from it is of the
-/// order of its curvature times the tolerance squared, far below the velocities' last digit.
-const BRENT_TOL: f64 = 1e-8;
+/// order of its curvature times the tolerance squared (about 1e-10 m/s), below the polish
+/// strokes' own error (rtol 1e-8), which a tighter tolerance would only chase. On the 625 motors
+/// of `sweeps/fig5_optimize.toml` it finds every optimum of 1e-8 to within 1.3e-9 m/s.
+const BRENT_TOL: f64 = 1e-5;
 
 /// The feasible intervals of g0 on the equal-stroke curve: r = 2(g0 − 1)/stroke within
 /// [r_min, r_hi(g0)], found on a fine sample of g0 and refined by bisection.

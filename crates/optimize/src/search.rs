@@ -10,22 +10,30 @@
 //!    iteration holds the polls of all, so the lanes are full where one search's few polls would
 //!    leave most of them idle; each lane is its scalar stroke bit for bit, so every search goes
 //!    as it would alone.
+//!    A point the caller names (`Search::also`) is screened from a small first step,
+//!    [`LOCAL_STEP`], so that it climbs to the Euler maximum nearest it rather than the highest.
 //! 2. **Polish (the problem's integrator).** From each of the best few distinct screened points,
-//!    and from any points the caller names (in parallel), the same compass search
-//!    by single strokes (the polls of an iteration in parallel), from 2·[`SCREEN_MIN`] down to
-//!    [`POLISH_MIN`]. The polish and step 3 run the adaptive integrator at a relative tolerance of
-//!    [`POLISH_RTOL`], a few times cheaper than 1e-10 for a stiff shape; the answer is then judged
-//!    by one stroke at the design's own tolerance.
-//! 3. **Converge.** The coordinates the polish left free (inside the box) are solved for with the
-//!    others held at their bounds: argmin's Brent for one (to [`BRENT_TOL`] in the coordinate),
-//!    its Nelder–Mead for more (to `tol` in the spread of the simplex's costs).
-//!    Then every coordinate is polled at ±[`POLISH_MIN`]; if one improves, steps 2–3 run again from
-//!    there (at most [`ROUNDS`] times). The best polished point is the answer.
+//!    and from the screened ends of the caller's points (in parallel), the coordinates inside the
+//!    box are solved for with the others held at their bounds: one by argmin's Brent (to
+//!    [`BRENT_TOL`] in the coordinate) on an interval found by walking downhill from the point,
+//!    the step doubling from 2·[`SCREEN_MIN`] until the cost rises (so an optimum that Euler's
+//!    error put a few screen steps away is still bracketed); more by argmin's Nelder–Mead (to
+//!    `tol` in the spread of the simplex's costs). Then every coordinate is polled at
+//!    ±[`POLISH_MIN`], which also moves a coordinate off a bound; if one improves, the solve runs
+//!    again from there (at most [`ROUNDS`] times). For a constrained problem
+//!    (`Space::constrained`) each round first runs a compass search by the same strokes, from
+//!    [`SCREEN_MIN`] down to [`POLISH_MIN`], which can follow the constraint's boundary. These
+//!    strokes run the adaptive integrator at a
+//!    relative tolerance of [`POLISH_RTOL`] and, where the cost is the lift-off alone, without
+//!    locating the maxima of v_b, v_u and F_out (`Space::polish_stroke`).
+//! 3. **Judge.** Each polished point is judged by one stroke at the design's own tolerance; the
+//!    best is the answer.
 //!
 //! The cost the answer is judged by is a stroke of the problem's integrator at the design's own
-//! tolerance; the kernel and the looser strokes only choose where to look. The screen's Euler strokes at the design's dt are off the adaptive
-//! values by up to about 1e-2 m/s for the stiffest shapes, which the polish, starting at a step
-//! twice the screen's last, leaves behind.
+//! tolerance; the kernel and the looser strokes only choose where to look. The screen's Euler
+//! strokes at the design's dt are off the adaptive values by up to about 1e-2 m/s for the
+//! stiffest shapes, which moves their optimum by up to a few screen steps: the bracket's walk
+//! follows it.
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
 use argmin::solver::brent::BrentOpt;
@@ -37,14 +45,17 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use crate::OptimizeError;
 
 /// The screen's smallest compass step (in normalised coordinates).
-pub const SCREEN_MIN: f64 = 1.0 / 128.0;
+pub const SCREEN_MIN: f64 = 1.0 / 64.0;
 /// The adaptive integrator's relative tolerance in the polish and the local solve (at least; a
 /// design asking for a looser one keeps it): every reported number uses the design's own.
 pub const POLISH_RTOL: f64 = 1e-8;
+/// The first compass step of the screen from a point of `Search::also`: small, so that it climbs
+/// to the Euler maximum nearest the point.
+const LOCAL_STEP: f64 = 1.0 / 64.0;
+/// The largest step of a constrained problem's compass polish.
+const MAX_STEP: f64 = 0.25;
 /// The polish's smallest compass step.
 pub const POLISH_MIN: f64 = 1.0 / 1024.0;
-/// The largest compass step of the polish (a success doubles the step, a failure halves it).
-const MAX_STEP: f64 = 0.25;
 /// Brent's tolerance in a normalised coordinate: the cost's error from it is of the order of its
 /// curvature times the tolerance squared (about 1e-16 m/s), far below every printed digit.
 const BRENT_TOL: f64 = 1e-8;
@@ -58,6 +69,12 @@ const MAX_COMPASS: usize = 200;
 pub(crate) trait Space: Sync {
     fn design(&self, t: &[f64]) -> Option<Design>;
     fn cost(&self, lift: Option<&LiftOff>) -> f64;
+    /// A stroke of `design` at the polish's tolerance (its lift-off, if it lifts off).
+    fn polish_stroke(&self, design: &Design) -> Option<LiftOff>;
+    /// Whether the problem has a constraint beside its box (a required velocity, a force limit,
+    /// full travel): its cost jumps at the constraint's boundary, along which the optimum lies,
+    /// so the polish first runs a compass search that can follow it.
+    fn constrained(&self) -> bool;
 }
 
 /// How the answer was found: the strokes and batches it took.
@@ -91,6 +108,8 @@ impl Work {
 pub(crate) struct Found {
     pub t: Vec<f64>,
     pub cost: f64,
+    /// The lift-off of the stroke at `t` by the design's integrator (None: none).
+    pub lift: Option<LiftOff>,
     pub converged: bool,
     pub work: Work,
 }
@@ -102,31 +121,27 @@ struct Counter<'a, S: Space> {
 }
 
 impl<S: Space> Counter<'_, S> {
-    /// The cost at `t` by one stroke of the design's integrator.
-    fn stroke(&self, t: &[f64]) -> f64 {
-        self.stroke_at(t, false)
+    /// The cost at `t` by one stroke of the design's integrator, and its lift-off.
+    fn stroke(&self, t: &[f64]) -> (f64, Option<LiftOff>) {
+        let lift = self.space.design(&clamp(t)).and_then(|d| {
+            self.strokes.fetch_add(1, Ordering::Relaxed);
+            integrate(&d).outcome.lift_off
+        });
+        (self.space.cost(lift.as_ref()), lift)
     }
 
-    /// [`Counter::stroke`], with `loose`: the adaptive integrator's relative tolerance at least
-    /// [`POLISH_RTOL`].
-    fn stroke_at(&self, t: &[f64], loose: bool) -> f64 {
-        let t = clamp(t);
-        let design = self.space.design(&t).and_then(|d| match loose {
-            true => loosen(&d),
-            false => Some(d),
+    /// The cost at `t` by one polish stroke ([`Space::polish_stroke`]).
+    fn polish(&self, t: &[f64]) -> f64 {
+        let lift = self.space.design(&clamp(t)).and_then(|d| {
+            self.strokes.fetch_add(1, Ordering::Relaxed);
+            self.space.polish_stroke(&d)
         });
-        match design {
-            Some(d) => {
-                self.strokes.fetch_add(1, Ordering::Relaxed);
-                self.space.cost(integrate(&d).outcome.lift_off.as_ref())
-            }
-            None => self.space.cost(None),
-        }
+        self.space.cost(lift.as_ref())
     }
 }
 
 /// The design `d` with the adaptive integrator's relative tolerance at least [`POLISH_RTOL`].
-fn loosen(d: &Design) -> Option<Design> {
+pub(crate) fn loosen(d: &Design) -> Option<Design> {
     let p = d.params();
     match p.rtol < POLISH_RTOL {
         true => Params { rtol: POLISH_RTOL, ..*p }.validate().ok(),
@@ -197,19 +212,21 @@ pub(crate) fn lanes_many<S: Space>(
 /// One search's screen: a compass search's state from each of its starts (cost, point, step).
 type Screened = Vec<(f64, Vec<f64>, f64)>;
 
+/// One search's screen to run: its space, its starts and each start's first compass step.
+type Screen<'a, S> = (&'a S, &'a [Vec<f64>], &'a [f64]);
+
 /// Step 1: the compass search from every start of every search in lockstep on the Euler kernel
-/// (each search its space, its starts and its first step), one batch per iteration for all.
-fn screen_many<S: Space>(
-    searches: &[(&S, &[Vec<f64>], f64)],
-    works: &mut [Work],
-) -> Vec<Vec<(f64, Vec<f64>)>> {
+/// (each search its space, its starts and their first steps), one batch per iteration for all.
+fn screen_many<S: Space>(searches: &[Screen<S>], works: &mut [Work]) -> Vec<Vec<(f64, Vec<f64>)>> {
     let starts: Vec<Vec<Vec<f64>>> =
         searches.iter().map(|(_, ts, _)| ts.iter().map(|t| clamp(t)).collect()).collect();
     let asks: Vec<(&S, &[Vec<f64>])> =
         searches.iter().zip(&starts).map(|((s, _, _), ts)| (*s, &ts[..])).collect();
     let costs = lanes_many(&asks, works);
     let mut state: Vec<Screened> = (costs.into_iter().zip(starts).zip(searches))
-        .map(|((c, ts), (_, _, step))| c.into_iter().zip(ts).map(|(c, t)| (c, t, *step)).collect())
+        .map(|((c, ts), (_, _, steps))| {
+            c.into_iter().zip(ts).zip(steps.iter()).map(|((c, t), &s)| (c, t, s)).collect()
+        })
         .collect();
     for _ in 0..MAX_COMPASS {
         // Each search's active starts and their polls.
@@ -230,7 +247,7 @@ fn screen_many<S: Space>(
         let asks: Vec<(&S, &[Vec<f64>])> =
             searches.iter().zip(&flat).map(|((s, _, _), ts)| (*s, &ts[..])).collect();
         let costs = lanes_many(&asks, works);
-        for (((st, asked), costs), (_, _, step)) in
+        for (((st, asked), costs), (_, _, steps)) in
             state.iter_mut().zip(asked).zip(costs).zip(searches)
         {
             let mut at = 0;
@@ -240,7 +257,7 @@ fn screen_many<S: Space>(
                 match best_poll(c, st[k].0) {
                     Some(i) => {
                         (st[k].0, st[k].1) = (c[i], p[i].clone());
-                        st[k].2 = (2.0 * st[k].2).min(*step);
+                        st[k].2 = (2.0 * st[k].2).min(steps[k]);
                     }
                     None => st[k].2 *= 0.5,
                 }
@@ -250,9 +267,10 @@ fn screen_many<S: Space>(
     state.into_iter().map(|st| st.into_iter().map(|(c, t, _)| (c, t)).collect()).collect()
 }
 
-/// Step 2: the compass search by single strokes from `t` (cost `cost`), steps `from` down to
-/// [`POLISH_MIN`].
-fn polish<S: Space>(
+/// Step 2's compass search for a constrained problem ([`Space::constrained`]): by polish strokes
+/// from `t` (cost `cost`), the step doubling on a success (to at most [`MAX_STEP`]) and halving
+/// on a failure, from `from` down to [`POLISH_MIN`].
+fn compass<S: Space>(
     counter: &Counter<S>,
     mut t: Vec<f64>,
     mut cost: f64,
@@ -265,7 +283,7 @@ fn polish<S: Space>(
             break;
         }
         let p = polls(&t, s);
-        let costs: Vec<f64> = p.par_iter().map(|x| counter.stroke_at(x, true)).collect();
+        let costs: Vec<f64> = p.par_iter().map(|x| counter.polish(x)).collect();
         work.iterations += 1;
         match best_poll(&costs, cost) {
             Some(i) => {
@@ -299,7 +317,7 @@ impl<S: Space> CostFunction for Sub<'_, '_, S> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
-        Ok(self.counter.stroke_at(&self.point(x), true))
+        Ok(self.counter.polish(&self.point(x)))
     }
 }
 
@@ -310,7 +328,7 @@ impl<S: Space> CostFunction for Line<'_, '_, '_, S> {
     type Param = f64;
     type Output = f64;
     fn cost(&self, x: &f64) -> Result<f64, ArgminError> {
-        Ok(self.0.counter.stroke_at(&self.0.point(&[*x]), true))
+        Ok(self.0.counter.polish(&self.0.point(&[*x])))
     }
 }
 
@@ -318,24 +336,65 @@ fn solver_error(e: ArgminError) -> OptimizeError {
     OptimizeError::Solver(e.to_string())
 }
 
-/// Step 3: the free coordinates of `t` solved for: Brent's to [`BRENT_TOL`] in the coordinate,
-/// Nelder–Mead's to `tol` in the standard deviation of the simplex's costs: (cost, point,
-/// converged).
+/// An interval of one coordinate holding a minimum of `f` near `x0` (cost `f0`): [x0 − step,
+/// x0 + step] clamped into [0, 1] if `f` is higher at both ends (or they are the box's), else
+/// walked downhill with the step doubling until `f` rises or the box ends.
+fn bracket<F: CostFunction<Param = f64, Output = f64>>(
+    f: &F,
+    x0: f64,
+    f0: f64,
+    step: f64,
+) -> Result<(f64, f64), OptimizeError> {
+    let at = |x: f64| f.cost(&x).map_err(solver_error);
+    let (lo, hi) = ((x0 - step).max(0.0), (x0 + step).min(1.0));
+    let (f_lo, f_hi) = (at(lo)?, at(hi)?);
+    let dir = match (f_lo < f0 && lo > 0.0, f_hi < f0 && hi < 1.0) {
+        (false, false) => return Ok((lo, hi)),
+        (true, false) => -1.0,
+        (false, true) => 1.0,
+        (true, true) => {
+            if f_lo < f_hi {
+                -1.0
+            } else {
+                1.0
+            }
+        }
+    };
+    // Downhill: (previous, best) points, the step doubling.
+    let (mut prev, mut best, mut f_best) = (x0, if dir < 0.0 { lo } else { hi }, f_lo.min(f_hi));
+    let mut s = step;
+    for _ in 0..30 {
+        s *= 2.0;
+        let x = (best + dir * s).clamp(0.0, 1.0);
+        let fx = at(x)?;
+        if fx >= f_best || x == 0.0 || x == 1.0 {
+            let (a, b) = if dir < 0.0 { (x, prev) } else { (prev, x) };
+            return Ok((a, b));
+        }
+        (prev, best, f_best) = (best, x, fx);
+    }
+    Ok(if dir < 0.0 { (0.0, prev) } else { (prev, 1.0) })
+}
+
+/// Step 2's solve: the free coordinates of `t` (cost `cost`) solved for: Brent's to [`BRENT_TOL`]
+/// in the coordinate on the interval [`bracket`] finds from a first step `reach`, Nelder–Mead's
+/// from a simplex of size `reach` to `tol` in the standard deviation of the simplex's costs:
+/// (cost, point, converged).
 fn converge<S: Space>(
     counter: &Counter<S>,
     t: &[f64],
     cost: f64,
     tol: f64,
+    reach: f64,
     work: &mut Work,
 ) -> Result<(f64, Vec<f64>, bool), OptimizeError> {
     let free: Vec<usize> = (0..t.len()).filter(|&i| t[i] > 0.0 && t[i] < 1.0).collect();
     let sub = Sub { counter, at: t, free: &free };
-    let reach = 2.0 * POLISH_MIN;
     let (c, x, iters, converged) = match free.len() {
         0 => return Ok((cost, t.to_vec(), true)),
         1 => {
             let i = free[0];
-            let (lo, hi) = ((t[i] - reach).max(0.0), (t[i] + reach).min(1.0));
+            let (lo, hi) = bracket(&Line(&sub), t[i], cost, reach)?;
             let res = Executor::new(
                 Line(&sub),
                 BrentOpt::new(lo, hi).set_tolerance(BRENT_TOL, BRENT_TOL),
@@ -373,8 +432,8 @@ fn converge<S: Space>(
 
 /// One minimisation of [`minimize_many`]: `space`'s cost from `starts` (see the module docs),
 /// `screen_step` the screen's first compass step, `keep` how many of the distinct screened points
-/// are polished (in parallel, with the points `also`, polished as they are; the best is the
-/// answer), `tol` the local solve's tolerance.
+/// are polished (in parallel, with the points `also`, each screened from [`LOCAL_STEP`] and its
+/// screened end polished too; the best is the answer), `tol` the local solve's tolerance.
 pub(crate) struct Search<'a, S> {
     pub space: &'a S,
     pub starts: Vec<Vec<f64>>,
@@ -388,8 +447,17 @@ pub(crate) struct Search<'a, S> {
 /// all), then each one's polish, in parallel. Each answer is the one its search gets alone.
 pub(crate) fn minimize_many<S: Space>(searches: &[Search<S>]) -> Vec<Result<Found, OptimizeError>> {
     let mut works = vec![Work::default(); searches.len()];
-    let asks: Vec<(&S, &[Vec<f64>], f64)> =
-        searches.iter().map(|s| (s.space, &s.starts[..], s.screen_step)).collect();
+    let starts: Vec<(Vec<Vec<f64>>, Vec<f64>)> = (searches.iter())
+        .map(|s| {
+            let mut ts = s.starts.clone();
+            ts.extend(s.also.iter().cloned());
+            let mut steps = vec![s.screen_step; s.starts.len()];
+            steps.extend(s.also.iter().map(|_| LOCAL_STEP));
+            (ts, steps)
+        })
+        .collect();
+    let asks: Vec<Screen<S>> =
+        searches.iter().zip(&starts).map(|(s, (ts, st))| (s.space, &ts[..], &st[..])).collect();
     let screened = screen_many(&asks, &mut works);
     (searches, screened, works)
         .into_par_iter()
@@ -397,23 +465,31 @@ pub(crate) fn minimize_many<S: Space>(searches: &[Search<S>]) -> Vec<Result<Foun
         .collect()
 }
 
-/// Steps 2 and 3 of one search from its screened points: the best `keep` distinct ones and its
-/// points `also`, polished in parallel; the best is the answer.
+/// Steps 2 and 3 of one search from its screened points: the best `keep` distinct ones and the
+/// screened ends of its points `also` (where distinct from those), polished in parallel; the best
+/// is the answer.
 fn polish_screened<S: Space>(
     search: &Search<S>,
     mut screened: Vec<(f64, Vec<f64>)>,
     mut work: Work,
 ) -> Result<Found, OptimizeError> {
+    let also: Vec<Vec<f64>> =
+        screened[search.starts.len()..].iter().map(|(_, t)| t.clone()).collect();
     screened.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Distinct: apart by more than twice the screen's last step in some coordinate.
+    // Distinct: apart by more than the screen's last step in some coordinate.
+    let apart =
+        |u: &Vec<f64>, t: &Vec<f64>| u.iter().zip(t).any(|(x, y)| (x - y).abs() > SCREEN_MIN);
     let mut kept: Vec<Vec<f64>> = Vec::new();
     for (_, t) in screened {
-        let apart = |u: &Vec<f64>| u.iter().zip(&t).any(|(x, y)| (x - y).abs() > 2.0 * SCREEN_MIN);
-        if kept.len() < search.keep.max(1) && kept.iter().all(apart) {
+        if kept.len() < search.keep.max(1) && kept.iter().all(|u| apart(u, &t)) {
             kept.push(t);
         }
     }
-    kept.extend(search.also.iter().map(|t| clamp(t)));
+    for t in also {
+        if kept.iter().all(|u| apart(u, &t)) {
+            kept.push(t);
+        }
+    }
     let polished: Vec<Result<Found, OptimizeError>> =
         kept.into_par_iter().map(|t| polish_from(search.space, t, search.tol)).collect();
     let mut best: Option<Found> = None;
@@ -428,32 +504,35 @@ fn polish_screened<S: Space>(
     Ok(Found { work, ..best })
 }
 
-/// Steps 2 and 3 from the screened point `t0`, every stroke at the polish's tolerance; the
-/// answer's cost is then one stroke at the design's own.
+/// Step 2 from the screened point `t0` by polish strokes, then step 3: its cost by one stroke at
+/// the design's own tolerance.
 fn polish_from<S: Space>(space: &S, t0: Vec<f64>, tol: f64) -> Result<Found, OptimizeError> {
     let mut work = Work::default();
     let counter = Counter { space, strokes: AtomicU64::new(0) };
     let mut t = t0;
-    let mut step = 2.0 * SCREEN_MIN;
+    let mut reach = 2.0 * SCREEN_MIN;
     let mut converged = false;
+    let mut cost = counter.polish(&t);
     for _ in 0..ROUNDS {
         work.rounds += 1;
-        let cost = counter.stroke_at(&t, true);
-        let (cost, polished) = polish(&counter, t, cost, step, &mut work);
-        let c;
-        (c, t, converged) = converge(&counter, &polished, cost, tol, &mut work)?;
+        if space.constrained() {
+            (cost, t) = compass(&counter, t, cost, reach / 2.0, &mut work);
+            reach = 2.0 * POLISH_MIN;
+        }
+        (cost, t, converged) = converge(&counter, &t, cost, tol, reach, &mut work)?;
         // Optimal to the polish's resolution? Every coordinate polled once more.
         let p = polls(&t, POLISH_MIN);
-        let costs: Vec<f64> = p.par_iter().map(|x| counter.stroke_at(x, true)).collect();
-        match best_poll(&costs, c) {
+        let costs: Vec<f64> = p.par_iter().map(|x| counter.polish(x)).collect();
+        match best_poll(&costs, cost) {
             Some(i) => {
-                t = p[i].clone();
-                step = POLISH_MIN;
+                (cost, t) = (costs[i], p[i].clone());
+                reach = 2.0 * POLISH_MIN;
             }
             None => break,
         }
     }
-    let cost = counter.stroke(&t);
+    // Judged by one stroke at the design's own tolerance.
+    let (cost, lift) = counter.stroke(&t);
     work.strokes = counter.strokes.load(Ordering::Relaxed);
-    Ok(Found { t, cost, converged, work })
+    Ok(Found { t, cost, lift, converged, work })
 }

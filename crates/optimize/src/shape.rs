@@ -121,10 +121,6 @@ impl Shapes<'_> {
         Point { g0: gr[0], r: f64::NAN, lift }
     }
 
-    fn cost(&self, gr: &[f64]) -> f64 {
-        crate::cost(&self.problem.line, &self.point(gr))
-    }
-
     fn gr(&self, t: &[f64]) -> Vec<f64> {
         let (lo, hi) = self.problem.gr;
         t.iter().map(|&x| lo + x.clamp(0.0, 1.0) * (hi - lo)).collect()
@@ -142,6 +138,12 @@ impl Space for Shapes<'_> {
     }
     fn cost(&self, lift: Option<&LiftOff>) -> f64 {
         crate::cost(&self.problem.line, &Point { g0: f64::NAN, r: f64::NAN, lift: lift.copied() })
+    }
+    fn polish_stroke(&self, design: &Design) -> Option<LiftOff> {
+        crate::polish_stroke(&self.problem.line, design)
+    }
+    fn constrained(&self) -> bool {
+        self.problem.full_travel || self.problem.line.constrained()
     }
 }
 
@@ -277,6 +279,16 @@ fn start(
     Ok(Start { line, best_line, equal, starts })
 }
 
+/// A line's knots `gr` as a candidate answer: (cost, knots, converged, line won, lift-off).
+fn candidate(
+    shapes: &Shapes,
+    gr: Vec<f64>,
+    (converged, won): (bool, bool),
+) -> (f64, Vec<f64>, bool, bool, Option<LiftOff>) {
+    let p = shapes.point(&gr);
+    (crate::cost(&shapes.problem.line, &p), gr, converged, won, p.lift)
+}
+
 /// The answer of one shape search: the better of its search and of the best line itself (and the
 /// best equal-stroke line) as K knots, its constraints checked.
 fn finish(
@@ -286,22 +298,23 @@ fn finish(
 ) -> Result<ShapeOptimum, OptimizeError> {
     let problem = shapes.problem;
     let Start { line, best_line, equal, .. } = start;
-    // The best line itself (and the best equal-stroke line), as K knots, are candidates too.
-    let mut best = (shapes.cost(&best_line), best_line, true, line.is_some());
+    // The best line itself (and the best equal-stroke line), as K knots, are candidates too:
+    // (cost, knots, converged, line won, lift-off).
+    let line_won = line.is_some();
+    let mut best = candidate(shapes, best_line, (true, line_won));
     let mut strokes = 1;
     if let Some(e) = equal {
-        let cost = shapes.cost(&e);
+        let c = candidate(shapes, e, (true, true));
         strokes += 1;
-        if cost < best.0 {
-            best = (cost, e, true, true);
+        if c.0 < best.0 {
+            best = c;
         }
     }
     if found.cost < best.0 {
-        best = (found.cost, shapes.gr(&found.t), found.converged, false);
+        best = (found.cost, shapes.gr(&found.t), found.converged, false, found.lift);
     }
-    let (_, gr, converged, line_won) = best;
-    let p = shapes.point(&gr);
-    let Some(l) = p.lift else {
+    let (_, gr, converged, line_won, lift) = best;
+    let Some(l) = lift else {
         return Err(OptimizeError::Infeasible {
             constraint: "lift-off within the horizon".into(),
             reason: "no shape tried lifts off".into(),
@@ -319,7 +332,7 @@ fn finish(
         peak_output_force: l.peak_output_force,
         objective: problem.line.objective.value(&l),
         iterations: found.work.iterations,
-        evaluations: found.work.strokes + strokes + 1,
+        evaluations: found.work.strokes + strokes,
         search: found.work,
         converged,
         line,

@@ -18,9 +18,10 @@ pub fn section(b: &BestCvtSection) -> String {
          objective `max-height`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
          where the gear ratio would reach zero at the end of the stroke. A 9 × 9 scan and a compass \
          search from its four best points and the paper's CVT, by Euler strokes in SIMD lanes, \
-         choose where to look; a compass search by adaptive strokes (rtol 1e-8) from the two best \
-         points found and from the paper's CVT, then argmin's Brent (or Nelder–Mead) on the \
-         coordinates off the box's edges find the optimum, every number of which is a stroke by \
+         choose where to look; from the two best points found and from the paper's CVT (screened \
+         once more from a small step, to its nearest maximum), argmin's Brent (or Nelder–Mead) \
+         by adaptive strokes (rtol 1e-8) on the coordinates off the box's edges, and a last poll \
+         of every coordinate, find the optimum, every number of which is a stroke by \
          the adaptive integrator (rtol {:e}), whose v_liftoff is smooth in (G0, R).\n\n",
         search.g0.0, search.g0.1, search.r_min, search.r_limit_fraction, b.rtol
     ));
@@ -71,8 +72,8 @@ fn sim2(m: &Sim2Cvt) -> String {
     }
     s.push_str(&format!(
         "\nThe best CVT sits {} (R = {:.4} against the bound {:.4} 1/m there); it was found by {} \
-         Euler strokes in {} batches of lanes, then {} iterations of the polish and the local \
-         solve ({} adaptive strokes in all).{}\n\n",
+         Euler strokes in {} batches of lanes, then {} iterations of the polish's local \
+         solves ({} adaptive strokes in all).{}\n\n",
         if opt.r_at_bound { "on the gear-ratio limit" } else { "inside the box" },
         opt.r,
         m.r_limit,

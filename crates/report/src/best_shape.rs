@@ -17,8 +17,9 @@ pub fn section(b: &BestShapeSection) -> String {
          (the largest take-off velocity v_liftoff, objective `max-height`) \
          (`csea optimize --profile knots --knots {k}`): a compass search over the {k} ratios \
          from the best line's knots and the paper's line's by Euler strokes in SIMD lanes, then \
-         one by adaptive strokes (rtol 1e-8) and argmin's Brent (or Nelder–Mead) on the ratios off \
-         the box's bounds; the answer is never worse than the best line. Every number is a stroke \
+         argmin's Brent (or Nelder–Mead) by adaptive strokes (rtol 1e-8) on the ratios off the \
+         box's bounds and a last poll of every ratio; the answer is never worse than the best \
+         line. Every number is a stroke \
          by the adaptive integrator, each knot a located event.\n\n",
         b.gr_box.0, b.gr_box.1
     ));
