@@ -17,7 +17,8 @@
 //! the coordinates off the box's edges by strokes of the problem's integrator) from the four best scan points and from the paper's CVT (G0 = 2, R = 9.9, when inside
 //! the box), on the objective evaluated at the point clamped into the box. With the paper's equal input/output stroke (x_out(x_max) = x_max, i.e.
 //! r = 2·(g0 − 1)/stroke) the search is one-dimensional: argmin's bounded Brent on each feasible
-//! interval of g0, around the best of a scan, with the interval's ends compared too (by single
+//! interval of g0, around the best of a scan (unless that is an end of the interval and the curve
+//! rises from it), with the interval's ends compared too (by single
 //! polish strokes, at a relative tolerance of 1e-8 and, for `max-height` without a force limit,
 //! for the lift-off alone: Euler's error along the curve hides which of its local maxima is
 //! highest), the answer judged by a stroke at the design's own.
@@ -609,6 +610,10 @@ fn over_plane(evs: &[&Evaluator]) -> Vec<Result<(Point, u64, bool, Work), Optimi
 /// of `sweeps/fig5_optimize.toml` it finds every optimum of 1e-8 to within 1.3e-9 m/s.
 const BRENT_TOL: f64 = 1e-5;
 
+/// How far inward from an interval's end (as a share of the interval) the equal-stroke search
+/// probes whether the curve rises from that end.
+const END_PROBE: f64 = 1e-3;
+
 /// The feasible intervals of g0 on the equal-stroke curve: r = 2(g0 − 1)/stroke within
 /// [r_min, r_hi(g0)], found on a fine sample of g0 and refined by bisection.
 fn curve_intervals(ev: &Evaluator) -> Vec<(f64, f64)> {
@@ -668,7 +673,15 @@ fn along_curve(ev: &Evaluator) -> Result<(Point, u64, bool), OptimizeError> {
         let k = (0..m).min_by(|&x, &y| costs[x].total_cmp(&costs[y])).expect("points");
         consider(costs[0], gs[0], 0, true);
         consider(costs[m - 1], gs[m - 1], 0, true);
-        if hi > lo {
+        // The best scan point an end, and the curve rising from it inward: that end is the
+        // interval's optimum, so Brent (on the segment next to it) has nothing to find.
+        let inward = match k {
+            0 => Some(lo + END_PROBE * (hi - lo)),
+            _ if k == m - 1 => Some(hi - END_PROBE * (hi - lo)),
+            _ => None,
+        };
+        let end_wins = inward.is_some_and(|g| Curve(ev).cost(&g).unwrap_or(f64::MAX) > costs[k]);
+        if hi > lo && !end_wins {
             let (a, b) = (gs[k.saturating_sub(1)], gs[(k + 1).min(m - 1)]);
             let solver = BrentOpt::new(a, b).set_tolerance(BRENT_TOL, BRENT_TOL);
             let res = Executor::new(Curve(ev), solver)
