@@ -28,7 +28,10 @@
 //! The required v_liftoff of `min-peak-force` enters as a penalty: a point short of it costs F_out +
 //! 1 N + 10⁴ N·s/m · (v_req − v_liftoff), so every point that meets it is preferred; a force limit
 //! makes a point above it cost 1 + (F_out − F)/1 N, above every point that meets it (whose cost is
-//! −v ≤ 0). Each result is checked against its constraints.
+//! −v ≤ 0). The search aims inside both by a relative 1e-7 (v_req·(1 + 1e-7), F·(1 − 1e-7)),
+//! ten times its polish strokes' tolerance, so that the answer meets them by the stroke at the
+//! design's own tolerance too. Each result is checked against its constraints (to a relative
+//! 1e-9).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -53,6 +56,9 @@ pub const PAPER_R: f64 = 9.9;
 
 /// Penalty per m/s of missing v_liftoff in `min-peak-force` \[N·s/m\].
 const PENALTY: f64 = 1e4;
+/// How far inside a required v_liftoff or a force limit the search aims (relative): ten times
+/// the polish strokes' relative tolerance ([`search::POLISH_RTOL`]).
+const MARGIN: f64 = 10.0 * search::POLISH_RTOL;
 
 /// Where the optimum is looked for.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -341,13 +347,17 @@ pub(crate) fn cost(problem: &Problem, p: &Point) -> f64 {
         return if let Objective::MinPeakForce { .. } = objective { 1e9 } else { 0.0 };
     };
     let f = l.peak_output_force;
+    // The search aims inside each constraint by MARGIN, more than its polish strokes' error, so
+    // that the answer meets the constraint by the stroke at the design's own tolerance too.
     match objective {
-        Objective::MinPeakForce { min_v } if l.v_liftoff >= min_v => f,
+        Objective::MinPeakForce { min_v } if l.v_liftoff >= min_v * (1.0 + MARGIN) => f,
         // Short of the requirement: worse than any feasible point near it by a step of 1 N,
         // and the more so the further it falls short.
-        Objective::MinPeakForce { min_v } => f + 1.0 + PENALTY * (min_v - l.v_liftoff),
+        Objective::MinPeakForce { min_v } => {
+            f + 1.0 + PENALTY * (min_v * (1.0 + MARGIN) - l.v_liftoff)
+        }
         _ => match problem.max_force {
-            Some(limit) if f > limit => 1.0 + (f - limit),
+            Some(limit) if f > limit * (1.0 - MARGIN) => 1.0 + (f - limit * (1.0 - MARGIN)),
             _ => -objective.value(&l),
         },
     }

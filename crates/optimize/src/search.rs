@@ -16,13 +16,14 @@
 //!    and from the screened ends of the caller's points (in parallel), the coordinates inside the
 //!    box are solved for with the others held at their bounds: one by argmin's Brent (to
 //!    [`BRENT_TOL`] in the coordinate) on an interval found by walking downhill from the point,
-//!    the step doubling from 2·[`SCREEN_MIN`] until the cost rises (so an optimum that Euler's
+//!    the step doubling from [`SCREEN_MIN`] until the cost rises (so an optimum that Euler's
 //!    error put a few screen steps away is still bracketed); more by argmin's Nelder–Mead (to
 //!    `tol` in the spread of the simplex's costs). Then every coordinate is polled at
 //!    ±[`POLISH_MIN`], which also moves a coordinate off a bound; if one improves, the solve runs
 //!    again from there (at most [`ROUNDS`] times). For a constrained problem
 //!    (`Space::constrained`) each round first runs a compass search by the same strokes, from
-//!    [`SCREEN_MIN`] down to [`POLISH_MIN`], which can follow the constraint's boundary. These
+//!    half the screen's last step (then from [`POLISH_MIN`]) down to [`POLISH_MIN`], which can
+//!    follow the constraint's boundary. These
 //!    strokes run the adaptive integrator at a
 //!    relative tolerance of [`POLISH_RTOL`] and, where the cost is the lift-off alone, without
 //!    locating the maxima of v_b, v_u and F_out (`Space::polish_stroke`).
@@ -45,13 +46,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use crate::OptimizeError;
 
 /// The screen's smallest compass step (in normalised coordinates).
-pub const SCREEN_MIN: f64 = 1.0 / 64.0;
+pub const SCREEN_MIN: f64 = 1.0 / 32.0;
 /// The adaptive integrator's relative tolerance in the polish and the local solve (at least; a
 /// design asking for a looser one keeps it): every reported number uses the design's own.
 pub const POLISH_RTOL: f64 = 1e-8;
-/// The first compass step of the screen from a point of `Search::also`: small, so that it climbs
-/// to the Euler maximum nearest the point.
-const LOCAL_STEP: f64 = 1.0 / 64.0;
+/// The compass step of the screen from a point of `Search::also`: the smallest, so that it
+/// climbs to the Euler maximum nearest the point (not the highest).
+const LOCAL_STEP: f64 = 1.0 / 32.0;
 /// The largest step of a constrained problem's compass polish.
 const MAX_STEP: f64 = 0.25;
 /// The polish's smallest compass step.
@@ -476,9 +477,9 @@ fn polish_screened<S: Space>(
     let also: Vec<Vec<f64>> =
         screened[search.starts.len()..].iter().map(|(_, t)| t.clone()).collect();
     screened.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Distinct: apart by more than the screen's last step in some coordinate.
+    // Distinct: apart by more than twice the screen's last step in some coordinate.
     let apart =
-        |u: &Vec<f64>, t: &Vec<f64>| u.iter().zip(t).any(|(x, y)| (x - y).abs() > SCREEN_MIN);
+        |u: &Vec<f64>, t: &Vec<f64>| u.iter().zip(t).any(|(x, y)| (x - y).abs() > 2.0 * SCREEN_MIN);
     let mut kept: Vec<Vec<f64>> = Vec::new();
     for (_, t) in screened {
         if kept.len() < search.keep.max(1) && kept.iter().all(|u| apart(u, &t)) {
@@ -510,7 +511,7 @@ fn polish_from<S: Space>(space: &S, t0: Vec<f64>, tol: f64) -> Result<Found, Opt
     let mut work = Work::default();
     let counter = Counter { space, strokes: AtomicU64::new(0) };
     let mut t = t0;
-    let mut reach = 2.0 * SCREEN_MIN;
+    let mut reach = SCREEN_MIN;
     let mut converged = false;
     let mut cost = counter.polish(&t);
     for _ in 0..ROUNDS {

@@ -154,12 +154,10 @@ fn the_pareto_front_trades_force_for_velocity() {
     )
     .unwrap();
     assert!(front.len() >= 3, "{front:?}");
-    // The front reaches the paper's CVT: a point at least as fast (to the 1e-9 relative to which
-    // a required v_liftoff is met: the polish's strokes are at rtol 1e-8) and no more loaded (both
-    // its claims at once, jump velocity and structural load), and no point of it is dominated by
-    // the paper's.
+    // The front reaches the paper's CVT: a point at least as fast and no more loaded (both its
+    // claims at once, jump velocity and structural load), and no point of it is dominated by the paper's.
     assert!(
-        front.iter().any(|p| p.optimum.v_liftoff >= l.v_liftoff * (1.0 - 1e-9)
+        front.iter().any(|p| p.optimum.v_liftoff >= l.v_liftoff
             && p.optimum.peak_output_force <= l.peak_output_force),
         "paper {l:?} vs {front:?}"
     );

@@ -78,6 +78,12 @@ impl AtomicFile {
         Ok(())
     }
 
+    /// A second handle on the temporary file, e.g. to sync what is written so far from another
+    /// thread while this one goes on writing.
+    pub fn try_clone_file(&self) -> std::io::Result<File> {
+        self.file.as_ref().expect("an uncommitted file").get_ref().try_clone()
+    }
+
     /// The file this will become.
     pub fn path(&self) -> &Path {
         &self.path

@@ -97,6 +97,45 @@ impl Stream {
     }
 }
 
+/// A thread that syncs the results stream's bytes to disk whenever the writer has appended more
+/// (its nudges coalesce); none where the file cannot be opened twice (the final sync does it all).
+/// Only a head start: the results file's own sync, before its rename, is what makes it durable.
+struct Syncer {
+    tx: Option<std::sync::mpsc::Sender<()>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Syncer {
+    fn start(file: &AtomicFile) -> Syncer {
+        let Ok(f) = file.try_clone_file() else {
+            return Syncer { tx: None, thread: None };
+        };
+        let (tx, rx) = std::sync::mpsc::channel::<()>();
+        let thread = std::thread::spawn(move || {
+            while rx.recv().is_ok() {
+                while rx.try_recv().is_ok() {}
+                // An error here is the final sync's to report.
+                let _ = f.sync_data();
+            }
+        });
+        Syncer { tx: Some(tx), thread: Some(thread) }
+    }
+
+    fn nudge(&self) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(());
+        }
+    }
+
+    /// Waits for the sync under way, if any.
+    fn finish(mut self) {
+        self.tx = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
 /// The results stream as the table writer's sink: its writes are collected in the stream's
 /// `pending` bytes, which the writer thread (the only one holding either) appends to the file
 /// after each row group.
@@ -363,6 +402,9 @@ fn write_in_order(
     rx: std::sync::mpsc::Receiver<Done>,
 ) -> Result<Option<AtomicFile>, SweepError> {
     let (stream_path, previous_path) = (t.partial.join(STREAM), t.partial.join(PREVIOUS));
+    // The bytes written so far go to disk while the rest are computed, so that the sync before
+    // the file is renamed into place finds little left to write.
+    let syncer = Syncer::start(&file);
     let stream = std::rc::Rc::new(std::cell::RefCell::new(Stream { file, pending: Vec::new() }));
     let sink = Shared(std::rc::Rc::clone(&stream));
     let mut out = TableWriter::new(sink, &t.path, schema, t.kv.clone())?;
@@ -404,7 +446,9 @@ fn write_in_order(
             debug_assert_eq!(record.rows, end - start);
             checkpoint::write(&chunk_path(&t.partial, c), &record.encode())?;
         }
+        syncer.nudge();
     }
+    syncer.finish();
     out.finish()?;
     let mut s = std::rc::Rc::into_inner(stream).expect("the table writer is gone").into_inner();
     s.drain(&stream_path)?;
