@@ -462,6 +462,15 @@ fn knots_cost(repeat: usize, fig5_json: &mut Value, out: &dyn Fn(&str)) -> Resul
     Ok(())
 }
 
+/// Pairs of compute-only and whole runs of the batched kernel, at least, in the large grid.
+const PAIRS: usize = 7;
+
+/// The median of `xs` (the upper one of an even count).
+fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
 /// A grid of `large` designs over the Fig. 5 ranges: compute only and whole sweeps of both
 /// kernels, alternating, and the batched kernel's thread scaling.
 fn large_grid(
@@ -494,35 +503,41 @@ fn large_grid(
     let mut sweeps = Vec::new();
     for kernel in [Kernel::Scalar, Kernel::Batched] {
         // Compute-only and whole runs alternate, so that a drift of the machine's speed
-        // (other tenants, clocks) weighs on both alike; the best of each is kept.
+        // (other tenants, clocks) weighs on both alike; the best of each is kept, and the
+        // overhead is the median of the pairs' ratios (the batched kernel's pairs are short:
+        // at least PAIRS of them).
+        let pairs = if kernel == Kernel::Batched { repeat.max(PAIRS) } else { repeat.max(1) };
         let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
-        for _ in 0..repeat.max(1) {
+        let mut ratios = Vec::with_capacity(pairs);
+        for _ in 0..pairs {
             let c = compute_only(&spec, None, kernel, 1)?;
             let f = full_run(&spec, &file, None, kernel)?;
+            ratios.push(f.seconds / c.seconds);
             compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
             full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
         }
         let (compute, full) = (compute.expect("a repeat"), full.expect("a repeat"));
+        let overhead = median(&mut ratios) - 1.0;
         let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
         line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
         say!(
             out,
             "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
-             writing and bookkeeping {:+.1}% of the compute)",
+             writing and bookkeeping {:+.1}% of the compute, median of {pairs} pairs)",
             format!("{}, whole csea sweep", kernel.as_str()),
             full.designs,
             full.seconds,
             full.designs_per_second(),
             size as f64 / 1e6,
-            100.0 * (full.seconds - compute.seconds) / compute.seconds
+            100.0 * overhead
         );
-        let overhead = (full.seconds - compute.seconds) / compute.seconds;
         report.insert(
             format!("grid_{}", kernel.as_str()),
             json!({
                 "compute_seconds": compute.seconds, "whole_sweep_seconds": full.seconds,
                 "compute": timing(&compute), "whole_sweep": timing(&full),
-                "parquet_bytes": size, "whole_over_compute": 1.0 + overhead,
+                "parquet_bytes": size, "whole_over_compute": 1.0 + overhead, "pairs": pairs,
+                "best_whole_over_best_compute": full.seconds / compute.seconds,
             }),
         );
         sweeps.push((compute, full));
@@ -658,8 +673,7 @@ fn reading(file: &std::path::Path, repeat: usize, out: &dyn Fn(&str)) -> Result<
             (best[0], best[1]) = (best[0].min(c), best[1].min(u));
             ratios.push(c / u);
         }
-        ratios.sort_by(f64::total_cmp);
-        Ok::<_, Error>((best, ratios[ratios.len() / 2] - 1.0))
+        Ok::<_, Error>((best, median(&mut ratios) - 1.0))
     };
     let info_of = |c| move || Ok(csea_cube::info::info_with(file, c).map(|_| ())?);
     let ([info, info_unchecked], info_share) = paired(&info_of(Crc), &info_of(Skip))?;

@@ -98,9 +98,8 @@ fn sigterm_and_sigint_stop_cleanly_and_resume_gives_the_uninterrupted_table() {
         let mut child = start(&spec, &out);
         let partial = dir.path().join(format!(".{signal}.parquet.partial"));
         wait_for("a checkpoint", || {
-            std::fs::read_dir(&partial).is_ok_and(|d| {
-                d.flatten().any(|e| e.file_name().to_string_lossy().ends_with(".bin"))
-            })
+            std::fs::read(partial.join("checkpoints.log"))
+                .is_ok_and(|log| !csea_results::checkpoint::records(&log).is_empty())
         });
         let sent = Instant::now();
         assert!(

@@ -46,11 +46,8 @@ fn spawn(spec: &Path, out: &Path, extra: &[&str]) -> Child {
 fn chunks(out: &Path) -> usize {
     let partial =
         out.with_file_name(format!(".{}.partial", out.file_name().unwrap().to_string_lossy()));
-    fs::read_dir(partial)
-        .map(|d| {
-            d.filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("chunk-"))
-                .count()
-        })
+    fs::read(partial.join("checkpoints.log"))
+        .map(|log| csea_results::checkpoint::records(&log).len())
         .unwrap_or(0)
 }
 

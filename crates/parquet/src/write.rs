@@ -29,8 +29,9 @@ pub struct FileStream<W: Write> {
     offset: u64,
     footer: FileMetaData,
     /// The column index (if every data page has statistics) and offset index of each column
-    /// chunk written, row group after row group: written after the last row group.
-    indexes: Vec<(Option<ColumnIndex>, OffsetIndex)>,
+    /// chunk written, row group after row group, serialised as they come: written after the last
+    /// row group.
+    indexes: Vec<(Option<Vec<u8>>, Vec<u8>)>,
 }
 
 impl<W: Write> FileStream<W> {
@@ -66,14 +67,21 @@ impl<W: Write> FileStream<W> {
             self.put(MAGIC)?;
         }
         let mut columns = Vec::with_capacity(chunks.len());
+        // The column metadata after each chunk, serialised here and written with the chunk.
+        let mut meta_bytes = Vec::new();
         for Chunk { bytes, mut meta, pages } in chunks {
             let base = self.offset;
             self.put(&bytes)?;
             meta.data_page_offset += base as i64;
             meta.dictionary_page_offset = meta.dictionary_page_offset.map(|o| o + base as i64);
-            let mut protocol = TCompactOutputProtocol::new(&mut self.sink);
-            self.offset += meta.write_to_out_protocol(&mut protocol)? as u64;
-            self.indexes.push((column_index(&pages), offset_index(&pages, base)?));
+            meta_bytes.clear();
+            meta.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut meta_bytes))?;
+            self.put(&meta_bytes)?;
+            let column = column_index(&pages)
+                .map(|index| thrift(|p| index.write_to_out_protocol(p)))
+                .transpose()?;
+            let offsets = offset_index(&pages, base)?;
+            self.indexes.push((column, thrift(|p| offsets.write_to_out_protocol(p))?));
             columns.push(ColumnChunk {
                 file_path: None,
                 file_offset: meta.data_page_offset + meta.total_compressed_size,
@@ -115,23 +123,21 @@ impl<W: Write> FileStream<W> {
         let chunks: Vec<(usize, usize)> = (self.footer.row_groups.iter().enumerate())
             .flat_map(|(g, group)| (0..group.columns.len()).map(move |c| (g, c)))
             .collect();
+        // The indexes and the footer are gathered here and written at once.
+        let mut tail = Vec::new();
         for (&(g, c), (column, _)) in chunks.iter().zip(&indexes) {
             if let Some(index) = column {
-                let at = self.offset;
-                let mut protocol = TCompactOutputProtocol::new(&mut self.sink);
-                self.offset += index.write_to_out_protocol(&mut protocol)? as u64;
                 let chunk = &mut self.footer.row_groups[g].columns[c];
-                chunk.column_index_offset = Some(at as i64);
-                chunk.column_index_length = Some((self.offset - at) as i32);
+                chunk.column_index_offset = Some((self.offset + tail.len() as u64) as i64);
+                chunk.column_index_length = Some(index.len() as i32);
+                tail.extend_from_slice(index);
             }
         }
         for (&(g, c), (_, offsets)) in chunks.iter().zip(&indexes) {
-            let at = self.offset;
-            let mut protocol = TCompactOutputProtocol::new(&mut self.sink);
-            self.offset += offsets.write_to_out_protocol(&mut protocol)? as u64;
             let chunk = &mut self.footer.row_groups[g].columns[c];
-            chunk.offset_index_offset = Some(at as i64);
-            chunk.offset_index_length = Some((self.offset - at) as i32);
+            chunk.offset_index_offset = Some((self.offset + tail.len() as u64) as i64);
+            chunk.offset_index_length = Some(offsets.len() as i32);
+            tail.extend_from_slice(offsets);
         }
         self.footer.num_rows = self.footer.row_groups.iter().map(|g| g.num_rows).sum();
         self.footer.key_value_metadata = Some(
@@ -140,15 +146,24 @@ impl<W: Write> FileStream<W> {
                 .map(|(key, value)| KeyValue { key, value: Some(value) })
                 .collect(),
         );
-        let mut footer = Vec::new();
-        let len =
-            self.footer.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut footer))?;
-        footer.extend_from_slice(&(len as i32).to_le_bytes());
-        footer.extend_from_slice(MAGIC);
-        self.put(&footer)?;
+        let at = tail.len();
+        self.footer.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut tail))?;
+        let len = tail.len() - at;
+        tail.extend_from_slice(&(len as i32).to_le_bytes());
+        tail.extend_from_slice(MAGIC);
+        self.put(&tail)?;
         self.sink.flush()?;
         Ok(self.sink)
     }
+}
+
+/// The thrift bytes that `write` writes.
+fn thrift<E>(
+    write: impl FnOnce(&mut TCompactOutputProtocol<&mut Vec<u8>>) -> Result<usize, E>,
+) -> Result<Vec<u8>, E> {
+    let mut bytes = Vec::new();
+    write(&mut TCompactOutputProtocol::new(&mut bytes))?;
+    Ok(bytes)
 }
 
 /// The column index of a chunk's data pages (their minima, maxima and null counts), as polars

@@ -1,88 +1,44 @@
 //! Checkpoint chunks: where a finished chunk's row group sits in the run's results stream
 //! (`.OUT.partial/results.tmp`, the results file being written, row group after row group in chunk
 //! order) and the hash of its bytes. The row group is written once, into the results stream; its
-//! checkpoint is a few words. A resumed run moves the stream aside (`previous.tmp`), reads each
-//! checkpointed row group's column chunks back from it, checks them against the hash, and appends
-//! their pages unchanged (nothing is decoded or encoded again).
+//! checkpoint is a few words, appended to the run's checkpoint journal
+//! (`.OUT.partial/checkpoints.log`, [`Journal`]) in one write. A resumed run moves the stream aside
+//! (`previous.tmp`), reads the journal's records ([`records`]), reads each checkpointed row
+//! group's column chunks back from the old stream, checks them against the hash, and appends their
+//! pages unchanged (nothing is decoded or encoded again); it then starts a journal of its own.
 //!
-//! Layout of `chunk-NNNNNNNNNN.bin` (little-endian 64-bit words):
+//! Layout of one record (little-endian 64-bit words; the journal is records back to back):
 //!
 //! | size | content |
 //! |---|---|
-//! | 8 | magic `CSEACK03` (ASCII) |
+//! | 8 | magic `CSEACK04` (ASCII) |
 //! | 8 | id of the chunk's first design |
 //! | 8 | rows n |
 //! | 8 | columns k |
 //! | 8·k | the length in bytes of each column's chunk (its parquet pages: header, compressed data) |
 //! | 8·k | the offset of each column's chunk in the results stream (each is followed there by its column metadata) |
-//! | 8 | FNV-1a hash of the column chunks' bytes, back to back |
-//! | 8 | FNV-1a hash (over 64-bit words) of everything before it |
+//! | 8 | XXH3-64 (seed 0) of the column chunks' bytes, back to back |
+//! | 8 | XXH3-64 (seed 0) of everything before it in the record |
 //!
-//! A checkpoint of the wrong size, magic, range or hash, or whose bytes in the stream are missing,
-//! differ from its hash, hold a page without its CRC-32 or failing it, or do not fill their column
-//! chunks, does not count: the chunk is recomputed.
+//! A record of the wrong magic, size or hash ends the journal (a run killed or an OS crash in the
+//! middle of its write leaves at most its last record torn). A checkpoint for other designs than
+//! its chunk's, or whose bytes in the stream are missing, differ from its hash, hold a page
+//! without its CRC-32 or failing it, or do not fill their column chunks, does not count: the chunk
+//! is recomputed.
 
-use std::io::{Read, Seek, SeekFrom};
-use std::path::Path;
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 use polars_buffer::Buffer;
+use xxhash_rust::xxh3::{Xxh3, xxh3_64};
 
 use crate::error::ResultsError;
 use csea_parquet::{ColumnChunks, Layout, RowGroup, back_to_back};
 
-const MAGIC: u64 = u64::from_le_bytes(*b"CSEACK03");
+const MAGIC: u64 = u64::from_le_bytes(*b"CSEACK04");
 
 fn hash(bytes: &[u8]) -> u64 {
-    let mut h = Fnv::new();
-    h.update(bytes);
-    h.finish()
-}
-
-/// FNV-1a over little-endian 64-bit words of a byte string given in pieces (the last word padded
-/// with zero bytes).
-struct Fnv {
-    h: u64,
-    word: [u8; 8],
-    filled: usize,
-}
-
-impl Fnv {
-    fn new() -> Fnv {
-        Fnv { h: 0xcbf2_9ce4_8422_2325, word: [0; 8], filled: 0 }
-    }
-
-    fn step(&mut self, w: u64) {
-        self.h = (self.h ^ w).wrapping_mul(0x0100_0000_01b3);
-    }
-
-    fn update(&mut self, mut bytes: &[u8]) {
-        if self.filled > 0 {
-            let take = (8 - self.filled).min(bytes.len());
-            self.word[self.filled..self.filled + take].copy_from_slice(&bytes[..take]);
-            self.filled += take;
-            bytes = &bytes[take..];
-            if self.filled < 8 {
-                return;
-            }
-            self.step(u64::from_le_bytes(self.word));
-            self.filled = 0;
-        }
-        let mut words = bytes.chunks_exact(8);
-        for w in words.by_ref() {
-            self.step(u64::from_le_bytes(w.try_into().expect("8 bytes")));
-        }
-        let rest = words.remainder();
-        self.word[..rest.len()].copy_from_slice(rest);
-        self.filled = rest.len();
-    }
-
-    fn finish(mut self) -> u64 {
-        if self.filled > 0 {
-            self.word[self.filled..].fill(0);
-            self.step(u64::from_le_bytes(self.word));
-        }
-        self.h
-    }
+    xxh3_64(bytes)
 }
 
 /// A finished chunk: its designs, its column chunks' lengths, where they start in the results
@@ -117,7 +73,7 @@ impl Checkpoint {
         let mut at = if start == 0 { written.strip_prefix(b"PAR1").map(|_| 4)? } else { 0 };
         let mut lengths = Vec::with_capacity(group.columns.len());
         let mut offsets = Vec::with_capacity(group.columns.len());
-        let mut h = Fnv::new();
+        let mut h = Xxh3::new();
         for pages in &group.columns {
             let begin = at;
             let mut values = 0;
@@ -136,7 +92,7 @@ impl Checkpoint {
             offsets.push(start + begin as u64);
             at += read::<ColumnMetaData>(written, at)?.1;
         }
-        Some(Checkpoint { first, rows: group.rows, lengths, offsets, hash: h.finish() })
+        Some(Checkpoint { first, rows: group.rows, lengths, offsets, hash: h.digest() })
     }
 
     /// The bytes of its file.
@@ -152,22 +108,27 @@ impl Checkpoint {
 
     /// The checkpoint in `bytes`, if it is a whole one of designs `first..first + rows`.
     pub fn decode(bytes: &[u8], first: u64, rows: u64) -> Option<Checkpoint> {
+        let (record, len) = Checkpoint::read(bytes)?;
+        (len == bytes.len() && record.first == first && record.rows == rows).then_some(record)
+    }
+
+    /// The whole record at the start of `bytes`, and its length in bytes.
+    fn read(bytes: &[u8]) -> Option<(Checkpoint, usize)> {
         let word = |i: usize| -> Option<u64> {
             Some(u64::from_le_bytes(bytes.get(8 * i..8 * i + 8)?.try_into().ok()?))
         };
-        let body = bytes.len().checked_sub(8)?;
-        if [word(0)?, word(1)?, word(2)?] != [MAGIC, first, rows]
-            || hash(&bytes[..body]) != u64::from_le_bytes(bytes[body..].try_into().ok()?)
-        {
+        if word(0)? != MAGIC {
             return None;
         }
         let k = usize::try_from(word(3)?).ok()?;
-        if 8usize.checked_mul(k.checked_mul(2)?.checked_add(5)?)? != body {
+        let body = 8usize.checked_mul(k.checked_mul(2)?.checked_add(5)?)?;
+        if hash(bytes.get(..body)?) != word(body / 8)? {
             return None;
         }
         let lengths: Vec<u64> = (0..k).map(|i| word(4 + i)).collect::<Option<_>>()?;
         let offsets: Vec<u64> = (0..k).map(|i| word(4 + k + i)).collect::<Option<_>>()?;
-        Some(Checkpoint { first, rows, lengths, offsets, hash: word(4 + 2 * k)? })
+        let (first, rows, hash) = (word(1)?, word(2)?, word(4 + 2 * k)?);
+        Some((Checkpoint { first, rows, lengths, offsets, hash }, body + 8))
     }
 
     /// Its column chunks, read from the results stream `stream` and checked against the hash.
@@ -202,11 +163,38 @@ impl Checkpoint {
     }
 }
 
-/// Writes a checkpoint atomically against a killed process (temporary file, then rename), not
-/// synced to disk: a resume checks every chunk's size, hash and pages and recomputes one that did
-/// not survive an OS crash.
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
-    crate::atomic::write_unsynced(path, bytes)
+/// The whole records at the start of a journal's `bytes`, in order: the first record that is
+/// torn or damaged ends it.
+pub fn records(mut bytes: &[u8]) -> Vec<Checkpoint> {
+    let mut out = Vec::new();
+    while let Some((record, len)) = Checkpoint::read(bytes) {
+        out.push(record);
+        bytes = &bytes[len..];
+    }
+    out
+}
+
+/// A run's checkpoint journal: its records appended one write each, not synced to disk (a resume
+/// checks every chunk's hash and pages, and recomputes one that did not survive an OS crash).
+pub struct Journal {
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl Journal {
+    /// A new, empty journal at `path` (an earlier one there is replaced).
+    pub fn create(path: &Path) -> Result<Journal, ResultsError> {
+        let io = |source| ResultsError::Io { action: "creating", path: path.to_path_buf(), source };
+        let file = std::fs::File::create(path).map_err(io)?;
+        Ok(Journal { file, path: path.to_path_buf() })
+    }
+
+    /// Appends `record` in one write.
+    pub fn append(&mut self, record: &Checkpoint) -> Result<(), ResultsError> {
+        let path = self.path.clone();
+        let io = |source| ResultsError::Io { action: "writing", path, source };
+        self.file.write_all(&record.encode()).map_err(io)
+    }
 }
 
 #[cfg(test)]
@@ -240,25 +228,51 @@ mod tests {
 
     #[test]
     fn the_hash_of_pieces_is_the_hash_of_their_bytes_back_to_back() {
-        let bytes: Vec<u8> = (0..61u8).map(|i| i.wrapping_mul(37)).collect();
+        let bytes: Vec<u8> = (0..3000u32).map(|i| (i.wrapping_mul(37) % 251) as u8).collect();
         let whole = hash(&bytes);
-        let mut words = 0xcbf2_9ce4_8422_2325u64;
-        for w in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..w.len()].copy_from_slice(w);
-            words = (words ^ u64::from_le_bytes(word)).wrapping_mul(0x0100_0000_01b3);
-        }
-        assert_eq!(whole, words, "FNV-1a over zero-padded little-endian words");
-        for cuts in [vec![0, 61], vec![3, 5, 8, 9, 30], vec![1, 2, 3, 4, 5, 6, 7, 60], vec![16, 16]]
+        // XXH3-64 of the empty input, seed 0 (the algorithm's published test vector).
+        assert_eq!(hash(&[]), 0x2d06_8005_38d3_94c2);
+        for cuts in [vec![0, 61], vec![3, 5, 8, 9, 300], vec![1, 2, 3, 4, 5, 6, 7, 2999], vec![16]]
         {
-            let mut h = Fnv::new();
+            let mut h = Xxh3::new();
             let mut from = 0;
-            for &c in cuts.iter().chain([&61]) {
+            for &c in cuts.iter().chain([&3000]) {
                 h.update(&bytes[from..c.max(from)]);
                 from = c.max(from);
             }
-            assert_eq!(h.finish(), whole, "cut at {cuts:?}");
+            assert_eq!(h.digest(), whole, "cut at {cuts:?}");
         }
+    }
+
+    #[test]
+    fn a_journal_is_read_up_to_its_first_torn_or_damaged_record() {
+        let a = Checkpoint::of(0, &chunks(), vec![4, 9, 13]);
+        let b = Checkpoint::of(8192, &chunks(), vec![20, 25, 29]);
+        let c = Checkpoint::of(16384, &chunks(), vec![40, 45, 49]);
+        let log: Vec<u8> = [&a, &b, &c].iter().flat_map(|r| r.encode()).collect();
+        assert_eq!(records(&log), [a.clone(), b.clone(), c.clone()]);
+        let one = a.encode().len();
+        assert_eq!(records(&log[..3 * one - 1]), [a.clone(), b.clone()], "the last record torn");
+        assert_eq!(
+            records(&log[..one + 8]),
+            std::slice::from_ref(&a),
+            "a record's first word alone"
+        );
+        let mut damaged = log.clone();
+        damaged[one + 40] ^= 4;
+        assert_eq!(
+            records(&damaged),
+            std::slice::from_ref(&a),
+            "a flipped byte in the second record"
+        );
+        assert!(records(&[]).is_empty() && records(&[0; 64]).is_empty());
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoints.log");
+        std::fs::write(&path, b"an earlier run's").unwrap();
+        let mut journal = Journal::create(&path).unwrap();
+        journal.append(&a).unwrap();
+        journal.append(&b).unwrap();
+        assert_eq!(records(&std::fs::read(&path).unwrap()), [a, b], "replaced, then appended");
     }
 
     #[test]

@@ -90,10 +90,27 @@ pub fn plan(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepErr
     plan_with(spec, out, opts, true)
 }
 
-/// What a run checks before work: the plan without the time calibration (the sizes and the free
-/// space; `seconds` and `designs_per_second` are 0).
-pub(crate) fn space(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Plan, SweepError> {
-    plan_with(spec, out, opts, false)
+/// What a run checks before work: `Some((needed, free))` if the file system of its output has
+/// fewer free bytes than the run writes (the plan's estimate, without the time calibration).
+/// Where the free space holds twice the bound of the results ([`size::bound`]: the results, and
+/// the earlier run's stream a resume keeps beside them), nothing is estimated.
+pub(crate) fn short_of_space(
+    spec: &Spec,
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<Option<(u64, u64)>, SweepError> {
+    let path = output_path(spec, out, opts.shard);
+    let Some(free) = free_bytes(&path) else {
+        return Ok(None);
+    };
+    let cov = coverage(spec.grid().len(), opts.shard);
+    let engine = Engine::of_build(Some(&"0".repeat(40)));
+    let kv = provenance::of_run(spec, &engine, cov.shard(opts.shard));
+    if size::bound(spec.grid(), &kv, cov.designs.1 - cov.designs.0).saturating_mul(2) <= free {
+        return Ok(None);
+    }
+    let needed = plan_with(spec, out, opts, false)?.needed_bytes();
+    Ok((needed > free).then_some((needed, free)))
 }
 
 fn plan_with(

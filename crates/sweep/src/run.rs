@@ -3,15 +3,15 @@
 //!
 //! Layout while running `OUT` (a file): the hidden directory `.OUT.partial/` beside it holds
 //! `manifest.json` ([`Manifest`]: spec hash, engine version and commit, layout version, chunk size,
-//! chunk range), the results
-//! stream `results.tmp` (the file `OUT` will be: row groups in chunk order), and one
-//! `chunk-NNNNNNNNNN.bin` ([`csea_results::checkpoint`]) per finished chunk of [`CHUNK_DESIGNS`]
-//! designs, written atomically after its row group's bytes reached the stream: where those bytes
-//! are, and their hash. A run killed at any moment leaves only whole checkpoints; `--resume` moves
-//! the old stream aside (`previous.tmp`), copies the row groups whose checkpoints match it,
-//! computes the missing chunks and renames the new stream into place as `OUT` (synced: a reader
-//! never sees a half-written file). The chunk layout is a function of the grid alone, so thread
-//! count, sharding and resume history change neither the values nor the row groups of the result.
+//! chunk range), the results stream `results.tmp` (the file `OUT` will be: row groups in chunk
+//! order), and the checkpoint journal `checkpoints.log` ([`csea_results::checkpoint`]): a record
+//! per finished chunk of [`CHUNK_DESIGNS`] designs, appended in one write after its row group's
+//! bytes reached the stream: where those bytes are, and their hash. A run killed at any moment
+//! leaves whole records and at most a torn last one; `--resume` reads them, moves the old stream
+//! aside (`previous.tmp`), copies the row groups whose records match it, computes the missing
+//! chunks and renames the new stream into place as `OUT` (synced: a reader never sees a
+//! half-written file). The chunk layout is a function of the grid alone, so thread count, sharding
+//! and resume history change neither the values nor the row groups of the result.
 //!
 //! [`run`] is four steps: [`preflight`] (may the run proceed, and is there room), [`finished`]
 //! (the chunks earlier runs left), [`compute_and_write`] (the pool and the writer thread), and the
@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use csea_dynamics::Integrated;
 use csea_grid::Spec;
 use csea_results::atomic::{self, AtomicFile};
-use csea_results::checkpoint::{self, Checkpoint};
+use csea_results::checkpoint::{self, Checkpoint, Journal};
 use csea_results::encode::RowGroup;
 use csea_results::provenance;
 use csea_results::schema::schema;
@@ -55,10 +55,6 @@ fn partial_dir(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.partial"))
 }
 
-fn chunk_path(dir: &Path, chunk: u64) -> PathBuf {
-    dir.join(format!("chunk-{chunk:010}.bin"))
-}
-
 fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> Manifest {
     Manifest {
         spec_sha256: spec.sha256.clone(),
@@ -79,6 +75,8 @@ type Previous = BufReader<std::fs::File>;
 /// The results stream in the checkpoint directory, and an earlier run's, moved aside by a resume.
 const STREAM: &str = "results.tmp";
 const PREVIOUS: &str = "previous.tmp";
+/// The checkpoint journal: a record per chunk written to the stream.
+const JOURNAL: &str = "checkpoints.log";
 
 /// The results stream, and what the table writer wrote since the writer thread last moved it
 /// there (one row group, or the footer), where the checkpoint finds the row group's column chunks.
@@ -256,11 +254,8 @@ fn preflight(
         }
     }
     // Room for what the run writes, checked before any work.
-    let plan = crate::plan::space(t.spec, out, opts)?;
-    if let Some(free) = plan.free_bytes
-        && free < plan.needed_bytes()
-    {
-        return Err(SweepError::NoSpace { path: path.clone(), needed: plan.needed_bytes(), free });
+    if let Some((needed, free)) = crate::plan::short_of_space(t.spec, out, opts)? {
+        return Err(SweepError::NoSpace { path: path.clone(), needed, free });
     }
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(SweepError::io("creating directory", parent))?;
@@ -271,10 +266,10 @@ fn preflight(
     Ok(false)
 }
 
-/// The chunks earlier runs finished: checkpoints that read back whole, for the expected designs,
-/// whose row groups the earlier run's results stream (moved aside, and returned open) holds with
-/// their hash. Temporary files, and a chunk an OS crash may have left unwritten, are removed (and
-/// recomputed).
+/// The chunks earlier runs finished: the journal's records, each for its chunk's designs, whose
+/// row groups the earlier run's results stream (moved aside, and returned open) holds with their
+/// hash. Anything else in the checkpoint directory (temporary files, an older layout's) is
+/// removed; a chunk an OS crash may have left unwritten is recomputed.
 fn finished(t: &Target) -> Result<(BTreeMap<u64, Checkpoint>, Option<Previous>), SweepError> {
     let partial = &t.partial;
     let (stream_path, previous_path) = (partial.join(STREAM), partial.join(PREVIOUS));
@@ -282,29 +277,26 @@ fn finished(t: &Target) -> Result<(BTreeMap<u64, Checkpoint>, Option<Previous>),
         atomic::move_aside(&stream_path, &previous_path)?;
     }
     let mut previous = std::fs::File::open(&previous_path).ok().map(BufReader::new);
+    let journal = match std::fs::read(partial.join(JOURNAL)) {
+        Ok(bytes) => checkpoint::records(&bytes),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        Err(e) => return Err(SweepError::io("reading", &partial.join(JOURNAL))(e)),
+    };
     let mut done = BTreeMap::new();
+    for record in journal {
+        let c = record.first / CHUNK_DESIGNS;
+        let (start, end) = t.chunk_range(c);
+        let ours = (t.cov.chunks.0..t.cov.chunks.1).contains(&c)
+            && (record.first, record.rows) == (start, end - start);
+        if ours && previous.as_mut().is_some_and(|p| record.chunks(p).is_some()) {
+            done.insert(c, record);
+        }
+    }
     for entry in std::fs::read_dir(partial).map_err(SweepError::io("listing", partial))? {
         let entry = entry.map_err(SweepError::io("listing", partial))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        let chunk = name
-            .strip_prefix("chunk-")
-            .and_then(|s| s.strip_suffix(".bin"))
-            .and_then(|c| c.parse::<u64>().ok())
-            .filter(|c| (t.cov.chunks.0..t.cov.chunks.1).contains(c));
-        let whole = chunk.and_then(|c| {
-            let (start, end) = t.chunk_range(c);
-            let bytes = std::fs::read(entry.path()).ok()?;
-            let record = Checkpoint::decode(&bytes, start, end - start)?;
-            record.chunks(previous.as_mut()?).map(|_| record)
-        });
-        match (chunk, whole) {
-            (Some(c), Some(record)) => {
-                done.insert(c, record);
-            }
-            _ if !["manifest.json", PREVIOUS].contains(&name.as_str()) => {
-                let _ = std::fs::remove_file(entry.path());
-            }
-            _ => {}
+        if !["manifest.json", PREVIOUS, JOURNAL].contains(&name.as_str()) {
+            let _ = std::fs::remove_file(entry.path());
         }
     }
     Ok((done, previous))
@@ -390,7 +382,7 @@ fn writer_lost(path: &Path, what: &str) -> SweepError {
 
 /// The writer thread: the stream and the table writer live here. Each chunk's row group, an
 /// earlier run's (its pages appended as they are) or one received from the workers (put back in
-/// order), is appended; its bytes reach the file before the checkpoint that points at them.
+/// order), is appended; its bytes reach the file before the journal's record that points at them.
 /// Returns the finished stream (`None`: the computing side stopped early, and reports why).
 fn write_in_order(
     t: &Target,
@@ -405,6 +397,7 @@ fn write_in_order(
     // The bytes written so far go to disk while the rest are computed, so that the sync before
     // the file is renamed into place finds little left to write.
     let syncer = Syncer::start(&file);
+    let mut journal = Journal::create(&t.partial.join(JOURNAL))?;
     let stream = std::rc::Rc::new(std::cell::RefCell::new(Stream { file, pending: Vec::new() }));
     let sink = Shared(std::rc::Rc::clone(&stream));
     let mut out = TableWriter::new(sink, &t.path, schema, t.kv.clone())?;
@@ -444,7 +437,7 @@ fn write_in_order(
         };
         if let Some(record) = record {
             debug_assert_eq!(record.rows, end - start);
-            checkpoint::write(&chunk_path(&t.partial, c), &record.encode())?;
+            journal.append(&record)?;
         }
         syncer.nudge();
     }

@@ -22,6 +22,43 @@ pub struct Size {
     pub per_row: f64,
 }
 
+/// Most bytes a string of a results table takes, its length included: the table's strings are
+/// names (a status, a transmission, a profile, ...), a few characters each.
+const STRING_BYTES: u64 = 4 + 256;
+
+/// Most bytes of a column chunk's pages' headers and statistics, its column metadata, its column
+/// and offset indexes and its entry in the footer.
+const CHUNK_OVERHEAD: u64 = 4096;
+
+/// An upper bound of the size of the results file of `rows` designs of `grid` with file
+/// metadata `kv`, without encoding anything: every value written plain with its definition
+/// level (a string at [`STRING_BYTES`]), Snappy's worst case of 1/6 more, and [`CHUNK_OVERHEAD`]
+/// for each column of each chunk, plus the file's metadata and 64 KiB. What the free-space check
+/// of a run compares first: only where this does not fit is the run's file estimated
+/// ([`estimate`]).
+pub fn bound(grid: &Grid, kv: &[(String, String)], rows: u64) -> u64 {
+    use polars::prelude::DataType;
+    let schema = schema(grid);
+    let per_row: u64 = schema
+        .iter_values()
+        .map(|dtype| match dtype {
+            DataType::String => STRING_BYTES,
+            DataType::Boolean | DataType::Int8 | DataType::UInt8 => 1,
+            DataType::Int16 | DataType::UInt16 => 2,
+            DataType::Int32 | DataType::UInt32 | DataType::Float32 => 4,
+            _ => 8,
+        })
+        .map(|bytes| bytes + 1)
+        .sum();
+    let chunks = rows.div_ceil(CHUNK_DESIGNS).max(1);
+    let metadata: u64 = kv.iter().map(|(k, v)| (k.len() + v.len()) as u64 + 16).sum();
+    let values = rows.saturating_mul(per_row);
+    values
+        .saturating_add(values / 6)
+        .saturating_add(chunks.saturating_mul(schema.len() as u64 * CHUNK_OVERHEAD))
+        .saturating_add(2 * metadata + (64 << 10))
+}
+
 /// The size of the results file at `path` of the `rows` designs of `grid` from `first`, with file
 /// metadata `kv`, from `sample`: the outcomes of designs spread over those rows.
 ///

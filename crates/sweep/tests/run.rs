@@ -291,6 +291,17 @@ impl csea_sweep::Progress for StopAtOnce {
     }
 }
 
+/// Sets the stop flag once `.1` designs are done.
+struct StopAfter(std::sync::Arc<std::sync::atomic::AtomicUsize>, u64, std::sync::atomic::AtomicU64);
+impl csea_sweep::Progress for StopAfter {
+    fn advance(&self, n: u64) {
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.2.fetch_add(n, Relaxed) + n >= self.1 {
+            self.0.store(1, Relaxed);
+        }
+    }
+}
+
 #[test]
 fn checkpoints_point_at_their_row_groups_in_the_results_stream_and_are_a_few_words() {
     // 6 chunks: the first window of 4 is checkpointed before the run stops.
@@ -305,15 +316,13 @@ fn checkpoints_point_at_their_row_groups_in_the_results_stream_and_are_a_few_wor
     let e = run(&s, &path, &o, &engine(), &StopAtOnce(stop)).unwrap_err();
     assert!(matches!(e, SweepError::Stopped { .. }), "{e}");
     let partial = dir.path().join(".stopped.parquet.partial");
-    let mut checkpoints: Vec<(u64, Vec<u8>)> = fs::read_dir(&partial)
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.as_ref().unwrap().file_name().to_string_lossy().into_owned();
-            let c = name.strip_prefix("chunk-")?.strip_suffix(".bin")?.parse().ok()?;
-            Some((c, fs::read(e.unwrap().path()).unwrap()))
-        })
-        .collect();
-    checkpoints.sort();
+    let log = fs::read(partial.join("checkpoints.log")).unwrap();
+    let checkpoints = csea_results::checkpoint::records(&log);
+    let whole: usize = checkpoints.iter().map(|r| r.encode().len()).sum();
+    assert_eq!(whole, log.len(), "the journal is its records back to back, nothing else");
+    let checkpoints: Vec<(u64, Vec<u8>)> =
+        checkpoints.iter().map(|r| (r.first / CHUNK_DESIGNS, r.encode())).collect();
+    assert!(checkpoints.windows(2).all(|w| w[0].0 < w[1].0), "records in chunk order");
     assert!((1..6).contains(&checkpoints.len()), "{} checkpoints", checkpoints.len());
     // The stopped run's results stream, kept for the resume: the finished row groups, in order.
     let stream = fs::read(partial.join("results.tmp")).unwrap();
@@ -369,6 +378,29 @@ fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
     let sum =
         run(&s, &path, &RunOptions { resume: true, ..opts(1) }, &engine(), &NoProgress).unwrap();
     assert!(sum.computed >= CHUNK_DESIGNS, "chunk 0 was recomputed ({} computed)", sum.computed);
+    assert_eq!(fs::read(&path).unwrap(), fs::read(&reference).unwrap());
+}
+
+/// A journal whose last record was torn (an OS crash in the middle of its write) keeps the
+/// records before it: the resume copies their chunks and computes the rest.
+#[test]
+fn a_torn_last_record_costs_its_chunk_only() {
+    let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference.parquet");
+    run(&s, &reference, &opts(1), &engine(), &NoProgress).unwrap();
+    let path = dir.path().join("r.parquet");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let o = RunOptions { stop: Some(stop.clone()), ..opts(1) };
+    assert!(run(&s, &path, &o, &engine(), &StopAfter(stop, 2 * CHUNK_DESIGNS, 0.into())).is_err());
+    let journal = dir.path().join(".r.parquet.partial").join("checkpoints.log");
+    let log = fs::read(&journal).unwrap();
+    let n = csea_results::checkpoint::records(&log).len() as u64;
+    assert!(n >= 2, "{n} records");
+    fs::write(&journal, &log[..log.len() - 5]).unwrap();
+    let sum =
+        run(&s, &path, &RunOptions { resume: true, ..opts(1) }, &engine(), &NoProgress).unwrap();
+    assert_eq!(sum.resumed, (n - 1) * CHUNK_DESIGNS, "every record but the torn one");
     assert_eq!(fs::read(&path).unwrap(), fs::read(&reference).unwrap());
 }
 
@@ -438,6 +470,14 @@ km = { spacing = "geometric", from = 0.01, to = 5.0, points = 499, include_zero 
         assert!(
             (0.95..1.4).contains(&ratio),
             "{name}: {} bytes estimated, {actual} written",
+            plan.results_bytes
+        );
+        // The bound a run's free-space check compares first is above both.
+        let kv = csea_results::provenance::of_run(&s, &engine(), None);
+        let bound = csea_sweep::size::bound(s.grid(), &kv, s.grid().len());
+        assert!(
+            bound as f64 >= actual && bound >= plan.results_bytes,
+            "{name}: bound {bound} B, {actual} B written, {} B estimated",
             plan.results_bytes
         );
     }
