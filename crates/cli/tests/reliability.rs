@@ -99,7 +99,7 @@ fn sigterm_and_sigint_stop_cleanly_and_resume_gives_the_uninterrupted_table() {
         let partial = dir.path().join(format!(".{signal}.parquet.partial"));
         wait_for("a checkpoint", || {
             std::fs::read(partial.join("checkpoints.log"))
-                .is_ok_and(|log| !csea_results::checkpoint::records(&log).is_empty())
+                .is_ok_and(|log| !csea_sweep::checkpoint::records(&log).is_empty())
         });
         let sent = Instant::now();
         assert!(

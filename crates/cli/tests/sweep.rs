@@ -47,7 +47,7 @@ fn chunks(out: &Path) -> usize {
     let partial =
         out.with_file_name(format!(".{}.partial", out.file_name().unwrap().to_string_lossy()));
     fs::read(partial.join("checkpoints.log"))
-        .map(|log| csea_results::checkpoint::records(&log).len())
+        .map(|log| csea_sweep::checkpoint::records(&log).len())
         .unwrap_or(0)
 }
 

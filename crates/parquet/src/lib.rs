@@ -9,5 +9,5 @@ pub mod write;
 pub use check::{
     CheckError, Corrupt, Fault, Pages, check_chunk, check_file, check_file_sequential,
 };
-pub use pages::{ColumnChunks, Layout, RowGroup, back_to_back, read_pages};
+pub use pages::{Chunk, ColumnChunks, Layout, RowGroup, Serialized, back_to_back, read_pages};
 pub use write::FileStream;

@@ -8,6 +8,7 @@
 //! file written from copied pages is byte for byte the file written from freshly encoded ones.
 
 use std::io::Cursor;
+use std::sync::Arc;
 
 use polars_buffer::Buffer;
 use polars_parquet::parquet::compression::Compression;
@@ -15,11 +16,12 @@ use polars_parquet::parquet::error::{ParquetError, ParquetResult};
 use polars_parquet::parquet::fallible_streaming_iterator;
 use polars_parquet::parquet::metadata::{Descriptor, SchemaDescriptor};
 use polars_parquet::parquet::page::CompressedPage;
+use polars_parquet::parquet::page::DataPageHeader;
 use polars_parquet::parquet::read::{PageMetaData, PageReader};
 use polars_parquet::parquet::write::{
     DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions,
 };
-use polars_parquet_format::{ColumnMetaData, PageType, Statistics};
+use polars_parquet_format::{ColumnMetaData, Encoding, PageHeader, PageType, Statistics, Type};
 
 use crate::check::{crc32, read_header, write_header};
 
@@ -104,6 +106,88 @@ impl Layout {
         &self.codecs
     }
 
+    /// The layout of a table of these columns (indices into this one, in order) alone.
+    pub fn select(&self, columns: &[usize]) -> Layout {
+        let fields = columns.iter().map(|&i| self.schema.fields()[i].clone()).collect();
+        Layout {
+            schema: SchemaDescriptor::new(self.schema.name().into(), fields),
+            codecs: columns.iter().map(|&i| self.codecs[i]).collect(),
+        }
+    }
+
+    /// `group` serialised: each column chunk as a results file holds it.
+    pub fn serialize(&self, group: &RowGroup) -> ParquetResult<Serialized> {
+        let chunks = self.chunks(group)?.into_iter().map(Arc::new).collect();
+        Ok(Serialized { rows: group.rows, chunks })
+    }
+
+    /// The column chunk of column `i` whose one page is `page`, a format-version-1 data page,
+    /// serialised directly: the chunk polars' file writer writes of it (the same page header,
+    /// with its CRC-32, and the same column metadata; `crates/sweep/tests/encode.rs` compares
+    /// them), without writing the page twice. `None` for another kind of page. (It takes the
+    /// page mutably only because that is how polars gives a compressed page's bytes.)
+    pub fn data_page_chunk(
+        &self,
+        i: usize,
+        page: &mut CompressedPage,
+    ) -> ParquetResult<Option<Chunk>> {
+        let CompressedPage::Data(page) = page else {
+            return Ok(None);
+        };
+        let DataPageHeader::V1(v1) = page.header().clone() else {
+            return Ok(None);
+        };
+        let size = |n: usize| i32::try_from(n).map_err(|_| oos("a page over 2 GiB"));
+        let (uncompressed, compressed) =
+            (size(page.uncompressed_size())?, size(page.compressed_size())?);
+        let codec = page.compression();
+        let data: &[u8] = page.slice_mut();
+        let header = PageHeader {
+            type_: PageType::DATA_PAGE,
+            uncompressed_page_size: uncompressed,
+            compressed_page_size: compressed,
+            crc: Some(crc32(data) as i32),
+            data_page_header: Some(v1.clone()),
+            index_page_header: None,
+            dictionary_page_header: None,
+            data_page_header_v2: None,
+        };
+        let mut bytes = Vec::with_capacity(data.len() + 64);
+        let header_size = write_header(&mut bytes, &header)? as i64;
+        bytes.extend_from_slice(data);
+        let column = &self.schema.columns()[i];
+        let (type_, _): (Type, Option<i32>) = column.descriptor.primitive_type.physical_type.into();
+        let mut encodings = vec![v1.encoding, Encoding::RLE];
+        encodings.sort();
+        encodings.dedup();
+        let meta = ColumnMetaData {
+            type_,
+            encodings,
+            path_in_schema: column.path_in_schema.iter().map(|x| x.to_string()).collect(),
+            codec: codec.into(),
+            num_values: i64::from(v1.num_values),
+            total_uncompressed_size: header_size + i64::from(uncompressed),
+            total_compressed_size: header_size + i64::from(compressed),
+            key_value_metadata: None,
+            data_page_offset: 0,
+            index_page_offset: None,
+            dictionary_page_offset: None,
+            statistics: v1.statistics.clone(),
+            encoding_stats: None,
+            bloom_filter_offset: None,
+            bloom_filter_length: None,
+            size_statistics: None,
+        };
+        let spot = PageSpot {
+            offset: 0,
+            size: bytes.len() as u64,
+            rows: v1.num_values as u64,
+            dictionary: false,
+            statistics: v1.statistics,
+        };
+        Ok(Some(Chunk { bytes, meta, pages: vec![spot] }))
+    }
+
     /// The column chunks of `group` as a results file holds them.
     pub fn column_chunks(&self, group: &RowGroup) -> ParquetResult<ColumnChunks> {
         let chunks = self.chunks(group)?;
@@ -117,7 +201,7 @@ impl Layout {
     /// polars' file writer encodes the chunks (page headers, the column metadata and its
     /// statistics); each page header is then written again with its `crc`, the CRC-32 of the
     /// page's bytes as stored (polars leaves it out), and the metadata's offsets and sizes follow.
-    pub(crate) fn chunks(&self, group: &RowGroup) -> ParquetResult<Vec<Chunk>> {
+    fn chunks(&self, group: &RowGroup) -> ParquetResult<Vec<Chunk>> {
         let options = WriteOptions { write_statistics: false, version: Version::V1 };
         let mut w = FileWriter::new(Vec::new(), self.schema.clone(), options, None);
         w.write(group.rows, group.iter())?;
@@ -206,14 +290,25 @@ pub fn read_pages(
 
 /// One column chunk as stored: its pages back to back (each header with its CRC-32), its column
 /// metadata with offsets from the chunk's first byte, and where each page is.
-pub(crate) struct Chunk {
+#[derive(Debug)]
+pub struct Chunk {
     pub bytes: Vec<u8>,
     pub meta: ColumnMetaData,
     pub pages: Vec<PageSpot>,
 }
 
+/// A row group serialised, column chunk by column chunk: what a file stream appends as it is
+/// ([`crate::FileStream::append_serialized`]). A chunk may be shared by many row groups (a
+/// column that holds the same value on every row of each).
+#[derive(Debug, Clone)]
+pub struct Serialized {
+    pub rows: u64,
+    pub chunks: Vec<Arc<Chunk>>,
+}
+
 /// Where a page of a column chunk is and what its header says of it.
-pub(crate) struct PageSpot {
+#[derive(Debug)]
+pub struct PageSpot {
     /// Its first byte (of its header), from the chunk's first byte.
     pub offset: u64,
     /// Its header and data, in bytes.

@@ -7,7 +7,7 @@
 
 use std::io::Write;
 
-use polars_parquet::parquet::error::ParquetResult;
+use polars_parquet::parquet::error::{ParquetError, ParquetResult};
 use polars_parquet::parquet::write::{ColumnOffsetsMetadata, FileWriter, Version, WriteOptions};
 use polars_parquet_format::thrift::protocol::TCompactOutputProtocol;
 use polars_parquet_format::{
@@ -15,7 +15,7 @@ use polars_parquet_format::{
     RowGroup as GroupMeta,
 };
 
-use crate::pages::{Chunk, Layout, PageSpot, RowGroup};
+use crate::pages::{Chunk, Layout, PageSpot, RowGroup, Serialized};
 
 /// The magic bytes a parquet file starts and ends with.
 const MAGIC: &[u8; 4] = b"PAR1";
@@ -57,30 +57,52 @@ impl<W: Write> FileStream<W> {
         Ok(())
     }
 
-    /// Appends `group` as one row group (an empty one writes nothing).
-    pub fn append(&mut self, group: &RowGroup) -> ParquetResult<()> {
+    /// Appends `group` as one row group (an empty one writes nothing); where each of its column
+    /// chunks starts in the file.
+    pub fn append(&mut self, group: &RowGroup) -> ParquetResult<Vec<u64>> {
         if group.rows == 0 {
-            return Ok(());
+            return Ok(Vec::new());
         }
-        let chunks = self.layout.chunks(group)?;
+        let serialized = self.layout.serialize(group)?;
+        self.append_serialized(&serialized)
+    }
+
+    /// Appends `group`, serialised by [`Layout::serialize`] of this file's layout (or column by
+    /// column by layouts of its columns), as one row group; where each of its column chunks
+    /// starts in the file.
+    pub fn append_serialized(&mut self, group: &Serialized) -> ParquetResult<Vec<u64>> {
+        if group.rows == 0 {
+            return Ok(Vec::new());
+        }
+        if group.chunks.len() != self.layout.schema().columns().len() {
+            return Err(ParquetError::OutOfSpec(format!(
+                "{} column chunks for a file of {} columns",
+                group.chunks.len(),
+                self.layout.schema().columns().len()
+            )));
+        }
         if self.offset == 0 {
             self.put(MAGIC)?;
         }
-        let mut columns = Vec::with_capacity(chunks.len());
+        let mut columns = Vec::with_capacity(group.chunks.len());
+        let mut starts = Vec::with_capacity(group.chunks.len());
         // The column metadata after each chunk, serialised here and written with the chunk.
         let mut meta_bytes = Vec::new();
-        for Chunk { bytes, mut meta, pages } in chunks {
+        for chunk in &group.chunks {
+            let Chunk { bytes, meta, pages } = chunk.as_ref();
             let base = self.offset;
-            self.put(&bytes)?;
+            starts.push(base);
+            self.put(bytes)?;
+            let mut meta = meta.clone();
             meta.data_page_offset += base as i64;
             meta.dictionary_page_offset = meta.dictionary_page_offset.map(|o| o + base as i64);
             meta_bytes.clear();
             meta.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut meta_bytes))?;
             self.put(&meta_bytes)?;
-            let column = column_index(&pages)
+            let column = column_index(pages)
                 .map(|index| thrift(|p| index.write_to_out_protocol(p)))
                 .transpose()?;
-            let offsets = offset_index(&pages, base)?;
+            let offsets = offset_index(pages, base)?;
             self.indexes.push((column, thrift(|p| offsets.write_to_out_protocol(p))?));
             columns.push(ColumnChunk {
                 file_path: None,
@@ -110,7 +132,7 @@ impl<W: Write> FileStream<W> {
             ordinal,
             columns,
         });
-        Ok(())
+        Ok(starts)
     }
 
     /// Writes the column indexes, the offset indexes and the footer with `key_value` metadata;

@@ -52,8 +52,8 @@ use std::sync::{Arc, Mutex};
 
 use polars_buffer::Buffer;
 
-pub use csea_parquet::RowGroup;
-use csea_parquet::{Layout, read_pages};
+use csea_parquet::{Chunk, Layout, read_pages};
+pub use csea_parquet::{RowGroup, Serialized};
 
 /// How one column is encoded.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,13 +76,20 @@ pub struct Encoder {
     options: WriteOptions,
     layout: Layout,
     /// The encoded column chunk of a constant column (most of a sweep's parameters), by column,
-    /// rows and value: encoded once, its pages read back from these bytes for every other chunk
-    /// (the same bytes the encoding would give). Shared by the clones of an encoder.
+    /// rows and value: encoded once, its column chunk (the same bytes the encoding would give)
+    /// used as it is for every other chunk. Shared by the clones of an encoder.
     constants: Arc<Mutex<Constants>>,
 }
 
 /// Encoded constant column chunks by (column, rows, value).
-type Constants = HashMap<(usize, u64, Constant), Buffer<u8>>;
+type Constants = HashMap<(usize, u64, Constant), Arc<Chunk>>;
+
+/// One column of a row group being encoded: its pages, or its column chunk as stored (a
+/// constant column's, from the bytes kept for it).
+enum Part {
+    Pages(Vec<CompressedPage>),
+    Stored(Arc<Chunk>),
+}
 
 /// The one value of a constant column.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -200,16 +207,79 @@ impl Encoder {
         self.encode_columns(rows, crate::schema::chunk_columns(grid, start, results))
     }
 
+    /// The row group of [`Encoder::encode_chunk`] serialised, as a file stream appends it
+    /// (`csea_parquet::FileStream::append_serialized`): a constant column's chunk is the one
+    /// kept for it, the other columns are serialised together.
+    pub fn serialize_chunk(
+        &self,
+        grid: &Grid,
+        start: u64,
+        results: &[Integrated],
+    ) -> PolarsResult<Serialized> {
+        let rows = results.len() as u64;
+        if rows == 0 {
+            return Ok(Serialized { rows, chunks: Vec::new() });
+        }
+        let parts = self.parts(rows, crate::schema::chunk_columns(grid, start, results))?;
+        let (mut fresh, mut at) = (Vec::new(), Vec::new());
+        let mut chunks: Vec<Option<Arc<Chunk>>> = Vec::with_capacity(parts.len());
+        for (i, part) in parts.into_iter().enumerate() {
+            match part {
+                Part::Stored(chunk) => chunks.push(Some(chunk)),
+                Part::Pages(pages) => {
+                    chunks.push(None);
+                    fresh.push(pages);
+                    at.push(i);
+                }
+            }
+        }
+        if !at.is_empty() {
+            let group = RowGroup { rows, columns: fresh };
+            let serialized = self.layout.select(&at).serialize(&group)?;
+            for (i, chunk) in at.into_iter().zip(serialized.chunks) {
+                chunks[i] = Some(chunk);
+            }
+        }
+        Ok(Serialized {
+            rows,
+            chunks: chunks.into_iter().map(|c| c.expect("every column")).collect(),
+        })
+    }
+
     fn encode_columns(
         &self,
         rows: u64,
         columns_in: Vec<(&str, ChunkColumn)>,
     ) -> PolarsResult<RowGroup> {
+        let parts = self.parts(rows, columns_in)?;
+        let mut columns = Vec::with_capacity(parts.len());
+        for (i, part) in parts.into_iter().enumerate() {
+            columns.push(match part {
+                Part::Pages(pages) => pages,
+                Part::Stored(chunk) => {
+                    let (bytes, descriptor) =
+                        (Buffer::from(chunk.bytes.clone()), self.layout.descriptor(i));
+                    read_pages(
+                        &bytes,
+                        0,
+                        bytes.len() as u64,
+                        rows,
+                        descriptor,
+                        self.layout.codec(i),
+                    )?
+                }
+            });
+        }
+        Ok(RowGroup { rows, columns })
+    }
+
+    /// Each column of `columns_in` (of `rows` rows) encoded.
+    fn parts(&self, rows: u64, columns_in: Vec<(&str, ChunkColumn)>) -> PolarsResult<Vec<Part>> {
         polars_ensure!(
             columns_in.len() == self.plans.len(),
             SchemaMismatch: "{} columns for an encoder of {}", columns_in.len(), self.plans.len()
         );
-        let mut columns = Vec::with_capacity(self.fields.len());
+        let mut columns: Vec<Part> = Vec::with_capacity(self.fields.len());
         let columns_of = columns_in.into_iter().zip(&self.fields).zip(&self.plans).enumerate();
         for (i, (((name, column), field), plan)) in columns_of {
             // Keys into one distinct value are that value's constant column; keys into values
@@ -238,10 +308,8 @@ impl Encoder {
             let cached = key.as_ref().and_then(|k| {
                 self.constants.lock().unwrap_or_else(|e| e.into_inner()).get(k).cloned()
             });
-            if let Some(bytes) = cached {
-                let len = bytes.len() as u64;
-                let (descriptor, codec) = (self.layout.descriptor(i), self.layout.codec(i));
-                columns.push(read_pages(&bytes, 0, len, rows, descriptor, codec)?);
+            if let Some(chunk) = cached {
+                columns.push(Part::Stored(chunk));
                 continue;
             }
             let array: Box<dyn Array> = match column {
@@ -278,20 +346,21 @@ impl Encoder {
                 _ => None,
             };
             if let Some(page) = direct {
-                columns.push(vec![compress(page, Vec::new(), self.codecs[i])?]);
+                let page = compress(page, Vec::new(), self.codecs[i])?;
+                columns.push(self.one_page(i, page)?);
                 continue;
             }
             let pages = array_to_columns(array, field.clone(), self.options, &encoding)?;
             self.push_pages(&mut columns, pages, i, rows, key)?;
         }
-        Ok(RowGroup { rows, columns })
+        Ok(columns)
     }
 
     /// Compresses `pages` (column `i`'s, of `rows` rows) onto `columns`, keeping the bytes of a
     /// constant column's chunk under `key` for the chunks to come.
     fn push_pages<I>(
         &self,
-        columns: &mut Vec<Vec<CompressedPage>>,
+        columns: &mut Vec<Part>,
         pages: Vec<I>,
         i: usize,
         rows: u64,
@@ -307,16 +376,29 @@ impl Encoder {
             }
             if let Some(k) = key.clone() {
                 let one = RowGroup { rows, columns: vec![compressed] };
-                let bytes = self.layout.column(i).column_chunks(&one)?.bytes;
-                self.constants
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .insert(k, Buffer::from(bytes));
-                compressed = one.columns.into_iter().next().expect("the column");
+                let chunk = self.layout.column(i).serialize(&one)?.chunks.remove(0);
+                let mut constants = self.constants.lock().unwrap_or_else(|e| e.into_inner());
+                constants.insert(k, Arc::clone(&chunk));
+                columns.push(Part::Stored(chunk));
+                continue;
             }
-            columns.push(compressed);
+            match <[CompressedPage; 1]>::try_from(compressed) {
+                Ok([page]) => columns.push(self.one_page(i, page)?),
+                Err(pages) => columns.push(Part::Pages(pages)),
+            }
         }
         Ok(())
+    }
+}
+
+impl Encoder {
+    /// Column `i` of one page: its column chunk serialised here where the page is a data page
+    /// (the bulk of a results table: the outcomes, the ids and counts), else the page.
+    fn one_page(&self, i: usize, mut page: CompressedPage) -> PolarsResult<Part> {
+        Ok(match self.layout.data_page_chunk(i, &mut page)? {
+            Some(chunk) => Part::Stored(Arc::new(chunk)),
+            None => Part::Pages(vec![page]),
+        })
     }
 }
 

@@ -1,6 +1,6 @@
 //! The results file and nothing that simulates: its columns as a value of the grid ([`schema`]),
 //! its provenance ([`provenance`]), the row-group encoder ([`encode`]), the writer and readers
-//! ([`table`]) with every page read checked against its CRC-32 ([`checked`]), checkpoints of a run's chunks ([`checkpoint`]), atomic files and the
+//! ([`table`]) with every page read checked against its CRC-32 ([`checked`]), atomic files and the
 //! output lock ([`atomic`], [`lock`]), the merge of shards ([`merge()`]) and the size estimate of
 //! a run's results ([`size`]). Reading a file for analysis (its cube, its summary) is `csea-cube`'s.
 //!
@@ -8,7 +8,6 @@
 
 pub mod atomic;
 pub mod checked;
-pub mod checkpoint;
 pub mod encode;
 pub mod error;
 pub mod lock;

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use polars::prelude::*;
 
-use csea_parquet::FileStream;
+use csea_parquet::{FileStream, Serialized};
 
 use crate::checked;
 use crate::encode::{Encoder, RowGroup};
@@ -65,12 +65,23 @@ impl<W: Write> TableWriter<W> {
     pub fn write(&mut self, df: &DataFrame) -> Result<(), ResultsError> {
         let group =
             self.encoder.encode(df).map_err(ResultsError::parquet("encoding", &self.path))?;
-        self.append(&group)
+        self.append(&group).map(|_| ())
     }
 
-    /// Appends a row group made by [`TableWriter::encoder`] (an empty one writes nothing).
-    pub fn append(&mut self, group: &RowGroup) -> Result<(), ResultsError> {
+    /// Appends a row group made by [`TableWriter::encoder`] (an empty one writes nothing); where
+    /// each of its column chunks starts in the file.
+    pub fn append(&mut self, group: &RowGroup) -> Result<Vec<u64>, ResultsError> {
         self.inner.append(group).map_err(|e| ResultsError::parquet("writing", &self.path)(e.into()))
+    }
+
+    /// Appends a row group serialised by [`TableWriter::encoder`]
+    /// ([`Encoder::serialize_chunk`], or its layout's `serialize`); where each of its column
+    /// chunks starts in the file.
+    pub fn append_serialized(&mut self, group: &Serialized) -> Result<Vec<u64>, ResultsError> {
+        let path = &self.path;
+        self.inner
+            .append_serialized(group)
+            .map_err(|e| ResultsError::parquet("writing", path)(e.into()))
     }
 
     /// Writes the footer.

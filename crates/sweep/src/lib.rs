@@ -1,5 +1,5 @@
 //! Running grid sweeps: one executor for every grid run ([`execute`]: designs in blocks across a
-//! rayon pool, the one kernel switch), runs with checkpoints and resume ([`run()`]), a plan before
+//! rayon pool, the one kernel switch), runs with checkpoints ([`checkpoint`]) and resume ([`run()`]), a plan before
 //! work ([`plan`]), the horizon check ([`horizon`]), throughput measurements ([`bench`]), SLURM
 //! job arrays ([`cluster`]) and progress on standard error ([`progress`]).
 //!
@@ -8,6 +8,7 @@
 //! results writer.
 
 pub mod bench;
+pub mod checkpoint;
 pub mod cluster;
 pub mod error;
 pub mod execute;

@@ -24,13 +24,13 @@ use std::path::{Path, PathBuf};
 use csea_dynamics::Integrated;
 use csea_grid::Spec;
 use csea_results::atomic::{self, AtomicFile};
-use csea_results::checkpoint::{self, Checkpoint, Journal};
-use csea_results::encode::RowGroup;
+use csea_results::encode::Serialized;
 use csea_results::provenance;
 use csea_results::schema::schema;
 use csea_results::table::{self, TableWriter};
 use csea_results::{CHUNK_DESIGNS, Engine, Remedy, ResultsError};
 
+use crate::checkpoint::{self, Checkpoint, Journal};
 use crate::error::SweepError;
 use crate::execute::{Progress, chunks_in_order, compute_on_pool, pool};
 use crate::options::{Coverage, RunOptions, Summary, WINDOW_CHUNKS, coverage, output_path};
@@ -66,8 +66,8 @@ fn manifest(spec: &Spec, engine: &Engine, cov: Coverage) -> Manifest {
     }
 }
 
-/// A computed chunk: its index and its encoded row group.
-type Done = (u64, RowGroup);
+/// A computed chunk: its index and its row group, serialised.
+type Done = (u64, Serialized);
 
 /// An earlier run's results stream, moved aside, which its checkpoints point into.
 type Previous = BufReader<std::fs::File>;
@@ -79,19 +79,18 @@ const PREVIOUS: &str = "previous.tmp";
 const JOURNAL: &str = "checkpoints.log";
 
 /// The results stream, and what the table writer wrote since the writer thread last moved it
-/// there (one row group, or the footer), where the checkpoint finds the row group's column chunks.
+/// there (one row group, or the footer).
 struct Stream {
     file: AtomicFile,
     pending: Vec<u8>,
 }
 
 impl Stream {
-    /// Appends the pending bytes to the file (leaving them in `pending`, for the checkpoint to
-    /// read); returns the offset in the stream where they start.
-    fn drain(&mut self, path: &Path) -> Result<u64, SweepError> {
-        let at = self.file.written();
+    /// Appends the pending bytes to the file.
+    fn drain(&mut self, path: &Path) -> Result<(), SweepError> {
         self.file.write_unbuffered(&self.pending).map_err(SweepError::io("writing", path))?;
-        Ok(at)
+        self.pending.clear();
+        Ok(())
     }
 }
 
@@ -343,9 +342,9 @@ fn compute_and_write(
             let (start, end) = t.chunk_range(c);
             let outcomes = compute_on_pool(t.spec, start, end, opts.kernel, progress);
             let group = encoder
-                .encode_chunk(t.spec.grid(), start, &outcomes)
+                .serialize_chunk(t.spec.grid(), start, &outcomes)
                 .map_err(|e| Halt::Failed(SweepError::parquet("encoding rows for", &t.path)(e)))?;
-            let rows = group.rows();
+            let rows = group.rows;
             tx.send((c, group)).map_err(|_| Halt::WriterGone)?;
             sent.fetch_add(rows, std::sync::atomic::Ordering::Relaxed);
             Ok(())
@@ -410,10 +409,14 @@ fn write_in_order(
                 path: previous_path.clone(),
                 source: std::io::Error::other("it changed since the run started"),
             };
-            previous
+            let group = previous
                 .as_mut()
                 .and_then(|p| record.row_group(p, encoder.layout()))
-                .ok_or_else(changed)?
+                .ok_or_else(changed)?;
+            let layout = encoder.layout();
+            layout
+                .serialize(&group)
+                .map_err(|e| SweepError::parquet("copying", &t.path)(e.into()))?
         } else {
             // Chunks are taken in order but finish in any order; the few that finish before an
             // earlier one wait here.
@@ -427,18 +430,10 @@ fn write_in_order(
                 early.insert(got, group);
             }
         };
-        out.append(&group)?;
-        let record = {
-            let mut s = stream.borrow_mut();
-            let at = s.drain(&stream_path)?;
-            let record = Checkpoint::locate(start, &group, &s.pending, at);
-            s.pending.clear();
-            record
-        };
-        if let Some(record) = record {
-            debug_assert_eq!(record.rows, end - start);
-            journal.append(&record)?;
-        }
+        let offsets = out.append_serialized(&group)?;
+        stream.borrow_mut().drain(&stream_path)?;
+        debug_assert_eq!(group.rows, end - start);
+        journal.append(&Checkpoint::placed(start, &group, offsets))?;
         syncer.nudge();
     }
     syncer.finish();

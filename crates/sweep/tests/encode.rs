@@ -159,9 +159,29 @@ fn chunks_encode_as_their_frames(text: &str, ranges: &[(usize, usize)]) {
             };
             e.layout().column_chunks(&group).unwrap()
         };
+        // Serialised as a sweep's workers serialise it (a constant column's chunk as kept), the
+        // chunk's bytes back to back, their lengths and their column metadata.
+        let serialized = |w: &TableWriter<Vec<u8>>| {
+            let s = w.encoder().serialize_chunk(spec.grid(), start as u64, rows).unwrap();
+            let lengths: Vec<u64> = s.chunks.iter().map(|c| c.bytes.len() as u64).collect();
+            let bytes: Vec<u8> = s.chunks.iter().flat_map(|c| c.bytes.clone()).collect();
+            let metas: Vec<String> = s.chunks.iter().map(|c| format!("{:?}", c.meta)).collect();
+            (s.rows, lengths, bytes, metas)
+        };
         let expected = bytes(&writer(), false);
         assert_eq!(bytes(&warm, true), expected, "rows {start}..{end}, warm encoder");
         assert_eq!(bytes(&warm, false), expected, "rows {start}..{end}, warm, from the frame");
         assert_eq!(bytes(&fresh, true), expected, "rows {start}..{end}, fresh encoder");
+        let metas: Vec<String> = {
+            let e = writer();
+            let group = e.encoder().encode(&df).unwrap();
+            let s = e.encoder().layout().serialize(&group).unwrap();
+            s.chunks.iter().map(|c| format!("{:?}", c.meta)).collect()
+        };
+        for (w, which) in [(&warm, "warm"), (&fresh, "fresh"), (&writer(), "new")] {
+            let want =
+                (expected.rows, expected.lengths.clone(), expected.bytes.clone(), metas.clone());
+            assert_eq!(serialized(w), want, "rows {start}..{end}, {which}");
+        }
     }
 }

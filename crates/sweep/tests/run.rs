@@ -7,8 +7,8 @@ use std::path::Path;
 use csea_dynamics::{Params, Status, Transmission, simulate};
 use csea_grid::Spec;
 use csea_results::CHUNK_DESIGNS;
-use csea_results::checkpoint::Checkpoint;
 use csea_results::{Engine, ResultsError, Shard, merge};
+use csea_sweep::checkpoint::Checkpoint;
 use csea_sweep::{Kernel, NoProgress, RunOptions, SweepError, run};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
@@ -317,7 +317,7 @@ fn checkpoints_point_at_their_row_groups_in_the_results_stream_and_are_a_few_wor
     assert!(matches!(e, SweepError::Stopped { .. }), "{e}");
     let partial = dir.path().join(".stopped.parquet.partial");
     let log = fs::read(partial.join("checkpoints.log")).unwrap();
-    let checkpoints = csea_results::checkpoint::records(&log);
+    let checkpoints = csea_sweep::checkpoint::records(&log);
     let whole: usize = checkpoints.iter().map(|r| r.encode().len()).sum();
     assert_eq!(whole, log.len(), "the journal is its records back to back, nothing else");
     let checkpoints: Vec<(u64, Vec<u8>)> =
@@ -395,7 +395,7 @@ fn a_torn_last_record_costs_its_chunk_only() {
     assert!(run(&s, &path, &o, &engine(), &StopAfter(stop, 2 * CHUNK_DESIGNS, 0.into())).is_err());
     let journal = dir.path().join(".r.parquet.partial").join("checkpoints.log");
     let log = fs::read(&journal).unwrap();
-    let n = csea_results::checkpoint::records(&log).len() as u64;
+    let n = csea_sweep::checkpoint::records(&log).len() as u64;
     assert!(n >= 2, "{n} records");
     fs::write(&journal, &log[..log.len() - 5]).unwrap();
     let sum =

@@ -32,8 +32,8 @@ use std::path::{Path, PathBuf};
 use polars_buffer::Buffer;
 use xxhash_rust::xxh3::{Xxh3, xxh3_64};
 
-use crate::error::ResultsError;
-use csea_parquet::{ColumnChunks, Layout, RowGroup, back_to_back};
+use csea_parquet::{ColumnChunks, Layout, RowGroup, Serialized, back_to_back};
+use csea_results::ResultsError;
 
 const MAGIC: u64 = u64::from_le_bytes(*b"CSEACK04");
 
@@ -54,48 +54,19 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
-    /// The checkpoint of `group` (the row group of designs `first..`), read off `written`: the
-    /// bytes the file writer wrote for it, from byte `start` of the results stream (the file's
-    /// magic first if `start` is 0), each column's chunk (its pages: header and compressed data)
-    /// followed by that column's metadata. Each page header is read, the page's values counted
-    /// and its data skipped, then the column metadata; `None` if the bytes are not `group`'s pages
-    /// (that chunk then gets no checkpoint and a resume recomputes it).
-    pub fn locate(first: u64, group: &RowGroup, written: &[u8], start: u64) -> Option<Checkpoint> {
-        use polars_parquet_format::thrift::protocol::{ReadThrift, TCompactInputProtocol};
-        use polars_parquet_format::{ColumnMetaData, PageHeader};
-        /// Reads one thrift struct at `written[at..]`: it and the bytes it took.
-        fn read<T: ReadThrift>(written: &[u8], at: usize) -> Option<(T, usize)> {
-            let mut rest = written.get(at..)?;
-            let len = rest.len();
-            let value = T::read_from_in_protocol(&mut TCompactInputProtocol::new(&mut rest, len));
-            Some((value.ok()?, len - rest.len()))
-        }
-        let mut at = if start == 0 { written.strip_prefix(b"PAR1").map(|_| 4)? } else { 0 };
-        let mut lengths = Vec::with_capacity(group.columns.len());
-        let mut offsets = Vec::with_capacity(group.columns.len());
+    /// The checkpoint of `group` (the row group of designs `first..`, serialised), whose column
+    /// chunks the results stream holds from `offsets` (as the file stream that appended it
+    /// returned them).
+    pub fn placed(first: u64, group: &Serialized, offsets: Vec<u64>) -> Checkpoint {
         let mut h = Xxh3::new();
-        for pages in &group.columns {
-            let begin = at;
-            let mut values = 0;
-            for _ in pages {
-                let (header, size) = read::<PageHeader>(written, at)?;
-                values += header.data_page_header.map_or(0, |h| i64::from(h.num_values));
-                at = at
-                    .checked_add(size)?
-                    .checked_add(header.compressed_page_size.try_into().ok()?)?;
-            }
-            if values != i64::try_from(group.rows).ok()? || at > written.len() {
-                return None;
-            }
-            h.update(&written[begin..at]);
-            lengths.push((at - begin) as u64);
-            offsets.push(start + begin as u64);
-            at += read::<ColumnMetaData>(written, at)?.1;
+        for chunk in &group.chunks {
+            h.update(&chunk.bytes);
         }
-        Some(Checkpoint { first, rows: group.rows, lengths, offsets, hash: h.digest() })
+        let lengths = group.chunks.iter().map(|c| c.bytes.len() as u64).collect();
+        Checkpoint { first, rows: group.rows, lengths, offsets, hash: h.digest() }
     }
 
-    /// The bytes of its file.
+    /// Its record's bytes.
     pub fn encode(&self) -> Vec<u8> {
         let k = self.lengths.len() as u64;
         let head = [MAGIC, self.first, self.rows, k].into_iter();
@@ -286,8 +257,11 @@ mod tests {
     }
 
     /// Two row groups of a results-like table written by the file writer into memory, with the
-    /// encoder and the bytes written for each.
-    fn written() -> (crate::encode::Encoder, Vec<(RowGroup, u64, Vec<u8>)>) {
+    /// encoder, the bytes written for each and where its column chunks start.
+    /// A row group, where its bytes start, its bytes and where its column chunks start.
+    type Written = (RowGroup, u64, Vec<u8>, Vec<u64>);
+
+    fn written() -> (csea_results::encode::Encoder, Vec<Written>) {
         use polars::prelude::*;
         let df = |from: u32| {
             let rows = 5000;
@@ -313,28 +287,30 @@ mod tests {
             }
         }
         let path = std::path::Path::new("t");
-        let mut w = crate::table::TableWriter::new(Tee(sink.clone()), path, first.schema(), vec![])
-            .unwrap();
+        let mut w =
+            csea_results::table::TableWriter::new(Tee(sink.clone()), path, first.schema(), vec![])
+                .unwrap();
         let encoder = w.encoder().clone();
         let mut groups = Vec::new();
         for from in [0, 5000] {
             let group = encoder.encode(&df(from)).unwrap();
             let at = sink.lock().unwrap().len();
-            w.append(&group).unwrap();
+            let offsets = w.append(&group).unwrap();
             let bytes = sink.lock().unwrap()[at..].to_vec();
-            groups.push((group, at as u64, bytes));
+            groups.push((group, at as u64, bytes, offsets));
         }
         (encoder, groups)
     }
 
     #[test]
-    fn a_row_groups_column_chunks_are_read_off_what_the_writer_wrote() {
+    fn a_row_groups_column_chunks_are_where_the_writer_put_them() {
         let (encoder, groups) = written();
-        for (i, (group, at, bytes)) in groups.iter().enumerate() {
-            let c = Checkpoint::locate(8192 * i as u64, group, bytes, *at).unwrap();
+        for (i, (group, at, bytes, offsets)) in groups.iter().enumerate() {
+            let serialized = encoder.layout().serialize(group).unwrap();
+            let c = Checkpoint::placed(8192 * i as u64, &serialized, offsets.clone());
             assert_eq!(c.rows, 5000);
-            // The column chunks it points at are those a file writer writes of the row group
-            // (an independent serialisation of the same pages), byte for byte.
+            // The column chunks it points at are those a file writer writes of the row group,
+            // byte for byte, and the hash is that of their bytes read back.
             let mut stream = vec![0; *at as usize];
             stream.extend_from_slice(bytes);
             let chunks = c.chunks(&mut Cursor::new(stream.clone())).unwrap();
@@ -342,6 +318,9 @@ mod tests {
             assert!(c.offsets.windows(2).all(|w| w[0] < w[1]) && c.offsets[0] >= *at);
             let mut stream = Cursor::new(stream);
             assert!(c.row_group(&mut stream, encoder.layout()).is_some(), "row group {i}");
+            let shifted =
+                Checkpoint { offsets: c.offsets.iter().map(|o| o + 1).collect(), ..c.clone() };
+            assert!(shifted.chunks(&mut stream).is_none(), "row group {i}: another place");
             // A byte of the last column's last page flipped, and the hash made to match: the
             // page's CRC-32 still refuses it.
             let last = (c.offsets[2] + c.lengths[2] - 4) as usize;
@@ -353,11 +332,6 @@ mod tests {
             assert!(forged.chunks(&mut stream).is_some(), "the forged hash matches");
             assert!(forged.row_group(&mut stream, encoder.layout()).is_none(), "row group {i}");
         }
-        // Bytes that are not the row group's pages are refused, never misread.
-        let (group, at, bytes) = &groups[1];
-        assert!(Checkpoint::locate(0, group, &bytes[..bytes.len() / 2], *at).is_none(), "torn");
-        assert!(Checkpoint::locate(0, group, bytes, 0).is_none(), "no magic where it starts");
-        assert!(Checkpoint::locate(0, &groups[0].0, &bytes[1..], *at).is_none(), "shifted");
     }
 
     #[test]
