@@ -517,6 +517,7 @@ fn large_grid(
             full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
         }
         let (compute, full) = (compute.expect("a repeat"), full.expect("a repeat"));
+        let in_turn = ratios.clone();
         let overhead = median(&mut ratios) - 1.0;
         let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
         line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
@@ -537,6 +538,7 @@ fn large_grid(
                 "compute_seconds": compute.seconds, "whole_sweep_seconds": full.seconds,
                 "compute": timing(&compute), "whole_sweep": timing(&full),
                 "parquet_bytes": size, "whole_over_compute": 1.0 + overhead, "pairs": pairs,
+                "pair_ratios": in_turn,
                 "best_whole_over_best_compute": full.seconds / compute.seconds,
             }),
         );

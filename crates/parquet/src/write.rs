@@ -27,7 +27,10 @@ pub struct FileStream<W: Write> {
     layout: Layout,
     /// Bytes written so far (0 before the first row group: the magic is written with it).
     offset: u64,
+    /// The footer's fields, its row groups aside (in `groups`).
     footer: FileMetaData,
+    /// Each row group's entry in the footer, serialised as it is appended.
+    groups: Vec<GroupBytes>,
     /// The column index (if every data page has statistics) and offset index of each column
     /// chunk written, row group after row group, serialised as they come: written after the last
     /// row group.
@@ -43,7 +46,7 @@ impl<W: Write> FileStream<W> {
             FileWriter::new(Vec::new(), layout.schema().clone(), options, Some(created_by.into()));
         empty.end(None)?;
         let (_, footer) = empty.into_inner_and_metadata();
-        Ok(FileStream { sink, layout, offset: 0, footer, indexes: Vec::new() })
+        Ok(FileStream { sink, layout, offset: 0, footer, groups: Vec::new(), indexes: Vec::new() })
     }
 
     /// The columns of this file.
@@ -85,6 +88,7 @@ impl<W: Write> FileStream<W> {
             self.put(MAGIC)?;
         }
         let mut columns = Vec::with_capacity(group.chunks.len());
+        let mut entries = Vec::with_capacity(group.chunks.len());
         let mut starts = Vec::with_capacity(group.chunks.len());
         // The column metadata after each chunk, serialised here and written with the chunk.
         let mut meta_bytes = Vec::new();
@@ -104,7 +108,7 @@ impl<W: Write> FileStream<W> {
                 .transpose()?;
             let offsets = offset_index(pages, base)?;
             self.indexes.push((column, thrift(|p| offsets.write_to_out_protocol(p))?));
-            columns.push(ColumnChunk {
+            let column = ColumnChunk {
                 file_path: None,
                 file_offset: meta.data_page_offset + meta.total_compressed_size,
                 meta_data: Some(meta),
@@ -114,7 +118,12 @@ impl<W: Write> FileStream<W> {
                 column_index_length: None,
                 crypto_metadata: None,
                 encrypted_column_metadata: None,
-            });
+            };
+            let mut entry = thrift(|p| column.write_to_out_protocol(p))?;
+            // The struct's stop byte goes: its index fields follow when the file is finished.
+            (entry.pop() == Some(0)).then_some(()).ok_or_else(|| oos("a column chunk's entry"))?;
+            entries.push(entry);
+            columns.push(column);
         }
         let file_offset = columns
             .first()
@@ -122,16 +131,21 @@ impl<W: Write> FileStream<W> {
         let metas = || columns.iter().filter_map(|c| c.meta_data.as_ref());
         let total_byte_size = metas().map(|m| m.total_uncompressed_size).sum();
         let total_compressed_size = Some(metas().map(|m| m.total_compressed_size).sum());
-        let ordinal = self.footer.row_groups.len().try_into().ok();
-        self.footer.row_groups.push(GroupMeta {
+        let ordinal = self.groups.len().try_into().ok();
+        let meta = GroupMeta {
             total_byte_size,
             total_compressed_size,
             num_rows: group.rows as i64,
             sorting_columns: None,
             file_offset,
             ordinal,
-            columns,
-        });
+            columns: Vec::new(),
+        };
+        // Its fields after the list of column chunks (serialised here with an empty list).
+        let rest = thrift(|p| meta.write_to_out_protocol(p))?;
+        let rest = rest.strip_prefix(&[0x19, 0x0c]).ok_or_else(|| oos("a row group's entry"))?;
+        let rows = group.rows as i64;
+        self.groups.push(GroupBytes { rows, columns: entries, rest: rest.to_vec() });
         Ok(starts)
     }
 
@@ -142,26 +156,21 @@ impl<W: Write> FileStream<W> {
             self.put(MAGIC)?;
         }
         let indexes = std::mem::take(&mut self.indexes);
-        let chunks: Vec<(usize, usize)> = (self.footer.row_groups.iter().enumerate())
-            .flat_map(|(g, group)| (0..group.columns.len()).map(move |c| (g, c)))
-            .collect();
-        // The indexes and the footer are gathered here and written at once.
+        // The indexes and the footer are gathered here and written at once; each column chunk's
+        // entry gets the place of its offset index and column index.
         let mut tail = Vec::new();
-        for (&(g, c), (column, _)) in chunks.iter().zip(&indexes) {
+        let mut places = vec![[None; 2]; indexes.len()];
+        for ((column, _), place) in indexes.iter().zip(&mut places) {
             if let Some(index) = column {
-                let chunk = &mut self.footer.row_groups[g].columns[c];
-                chunk.column_index_offset = Some((self.offset + tail.len() as u64) as i64);
-                chunk.column_index_length = Some(index.len() as i32);
+                place[1] = Some((self.offset + tail.len() as u64, index.len() as u64));
                 tail.extend_from_slice(index);
             }
         }
-        for (&(g, c), (_, offsets)) in chunks.iter().zip(&indexes) {
-            let chunk = &mut self.footer.row_groups[g].columns[c];
-            chunk.offset_index_offset = Some((self.offset + tail.len() as u64) as i64);
-            chunk.offset_index_length = Some(offsets.len() as i32);
+        for ((_, offsets), place) in indexes.iter().zip(&mut places) {
+            place[0] = Some((self.offset + tail.len() as u64, offsets.len() as u64));
             tail.extend_from_slice(offsets);
         }
-        self.footer.num_rows = self.footer.row_groups.iter().map(|g| g.num_rows).sum();
+        self.footer.num_rows = self.groups.iter().map(|g| g.rows).sum();
         self.footer.key_value_metadata = Some(
             key_value
                 .into_iter()
@@ -169,7 +178,7 @@ impl<W: Write> FileStream<W> {
                 .collect(),
         );
         let at = tail.len();
-        self.footer.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut tail))?;
+        self.footer_bytes(&places, &mut tail)?;
         let len = tail.len() - at;
         tail.extend_from_slice(&(len as i32).to_le_bytes());
         tail.extend_from_slice(MAGIC);
@@ -177,6 +186,94 @@ impl<W: Write> FileStream<W> {
         self.sink.flush()?;
         Ok(self.sink)
     }
+}
+
+/// A row group's entry in the footer (thrift compact protocol), but for its column chunks'
+/// offset and column index fields: each column chunk's fields up to its metadata, and the row
+/// group's fields after its list of column chunks.
+struct GroupBytes {
+    rows: i64,
+    columns: Vec<Vec<u8>>,
+    rest: Vec<u8>,
+}
+
+impl<W: Write> FileStream<W> {
+    /// Appends the footer (`FileMetaData`, thrift compact protocol) to `out`: the bytes its
+    /// serialisation as one struct would give (`tests::footers_are_their_own_serialisation`),
+    /// the row groups' entries spliced in from the bytes kept as they were appended, each column
+    /// chunk's entry with the places of its offset index and column index (`places`, in the
+    /// order of the column chunks: `[offset, column]`, each (offset, length)).
+    fn footer_bytes(
+        &self,
+        places: &[[Option<(u64, u64)>; 2]],
+        out: &mut Vec<u8>,
+    ) -> ParquetResult<()> {
+        // The footer with no row groups: its fields before them, its list's header, and its
+        // fields after them (written without those, to tell where they start).
+        let whole = thrift(|p| self.footer.write_to_out_protocol(p))?;
+        let mut head = self.footer.clone();
+        (head.key_value_metadata, head.created_by, head.column_orders) = (None, None, None);
+        (head.encryption_algorithm, head.footer_signing_key_metadata) = (None, None);
+        let head = thrift(|p| head.write_to_out_protocol(p))?;
+        let before = head.strip_suffix(&[0x19, 0x0c, 0x00]).ok_or_else(|| oos("the footer"))?;
+        let after = whole
+            .strip_prefix(before)
+            .and_then(|w| w.strip_prefix(&[0x19, 0x0c]))
+            .ok_or_else(|| oos("the footer"))?;
+        out.extend_from_slice(before);
+        out.push(0x19);
+        list_header(out, self.groups.len());
+        let mut places = places.iter();
+        for group in &self.groups {
+            // Field 1 of RowGroup, its list of column chunks.
+            out.push(0x19);
+            list_header(out, group.columns.len());
+            for entry in &group.columns {
+                out.extend_from_slice(entry);
+                let [offsets, column] = places.next().ok_or_else(|| oos("an index"))?;
+                // Fields 4–7 of ColumnChunk, each one field id after the one before (compact
+                // protocol: the id delta in the high nibble, i64 = 6, i32 = 5).
+                for (header, value) in [(0x16, offsets.map(|o| o.0)), (0x15, offsets.map(|o| o.1))]
+                    .into_iter()
+                    .chain([(0x16, column.map(|c| c.0)), (0x15, column.map(|c| c.1))])
+                {
+                    if let Some(v) = value {
+                        out.push(header);
+                        varint(out, v << 1);
+                    }
+                }
+                out.push(0);
+            }
+            out.extend_from_slice(&group.rest);
+        }
+        out.extend_from_slice(after);
+        Ok(())
+    }
+}
+
+/// A compact-protocol list header of `n` structs.
+fn list_header(out: &mut Vec<u8>, n: usize) {
+    match n {
+        0..15 => out.push(((n as u8) << 4) | 0x0c),
+        _ => {
+            out.push(0xfc);
+            varint(out, n as u64);
+        }
+    }
+}
+
+/// An unsigned LEB128 varint (a non-negative value's zigzag form is `v << 1`).
+fn varint(out: &mut Vec<u8>, mut v: u64) {
+    while v >= 0x80 {
+        out.push((v as u8) | 0x80);
+        v >>= 7;
+    }
+    out.push(v as u8);
+}
+
+/// A footer out of the format's rules.
+fn oos(what: &str) -> ParquetError {
+    ParquetError::OutOfSpec(format!("{what} did not serialise as expected"))
 }
 
 /// The thrift bytes that `write` writes.

@@ -651,6 +651,76 @@ mod tests {
         w.encoder().clone()
     }
 
+    /// The footer a file stream splices together from the entries kept as row groups came is the
+    /// serialisation of the footer it holds (read back, written again, the same bytes): with
+    /// lists of under 15 and of more entries (a one-byte list header, and a longer one).
+    #[test]
+    fn footers_are_their_own_serialisation() {
+        use polars_parquet_format::FileMetaData;
+        use polars_parquet_format::thrift::protocol::TCompactInputProtocol;
+        use polars_parquet_format::thrift::protocol::TCompactOutputProtocol;
+        let wide = |rows: usize| {
+            let columns: Vec<Column> = (0..17)
+                .map(|c| Column::new(format!("c{c}").into(), vec![c as f64 + rows as f64; rows]))
+                .collect();
+            DataFrame::new(rows, columns).unwrap()
+        };
+        for (frames, what) in [
+            ((1..=20).map(|r| frame(r * 10, r as f64)).collect::<Vec<_>>(), "20 row groups"),
+            (vec![wide(5), wide(300)], "17 columns"),
+            (vec![frame(3, 1.0)], "one row group"),
+            (vec![], "no row group"),
+        ] {
+            let mut bytes = Vec::new();
+            let schema = frames
+                .first()
+                .map_or_else(|| frame(1, 0.0).schema().clone(), |f| f.schema().clone());
+            let kv = vec![("k".to_string(), "v".to_string())];
+            let mut w =
+                crate::table::TableWriter::new(&mut bytes, std::path::Path::new("t"), &schema, kv)
+                    .unwrap();
+            for f in &frames {
+                w.write(f).unwrap();
+            }
+            w.finish().unwrap();
+            let n = bytes.len();
+            let len = u32::from_le_bytes(bytes[n - 8..n - 4].try_into().unwrap()) as usize;
+            let mut footer = &bytes[n - 8 - len..n - 8];
+            let meta = FileMetaData::read_from_in_protocol(&mut TCompactInputProtocol::new(
+                &mut footer,
+                1 << 30,
+            ))
+            .unwrap();
+            assert_eq!(meta.row_groups.len(), frames.len(), "{what}");
+            let mut again = Vec::new();
+            meta.write_to_out_protocol(&mut TCompactOutputProtocol::new(&mut again)).unwrap();
+            assert_eq!(again, &bytes[n - 8 - len..n - 8], "{what}");
+            // The places it gives: the column indexes, then the offset indexes, back to back up
+            // to the footer; each offset index names its chunk's first data page.
+            let chunks: Vec<_> = meta.row_groups.iter().flat_map(|g| &g.columns).collect();
+            let mut at = chunks.first().map(|c| c.column_index_offset.unwrap() as usize);
+            for c in chunks
+                .iter()
+                .map(|c| (c.column_index_offset, c.column_index_length))
+                .chain(chunks.iter().map(|c| (c.offset_index_offset, c.offset_index_length)))
+            {
+                let (offset, length) = (c.0.unwrap() as usize, c.1.unwrap() as usize);
+                assert_eq!(Some(offset), at, "{what}");
+                at = Some(offset + length);
+            }
+            assert!(at.is_none_or(|end| end == n - 8 - len), "{what}");
+            for c in &chunks {
+                let mut index = &bytes[c.offset_index_offset.unwrap() as usize..];
+                let index = polars_parquet_format::OffsetIndex::read_from_in_protocol(
+                    &mut TCompactInputProtocol::new(&mut index, 1 << 30),
+                )
+                .unwrap();
+                let first = index.page_locations[0].offset;
+                assert_eq!(first, c.meta_data.as_ref().unwrap().data_page_offset, "{what}");
+            }
+        }
+    }
+
     #[test]
     fn a_constant_column_from_the_cache_is_the_bytes_of_its_encoding() {
         let warm = encoder(&frame(8192, 2.0));
