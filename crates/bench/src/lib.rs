@@ -463,7 +463,7 @@ fn knots_cost(repeat: usize, fig5_json: &mut Value, out: &dyn Fn(&str)) -> Resul
 }
 
 /// Pairs of compute-only and whole runs of the batched kernel, at least, in the large grid.
-const PAIRS: usize = 7;
+const PAIRS: usize = 11;
 
 /// The median of `xs` (the upper one of an even count).
 fn median(xs: &mut [f64]) -> f64 {
@@ -509,9 +509,16 @@ fn large_grid(
         let pairs = if kernel == Kernel::Batched { repeat.max(PAIRS) } else { repeat.max(1) };
         let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
         let mut ratios = Vec::with_capacity(pairs);
-        for _ in 0..pairs {
-            let c = compute_only(&spec, None, kernel, 1)?;
-            let f = full_run(&spec, &file, None, kernel)?;
+        for i in 0..pairs {
+            // Each pair in the other order from the one before, so that a steady drift of the
+            // machine's speed does not favour one side.
+            let (c, f) = if i % 2 == 0 {
+                let c = compute_only(&spec, None, kernel, 1)?;
+                (c, full_run(&spec, &file, None, kernel)?)
+            } else {
+                let f = full_run(&spec, &file, None, kernel)?;
+                (compute_only(&spec, None, kernel, 1)?, f)
+            };
             ratios.push(f.seconds / c.seconds);
             compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
             full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));

@@ -21,6 +21,18 @@ fn bench_json_holds_the_figures_the_report_prints() {
     let (compute, whole) = (num(&j["compute_seconds"]), num(&j["whole_sweep_seconds"]));
     assert!(compute > 0.0 && whole > 0.0, "compute {compute} s, whole {whole} s");
     assert_eq!(j["grid_batched"]["compute_seconds"], j["compute_seconds"]);
+    // The whole sweep's overhead over its compute: the median of the pairs' ratios (at least 11
+    // pairs of the batched kernel), as the report prints it.
+    let g = &j["grid_batched"];
+    let mut pairs: Vec<f64> = g["pair_ratios"].as_array().unwrap().iter().map(num).collect();
+    assert_eq!(pairs.len() as u64, g["pairs"].as_u64().unwrap());
+    assert!(pairs.len() >= 11 && pairs.iter().all(|&r| r > 0.0), "{pairs:?}");
+    pairs.sort_by(f64::total_cmp);
+    let median = pairs[pairs.len() / 2];
+    assert!((num(&g["whole_over_compute"]) - median).abs() < 1e-12);
+    let printed =
+        format!("{:+.1}% of the compute, median of {} pairs", 100.0 * (median - 1.0), pairs.len());
+    assert!(report.contains(&printed), "{printed}");
     // A sampled sweep beside the grid of the same size: its ratios are those of the timings.
     let sampled = &j["sampled"];
     let per_step = num(&sampled["sample"]["ns_per_step"]) / num(&sampled["grid"]["ns_per_step"]);
