@@ -57,7 +57,9 @@ pub fn compute_only(
 }
 
 /// A whole `run` of `spec` into a new file `out` (an earlier one is removed before the clock
-/// starts: freeing its blocks is not part of a sweep), on `threads` threads with `kernel`.
+/// starts, and its removal synced: freeing its blocks, which a file system mounted with
+/// `discard` does at its next commit, is not part of a sweep), on `threads` threads with
+/// `kernel`.
 pub fn full_run(
     spec: &Spec,
     out: &std::path::Path,
@@ -71,6 +73,11 @@ pub fn full_run(
             return Err(SweepError::io("removing", out)(e));
         }
         _ => {}
+    }
+    // On ext4 any fsync commits the journal, and with it the removal (an error here only leaves
+    // the commit to the run).
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
     }
     let t0 = Instant::now();
     let s = crate::run::run(spec, out, &opts, &engine, &NoProgress)?;
