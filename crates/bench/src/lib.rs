@@ -465,6 +465,33 @@ fn knots_cost(repeat: usize, fig5_json: &mut Value, out: &dyn Fn(&str)) -> Resul
 /// Pairs of compute-only and whole runs of the batched kernel, at least, in the large grid.
 const PAIRS: usize = 11;
 
+/// `pairs` pairs of a compute-only run and a whole sweep of `spec` (into `file`) with `kernel`,
+/// taken in turn, so that a drift of the machine's speed (other tenants, clocks) weighs on both
+/// alike, each pair in the other order from the one before, so that a steady drift does not
+/// favour one side: the best of each, and each pair's ratio of whole over compute.
+fn in_pairs(
+    spec: &Spec,
+    file: &std::path::Path,
+    kernel: Kernel,
+    pairs: usize,
+) -> Result<(Timing, Timing, Vec<f64>)> {
+    let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
+    let mut ratios = Vec::with_capacity(pairs);
+    for i in 0..pairs.max(1) {
+        let (c, f) = if i % 2 == 0 {
+            let c = compute_only(spec, None, kernel, 1)?;
+            (c, full_run(spec, file, None, kernel)?)
+        } else {
+            let f = full_run(spec, file, None, kernel)?;
+            (compute_only(spec, None, kernel, 1)?, f)
+        };
+        ratios.push(f.seconds / c.seconds);
+        compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
+        full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
+    }
+    Ok((compute.expect("a pair"), full.expect("a pair"), ratios))
+}
+
 /// The median of `xs` (the upper one of an even count).
 fn median(xs: &mut [f64]) -> f64 {
     xs.sort_by(f64::total_cmp);
@@ -502,28 +529,9 @@ fn large_grid(
     };
     let mut sweeps = Vec::new();
     for kernel in [Kernel::Scalar, Kernel::Batched] {
-        // Compute-only and whole runs alternate, so that a drift of the machine's speed
-        // (other tenants, clocks) weighs on both alike; the best of each is kept, and the
-        // overhead is the median of the pairs' ratios (the batched kernel's pairs are short:
-        // at least PAIRS of them).
+        // The batched kernel's pairs are short: at least PAIRS of them.
         let pairs = if kernel == Kernel::Batched { repeat.max(PAIRS) } else { repeat.max(1) };
-        let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
-        let mut ratios = Vec::with_capacity(pairs);
-        for i in 0..pairs {
-            // Each pair in the other order from the one before, so that a steady drift of the
-            // machine's speed does not favour one side.
-            let (c, f) = if i % 2 == 0 {
-                let c = compute_only(&spec, None, kernel, 1)?;
-                (c, full_run(&spec, &file, None, kernel)?)
-            } else {
-                let f = full_run(&spec, &file, None, kernel)?;
-                (compute_only(&spec, None, kernel, 1)?, f)
-            };
-            ratios.push(f.seconds / c.seconds);
-            compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
-            full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
-        }
-        let (compute, full) = (compute.expect("a repeat"), full.expect("a repeat"));
+        let (compute, full, mut ratios) = in_pairs(&spec, &file, kernel, pairs)?;
         let in_turn = ratios.clone();
         let overhead = median(&mut ratios) - 1.0;
         let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
