@@ -2,7 +2,7 @@
 //! parquet reader (arrow-rs `parquet`) that reads what polars writes.
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use csea_dynamics::{Params, Status, Transmission, simulate};
 use csea_grid::Spec;
@@ -358,8 +358,10 @@ fn checkpoints_point_at_their_row_groups_in_the_results_stream_and_are_a_few_wor
     }
 }
 
-#[test]
-fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
+/// A grid of 6 chunks, its uninterrupted results file (`reference.parquet`) and a run of it into
+/// `r.parquet`, on one thread, stopped once `after` designs are done: the spec, the directory, the
+/// reference and the stopped run's output.
+fn stopped_after(after: u64) -> (Spec, tempfile::TempDir, PathBuf, PathBuf) {
     let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("reference.parquet");
@@ -367,7 +369,13 @@ fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
     let path = dir.path().join("r.parquet");
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let o = RunOptions { stop: Some(stop.clone()), ..opts(1) };
-    assert!(run(&s, &path, &o, &engine(), &StopAtOnce(stop)).is_err());
+    assert!(run(&s, &path, &o, &engine(), &StopAfter(stop, after, 0.into())).is_err());
+    (s, dir, reference, path)
+}
+
+#[test]
+fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
+    let (s, dir, reference, path) = stopped_after(0);
     let stream = dir.path().join(".r.parquet.partial").join("results.tmp");
     // Flip a byte inside the first row group (past the 4-byte magic): its checkpoint no longer
     // matches, and the resume recomputes that chunk rather than copying wrong bytes.
@@ -385,14 +393,7 @@ fn a_checkpoint_whose_bytes_changed_in_the_stream_is_recomputed() {
 /// records before it: the resume copies their chunks and computes the rest.
 #[test]
 fn a_torn_last_record_costs_its_chunk_only() {
-    let s = spec(&MULTI_CHUNK.replace("points = 100", "points = 400"));
-    let dir = tempfile::tempdir().unwrap();
-    let reference = dir.path().join("reference.parquet");
-    run(&s, &reference, &opts(1), &engine(), &NoProgress).unwrap();
-    let path = dir.path().join("r.parquet");
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
-    let o = RunOptions { stop: Some(stop.clone()), ..opts(1) };
-    assert!(run(&s, &path, &o, &engine(), &StopAfter(stop, 2 * CHUNK_DESIGNS, 0.into())).is_err());
+    let (s, dir, reference, path) = stopped_after(2 * CHUNK_DESIGNS);
     let journal = dir.path().join(".r.parquet.partial").join("checkpoints.log");
     let log = fs::read(&journal).unwrap();
     let n = csea_sweep::checkpoint::records(&log).len() as u64;
