@@ -188,6 +188,34 @@ impl Layout {
         Ok(Some(Chunk { bytes, meta, pages: vec![spot] }))
     }
 
+    /// `group` serialised as [`Layout::serialize`] does, with the same bytes, each column of one
+    /// data page directly ([`Layout::data_page_chunk`]: pages copied from a file, say, are not
+    /// written twice), the others by polars' file writer.
+    pub fn serialize_owned(&self, group: RowGroup) -> ParquetResult<Serialized> {
+        let rows = group.rows;
+        let mut chunks: Vec<Option<Arc<Chunk>>> = Vec::with_capacity(group.columns.len());
+        let (mut rest, mut at) = (Vec::new(), Vec::new());
+        for (i, mut pages) in group.columns.into_iter().enumerate() {
+            let direct = match pages.as_mut_slice() {
+                [page] => self.data_page_chunk(i, page)?,
+                _ => None,
+            };
+            if direct.is_none() {
+                rest.push(pages);
+                at.push(i);
+            }
+            chunks.push(direct.map(Arc::new));
+        }
+        if !at.is_empty() {
+            let others = self.select(&at).serialize(&RowGroup { rows, columns: rest })?;
+            for (i, chunk) in at.into_iter().zip(others.chunks) {
+                chunks[i] = Some(chunk);
+            }
+        }
+        let chunks = chunks.into_iter().collect::<Option<Vec<_>>>();
+        Ok(Serialized { rows, chunks: chunks.ok_or_else(|| oos("a column left unserialised"))? })
+    }
+
     /// The column chunks of `group` as a results file holds them.
     pub fn column_chunks(&self, group: &RowGroup) -> ParquetResult<ColumnChunks> {
         let chunks = self.chunks(group)?;

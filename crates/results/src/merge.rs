@@ -244,7 +244,10 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, Result
                     ),
                 });
             }
-            w.append(&group)?;
+            let group = layout.serialize_owned(group).map_err(|e| {
+                ResultsError::parquet("copying the row groups of", &f.path)(e.into())
+            })?;
+            w.append_serialized(&group)?;
             at += chunk;
         }
     }

@@ -415,7 +415,7 @@ fn write_in_order(
                 .ok_or_else(changed)?;
             let layout = encoder.layout();
             layout
-                .serialize(&group)
+                .serialize_owned(group)
                 .map_err(|e| SweepError::parquet("copying", &t.path)(e.into()))?
         } else {
             // Chunks are taken in order but finish in any order; the few that finish before an
