@@ -6,7 +6,7 @@
 //! profile's unset knot parameters, the CVT's own on SEA rows). Numbers are SI, each column's unit
 //! in its field metadata ([`unit`]).
 
-use csea_dynamics::{Integrated, LiftOff, OUTCOMES, ParamName, ParamValue, Transmission};
+use csea_dynamics::{Integrated, OUTCOMES, ParamName, ParamValue, Transmission};
 use csea_grid::Grid;
 use polars::prelude::*;
 use polars_arrow::array::{Array, PrimitiveArray, Utf8ViewArray};
@@ -139,33 +139,43 @@ pub fn chunk_columns(
         }
         columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
-    // Outcome columns, each gathered in a pass of its own over the outcomes: the values (0 where
-    // a stroke did not lift off, which the validity then marks null) and the counts.
+    // The outcome columns and the counts, gathered in one pass over the outcomes (a chunk's
+    // outcomes fill most of a core's L2 cache; a pass per column read them again each time) into
+    // one buffer, column after column, that the columns share: the values (0 where a stroke did
+    // not lift off, which the validity then marks null).
     let lifted: Bitmap = results.iter().map(|r| r.outcome.lift_off.is_some()).collect();
     let validity = (lifted.unset_bits() > 0).then_some(lifted);
-    let out = |f: fn(&LiftOff) -> f64| -> ChunkColumn {
-        let values: Vec<f64> =
-            results.iter().map(|r| r.outcome.lift_off.as_ref().map_or(0.0, f)).collect();
-        Values(Box::new(PrimitiveArray::new(
-            ArrowDataType::Float64,
-            values.into(),
-            validity.clone(),
-        )))
-    };
-    let counts = |f: fn(&Integrated) -> u64| -> ChunkColumn {
-        Values(Box::new(PrimitiveArray::from_vec(results.iter().map(f).collect::<Vec<u64>>())))
-    };
-    for c in &OUTCOMES {
-        columns.push((c.name, out(c.get)));
+    const K: usize = OUTCOMES.len();
+    let mut flat = vec![0.0f64; K * n];
+    let (mut steps, mut rhs_evals) = (vec![0u64; n], vec![0u64; n]);
+    {
+        let mut parts = flat.chunks_exact_mut(n.max(1));
+        let mut outcomes: [&mut [f64]; K] =
+            std::array::from_fn(|_| parts.next().unwrap_or_default());
+        for (i, r) in results.iter().enumerate() {
+            if let Some(l) = &r.outcome.lift_off {
+                for (column, v) in outcomes.iter_mut().zip(OUTCOMES.map(|c| (c.get)(l))) {
+                    column[i] = v;
+                }
+            }
+            steps[i] = r.outcome.steps;
+            rhs_evals[i] = r.rhs_evals;
+        }
     }
-    columns.push(("steps", counts(|r| r.outcome.steps)));
+    let flat = polars_buffer::Buffer::from_vec(flat);
+    for (k, c) in OUTCOMES.iter().enumerate() {
+        let values = flat.clone().sliced(k * n..(k + 1) * n);
+        let array = PrimitiveArray::new(ArrowDataType::Float64, values, validity.clone());
+        columns.push((c.name, Values(Box::new(array))));
+    }
+    columns.push(("steps", Values(Box::new(PrimitiveArray::from_vec(steps)))));
     let statuses = results.iter().map(|r| r.outcome.status);
     // A fieldless enum's discriminant is below 256.
     let (keys, order) = ChunkColumn::keys(statuses, |s| s as usize, 256);
     let values =
         Utf8ViewArray::from_slice_values(order.iter().map(|s| s.as_str()).collect::<Vec<_>>());
     columns.push(("status", ChunkColumn::Keys { keys, values: Box::new(values) }));
-    columns.push(("rhs_evals", counts(|r| r.rhs_evals)));
+    columns.push(("rhs_evals", Values(Box::new(PrimitiveArray::from_vec(rhs_evals)))));
     columns.extend(parameter_columns(grid, start, n, transmission.as_ref()));
     columns
 }
@@ -337,6 +347,47 @@ pub(crate) fn with_units(schema: &Schema) -> ArrowSchema {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each outcome column holds, on every row, its own design's outcome (null where the stroke
+    /// did not lift off), and the counts their own design's, whether or not a chunk has rows
+    /// without lift-off: the columns gathered in one pass are each the outcome's own.
+    #[test]
+    fn outcome_columns_hold_each_rows_own_outcomes() {
+        let spec = csea_grid::Spec::parse(
+            "outcomes.toml",
+            "name = \"outcomes\"\n[axes]\nkm = { values = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0] }\n",
+        )
+        .unwrap();
+        let grid = spec.grid();
+        let strokes: Vec<Integrated> = (0..7)
+            .map(|id| csea_dynamics::integrate(&grid.params(id).validate().unwrap()))
+            .collect();
+        let mut some_not = strokes.clone();
+        for i in [1, 4] {
+            some_not[i].outcome.lift_off = None;
+            some_not[i].outcome.status = csea_dynamics::Status::NoLiftOff;
+            some_not[i].rhs_evals += 11;
+        }
+        for results in [strokes, some_not] {
+            let df = frame(grid, 0, &results).unwrap();
+            for (row, r) in results.iter().enumerate() {
+                for c in &OUTCOMES {
+                    let got = df.column(c.name).unwrap().get(row).unwrap().extract::<f64>();
+                    let want = r.outcome.lift_off.as_ref().map(c.get);
+                    assert_eq!(
+                        got.map(f64::to_bits),
+                        want.map(f64::to_bits),
+                        "{} at {row}",
+                        c.name
+                    );
+                }
+                let count =
+                    |name: &str| df.column(name).unwrap().get(row).unwrap().extract::<u64>();
+                assert_eq!(count("steps"), Some(r.outcome.steps), "steps at {row}");
+                assert_eq!(count("rhs_evals"), Some(r.rhs_evals), "rhs_evals at {row}");
+            }
+        }
+    }
 
     /// Each axis column holds, on every row of any span of ids (chunks that start and end inside
     /// an axis's runs and wrap it), the value `Grid::params` gives that design.

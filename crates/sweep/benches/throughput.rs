@@ -33,19 +33,21 @@ fn fig5_grid_batched(threads: usize) -> u64 {
     compute_only(&spec, Some(threads), Kernel::Batched, 1).unwrap().steps
 }
 
-/// One chunk (8,192 designs of the Fig. 5 ranges) after its compute: what a sweep's worker does
-/// per chunk besides computing (`encode`: the row group straight from the outcomes), and for
+/// One chunk (the first 8,192 designs of `csea bench`'s 10^6-design grid over the Fig. 5 ranges:
+/// C-SEA designs of 9 masses m2 and every stiffness km) after its compute: what a sweep's worker does
+/// per chunk besides computing (`serialize`: the row group's column chunks as the writer appends
+/// them; `encode`: its pages), and for
 /// comparison the same rows as a data frame (`frame`) and that frame encoded (`frame_encode`).
 /// 1 thread.
-#[divan::bench(args = ["encode", "frame", "frame_encode"], sample_count = 20)]
+#[divan::bench(args = ["serialize", "encode", "frame", "frame_encode"], sample_count = 20)]
 fn encode_chunk(bencher: divan::Bencher, what: &str) {
     use csea_results::CHUNK_DESIGNS;
     use csea_results::table::TableWriter;
     let spec = Spec::parse(
         "chunk.toml",
         "name = \"chunk\"\n[base]\nhorizon = 0.2\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
-         m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 64 }\n\
-         km = { spacing = \"geometric\", from = 0.01, to = 5.0, points = 63, include_zero = true }\n",
+         m2 = { spacing = \"geometric\", from = 0.001, to = 0.1, points = 500 }\n\
+         km = { spacing = \"geometric\", from = 0.01, to = 5.0, points = 999, include_zero = true }\n",
     )
     .unwrap();
     let designs: Vec<_> =
@@ -56,6 +58,9 @@ fn encode_chunk(bencher: divan::Bencher, what: &str) {
     let encoder = w.encoder().clone();
     bencher.bench_local(|| {
         let outcomes = divan::black_box(&outcomes);
+        if what == "serialize" {
+            return encoder.serialize_chunk(spec.grid(), 0, outcomes).unwrap().rows as usize;
+        }
         if what == "encode" {
             return encoder.encode_chunk(spec.grid(), 0, outcomes).unwrap().rows() as usize;
         }

@@ -94,6 +94,11 @@ impl Stream {
     }
 }
 
+/// Bytes appended to the results stream between the syncer's nudges: each sync commits the file
+/// system's journal, so a few large syncs cost less than one per row group (about 0.5 MB), and
+/// the final sync finds at most this much left to write.
+const SYNC_BYTES: u64 = 4 << 20;
+
 /// A thread that syncs the results stream's bytes to disk whenever the writer has appended more
 /// (its nudges coalesce); none where the file cannot be opened twice (the final sync does it all).
 /// Only a head start: the results file's own sync, before its rename, is what makes it durable.
@@ -133,14 +138,26 @@ impl Syncer {
     }
 }
 
-/// The results stream as the table writer's sink: its writes are collected in the stream's
+/// The results stream as the table writer's sink: its small writes are collected in the stream's
 /// `pending` bytes, which the writer thread (the only one holding either) appends to the file
-/// after each row group.
+/// after each row group; a large one (a column chunk of outcomes) goes to the file at once, after
+/// what is pending, instead of being copied there first.
 struct Shared(std::rc::Rc<std::cell::RefCell<Stream>>);
+
+/// Writes of at least this many bytes bypass the pending bytes.
+const DIRECT_BYTES: usize = 16 << 10;
 
 impl std::io::Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.borrow_mut().pending.extend_from_slice(buf);
+        let mut s = self.0.borrow_mut();
+        if buf.len() < DIRECT_BYTES {
+            s.pending.extend_from_slice(buf);
+            return Ok(buf.len());
+        }
+        let Stream { file, pending } = &mut *s;
+        file.write_unbuffered(pending)?;
+        pending.clear();
+        file.write_unbuffered(buf)?;
         Ok(buf.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
@@ -401,6 +418,7 @@ fn write_in_order(
     let sink = Shared(std::rc::Rc::clone(&stream));
     let mut out = TableWriter::new(sink, &t.path, schema, t.kv.clone())?;
     let mut early = BTreeMap::new();
+    let mut synced = 0;
     for c in t.cov.chunks.0..t.cov.chunks.1 {
         let (start, end) = t.chunk_range(c);
         let group = if let Some(record) = done.get(&c) {
@@ -434,7 +452,11 @@ fn write_in_order(
         stream.borrow_mut().drain(&stream_path)?;
         debug_assert_eq!(group.rows, end - start);
         journal.append(&Checkpoint::placed(start, &group, offsets))?;
-        syncer.nudge();
+        let written = stream.borrow().file.written();
+        if written >= synced + SYNC_BYTES {
+            syncer.nudge();
+            synced = written;
+        }
     }
     syncer.finish();
     out.finish()?;
