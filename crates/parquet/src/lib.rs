@@ -9,5 +9,7 @@ pub mod write;
 pub use check::{
     CheckError, Corrupt, Fault, Pages, check_chunk, check_file, check_file_sequential,
 };
-pub use pages::{Chunk, ColumnChunks, Layout, RowGroup, Serialized, back_to_back, read_pages};
+pub use pages::{
+    Chunk, ColumnChunks, Layout, Part, RowGroup, Serialized, back_to_back, read_pages,
+};
 pub use write::FileStream;

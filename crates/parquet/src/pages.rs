@@ -192,19 +192,36 @@ impl Layout {
     /// data page directly ([`Layout::data_page_chunk`]: pages copied from a file, say, are not
     /// written twice), the others by polars' file writer.
     pub fn serialize_owned(&self, group: RowGroup) -> ParquetResult<Serialized> {
-        let rows = group.rows;
-        let mut chunks: Vec<Option<Arc<Chunk>>> = Vec::with_capacity(group.columns.len());
+        let parts = group
+            .columns
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut pages)| {
+                let direct = match pages.as_mut_slice() {
+                    [page] => self.data_page_chunk(i, page)?,
+                    _ => None,
+                };
+                Ok(direct.map_or(Part::Pages(pages), |c| Part::Stored(Arc::new(c))))
+            })
+            .collect::<ParquetResult<Vec<Part>>>()?;
+        self.serialize_parts(group.rows, parts)
+    }
+
+    /// The row group of `rows` rows whose columns, in order, are `parts`, serialised: a stored
+    /// column chunk as it is, the columns given as pages together by polars' file writer
+    /// ([`Layout::serialize`] of those columns).
+    pub fn serialize_parts(&self, rows: u64, parts: Vec<Part>) -> ParquetResult<Serialized> {
+        let mut chunks: Vec<Option<Arc<Chunk>>> = Vec::with_capacity(parts.len());
         let (mut rest, mut at) = (Vec::new(), Vec::new());
-        for (i, mut pages) in group.columns.into_iter().enumerate() {
-            let direct = match pages.as_mut_slice() {
-                [page] => self.data_page_chunk(i, page)?,
-                _ => None,
-            };
-            if direct.is_none() {
-                rest.push(pages);
-                at.push(i);
+        for (i, part) in parts.into_iter().enumerate() {
+            match part {
+                Part::Stored(chunk) => chunks.push(Some(chunk)),
+                Part::Pages(pages) => {
+                    chunks.push(None);
+                    rest.push(pages);
+                    at.push(i);
+                }
             }
-            chunks.push(direct.map(Arc::new));
         }
         if !at.is_empty() {
             let others = self.select(&at).serialize(&RowGroup { rows, columns: rest })?;
@@ -323,6 +340,13 @@ pub struct Chunk {
     pub bytes: Vec<u8>,
     pub meta: ColumnMetaData,
     pub pages: Vec<PageSpot>,
+}
+
+/// One column of a row group on its way to a file: its pages, or its column chunk serialised
+/// (e.g. a constant column's, kept from an earlier row group).
+pub enum Part {
+    Pages(Vec<CompressedPage>),
+    Stored(Arc<Chunk>),
 }
 
 /// A row group serialised, column chunk by column chunk: what a file stream appends as it is

@@ -52,7 +52,7 @@ use std::sync::{Arc, Mutex};
 
 use polars_buffer::Buffer;
 
-use csea_parquet::{Chunk, Layout, read_pages};
+use csea_parquet::{Chunk, Layout, Part, read_pages};
 pub use csea_parquet::{RowGroup, Serialized};
 
 /// How one column is encoded.
@@ -83,13 +83,6 @@ pub struct Encoder {
 
 /// Encoded constant column chunks by (column, rows, value).
 type Constants = HashMap<(usize, u64, Constant), Arc<Chunk>>;
-
-/// One column of a row group being encoded: its pages, or its column chunk as stored (a
-/// constant column's, from the bytes kept for it).
-enum Part {
-    Pages(Vec<CompressedPage>),
-    Stored(Arc<Chunk>),
-}
 
 /// The one value of a constant column.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -221,29 +214,7 @@ impl Encoder {
             return Ok(Serialized { rows, chunks: Vec::new() });
         }
         let parts = self.parts(rows, crate::schema::chunk_columns(grid, start, results))?;
-        let (mut fresh, mut at) = (Vec::new(), Vec::new());
-        let mut chunks: Vec<Option<Arc<Chunk>>> = Vec::with_capacity(parts.len());
-        for (i, part) in parts.into_iter().enumerate() {
-            match part {
-                Part::Stored(chunk) => chunks.push(Some(chunk)),
-                Part::Pages(pages) => {
-                    chunks.push(None);
-                    fresh.push(pages);
-                    at.push(i);
-                }
-            }
-        }
-        if !at.is_empty() {
-            let group = RowGroup { rows, columns: fresh };
-            let serialized = self.layout.select(&at).serialize(&group)?;
-            for (i, chunk) in at.into_iter().zip(serialized.chunks) {
-                chunks[i] = Some(chunk);
-            }
-        }
-        Ok(Serialized {
-            rows,
-            chunks: chunks.into_iter().map(|c| c.expect("every column")).collect(),
-        })
+        Ok(self.layout.serialize_parts(rows, parts)?)
     }
 
     fn encode_columns(
