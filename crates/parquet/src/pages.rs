@@ -15,6 +15,7 @@ use polars_parquet::parquet::compression::Compression;
 use polars_parquet::parquet::error::{ParquetError, ParquetResult};
 use polars_parquet::parquet::fallible_streaming_iterator;
 use polars_parquet::parquet::metadata::{Descriptor, SchemaDescriptor};
+use polars_parquet::parquet::CowBuffer;
 use polars_parquet::parquet::page::CompressedPage;
 use polars_parquet::parquet::page::DataPageHeader;
 use polars_parquet::parquet::read::{PageMetaData, PageReader};
@@ -141,20 +142,23 @@ impl Layout {
         let (uncompressed, compressed) =
             (size(page.uncompressed_size())?, size(page.compressed_size())?);
         let codec = page.compression();
-        let data: &[u8] = page.slice_mut();
+        // The page's data becomes the chunk's body (copied only where the page borrowed it).
+        let data = match std::mem::replace(page.slice_mut(), CowBuffer::Owned(Vec::new())) {
+            CowBuffer::Owned(data) => data,
+            CowBuffer::Borrowed(data) => data.to_vec(),
+        };
         let header = PageHeader {
             type_: PageType::DATA_PAGE,
             uncompressed_page_size: uncompressed,
             compressed_page_size: compressed,
-            crc: Some(crc32(data) as i32),
+            crc: Some(crc32(&data) as i32),
             data_page_header: Some(v1.clone()),
             index_page_header: None,
             dictionary_page_header: None,
             data_page_header_v2: None,
         };
-        let mut bytes = Vec::with_capacity(data.len() + 64);
-        let header_size = write_header(&mut bytes, &header)? as i64;
-        bytes.extend_from_slice(data);
+        let mut head = Vec::with_capacity(64);
+        let header_size = write_header(&mut head, &header)? as i64;
         let column = &self.schema.columns()[i];
         let (type_, _): (Type, Option<i32>) = column.descriptor.primitive_type.physical_type.into();
         let mut encodings = vec![v1.encoding, Encoding::RLE];
@@ -180,12 +184,12 @@ impl Layout {
         };
         let spot = PageSpot {
             offset: 0,
-            size: bytes.len() as u64,
+            size: (head.len() + data.len()) as u64,
             rows: v1.num_values as u64,
             dictionary: false,
             statistics: v1.statistics,
         };
-        Ok(Some(Chunk { bytes, meta, pages: vec![spot] }))
+        Ok(Some(Chunk { head, body: data, meta, pages: vec![spot] }))
     }
 
     /// `group` serialised as [`Layout::serialize`] does, with the same bytes, each column of one
@@ -236,8 +240,8 @@ impl Layout {
     /// The column chunks of `group` as a results file holds them.
     pub fn column_chunks(&self, group: &RowGroup) -> ParquetResult<ColumnChunks> {
         let chunks = self.chunks(group)?;
-        let lengths = chunks.iter().map(|c| c.bytes.len() as u64).collect();
-        let bytes = chunks.into_iter().flat_map(|c| c.bytes).collect();
+        let lengths = chunks.iter().map(Chunk::len).collect();
+        let bytes = chunks.iter().flat_map(Chunk::pieces).flatten().copied().collect();
         Ok(ColumnChunks { rows: group.rows, lengths, bytes })
     }
 
@@ -334,10 +338,14 @@ pub fn read_pages(
 }
 
 /// One column chunk as stored: its pages back to back (each header with its CRC-32), its column
-/// metadata with offsets from the chunk's first byte, and where each page is.
+/// metadata with offsets from the chunk's first byte, and where each page is. Its bytes are
+/// `head` then `body`: a chunk of one data page made here ([`Layout::data_page_chunk`]) has its
+/// page header as the head and the page's data, moved in rather than copied, as the body; any
+/// other chunk has all its bytes in the head.
 #[derive(Debug)]
 pub struct Chunk {
-    pub bytes: Vec<u8>,
+    pub head: Vec<u8>,
+    pub body: Vec<u8>,
     pub meta: ColumnMetaData,
     pub pages: Vec<PageSpot>,
 }
@@ -372,6 +380,26 @@ pub struct PageSpot {
 }
 
 impl Chunk {
+    /// Its bytes, in order (the head, then the body).
+    pub fn pieces(&self) -> [&[u8]; 2] {
+        [&self.head, &self.body]
+    }
+
+    /// Its length in bytes.
+    pub fn len(&self) -> u64 {
+        (self.head.len() + self.body.len()) as u64
+    }
+
+    /// Whether it has no bytes.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Its bytes in one piece.
+    pub fn to_vec(&self) -> Vec<u8> {
+        [&self.head[..], &self.body[..]].concat()
+    }
+
     /// The chunk of the pages `written` (as polars wrote them, without CRCs) whose metadata is
     /// `meta` (offsets in polars' file), each page header written again with its CRC.
     fn checksummed(written: &[u8], mut meta: ColumnMetaData) -> ParquetResult<Chunk> {
@@ -409,6 +437,6 @@ impl Chunk {
         meta.dictionary_page_offset = pages.first().filter(|p| p.dictionary).map(|_| 0);
         let first_data = pages.iter().find(|p| !p.dictionary);
         meta.data_page_offset = first_data.map_or(0, |p| p.offset as i64);
-        Ok(Chunk { bytes, meta, pages })
+        Ok(Chunk { head: bytes, body: Vec::new(), meta, pages })
     }
 }

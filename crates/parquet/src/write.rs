@@ -93,10 +93,11 @@ impl<W: Write> FileStream<W> {
         // The column metadata after each chunk, serialised here and written with the chunk.
         let mut meta_bytes = Vec::new();
         for chunk in &group.chunks {
-            let Chunk { bytes, meta, pages } = chunk.as_ref();
+            let Chunk { head, body, meta, pages } = chunk.as_ref();
             let base = self.offset;
             starts.push(base);
-            self.put(bytes)?;
+            self.put(head)?;
+            self.put(body)?;
             let mut meta = meta.clone();
             meta.data_page_offset += base as i64;
             meta.dictionary_page_offset = meta.dictionary_page_offset.map(|o| o + base as i64);

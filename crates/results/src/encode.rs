@@ -229,7 +229,7 @@ impl Encoder {
                 Part::Pages(pages) => pages,
                 Part::Stored(chunk) => {
                     let (bytes, descriptor) =
-                        (Buffer::from(chunk.bytes.clone()), self.layout.descriptor(i));
+                        (Buffer::from(chunk.to_vec()), self.layout.descriptor(i));
                     read_pages(
                         &bytes,
                         0,
@@ -462,12 +462,17 @@ fn plain_page(array: &dyn Array, field: &ParquetType) -> Option<Page> {
     )))
 }
 
-/// Appends each value's `N` little-endian bytes to `buffer`.
-fn put_le<T: Copy, const N: usize>(
+/// Appends each value's `N` little-endian bytes (`bytes`, its own bits) to `buffer`: on a
+/// little-endian machine the values' memory as it is, in one copy.
+fn put_le<T: bytemuck::Pod, const N: usize>(
     buffer: &mut Vec<u8>,
     values: &[T],
     bytes: impl Fn(T) -> [u8; N],
 ) {
+    if cfg!(target_endian = "little") && N == std::mem::size_of::<T>() {
+        buffer.extend_from_slice(bytemuck::cast_slice(values));
+        return;
+    }
     let start = buffer.len();
     buffer.resize(start + N * values.len(), 0);
     for (to, &x) in buffer[start..].chunks_exact_mut(N).zip(values) {

@@ -59,10 +59,10 @@ impl Checkpoint {
     /// returned them).
     pub fn placed(first: u64, group: &Serialized, offsets: Vec<u64>) -> Checkpoint {
         let mut h = Xxh3::new();
-        for chunk in &group.chunks {
-            h.update(&chunk.bytes);
+        for piece in group.chunks.iter().flat_map(|c| c.pieces()) {
+            h.update(piece);
         }
-        let lengths = group.chunks.iter().map(|c| c.bytes.len() as u64).collect();
+        let lengths = group.chunks.iter().map(|c| c.len()).collect();
         Checkpoint { first, rows: group.rows, lengths, offsets, hash: h.digest() }
     }
 

@@ -163,8 +163,8 @@ fn chunks_encode_as_their_frames(text: &str, ranges: &[(usize, usize)]) {
         // chunk's bytes back to back, their lengths and their column metadata.
         let serialized = |w: &TableWriter<Vec<u8>>| {
             let s = w.encoder().serialize_chunk(spec.grid(), start as u64, rows).unwrap();
-            let lengths: Vec<u64> = s.chunks.iter().map(|c| c.bytes.len() as u64).collect();
-            let bytes: Vec<u8> = s.chunks.iter().flat_map(|c| c.bytes.clone()).collect();
+            let lengths: Vec<u64> = s.chunks.iter().map(|c| c.len()).collect();
+            let bytes: Vec<u8> = s.chunks.iter().flat_map(|c| c.to_vec()).collect();
             let metas: Vec<String> = s.chunks.iter().map(|c| format!("{:?}", c.meta)).collect();
             (s.rows, lengths, bytes, metas)
         };
