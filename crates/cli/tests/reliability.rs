@@ -131,7 +131,8 @@ fn sigterm_and_sigint_stop_cleanly_and_resume_gives_the_uninterrupted_table() {
 
 /// A 10^12-design grid: `--dry-run` answers at once (no pass over the designs) with the designs,
 /// the estimated time and sizes and the free space; a real run exits 2 before any work, naming the
-/// space it needs and the space there is, and writes no results.
+/// space it needs and the space there is, and writes no results and no lock file; so for a run
+/// whose output is there.
 #[test]
 fn a_plan_before_work_and_no_run_that_cannot_fit_on_the_disk() {
     let dir = tempfile::tempdir().unwrap();
@@ -159,6 +160,14 @@ fn a_plan_before_work_and_no_run_that_cannot_fit_on_the_disk() {
         "{msg}"
     );
     assert!(!out.exists() && !dir.path().join(".huge.parquet.partial").exists(), "no work done");
+    assert!(!dir.path().join(".huge.parquet.lock").exists(), "a refused run leaves no lock file");
+    // So for a run refused because its output is there.
+    std::fs::write(&out, b"not results").unwrap();
+    let o = sweep(&spec, &out, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("exists; pass --force"), "{o:?}");
+    assert!(!dir.path().join(".huge.parquet.lock").exists(), "a refused run leaves no lock file");
+    assert_eq!(std::fs::read(&out).unwrap(), b"not results", "the output is untouched");
 }
 
 /// `csea optimize --sweep` runs on the same footing: `--dry-run` plans without work; a second run

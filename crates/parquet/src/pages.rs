@@ -11,11 +11,11 @@ use std::io::Cursor;
 use std::sync::Arc;
 
 use polars_buffer::Buffer;
+use polars_parquet::parquet::CowBuffer;
 use polars_parquet::parquet::compression::Compression;
 use polars_parquet::parquet::error::{ParquetError, ParquetResult};
 use polars_parquet::parquet::fallible_streaming_iterator;
 use polars_parquet::parquet::metadata::{Descriptor, SchemaDescriptor};
-use polars_parquet::parquet::CowBuffer;
 use polars_parquet::parquet::page::CompressedPage;
 use polars_parquet::parquet::page::DataPageHeader;
 use polars_parquet::parquet::read::{PageMetaData, PageReader};

@@ -19,9 +19,10 @@ pub struct OutputLock {
 }
 
 impl OutputLock {
-    /// Removes the lock file, then releases the lock: what a run that finished does, so that it
-    /// leaves only its output behind. (A run that failed or was stopped leaves the file; the OS has
-    /// released its lock all the same.)
+    /// Removes the lock file, then releases the lock: what a run that finished, or was refused
+    /// before any work, and a merge do, so that they leave only their output behind. (A run
+    /// stopped or failed part-way, beside its checkpoints, leaves the file; the OS has released
+    /// its lock all the same.)
     pub fn release(self) {
         let _ = std::fs::remove_file(&self.path);
         drop(self.file);

@@ -200,6 +200,14 @@ pub(crate) fn shards(
 /// duplicate or missing shards, and an existing `out` without `force`.
 pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, ResultsError> {
     let lock = crate::lock::lock(out)?;
+    // A merge that fails leaves no file behind (the output is written aside and renamed into
+    // place at the end), its lock file included.
+    let merged = merge_locked(dir, out, force);
+    lock.release();
+    merged
+}
+
+fn merge_locked(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, ResultsError> {
     let (files, spec) = shards(dir, Some(out))?;
     let first = &files[0];
     let next: u64 = files.iter().map(|f| f.rows).sum();
@@ -253,6 +261,5 @@ pub fn merge(dir: &Path, out: &Path, force: bool) -> Result<MergeSummary, Result
     }
     w.finish()?;
     target.commit()?;
-    lock.release();
     Ok(MergeSummary { path: out.to_path_buf(), shards: first.count, rows: next })
 }

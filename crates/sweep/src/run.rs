@@ -198,7 +198,16 @@ pub fn run(
     let target = Target { spec, path, partial, cov, rows, kv };
     // One writer per output, for the whole run (released when this returns, or the process ends).
     let lock = csea_results::lock::lock(&target.path)?;
-    if preflight(&target, out, opts, engine)? {
+    // A run refused before any work (an output there, checkpoints of another run, too little
+    // space) leaves nothing behind, its lock file included.
+    let finished_already = match preflight(&target, out, opts, engine) {
+        Ok(finished) => finished,
+        Err(e) => {
+            lock.release();
+            return Err(e);
+        }
+    };
+    if finished_already {
         lock.release();
         let path = target.path;
         return Ok(Summary { path, rows, computed: 0, resumed: rows, already_complete: true });

@@ -225,6 +225,11 @@ fn merge_refuses_missing_duplicate_and_mismatched_shards() {
     let e = merge(&shards, &out, false).unwrap_err().to_string();
     assert!(e.contains("csea.spec_sha256"), "{e}");
     assert!(!out.exists());
+    // Each refused merge left nothing beside the shards, not even its lock file.
+    let left: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let mut left: Vec<_> = left.iter().map(|n| n.to_string_lossy().into_owned()).collect();
+    left.sort();
+    assert_eq!(left, ["aside.parquet", "other", "shards"], "left behind");
 }
 
 #[test]
