@@ -99,8 +99,9 @@ impl Stream {
 /// the final sync finds at most this much left to write.
 const SYNC_BYTES: u64 = 4 << 20;
 
-/// A thread that syncs the results stream's bytes to disk whenever the writer has appended more
-/// (its nudges coalesce); none where the file cannot be opened twice (the final sync does it all).
+/// A thread that syncs the results stream's bytes to disk whenever the writer has appended another
+/// [`SYNC_BYTES`] (its nudges coalesce); none where the file cannot be opened twice (the final sync
+/// does it all).
 /// Only a head start: the results file's own sync, before its rename, is what makes it durable.
 struct Syncer {
     tx: Option<std::sync::mpsc::Sender<()>>,
