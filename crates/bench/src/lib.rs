@@ -468,15 +468,15 @@ const PAIRS: usize = 11;
 /// `pairs` pairs of a compute-only run and a whole sweep of `spec` (into `file`) with `kernel`,
 /// taken in turn, so that a drift of the machine's speed (other tenants, clocks) weighs on both
 /// alike, each pair in the other order from the one before, so that a steady drift does not
-/// favour one side: the best of each, and each pair's ratio of whole over compute.
+/// favour one side: the best of each, and each pair's compute and whole-sweep seconds.
 fn in_pairs(
     spec: &Spec,
     file: &std::path::Path,
     kernel: Kernel,
     pairs: usize,
-) -> Result<(Timing, Timing, Vec<f64>)> {
+) -> Result<(Timing, Timing, Vec<[f64; 2]>)> {
     let (mut compute, mut full): (Option<Timing>, Option<Timing>) = (None, None);
-    let mut ratios = Vec::with_capacity(pairs);
+    let mut seconds = Vec::with_capacity(pairs);
     for i in 0..pairs.max(1) {
         let (c, f) = if i % 2 == 0 {
             let c = compute_only(spec, None, kernel, 1)?;
@@ -485,11 +485,11 @@ fn in_pairs(
             let f = full_run(spec, file, None, kernel)?;
             (compute_only(spec, None, kernel, 1)?, f)
         };
-        ratios.push(f.seconds / c.seconds);
+        seconds.push([c.seconds, f.seconds]);
         compute = Some(compute.map_or(c, |b| if c.seconds < b.seconds { c } else { b }));
         full = Some(full.map_or(f, |b| if f.seconds < b.seconds { f } else { b }));
     }
-    Ok((compute.expect("a pair"), full.expect("a pair"), ratios))
+    Ok((compute.expect("a pair"), full.expect("a pair"), seconds))
 }
 
 /// The median of `xs` (the upper one of an even count).
@@ -531,21 +531,25 @@ fn large_grid(
     for kernel in [Kernel::Scalar, Kernel::Batched] {
         // The batched kernel's pairs are short: at least PAIRS of them.
         let pairs = if kernel == Kernel::Batched { repeat.max(PAIRS) } else { repeat.max(1) };
-        let (compute, full, mut ratios) = in_pairs(&spec, &file, kernel, pairs)?;
-        let in_turn = ratios.clone();
-        let overhead = median(&mut ratios) - 1.0;
+        let (compute, full, seconds) = in_pairs(&spec, &file, kernel, pairs)?;
+        let in_turn: Vec<f64> = seconds.iter().map(|[c, f]| f / c).collect();
+        let overhead = median(&mut in_turn.clone()) - 1.0;
+        // What the whole sweep takes beyond its compute in seconds, which the machine's speed
+        // moves less than the ratio (the compute's time moves with it, the disk's does not).
+        let extra = median(&mut seconds.iter().map(|[c, f]| f - c).collect::<Vec<_>>());
         let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
         line(out, &format!("{}, compute only, {threads} threads", kernel.as_str()), &compute);
         say!(
             out,
             "  {:<34} {:>9} designs  {:>8.3} s  {:>10.0} designs/s  ({:.1} MB parquet, \
-             writing and bookkeeping {:+.1}% of the compute, median of {pairs} pairs)",
+             writing and bookkeeping {:+.1}% of the compute, median of {pairs} pairs; {:+.0} ms)",
             format!("{}, whole csea sweep", kernel.as_str()),
             full.designs,
             full.seconds,
             full.designs_per_second(),
             size as f64 / 1e6,
-            100.0 * overhead
+            100.0 * overhead,
+            1e3 * extra
         );
         report.insert(
             format!("grid_{}", kernel.as_str()),
@@ -553,7 +557,8 @@ fn large_grid(
                 "compute_seconds": compute.seconds, "whole_sweep_seconds": full.seconds,
                 "compute": timing(&compute), "whole_sweep": timing(&full),
                 "parquet_bytes": size, "whole_over_compute": 1.0 + overhead, "pairs": pairs,
-                "pair_ratios": in_turn,
+                "pair_ratios": in_turn, "pair_seconds": seconds,
+                "whole_minus_compute_seconds": extra,
                 "best_whole_over_best_compute": full.seconds / compute.seconds,
             }),
         );

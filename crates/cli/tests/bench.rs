@@ -30,8 +30,23 @@ fn bench_json_holds_the_figures_the_report_prints() {
     pairs.sort_by(f64::total_cmp);
     let median = pairs[pairs.len() / 2];
     assert!((num(&g["whole_over_compute"]) - median).abs() < 1e-12);
-    let printed =
-        format!("{:+.1}% of the compute, median of {} pairs", 100.0 * (median - 1.0), pairs.len());
+    // And in seconds: the median of the pairs' differences, whole less compute.
+    let seconds: Vec<[f64; 2]> =
+        g["pair_seconds"].as_array().unwrap().iter().map(|p| [num(&p[0]), num(&p[1])]).collect();
+    assert_eq!(seconds.len(), pairs.len());
+    for (r, [c, f]) in g["pair_ratios"].as_array().unwrap().iter().zip(&seconds) {
+        assert!((num(r) - f / c).abs() < 1e-12, "a pair's ratio is its seconds' ratio");
+    }
+    let mut extra: Vec<f64> = seconds.iter().map(|[c, f]| f - c).collect();
+    extra.sort_by(f64::total_cmp);
+    let extra = extra[extra.len() / 2];
+    assert!((num(&g["whole_minus_compute_seconds"]) - extra).abs() < 1e-12);
+    let printed = format!(
+        "{:+.1}% of the compute, median of {} pairs; {:+.0} ms)",
+        100.0 * (median - 1.0),
+        pairs.len(),
+        1e3 * extra
+    );
     assert!(report.contains(&printed), "{printed}");
     // A sampled sweep beside the grid of the same size: its ratios are those of the timings.
     let sampled = &j["sampled"];
