@@ -15,8 +15,8 @@
 //!
 //! The width is chosen at run time: 32 lanes of AVX-512 (four 8-wide registers per quantity, enough
 //! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 8 lanes of
-//! AVX2 (measured fastest on an AMD Zen machine, whose cores split each 4-wide operation in two), or
-//! 8 lanes of the baseline (SSE2 on x86-64), each compiled from the same source with
+//! AVX2 (two 4-wide registers; measured fastest on AMD Zen machines, for C-SEA and SEA blocks
+//! alike), or 8 lanes of the baseline (SSE2 on x86-64), each compiled from the same source with
 //! `#[target_feature]`. No special build flags are needed; a machine without AVX2 runs the
 //! baseline. A C-SEA lane's gearing for the next step is computed at the end of each step, so the
 //! divider works on one lane's √ and ÷ while the next lanes' steps run (on this project's AMD Zen
@@ -127,7 +127,7 @@ pub fn simulate_batch_configurations(designs: &[Design]) -> Vec<(&'static str, V
     };
     vec![
         ("the avx512 lanes on the baseline", with(run_both::<32, 16, false>)),
-        ("the avx2 lanes on the baseline", with(run_both::<8, 4, true>)),
+        ("the avx2 lanes on the baseline", with(run_both::<8, 8, true>)),
     ]
 }
 
@@ -140,15 +140,16 @@ unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<8, 4, true>(designs, out)
+    run_both::<8, 8, true>(designs, out)
 }
 
 /// The SEA designs, the linear CVT designs and the `knots` CVT designs in blocks of their own: an
 /// SEA lane needs no square root and no division (x_in = x_out and F_out = F_in/1 = F_in
 /// exactly), so SEA blocks skip them, and only `knots` blocks search a profile's segments. `L` lanes
 /// for CVT designs, whose steps wait on the divider; `S` for SEA designs, whose steps are short
-/// (half as many measured fastest on AVX-512 and, on an AMD Zen machine, on AVX2: more lanes only
-/// add bookkeeping there).
+/// (half as many measured fastest on AVX-512, where more lanes only add bookkeeping; on AVX2 as
+/// many, two 4-wide registers whose chains overlap: on an AMD Zen 3 machine (EPYC, family 25,
+/// model 1) SEA steps ran 1.4× faster than with one register, `csea bench`'s SEA-only figure).
 #[inline(always)]
 fn run_both<const L: usize, const S: usize, const MAXNUM: bool>(
     designs: &[Design],
