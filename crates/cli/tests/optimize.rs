@@ -275,6 +275,37 @@ fn the_sweep_mode_optimises_one_shape_per_motor() {
     }
 }
 
+/// A map refused before any work (its checkpoints are an interrupted run's and neither `--resume`
+/// nor `--force` is given, or another run's on a `--resume`) exits 2, leaves the checkpoints as
+/// they are and no lock file behind, as a refused sweep does.
+#[test]
+fn a_refused_map_leaves_its_checkpoints_and_no_lock_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("motors.toml");
+    fs::write(&spec, "name = \"motors\"\n[axes]\nkm = { values = [0.5, 2.0] }\n").unwrap();
+    let out = dir.path().join("shapes.parquet");
+    let partial = dir.path().join(".shapes.parquet.partial");
+    fs::create_dir(&partial).unwrap();
+    let manifest = r#"{"identity": "another run", "designs": 2, "chunk": 128}"#;
+    fs::write(partial.join("manifest.json"), manifest).unwrap();
+    for (extra, says) in [(None, "interrupted"), (Some("--resume"), "another run")] {
+        let o = csea()
+            .args(["optimize", "--profile", "knots", "--knots", "3", "--sweep"])
+            .arg(&spec)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(says), "{extra:?}: {stderr}");
+        assert!(!dir.path().join(".shapes.parquet.lock").exists(), "{extra:?}: a lock file left");
+        assert_eq!(fs::read_to_string(partial.join("manifest.json")).unwrap(), manifest);
+        assert!(!out.exists());
+    }
+}
+
 /// `--constraint full-travel`: the output reaches the stroke within the input's travel (the
 /// trapezoids of the knots add up to at least the stroke), never worse than the best equal-stroke
 /// line (its boundary); refused for a line.

@@ -1,5 +1,5 @@
 //! One writer per output: a run holds an exclusive OS advisory lock on `.NAME.lock` beside its
-//! output for as long as it runs (sweeps, shards, merges). A second run on the same output fails at
+//! output for as long as it runs (sweeps, shards, merges, the optimisers' maps). A second run on the same output fails at
 //! once, naming the holder; a lock left by a killed process never blocks, since the OS releases it
 //! with the process. On NFS v4 the lock is the server's (a lease, released when the client dies
 //! or its lease expires); on Lustre it holds across nodes only where the file system is mounted
@@ -24,8 +24,14 @@ impl OutputLock {
     /// stopped or failed part-way, beside its checkpoints, leaves the file; the OS has released
     /// its lock all the same.)
     pub fn release(self) {
-        let _ = std::fs::remove_file(&self.path);
+        self.remove_file();
         drop(self.file);
+    }
+
+    /// Removes the lock file and keeps the lock until dropped (a run refused on a path that
+    /// still returns through its holder).
+    pub fn remove_file(&self) {
+        let _ = std::fs::remove_file(&self.path);
     }
 }
 

@@ -152,7 +152,8 @@ impl OptimizeRequest {
         if let Some(shape) = self.shape(problem) {
             let run = job.run(spec, &format!("{shape:?}"), engine);
             let exec = MapExec::Checkpointed { run: &run, stop: job.stop };
-            let rows = shape_map(&grid, &shape, threads, progress, exec)?;
+            let rows =
+                shape_map(&grid, &shape, threads, progress, exec).map_err(|e| refused(e, &lock))?;
             let ok = rows.iter().filter(|r| r.optimum.is_ok()).count();
             return Ok(MapOutput {
                 bytes: shape_map_bytes(spec, &grid, &shape, &rows, engine)?,
@@ -164,7 +165,8 @@ impl OptimizeRequest {
         }
         let run = job.run(spec, &format!("{problem:?}"), engine);
         let exec = MapExec::Checkpointed { run: &run, stop: job.stop };
-        let rows = optimum_map(&grid, &problem, threads, progress, exec)?;
+        let rows =
+            optimum_map(&grid, &problem, threads, progress, exec).map_err(|e| refused(e, &lock))?;
         let ok: Vec<&Optimum> = rows.iter().filter_map(|r| r.optimum.as_ref().ok()).collect();
         let sea_wins = rows
             .iter()
@@ -247,4 +249,16 @@ impl OptimizeRequest {
             one,
         ))
     }
+}
+
+/// `e`, from a map's run: where the run was refused before any work (its checkpoints are of an
+/// interrupted run and neither `--resume` nor `--force` was given, or of another run), the lock
+/// file `lock` holds is removed, as a refused sweep removes its own; a run stopped or failed
+/// part-way keeps it beside its checkpoints.
+fn refused(e: Error, lock: &OutputLock) -> Error {
+    use csea_sweep::SweepError::{Interrupted, ResumeMismatch};
+    if matches!(e, Error::Sweep(Interrupted { .. } | ResumeMismatch { .. })) {
+        lock.remove_file();
+    }
+    e
 }
