@@ -1,9 +1,9 @@
 //! One writer per output: a run holds an exclusive OS advisory lock on `.NAME.lock` beside its
-//! output for as long as it runs (sweeps, shards, merges, the optimisers' maps). A second run on the same output fails at
-//! once, naming the holder; a lock left by a killed process never blocks, since the OS releases it
-//! with the process. On NFS v4 the lock is the server's (a lease, released when the client dies
-//! or its lease expires); on Lustre it holds across nodes only where the file system is mounted
-//! with `flock` (clients mounted `localflock` see only their own node's locks).
+//! output for as long as it runs (sweeps, shards, merges, the optimisers' maps). A second run on
+//! the same output fails at once, naming the holder; a lock left by a killed process never blocks,
+//! since the OS releases it with the process. On NFS v4 the lock is the server's (a lease, released
+//! when the client dies or its lease expires); on Lustre it holds across nodes only where the file
+//! system is mounted with `flock` (clients mounted `localflock` see only their own node's locks).
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, Write};
