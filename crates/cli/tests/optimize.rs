@@ -259,6 +259,19 @@ fn the_sweep_mode_optimises_one_shape_per_motor() {
     let reader = SerializedFileReader::new(fs::File::open(&out).unwrap()).unwrap();
     let rows: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 2);
+    // The same map again with --quiet (and --force): no progress lines, the summary line only.
+    let quiet = csea()
+        .args(["optimize", "--profile", "knots", "--knots", "3", "--quiet", "--force", "--sweep"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (loud, quiet) =
+        (String::from_utf8_lossy(&o.stderr), String::from_utf8_lossy(&quiet.stderr));
+    assert!(loud.lines().count() > 1, "progress lines without --quiet: {loud}");
+    assert_eq!(quiet.lines().count(), 1, "{quiet}");
+    assert!(quiet.starts_with("wrote 2 designs to "), "{quiet}");
     for row in &rows {
         let get = |name: &str| {
             row.get_column_iter().find(|(n, _)| n.as_str() == name).map(|(_, f)| f.clone())

@@ -113,6 +113,9 @@ pub struct OptimizeArgs {
     /// With --sweep: print the plan (motors, chunks, checkpoints, estimated time) and stop.
     #[arg(long, requires = "sweep")]
     pub dry_run: bool,
+    /// With --sweep: no progress lines; the final summary line only.
+    #[arg(long, requires = "sweep")]
+    pub quiet: bool,
     /// Worker threads for --sweep and --pareto (default: all cores).
     #[arg(long, value_parser = at_least_one())]
     pub threads: Option<usize>,

@@ -113,7 +113,7 @@ fn sweep(req: &OptimizeRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -
     check_overwrite(&out, args.force || args.resume)?;
     stop_on_signals(&stop, &out)?;
     let started = std::time::Instant::now();
-    let bar = progress("optimize", false);
+    let bar = progress("optimize", args.quiet);
     let map = match req.map(spec, label, args.threads, bar.as_ref(), &engine(), &job) {
         Err(Error::Sweep(SweepError::Stopped { done, total })) => {
             return Err(interrupted("motors", done, total, &stop));
