@@ -153,8 +153,7 @@ pub struct SlurmArgs {
     /// CPUs per task: each task's sweep runs this many threads.
     #[arg(long, default_value_t = 1)]
     pub cpus_per_task: u64,
-    /// The run directory: scripts, shards, logs and the merged results (default
-    /// results/<name>.slurm).
+    /// The run directory: scripts, shards, logs, merged results (default results/<name>.slurm).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Submit the array and the merge job with sbatch.
@@ -191,8 +190,7 @@ pub struct DesignArgs {
     /// Viscous damping coefficient of the motor [N·s/m].
     #[arg(long, value_name = "NS_PER_M", allow_negative_numbers = true)]
     pub km: Option<f64>,
-    /// Set any parameter, e.g. --set r=9.5 --set horizon=0.2 (repeatable; the parameters are
-    /// listed below).
+    /// Set any parameter, e.g. --set r=9.5 --set horizon=0.2 (repeatable; parameters below).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<Assignment>,
 }
