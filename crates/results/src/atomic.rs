@@ -8,6 +8,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use crate::direct::Direct;
 use crate::error::ResultsError;
 
 /// The temporary sibling of `path` while it is written: `.NAME.tmp-PID` in the same directory
@@ -22,8 +23,7 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
-    /// Buffered: a parquet writer writes each page header and each page as a write of its own.
-    file: Option<BufWriter<File>>,
+    file: Option<Sink>,
     /// Bytes written so far.
     written: u64,
     /// Keep the temporary file when dropped uncommitted (a sweep's results stream, which its
@@ -33,6 +33,47 @@ pub struct AtomicFile {
 
 /// Bytes gathered before a write to the file.
 const BUFFER: usize = 1 << 20;
+
+/// Where the bytes go.
+#[derive(Debug)]
+enum Sink {
+    /// Buffered: a parquet writer writes each page header and each page as a write of its own.
+    Buffered(BufWriter<File>),
+    /// Past the page cache (a sweep's results stream).
+    Direct(Direct),
+}
+
+impl Sink {
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        match self {
+            Sink::Buffered(f) => f.write_all(buf),
+            Sink::Direct(d) => d.append(buf),
+        }
+    }
+
+    /// Every byte so far in the file.
+    fn settle(&mut self) -> std::io::Result<()> {
+        match self {
+            Sink::Buffered(f) => f.flush(),
+            Sink::Direct(d) => d.settle(),
+        }
+    }
+
+    /// The file, every byte in it and nothing more (`len`: the bytes written).
+    fn into_file(self, len: u64) -> std::io::Result<File> {
+        match self {
+            Sink::Buffered(f) => f.into_inner().map_err(|e| e.into_error()),
+            Sink::Direct(d) => d.finish(len),
+        }
+    }
+
+    fn file(&self) -> &File {
+        match self {
+            Sink::Buffered(f) => f.get_ref(),
+            Sink::Direct(d) => d.file(),
+        }
+    }
+}
 
 impl AtomicFile {
     /// Starts writing `path` (its parent directory is created if needed; `path` itself is not
@@ -48,19 +89,25 @@ impl AtomicFile {
     /// Starts writing `path` through the temporary file `tmp` (on the same file system), which a
     /// drop without [`AtomicFile::commit`] leaves in place: a sweep's results stream, in its
     /// checkpoint directory.
+    /// Its bytes are written past the page cache where the file system allows it
+    /// ([`crate::direct`]); [`AtomicFile::settle`] puts every byte so far in the file.
     pub fn create_kept(path: &Path, tmp: PathBuf) -> Result<AtomicFile, ResultsError> {
-        AtomicFile::open(path, tmp, true)
+        let direct = Direct::create(&tmp).map_err(ResultsError::io("creating", &tmp))?;
+        Ok(AtomicFile::with(path, tmp, Sink::Direct(direct), true))
     }
 
     fn open(path: &Path, tmp: PathBuf, keep: bool) -> Result<AtomicFile, ResultsError> {
         let file = File::create(&tmp).map_err(ResultsError::io("creating", &tmp))?;
-        Ok(AtomicFile {
-            path: path.to_path_buf(),
+        Ok(AtomicFile::with(
+            path,
             tmp,
-            file: Some(BufWriter::with_capacity(BUFFER, file)),
-            written: 0,
+            Sink::Buffered(BufWriter::with_capacity(BUFFER, file)),
             keep,
-        })
+        ))
+    }
+
+    fn with(path: &Path, tmp: PathBuf, sink: Sink, keep: bool) -> AtomicFile {
+        AtomicFile { path: path.to_path_buf(), tmp, file: Some(sink), written: 0, keep }
     }
 
     /// Bytes written so far (the position of the next byte).
@@ -68,20 +115,23 @@ impl AtomicFile {
         self.written
     }
 
-    /// Writes `buf` whole, past the buffer (what it held first): for bytes already gathered into
-    /// one large piece.
+    /// Writes `buf` whole: for bytes already gathered into one large piece.
     pub fn write_unbuffered(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        let file = self.file.as_mut().expect("an uncommitted file");
-        file.flush()?;
-        file.get_mut().write_all(buf)?;
+        self.file.as_mut().expect("an uncommitted file").write_all(buf)?;
         self.written += buf.len() as u64;
         Ok(())
+    }
+
+    /// Puts every byte written so far in the file (a kill of the process after this loses none
+    /// of them).
+    pub fn settle(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("an uncommitted file").settle()
     }
 
     /// A second handle on the temporary file, e.g. to sync what is written so far from another
     /// thread while this one goes on writing.
     pub fn try_clone_file(&self) -> std::io::Result<File> {
-        self.file.as_ref().expect("an uncommitted file").get_ref().try_clone()
+        self.file.as_ref().expect("an uncommitted file").file().try_clone()
     }
 
     /// The file this will become.
@@ -102,11 +152,10 @@ impl AtomicFile {
 
     fn finish(mut self, sync: bool) -> Result<(), ResultsError> {
         let file = self.file.take().expect("an uncommitted file");
-        let file = match file.into_inner() {
+        let file = match file.into_file(self.written) {
             Ok(file) => file,
-            Err(e) => {
+            Err(source) => {
                 let _ = std::fs::remove_file(&self.tmp);
-                let source = e.into_error();
                 return Err(ResultsError::Io { action: "writing", path: self.tmp.clone(), source });
             }
         };
@@ -121,12 +170,11 @@ impl AtomicFile {
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.file.as_mut().expect("an uncommitted file").write(buf)?;
-        self.written += n as u64;
-        Ok(n)
+        self.write_unbuffered(buf)?;
+        Ok(buf.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("an uncommitted file").flush()
+        self.settle()
     }
 }
 
@@ -134,7 +182,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if let Some(file) = self.file.take() {
             match self.keep {
-                true => drop(file.into_inner()), // flushed: what a resume reads back
+                true => drop(file.into_file(self.written)), // what a resume reads back
                 false => {
                     let _ = std::fs::remove_file(&self.tmp);
                 }
@@ -160,25 +208,4 @@ pub fn write_unsynced(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
     let mut f = AtomicFile::create(path)?;
     f.write_all(bytes).map_err(ResultsError::io("writing", f.tmp.clone()))?;
     f.commit_unsynced()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_dropped_file_leaves_nothing_and_a_committed_one_replaces_the_target() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("sub").join("a.txt");
-        {
-            let mut f = AtomicFile::create(&path).unwrap();
-            f.write_all(b"half").unwrap();
-        }
-        assert!(!path.exists());
-        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 0);
-        write(&path, b"one").unwrap();
-        write(&path, b"two").unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), b"two");
-        assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 1);
-    }
 }

@@ -8,6 +8,7 @@
 
 pub mod atomic;
 pub mod checked;
+pub mod direct;
 pub mod encode;
 pub mod error;
 pub mod lock;

@@ -86,9 +86,11 @@ struct Stream {
 }
 
 impl Stream {
-    /// Appends the pending bytes to the file.
+    /// Appends the pending bytes to the file, and puts every byte so far in it (a checkpoint
+    /// points at them next).
     fn drain(&mut self, path: &Path) -> Result<(), SweepError> {
         self.file.write_unbuffered(&self.pending).map_err(SweepError::io("writing", path))?;
+        self.file.settle().map_err(SweepError::io("writing", path))?;
         self.pending.clear();
         Ok(())
     }
