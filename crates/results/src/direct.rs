@@ -105,19 +105,18 @@ impl Direct {
     /// Writes the buffer's first `n` bytes (a multiple of [`BLOCK`]) at `base`; a file system
     /// that refuses the direct write gets it, and every later one, through the page cache.
     fn write_buffer(&mut self, n: usize) -> io::Result<()> {
-        let (at, base) = (self.start, self.base);
-        let write = |f: &mut File| {
-            f.seek(SeekFrom::Start(base))?;
-            f.write_all(&self.buffer[at..at + n])
-        };
-        match write(&mut self.file) {
+        match self.write_at_base(n) {
             Err(e) if self.direct && e.raw_os_error() == Some(libc::EINVAL) => {
-                clear_direct(&self.file)?;
-                self.direct = false;
-                write(&mut self.file)
+                self.to_page_cache()?;
+                self.write_at_base(n)
             }
             other => other,
         }
+    }
+
+    fn write_at_base(&mut self, n: usize) -> io::Result<()> {
+        self.file.seek(SeekFrom::Start(self.base))?;
+        self.file.write_all(&self.buffer[self.start..self.start + n])
     }
 }
 

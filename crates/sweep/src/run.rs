@@ -78,22 +78,14 @@ const PREVIOUS: &str = "previous.tmp";
 /// The checkpoint journal: a record per chunk written to the stream.
 const JOURNAL: &str = "checkpoints.log";
 
-/// The results stream, and what the table writer wrote since the writer thread last moved it
-/// there (one row group, or the footer).
-struct Stream {
-    file: AtomicFile,
-    pending: Vec<u8>,
-}
+/// The results stream, shared by the table writer (its sink) and the writer thread (the only one
+/// holding either), which settles it after each row group: every byte so far in the file before
+/// the chunk's checkpoint points at them.
+type Stream = std::rc::Rc<std::cell::RefCell<AtomicFile>>;
 
-impl Stream {
-    /// Appends the pending bytes to the file, and puts every byte so far in it (a checkpoint
-    /// points at them next).
-    fn drain(&mut self, path: &Path) -> Result<(), SweepError> {
-        self.file.write_unbuffered(&self.pending).map_err(SweepError::io("writing", path))?;
-        self.file.settle().map_err(SweepError::io("writing", path))?;
-        self.pending.clear();
-        Ok(())
-    }
+/// Settles the stream (see [`AtomicFile::settle`]).
+fn settle(stream: &Stream, path: &Path) -> Result<(), SweepError> {
+    stream.borrow_mut().settle().map_err(SweepError::io("writing", path))
 }
 
 /// Bytes appended to the results stream between the syncer's nudges: each sync commits the file
@@ -141,26 +133,13 @@ impl Syncer {
     }
 }
 
-/// The results stream as the table writer's sink: its small writes are collected in the stream's
-/// `pending` bytes, which the writer thread (the only one holding either) appends to the file
-/// after each row group; a large one (a column chunk of outcomes) goes to the file at once, after
-/// what is pending, instead of being copied there first.
-struct Shared(std::rc::Rc<std::cell::RefCell<Stream>>);
-
-/// Writes of at least this many bytes bypass the pending bytes.
-const DIRECT_BYTES: usize = 16 << 10;
+/// The results stream as the table writer's sink: its writes are gathered by the stream's own
+/// buffer ([`csea_results::direct`]).
+struct Shared(Stream);
 
 impl std::io::Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let mut s = self.0.borrow_mut();
-        if buf.len() < DIRECT_BYTES {
-            s.pending.extend_from_slice(buf);
-            return Ok(buf.len());
-        }
-        let Stream { file, pending } = &mut *s;
-        file.write_unbuffered(pending)?;
-        pending.clear();
-        file.write_unbuffered(buf)?;
+        self.0.borrow_mut().write_unbuffered(buf)?;
         Ok(buf.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
@@ -426,7 +405,7 @@ fn write_in_order(
     // the file is renamed into place finds little left to write.
     let syncer = Syncer::start(&file);
     let mut journal = Journal::create(&t.partial.join(JOURNAL))?;
-    let stream = std::rc::Rc::new(std::cell::RefCell::new(Stream { file, pending: Vec::new() }));
+    let stream = std::rc::Rc::new(std::cell::RefCell::new(file));
     let sink = Shared(std::rc::Rc::clone(&stream));
     let mut out = TableWriter::new(sink, &t.path, schema, t.kv.clone())?;
     let mut early = BTreeMap::new();
@@ -461,10 +440,10 @@ fn write_in_order(
             }
         };
         let offsets = out.append_serialized(&group)?;
-        stream.borrow_mut().drain(&stream_path)?;
+        settle(&stream, &stream_path)?;
         debug_assert_eq!(group.rows, end - start);
         journal.append(&Checkpoint::placed(start, &group, offsets))?;
-        let written = stream.borrow().file.written();
+        let written = stream.borrow().written();
         if written >= synced + SYNC_BYTES {
             syncer.nudge();
             synced = written;
@@ -472,9 +451,8 @@ fn write_in_order(
     }
     syncer.finish();
     out.finish()?;
-    let mut s = std::rc::Rc::into_inner(stream).expect("the table writer is gone").into_inner();
-    s.drain(&stream_path)?;
-    Ok(Some(s.file))
+    // The footer's bytes are settled with the rest when the file is committed.
+    Ok(Some(std::rc::Rc::into_inner(stream).expect("the table writer is gone").into_inner()))
 }
 
 /// The results file of `spec` from outcomes computed elsewhere (e.g. by
