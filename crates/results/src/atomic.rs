@@ -8,7 +8,6 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::direct::Direct;
 use crate::error::ResultsError;
 
 /// The temporary sibling of `path` while it is written: `.NAME.tmp-PID` in the same directory
@@ -23,7 +22,7 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
-    file: Option<Sink>,
+    file: Option<BufWriter<File>>,
     /// Bytes written so far.
     written: u64,
     /// Keep the temporary file when dropped uncommitted (a sweep's results stream, which its
@@ -31,49 +30,13 @@ pub struct AtomicFile {
     keep: bool,
 }
 
-/// Bytes gathered before a write to the file.
+/// Bytes gathered before a write to the file: a parquet writer writes each page header and each
+/// page as a write of its own.
 const BUFFER: usize = 1 << 20;
 
-/// Where the bytes go.
-#[derive(Debug)]
-enum Sink {
-    /// Buffered: a parquet writer writes each page header and each page as a write of its own.
-    Buffered(BufWriter<File>),
-    /// Past the page cache (a sweep's results stream).
-    Direct(Direct),
-}
-
-impl Sink {
-    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        match self {
-            Sink::Buffered(f) => f.write_all(buf),
-            Sink::Direct(d) => d.append(buf),
-        }
-    }
-
-    /// Every byte so far in the file.
-    fn settle(&mut self) -> std::io::Result<()> {
-        match self {
-            Sink::Buffered(f) => f.flush(),
-            Sink::Direct(d) => d.settle(),
-        }
-    }
-
-    /// The file, every byte in it and nothing more (`len`: the bytes written).
-    fn into_file(self, len: u64) -> std::io::Result<File> {
-        match self {
-            Sink::Buffered(f) => f.into_inner().map_err(|e| e.into_error()),
-            Sink::Direct(d) => d.finish(len),
-        }
-    }
-
-    fn file(&self) -> &File {
-        match self {
-            Sink::Buffered(f) => f.get_ref(),
-            Sink::Direct(d) => d.file(),
-        }
-    }
-}
+/// Bytes gathered before a write to a sweep's results stream: its pages of this size or more go
+/// from the worker's buffer to the file without another copy.
+const STREAM_BUFFER: usize = 1 << 16;
 
 impl AtomicFile {
     /// Starts writing `path` (its parent directory is created if needed; `path` itself is not
@@ -83,31 +46,26 @@ impl AtomicFile {
             std::fs::create_dir_all(parent)
                 .map_err(ResultsError::io("creating directory", parent))?;
         }
-        AtomicFile::open(path, tmp_path(path), false)
+        AtomicFile::open(path, tmp_path(path), BUFFER, false)
     }
 
     /// Starts writing `path` through the temporary file `tmp` (on the same file system), which a
     /// drop without [`AtomicFile::commit`] leaves in place: a sweep's results stream, in its
     /// checkpoint directory.
-    /// Its bytes are written past the page cache where the file system allows it
-    /// ([`crate::direct`]); [`AtomicFile::settle`] puts every byte so far in the file.
+    /// [`AtomicFile::settle`] puts every byte so far in the file.
     pub fn create_kept(path: &Path, tmp: PathBuf) -> Result<AtomicFile, ResultsError> {
-        let direct = Direct::create(&tmp).map_err(ResultsError::io("creating", &tmp))?;
-        Ok(AtomicFile::with(path, tmp, Sink::Direct(direct), true))
+        AtomicFile::open(path, tmp, STREAM_BUFFER, true)
     }
 
-    fn open(path: &Path, tmp: PathBuf, keep: bool) -> Result<AtomicFile, ResultsError> {
+    fn open(
+        path: &Path,
+        tmp: PathBuf,
+        buffer: usize,
+        keep: bool,
+    ) -> Result<AtomicFile, ResultsError> {
         let file = File::create(&tmp).map_err(ResultsError::io("creating", &tmp))?;
-        Ok(AtomicFile::with(
-            path,
-            tmp,
-            Sink::Buffered(BufWriter::with_capacity(BUFFER, file)),
-            keep,
-        ))
-    }
-
-    fn with(path: &Path, tmp: PathBuf, sink: Sink, keep: bool) -> AtomicFile {
-        AtomicFile { path: path.to_path_buf(), tmp, file: Some(sink), written: 0, keep }
+        let file = Some(BufWriter::with_capacity(buffer, file));
+        Ok(AtomicFile { path: path.to_path_buf(), tmp, file, written: 0, keep })
     }
 
     /// Bytes written so far (the position of the next byte).
@@ -125,13 +83,13 @@ impl AtomicFile {
     /// Puts every byte written so far in the file (a kill of the process after this loses none
     /// of them).
     pub fn settle(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("an uncommitted file").settle()
+        self.file.as_mut().expect("an uncommitted file").flush()
     }
 
     /// A second handle on the temporary file, e.g. to sync what is written so far from another
     /// thread while this one goes on writing.
     pub fn try_clone_file(&self) -> std::io::Result<File> {
-        self.file.as_ref().expect("an uncommitted file").file().try_clone()
+        self.file.as_ref().expect("an uncommitted file").get_ref().try_clone()
     }
 
     /// The file this will become.
@@ -152,7 +110,7 @@ impl AtomicFile {
 
     fn finish(mut self, sync: bool) -> Result<(), ResultsError> {
         let file = self.file.take().expect("an uncommitted file");
-        let file = match file.into_file(self.written) {
+        let file = match file.into_inner().map_err(|e| e.into_error()) {
             Ok(file) => file,
             Err(source) => {
                 let _ = std::fs::remove_file(&self.tmp);
@@ -182,7 +140,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if let Some(file) = self.file.take() {
             match self.keep {
-                true => drop(file.into_file(self.written)), // what a resume reads back
+                true => drop(file), // flushed: what a resume reads back
                 false => {
                     let _ = std::fs::remove_file(&self.tmp);
                 }

@@ -8,7 +8,6 @@
 
 pub mod atomic;
 pub mod checked;
-pub mod direct;
 pub mod encode;
 pub mod error;
 pub mod lock;

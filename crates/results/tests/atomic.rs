@@ -20,7 +20,7 @@ fn a_dropped_file_leaves_nothing_and_a_committed_one_replaces_the_target() {
     assert_eq!(std::fs::read_dir(dir.path().join("sub")).unwrap().count(), 1);
 }
 
-/// A sweep's results stream (written past the page cache where it can be): dropped uncommitted,
+/// A sweep's results stream: settled, the file holds every byte so far; dropped uncommitted,
 /// its temporary file is kept holding exactly the bytes written (what a resume reads back);
 /// committed, it becomes the target.
 #[test]

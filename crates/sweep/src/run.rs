@@ -133,8 +133,8 @@ impl Syncer {
     }
 }
 
-/// The results stream as the table writer's sink: its writes are gathered by the stream's own
-/// buffer ([`csea_results::direct`]).
+/// The results stream as the table writer's sink: its small writes (page headers, small pages)
+/// are gathered by the stream's own buffer, its large pages go straight to the file.
 struct Shared(Stream);
 
 impl std::io::Write for Shared {
