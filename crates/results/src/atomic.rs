@@ -73,13 +73,6 @@ impl AtomicFile {
         self.written
     }
 
-    /// Writes `buf` whole: for bytes already gathered into one large piece.
-    pub fn write_unbuffered(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        self.file.as_mut().expect("an uncommitted file").write_all(buf)?;
-        self.written += buf.len() as u64;
-        Ok(())
-    }
-
     /// Puts every byte written so far in the file (a kill of the process after this loses none
     /// of them).
     pub fn settle(&mut self) -> std::io::Result<()> {
@@ -128,8 +121,9 @@ impl AtomicFile {
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.write_unbuffered(buf)?;
-        Ok(buf.len())
+        let n = self.file.as_mut().expect("an uncommitted file").write(buf)?;
+        self.written += n as u64;
+        Ok(n)
     }
     fn flush(&mut self) -> std::io::Result<()> {
         self.settle()

@@ -30,7 +30,7 @@ fn a_kept_stream_holds_exactly_its_bytes_dropped_or_committed() {
     let bytes: Vec<u8> = (0..10_000u32).map(|i| (i % 251) as u8).collect();
     for commit in [false, true] {
         let mut f = AtomicFile::create_kept(&path, tmp.clone()).unwrap();
-        f.write_unbuffered(&bytes[..5000]).unwrap();
+        f.write_all(&bytes[..5000]).unwrap();
         f.settle().unwrap();
         assert_eq!(&std::fs::read(&tmp).unwrap()[..5000], &bytes[..5000]);
         f.write_all(&bytes[5000..]).unwrap();

@@ -139,8 +139,7 @@ struct Shared(Stream);
 
 impl std::io::Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.borrow_mut().write_unbuffered(buf)?;
-        Ok(buf.len())
+        self.0.borrow_mut().write(buf)
     }
     fn flush(&mut self) -> std::io::Result<()> {
         Ok(())
