@@ -31,12 +31,10 @@ pub struct AtomicFile {
 }
 
 /// Bytes gathered before a write to the file: a parquet writer writes each page header and each
-/// page as a write of its own.
+/// page as a write of its own, and a sweep's results stream appends each chunk's column chunks
+/// (pages of 64 KiB: one write system call per MiB costs its writer thread less than one per
+/// page). A write of this size or more goes to the file without another copy.
 const BUFFER: usize = 1 << 20;
-
-/// Bytes gathered before a write to a sweep's results stream: its pages of this size or more go
-/// from the worker's buffer to the file without another copy.
-const STREAM_BUFFER: usize = 1 << 16;
 
 impl AtomicFile {
     /// Starts writing `path` (its parent directory is created if needed; `path` itself is not
@@ -46,7 +44,7 @@ impl AtomicFile {
             std::fs::create_dir_all(parent)
                 .map_err(ResultsError::io("creating directory", parent))?;
         }
-        AtomicFile::open(path, tmp_path(path), BUFFER, false)
+        AtomicFile::open(path, tmp_path(path), false)
     }
 
     /// Starts writing `path` through the temporary file `tmp` (on the same file system), which a
@@ -54,17 +52,12 @@ impl AtomicFile {
     /// checkpoint directory.
     /// [`AtomicFile::settle`] puts every byte so far in the file.
     pub fn create_kept(path: &Path, tmp: PathBuf) -> Result<AtomicFile, ResultsError> {
-        AtomicFile::open(path, tmp, STREAM_BUFFER, true)
+        AtomicFile::open(path, tmp, true)
     }
 
-    fn open(
-        path: &Path,
-        tmp: PathBuf,
-        buffer: usize,
-        keep: bool,
-    ) -> Result<AtomicFile, ResultsError> {
+    fn open(path: &Path, tmp: PathBuf, keep: bool) -> Result<AtomicFile, ResultsError> {
         let file = File::create(&tmp).map_err(ResultsError::io("creating", &tmp))?;
-        let file = Some(BufWriter::with_capacity(buffer, file));
+        let file = Some(BufWriter::with_capacity(BUFFER, file));
         Ok(AtomicFile { path: path.to_path_buf(), tmp, file, written: 0, keep })
     }
 
