@@ -14,13 +14,14 @@
 //! few designs of a call share their block with idle lanes.
 //!
 //! The width is chosen at run time: 32 lanes of AVX-512 (four 8-wide registers per quantity, enough
-//! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 8 lanes of
-//! AVX2 (two 4-wide registers; measured fastest on AMD Zen machines, for C-SEA and SEA blocks
-//! alike), or 8 lanes of the baseline (SSE2 on x86-64), each compiled from the same source with
-//! `#[target_feature]`. No special build flags are needed; a machine without AVX2 runs the
-//! baseline. A C-SEA lane's gearing for the next step is computed at the end of each step, so the
-//! divider works on one lane's √ and ÷ while the next lanes' steps run (on this project's AMD Zen
-//! machine: C-SEA steps 1.5× faster with SSE2, 1.3× with AVX2).
+//! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 16 lanes
+//! of AVX2 for linear C-SEA designs (four 4-wide registers, for the same reason) and 8 for SEA and
+//! `knots` designs (two registers; measured fastest on AMD Zen machines), or 8 lanes of the
+//! baseline (SSE2 on x86-64), each compiled from the same source with `#[target_feature]`. No
+//! special build flags are needed; a machine without AVX2 runs the baseline. A C-SEA lane's
+//! gearing for the next step is computed at the end of each step, so the divider works on one
+//! lane's √ and ÷ while the next lanes' steps run (on this project's AMD Zen machine: C-SEA steps
+//! 1.5× faster with SSE2, 1.3× with AVX2).
 
 use crate::params::{Contact, Design, Profile, Transmission};
 use crate::stroke::{Leave, Outcome, Peaks, Status};
@@ -31,7 +32,7 @@ use crate::transmission::{Knots, MAX_KNOTS};
 pub enum SimdLevel {
     /// 8 lanes with the target's baseline vectors (SSE2 on x86-64, NEON on aarch64).
     Baseline,
-    /// 8 lanes of AVX2 (4 f64 per register).
+    /// 16 lanes of AVX2 (4 f64 per register; SEA and `knots` designs: 8).
     Avx2,
     /// 32 lanes of AVX-512F (8 f64 per register).
     Avx512,
@@ -65,11 +66,11 @@ impl SimdLevel {
         }
     }
 
-    /// C-SEA designs advanced side by side (SEA designs: half as many).
+    /// Linear C-SEA designs advanced side by side (see [`SimdLevel`] for the other kinds).
     pub fn lanes(self) -> usize {
         match self {
             SimdLevel::Baseline => 8,
-            SimdLevel::Avx2 => 8,
+            SimdLevel::Avx2 => 16,
             SimdLevel::Avx512 => 32,
         }
     }
@@ -105,7 +106,7 @@ pub fn simulate_batch_on(level: SimdLevel, designs: &[Design]) -> Vec<Outcome> {
             // SAFETY: the CPU supports AVX2 (checked just above).
             unsafe { run_avx2(designs, &mut out) }
         }
-        _ => run_both::<8, 4, false>(designs, &mut out),
+        _ => run_kinds::<8, 8, 4, false>(designs, &mut out),
     }
     out
 }
@@ -126,47 +127,103 @@ pub fn simulate_batch_configurations(designs: &[Design]) -> Vec<(&'static str, V
         out
     };
     vec![
-        ("the avx512 lanes on the baseline", with(run_both::<32, 16, false>)),
-        ("the avx2 lanes on the baseline", with(run_both::<8, 8, true>)),
+        ("the avx512 lanes on the baseline", with(run_kinds::<32, 32, 16, false>)),
+        ("the avx2 lanes on the baseline", with(run_kinds::<16, 8, 8, true>)),
     ]
 }
 
+/// [`run_kinds`] with the AVX-512 lane counts, each kind's loop compiled for AVX-512F.
+///
+/// # Safety
+/// The CPU supports AVX-512F.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<32, 16, false>(designs, out)
+    let [sea, linear, knots] = orders(designs);
+    // SAFETY: the caller checked AVX-512F.
+    unsafe {
+        avx512_block::<16, SEA>(designs, &sea, out);
+        avx512_block::<32, LINEAR>(designs, &linear, out);
+        avx512_block::<32, KNOTS>(designs, &knots, out);
+    }
 }
 
+/// [`run_kinds`] with the AVX2 lane counts, each kind's loop compiled for AVX2.
+///
+/// # Safety
+/// The CPU supports AVX2.
+#[cfg(target_arch = "x86_64")]
+unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
+    let [sea, linear, knots] = orders(designs);
+    // SAFETY: the caller checked AVX2.
+    unsafe {
+        avx2_block::<8, SEA>(designs, &sea, out);
+        avx2_block::<16, LINEAR>(designs, &linear, out);
+        avx2_block::<8, KNOTS>(designs, &knots, out);
+    }
+}
+
+/// [`run`] compiled for AVX-512F, a function of its own for each lane count and kind.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline(never)]
+unsafe fn avx512_block<const L: usize, const KIND: u8>(
+    designs: &[Design],
+    order: &[usize],
+    out: &mut [Outcome],
+) {
+    run::<L, KIND, false>(designs, order, out)
+}
+
+/// [`run`] compiled for AVX2, a function of its own for each lane count and kind, so that each
+/// loop's registers are allocated for it alone.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
-    run_both::<8, 8, true>(designs, out)
+#[inline(never)]
+unsafe fn avx2_block<const L: usize, const KIND: u8>(
+    designs: &[Design],
+    order: &[usize],
+    out: &mut [Outcome],
+) {
+    run::<L, KIND, true>(designs, order, out)
 }
 
 /// The SEA designs, the linear CVT designs and the `knots` CVT designs in blocks of their own: an
 /// SEA lane needs no square root and no division (x_in = x_out and F_out = F_in/1 = F_in
 /// exactly), so SEA blocks skip them, and only `knots` blocks search a profile's segments. `L` lanes
-/// for CVT designs, whose steps wait on the divider; `S` for SEA designs, whose steps are short
-/// (half as many measured fastest on AVX-512, where more lanes only add bookkeeping; on AVX2 as
-/// many, two 4-wide registers whose chains overlap: on an AMD Zen 3 machine (EPYC, family 25,
-/// model 1) SEA steps ran 1.4× faster than with one register, `csea bench`'s SEA-only figure).
+/// for linear CVT designs, whose steps wait on the divider; `K` for `knots` designs, whose segment
+/// constants take registers of their own; `S` for SEA designs, whose steps are short (half as many
+/// measured fastest on AVX-512, where more lanes only add bookkeeping; on AVX2 as many, two 4-wide
+/// registers whose chains overlap: on an AMD Zen 3 machine (EPYC, family 25, model 1) SEA steps ran
+/// 1.4× faster than with one register, `csea bench`'s SEA-only figure). On AVX2 a linear CVT block
+/// has 16 lanes, four registers a pass: with two, one step's √ → ÷ → ÷ chain is longer than the
+/// divider's work for both, and the divider waits (on that machine the whole `csea sweep` of
+/// `python/bench/numba_grid.py`'s 180,000 designs took 0.93× the time, the median of 11 runs of
+/// each taken in turn; 32 lanes gained nothing more, and 16 `knots` or SEA lanes ran slower).
+/// [`run_avx512`] and [`run_avx2`] run the same blocks.
 #[inline(always)]
-fn run_both<const L: usize, const S: usize, const MAXNUM: bool>(
+fn run_kinds<const L: usize, const K: usize, const S: usize, const MAXNUM: bool>(
     designs: &[Design],
     out: &mut [Outcome],
 ) {
-    let kind = |i: usize| {
-        let p = designs[i].params();
-        match (p.transmission, p.profile) {
+    let [sea, linear, knots] = orders(designs);
+    run::<S, SEA, MAXNUM>(designs, &sea, out);
+    run::<L, LINEAR, MAXNUM>(designs, &linear, out);
+    run::<K, KNOTS, MAXNUM>(designs, &knots, out);
+}
+
+/// The indices of the SEA, the linear CVT and the `knots` CVT designs of `designs`, each in order.
+fn orders(designs: &[Design]) -> [Vec<usize>; 3] {
+    let mut of: [Vec<usize>; 3] = Default::default();
+    for (i, d) in designs.iter().enumerate() {
+        let p = d.params();
+        let kind = match (p.transmission, p.profile) {
             (Transmission::Sea, _) => SEA,
             (Transmission::Cvt, Profile::Linear) => LINEAR,
             (Transmission::Cvt, Profile::Knots) => KNOTS,
-        }
-    };
-    let of = |k: u8| -> Vec<usize> { (0..designs.len()).filter(|&i| kind(i) == k).collect() };
-    run::<S, SEA, MAXNUM>(designs, &of(SEA), out);
-    run::<L, LINEAR, MAXNUM>(designs, &of(LINEAR), out);
-    run::<L, KNOTS, MAXNUM>(designs, &of(KNOTS), out);
+        };
+        of[usize::from(kind)].push(i);
+    }
+    of
 }
 
 /// The kinds of lane block: SEA designs, CVTs of the paper's linear profile, and CVTs of a
