@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Shows that the batched Euler kernel is vectorised: emits the assembly of csea-dynamics and counts,
-# in the blocks compiled for each instruction set (avx512_block, avx2_block), the packed (SIMD) divisions and square roots of the step
-# loop, any fused multiply-adds (there must be none: the scalar reference has none) and AVX2 masked
+# in the blocks compiled for each instruction set (avx512_block, avx2_block), the packed (SIMD)
+# divisions and square roots of the step loop, any fused multiply-adds (there must be none: the scalar reference has none) and AVX2 masked
 # stores (vmaskmovpd, microcoded and slow on AMD Zen: the AVX2 build avoids them).
 set -euo pipefail
 cd "$(dirname "$0")/.."

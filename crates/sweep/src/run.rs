@@ -133,8 +133,8 @@ impl Syncer {
     }
 }
 
-/// The results stream as the table writer's sink: its small writes (page headers, small pages)
-/// are gathered by the stream's own buffer, its large pages go straight to the file.
+/// The results stream as the table writer's sink: its writes (page headers, pages) are gathered
+/// into writes of 1 MiB by the stream's own buffer.
 struct Shared(Stream);
 
 impl std::io::Write for Shared {
