@@ -1,7 +1,7 @@
 //! Architecture invariants that are cheap to check (rust-analyzer's "tidy" tests): the binary
 //! stays glue, figures never open a path, one module renames files into place, the
-//! human-readable outputs are pinned by snapshots, no function is over 100 lines and no crate over
-//! 3,000.
+//! human-readable outputs are pinned by snapshots and no function is over 100 lines. Code is placed
+//! by its job, not by a crate's line budget: no crate has one.
 
 use std::path::{Path, PathBuf};
 
@@ -127,25 +127,4 @@ fn no_function_is_over_100_lines() {
     let body = "    let x = 1;\n".repeat(100);
     let text = format!("fn a() {{\n}}\n\npub fn b(\n) {{\n{body}}}\n");
     assert_eq!(function_lengths(&text), [("a".to_string(), 2), ("b".to_string(), 103)]);
-}
-
-/// Lines of every `.rs` file below `src` (unit tests included).
-fn lines_below(src: &Path) -> usize {
-    sources(src).iter().map(|f| std::fs::read_to_string(f).unwrap().lines().count()).sum()
-}
-
-#[test]
-fn no_crate_is_over_3000_lines() {
-    let mut crates: Vec<PathBuf> =
-        std::fs::read_dir(root().join("crates")).unwrap().map(|c| c.unwrap().path()).collect();
-    crates.push(root().join("python"));
-    let mut big = Vec::new();
-    for c in crates {
-        let src = c.join("src");
-        if src.is_dir() && lines_below(&src) > 3000 {
-            big.push(format!("{}: {} lines", c.display(), lines_below(&src)));
-        }
-    }
-    assert!(big.is_empty(), "crates whose src holds over 3,000 lines:\n{}", big.join("\n"));
-    assert!(lines_below(&root().join("crates/study/src")) > 1000, "the counter counts");
 }

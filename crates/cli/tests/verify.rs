@@ -186,7 +186,7 @@ fn a_file_written_by_the_scalar_reference_verifies_on_every_simd_width_compiled_
             assert_eq!(steps.get(i), Some(o.steps), "{name}: design {i}");
             for c in OUTCOMES {
                 let stored = df.column(c.name).unwrap().f64().unwrap().get(i);
-                let computed = o.lift_off.map(|l| (c.get)(&l));
+                let computed = o.lift_off.and_then(|l| (c.get)(&l));
                 assert_eq!(
                     stored.map(f64::to_bits),
                     computed.map(f64::to_bits),

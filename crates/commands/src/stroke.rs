@@ -33,7 +33,7 @@ pub fn params_json(p: &Params) -> Map<String, Value> {
 /// The outputs of a stroke ([`OUTCOMES`]) with their units; absent values (no lift-off) are
 /// `None`.
 fn outputs(o: &Outcome) -> impl Iterator<Item = (&'static str, Option<f64>, &'static str)> + '_ {
-    OUTCOMES.iter().map(|c| (c.name, o.lift_off.map(|l| (c.get)(&l)), c.unit))
+    OUTCOMES.iter().map(|c| (c.name, o.lift_off.and_then(|l| (c.get)(&l)), c.unit))
 }
 
 /// `csea stroke`'s table: every parameter and every output, with units.
@@ -48,17 +48,20 @@ pub fn stroke_text(design: &Design) -> String {
     let _ = writeln!(s, "  {:<24} {}", "status", run.outcome.status.as_str());
     let _ = writeln!(s, "  {:<24} {}", "steps", run.outcome.steps);
     let _ = writeln!(s, "  {:<24} {}", "rhs_evals", run.rhs_evals);
+    let lifted = run.outcome.lift_off.is_some();
     for (name, value, unit) in outputs(&run.outcome) {
         let _ = match value {
             Some(x) => writeln!(s, "  {name:<24} {x:.6} {unit}"),
+            None if lifted => writeln!(s, "  {name:<24} - (not defined for this design)"),
             None => writeln!(s, "  {name:<24} - (no lift-off)"),
         };
     }
     s
 }
 
-/// `csea stroke --json`: the parameters, then `status`, `steps`, the outcomes (null without
-/// lift-off) and `rhs_evals`.
+/// `csea stroke --json`: the parameters (an infinite `force_limit`, no limit, is null: JSON has
+/// no infinity), then `status`, `steps`, the outcomes (null without lift-off, and where an outcome
+/// is not defined: the Joule heat where km = 0, the CVT's loss of an SEA) and `rhs_evals`.
 pub fn stroke_json(design: &Design) -> Value {
     let run = integrate(design);
     let mut m = params_json(design.params());

@@ -289,7 +289,7 @@ fn compare_group(
         for (c, col) in OUTCOMES.iter().zip(&floats) {
             // Bit for bit: the text of a float is its shortest exact form.
             let stored = col.get(row).map_or("null".to_string(), |v| format!("{v:?}"));
-            let value = r.outcome.lift_off.map(|l| (c.get)(&l));
+            let value = r.outcome.lift_off.and_then(|l| (c.get)(&l));
             differ(c.name, stored, value.map_or("null".to_string(), |v| format!("{v:?}")));
         }
         *next += 1;

@@ -191,7 +191,7 @@ impl Cube {
         let value = |o: &csea_dynamics::Integrated, c: &str| -> Result<f64, ResultsError> {
             let l = o.outcome.lift_off;
             if let Some(col) = csea_dynamics::outcome_column(c) {
-                return Ok(l.map_or(f64::NAN, |l| (col.get)(&l)));
+                return Ok(l.and_then(|l| (col.get)(&l)).unwrap_or(f64::NAN));
             }
             Ok(match c {
                 "steps" => Some(o.outcome.steps as f64),

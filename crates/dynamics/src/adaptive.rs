@@ -17,7 +17,7 @@
 //! Ordinary Differential Equations I, Table 5.2 (DOPRI5).
 
 use crate::params::{Contact, Design};
-use crate::stroke::{Gear, Leave, Model, Outcome, Peaks};
+use crate::stroke::{Budget, Gear, Leave, Model, Outcome, Peaks};
 use crate::transmission::input_force;
 
 /// Error-control settings of the adaptive integrator.
@@ -46,7 +46,15 @@ pub struct AdaptiveOutcome {
     pub rejected: u64,
 }
 
-type State = [f64; 4];
+/// The state's components: (x_u, v_u, x_b, v_b), then the energy budget's quadratures, integrated
+/// with it (docs/model.md, "A real actuator"): the motor's work ∫F_act·dx_u, the Joule heat
+/// ∫F_act²/km dt and the CVT's loss ∫(1 − η)·F_in·dx_in. Only the first four are error-controlled
+/// and watched by events, so the quadratures change no step.
+const DIM: usize = 7;
+/// The error-controlled components.
+const MOTION: usize = 4;
+
+type State = [f64; DIM];
 
 /// Which one-sided constraints hold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,25 +63,39 @@ struct Mode {
     stopped: bool,
 }
 
-/// Forces at a state: (F_in, F_out, F_act).
 impl Model {
-    fn forces(&self, y: &State) -> (f64, f64, f64) {
+    /// Forces at a state: (F_in, F_out = η·F_in/Gr, F_act clamped to ±F_lim), and Gr.
+    fn forces_and_ratio(&self, y: &State) -> (f64, f64, f64, f64) {
         let (gear, _) = self.gear.at(y[2].max(0.0));
         let f_in = input_force(self.k, y[0], gear.x_in);
-        (f_in, f_in / gear.gr, self.f0 - self.km * y[1])
+        (f_in, self.eta * f_in / gear.gr, self.actuator_force(y[1]), gear.gr)
+    }
+
+    /// Forces at a state: (F_in, F_out, F_act).
+    fn forces(&self, y: &State) -> (f64, f64, f64) {
+        let (f_in, f_out, f_act, _) = self.forces_and_ratio(y);
+        (f_in, f_out, f_act)
+    }
+
+    /// Unconstrained accelerations (a_u, a_b) from the forces at a state.
+    fn accelerations_of(&self, (f_in, f_out, f_act): (f64, f64, f64)) -> (f64, f64) {
+        ((f_act - f_in - self.m2 * self.g) / self.m2, f_out / self.m - self.g)
     }
 
     /// Unconstrained accelerations (a_u, a_b).
     fn accelerations(&self, y: &State) -> (f64, f64) {
-        let (f_in, f_out, f_act) = self.forces(y);
-        ((f_act - f_in - self.m2 * self.g) / self.m2, f_out / self.m - self.g)
+        self.accelerations_of(self.forces(y))
     }
 
+    /// The state's rates in `mode`, the budget's integrands with them: F_act·dx_u/dt, F_act²/km
+    /// (0 where km = 0: not reported) and (1 − η)·F_in·dx_in/dt with dx_in/dt = (dx_b/dt)/Gr.
     fn rhs(&self, y: &State, mode: Mode) -> State {
-        let (a_u, a_b) = self.accelerations(y);
+        let (f_in, f_out, f_act, gr) = self.forces_and_ratio(y);
+        let (a_u, a_b) = self.accelerations_of((f_in, f_out, f_act));
         let (dxu, dvu) = if mode.stopped { (0.0, 0.0) } else { (y[1], a_u) };
         let (dxb, dvb) = if mode.ground { (0.0, 0.0) } else { (y[3], a_b) };
-        [dxu, dvu, dxb, dvb]
+        let joule = if self.km > 0.0 { f_act * f_act / self.km } else { 0.0 };
+        [dxu, dvu, dxb, dvb, f_act * dxu, joule, (1.0 - self.eta) * f_in * dxb / gr]
     }
 
     /// dF_out/dt at a state, in the current mode: with v_in = v_b/Gr (eq. 2) and dGr/dt =
@@ -88,7 +110,7 @@ impl Model {
                 let (gear, r) = self.gear.at(y[2].max(0.0));
                 let (s, f_in) = (gear.gr, input_force(self.k, y[0], gear.x_in));
                 let df_in = self.k * (vu - vb / s);
-                (df_in * s + f_in * r * vb / s) / (s * s)
+                self.eta * ((df_in * s + f_in * r * vb / s) / (s * s))
             }
         }
     }
@@ -107,10 +129,13 @@ impl Model {
     /// Event functions in the current mode; each event fires when its value crosses 0 upwards.
     /// 0: leave the ground, 1: touch the ground, 2: hard stop, 3: leave the stop, 4: lift-off,
     /// 5: maximum of v_b, 6: maximum of v_u, 7: maximum of F_out, 8: take-off by ground force
-    /// (F_out falling through 0 off the ground; `unilateral` only), 9 …: knots. Inactive events
-    /// are −1.
+    /// (F_out falling through 0 off the ground; `unilateral` only), 9 …: knots, then the driver's
+    /// kinks: F0 − km·v_u rising through +F_lim, falling through it, falling through −F_lim and
+    /// rising through it (with no limit, −∞ or +∞ from the start: they never fire). Inactive
+    /// events are −1.
     fn events(&self, y: &State, mode: Mode, watch: Watch) -> [f64; EVENTS] {
         let (f_in, f_out, _) = self.forces(y);
+        let raw = self.f0 - self.km * y[1];
         let off = -1.0;
         let (a_u, a_b) = match watch.peaks {
             true => self.accelerations(y),
@@ -127,7 +152,7 @@ impl Model {
             if mode.ground { f_out / self.m - self.g } else { off },
             if mode.ground { off } else { -y[2] },
             if mode.stopped { off } else { y[0] - self.x_max },
-            if mode.stopped { -(self.f0 - f_in - self.m2 * self.g) } else { off },
+            if mode.stopped { -(self.actuator_force(0.0) - f_in - self.m2 * self.g) } else { off },
             y[2] - self.x_max,
             if mode.ground || !watch.peaks { off } else { -a_b },
             if mode.stopped || !watch.peaks { off } else { -a_u },
@@ -139,6 +164,10 @@ impl Model {
             knot(3),
             knot(4),
             knot(5),
+            raw - self.f_lim,
+            -(raw - self.f_lim),
+            -self.f_lim - raw,
+            -(-self.f_lim - raw),
         ]
     }
 }
@@ -152,8 +181,9 @@ struct Watch {
     peaks: bool,
 }
 
-/// Number of event functions: the model's 9 and one per knot where a profile's slope jumps.
-const EVENTS: usize = 9 + crate::transmission::MAX_KNOTS - 2;
+/// Number of event functions: the model's 9, one per knot where a profile's slope jumps, and the
+/// driver's four kinks.
+const EVENTS: usize = 9 + crate::transmission::MAX_KNOTS - 2 + 4;
 
 // Dormand–Prince 5(4) coefficients (the nodes c = 0, 1/5, 3/10, 4/5, 8/9, 1, 1 are implicit:
 // the right-hand side does not depend on time).
@@ -192,13 +222,13 @@ fn dp_step(
     h: f64,
     evals: &mut u64,
 ) -> (State, State, Stage) {
-    let mut k = [[0.0; 4]; 7];
+    let mut k = [[0.0; DIM]; 7];
     k[0] = *k0;
     let mut last = *y;
     for s in 1..7 {
         let mut ys = *y;
         for (j, kj) in k.iter().enumerate().take(s) {
-            for i in 0..4 {
+            for i in 0..DIM {
                 ys[i] += h * A[s][j] * kj[i];
             }
         }
@@ -207,8 +237,8 @@ fn dp_step(
     }
     *evals += 6;
     let mut y5 = *y;
-    let mut err = [0.0; 4];
-    for i in 0..4 {
+    let mut err = [0.0; DIM];
+    for i in 0..DIM {
         for s in 0..7 {
             y5[i] += h * B5[s] * k[s][i];
             err[i] += h * (B5[s] - B4[s]) * k[s][i];
@@ -225,16 +255,17 @@ struct Stage {
 }
 
 impl Stage {
-    /// The right-hand side at `y` in the step's mode, if this stage's state is `y` bit for bit (it
-    /// is the step's 5th-order state but for the sign of a zero, B5's last weight being 0).
+    /// The right-hand side at `y` in the step's mode, if this stage's motion (x_u, v_u, x_b, v_b,
+    /// all the right-hand side reads) is `y`'s bit for bit (it is the step's 5th-order state but
+    /// for the sign of a zero, B5's last weight being 0).
     fn rhs_at(&self, y: &State) -> Option<State> {
-        (0..4).all(|i| self.y[i].to_bits() == y[i].to_bits()).then_some(self.k)
+        (0..MOTION).all(|i| self.y[i].to_bits() == y[i].to_bits()).then_some(self.k)
     }
 }
 
 fn error_norm(y0: &State, y1: &State, err: &State, tol: Tolerances) -> f64 {
     let mut sum = 0.0;
-    for i in 0..4 {
+    for i in 0..MOTION {
         let sc = tol.atol + tol.rtol * y0[i].abs().max(y1[i].abs());
         sum += (err[i] / sc).powi(2);
     }
@@ -277,7 +308,9 @@ fn run(
     let p = design.params();
     let model = Model::new(p);
     let watch = Watch { unilateral: p.contact == Contact::Unilateral, peaks };
-    let mut y: State = [0.0; 4];
+    let mut y: State = [0.0; DIM];
+    // The actuator's kinetic energy lost at the hard stop (½·m2·v_u² at each of its events).
+    let mut stop_loss = 0.0;
     let mut t = 0.0;
     let mut sample = |t: f64, y: &State| {
         if let Some(tr) = trace.as_mut() {
@@ -341,25 +374,48 @@ fn run(
         model.record(&y, mode, &mut peaks);
         sample(t, &y);
         if let 4 | 8 = j {
-            // Lift-off at full extension (4), or where the ground force ran out first (8). At
-            // full extension the contact phase ends here: F_out's supremum over it includes its
-            // limit at x_b = x_max (where F_out is often largest: Gr is smallest at the end of
-            // the stroke), which Euler's last contact state approaches as dt → 0.
-            let (_, f_out, _) = model.forces(&[y[0], y[1], y[2].min(model.x_max), y[3]]);
-            if j == 4 && f_out.is_finite() {
-                peaks.force = peaks.force.max(f_out);
-            }
-            let at = Leave { x_b: y[2], v_b: y[3] };
-            return AdaptiveOutcome {
-                outcome: Outcome::lifted(steps, t, at, peaks, p.gravity),
-                rhs_evals: evals,
-                rejected,
-            };
+            let outcome = model.lifted(p, (t, steps, j == 4), &y, peaks, stop_loss);
+            return AdaptiveOutcome { outcome, rhs_evals: evals, rejected };
+        }
+        if j == 2 && y[1] > 0.0 {
+            stop_loss += 0.5 * model.m2 * y[1] * y[1];
         }
         switch(&model, j, &mut y, &mut mode);
         h = h_try.max(1e-9);
     }
-    AdaptiveOutcome { outcome: Outcome::ended(steps, &y), rhs_evals: evals, rejected }
+    AdaptiveOutcome { outcome: Outcome::ended(steps, &y[..MOTION]), rhs_evals: evals, rejected }
+}
+
+impl Model {
+    /// The outcome of a stroke that lifted off at time `t` after `steps` steps, at full extension
+    /// (`full`: event 4) or where the ground force ran out first (event 8), in state `y`, with its
+    /// maxima and the hard stop's loss. At full extension the contact phase ends here: F_out's
+    /// supremum over it includes its limit at x_b = x_max (where F_out is often largest: Gr is
+    /// smallest at the end of the stroke), which Euler's last contact state approaches as dt → 0.
+    fn lifted(
+        &self,
+        p: &crate::Params,
+        (t, steps, full): (f64, u64, bool),
+        y: &State,
+        mut peaks: Peaks,
+        stop_loss: f64,
+    ) -> Outcome {
+        let mut end = *y;
+        end[2] = y[2].min(self.x_max);
+        let (_, f_out, _) = self.forces(&end);
+        if full && f_out.is_finite() {
+            peaks.force = peaks.force.max(f_out);
+        }
+        let (f_in, _, _) = self.forces(y);
+        let at = Leave { x_b: y[2], v_b: y[3], x_u: y[0], v_u: y[1], f_in };
+        let budget = Budget {
+            motor_work: y[4],
+            joule_heat: y[5],
+            cvt_loss: y[6],
+            hard_stop_loss: stop_loss,
+        };
+        Outcome::lifted(steps, t, at, peaks, budget, p)
+    }
 }
 
 /// The earliest event in (t, t + h] of a step from `y` (right-hand side `k`), as (τ, event),
@@ -416,7 +472,7 @@ fn switch(model: &Model, j: usize, y: &mut State, mode: &mut Mode) {
             y[0] = model.x_max;
             y[1] = 0.0;
             let (f_in, _, _) = model.forces(y);
-            if model.f0 - f_in - model.m2 * model.g < 0.0 {
+            if model.actuator_force(0.0) - f_in - model.m2 * model.g < 0.0 {
                 mode.stopped = false;
             }
         }
@@ -527,12 +583,14 @@ mod tests {
         let d = Params { km: 2.0, ..Params::default() }.validate().unwrap();
         let model = Model::new(d.params());
         let mode = Mode { ground: false, stopped: false };
-        let y = [0.01, 1.5, 0.02, 0.8];
+        let y = [0.01, 1.5, 0.02, 0.8, 0.0, 0.0, 0.0];
         let k0 = model.rhs(&y, mode);
         let mut evals = 0;
         let (y5, _, last) = dp_step(&model, &y, &k0, mode, 1e-4, &mut evals);
         assert_eq!(evals, 6);
         assert_eq!(last.rhs_at(&y5), Some(model.rhs(&y5, mode)));
-        assert_eq!(last.rhs_at(&[y5[0], y5[1], y5[2], f64::from_bits(y5[3].to_bits() + 1)]), None);
+        let mut off = y5;
+        off[3] = f64::from_bits(y5[3].to_bits() + 1);
+        assert_eq!(last.rhs_at(&off), None);
     }
 }

@@ -24,7 +24,7 @@
 //! 1.5× faster with SSE2, 1.3× with AVX2).
 
 use crate::params::{Contact, Design, Profile, Transmission};
-use crate::stroke::{Leave, Outcome, Peaks, Status};
+use crate::stroke::{Leave, Outcome, Peaks, Status, Sums, limit_force};
 use crate::transmission::{Knots, MAX_KNOTS};
 
 /// The instruction set a batched call runs on.
@@ -281,6 +281,10 @@ struct Lanes<const L: usize> {
     k: [f64; L],
     f0: [f64; L],
     km: [f64; L],
+    /// The driver's force limit F_lim (+∞: none).
+    f_lim: [f64; L],
+    /// CVT lanes: the efficiency η.
+    eta: [f64; L],
     m2_g: [f64; L],
     inv_m2: [f64; L],
     inv_m: [f64; L],
@@ -300,9 +304,16 @@ struct Lanes<const L: usize> {
     peak_force: [f64; L],
     peak_vu: [f64; L],
     steps: [u64; L],
-    /// CVT lanes: F_in and F_out at the current state, computed at the end of the previous step.
+    /// The budget's sums ([`Sums`]): W, Σ F_act², Σ F_in·Δx_in (CVT lanes), Σ v_u² at the stop.
+    work: [f64; L],
+    f_act_sq: [f64; L],
+    flow: [f64; L],
+    stop_sq: [f64; L],
+    /// CVT lanes: F_in, F_out and x_in at the current state, computed at the end of the previous
+    /// step.
     f_in: [f64; L],
     f_out: [f64; L],
+    x_in: [f64; L],
     /// `knots` lanes: each segment's constants ([`Knots`]), segment by segment, lane by lane.
     seg_x_out: [[f64; L]; SEGMENTS],
     seg_x_in: [[f64; L]; SEGMENTS],
@@ -321,6 +332,8 @@ impl<const L: usize> Lanes<L> {
             k: [0.0; L],
             f0: [0.0; L],
             km: [0.0; L],
+            f_lim: [f64::INFINITY; L],
+            eta: [1.0; L],
             m2_g: [0.0; L],
             inv_m2: [0.0; L],
             inv_m: [0.0; L],
@@ -337,8 +350,13 @@ impl<const L: usize> Lanes<L> {
             peak_force: [0.0; L],
             peak_vu: [0.0; L],
             steps: [0; L],
+            work: [0.0; L],
+            f_act_sq: [0.0; L],
+            flow: [0.0; L],
+            stop_sq: [0.0; L],
             f_in: [0.0; L],
             f_out: [0.0; L],
+            x_in: [0.0; L],
             seg_x_out: [[f64::INFINITY; L]; SEGMENTS],
             seg_x_in: [[0.0; L]; SEGMENTS],
             seg_g0: [[1.0; L]; SEGMENTS],
@@ -364,6 +382,8 @@ impl<const L: usize> Lanes<L> {
         self.k[j] = p.spring_k;
         self.f0[j] = p.stall_force;
         self.km[j] = p.km;
+        self.f_lim[j] = p.force_limit;
+        self.eta[j] = p.cvt_efficiency;
         self.m2_g[j] = p.m2 * p.gravity;
         self.inv_m2[j] = 1.0 / p.m2;
         self.inv_m[j] = 1.0 / p.body_mass;
@@ -383,16 +403,21 @@ impl<const L: usize> Lanes<L> {
         self.peak_force[j] = 0.0;
         self.peak_vu[j] = 0.0;
         self.steps[j] = 0;
+        self.work[j] = 0.0;
+        self.f_act_sq[j] = 0.0;
+        self.flow[j] = 0.0;
+        self.stop_sq[j] = 0.0;
         if let Some(k) = p.knots_profile() {
             self.load_knots(j, &k);
         }
-        let (f_in, f_out) = if p.profile == Profile::Knots {
+        let (f_in, f_out, x_in) = if p.profile == Profile::Knots {
             self.gearing::<KNOTS>(j, 0.0, 0.0)
         } else {
             self.gearing::<LINEAR>(j, 0.0, 0.0)
         };
         self.f_in[j] = f_in;
         self.f_out[j] = f_out;
+        self.x_in[j] = x_in;
         self.slot[j] = slot;
     }
 
@@ -445,7 +470,7 @@ impl<const L: usize> Lanes<L> {
             let f_in = self.k[j] * (x_u - x_b);
             (f_in, f_in)
         };
-        let f_act = self.f0[j] - self.km[j] * v_u;
+        let f_act = limit_force(self.f0[j] - self.km[j] * v_u, self.f_lim[j]);
         let a_u = (f_act - f_in - self.m2_g[j]) * self.inv_m2[j];
         let a_body = f_out * self.inv_m[j] - self.g[j];
         // Ground contact: resting on the ground and pushed into it.
@@ -459,13 +484,20 @@ impl<const L: usize> Lanes<L> {
         let x_u = x_u + v_u * dt;
         let v_b = v_b + a_body * dt;
         let x_b = x_b + v_b * dt;
-        // 3. Hard stop.
+        // 3. Hard stop (v_u² into the budget where it takes a v_u > 0: adding 0 otherwise leaves
+        //    the sum's bits as the scalar kernel's skipped addition does).
         let x_max = self.x_max[j];
         let hit = x_u >= x_max;
+        let x_u_before = self.x_u[j];
         let x_u = if hit { x_max } else { x_u };
+        let lost = if hit & (v_u > 0.0) { v_u * v_u } else { 0.0 };
+        self.stop_sq[j] += lost;
         let v_u = if hit { at_most(v_u, 0.0) } else { v_u };
         // 4. Ground.
         let x_b = at_least(x_b, 0.0);
+        // The budget's work and Σ F_act² (step 5 of the scalar kernel).
+        self.work[j] += f_act * (x_u - x_u_before);
+        self.f_act_sq[j] += f_act * f_act;
         // 5. Maxima; 6. lift-off.
         self.v_max[j] = running_max::<MAXNUM>(self.v_max[j], v_b);
         self.peak_vu[j] = running_max::<MAXNUM>(self.peak_vu[j], v_u);
@@ -477,9 +509,11 @@ impl<const L: usize> Lanes<L> {
         // The output force at the state reached: the next step's (CVT lanes keep it for then),
         // for the take-off check the scalar kernel makes at that step's start.
         let f_out = if KIND != SEA {
-            let (f_in, f_out) = self.gearing::<KIND>(j, x_u, x_b);
-            self.f_in[j] = f_in;
+            let (f_in_after, f_out, x_in) = self.gearing::<KIND>(j, x_u, x_b);
+            self.flow[j] += f_in * (x_in - self.x_in[j]);
+            self.f_in[j] = f_in_after;
             self.f_out[j] = f_out;
+            self.x_in[j] = x_in;
             f_out
         } else {
             self.k[j] * (x_u - x_b)
@@ -513,12 +547,13 @@ impl<const L: usize> Lanes<L> {
         (0..L).fold(0, |m, j| m | (u64::from(self.finished::<KIND>(j)) << j))
     }
 
-    /// Spring force F_in (eq. 1) and output force F_out (eq. 4) of a CVT lane at (x_u, x_b): eq. 4
+    /// Spring force F_in (eq. 1), output force F_out = η·F_in/Gr (eq. 4) and input position x_in
+    /// of a CVT lane at (x_u, x_b): eq. 4
     /// inverted for x_in as in `transmission::gearing` (`LINEAR`), or on the segment of the
     /// profile that holds x_b as in `Knots::gearing` (`KNOTS`): the segment's constants picked by
     /// a compare and select per segment start, the scalar search's choice without a branch.
     #[inline(always)]
-    fn gearing<const KIND: u8>(&self, j: usize, x_u: f64, x_b: f64) -> (f64, f64) {
+    fn gearing<const KIND: u8>(&self, j: usize, x_u: f64, x_b: f64) -> (f64, f64, f64) {
         let (s, x_in) = if KIND == KNOTS {
             let (mut x0, mut i0) = (self.seg_x_out[0][j], self.seg_x_in[0][j]);
             let (mut g0, mut two_r) = (self.seg_g0[0][j], self.seg_two_r[0][j]);
@@ -537,7 +572,7 @@ impl<const L: usize> Lanes<L> {
             (s, 2.0 * x_b / (self.g0[j] + s))
         };
         let f_in = self.k[j] * (x_u - x_in);
-        (f_in, f_in / s)
+        (f_in, self.eta[j] * f_in / s, x_in)
     }
 
     /// Whether lane j lifted off: the body reached the stroke's end (step 6 of [`crate::stroke`]).
@@ -549,14 +584,29 @@ impl<const L: usize> Lanes<L> {
     /// The outcome of lane j, finished: as the scalar kernel builds it. Lift-off at x_max is
     /// judged first (step 6 ends the step that reached it); a state reached by the last step is
     /// not checked for take-off by ground force (no step 1 is taken from it).
-    fn outcome<const KIND: u8>(&self, j: usize) -> Outcome {
+    fn outcome<const KIND: u8>(&self, j: usize, design: &Design) -> Outcome {
         let steps = self.steps[j];
         if self.lifted(j) || (steps != self.n[j] && self.pushed_off::<KIND>(j)) {
             let t = steps as f64 * self.dt[j];
-            let at = Leave { x_b: self.x_b[j], v_b: self.v_b[j] };
+            let (x_u, x_b) = (self.x_u[j], self.x_b[j]);
+            let f_in = if KIND != SEA { self.f_in[j] } else { self.k[j] * (x_u - x_b) };
+            let at = Leave { x_b, v_b: self.v_b[j], x_u, v_u: self.v_u[j], f_in };
             let peaks =
                 Peaks { v_max: self.v_max[j], force: self.peak_force[j], v_u: self.peak_vu[j] };
-            return Outcome::lifted(steps, t, at, peaks, self.g[j]);
+            let sums = Sums {
+                work: self.work[j],
+                f_act_sq: self.f_act_sq[j],
+                flow: self.flow[j],
+                stop_sq: self.stop_sq[j],
+            };
+            return Outcome::lifted(
+                steps,
+                t,
+                at,
+                peaks,
+                sums.budget(design.params()),
+                design.params(),
+            );
         }
         Outcome::ended(steps, &[self.x_u[j], self.v_u[j], self.x_b[j], self.v_b[j]])
     }
@@ -595,7 +645,7 @@ fn run<const L: usize, const KIND: u8, const MAXNUM: bool>(
                 lanes.load(j, &designs[first], IDLE); // an idle copy lifted off: restart it
                 continue;
             }
-            out[slot] = lanes.outcome::<KIND>(j);
+            out[slot] = lanes.outcome::<KIND>(j, &designs[slot]);
             match take(designs, order, out, &mut next) {
                 Some(i) => lanes.load(j, &designs[i], i),
                 None => {

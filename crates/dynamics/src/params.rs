@@ -274,10 +274,19 @@ parameters! {
     Stroke stroke: f64 = 0.2, "stroke", "m", Positive, "> 0", "stroke length x_max";
     /// Motor stall force F0 \[N\] (eq. 11), equal to the full spring force k·x_max. Default 9.81.
     StallForce stall_force: f64 = 9.81, "stall_force", "N", Positive, "> 0", "motor stall force F0";
+    /// The driver's force limit F_lim \[N\]: F_act = clamp(F0 − km·v_u, −F_lim, +F_lim) (a current
+    /// limit I_max of a motor of force constant k_e: F_lim = k_e·I_max). Default +∞ (the paper's
+    /// ideal driver).
+    ForceLimit force_limit: f64 = f64::INFINITY, "force_limit", "N", Positive, "> 0 (inf: none)",
+        "driver force limit F_lim: F_act = clamp(F0 − km·v, ±F_lim)";
     /// CVT gear ratio at x_in = 0, G0 \[-\] (eq. 2). Default 2.
     G0 g0: f64 = 2.0, "g0", "–", Any, "> 0 (CVT)", "CVT gear ratio at x_in = 0";
     /// CVT slope R \[1/m\] (eq. 2). Default 9.9, just below the critical 10 (eq. 7).
     R r: f64 = 9.9, "r", "1/m", Any, "< g0²/(2·stroke) (CVT); any sign", "CVT slope R";
+    /// Efficiency η of the CVT \[-\]: F_out = η·F_in/Gr, the kinematics (eqs. 2–4) unchanged.
+    /// Default 1 (the paper's lossless gearbox).
+    CvtEfficiency cvt_efficiency: f64 = 1.0, "cvt_efficiency", "–", Positive, "> 0, ≤ 1 (CVT)",
+        "CVT efficiency η: F_out = η·F_in/Gr";
     /// Shape of the CVT's gear ratio: `linear` (eq. 2, `g0` and `r`) or `knots` (`knots`, `gr_j`).
     Profile profile: Profile = Profile::Linear,
         "profile", "", Any, "`linear`, `knots`", "CVT gear-ratio shape: `linear` (g0, r) or `knots` (gr_j)";
@@ -398,11 +407,25 @@ impl ParamName {
         self.choices().is_empty()
     }
 
-    /// Whether the parameter shapes the CVT only (its gear ratio: `g0`, `r`, `profile`, `knots`,
-    /// `gr_j`), and so means nothing for an SEA design.
+    /// Whether the parameter belongs to the CVT only (its gear ratio: `g0`, `r`, `profile`,
+    /// `knots`, `gr_j`; its efficiency), and so means nothing for an SEA design.
     pub fn cvt_only(self) -> bool {
         use ParamName::*;
-        matches!(self, G0 | R | Profile | Knots | Gr0 | Gr1 | Gr2 | Gr3 | Gr4 | Gr5 | Gr6 | Gr7)
+        matches!(
+            self,
+            G0 | R
+                | CvtEfficiency
+                | Profile
+                | Knots
+                | Gr0
+                | Gr1
+                | Gr2
+                | Gr3
+                | Gr4
+                | Gr5
+                | Gr6
+                | Gr7
+        )
     }
 
     /// What a value must look like: `a number in UNIT`, or the choices.
@@ -524,8 +547,9 @@ impl Params {
 
     /// Checks every parameter against its allowed range and returns a [`Design`] ready to step.
     ///
-    /// Rejected: non-finite values; non-positive `m2`, `body_mass`, `spring_k`, `stroke`,
-    /// `stall_force`, `dt`, `horizon`, `gravity`; negative `km`; `dt > horizon`; and for the CVT a
+    /// Rejected: non-finite values (but `force_limit = inf`, no limit); non-positive `m2`,
+    /// `body_mass`, `spring_k`, `stroke`, `stall_force`, `force_limit`, `cvt_efficiency`, `dt`,
+    /// `horizon`, `gravity`; `cvt_efficiency > 1`; negative `km`; `dt > horizon`; and for the CVT a
     /// non-positive `g0` or a slope `r ≥ g0²/(2·stroke)` (the gear ratio would reach zero inside
     /// the stroke). The SEA ignores `g0` and `r` but still requires them finite.
     pub fn validate(&self) -> Result<Design, ParamError> {
@@ -546,6 +570,13 @@ impl Params {
                     "large enough that horizon/dt fits in 2^63 steps (horizon {} s)",
                     self.horizon
                 ),
+            ));
+        }
+        if self.cvt_efficiency > 1.0 {
+            return Err(invalid(
+                ParamName::CvtEfficiency,
+                self.cvt_efficiency,
+                "> 0 and ≤ 1 (a share of the power the CVT passes on)".to_string(),
             ));
         }
         self.validate_profile()?;
@@ -576,7 +607,8 @@ impl Params {
 fn check_number(name: ParamName, check: Check, value: ParamValue) -> Result<(), ParamError> {
     let ParamValue::Number(x) = value else { return Ok(()) };
     let optional = name == ParamName::Knots || GEAR_RATIOS.contains(&name);
-    if !(x.is_finite() || optional && x.is_nan()) {
+    let unlimited = name == ParamName::ForceLimit && x == f64::INFINITY;
+    if !(x.is_finite() || optional && x.is_nan() || unlimited) {
         return Err(invalid(name, x, "a finite number".to_string()));
     }
     match check {

@@ -16,6 +16,11 @@
 //! With `contact = "bilateral"` only step 6 ends a stroke (`docs/model.md`, "Take-off").
 //!
 //! At most N = round(horizon/dt) steps are taken; a lift-off on step N counts.
+//!
+//! A real actuator (docs/model.md, "A real actuator"): the driver clamps F_act to ±`force_limit`
+//! in step 1, the CVT passes on F_out = η·F_in/Gr (`cvt_efficiency`), and every step adds to the
+//! energy budget ([`Sums`]): the motor's work F_act·Δx_u (x_u after the hard stop), F_act² for the
+//! Joule heat, F_in·Δx_in for the CVT's loss, and v_u² where the hard stop takes a v_u > 0.
 
 use serde::Serialize;
 
@@ -67,66 +72,146 @@ pub struct LiftOff {
     /// Body position x_b at the lift-off state \[m\]: the stroke (or just past it) when the leg
     /// extended fully, less when the ground force ran out first.
     pub x_liftoff: f64,
+    /// The body's highest point above its crouched rest position, x_liftoff + v_liftoff²/(2g)
+    /// \[m\] (eq. 5 from where the foot left): the jump a designer compares.
+    pub apex_height: f64,
+    /// The motor's mechanical work W = Σ F_act·Δx_u \[J\].
+    pub motor_work: f64,
+    /// The winding's Joule heat Σ F_act²/km·dt \[J\]; None where km = 0 (an ideal force source).
+    pub joule_heat: Option<f64>,
+    /// The supply's energy, motor_work + joule_heat \[J\]; None where km = 0.
+    pub electrical_energy: Option<f64>,
+    /// The energy the CVT dissipates, Σ (1 − η)·F_in·Δx_in \[J\]; None for the SEA.
+    pub cvt_loss: Option<f64>,
+    /// The actuator's kinetic energy lost at the hard stop, Σ ½·m2·v_u² \[J\].
+    pub hard_stop_loss: f64,
+    /// The spring's energy left at the lift-off state, ½·F_in²/k \[J\].
+    pub spring_energy_liftoff: f64,
+    /// The body's kinetic energy at take-off over the supply's energy, ½·M·v_liftoff² /
+    /// electrical_energy \[-\]; None where km = 0.
+    pub jump_efficiency: Option<f64>,
+    /// The energy balance's residual at the lift-off state \[J\]: motor_work − the energy stored
+    /// (spring, the actuator's and the body's kinetic and potential) − cvt_loss − hard_stop_loss;
+    /// the integrator's error (docs/model.md, "A real actuator").
+    pub energy_residual: f64,
 }
 
 /// One outcome of a stroke that lifted off: its name (the results column, the JSON key), its SI
-/// unit, what it is, and how it is read off a [`LiftOff`].
+/// unit, what it is, how it is read off a [`LiftOff`] (None where it is null), and how a results
+/// file stores it.
 #[derive(Debug, Clone, Copy)]
 pub struct OutcomeColumn {
     pub name: &'static str,
     pub unit: &'static str,
     pub meaning: &'static str,
-    pub get: fn(&LiftOff) -> f64,
+    pub get: fn(&LiftOff) -> Option<f64>,
+    /// Whether a results file compresses the column (Snappy). Measured quantities whose low
+    /// mantissa bits are noise are stored plain: on a 10^6-design grid of the Fig. 5 ranges v_max,
+    /// height and peak_actuator_velocity came out larger compressed and peak_output_force only
+    /// 3 % smaller; the other measured velocities, positions and energies are alike. t_liftoff, a
+    /// multiple of dt, compresses.
+    pub compressed: bool,
 }
 
 /// Every outcome of a stroke that lifted off, in the order of result columns: the one
 /// declaration from which the results schema, `csea stroke`'s text and JSON, the cube's columns,
 /// the maps' axis titles and the README's outputs table are made.
-pub const OUTCOMES: [OutcomeColumn; 8] = [
-    OutcomeColumn {
-        name: "v_max",
-        unit: "m/s",
-        meaning: "largest body velocity up to and including lift-off (the number the paper printed)",
-        get: |l| l.v_max,
-    },
+pub const OUTCOMES: [OutcomeColumn; 17] = [
+    plain(
+        "v_max",
+        "m/s",
+        "largest body velocity up to and including lift-off (the number the paper printed)",
+        |l| Some(l.v_max),
+    ),
     OutcomeColumn {
         name: "t_liftoff",
         unit: "s",
         meaning: "time of lift-off (Euler: steps·dt)",
-        get: |l| l.t_liftoff,
+        get: |l| Some(l.t_liftoff),
+        compressed: true,
     },
-    OutcomeColumn { name: "height", unit: "m", meaning: "v_max²/(2g) (eq. 5)", get: |l| l.height },
-    OutcomeColumn {
-        name: "peak_output_force",
-        unit: "N",
-        meaning: "largest ground force F_out over the states in contact",
-        get: |l| l.peak_output_force,
-    },
-    OutcomeColumn {
-        name: "peak_actuator_velocity",
-        unit: "m/s",
-        meaning: "largest actuator velocity v_u, the lift-off state included",
-        get: |l| l.peak_actuator_velocity,
-    },
-    OutcomeColumn {
-        name: "v_liftoff",
-        unit: "m/s",
-        meaning: "body velocity at the lift-off state: the take-off velocity (the paper's definition)",
-        get: |l| l.v_liftoff,
-    },
-    OutcomeColumn {
-        name: "height_liftoff",
-        unit: "m",
-        meaning: "v_liftoff²/(2g): the height the jump reaches",
-        get: |l| l.height_liftoff,
-    },
-    OutcomeColumn {
-        name: "x_liftoff",
-        unit: "m",
-        meaning: "body position at the lift-off state (the stroke, or less where the ground force ran out first)",
-        get: |l| l.x_liftoff,
-    },
+    plain("height", "m", "v_max²/(2g) (eq. 5)", |l| Some(l.height)),
+    plain("peak_output_force", "N", "largest ground force F_out over the states in contact", |l| {
+        Some(l.peak_output_force)
+    }),
+    plain(
+        "peak_actuator_velocity",
+        "m/s",
+        "largest actuator velocity v_u, the lift-off state included",
+        |l| Some(l.peak_actuator_velocity),
+    ),
+    plain(
+        "v_liftoff",
+        "m/s",
+        "body velocity at the lift-off state: the take-off velocity (the paper's definition)",
+        |l| Some(l.v_liftoff),
+    ),
+    plain("height_liftoff", "m", "v_liftoff²/(2g): the rise after the foot leaves", |l| {
+        Some(l.height_liftoff)
+    }),
+    plain(
+        "x_liftoff",
+        "m",
+        "body position at the lift-off state (the stroke, or less where the ground force ran out first)",
+        |l| Some(l.x_liftoff),
+    ),
+    plain(
+        "apex_height",
+        "m",
+        "x_liftoff + v_liftoff²/(2g): the body's highest point above its crouched rest position",
+        |l| Some(l.apex_height),
+    ),
+    plain("motor_work", "J", "the motor's mechanical work Σ F_act·Δx_u", |l| Some(l.motor_work)),
+    plain("joule_heat", "J", "the winding's heat Σ F_act²/km·dt (null where km = 0)", |l| {
+        l.joule_heat
+    }),
+    plain(
+        "electrical_energy",
+        "J",
+        "motor_work + joule_heat: the supply's energy (null where km = 0)",
+        |l| l.electrical_energy,
+    ),
+    plain(
+        "cvt_loss",
+        "J",
+        "energy the CVT dissipates, Σ (1 − η)·F_in·Δx_in (null for the SEA)",
+        |l| l.cvt_loss,
+    ),
+    plain(
+        "hard_stop_loss",
+        "J",
+        "the actuator's kinetic energy lost at the hard stop, Σ ½·m2·v_u²",
+        |l| Some(l.hard_stop_loss),
+    ),
+    plain(
+        "spring_energy_liftoff",
+        "J",
+        "½·F_in²/k at the lift-off state: the spring's energy left behind",
+        |l| Some(l.spring_energy_liftoff),
+    ),
+    plain(
+        "jump_efficiency",
+        "–",
+        "½·M·v_liftoff² / electrical_energy (null where km = 0)",
+        |l| l.jump_efficiency,
+    ),
+    plain(
+        "energy_residual",
+        "J",
+        "motor_work − stored energy − cvt_loss − hard_stop_loss at lift-off: the integrator's error",
+        |l| Some(l.energy_residual),
+    ),
 ];
+
+/// An outcome stored without compression (see [`OutcomeColumn::compressed`]).
+const fn plain(
+    name: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+    get: fn(&LiftOff) -> Option<f64>,
+) -> OutcomeColumn {
+    OutcomeColumn { name, unit, meaning, get, compressed: false }
+}
 
 /// The counts every stroke has, lifted off or not, after the [`OUTCOMES`] in a results table:
 /// (name, unit, meaning).
@@ -151,11 +236,59 @@ pub fn outcomes_markdown_table() -> String {
     s
 }
 
-/// Where and how fast the body left the ground: its state at the lift-off state (x_b, v_b).
+/// The lift-off state: the body's position and velocity (x_b, v_b), the actuator's (x_u, v_u),
+/// and the spring force F_in there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Leave {
     pub(crate) x_b: f64,
     pub(crate) v_b: f64,
+    pub(crate) x_u: f64,
+    pub(crate) v_u: f64,
+    pub(crate) f_in: f64,
+}
+
+/// The energy a stroke moved up to its lift-off state \[J\] (docs/model.md, "A real actuator"):
+/// the motor's work, the winding's Joule heat (any number where km = 0: it is not reported), the
+/// CVT's loss (0 for the SEA) and the hard stop's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Budget {
+    pub(crate) motor_work: f64,
+    pub(crate) joule_heat: f64,
+    pub(crate) cvt_loss: f64,
+    pub(crate) hard_stop_loss: f64,
+}
+
+/// The Euler scheme's running sums of the budget, each over the steps n → n+1 taken: W = Σ
+/// F_act·(x_u,n+1 − x_u,n), Σ F_act², Σ F_in·(x_in,n+1 − x_in,n) and Σ v_u² over the hard stops
+/// that set a v_u > 0 to 0; [`Sums::budget`] scales them (dt/km, 1 − η, ½·m2) once at the end.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Sums {
+    pub(crate) work: f64,
+    pub(crate) f_act_sq: f64,
+    pub(crate) flow: f64,
+    pub(crate) stop_sq: f64,
+}
+
+impl Sums {
+    /// The budget of these sums for a design of parameters `p`.
+    pub(crate) fn budget(&self, p: &crate::Params) -> Budget {
+        let eta = if p.transmission == Transmission::Sea { 1.0 } else { p.cvt_efficiency };
+        Budget {
+            motor_work: self.work,
+            joule_heat: self.f_act_sq * p.dt / p.km,
+            cvt_loss: (1.0 - eta) * self.flow,
+            hard_stop_loss: 0.5 * p.m2 * self.stop_sq,
+        }
+    }
+}
+
+/// The actuator force F_act = clamp(F0 − km·v_u, −F_lim, +F_lim) (eq. 11 behind a current-limited
+/// driver) from `f` = F0 − km·v_u: two compares and selects, so a NaN passes through and an
+/// infinite limit leaves every finite `f` as it is (the scalar kernel and the batched one share it).
+#[inline(always)]
+pub(crate) fn limit_force(f: f64, f_lim: f64) -> f64 {
+    let f = if f > f_lim { f_lim } else { f };
+    if f < -f_lim { -f_lim } else { f }
 }
 
 /// The running maxima of a stroke: v_max, the peak output force and the peak actuator velocity.
@@ -178,16 +311,30 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// A stroke that lifted off after `steps` steps at `t_liftoff` \[s\] from the state `at`,
-    /// with its maxima; its heights are v²/(2·g) (eq. 5) of v_max and of v_liftoff.
+    /// A stroke of a design of parameters `p` that lifted off after `steps` steps at
+    /// `t_liftoff` \[s\] from the state `at`, with its maxima and energy `budget`; its heights
+    /// are v²/(2·g) (eq. 5) of v_max and of v_liftoff, the apex x_liftoff above the latter.
     pub(crate) fn lifted(
         steps: u64,
         t_liftoff: f64,
         at: Leave,
         peaks: Peaks,
-        gravity: f64,
+        budget: Budget,
+        p: &crate::Params,
     ) -> Outcome {
-        let height = |v: f64| v * v / (2.0 * gravity);
+        let g = p.gravity;
+        let height = |v: f64| v * v / (2.0 * g);
+        let electric = p.km > 0.0;
+        let sea = p.transmission == Transmission::Sea;
+        let electrical_energy = budget.motor_work + budget.joule_heat;
+        let kinetic = 0.5 * p.body_mass * at.v_b * at.v_b;
+        let spring = 0.5 * at.f_in * at.f_in / p.spring_k;
+        let stored = spring
+            + 0.5 * p.m2 * at.v_u * at.v_u
+            + p.m2 * g * at.x_u
+            + kinetic
+            + p.body_mass * g * at.x_b;
+        let cvt_loss = if sea { 0.0 } else { budget.cvt_loss };
         Outcome {
             status: Status::LiftOff,
             steps,
@@ -200,6 +347,15 @@ impl Outcome {
                 v_liftoff: at.v_b,
                 height_liftoff: height(at.v_b),
                 x_liftoff: at.x_b,
+                apex_height: at.x_b + height(at.v_b),
+                motor_work: budget.motor_work,
+                joule_heat: electric.then_some(budget.joule_heat),
+                electrical_energy: electric.then_some(electrical_energy),
+                cvt_loss: (!sea).then_some(cvt_loss),
+                hard_stop_loss: budget.hard_stop_loss,
+                spring_energy_liftoff: spring,
+                jump_efficiency: electric.then(|| kinetic / electrical_energy),
+                energy_residual: budget.motor_work - stored - cvt_loss - budget.hard_stop_loss,
             }),
         }
     }
@@ -233,13 +389,13 @@ pub struct Sample {
     /// Spring force F_in \[N\] (eq. 1).
     #[serde(rename = "F_in")]
     pub f_in: f64,
-    /// Output (ground reaction) force F_out = F_in/Gr \[N\] (eq. 4).
+    /// Output (ground reaction) force F_out = η·F_in/Gr \[N\] (eq. 4, the CVT's efficiency η).
     #[serde(rename = "F_out")]
     pub f_out: f64,
     /// Gear ratio \[-\] (eq. 2).
     #[serde(rename = "Gr")]
     pub gr: f64,
-    /// Actuator force F_act = F0 − km·v_u \[N\] (eq. 11).
+    /// Actuator force F_act = clamp(F0 − km·v_u, ±F_lim) \[N\] (eq. 11, the driver's limit).
     #[serde(rename = "F_act")]
     pub f_act: f64,
 }
@@ -309,6 +465,10 @@ pub(crate) struct Model {
     pub(crate) k: f64,
     pub(crate) f0: f64,
     pub(crate) km: f64,
+    /// The driver's force limit F_lim (+∞: none).
+    pub(crate) f_lim: f64,
+    /// The CVT's efficiency η (1 for the SEA).
+    pub(crate) eta: f64,
     pub(crate) m2: f64,
     pub(crate) inv_m2: f64,
     pub(crate) m: f64,
@@ -363,6 +523,8 @@ impl Model {
             k: p.spring_k,
             f0: p.stall_force,
             km: p.km,
+            f_lim: p.force_limit,
+            eta: if p.transmission == Transmission::Sea { 1.0 } else { p.cvt_efficiency },
             m2: p.m2,
             inv_m2: 1.0 / p.m2,
             m: p.body_mass,
@@ -370,6 +532,12 @@ impl Model {
             g: p.gravity,
             x_max: p.stroke,
         }
+    }
+
+    /// The actuator force at actuator velocity `v_u`: F0 − km·v_u (eq. 11) clamped to ±F_lim.
+    #[inline(always)]
+    pub(crate) fn actuator_force(&self, v_u: f64) -> f64 {
+        limit_force(self.f0 - self.km * v_u, self.f_lim)
     }
 
     /// Step 1 of the scheme at state (x_u, v_u, x_b, v_b): the forces (eqs. 1–4, 11), the
@@ -386,8 +554,8 @@ impl Model {
     ) -> (Sample, f64) {
         let (gear, _) = self.gear.at(x_b);
         let f_in = input_force(self.k, x_u, gear.x_in);
-        let f_out = f_in / gear.gr;
-        let f_act = self.f0 - self.km * v_u;
+        let f_out = self.eta * f_in / gear.gr;
+        let f_act = self.actuator_force(v_u);
         let a_u = (f_act - f_in - self.m2 * self.g) * self.inv_m2;
         let mut a_body = f_out * self.inv_m - self.g;
         let mut v_body = v_b;
@@ -425,15 +593,27 @@ pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome 
     let mut peak_force = 0.0_f64;
     let mut peak_vu = 0.0_f64;
     let unilateral = p.contact == Contact::Unilateral;
+    let mut sums = Sums::default();
+    // F_in and x_in of the state before (the budget's flow through the CVT over the step to this
+    // one); none before the first step.
+    let mut before: Option<(f64, f64)> = None;
+    let flow = |sums: &mut Sums, s: &Sample, before: &mut Option<(f64, f64)>| {
+        if let Some((f_in, x_in)) = *before {
+            sums.flow += f_in * (s.x_in - x_in);
+        }
+        *before = Some((s.f_in, s.x_in));
+    };
 
     for i in 0..n {
         // 1. Forces and accelerations from the current state, contact rule applied.
         let (sample, a_u) = model.evaluate(i as f64 * dt, x_u, v_u, x_b, v_b);
+        flow(&mut sums, &sample, &mut before);
         // Take-off by ground force: the body has left rest and the foot would have to pull.
         if unilateral && x_b > 0.0 && sample.f_out <= 0.0 {
             recorder.state(&sample);
             let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
-            return Outcome::lifted(i, i as f64 * dt, Leave { x_b, v_b }, peaks, p.gravity);
+            let at = Leave { x_b, v_b, x_u, v_u, f_in: sample.f_in };
+            return Outcome::lifted(i, i as f64 * dt, at, peaks, sums.budget(p), p);
         }
         if sample.v_body != v_b {
             recorder.stop(Stop::Ground, v_b);
@@ -443,29 +623,37 @@ pub fn simulate_with<R: Recorder>(design: &Design, recorder: &mut R) -> Outcome 
         recorder.state(&sample);
 
         // 2. Semi-implicit Euler: each velocity first, then its position.
+        let x_u_before = x_u;
         v_u += a_u * dt;
         x_u += v_u * dt;
         v_b += sample.a_body * dt;
         x_b += v_b * dt;
-        // 3. Hard stop of the actuator.
+        // 3. Hard stop of the actuator (the kinetic energy it takes, into the budget).
         if x_u >= x_max {
             recorder.stop(Stop::HardStop, v_u);
+            if v_u > 0.0 {
+                sums.stop_sq += v_u * v_u;
+            }
             x_u = x_max;
             v_u = v_u.min(0.0);
         }
         // 4. The body cannot sink into the ground.
         x_b = x_b.max(0.0);
-        // 5. Running maxima over every state (the lift-off state included).
+        // 5. Running maxima over every state (the lift-off state included), and the budget.
         v_max = v_max.max(v_b);
         peak_vu = peak_vu.max(v_u);
+        sums.work += sample.f_act * (x_u - x_u_before);
+        sums.f_act_sq += sample.f_act * sample.f_act;
         // 6. Lift-off.
         if x_b >= x_max {
             let steps = i + 1;
             let (last, _) = model.evaluate(steps as f64 * dt, x_u, v_u, x_b, v_b);
+            flow(&mut sums, &last, &mut before);
             recorder.state(&last);
             let t_liftoff = steps as f64 * dt;
             let peaks = Peaks { v_max, force: peak_force, v_u: peak_vu };
-            return Outcome::lifted(steps, t_liftoff, Leave { x_b, v_b }, peaks, p.gravity);
+            let at = Leave { x_b, v_b, x_u, v_u, f_in: last.f_in };
+            return Outcome::lifted(steps, t_liftoff, at, peaks, sums.budget(p), p);
         }
     }
     let (last, _) = model.evaluate(n as f64 * dt, x_u, v_u, x_b, v_b);

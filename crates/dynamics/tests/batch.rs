@@ -9,13 +9,19 @@ use csea_dynamics::{
 };
 use proptest::prelude::*;
 
-/// Every outcome of a stroke ([`OUTCOMES`]), as bits.
-fn bits(o: &Outcome) -> (String, u64, Option<Vec<u64>>) {
+/// Every outcome of a stroke ([`OUTCOMES`]), as bits (None where null).
+fn bits(o: &Outcome) -> (String, u64, Option<Vec<Option<u64>>>) {
     (
         o.status.as_str().to_string(),
         o.steps,
-        o.lift_off.map(|l| OUTCOMES.iter().map(|c| (c.get)(&l).to_bits()).collect()),
+        o.lift_off.map(|l| OUTCOMES.iter().map(|c| (c.get)(&l).map(f64::to_bits)).collect()),
     )
+}
+
+/// A real actuator or the paper's: a driver's force limit (none, or 0.2 to 2 stall forces) and a
+/// CVT efficiency (1, or 0.5 to 1).
+fn actuator() -> impl Strategy<Value = (f64, f64)> {
+    (prop_oneof![Just(f64::INFINITY), 0.2f64..2.0], prop_oneof![Just(1.0), 0.5f64..1.0])
 }
 
 /// Either take-off rule.
@@ -55,10 +61,16 @@ fn design() -> impl Strategy<Value = Design> {
         (1e-3f64..0.2, 0.0f64..10.0, any::<bool>(), 0.3f64..4.0, -1.0f64..0.999),
         (10.0f64..5000.0, 0.05f64..0.3, 5.0f64..200.0, 0.2f64..3.0),
         (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3], contact()),
+        actuator(),
     )
         .prop_filter_map(
             "valid",
-            |((m2, km, sea, g0, r_frac), (k, stroke, f0, body), (dt, horizon, contact))| {
+            |(
+                (m2, km, sea, g0, r_frac),
+                (k, stroke, f0, body),
+                (dt, horizon, contact),
+                (lim, eta),
+            )| {
                 let limit = g0 * g0 / (2.0 * stroke);
                 let r = if r_frac < 0.0 { r_frac * 20.0 } else { r_frac * limit };
                 Params {
@@ -74,6 +86,8 @@ fn design() -> impl Strategy<Value = Design> {
                     dt,
                     horizon,
                     contact,
+                    force_limit: lim * f0,
+                    cvt_efficiency: eta,
                     ..Params::default()
                 }
                 .validate()
@@ -89,16 +103,22 @@ fn knots_design() -> impl Strategy<Value = Design> {
         (2usize..=8, proptest::collection::vec(0.05f64..5.0, 8)),
         (1e-3f64..0.2, 0.0f64..10.0, 0.1f64..0.3),
         (prop_oneof![Just(1e-4), 1e-5f64..2e-3], prop_oneof![Just(1.0), 0.01f64..0.3], contact()),
+        actuator(),
     )
-        .prop_filter_map("valid", |((k, gr), (m2, km, stroke), (dt, horizon, contact))| {
-            let mut p = Params { m2, km, stroke, dt, horizon, contact, ..Params::default() };
-            p.profile = Profile::Knots;
-            p.knots = k as f64;
-            for (j, name) in GEAR_RATIOS.into_iter().enumerate().take(k) {
-                p.set(name, ParamValue::Number(gr[j])).unwrap();
-            }
-            p.validate().ok()
-        })
+        .prop_filter_map(
+            "valid",
+            |((k, gr), (m2, km, stroke), (dt, horizon, contact), (lim, eta))| {
+                let mut p = Params { m2, km, stroke, dt, horizon, contact, ..Params::default() };
+                p.force_limit = lim * p.stall_force;
+                p.cvt_efficiency = eta;
+                p.profile = Profile::Knots;
+                p.knots = k as f64;
+                for (j, name) in GEAR_RATIOS.into_iter().enumerate().take(k) {
+                    p.set(name, ParamValue::Number(gr[j])).unwrap();
+                }
+                p.validate().ok()
+            },
+        )
 }
 
 proptest! {

@@ -221,7 +221,7 @@ fn a_shape_that_empties_its_spring_takes_off_early() {
     assert_eq!(simulate_batch(&[d, d])[1], o);
 }
 
-fn outcome_values(o: &Outcome) -> Vec<f64> {
+fn outcome_values(o: &Outcome) -> Vec<Option<f64>> {
     let l = o.lift_off.expect("lifted");
     OUTCOMES.iter().map(|c| (c.get)(&l)).collect()
 }
@@ -285,16 +285,28 @@ fn the_outcome_declaration_reads_every_field() {
     let l = o.lift_off.unwrap();
     let v = outcome_values(&o);
     let expected = [
-        l.v_max,
-        l.t_liftoff,
-        l.height,
-        l.peak_output_force,
-        l.peak_actuator_velocity,
-        l.v_liftoff,
-        l.height_liftoff,
-        l.x_liftoff,
+        Some(l.v_max),
+        Some(l.t_liftoff),
+        Some(l.height),
+        Some(l.peak_output_force),
+        Some(l.peak_actuator_velocity),
+        Some(l.v_liftoff),
+        Some(l.height_liftoff),
+        Some(l.x_liftoff),
+        Some(l.apex_height),
+        Some(l.motor_work),
+        l.joule_heat,
+        l.electrical_energy,
+        None, // cvt_loss: an SEA has no CVT
+        Some(l.hard_stop_loss),
+        Some(l.spring_energy_liftoff),
+        l.jump_efficiency,
+        Some(l.energy_residual),
     ];
     assert_eq!(v, expected);
+    assert!(l.joule_heat.is_some() && l.jump_efficiency.is_some(), "km = 2: {l:?}");
     let names: Vec<&str> = OUTCOMES.iter().map(|c| c.name).collect();
-    assert_eq!(names.len(), 8);
+    let fields = serde_json::to_value(l).unwrap();
+    let fields: Vec<&str> = fields.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    assert_eq!(names, fields, "every field of LiftOff is declared, in order");
 }

@@ -118,6 +118,9 @@ fn every_invalid_input_is_named() {
             if bad.is_nan() && matches!(d.get(name), ParamValue::Number(x) if x.is_nan()) {
                 continue; // NaN is what an unset knot parameter holds (profile rules: profiles.rs)
             }
+            if name == ParamName::ForceLimit && bad == f64::INFINITY {
+                continue; // no limit: the default (docs/model.md, "A real actuator")
+            }
             let mut p = d;
             p.set(name, ParamValue::Number(bad)).unwrap();
             let msg = rejected(p, name.as_str());
@@ -133,6 +136,8 @@ fn every_invalid_input_is_named() {
         ("dt", false),
         ("horizon", false),
         ("gravity", false),
+        ("force_limit", false),
+        ("cvt_efficiency", false),
         ("km", true),
     ] {
         let n = ParamName::parse(name).unwrap();
@@ -152,6 +157,10 @@ fn every_invalid_input_is_named() {
         assert!(msg.contains("10"), "the message says the limit: {msg}");
     }
     assert!(Params { r: 9.999, ..d }.validate().is_ok());
+    // η is a share of the power: at most 1.
+    let msg = rejected(Params { cvt_efficiency: 1.01, ..d }, "cvt_efficiency");
+    assert!(msg.contains("1.01") && msg.contains("≤ 1"), "{msg}");
+    assert!(Params { cvt_efficiency: 1.0, force_limit: 0.5, ..d }.validate().is_ok());
     // The SEA has no gear ratio to keep positive.
     assert!(Params { r: 12.0, transmission: Transmission::Sea, ..d }.validate().is_ok());
 }

@@ -91,8 +91,10 @@ pub fn section(
     }
     let outcomes = csea_sweep::execute::compute_all(spec, None)?;
     let get = csea_dynamics::outcome_column(Z).expect("an outcome").get;
-    let z: Vec<f64> =
-        outcomes.iter().map(|o| o.outcome.lift_off.as_ref().map_or(f64::NAN, get)).collect();
+    let z: Vec<f64> = outcomes
+        .iter()
+        .map(|o| o.outcome.lift_off.as_ref().and_then(get).unwrap_or(f64::NAN))
+        .collect();
     // The shared analysis (`csea sensitivity`'s): C-SEA, SEA and their Δ, base points with a
     // design that did not lift off left out.
     let boot = Bootstrap::default();

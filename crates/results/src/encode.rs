@@ -23,7 +23,7 @@
 //! Physical types, statistics (min, max, null count per column chunk), page sizes and the arrow
 //! schema in the footer are those of polars' writer, which writes the file
 //! ([`crate::table::TableWriter`]); a reader sees the same columns and values either way. Pages are
-//! compressed with Snappy, except the outcomes of [`crate::schema::UNCOMPRESSED`]. An
+//! compressed with Snappy, except the outcomes declared uncompressed ([`crate::schema::uncompressed`]). An
 //! [`Encoder`] is `Sync` and needs no file, so a sweep encodes each chunk on the worker thread that
 //! computed it and the writer thread only appends bytes.
 
@@ -71,7 +71,7 @@ enum Plan {
 pub struct Encoder {
     fields: Vec<ParquetType>,
     plans: Vec<Plan>,
-    /// Each column's compression (Snappy, but none for [`crate::schema::UNCOMPRESSED`]).
+    /// Each column's compression (Snappy, but none for [`crate::schema::uncompressed`] outcomes).
     codecs: Vec<CompressionOptions>,
     options: WriteOptions,
     layout: Layout,
@@ -149,7 +149,7 @@ impl Encoder {
             .collect();
         let codecs: Vec<CompressionOptions> = schema
             .iter_names()
-            .map(|name| match crate::schema::UNCOMPRESSED.contains(&name.as_str()) {
+            .map(|name| match crate::schema::uncompressed(name.as_str()) {
                 true => CompressionOptions::Uncompressed,
                 false => write_options().compression,
             })

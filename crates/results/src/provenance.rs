@@ -15,17 +15,34 @@ pub const CHUNK_DESIGNS: u64 = 8192;
 /// Version of the table layout; bumped when columns or metadata keys change meaning. Version 3
 /// added the `contact` parameter and the outcomes `v_liftoff`, `height_liftoff` and `x_liftoff`;
 /// version 4 writes the CVT-only parameters null on SEA rows (unless they are axes) and each
-/// column's unit in its field metadata. Files of versions 2 and 3 are still read (version 2 holds
-/// strokes of the `bilateral` rule).
-pub const SCHEMA_VERSION: &str = "4";
+/// column's unit in its field metadata; version 5 added the real actuator's parameters
+/// (`force_limit`, `cvt_efficiency`) and the outcomes `apex_height`, the energy budget and its
+/// residual. Files of versions 2 to 4 are still read (version 2 holds strokes of the `bilateral`
+/// rule); a column they predate is refused by name ([`older_schema`]).
+pub const SCHEMA_VERSION: &str = "5";
 
 /// The oldest layout this engine reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 2;
 
 /// The columns each layout version added, for the message that names a column an older file
 /// lacks.
-const ADDED_IN: [(&str, u32); 4] =
-    [("v_liftoff", 3), ("height_liftoff", 3), ("x_liftoff", 3), ("contact", 3)];
+const ADDED_IN: [(&str, u32); 15] = [
+    ("v_liftoff", 3),
+    ("height_liftoff", 3),
+    ("x_liftoff", 3),
+    ("contact", 3),
+    ("force_limit", 5),
+    ("cvt_efficiency", 5),
+    ("apex_height", 5),
+    ("motor_work", 5),
+    ("joule_heat", 5),
+    ("electrical_energy", 5),
+    ("cvt_loss", 5),
+    ("hard_stop_loss", 5),
+    ("spring_energy_liftoff", 5),
+    ("jump_efficiency", 5),
+    ("energy_residual", 5),
+];
 
 /// The layout version of a results file's metadata (files without one are not csea's and are
 /// judged by their columns elsewhere); a version newer than this engine's is refused.

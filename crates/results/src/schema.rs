@@ -18,20 +18,11 @@ pub fn schema(grid: &Grid) -> Schema {
     frame(grid, 0, &[]).expect("an empty frame of the table's columns").schema().as_ref().clone()
 }
 
-/// Outcome columns written without compression: measured quantities whose low mantissa bits are
-/// noise, which Snappy does not shrink (on a 10^6-design grid of the Fig. 5 ranges, v_max, height
-/// and peak_actuator_velocity came out larger compressed, peak_output_force 3 % smaller; v_liftoff,
-/// height_liftoff and x_liftoff are measured velocities and positions alike); t_liftoff (a
-/// multiple of dt) and every other column are compressed with Snappy.
-pub(crate) const UNCOMPRESSED: [&str; 7] = [
-    "v_max",
-    "height",
-    "peak_output_force",
-    "peak_actuator_velocity",
-    "v_liftoff",
-    "height_liftoff",
-    "x_liftoff",
-];
+/// Whether the outcome column `name` is written without compression (its declaration's
+/// [`csea_dynamics::OutcomeColumn::compressed`]); every other column is compressed with Snappy.
+pub(crate) fn uncompressed(name: &str) -> bool {
+    csea_dynamics::outcome_column(name).is_some_and(|c| !c.compressed)
+}
 
 /// One column of a chunk of results rows: its values, or the one value of a parameter on every
 /// row (left unmaterialised: the encoder writes such a column from the bytes it keeps for it).
@@ -139,6 +130,17 @@ pub fn chunk_columns(
         }
         columns.push((axis.name.as_str(), ChunkColumn::Keys { keys, values }));
     }
+    columns.extend(outcome_columns(results));
+    columns.extend(parameter_columns(grid, start, n, transmission.as_ref()));
+    columns
+}
+
+/// The outcome columns and the counts (`steps`, `status`, `rhs_evals`) of `results`, in the table's
+/// order.
+fn outcome_columns(results: &[Integrated]) -> Vec<(&'static str, ChunkColumn)> {
+    use ChunkColumn::Values;
+    let n = results.len();
+    let mut columns: Vec<(&'static str, ChunkColumn)> = Vec::with_capacity(OUTCOMES.len() + 3);
     // The outcome columns and the counts, gathered in one pass over the outcomes (a chunk's
     // outcomes fill most of a core's L2 cache; a pass per column read them again each time) into
     // one buffer, column after column, that the columns share: the values (0 where a stroke did
@@ -148,14 +150,22 @@ pub fn chunk_columns(
     const K: usize = OUTCOMES.len();
     let mut flat = vec![0.0f64; K * n];
     let (mut steps, mut rhs_evals) = (vec![0u64; n], vec![0u64; n]);
+    // The rows, per outcome, where a stroke lifted off but the outcome is null (e.g. the Joule
+    // heat where km = 0, the CVT's loss on SEA rows).
+    let mut nulls: [Vec<usize>; K] = std::array::from_fn(|_| Vec::new());
     {
         let mut parts = flat.chunks_exact_mut(n.max(1));
         let mut outcomes: [&mut [f64]; K] =
             std::array::from_fn(|_| parts.next().unwrap_or_default());
         for (i, r) in results.iter().enumerate() {
             if let Some(l) = &r.outcome.lift_off {
-                for (column, v) in outcomes.iter_mut().zip(OUTCOMES.map(|c| (c.get)(l))) {
-                    column[i] = v;
+                for (k, (column, v)) in
+                    outcomes.iter_mut().zip(OUTCOMES.map(|c| (c.get)(l))).enumerate()
+                {
+                    match v {
+                        Some(v) => column[i] = v,
+                        None => nulls[k].push(i),
+                    }
                 }
             }
             steps[i] = r.outcome.steps;
@@ -165,7 +175,16 @@ pub fn chunk_columns(
     let flat = polars_buffer::Buffer::from_vec(flat);
     for (k, c) in OUTCOMES.iter().enumerate() {
         let values = flat.clone().sliced(k * n..(k + 1) * n);
-        let array = PrimitiveArray::new(ArrowDataType::Float64, values, validity.clone());
+        let validity = match nulls[k].is_empty() {
+            true => validity.clone(),
+            false => {
+                let mut valid: Vec<bool> =
+                    results.iter().map(|r| r.outcome.lift_off.is_some()).collect();
+                nulls[k].iter().for_each(|&i| valid[i] = false);
+                Some(valid.into_iter().collect::<Bitmap>())
+            }
+        };
+        let array = PrimitiveArray::new(ArrowDataType::Float64, values, validity);
         columns.push((c.name, Values(Box::new(array))));
     }
     columns.push(("steps", Values(Box::new(PrimitiveArray::from_vec(steps)))));
@@ -176,7 +195,6 @@ pub fn chunk_columns(
         Utf8ViewArray::from_slice_values(order.iter().map(|s| s.as_str()).collect::<Vec<_>>());
     columns.push(("status", ChunkColumn::Keys { keys, values: Box::new(values) }));
     columns.push(("rhs_evals", Values(Box::new(PrimitiveArray::from_vec(rhs_evals)))));
-    columns.extend(parameter_columns(grid, start, n, transmission.as_ref()));
     columns
 }
 
@@ -373,7 +391,7 @@ mod tests {
             for (row, r) in results.iter().enumerate() {
                 for c in &OUTCOMES {
                     let got = df.column(c.name).unwrap().get(row).unwrap().extract::<f64>();
-                    let want = r.outcome.lift_off.as_ref().map(c.get);
+                    let want = r.outcome.lift_off.as_ref().and_then(c.get);
                     assert_eq!(
                         got.map(f64::to_bits),
                         want.map(f64::to_bits),

@@ -479,13 +479,15 @@ fn params_at(cube: &Cube, r: &Resolved, at: &[usize], value: usize, x: f64, y: f
     p
 }
 
-/// Outcome `z` by the adaptive integrator; 0 without lift-off (as the grid's crossover counts it).
+/// Outcome `z` by the adaptive integrator; 0 without lift-off or where it is null (as the grid's
+/// crossover counts it).
 fn outcome_adaptive(p: &Params, z: &str) -> f64 {
     let column = csea_dynamics::outcome_column(z).expect("checked against OUTCOMES");
     p.validate()
         .ok()
         .and_then(|d| csea_dynamics::integrate(&d).outcome.lift_off)
-        .map_or(0.0, |l| (column.get)(&l))
+        .and_then(|l| (column.get)(&l))
+        .unwrap_or(0.0)
 }
 
 /// Δ along one edge, as a function of the moving coordinate.

@@ -83,7 +83,18 @@ fn cvt_only_parameters_are_null_on_sea_rows_and_kept_on_cvt_rows() {
     assert_eq!(
         cvt_only(),
         [
-            "g0", "r", "profile", "knots", "gr_0", "gr_1", "gr_2", "gr_3", "gr_4", "gr_5", "gr_6",
+            "g0",
+            "r",
+            "cvt_efficiency",
+            "profile",
+            "knots",
+            "gr_0",
+            "gr_1",
+            "gr_2",
+            "gr_3",
+            "gr_4",
+            "gr_5",
+            "gr_6",
             "gr_7"
         ]
     );

@@ -92,17 +92,11 @@ fn parameters_get_dictionaries_outcomes_plain_values_and_every_column_statistics
             }
             _ => {}
         }
-        // Measured outcomes, whose mantissas Snappy cannot shrink, are stored uncompressed.
-        let incompressible = [
-            "v_max",
-            "height",
-            "peak_output_force",
-            "peak_actuator_velocity",
-            "v_liftoff",
-            "height_liftoff",
-            "x_liftoff",
-        ]
-        .contains(&name.as_str());
+        // Measured outcomes, whose mantissas Snappy cannot shrink, are stored uncompressed: every
+        // outcome but t_liftoff (a multiple of dt).
+        let incompressible = csea_dynamics::OUTCOMES
+            .iter()
+            .any(|o| o.name == name.as_str() && o.name != "t_liftoff");
         let codec = if incompressible { Compression::UNCOMPRESSED } else { Compression::SNAPPY };
         assert_eq!(c.compression(), codec, "{name}");
         let stats = c.statistics().unwrap_or_else(|| panic!("{name} has no statistics"));

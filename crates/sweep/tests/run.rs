@@ -109,7 +109,7 @@ fn an_independent_reader_sees_every_row_and_the_provenance() {
         if i == 0 {
             let names: Vec<&str> = cols.iter().map(|(n, _)| n.as_str()).collect();
             assert_eq!(
-                &names[..14],
+                &names[..23],
                 [
                     "design",
                     "transmission",
@@ -123,6 +123,15 @@ fn an_independent_reader_sees_every_row_and_the_provenance() {
                     "v_liftoff",
                     "height_liftoff",
                     "x_liftoff",
+                    "apex_height",
+                    "motor_work",
+                    "joule_heat",
+                    "electrical_energy",
+                    "cvt_loss",
+                    "hard_stop_loss",
+                    "spring_energy_liftoff",
+                    "jump_efficiency",
+                    "energy_residual",
                     "steps",
                     "status"
                 ]
