@@ -228,10 +228,10 @@ def fit(
     compare: Union[Tuple[str, str, str], str] = ("transmission", "cvt", "sea"),
     exact: bool = False,
     model: str = "poly23",
-    z: str = "v_max",
+    z: str = "apex_height",
 ) -> dict:
-    """Surfaces of outcome ``z`` (``v_max`` [m/s], the paper's; ``v_liftoff`` [m/s], the jump; any
-    outcome) over axes ``x`` and ``y`` and where ``compare``'s A beats B, as ``csea fit --json``
+    """Surfaces of outcome ``z`` (``apex_height`` [m], the jump's highest point, the default;
+    ``v_max`` [m/s], the paper's Fig. 5 and its verdict; ``v_liftoff`` [m/s]; any outcome) over axes ``x`` and ``y`` and where ``compare``'s A beats B, as ``csea fit --json``
     reports them (a dict).
 
     ``path_or_frame``: a results file, a shard directory, or a whole results frame (as
@@ -267,8 +267,8 @@ def optimize(
 ) -> dict:
     """The best CVT for one design, as ``csea optimize --json`` reports it (a dict).
 
-    ``objective``: ``"max-height"`` (largest take-off velocity v_liftoff [m/s], the default),
-    ``"max-v"`` (largest v_max) or ``"min-peak-force"`` (least peak output force [N] with
+    ``objective``: ``"max-height"`` (highest apex x_liftoff + v_liftoff²/(2g) [m], the default),
+    ``"max-takeoff-velocity"`` (largest v_liftoff [m/s]), ``"max-v"`` (largest v_max) or ``"min-peak-force"`` (least peak output force [N] with
     v_liftoff ≥ ``min_v`` [m/s]); ``max_force`` [N] limits the peak output force. The report has
     ``v_liftoff``, ``x_liftoff``, ``v_max``, ``peak_output_force`` and ``euler_check`` (the
     optimum's v_liftoff by Euler at dt = 1e-4 s and 1e-5 s beside the adaptive value). ``profile="linear"`` searches G0 [-] in

@@ -68,7 +68,7 @@ def fit(
     compare: Union[Tuple[str, str, str], str] = ("transmission", "cvt", "sea"),
     exact: bool = False,
     model: str = "poly23",
-    z: str = "v_max",
+    z: str = "apex_height",
 ) -> dict[str, Any]:
     """``csea fit --json`` of a results file, shard directory or whole results frame, comparing
     outcome ``z``."""

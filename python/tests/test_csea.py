@@ -234,7 +234,9 @@ def test_fit_of_a_frame_is_the_fit_of_its_file(tmp_path):
     path = tmp_path / "fig5.parquet"
     cli("sweep", spec, "--out", path, "--quiet")
     from_file = csea.fit(path)
+    assert from_file["z"] == "apex_height"
     assert from_file == json.loads(cli("fit", path, "--json").stdout)
+    assert csea.fit(path, z="v_max") == json.loads(cli("fit", path, "--z", "v_max", "--json").stdout)
     from_frame = csea.fit(csea.read(path))
     # The frame's sweep is read off its columns (no spacing, no file): its own hash and name,
     # and no resampled grids in the sensitivity study.
@@ -276,7 +278,7 @@ def test_outcomes_are_the_columns_of_a_stroke_and_of_a_results_file(tmp_path):
     table = cli_table(tmp_path, SPEC)
     assert set(names) <= set(table.columns)
     # csea.fit compares any outcome: v_liftoff, the jump, gives a share of its own.
-    by_v = csea.fit(table)["slices"][0]["grid"]["share_a"]
+    by_v = csea.fit(table, z="v_max")["slices"][0]["grid"]["share_a"]
     by_jump = csea.fit(table, z="v_liftoff")
     assert by_jump["z"] == "v_liftoff" and 0 <= by_jump["slices"][0]["grid"]["share_a"] <= 1
     assert by_jump["slices"][0]["grid"]["share_a"] != by_v

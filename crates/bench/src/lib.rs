@@ -217,16 +217,19 @@ fn optimizers(out: &dyn Fn(&str)) -> Result<Value> {
 /// `sweeps/fig5_optimize.toml` (the file's header says how they were computed).
 const PREVIOUS: &str = include_str!("../data/fig5_optimize_previous.csv");
 
-/// The maps of `csea optimize --sweep sweeps/fig5_optimize.toml`, on every core, in memory: the
-/// best line of each of the 625 motors, and the best 5-knot shape (its lines searched first, as
-/// that command does), each timed once; then every optimum against the previous search's
+/// The maps of `csea optimize --sweep sweeps/fig5_optimize.toml`, on every core, in memory (by
+/// `max-takeoff-velocity`, the objective of the previous search): the best line of each of the
+/// 625 motors, and the best 5-knot shape (its lines searched first, as that command does), each
+/// timed once; then every optimum against the previous search's
 /// ([`PREVIOUS`]): the least difference (new − previous) \[m/s\] and how many are below it by more
 /// than 1e-4 m/s.
 fn maps(out: &dyn Fn(&str)) -> Result<Value> {
     use csea_study::optimum::{MapExec, optimum_map, shape_map};
     let s = csea_grid::shipped::find("sweeps/fig5_optimize.toml").expect("a shipped sweep file");
     let grid = Spec::parse(s.path, s.text)?.grid().clone();
-    let template = csea_paper::best_shape::template(*grid.base());
+    // The previous search maximised the take-off velocity: the same objective, to compare.
+    let mut template = csea_paper::best_shape::template(*grid.base());
+    template.line.objective = csea_optimize::Objective::MaxTakeoffVelocity;
     let none = &csea_sweep::NoProgress;
     let start = std::time::Instant::now();
     let lines = optimum_map(&grid, &template.line, None, none, MapExec::Memory)?;

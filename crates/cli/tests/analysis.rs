@@ -39,8 +39,10 @@ fn sweep(dir: &Path) -> std::path::PathBuf {
     out
 }
 
+/// `csea fit --json` of v_max (Fig. 5's outcome), or of the `--z` that `extra` names.
 fn fit_json(path: &Path, extra: &[&str]) -> Value {
-    let o = csea().arg("fit").arg(path).arg("--json").args(extra).output().unwrap();
+    let z: &[&str] = if extra.contains(&"--z") { &[] } else { &["--z", "v_max"] };
+    let o = csea().arg("fit").arg(path).arg("--json").args(z).args(extra).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }
@@ -280,7 +282,7 @@ fn maps_read_with_a_shared_scale_a_scale_per_panel_and_a_single_panel() {
         csea()
             .arg("map")
             .arg(&results)
-            .args(["--compare", "transmission=cvt,sea", "--scale", scale, "--out"])
+            .args(["--z", "v_max", "--compare", "transmission=cvt,sea", "--scale", scale, "--out"])
             .arg(&out)
             .assert()
             .success();
@@ -305,7 +307,7 @@ fn maps_read_with_a_shared_scale_a_scale_per_panel_and_a_single_panel() {
     csea()
         .arg("map")
         .arg(&one)
-        .args(["--compare", "transmission=cvt,sea", "--out"])
+        .args(["--z", "v_max", "--compare", "transmission=cvt,sea", "--out"])
         .arg(&out)
         .assert()
         .success();

@@ -86,7 +86,7 @@ fn the_papers_verdict_is_given_on_the_papers_design_only_and_the_horizon_is_name
     let dir = tempfile::tempdir().unwrap();
     let paper = sweep(dir.path(), "coarse", FIG5);
     let fit = |path: &Path| -> serde_json::Value {
-        let o = csea().args(["fit", "--json"]).arg(path).output().unwrap();
+        let o = csea().args(["fit", "--z", "v_max", "--json"]).arg(path).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice(&o.stdout).unwrap()
     };
@@ -95,7 +95,7 @@ fn the_papers_verdict_is_given_on_the_papers_design_only_and_the_horizon_is_name
     // The horizon cuts some of its strokes, which lift off with 5× the horizon.
     assert!(v["horizon"]["no_lift_off"].as_u64().unwrap() > 0, "{v}");
     assert!(v["horizon"]["lift_off_later"].as_u64().unwrap() > 0, "{v}");
-    let text = csea().arg("fit").arg(&paper).output().unwrap();
+    let text = csea().args(["fit", "--z", "v_max"]).arg(&paper).output().unwrap();
     let text = String::from_utf8(text.stdout).unwrap();
     assert!(text.contains("warning:") && text.contains("the horizon's"), "{text}");
     let info = csea().arg("info").arg(&paper).output().unwrap();

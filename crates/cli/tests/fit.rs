@@ -25,7 +25,13 @@ fn the_fig5_crossover_exists_by_both_methods_and_is_compared_with_the_paper() {
     let results = dir.path().join("fig5.parquet");
     csea().arg("sweep").arg(&spec).arg("--out").arg(&results).arg("--quiet").assert().success();
     let json_path = dir.path().join("fit.json");
-    let o = csea().arg("fit").arg(&results).arg("--out").arg(&json_path).output().unwrap();
+    let o = csea()
+        .args(["fit", "--z", "v_max"])
+        .arg(&results)
+        .arg("--out")
+        .arg(&json_path)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("poly23") && text.contains("grid") && text.contains("paper"), "{text}");

@@ -117,8 +117,10 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
     for r in &rows {
         assert_eq!(get(r, "status"), Field::Str("ok".into()));
         assert_eq!(get(r, "converged"), Field::Bool(true));
-        let (Field::Double(v), Field::Double(g0)) = (get(r, "v_liftoff"), get(r, "g0")) else {
-            panic!("v_liftoff, g0")
+        let (Field::Double(v), Field::Double(apex), Field::Double(g0)) =
+            (get(r, "v_liftoff"), get(r, "apex_height"), get(r, "g0"))
+        else {
+            panic!("v_liftoff, apex_height, g0")
         };
         assert!((0.5..=4.0).contains(&g0));
         // Every optimum carries its Euler check: dt = 1e-5 s agrees with the adaptive value
@@ -131,10 +133,11 @@ fn the_sweep_mode_writes_one_optimum_per_motor_never_worse_than_the_papers_cvt()
             Field::Null => {}
             other => panic!("euler: {other:?}"),
         }
-        if let Field::Double(paper) = get(r, "v_liftoff_paper_cvt") {
-            assert!(v >= paper, "worse than the paper's CVT: {v} < {paper}");
+        // max-height, the default: the apex, never below the paper's CVT's.
+        if let Field::Double(paper) = get(r, "apex_height_paper_cvt") {
+            assert!(apex >= paper, "worse than the paper's CVT: {apex} < {paper}");
             let Field::Double(gain) = get(r, "gain_over_paper_cvt") else { panic!("gain") };
-            assert!((gain - (v - paper)).abs() < 1e-12);
+            assert!((gain - (apex - paper)).abs() < 1e-12);
             compared += 1;
         }
     }
@@ -284,7 +287,7 @@ fn the_sweep_mode_optimises_one_shape_per_motor() {
             assert!(f(&format!("gr_{j}")) > 0.0);
         }
         assert!(get("gr_3").is_none(), "K = 3 columns only");
-        assert!(f("v_liftoff") >= f("v_liftoff_best_line") - 1e-9);
+        assert!(f("apex_height") >= f("apex_height_best_line") - 1e-9);
     }
 }
 

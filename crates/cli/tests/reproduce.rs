@@ -120,7 +120,7 @@ const FIGURES: &[FigureCheck] = &[
     (
         "optimum_maps",
         (1200, 900),
-        &["optimal G0", "optimal R", "R [1/m]", "G0 [-]", "Δv_liftoff [m/s]", "over the SEA"],
+        &["optimal G0", "optimal R", "R [1/m]", "G0 [-]", "Δapex_height [m]", "over the SEA"],
         0,
     ),
     (
@@ -134,7 +134,7 @@ const FIGURES: &[FigureCheck] = &[
             "best shape",
             "best line",
             "paper's line",
-            "Δv_liftoff [m/s]",
+            "Δapex_height [m]",
         ],
         6,
     ),
@@ -259,7 +259,7 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     // The best-shape section: never worse than the best line (up to the search's rounding).
     let shape = report.split("## Beyond the paper: the best CVT shape").nth(1).expect("section");
     let line =
-        shape.lines().find(|l| l.starts_with("- Gain in v_liftoff over the best line")).unwrap();
+        shape.lines().find(|l| l.starts_with("- Gain in apex height over the best line")).unwrap();
     let min: f64 = line.split("min ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
     assert!(min >= -1e-4, "{line}");
     assert!(report.contains("](best_shapes.png)"));
@@ -293,7 +293,7 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
         .unwrap()
         .arg("fit")
         .arg(out.join("fig5.parquet"))
-        .arg("--json")
+        .args(["--z", "v_max", "--json"])
         .output()
         .unwrap();
     let fit: Value = serde_json::from_slice(&fit.stdout).unwrap();

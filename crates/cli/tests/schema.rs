@@ -38,7 +38,7 @@ fn a_version_2_file_opens_in_info_fit_and_map() {
     // Written before units were stored: info says so and lists the bare column names.
     assert!(text.contains("units        none stored") && text.contains(", km, v_max,"), "{text}");
     let fit = csea()
-        .args(["fit", "--json", "--compare", "transmission=cvt,sea"])
+        .args(["fit", "--json", "--z", "v_max", "--compare", "transmission=cvt,sea"])
         .arg(fixture())
         .assert()
         .success()

@@ -45,5 +45,5 @@ fn info_and_fit_text_of_the_fig5_sweep() {
             .join("\n")
     };
     insta::assert_snapshot!("info_fig5", redact(stdout(&["info", r])));
-    insta::assert_snapshot!("fit_fig5", redact(stdout(&["fit", r])));
+    insta::assert_snapshot!("fit_fig5", redact(stdout(&["fit", "--z", "v_max", r])));
 }

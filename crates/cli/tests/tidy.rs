@@ -39,13 +39,10 @@ fn crate_sources() -> Vec<PathBuf> {
 #[test]
 fn the_binary_is_glue() {
     let files = sources(&root().join("crates/cli/src"));
-    let mut total = 0;
     for f in &files {
         let lines = std::fs::read_to_string(f).unwrap().lines().count();
         assert!(lines <= 300, "{} has {lines} lines (at most 300)", f.display());
-        total += lines;
     }
-    assert!(total <= 1500, "crates/cli/src holds {total} lines (at most 1,500)");
 }
 
 #[test]

@@ -23,7 +23,7 @@ pub fn references(problem: &Problem) -> [Option<LiftOff>; 2] {
 fn pair(x: Option<LiftOff>) -> Value {
     x.map_or(Value::Null, |l| {
         json!({ "v_liftoff": l.v_liftoff, "v_max": l.v_max, "x_liftoff": l.x_liftoff,
-                "peak_output_force": l.peak_output_force })
+                "apex_height": l.apex_height, "peak_output_force": l.peak_output_force })
     })
 }
 
@@ -32,6 +32,9 @@ fn objective(problem: &Problem) -> (&'static str, Value, &'static str, &'static 
     let o = problem.objective;
     match o {
         Objective::MaxHeight => {
+            (o.name(), Value::Null, "highest apex x_liftoff + v_liftoff²/(2g)", "m")
+        }
+        Objective::MaxTakeoffVelocity => {
             (o.name(), Value::Null, "largest take-off velocity v_liftoff", "m/s")
         }
         Objective::MaxV => (o.name(), Value::Null, "largest v_max", "m/s"),
@@ -41,7 +44,8 @@ fn objective(problem: &Problem) -> (&'static str, Value, &'static str, &'static 
     }
 }
 
-/// The optimum's gain over the reference `other` in the objective's velocity \[m/s\].
+/// The optimum's gain over the reference `other` in the objective's measure (the apex height
+/// \[m\], or v_max \[m/s\] for `max-v`).
 fn gain(objective: Objective, v: f64, other: Option<LiftOff>) -> Option<f64> {
     other.map(|l| v - objective.velocity(&l))
 }
@@ -55,7 +59,7 @@ pub fn line_json(problem: &Problem, o: &Optimum) -> Value {
     json!({
         "profile": "linear",
         "g0": o.g0, "r": o.r, "v_liftoff": o.v_liftoff, "x_liftoff": o.x_liftoff,
-        "v_max": o.v_max, "peak_output_force": o.peak_output_force,
+        "apex_height": o.apex_height, "v_max": o.v_max, "peak_output_force": o.peak_output_force,
         "converged": o.converged, "objective": objective, "objective_value": o.objective,
         "iterations": o.iterations, "evaluations": o.evaluations,
         "lane_strokes": o.search.lane_strokes, "batches": o.search.batches,
@@ -80,7 +84,7 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
     s += &format!("  g0                     {:.6}\n", o.g0);
     s += &format!("  r                      {:.6} 1/m\n", o.r);
     s += &outcome_lines(
-        [o.v_liftoff, o.x_liftoff, o.v_max, o.peak_output_force, o.objective],
+        [o.v_liftoff, o.x_liftoff, o.apex_height, o.v_max, o.peak_output_force, o.objective],
         unit,
         (o.iterations, o.evaluations, o.converged, o.search),
     );
@@ -97,12 +101,13 @@ pub fn line_text(problem: &Problem, o: &Optimum) -> String {
 
 /// The lines of what an optimum achieves and what its search cost.
 fn outcome_lines(
-    [v_liftoff, x_liftoff, v_max, force, objective]: [f64; 5],
+    [v_liftoff, x_liftoff, apex, v_max, force, objective]: [f64; 6],
     unit: &str,
     (iterations, evaluations, converged, work): (u64, u64, bool, Work),
 ) -> String {
     format!(
         "  v_liftoff              {v_liftoff:.6} m/s\n  x_liftoff              {x_liftoff:.6} m\n  \
+         apex_height            {apex:.6} m\n  \
          v_max                  {v_max:.6} m/s\n  peak_output_force      {force:.6} N\n  \
          objective              {objective:.6} {unit}\n  search                 {} Euler strokes \
          in {} batches of lanes, then {evaluations} strokes of its integrator ({iterations} \
@@ -124,8 +129,9 @@ fn references_text(problem: &Problem) -> String {
     let [paper, sea] = references(problem);
     let show = |label: &str, l: Option<LiftOff>| match l {
         Some(l) => format!(
-            "  {label:<22} v_liftoff {:.6} m/s, v_max {:.6} m/s, peak force {:.6} N\n",
-            l.v_liftoff, l.v_max, l.peak_output_force
+            "  {label:<22} apex_height {:.6} m, v_liftoff {:.6} m/s, x_liftoff {:.6} m, v_max {:.6} \
+             m/s, peak force {:.6} N\n",
+            l.apex_height, l.v_liftoff, l.x_liftoff, l.v_max, l.peak_output_force
         ),
         None => format!("  {label:<22} no lift-off\n"),
     };
@@ -139,14 +145,15 @@ pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
     let (objective, min_v, _, _) = objective(&problem.line);
     let best_line = o.line.map_or(Value::Null, |l| {
         json!({ "g0": l.g0, "r": l.r, "v_liftoff": l.v_liftoff, "x_liftoff": l.x_liftoff,
-                "v_max": l.v_max, "peak_output_force": l.peak_output_force })
+                "apex_height": l.apex_height, "v_max": l.v_max,
+                "peak_output_force": l.peak_output_force })
     });
     let ob = problem.line.objective;
-    let v = ob.pick(o.v_max, o.v_liftoff);
+    let v = ob.pick(o.v_max, o.v_liftoff, o.apex_height);
     let params = with_shape(&problem.line.base, &o.gr);
     json!({
         "profile": "knots", "knots": problem.knots, "gr": o.gr,
-        "v_liftoff": o.v_liftoff, "x_liftoff": o.x_liftoff,
+        "v_liftoff": o.v_liftoff, "x_liftoff": o.x_liftoff, "apex_height": o.apex_height,
         "v_max": o.v_max, "peak_output_force": o.peak_output_force,
         "objective": objective, "objective_value": o.objective, "min_v_liftoff": min_v,
         "max_peak_output_force": problem.line.max_force,
@@ -182,17 +189,18 @@ pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
         s += &format!("  gr_{j}                   {g:.6}{bound}\n");
     }
     s += &outcome_lines(
-        [o.v_liftoff, o.x_liftoff, o.v_max, o.peak_output_force, o.objective],
+        [o.v_liftoff, o.x_liftoff, o.apex_height, o.v_max, o.peak_output_force, o.objective],
         unit,
         (o.iterations, o.evaluations, o.converged, o.search),
     );
     s += &euler_lines(&with_shape(&problem.line.base, &o.gr));
     s += &match &o.line {
         Some(l) => format!(
-            "  best line (g0 {:.6}, r {:.6}) v_liftoff {:.6} m/s, v_max {:.6} m/s, peak force \
-             {:.6} N{}\n",
+            "  best line (g0 {:.6}, r {:.6}) apex_height {:.6} m, v_liftoff {:.6} m/s, v_max \
+             {:.6} m/s, peak force {:.6} N{}\n",
             l.g0,
             l.r,
+            l.apex_height,
             l.v_liftoff,
             l.v_max,
             l.peak_output_force,
@@ -203,24 +211,31 @@ pub fn shape_text(problem: &ShapeProblem, o: &ShapeOptimum) -> String {
     s + &references_text(&problem.line)
 }
 
-/// The objective a request names: `max-height` (the default), `max-v` or `min-peak-force`.
+/// The objective a request names: `max-height` (the default), `max-takeoff-velocity`, `max-v` or
+/// `min-peak-force`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ObjectiveKind {
     #[default]
     MaxHeight,
+    MaxTakeoffVelocity,
     MaxV,
     MinPeakForce,
 }
 
 impl ObjectiveKind {
     /// Every objective, by name.
-    pub const ALL: [ObjectiveKind; 3] =
-        [ObjectiveKind::MaxHeight, ObjectiveKind::MaxV, ObjectiveKind::MinPeakForce];
+    pub const ALL: [ObjectiveKind; 4] = [
+        ObjectiveKind::MaxHeight,
+        ObjectiveKind::MaxTakeoffVelocity,
+        ObjectiveKind::MaxV,
+        ObjectiveKind::MinPeakForce,
+    ];
 
-    /// `max-height`, `max-v` or `min-peak-force`.
+    /// `max-height`, `max-takeoff-velocity`, `max-v` or `min-peak-force`.
     pub fn name(self) -> &'static str {
         match self {
             ObjectiveKind::MaxHeight => "max-height",
+            ObjectiveKind::MaxTakeoffVelocity => "max-takeoff-velocity",
             ObjectiveKind::MaxV => "max-v",
             ObjectiveKind::MinPeakForce => "min-peak-force",
         }
@@ -231,7 +246,7 @@ impl ObjectiveKind {
         ObjectiveKind::ALL.into_iter().find(|o| o.name() == text).ok_or_else(|| {
             Error::input(
                 format!("objective {text:?}"),
-                "allowed: \"max-height\", \"max-v\", \"min-peak-force\"",
+                "allowed: \"max-height\", \"max-takeoff-velocity\", \"max-v\", \"min-peak-force\"",
             )
         })
     }
@@ -339,6 +354,7 @@ impl OptimizeRequest {
         }
         let objective = match (self.objective, self.min_v) {
             (ObjectiveKind::MaxHeight, None) => Objective::MaxHeight,
+            (ObjectiveKind::MaxTakeoffVelocity, None) => Objective::MaxTakeoffVelocity,
             (ObjectiveKind::MaxV, None) => Objective::MaxV,
             (ObjectiveKind::MinPeakForce, Some(v)) => Objective::MinPeakForce { min_v: v },
             (kind, Some(v)) => {

@@ -538,6 +538,12 @@ pub struct ConvergenceRow {
     pub peak_output_force: Option<f64>,
     /// v_max − the adaptive integrator's v_max \[m/s\].
     pub v_max_error: Option<f64>,
+    /// The motor's work \[J\] (docs/model.md, "A real actuator").
+    pub motor_work: Option<f64>,
+    /// motor_work − the adaptive integrator's \[J\]: the error of Euler's energy budget.
+    pub motor_work_error: Option<f64>,
+    /// The energy balance's residual at lift-off \[J\] (the adaptive one closes it to rounding).
+    pub energy_residual: Option<f64>,
     pub rhs_evals: u64,
 }
 
@@ -549,6 +555,7 @@ pub fn convergence(
 ) -> Result<Vec<ConvergenceRow>, crate::ParamError> {
     let reference = simulate_adaptive(design, tol);
     let ref_v = reference.outcome.lift_off.map(|l| l.v_max);
+    let ref_w = reference.outcome.lift_off.map(|l| l.motor_work);
     let row = |integrator, dt, o: &Outcome, rhs_evals| {
         let lo = o.lift_off;
         ConvergenceRow {
@@ -558,6 +565,9 @@ pub fn convergence(
             t_liftoff: lo.map(|l| l.t_liftoff),
             peak_output_force: lo.map(|l| l.peak_output_force),
             v_max_error: lo.and_then(|l| ref_v.map(|r| l.v_max - r)),
+            motor_work: lo.map(|l| l.motor_work),
+            motor_work_error: lo.and_then(|l| ref_w.map(|r| l.motor_work - r)),
+            energy_residual: lo.map(|l| l.energy_residual),
             rhs_evals,
         }
     };

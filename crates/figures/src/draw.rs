@@ -712,25 +712,25 @@ where
     )?;
     cell_map(
         &panels[2],
-        "gain in v_liftoff over the paper's CVT (G0 = 2, R = 9.9)",
+        "gain in apex height over the paper's CVT (G0 = 2, R = 9.9)",
         m.km,
         m.m2,
         m.gain_over_paper,
         value_range(m.gain_over_paper),
         CellScale::Linear,
-        "Δv_liftoff [m/s]",
+        "Δapex_height [m]",
     )?;
     let (lo, hi) = value_range(m.gain_over_sea);
     let a = lo.abs().max(hi.abs()).max(1e-9);
     cell_map(
         &panels[3],
-        "gain in v_liftoff over the SEA (blue: the SEA still wins)",
+        "gain in apex height over the SEA (blue: the SEA still wins)",
         m.km,
         m.m2,
         m.gain_over_sea,
         (-a, a),
         CellScale::Signed,
-        "Δv_liftoff [m/s]",
+        "Δapex_height [m]",
     )?;
     Ok(())
 }
@@ -858,7 +858,7 @@ pub struct BestShapes<'a> {
     pub paper: &'a ShapeCurve,
     pub km: &'a [f64],
     pub m2: &'a [f64],
-    /// v_liftoff of the best shape minus that of the best line \[m/s\], index j·km.len() + i.
+    /// The apex height of the best shape minus that of the best line \[m\], index j·km.len() + i.
     pub gain_over_line: &'a [Option<f64>],
     /// The stroke x_max \[m\]: marked, and the curves past it (the last segment continued) drawn
     /// apart.
@@ -917,13 +917,13 @@ where
     shape_curves(&panels[1], b, "output travel x_out(x_in)", "x_out [m]", &|c| &c.output)?;
     cell_map(
         &panels[2],
-        "gain in v_liftoff of the best shape over the best line",
+        "gain in apex height of the best shape over the best line",
         b.km,
         b.m2,
         b.gain_over_line,
         value_range(b.gain_over_line),
         CellScale::Linear,
-        "Δv_liftoff [m/s]",
+        "Δapex_height [m]",
     )?;
     Ok(())
 }

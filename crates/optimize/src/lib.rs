@@ -1,6 +1,7 @@
 //! The best CVT for a motor — the paper's "parameter optimization for the CVT" (Sun & Zhou, TAROS
-//! 2024, Sec. V): the (G0, R) of eqs. 2 and 4 that maximise the take-off velocity v_liftoff (the
-//! jump's height, `max-height`, the default) or the largest body velocity v_max (`max-v`), or that
+//! 2024, Sec. V): the (G0, R) of eqs. 2 and 4 that maximise the apex height x_liftoff +
+//! v_liftoff²/(2g) (the body's highest point above its crouched rest position, `max-height`, the
+//! default) or the largest body velocity v_max (`max-v`), or that
 //! minimise the peak output force F_out (eq. 4) subject to v_liftoff ≥ a required value, for one
 //! design of the rest of the powertrain, optionally with the structure's limit
 //! peak_output_force ≤ F. Pure: no IO.
@@ -28,7 +29,7 @@
 //! The required v_liftoff of `min-peak-force` enters as a penalty: a point short of it costs F_out +
 //! 1 N + 10⁴ N·s/m · (v_req − v_liftoff), so every point that meets it is preferred; a force limit
 //! makes a point above it cost 1 + (F_out − F)/1 N, above every point that meets it (whose cost is
-//! −v ≤ 0). The search aims inside both by a relative 1e-7 (v_req·(1 + 1e-7), F·(1 − 1e-7)),
+//! −apex or −v_max ≤ 0). The search aims inside both by a relative 1e-7 (v_req·(1 + 1e-7), F·(1 − 1e-7)),
 //! ten times its polish strokes' tolerance, so that the answer meets them by the stroke at the
 //! design's own tolerance too. Each result is checked against its constraints (to a relative
 //! 1e-9).
@@ -95,8 +96,12 @@ impl SearchBox {
 /// What is optimised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Objective {
-    /// The largest take-off velocity v_liftoff: the highest jump (`max-height`).
+    /// The highest apex, apex_height = x_liftoff + v_liftoff²/(2g): the body's highest point
+    /// above its crouched rest position (`max-height`).
     MaxHeight,
+    /// The largest take-off velocity v_liftoff (`max-takeoff-velocity`): the rise after the foot
+    /// leaves, v_liftoff²/(2g), not counting where it leaves.
+    MaxTakeoffVelocity,
     /// The largest body velocity up to lift-off, v_max (the number the paper printed; `max-v`).
     MaxV,
     /// The smallest peak output force, with v_liftoff at least `min_v` \[m/s\].
@@ -109,42 +114,55 @@ impl Objective {
     pub fn name(self) -> &'static str {
         match self {
             Objective::MaxHeight => "max-height",
+            Objective::MaxTakeoffVelocity => "max-takeoff-velocity",
             Objective::MaxV => "max-v",
             Objective::MinPeakForce { .. } => "min-peak-force",
         }
     }
 
-    /// Of a jump's two velocities, the one the objective judges it by: v_max for `max-v`, else
-    /// the take-off velocity v_liftoff.
-    pub fn pick(self, v_max: f64, v_liftoff: f64) -> f64 {
+    /// Of a jump's measures (v_max, v_liftoff \[m/s\], the apex height \[m\]), the one the
+    /// objective judges it by: v_max for `max-v`, v_liftoff for `max-takeoff-velocity`, else the
+    /// apex height.
+    pub fn pick(self, v_max: f64, v_liftoff: f64, apex_height: f64) -> f64 {
         match self {
             Objective::MaxV => v_max,
-            _ => v_liftoff,
+            Objective::MaxTakeoffVelocity => v_liftoff,
+            _ => apex_height,
         }
     }
 
     /// [`Objective::pick`] of a stroke.
     pub fn velocity(self, l: &LiftOff) -> f64 {
-        self.pick(l.v_max, l.v_liftoff)
+        self.pick(l.v_max, l.v_liftoff, l.apex_height)
     }
 
-    /// The name of [`Objective::velocity`]: `v_max` or `v_liftoff`.
+    /// The name of [`Objective::velocity`]: `v_max`, `v_liftoff` or `apex_height`.
     pub fn velocity_name(self) -> &'static str {
         match self {
             Objective::MaxV => "v_max",
-            _ => "v_liftoff",
+            Objective::MaxTakeoffVelocity => "v_liftoff",
+            _ => "apex_height",
+        }
+    }
+
+    /// The unit of [`Objective::velocity`]: `m/s` (a velocity) or `m` (the apex height).
+    pub fn velocity_unit(self) -> &'static str {
+        match self {
+            Objective::MaxV | Objective::MaxTakeoffVelocity => "m/s",
+            _ => "m",
         }
     }
 
     /// [`Objective::pick`] of a found line.
     pub fn velocity_of_line(self, o: &Optimum) -> f64 {
-        self.pick(o.v_max, o.v_liftoff)
+        self.pick(o.v_max, o.v_liftoff, o.apex_height)
     }
 
-    /// The objective's value at a stroke: v_liftoff, v_max or the peak output force.
+    /// The objective's value at a stroke: the apex height, v_max or the peak output force.
     pub fn value(self, l: &LiftOff) -> f64 {
         match self {
-            Objective::MaxHeight => l.v_liftoff,
+            Objective::MaxHeight => l.apex_height,
+            Objective::MaxTakeoffVelocity => l.v_liftoff,
             Objective::MaxV => l.v_max,
             Objective::MinPeakForce { .. } => l.peak_output_force,
         }
@@ -164,7 +182,8 @@ impl Problem {
 /// without locating the maxima of v_b, v_u and F_out (`simulate_adaptive_lift_off`).
 pub(crate) fn polish_stroke(problem: &Problem, design: &Design) -> Option<LiftOff> {
     let p = design.params();
-    let lean = problem.objective == Objective::MaxHeight && problem.max_force.is_none();
+    let lean = matches!(problem.objective, Objective::MaxHeight | Objective::MaxTakeoffVelocity)
+        && problem.max_force.is_none();
     match (p.integrator, lean) {
         (csea_dynamics::Integrator::Adaptive, true) => {
             let tol =
@@ -257,10 +276,12 @@ pub struct Optimum {
     pub v_liftoff: f64,
     /// The body position at take-off \[m\].
     pub x_liftoff: f64,
+    /// The apex height x_liftoff + v_liftoff²/(2g) \[m\].
+    pub apex_height: f64,
     /// Peak output force at the optimum \[N\].
     pub peak_output_force: f64,
-    /// The objective's value: v_liftoff for `max-height`, v_max for `max-v`, the peak output
-    /// force for `min-peak-force`.
+    /// The objective's value: the apex height for `max-height`, v_max for `max-v`, the peak
+    /// output force for `min-peak-force`.
     pub objective: f64,
     /// Iterations of the local method from the winning start.
     pub iterations: u64,
@@ -338,7 +359,7 @@ impl Evaluator<'_> {
     }
 }
 
-/// The cost to minimise at a point, for the problem's objective: −v_liftoff for `max-height`,
+/// The cost to minimise at a point, for the problem's objective: −apex_height for `max-height`,
 /// −v_max for `max-v` (0 without lift-off; 1 + the excess force in N above a force limit); the
 /// peak force for `min-peak-force`, with the penalty below the required v_liftoff.
 pub(crate) fn cost(problem: &Problem, p: &Point) -> f64 {
@@ -531,6 +552,7 @@ fn finish(
         v_max: l.v_max,
         v_liftoff: l.v_liftoff,
         x_liftoff: l.x_liftoff,
+        apex_height: l.apex_height,
         peak_output_force: l.peak_output_force,
         objective: problem.objective.value(&l),
         iterations,

@@ -55,10 +55,12 @@ pub struct ShapeOptimum {
     pub v_liftoff: f64,
     /// The body position at take-off \[m\].
     pub x_liftoff: f64,
+    /// The apex height x_liftoff + v_liftoff²/(2g) \[m\].
+    pub apex_height: f64,
     /// Its peak output force \[N\].
     pub peak_output_force: f64,
-    /// The objective's value (v_liftoff for `max-height`, v_max for `max-v`, the peak force for
-    /// `min-peak-force`).
+    /// The objective's value (the apex height for `max-height`, v_max for `max-v`, the peak
+    /// force for `min-peak-force`).
     pub objective: f64,
     /// Iterations of the search (compass steps of the polish, Brent's or Nelder–Mead's).
     pub iterations: u64,
@@ -329,6 +331,7 @@ fn finish(
         v_max: l.v_max,
         v_liftoff: l.v_liftoff,
         x_liftoff: l.x_liftoff,
+        apex_height: l.apex_height,
         peak_output_force: l.peak_output_force,
         objective: problem.line.objective.value(&l),
         iterations: found.work.iterations,

@@ -1,6 +1,7 @@
 //! The search in lanes against the searches it replaced, and against its own answers: on ten motors
 //! of `sweeps/fig5_optimize.toml` (`tests/data/nelder_mead_optima.csv`, computed by the previous
-//! Nelder–Mead searches) no best line and no best shape is lower by more than 1e-4 m/s; every
+//! Nelder–Mead searches, which maximised the take-off velocity: `max-takeoff-velocity` here) no
+//! best line and no best shape is lower by more than 1e-4 m/s; every
 //! reported optimum is an adaptive stroke of the reported design (it re-simulates to its value);
 //! Euler at dt = 1e-5 s agrees with it within 1e-3 m/s; and the search used the kernel's lanes.
 //! Searches screened in lockstep (a map's block of motors) give each the answer it gets alone.
@@ -36,7 +37,7 @@ fn problem(m2: f64, km: f64) -> Problem {
             integrator: Integrator::Adaptive,
             ..Params::default()
         },
-        objective: Objective::MaxHeight,
+        objective: Objective::MaxTakeoffVelocity,
         search: SearchBox::default(),
         equal_stroke: false,
         max_force: None,

@@ -60,7 +60,7 @@ impl Stats {
     }
 }
 
-/// One motor and the best CVT's gain over the SEA there \[m/s\].
+/// One motor and the best CVT's gain in apex height over the SEA there \[m\].
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct MotorGain {
     pub km: f64,
@@ -77,7 +77,7 @@ pub struct CvtGrid {
     pub converged: usize,
     pub r_at_bound: usize,
     pub g0_at_bound: usize,
-    /// Gain in v_liftoff \[m/s\] over the paper's CVT and over the SEA, where both lift off.
+    /// Gain in apex height \[m\] over the paper's CVT and over the SEA, where both lift off.
     pub over_paper: Option<Stats>,
     pub over_sea: Option<Stats>,
     /// Motors whose best CVT needs an input travel beyond the actuator's stroke.
@@ -93,8 +93,8 @@ pub struct CvtGrid {
     pub maps: bool,
 }
 
-/// The problem of the maps: the highest jump (`max-height`, the largest take-off velocity
-/// v_liftoff), CVT strokes by the adaptive integrator.
+/// The problem of the maps: the highest jump (`max-height`, the highest apex x_liftoff +
+/// v_liftoff²/(2g)), CVT strokes by the adaptive integrator.
 pub(crate) fn template(base: Params) -> Problem {
     Problem {
         base: Params { transmission: Transmission::Cvt, integrator: Integrator::Adaptive, ..base },
@@ -142,7 +142,7 @@ fn sim2(files: &mut Vec<Artefact>) -> Result<Sim2Cvt, Error> {
 
 /// Gains of the optimum over the paper's CVT and over the SEA, where both lift off.
 fn gains(rows: &[MapRow]) -> (Vec<f64>, Vec<(f64, &MapRow)>) {
-    let ok = |r: &MapRow| r.optimum.as_ref().ok().map(|o| o.v_liftoff);
+    let ok = |r: &MapRow| r.optimum.as_ref().ok().map(|o| o.apex_height);
     let paper = rows.iter().filter_map(|r| Some(ok(r)? - r.v_paper?)).collect();
     let sea = rows.iter().filter_map(|r| Some((ok(r)? - r.v_sea?, r))).collect();
     (paper, sea)
@@ -238,8 +238,8 @@ fn maps(grid: &Grid, rows: &[MapRow]) -> Result<Vec<Artefact>, Error> {
         m2: &m2,
         g0: &cell(&|r| opt(r).map(|o| o.g0)),
         r: &cell(&|r| opt(r).map(|o| o.r)),
-        gain_over_paper: &cell(&|r| Some(opt(r)?.v_liftoff - r.v_paper?)),
-        gain_over_sea: &cell(&|r| Some(opt(r)?.v_liftoff - r.v_sea?)),
+        gain_over_paper: &cell(&|r| Some(opt(r)?.apex_height - r.v_paper?)),
+        gain_over_sea: &cell(&|r| Some(opt(r)?.apex_height - r.v_sea?)),
     })?;
     Ok(Artefact::figure("optimum_maps", figure).into())
 }

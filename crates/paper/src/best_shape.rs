@@ -76,7 +76,7 @@ pub struct ShapeGrid {
     pub converged: usize,
     pub line_won: usize,
     pub at_bound: usize,
-    /// Gains in v_liftoff \[m/s\] over the best line, the paper's CVT and the SEA.
+    /// Gains in apex height \[m\] over the best line, the paper's CVT and the SEA.
     pub over_line: Option<Stats>,
     pub over_paper: Option<Stats>,
     pub over_sea: Option<Stats>,
@@ -220,9 +220,9 @@ pub fn section(
         converged: ok.iter().filter(|(_, o)| o.converged).count(),
         line_won: ok.iter().filter(|(_, o)| o.line_won).count(),
         at_bound: ok.iter().filter(|(_, o)| o.at_bound.iter().any(|&b| b)).count(),
-        over_line: gain(&|_, o| Some(o.v_liftoff - o.line?.v_liftoff)),
-        over_paper: gain(&|r, o| Some(o.v_liftoff - r.v_paper?)),
-        over_sea: gain(&|r, o| Some(o.v_liftoff - r.v_sea?)),
+        over_line: gain(&|_, o| Some(o.apex_height - o.line?.apex_height)),
+        over_paper: gain(&|r, o| Some(o.apex_height - r.v_paper?)),
+        over_sea: gain(&|r, o| Some(o.apex_height - r.v_sea?)),
         early: ok.iter().filter(|(r, o)| o.x_liftoff < r.params.stroke * (1.0 - 1e-9)).count(),
         force_ratio: gain(&|_, o| Some(o.peak_output_force / o.line?.peak_output_force)),
     };
@@ -259,7 +259,7 @@ fn figure(
         let i = km.iter().position(|&k| k == r.params.km);
         let j = m2.iter().position(|&m| m == r.params.m2);
         if let (Some(i), Some(j), Ok(o)) = (i, j, &r.optimum) {
-            gain[j * km.len() + i] = o.line.map(|l| o.v_liftoff - l.v_liftoff);
+            gain[j * km.len() + i] = o.line.map(|l| o.apex_height - l.apex_height);
         }
     }
     let paper = curves(&line_knots(PAPER_G0, PAPER_R, stroke, KNOTS), stroke);

@@ -14,15 +14,16 @@ pub fn section(b: &BestCvtSection) -> String {
     let mut s = String::from("## Beyond the paper: the best CVT for every motor\n\n");
     s.push_str(&format!(
         "The paper fixes G0 = {PAPER_G0}, R = {PAPER_R}. Here (G0, R) is chosen per motor to \
-         maximise the take-off velocity v_liftoff, i.e. the jump's height (`csea optimize`, \
-         objective `max-height`): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
+         maximise the apex height x_liftoff + v_liftoff²/(2g), the body's highest point above \
+         its crouched rest position (`csea optimize`, objective `max-height`; counted from where \
+         the foot leaves, not only the rise after it): G0 in [{}, {}], R from {} up to {} of g0²/(2·stroke), \
          where the gear ratio would reach zero at the end of the stroke. A 9 × 9 scan and a compass \
          search from its four best points and the paper's CVT, by Euler strokes in SIMD lanes, \
          choose where to look; from the two best points found and from the paper's CVT (screened \
          once more from a small step, to its nearest maximum), argmin's Brent (or Nelder–Mead) \
          by adaptive strokes (rtol 1e-8) on the coordinates off the box's edges, and a last poll \
          of every coordinate, find the optimum, every number of which is a stroke by \
-         the adaptive integrator (rtol {:e}), whose v_liftoff is smooth in (G0, R).\n\n",
+         the adaptive integrator (rtol {:e}), whose lift-off is smooth in (G0, R).\n\n",
         search.g0.0, search.g0.1, search.r_min, search.r_limit_fraction, b.rtol
     ));
     s.push_str(&sim2(&b.sim2));
@@ -38,15 +39,15 @@ fn sim2(m: &Sim2Cvt) -> String {
         ("CVT", Align::Left),
         ("G0", r),
         ("R [1/m]", r),
-        ("v_liftoff [m/s]", r),
-        ("height_liftoff [m]", r),
-        ("v_max [m/s]", r),
+        ("apex_height [m]", r),
         ("x_liftoff [m]", r),
+        ("v_liftoff [m/s]", r),
+        ("v_max [m/s]", r),
         ("peak F_out [N]", r),
     ]);
     let g = m.gravity;
     let mut row = |name: &str, g0: String, r: String, [v, v_max, x, f]: [f64; 4]| {
-        let cells = [v, v * v / (2.0 * g), v_max, x, f].map(|x| format!("{x:.4}"));
+        let cells = [x + v * v / (2.0 * g), x, v, v_max, f].map(|x| format!("{x:.4}"));
         t.row([name.to_string(), g0, r].into_iter().chain(cells).collect());
     };
     let of = |l: &LiftOff| [l.v_liftoff, l.v_max, l.x_liftoff, l.peak_output_force];
@@ -82,8 +83,9 @@ fn sim2(m: &Sim2Cvt) -> String {
         opt.iterations,
         opt.evaluations,
         m.paper.map_or(String::new(), |l| format!(
-            " It raises v_liftoff by {:+.4} m/s over the paper's CVT, at {:+.1} % peak output \
-             force.",
+            " It raises the apex by {:+.4} m (v_liftoff by {:+.4} m/s) over the paper's CVT, at \
+             {:+.1} % peak output force.",
+            opt.apex_height - l.apex_height,
             opt.v_liftoff - l.v_liftoff,
             100.0 * (opt.peak_output_force / l.peak_output_force - 1.0)
         ))
@@ -145,17 +147,17 @@ fn grid(g: &CvtGrid) -> String {
         g.g0_at_bound,
     );
     s.push_str(&format!(
-        "- Gain in v_liftoff over the paper's CVT (where both lift off): {}; worse than the paper's \
-         at {} motors.\n",
+        "- Gain in apex height over the paper's CVT (where both lift off): {}; worse than the \
+         paper's at {} motors.\n",
         stats(g.over_paper),
         g.over_paper.map_or(0, |s| s.below_zero)
     ));
-    s.push_str(&format!("- Gain in v_liftoff over the SEA: {}.\n", stats(g.over_sea)));
+    s.push_str(&format!("- Gain in apex height over the SEA: {}.\n", stats(g.over_sea)));
     s.push_str(&format!(
         "- At {} of them the best CVT needs a gearbox input travel x_in at lift-off beyond \
-         the actuator's stroke x_max (G0 + Gr at the end of the stroke below 2): the spring then \
-         ends the stroke stretched past the actuator's end stop and the body completes it on \
-         momentum. The model allows this; a designer who does not adds `--constraint \
+         the actuator's stroke x_max (G0 + Gr at the end of the stroke below 2): the gearbox \
+         then draws the spring's input end past the actuator's end stop before the body reaches \
+         the stroke. The model allows this; a designer who does not adds `--constraint \
          equal-stroke` (x_in = x_out = x_max at the end, as the paper assumes), below.\n",
         g.beyond_stroke
     ));
@@ -189,7 +191,7 @@ fn sea_wins_line(g: &CvtGrid) -> String {
         .sea_wins
         .iter()
         .take(10)
-        .map(|w| format!("(km {:.3}, m2 {:.4} kg: {:+.2e} m/s)", w.km, w.m2, w.gain))
+        .map(|w| format!("(km {:.3}, m2 {:.4} kg: {:+.2e} m)", w.km, w.m2, w.gain))
         .collect();
     format!(
         "- The SEA still beats the best CVT at {} motors: {}{}.\n\n",

@@ -14,7 +14,7 @@ pub fn section(b: &BestShapeSection) -> String {
         "A cam or a variable-radius pulley can realise almost any monotone x_out(x_in). Here the \
          gear ratio is piecewise linear through {k} knots at x_in = 0, 1/4, …, 1 of the stroke \
          (docs/profiles.md), each ratio in [{}, {}], and chosen per motor for the highest jump \
-         (the largest take-off velocity v_liftoff, objective `max-height`) \
+         (the highest apex x_liftoff + v_liftoff²/(2g), objective `max-height`) \
          (`csea optimize --profile knots --knots {k}`): a compass search over the {k} ratios \
          from the best line's knots and the paper's line's by Euler strokes in SIMD lanes, then \
          argmin's Brent (or Nelder–Mead) by adaptive strokes (rtol 1e-8) on the ratios off the \
@@ -35,8 +35,9 @@ fn designs_table(designs: &[ShapeDesign]) -> Table {
     let mut t = Table::new(&[
         ("transmission", Align::Left),
         ("Gr at x_in = 0, 1/4, 1/2, 3/4, 1 of the stroke", Align::Left),
-        ("v_liftoff [m/s]", r),
+        ("apex_height [m]", r),
         ("x_liftoff [m]", r),
+        ("v_liftoff [m/s]", r),
         ("v_max [m/s]", r),
         ("peak F_out [N]", r),
         ("peak v_u [m/s]", r),
@@ -55,8 +56,9 @@ fn designs_table(designs: &[ShapeDesign]) -> Table {
         t.row(vec![
             d.name.clone(),
             knots,
-            format!("{:.4}", l.v_liftoff),
+            format!("{:.4}", l.apex_height),
             format!("{:.4}", l.x_liftoff),
+            format!("{:.4}", l.v_liftoff),
             format!("{:.4}", l.v_max),
             format!("{:.3}", l.peak_output_force),
             format!("{:.3}", l.peak_actuator_velocity),
@@ -120,18 +122,18 @@ fn sim2(b: &BestShapeSection) -> String {
     }
     s.push_str(&take_off_robustness(m));
     s.push_str(&format!(
-        "\nThe best shape raises v_liftoff by {:+.4} m/s over the best line and {} over the \
+        "\nThe best shape raises the apex by {:+.4} m over the best line and {} over the \
          paper's CVT ({} Euler strokes in {} batches of lanes, then {} iterations and {} \
          adaptive strokes; {} of its {k} gear ratios on a \
          bound of the box [{}, {}]); requiring full travel (`--constraint full-travel`, \
-         x_out(x_in = stroke) ≥ stroke) gives {:.4} m/s ({:+.4} m/s over the best line) at {:.3} \
+         x_out(x_in = stroke) ≥ stroke) gives an apex of {:.4} m ({:+.4} m over the best line) at {:.3} \
          N. \"Near best-power speed\": the share of the stroke's time the motor runs within 25 % \
          of F0/(2·km) = {:.3} m/s, where it gives its most power F0²/(4·km) = {:.3} W; mean power \
          is F_act·v_u over the stroke (Euler traces at dt = 1e-4 s; \"-\" where that stroke does \
          not lift off).\n\n",
-        o.v_liftoff - line.v_liftoff,
+        o.apex_height - line.apex_height,
         m.paper_lift_off
-            .map_or("-".to_string(), |l| format!("{:+.4} m/s", o.v_liftoff - l.v_liftoff)),
+            .map_or("-".to_string(), |l| format!("{:+.4} m", o.apex_height - l.apex_height)),
         o.search.lane_strokes,
         o.search.batches,
         o.iterations,
@@ -139,8 +141,8 @@ fn sim2(b: &BestShapeSection) -> String {
         o.at_bound.iter().filter(|&&b| b).count(),
         b.gr_box.0,
         b.gr_box.1,
-        full.v_liftoff,
-        full.v_liftoff - line.v_liftoff,
+        full.apex_height,
+        full.apex_height - line.apex_height,
         full.peak_output_force,
         m.best_power_speed,
         m.max_power,
@@ -155,7 +157,7 @@ fn grid(g: &ShapeGrid) -> String {
          itself won at {}; a gear ratio on a bound of the box at {}.\n\n",
         g.label, g.designs, g.optimised, g.converged, g.line_won, g.at_bound,
     );
-    s.push_str(&format!("- Gain in v_liftoff over the best line: {}.\n", stats(g.over_line)));
+    s.push_str(&format!("- Gain in apex height over the best line: {}.\n", stats(g.over_line)));
     s.push_str(&format!("- Over the paper's CVT: {}.\n", stats(g.over_paper)));
     s.push_str(&format!("- Over the SEA: {}.\n", stats(g.over_sea)));
     s.push_str(&format!(
@@ -166,7 +168,7 @@ fn grid(g: &ShapeGrid) -> String {
     if let Some(f) = g.force_ratio {
         s.push_str(&format!(
             "- Peak output force of the best shape over the best line's: median {:.2}×, from \
-             {:.2}× to {:.2}× (the speed is bought with force on the structure).\n\n",
+             {:.2}× to {:.2}× (the height is bought with force on the structure).\n\n",
             f.median, f.min, f.max
         ));
     }

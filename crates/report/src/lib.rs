@@ -14,7 +14,7 @@ pub use paper::render;
 /// A gain statistic as REPORT.md states it: `min +a, median +b, max +c m/s`, or `-`.
 fn stats(s: Option<csea_paper::best_cvt::Stats>) -> String {
     s.map_or("-".to_string(), |s| {
-        format!("min {:+.4}, median {:+.4}, max {:+.4} m/s", s.min, s.median, s.max)
+        format!("min {:+.4}, median {:+.4}, max {:+.4} m", s.min, s.median, s.max)
     })
 }
 

@@ -113,6 +113,8 @@ pub fn convergence_table(cases: &[(&str, &[csea_dynamics::ConvergenceRow])]) -> 
         ("t_liftoff [s]", r),
         ("peak F_out [N]", r),
         ("v_max error [m/s]", r),
+        ("motor work error [J]", r),
+        ("energy residual [J]", r),
         ("RHS evaluations", r),
     ];
     if with_case {
@@ -129,6 +131,8 @@ pub fn convergence_table(cases: &[(&str, &[csea_dynamics::ConvergenceRow])]) -> 
                 f(row.t_liftoff, 9),
                 f(row.peak_output_force, 6),
                 row.v_max_error.map_or("-".into(), |e| format!("{e:+.2e}")),
+                row.motor_work_error.map_or("-".into(), |e| format!("{e:+.2e}")),
+                row.energy_residual.map_or("-".into(), |e| format!("{e:+.2e}")),
                 row.rhs_evals.to_string(),
             ];
             if with_case {

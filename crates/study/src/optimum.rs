@@ -26,8 +26,8 @@ pub fn at(base: &Params, cvt: Option<(f64, f64)>) -> Option<LiftOff> {
     integrate(&p.validate().ok()?).outcome.lift_off
 }
 
-/// The paper's CVT and the SEA on `base`, judged by `objective`'s velocity (v_liftoff, or v_max
-/// for `max-v`) \[m/s\]; `None` without lift-off.
+/// The paper's CVT and the SEA on `base`, judged by `objective`'s measure (the apex height \[m\],
+/// or v_max \[m/s\] for `max-v`); `None` without lift-off.
 pub fn reference_velocities(base: &Params, objective: Objective) -> (Option<f64>, Option<f64>) {
     let v = |cvt| at(base, cvt).map(|l| objective.velocity(&l));
     (v(Some((PAPER_G0, PAPER_R))), v(None))
@@ -312,6 +312,7 @@ pub fn map_bytes(
         ("v_max", opt(|o| o.v_max)),
         ("v_liftoff", opt(|o| o.v_liftoff)),
         ("x_liftoff", opt(|o| o.x_liftoff)),
+        ("apex_height", opt(|o| o.apex_height)),
         ("peak_output_force", opt(|o| o.peak_output_force)),
         ("objective", opt(|o| o.objective)),
         ("iterations", count(|o| o.iterations)),
@@ -467,13 +468,14 @@ pub fn shape_map_bytes(
         ColumnData::Bool(rows.iter().map(|r| shape_ok(r).is_some_and(f)).collect())
     };
     let objective = problem.line.objective;
-    let jump = move |o: &ShapeOptimum| objective.pick(o.v_max, o.v_liftoff);
+    let jump = move |o: &ShapeOptimum| objective.pick(o.v_max, o.v_liftoff, o.apex_height);
     let line_jump = move |l: &Optimum| objective.velocity_of_line(l);
     let v_name = objective.velocity_name();
     let named: Vec<(String, ColumnData)> = vec![
         ("v_max".into(), opt(&|o| Some(o.v_max))),
         ("v_liftoff".into(), opt(&|o| Some(o.v_liftoff))),
         ("x_liftoff".into(), opt(&|o| Some(o.x_liftoff))),
+        ("apex_height".into(), opt(&|o| Some(o.apex_height))),
         ("peak_output_force".into(), opt(&|o| Some(o.peak_output_force))),
         ("objective".into(), opt(&|o| Some(o.objective))),
         (

@@ -120,9 +120,9 @@ pub enum Command {
         /// The y axis; `log10_AXIS` fits against log10 of it.
         #[arg(long, default_value = "m2")]
         y: String,
-        /// The outcome compared: `v_max` (the paper's), `v_liftoff` (the jump), or any other
-        /// outcome column.
-        #[arg(long, default_value = "v_max")]
+        /// The outcome compared: `apex_height` (the jump's highest point, the default), `v_max`
+        /// (the paper's Fig. 5), `v_liftoff` (the take-off velocity), or any other outcome column.
+        #[arg(long, default_value = "apex_height")]
         z: String,
         /// The axis and the two of its values whose outcomes are compared (Δ = A − B).
         #[arg(long, value_name = "AXIS=A,B", default_value = "transmission=cvt,sea")]
@@ -202,8 +202,9 @@ pub enum Command {
         /// The y axis.
         #[arg(long, default_value = "m2")]
         y: String,
-        /// The outcome column drawn (v_max, t_liftoff, height, peak_output_force, …).
-        #[arg(long, default_value = "v_max")]
+        /// The outcome column drawn (apex_height, the default; v_max, t_liftoff, peak_output_force,
+        /// …).
+        #[arg(long, default_value = "apex_height")]
         z: String,
         /// Draw Δ = z(A) − z(B) between two values of an axis, with the crossover.
         #[arg(long, value_name = "AXIS=A,B")]

@@ -53,9 +53,9 @@ pub struct SweepArgs {
 pub struct OptimizeArgs {
     #[command(flatten)]
     pub design: DesignArgs,
-    /// What to optimise: `max-height` (largest take-off velocity v_liftoff, the highest jump),
-    /// `max-v` (largest body velocity v_max, the paper's printed number) or `min-peak-force`
-    /// (least peak output force, with a `v_liftoff>=V` constraint).
+    /// What to optimise: `max-height` (the highest apex x_liftoff + v_liftoff²/(2g)),
+    /// `max-takeoff-velocity` (largest v_liftoff), `max-v` (largest v_max, the paper's printed
+    /// number) or `min-peak-force` (least peak output force, with a `v_liftoff>=V` constraint).
     #[arg(long, value_enum, default_value_t = ObjectiveArg::MaxHeight)]
     pub objective: ObjectiveArg,
     /// A constraint: `v_liftoff>=V` (m/s, the take-off velocity `min-peak-force` must keep),
@@ -132,6 +132,7 @@ pub enum ProfileArg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ObjectiveArg {
     MaxHeight,
+    MaxTakeoffVelocity,
     MaxV,
     MinPeakForce,
 }

@@ -25,6 +25,7 @@ fn request(args: &OptimizeArgs) -> OptimizeRequest {
         design: design_request(&args.design),
         objective: match args.objective {
             ObjectiveArg::MaxHeight => ObjectiveKind::MaxHeight,
+            ObjectiveArg::MaxTakeoffVelocity => ObjectiveKind::MaxTakeoffVelocity,
             ObjectiveArg::MaxV => ObjectiveKind::MaxV,
             ObjectiveArg::MinPeakForce => ObjectiveKind::MinPeakForce,
         },
