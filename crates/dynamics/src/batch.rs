@@ -13,10 +13,13 @@
 //! design at once, so lanes never idle while the slowest design of a block runs on; only the last
 //! few designs of a call share their block with idle lanes.
 //!
-//! The width is chosen at run time: 32 lanes of AVX-512 (four 8-wide registers per quantity, enough
-//! independent work to keep the divider busy across the √ → ÷ → ÷ chain of one step), 16 lanes
-//! of AVX2 for linear C-SEA designs (four 4-wide registers, for the same reason) and 8 for SEA and
-//! `knots` designs (two registers; measured fastest on AMD Zen machines), or 8 lanes of the
+//! The width is chosen at run time: 32 lanes of AVX-512 for linear C-SEA designs (four 8-wide
+//! registers per quantity, enough independent work to keep the divider busy across the √ → ÷ → ÷
+//! chain of one step), 16 lanes of AVX2 for them (four 4-wide registers, for the same reason), 8
+//! SEA lanes of AVX2 (two registers; measured fastest on AMD Zen machines) and 4 `knots` lanes on
+//! either (one register: with the energy budget's sums LLVM no longer vectorises a step of 8
+//! `knots` lanes, whose segment constants fill the registers; unmeasured on an AVX-512 CPU;
+//! `scripts/simd-asm.sh` counts the packed divisions), or 8 lanes of the
 //! baseline (SSE2 on x86-64), each compiled from the same source with `#[target_feature]`. No
 //! special build flags are needed; a machine without AVX2 runs the baseline. A C-SEA lane's
 //! gearing for the next step is computed at the end of each step, so the divider works on one
@@ -32,9 +35,9 @@ use crate::transmission::{Knots, MAX_KNOTS};
 pub enum SimdLevel {
     /// 8 lanes with the target's baseline vectors (SSE2 on x86-64, NEON on aarch64).
     Baseline,
-    /// 16 lanes of AVX2 (4 f64 per register; SEA and `knots` designs: 8).
+    /// 16 lanes of AVX2 (4 f64 per register; SEA designs: 8, `knots` designs: 4).
     Avx2,
-    /// 32 lanes of AVX-512F (8 f64 per register).
+    /// 32 lanes of AVX-512F (8 f64 per register; SEA designs: 16, `knots` designs: 4).
     Avx512,
 }
 
@@ -127,8 +130,8 @@ pub fn simulate_batch_configurations(designs: &[Design]) -> Vec<(&'static str, V
         out
     };
     vec![
-        ("the avx512 lanes on the baseline", with(run_kinds::<32, 32, 16, false>)),
-        ("the avx2 lanes on the baseline", with(run_kinds::<16, 8, 8, true>)),
+        ("the avx512 lanes on the baseline", with(run_kinds::<32, 4, 16, false>)),
+        ("the avx2 lanes on the baseline", with(run_kinds::<16, 4, 8, true>)),
     ]
 }
 
@@ -143,7 +146,7 @@ unsafe fn run_avx512(designs: &[Design], out: &mut [Outcome]) {
     unsafe {
         avx512_block::<16, SEA>(designs, &sea, out);
         avx512_block::<32, LINEAR>(designs, &linear, out);
-        avx512_block::<32, KNOTS>(designs, &knots, out);
+        avx512_block::<4, KNOTS>(designs, &knots, out);
     }
 }
 
@@ -158,7 +161,7 @@ unsafe fn run_avx2(designs: &[Design], out: &mut [Outcome]) {
     unsafe {
         avx2_block::<8, SEA>(designs, &sea, out);
         avx2_block::<16, LINEAR>(designs, &linear, out);
-        avx2_block::<8, KNOTS>(designs, &knots, out);
+        avx2_block::<4, KNOTS>(designs, &knots, out);
     }
 }
 
@@ -490,9 +493,13 @@ impl<const L: usize> Lanes<L> {
         let hit = x_u >= x_max;
         let x_u_before = self.x_u[j];
         let x_u = if hit { x_max } else { x_u };
-        let lost = if hit & (v_u > 0.0) { v_u * v_u } else { 0.0 };
-        self.stop_sq[j] += lost;
-        let v_u = if hit { at_most(v_u, 0.0) } else { v_u };
+        let v_stopped = if hit { at_most(v_u, 0.0) } else { v_u };
+        // The stop's loss as a difference, v_u² − v_u'², not an add under the `hit` mask (LLVM
+        // makes that a masked load and store, `vmaskmovpd`, microcoded on AMD Zen): v_u² where
+        // the stop takes a v_u > 0, else exactly 0, as the scalar kernel adds v_u² for v_u > 0
+        // only (a non-finite v_u differs, but such a stroke diverges and has no budget).
+        self.stop_sq[j] += v_u * v_u - v_stopped * v_stopped;
+        let v_u = v_stopped;
         // 4. Ground.
         let x_b = at_least(x_b, 0.0);
         // The budget's work and Σ F_act² (step 5 of the scalar kernel).
