@@ -233,11 +233,13 @@ def test_fit_of_a_frame_is_the_fit_of_its_file(tmp_path):
     shutil.copy(ROOT / "sweeps" / "fig5.toml", spec)
     path = tmp_path / "fig5.parquet"
     cli("sweep", spec, "--out", path, "--quiet")
-    from_file = csea.fit(path)
-    assert from_file["z"] == "apex_height"
-    assert from_file == json.loads(cli("fit", path, "--json").stdout)
-    assert csea.fit(path, z="v_max") == json.loads(cli("fit", path, "--z", "v_max", "--json").stdout)
-    from_frame = csea.fit(csea.read(path))
+    by_default = csea.fit(path)
+    assert by_default["z"] == "apex_height"
+    assert by_default == json.loads(cli("fit", path, "--json").stdout)
+    # Fig. 5's own analysis (v_max: the verdict, the sweep's hash, the sensitivity study).
+    from_file = csea.fit(path, z="v_max")
+    assert from_file == json.loads(cli("fit", path, "--z", "v_max", "--json").stdout)
+    from_frame = csea.fit(csea.read(path), z="v_max")
     # The frame's sweep is read off its columns (no spacing, no file): its own hash and name,
     # and no resampled grids in the sensitivity study.
     for k in ("results", "spec_sha256", "sensitivity"):
