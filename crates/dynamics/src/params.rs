@@ -539,6 +539,15 @@ impl Params {
         self.g0 * self.g0 / (2.0 * self.stroke)
     }
 
+    /// The share of the power the transmission passes on: the CVT's `cvt_efficiency` η, 1 for the
+    /// SEA (no gearbox).
+    pub fn transmission_efficiency(&self) -> f64 {
+        match self.transmission {
+            Transmission::Sea => 1.0,
+            Transmission::Cvt => self.cvt_efficiency,
+        }
+    }
+
     /// The critical gear ratio constant R_crit = k·G0/F0 (eq. 7): the slope at which the CVT's
     /// output force is constant in the kinematic case.
     pub fn r_critical(&self) -> f64 {

@@ -272,7 +272,7 @@ pub(crate) struct Sums {
 impl Sums {
     /// The budget of these sums for a design of parameters `p`.
     pub(crate) fn budget(&self, p: &crate::Params) -> Budget {
-        let eta = if p.transmission == Transmission::Sea { 1.0 } else { p.cvt_efficiency };
+        let eta = p.transmission_efficiency();
         Budget {
             motor_work: self.work,
             joule_heat: self.f_act_sq * p.dt / p.km,
@@ -524,7 +524,7 @@ impl Model {
             f0: p.stall_force,
             km: p.km,
             f_lim: p.force_limit,
-            eta: if p.transmission == Transmission::Sea { 1.0 } else { p.cvt_efficiency },
+            eta: p.transmission_efficiency(),
             m2: p.m2,
             inv_m2: 1.0 / p.m2,
             m: p.body_mass,

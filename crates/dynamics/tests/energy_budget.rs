@@ -4,6 +4,9 @@
 //! the model's equations (no code of the crate), by Euler, the batched kernel and the adaptive
 //! integrator.
 
+mod common;
+use common::Rng;
+
 use csea_dynamics::{
     Contact, GEAR_RATIOS, Integrator, LiftOff, OUTCOMES, ParamValue, Params, Profile, Status,
     Tolerances, Transmission, paper, simulate, simulate_adaptive, simulate_batch,
@@ -120,23 +123,6 @@ fn reference(p: &Params) -> Reference {
         cvt += (1.0 - eta) * f_in * (x_in_after - x_in);
     }
     unreachable!("the loop returns at i = n")
-}
-
-/// SplitMix64: the same designs on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
 }
 
 /// Random valid designs: both transmissions and contact rules, linear and knots profiles, km

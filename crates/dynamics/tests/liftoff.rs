@@ -4,6 +4,9 @@
 //! equations (no code of the crate), against the batched kernel, and against the adaptive
 //! integrator.
 
+mod common;
+use common::Rng;
+
 use csea_dynamics::{
     Contact, GEAR_RATIOS, Integrator, LiftOff, OUTCOMES, Outcome, ParamValue, Params, Profile,
     Status, Tolerances, Transmission, paper, simulate, simulate_adaptive, simulate_batch,
@@ -102,24 +105,6 @@ fn reference(p: &Params) -> Reference {
         }
     }
     done(false, n, x_b, v_b, v_max, peak_force, peak_vu)
-}
-
-/// A deterministic generator of numbers in [0, 1) (SplitMix64), so the designs are the same on
-/// every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
 }
 
 /// Random valid designs beyond the paper's (the ranges of docs/model.md's example: m2 1–100 g, km
