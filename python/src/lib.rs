@@ -49,8 +49,7 @@ fn py_err(e: impl Into<Error>) -> PyErr {
     let remedy = e.remedy().map(|r| format!("; {}", r.spelled("force=True", "resume=True")));
     let message = format!("{e}{}", remedy.unwrap_or_default());
     match &e {
-        Error::Results(ResultsError::Corrupt { .. })
-        | Error::Sweep(SweepError::Results(ResultsError::Corrupt { .. })) => {
+        Error::Results(r) | Error::Sweep(SweepError::Results(r)) if r.is_corrupt() => {
             CorruptFileError::new_err(message)
         }
         Error::Results(ResultsError::Io { source, .. })

@@ -68,12 +68,15 @@ def test_a_flipped_byte_in_a_data_page_is_refused_naming_the_column(tmp_path, co
 def test_a_file_without_checksums_is_read_and_said_unchecked(tmp_path):
     out = tmp_path / "checksums.parquet"
     csea.sweep(SPEC, out=out)
-    # Rewritten by pyarrow without page checksums (its default), the provenance kept.
-    kept = {k: v for k, v in pq.read_metadata(out).metadata.items() if k != b"ARROW:schema"}
+    # Rewritten by pyarrow without page checksums (its default), the provenance kept but not the
+    # footer's digest, which is of the bytes csea wrote (docs/formats.md).
+    dropped = (b"ARROW:schema", b"csea.footer_sha256")
+    kept = {k: v for k, v in pq.read_metadata(out).metadata.items() if k not in dropped}
     table = pq.read_table(out)
     pq.write_table(table.replace_schema_metadata(kept), out, write_page_checksum=False)
     assert csea.read(out).height == 240
     info = cli("info", out)
     assert "unchecked: none of the" in info.stdout, info.stdout
+    assert "footer       unchecked" in info.stdout, info.stdout
     report = csea.verify(out, resimulate="all")
     assert report["ok"] and report["files"][0]["pages_checked"] == 0, report

@@ -23,8 +23,9 @@ km = { values = [1.0, 2.0] }
 
 def rewrite(path, table):
     """Writes `table` over `path` with valid page checksums, the file's key-value metadata (its
-    provenance) kept."""
-    kept = {k: v for k, v in pq.read_metadata(path).metadata.items() if k != b"ARROW:schema"}
+    provenance) kept but for the footer's digest, which is of the bytes csea wrote."""
+    dropped = (b"ARROW:schema", b"csea.footer_sha256")
+    kept = {k: v for k, v in pq.read_metadata(path).metadata.items() if k not in dropped}
     pq.write_table(table.replace_schema_metadata(kept), path, write_page_checksum=True)
 
 

@@ -75,6 +75,16 @@ pub struct FileCheck {
     /// The first page that fails its CRC-32 (the rows are then not compared: their values
     /// cannot be trusted).
     pub corrupt: Option<CorruptPage>,
+    /// A footer (or page indexes) that fails its digest, or a stored sweep file that fails its
+    /// hash: what is wrong (nothing else is then checked).
+    pub damaged: Option<String>,
+    /// Whether the footer stores its digest (`csea.footer_sha256`), checked (else a file of
+    /// another tool: unchecked).
+    pub footer_checked: bool,
+    /// Column chunks whose footer statistics (min, max, null count, value count) were recomputed
+    /// from their rows, and the first that differs.
+    pub statistics_checked: u64,
+    pub statistics_differ: Option<csea_results::statistics::StatisticDiffers>,
 }
 
 /// A page whose bytes fail its CRC-32.
@@ -100,6 +110,8 @@ impl FileCheck {
     fn ok(&self) -> bool {
         self.rows == self.expected_rows
             && self.corrupt.is_none()
+            && self.damaged.is_none()
+            && self.statistics_differ.is_none()
             && self.id_out_of_place.is_none()
             && self.differences.is_empty()
     }
@@ -140,7 +152,45 @@ fn sample(first: u64, rows: u64, how: Resimulate) -> Vec<u64> {
     }
 }
 
+/// The check of a file before anything is checked (what a damaged file's check stays).
+fn unchecked(path: &Path, engine: &csea_results::Engine) -> FileCheck {
+    FileCheck {
+        path: path.display().to_string(),
+        schema_version: "unknown (damaged)".into(),
+        written_by: "unknown (damaged)".into(),
+        verified_by: describe(engine),
+        rows: 0,
+        expected_rows: 0,
+        first: 0,
+        row_groups: 0,
+        id_out_of_place: None,
+        resimulated: 0,
+        differences: Vec::new(),
+        pages_checked: 0,
+        pages_unchecked: 0,
+        corrupt: None,
+        damaged: None,
+        footer_checked: false,
+        statistics_checked: 0,
+        statistics_differ: None,
+    }
+}
+
 fn check_file(
+    path: &Path,
+    how: Resimulate,
+    engine: &csea_results::Engine,
+) -> Result<FileCheck, Error> {
+    match check_pages_and_rows(path, how, engine) {
+        // A damaged footer or stored sweep file: that, and nothing more.
+        Err(Error::Results(e)) if e.is_corrupt() => {
+            Ok(FileCheck { damaged: Some(e.to_string()), ..unchecked(path, engine) })
+        }
+        other => other,
+    }
+}
+
+fn check_pages_and_rows(
     path: &Path,
     how: Resimulate,
     engine: &csea_results::Engine,
@@ -179,20 +229,13 @@ fn check_file(
         wanted.iter().map(|&id| grid.params(id).validate()).collect::<Result<_, _>>()?;
     let computed = csea_sweep::execute::compute_block(&designs, Kernel::Batched);
     let mut check = FileCheck {
-        path: path.display().to_string(),
         schema_version: version,
         written_by: describe(&p.engine()),
-        verified_by: describe(engine),
         rows,
         expected_rows,
         first,
-        row_groups: 0,
-        id_out_of_place: None,
         resimulated: wanted.len() as u64,
-        differences: Vec::new(),
-        pages_checked: 0,
-        pages_unchecked: 0,
-        corrupt: None,
+        ..unchecked(path, engine)
     };
     let mut columns: Vec<&str> = vec!["design", "status", "steps", "rhs_evals"];
     // The outcomes the sweep stores (`outcomes = [...]`; all by default).
@@ -205,6 +248,7 @@ fn check_file(
         Ok((rest, checked)) => {
             check.pages_checked = checked.pages.checked + rest.checked;
             check.pages_unchecked = checked.pages.unchecked + rest.unchecked;
+            check.footer_checked = checked.pages.footers_unchecked + rest.footers_unchecked == 0;
             checked
         }
         Err(ResultsError::Corrupt { row_group, column, designs, fault, .. }) => {
@@ -216,9 +260,20 @@ fn check_file(
     };
     let mut at = 0u64; // rows before this row group
     let mut next = 0usize; // the next sampled design
-    for df in checked.row_groups(&columns) {
+    // Every column of each row group: its footer statistics are recomputed from its rows.
+    let meta = checked.metadata();
+    let all: Vec<String> =
+        meta.schema_descr.columns().iter().map(|c| c.path_in_schema.join(".")).collect();
+    let all: Vec<&str> = all.iter().map(String::as_str).collect();
+    for (g, df) in checked.row_groups(&all).enumerate() {
         let df = df?;
         check.row_groups += 1;
+        match csea_results::statistics::check_row_group(meta, g, &df) {
+            Ok(n) => check.statistics_checked += n,
+            Err(d) => {
+                check.statistics_differ.get_or_insert(d);
+            }
+        }
         let n = df.height() as u64;
         let (done, rows) = (&computed, (wanted.as_slice(), &mut next));
         compare_group(path, &df, first + at, &stored, rows, done, &mut check)?;
@@ -305,12 +360,16 @@ pub fn text(r: &VerifyReport) -> String {
     let mut s = String::new();
     for f in &r.files {
         s += &format!("results      {}\n", f.path);
+        if let Some(d) = &f.damaged {
+            s += &format!("DAMAGED      {d}\n");
+            continue;
+        }
         s += &format!("layout       {} (csea.schema_version)\n", f.schema_version);
         s += &format!("written by   {}; verified by {}\n", f.written_by, f.verified_by);
         let rows_ok = if f.rows == f.expected_rows { "as the provenance says" } else { "DIFFERS" };
         s += &match (&f.corrupt, f.pages_unchecked) {
             (Some(c), _) => format!(
-                "pages        CORRUPTED: row group {}, column {} ({}): {}; the rows were not \
+                "pages        CORRUPTED: row group {}, column `{}` ({}): {}; the rows were not \
                  compared\n",
                 c.row_group, c.column, c.designs, c.fault
             ),
@@ -331,6 +390,24 @@ pub fn text(r: &VerifyReport) -> String {
         if f.corrupt.is_some() {
             continue;
         }
+        s += match f.footer_checked {
+            true => "footer       checked against its SHA-256 (csea.footer_sha256): intact\n",
+            false => {
+                "footer       unchecked: it stores no csea.footer_sha256 (written by another tool?)\n"
+            }
+        };
+        s += &match &f.statistics_differ {
+            None => format!(
+                "statistics   {} column chunks' min, max, null and value counts recomputed from \
+                 their rows: all equal\n",
+                f.statistics_checked
+            ),
+            Some(d) => format!(
+                "statistics   DIFFER: row group {}, column {}: the footer's {} is {}, its rows give \
+                 {}\n",
+                d.row_group, d.column, d.statistic, d.footer, d.rows
+            ),
+        };
         s += &match f.id_out_of_place {
             None => "design ids   every row's id is its place in the grid\n".to_string(),
             Some((row, id)) => format!("design ids   DIFFER: row {row} holds design {id}\n"),

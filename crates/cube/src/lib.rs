@@ -284,7 +284,7 @@ pub fn numeric_columns(path: &Path) -> Result<Vec<String>, ResultsError> {
     let file = std::fs::File::open(path).map_err(ResultsError::io("opening", path))?;
     let schema = ParquetReader::new(file)
         .schema()
-        .map_err(ResultsError::parquet("reading the schema of", path))?;
+        .map_err(csea_results::checked::unreadable("reading the schema of", path))?;
     Ok(schema
         .iter()
         .filter(|(_, f)| DataType::from_arrow_field(f).is_primitive_numeric())

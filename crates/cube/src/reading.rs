@@ -90,7 +90,7 @@ fn footer_and_pages(
     let file = std::fs::File::open(path).map_err(ResultsError::io("opening", path))?;
     let meta = ParquetReader::new(file)
         .get_metadata()
-        .map_err(ResultsError::parquet("reading the metadata of", path))?
+        .map_err(csea_results::checked::unreadable("reading the metadata of", path))?
         .clone();
     let pages = match check {
         PageCheck::Crc => checked::pages_here(path, &meta, Columns::Only(columns))?,
@@ -100,6 +100,11 @@ fn footer_and_pages(
 }
 
 impl Checked {
+    /// The file's footer.
+    pub fn metadata(&self) -> &FileMetadataRef {
+        &self.meta
+    }
+
     fn reader(&self) -> Result<ParquetReader<std::fs::File>, ResultsError> {
         let file =
             std::fs::File::open(&self.path).map_err(ResultsError::io("opening", &self.path))?;

@@ -10,6 +10,8 @@ use std::os::unix::fs::FileExt;
 
 use rayon::prelude::*;
 
+use crate::footer::{Checked, Footer, FooterFault, check_footer};
+
 use polars_parquet::parquet::error::{ParquetError, ParquetResult};
 use polars_parquet::parquet::metadata::FileMetadata;
 use polars_parquet_format::PageHeader;
@@ -40,18 +42,25 @@ pub(crate) fn write_header(out: &mut impl Write, header: &PageHeader) -> Parquet
 pub struct Pages {
     pub checked: u64,
     pub unchecked: u64,
+    /// Files whose footer stores no digest to check it by ([`crate::footer`]).
+    pub footers_unchecked: u64,
 }
 
 impl std::ops::AddAssign for Pages {
     fn add_assign(&mut self, other: Pages) {
         self.checked += other.checked;
         self.unchecked += other.unchecked;
+        self.footers_unchecked += other.footers_unchecked;
     }
 }
 
-/// A page of a column chunk that is not what its header says.
+/// A page of a column chunk that is not what its header says, or a header that is not what was
+/// written.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Fault {
+    /// The CRC-32 of its page headers differs from the one its column metadata stores
+    /// ([`crate::footer::HEADERS_CRC32`]).
+    Headers { offset: u64, stored: u32, computed: u32 },
     /// Its bytes' CRC-32 differs from the one its header stores.
     Crc { page: usize, offset: u64, stored: u32, computed: u32 },
     /// Its header cannot be read, or its bytes run past the column chunk.
@@ -66,6 +75,11 @@ impl fmt::Display for Fault {
                 "page {page} (at byte {offset}) fails its CRC-32: stored {stored:08x}, its bytes \
                  give {computed:08x}"
             ),
+            Fault::Headers { offset, stored, computed } => write!(
+                f,
+                "the page headers of the column chunk at byte {offset} fail their CRC-32: stored \
+                 {stored:08x}, their bytes give {computed:08x}"
+            ),
             Fault::Header { page, offset, reason } => {
                 write!(f, "page {page} (at byte {offset}) has no readable header: {reason}")
             }
@@ -74,15 +88,18 @@ impl fmt::Display for Fault {
 }
 
 /// Checks the pages of the column chunk `bytes`, which starts at byte `offset` of its file, each
-/// against its CRC-32.
-pub fn check_chunk(bytes: &[u8], offset: u64) -> Result<Pages, Fault> {
+/// against its CRC-32, and its page headers against `headers`, the CRC-32 of their bytes its
+/// column metadata stores (if it stores one).
+pub fn check_chunk(bytes: &[u8], offset: u64, headers: Option<u32>) -> Result<Pages, Fault> {
     let mut pages = Pages::default();
     let mut at = 0;
     let mut page = 0;
+    let mut header_crc = crc32fast::Hasher::new();
     while at < bytes.len() {
         let here = offset + at as u64;
         let bad = |reason: String| Fault::Header { page, offset: here, reason };
         let (header, size) = read_header(&bytes[at..]).map_err(|e| bad(e.to_string()))?;
+        header_crc.update(&bytes[at..at + size]);
         let len = usize::try_from(header.compressed_page_size)
             .map_err(|_| bad(format!("a page of {} bytes", header.compressed_page_size)))?;
         let start = at + size;
@@ -102,7 +119,11 @@ pub fn check_chunk(bytes: &[u8], offset: u64) -> Result<Pages, Fault> {
         at = start + len;
         page += 1;
     }
-    Ok(pages)
+    let computed = header_crc.finalize();
+    match headers {
+        Some(stored) if stored != computed => Err(Fault::Headers { offset, stored, computed }),
+        _ => Ok(pages),
+    }
 }
 
 /// A column chunk of a file with a page that is not what its header says.
@@ -122,6 +143,8 @@ pub struct Corrupt {
 pub enum CheckError {
     Io(std::io::Error),
     Corrupt(Corrupt),
+    /// The footer (or the page indexes before it) is not what was written.
+    Footer(FooterFault),
 }
 
 /// Checks every page of columns `columns` (indices of the schema's leaves; every column if
@@ -153,6 +176,11 @@ fn check_file_on(
     parallel: bool,
 ) -> Result<Pages, CheckError> {
     let size = file.metadata().map_err(CheckError::Io)?.len();
+    let headers = &match check_footer(file) {
+        Ok(checked) => checked,
+        Err(FooterFault::Io(e)) => return Err(CheckError::Io(e)),
+        Err(fault) => return Err(CheckError::Footer(fault)),
+    };
     let mut first_rows = Vec::with_capacity(meta.row_groups.len());
     let mut first_row = 0;
     for group in &meta.row_groups {
@@ -160,7 +188,7 @@ fn check_file_on(
         first_row += group.num_rows() as u64;
     }
     let check = |buffer: &mut Vec<u8>, g: usize| {
-        Group { file, size, meta, g, first_row: first_rows[g] }.check(columns, buffer)
+        Group { file, size, meta, headers, g, first_row: first_rows[g] }.check(columns, buffer)
     };
     let groups = 0..meta.row_groups.len();
     let checked: Vec<Result<Pages, CheckError>> = match parallel {
@@ -170,7 +198,8 @@ fn check_file_on(
             groups.map(|g| check(&mut buffer, g)).collect()
         }
     };
-    let mut pages = Pages::default();
+    let footers_unchecked = u64::from(headers.footer == Footer::Unchecked);
+    let mut pages = Pages { footers_unchecked, ..Pages::default() };
     for c in checked {
         pages += c?;
     }
@@ -182,6 +211,7 @@ struct Group<'a> {
     file: &'a File,
     size: u64,
     meta: &'a FileMetadata,
+    headers: &'a Checked,
     g: usize,
     first_row: u64,
 }
@@ -240,7 +270,9 @@ impl Group<'_> {
                 }
             };
             let chunk = &buffer[at..at + (range.end - range.start) as usize];
-            pages += check_chunk(chunk, range.start).map_err(|fault| self.corrupt(c, fault))?;
+            let headers = self.headers.headers(self.g, c);
+            pages +=
+                check_chunk(chunk, range.start, headers).map_err(|fault| self.corrupt(c, fault))?;
         }
         Ok(pages)
     }
@@ -289,12 +321,15 @@ mod tests {
     fn a_flipped_bit_in_a_page_is_named_and_pages_without_a_crc_are_counted() {
         let (a, b): (&[u8], &[u8]) = (b"first page bytes", b"second page bytes");
         let good = chunk(&[a, b], true);
-        assert_eq!(check_chunk(&good, 100), Ok(Pages { checked: 2, unchecked: 0 }));
+        assert_eq!(
+            check_chunk(&good, 100, None),
+            Ok(Pages { checked: 2, unchecked: 0, footers_unchecked: 0 })
+        );
         // One bit of the second page's last byte flipped.
         let mut bad = good.clone();
         *bad.last_mut().unwrap() ^= 0x10;
         let second = (good.len() - b.len()) as u64;
-        match check_chunk(&bad, 100) {
+        match check_chunk(&bad, 100, None) {
             Err(Fault::Crc { page: 1, offset, stored, computed }) => {
                 assert!(offset < 100 + second && offset > 100, "{offset}");
                 assert_eq!(stored, crc32(b));
@@ -303,10 +338,13 @@ mod tests {
             other => panic!("{other:?}"),
         }
         let unchecked = chunk(&[a, b], false);
-        assert_eq!(check_chunk(&unchecked, 0), Ok(Pages { checked: 0, unchecked: 2 }));
+        assert_eq!(
+            check_chunk(&unchecked, 0, None),
+            Ok(Pages { checked: 0, unchecked: 2, footers_unchecked: 0 })
+        );
         // A chunk cut short: its last page runs past it.
         assert!(matches!(
-            check_chunk(&good[..good.len() - 1], 0),
+            check_chunk(&good[..good.len() - 1], 0, None),
             Err(Fault::Header { page: 1, .. })
         ));
     }

@@ -3,12 +3,14 @@
 //! theirs ([`check`]). Nothing here knows a results table's columns; that is `csea-results`'.
 
 pub mod check;
+pub mod footer;
 pub mod pages;
 pub mod write;
 
 pub use check::{
     CheckError, Corrupt, Fault, Pages, check_chunk, check_file, check_file_sequential,
 };
+pub use footer::{Checked, FOOTER_SHA256, Footer, FooterFault, HEADERS_CRC32, check_footer};
 pub use pages::{
     Chunk, ColumnChunks, Layout, Part, RowGroup, Serialized, back_to_back, read_pages,
 };

@@ -159,6 +159,7 @@ impl Layout {
         };
         let mut head = Vec::with_capacity(64);
         let header_size = write_header(&mut head, &header)? as i64;
+        let headers = crc32(&head);
         let column = &self.schema.columns()[i];
         let (type_, _): (Type, Option<i32>) = column.descriptor.primitive_type.physical_type.into();
         let mut encodings = vec![v1.encoding, Encoding::RLE];
@@ -172,7 +173,7 @@ impl Layout {
             num_values: i64::from(v1.num_values),
             total_uncompressed_size: header_size + i64::from(uncompressed),
             total_compressed_size: header_size + i64::from(compressed),
-            key_value_metadata: None,
+            key_value_metadata: Some(vec![crate::footer::headers_entry(headers)]),
             data_page_offset: 0,
             index_page_offset: None,
             dictionary_page_offset: None,
@@ -405,6 +406,7 @@ impl Chunk {
     fn checksummed(written: &[u8], mut meta: ColumnMetaData) -> ParquetResult<Chunk> {
         let mut bytes = Vec::with_capacity(written.len() + 8 * 4);
         let mut pages = Vec::new();
+        let mut headers = crc32fast::Hasher::new();
         let mut at = 0;
         while at < written.len() {
             let (mut header, size) = read_header(&written[at..])?;
@@ -416,6 +418,7 @@ impl Chunk {
             header.crc = Some(crc32(data) as i32);
             let offset = bytes.len() as u64;
             write_header(&mut bytes, &header)?;
+            headers.update(&bytes[offset as usize..]);
             bytes.extend_from_slice(data);
             let dictionary = header.type_ == PageType::DICTIONARY_PAGE;
             let (rows, statistics) = match header.data_page_header {
@@ -437,6 +440,7 @@ impl Chunk {
         meta.dictionary_page_offset = pages.first().filter(|p| p.dictionary).map(|_| 0);
         let first_data = pages.iter().find(|p| !p.dictionary);
         meta.data_page_offset = first_data.map_or(0, |p| p.offset as i64);
+        meta.key_value_metadata = Some(vec![crate::footer::headers_entry(headers.finalize())]);
         Ok(Chunk { head: bytes, body: Vec::new(), meta, pages })
     }
 }

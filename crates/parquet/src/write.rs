@@ -15,6 +15,7 @@ use polars_parquet_format::{
     RowGroup as GroupMeta,
 };
 
+use crate::footer::FOOTER_SHA256;
 use crate::pages::{Chunk, Layout, PageSpot, RowGroup, Serialized};
 
 /// The magic bytes a parquet file starts and ends with.
@@ -172,12 +173,19 @@ impl<W: Write> FileStream<W> {
             tail.extend_from_slice(offsets);
         }
         self.footer.num_rows = self.groups.iter().map(|g| g.rows).sum();
-        self.footer.key_value_metadata = Some(
-            key_value
-                .into_iter()
-                .map(|(key, value)| KeyValue { key, value: Some(value) })
-                .collect(),
-        );
+        // The footer's digest (`crate::footer`): the indexes, then the footer without its
+        // key-value metadata.
+        self.footer.key_value_metadata = None;
+        let mut plain = Vec::new();
+        self.footer_bytes(&places, &mut plain)?;
+        let digest = crate::footer::digest(&tail, &plain);
+        let mut kv: Vec<KeyValue> = key_value
+            .into_iter()
+            .filter(|(key, _)| key != FOOTER_SHA256)
+            .map(|(key, value)| KeyValue { key, value: Some(value) })
+            .collect();
+        kv.push(KeyValue { key: FOOTER_SHA256.into(), value: Some(digest) });
+        self.footer.key_value_metadata = Some(kv);
         let at = tail.len();
         self.footer_bytes(&places, &mut tail)?;
         let len = tail.len() - at;

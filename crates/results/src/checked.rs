@@ -9,7 +9,9 @@ use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
-use csea_parquet::{CheckError, Corrupt, Layout, Pages, RowGroup, check_file};
+use csea_parquet::{
+    CheckError, Checked, Corrupt, FooterFault, Layout, Pages, RowGroup, check_file, check_footer,
+};
 use polars_buffer::Buffer;
 use polars_parquet::parquet::compression::Compression;
 use polars_parquet::parquet::metadata::FileMetadata;
@@ -25,10 +27,28 @@ pub fn read_footer(path: &Path) -> Result<FileMetadata, ResultsError> {
 }
 
 fn footer(path: &Path, file: &mut File) -> Result<FileMetadata, ResultsError> {
-    read_metadata(file).map_err(|e| ResultsError::NotResults {
-        path: path.to_path_buf(),
-        reason: format!("not a readable parquet file: {e}"),
+    read_metadata(file).map_err(|e| {
+        damaged_footer(path).unwrap_or_else(|| ResultsError::NotResults {
+            path: path.to_path_buf(),
+            reason: format!("not a readable parquet file: {e}"),
+        })
     })
+}
+
+/// The error of a footer a parquet reader could not read: corrupted where the footer's own check
+/// fails (a file cut short, a damaged footer), else the reader's error.
+pub fn unreadable(
+    action: &'static str,
+    path: &Path,
+) -> impl FnOnce(polars::error::PolarsError) -> ResultsError {
+    let path = path.to_path_buf();
+    move |e| damaged_footer(&path).unwrap_or_else(|| ResultsError::parquet(action, &path)(e))
+}
+
+/// The footer check's refusal of `path`, if it refuses it.
+fn damaged_footer(path: &Path) -> Option<ResultsError> {
+    let file = File::open(path).ok()?;
+    check_footer(&file).err().map(|fault| footer_fault(path, fault))
 }
 
 /// The file-level key-value metadata of a footer.
@@ -43,6 +63,7 @@ fn key_values(meta: &FileMetadata) -> BTreeMap<String, String> {
 fn refused(path: &Path, meta: &FileMetadata, e: CheckError) -> ResultsError {
     match e {
         CheckError::Io(e) => ResultsError::io("reading", path)(e),
+        CheckError::Footer(fault) => footer_fault(path, fault),
         CheckError::Corrupt(Corrupt { row_group, column, first_row, rows, fault }) => {
             let provenance = Provenance::of_metadata(path, &key_values(meta));
             let first = provenance.shard().map_or(0, |(_, range)| range.first);
@@ -62,6 +83,14 @@ fn refused(path: &Path, meta: &FileMetadata, e: CheckError) -> ResultsError {
                 fault: fault.to_string(),
             }
         }
+    }
+}
+
+/// The error of a footer that fails its check.
+fn footer_fault(path: &Path, fault: FooterFault) -> ResultsError {
+    match fault {
+        FooterFault::Io(e) => ResultsError::io("reading", path)(e),
+        fault => ResultsError::CorruptFooter { path: path.to_path_buf(), fault: fault.to_string() },
     }
 }
 
@@ -128,13 +157,15 @@ pub struct FileRowGroups {
     path: PathBuf,
     file: File,
     meta: FileMetadata,
+    checked: Checked,
 }
 
 impl FileRowGroups {
     pub fn open(path: &Path) -> Result<FileRowGroups, ResultsError> {
         let mut file = File::open(path).map_err(ResultsError::io("opening", path))?;
         let meta = footer(path, &mut file)?;
-        Ok(FileRowGroups { path: path.to_path_buf(), file, meta })
+        let checked = check_footer(&file).map_err(|f| footer_fault(path, f))?;
+        Ok(FileRowGroups { path: path.to_path_buf(), file, meta, checked })
     }
 
     /// The file's footer.
@@ -172,7 +203,8 @@ impl FileRowGroups {
         let first_row: u64 = self.meta.row_groups[..i].iter().map(|g| g.num_rows() as u64).sum();
         for (c, &(start, len)) in spans.iter().enumerate() {
             let chunk = &bytes[start as usize..(start + len) as usize];
-            csea_parquet::check_chunk(chunk, first + start).map_err(|fault| {
+            let headers = self.checked.headers(i, c);
+            csea_parquet::check_chunk(chunk, first + start, headers).map_err(|fault| {
                 let column = chunks[c].descriptor().path_in_schema.join(".");
                 let rows = group.num_rows() as u64;
                 let corrupt = Corrupt { row_group: i, column, first_row, rows, fault };

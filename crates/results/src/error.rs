@@ -86,6 +86,20 @@ pub enum ResultsError {
          numbers cannot be trusted (copy or compute the file again)"
     )]
     Corrupt { path: PathBuf, row_group: usize, column: String, designs: String, fault: String },
+    /// A results file whose footer (or the page indexes before it) fails its digest, or cannot be
+    /// found: refused, never misread.
+    #[error(
+        "{path} is corrupted: {fault}; its numbers cannot be trusted (copy or compute the file \
+         again)"
+    )]
+    CorruptFooter { path: PathBuf, fault: String },
+    /// A results file whose stored sweep file is not the one its hash names.
+    #[error(
+        "{path} is corrupted: its stored sweep file (csea.spec) does not give its csea.spec_sha256 \
+         (stored {stored}…, the text gives {computed}…); its provenance cannot be trusted (copy or \
+         compute the file again)"
+    )]
+    SpecAltered { path: PathBuf, stored: String, computed: String },
     /// A results file of a newer layout than this engine reads: refused, never misread.
     #[error(
         "{path}: results of csea.schema_version {found}, newer than this engine's {supported}; \
@@ -163,6 +177,17 @@ impl ResultsError {
             ResultsError::OutputExists { remedy, .. } => Some(*remedy),
             _ => None,
         }
+    }
+
+    /// Whether the file read is damaged: a page, a page header, the footer or the stored sweep
+    /// file is not what was written (Python raises `CorruptFileError`).
+    pub fn is_corrupt(&self) -> bool {
+        matches!(
+            self,
+            ResultsError::Corrupt { .. }
+                | ResultsError::CorruptFooter { .. }
+                | ResultsError::SpecAltered { .. }
+        )
     }
 
     /// Whether the error is in the user's input (exit code 2) rather than the environment.

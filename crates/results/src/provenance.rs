@@ -17,9 +17,12 @@ pub const CHUNK_DESIGNS: u64 = 8192;
 /// version 4 writes the CVT-only parameters null on SEA rows (unless they are axes) and each
 /// column's unit in its field metadata; version 5 added the real actuator's parameters
 /// (`force_limit`, `cvt_efficiency`) and the outcomes `apex_height`, the energy budget and its
-/// residual. Files of versions 2 to 4 are still read (version 2 holds strokes of the `bilateral`
+/// residual; version 6 protects what the page checksums do not cover (the footer's SHA-256 under
+/// `csea.footer_sha256`, each column chunk's page-header CRC-32, `csea_parquet::footer`), stores
+/// the units also as one JSON object (`csea.units`) and names text columns `large_string` in the
+/// arrow schema. Files of versions 2 to 5 are still read (version 2 holds strokes of the `bilateral`
 /// rule); a column they predate is refused by name ([`older_schema`]).
-pub const SCHEMA_VERSION: &str = "5";
+pub const SCHEMA_VERSION: &str = "6";
 
 /// The oldest layout this engine reads.
 pub const OLDEST_SCHEMA_VERSION: u32 = 2;
@@ -233,8 +236,41 @@ impl Provenance {
     /// sweep's table, read back from its rows (`csea_results::spec_in` reads it).
     pub fn spec_with(&self, designs: Option<DesignsTable>) -> Result<Spec, ResultsError> {
         let text = self.spec_text.as_deref().ok_or_else(|| self.not("no csea.spec metadata"))?;
-        Spec::parse_with(&self.path.display().to_string(), text, designs)
-            .map_err(|e| self.not(format!("its stored sweep file: {e}")))
+        let spec = Spec::parse_with(&self.path.display().to_string(), text, designs);
+        let spec = spec.map_err(|e| {
+            self.check_text()
+                .err()
+                .unwrap_or_else(|| self.not(format!("its stored sweep file: {e}")))
+        })?;
+        match &self.spec_sha256 {
+            Some(stored) if *stored != spec.sha256 => Err(self.altered(stored, &spec.sha256)),
+            _ => Ok(spec),
+        }
+    }
+
+    fn altered(&self, stored: &str, computed: &str) -> ResultsError {
+        let short = |h: &str| h.chars().take(16).collect::<String>();
+        ResultsError::SpecAltered {
+            path: self.path.clone(),
+            stored: short(stored),
+            computed: short(computed),
+        }
+    }
+
+    /// Checks the stored sweep file's text against its hash (the hash of a designs sweep also
+    /// covers its table, so only a parse of it with its rows checks it: [`Provenance::spec_with`]).
+    pub fn check_text(&self) -> Result<(), ResultsError> {
+        let (Some(text), Some(stored)) = (&self.spec_text, &self.spec_sha256) else {
+            return Ok(());
+        };
+        if self.designs_table.is_some() {
+            return Ok(());
+        }
+        let computed = csea_grid::spec::sha256_hex(text.as_bytes());
+        match computed == *stored {
+            true => Ok(()),
+            false => Err(self.altered(stored, &computed)),
+        }
     }
 
     /// The sweep the file holds, parsed from its stored sweep file (of a designs sweep, whose

@@ -360,11 +360,13 @@ pub fn variable_units(grid: &Grid) -> Vec<(&'static str, &'static str)> {
     grid.variables().iter().map(|d| (d.var.name.as_str(), d.var.unit.as_str())).collect()
 }
 
-/// The arrow schema of `schema` (as polars writes it), each column whose [`unit`] is known (or
-/// given in `declared`, a variable's) carrying it in its field metadata under [`UNIT_KEY`].
+/// The arrow schema of `schema` stored in the footer, each column whose [`unit`] is known (or
+/// given in `declared`, a variable's) carrying it in its field metadata under [`UNIT_KEY`]. Text
+/// columns are `large_string` (arrow's oldest string type, which every reader's filters take;
+/// pyarrow has no filter kernel for `string_view`): the pages are the same either way.
 pub(crate) fn with_units(schema: &Schema, declared: &[(&str, &str)]) -> ArrowSchema {
     schema
-        .to_arrow(CompatLevel::newest())
+        .to_arrow(CompatLevel::oldest())
         .into_iter()
         .map(|(name, mut field)| {
             let given = declared.iter().find(|(n, _)| *n == name.as_str()).map(|(_, u)| *u);

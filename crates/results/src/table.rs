@@ -27,6 +27,30 @@ pub struct TableWriter<W: Write> {
     path: std::path::PathBuf,
 }
 
+/// The file-level key of every column's unit, as one JSON object (column → unit, in column
+/// order), where SQL reads it (DuckDB's `parquet_kv_metadata`); the same units as the arrow
+/// schema's field metadata.
+pub const UNITS_KEY: &str = "csea.units";
+
+/// The two key-value entries that carry the units of `schema`'s columns (the engine's, and
+/// `declared` ones of a sweep's variables): the arrow schema, each field's unit in its metadata,
+/// and [`UNITS_KEY`].
+fn units_metadata(schema: &Schema, declared: &[(&str, &str)]) -> [(String, String); 2] {
+    let arrow = with_units(schema, declared);
+    let units: serde_json::Map<String, serde_json::Value> = arrow
+        .iter()
+        .filter_map(|(name, f)| {
+            let u = f.metadata.as_ref()?.get(UNIT_KEY)?;
+            Some((name.to_string(), serde_json::Value::String(u.to_string())))
+        })
+        .collect();
+    let key = polars_parquet::write::schema_to_metadata_key(&arrow);
+    [
+        (key.key, key.value.unwrap_or_default()),
+        (UNITS_KEY.into(), serde_json::Value::Object(units).to_string()),
+    ]
+}
+
 /// What a results file's footer names as its writer.
 fn created_by() -> String {
     format!("csea {}", env!("CARGO_PKG_VERSION"))
@@ -45,8 +69,8 @@ impl<W: Write> TableWriter<W> {
         // field metadata.
         let mut kv: Vec<(String, String)> =
             kv.into_iter().filter(|(k, _)| k != ARROW_SCHEMA_KEY).collect();
-        let units = polars_parquet::write::schema_to_metadata_key(&with_units(schema, &[]));
-        kv.insert(0, (units.key, units.value.unwrap_or_default()));
+        kv.retain(|(k, _)| k != UNITS_KEY);
+        kv.splice(0..0, units_metadata(schema, &[]));
         let parquet =
             polars_parquet::write::to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))
                 .map_err(ResultsError::parquet("writing", path))?;
@@ -59,8 +83,7 @@ impl<W: Write> TableWriter<W> {
     /// The stream with the units of columns the engine does not declare (a sweep's variables,
     /// [`crate::schema::variable_units`]) in their field metadata too.
     pub fn with_units(mut self, schema: &Schema, declared: &[(&str, &str)]) -> Self {
-        let units = polars_parquet::write::schema_to_metadata_key(&with_units(schema, declared));
-        self.kv[0] = (units.key, units.value.unwrap_or_default());
+        self.kv.splice(0..2, units_metadata(schema, declared));
         self
     }
 
@@ -132,8 +155,12 @@ fn checked_reader(
     let mut reader = ParquetReader::new(file);
     let meta = reader
         .get_metadata()
-        .map_err(ResultsError::parquet("reading the metadata of", path))?
+        .map_err(crate::checked::unreadable("reading the metadata of", path))?
         .clone();
+    let kv: BTreeMap<String, String> = (meta.key_value_metadata().iter().flatten())
+        .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
+        .collect();
+    crate::provenance::Provenance::of_metadata(path, &kv).check_text()?;
     checked::pages_of(path, &meta, columns)?;
     Ok(reader)
 }
@@ -157,22 +184,26 @@ pub fn read_schema_names(path: &Path) -> Result<Vec<String>, ResultsError> {
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     let schema = ParquetReader::new(file)
         .schema()
-        .map_err(ResultsError::parquet("reading the schema of", path))?;
+        .map_err(crate::checked::unreadable("reading the schema of", path))?;
     Ok(schema.iter_names().map(|n| n.to_string()).collect())
 }
 
 /// The provenance of a parquet file and its row count, from its footer alone.
 pub fn read_provenance(path: &Path) -> Result<(crate::provenance::Provenance, u64), ResultsError> {
     let (meta, rows) = read_metadata(path)?;
-    Ok((crate::provenance::Provenance::of_metadata(path, &meta), rows))
+    let provenance = crate::provenance::Provenance::of_metadata(path, &meta);
+    // The stored sweep file against its hash, before anything is read from it.
+    provenance.check_text()?;
+    Ok((provenance, rows))
 }
 
 /// The file-level key-value metadata and the row count of a parquet file.
 pub fn read_metadata(path: &Path) -> Result<(BTreeMap<String, String>, u64), ResultsError> {
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     let mut reader = ParquetReader::new(file);
-    let meta =
-        reader.get_metadata().map_err(ResultsError::parquet("reading the metadata of", path))?;
+    let meta = reader
+        .get_metadata()
+        .map_err(crate::checked::unreadable("reading the metadata of", path))?;
     let kv = meta
         .key_value_metadata()
         .iter()
@@ -252,10 +283,11 @@ pub fn columns_bytes(
 pub fn read_units(path: &Path) -> Result<BTreeMap<String, String>, ResultsError> {
     let file = File::open(path).map_err(ResultsError::io("opening", path))?;
     let mut reader = ParquetReader::new(file);
-    let meta =
-        reader.get_metadata().map_err(ResultsError::parquet("reading the metadata of", path))?;
+    let meta = reader
+        .get_metadata()
+        .map_err(crate::checked::unreadable("reading the metadata of", path))?;
     let schema = polars_parquet::read::infer_schema(meta)
-        .map_err(ResultsError::parquet("reading the schema of", path))?;
+        .map_err(crate::checked::unreadable("reading the schema of", path))?;
     Ok(schema
         .iter_values()
         .filter_map(|f| {

@@ -127,7 +127,8 @@ impl Checkpoint {
         let spans = back_to_back(&chunks.lengths);
         let pages_hold = spans.iter().all(|&(start, len)| {
             let chunk = &chunks.bytes[start as usize..(start + len) as usize];
-            csea_parquet::check_chunk(chunk, start).is_ok_and(|p| p.unchecked == 0)
+            // The chunk's hash above covers its page headers too.
+            csea_parquet::check_chunk(chunk, start, None).is_ok_and(|p| p.unchecked == 0)
         });
         pages_hold.then_some(())?;
         layout.row_group(Buffer::from(chunks.bytes), &spans, self.rows).ok()

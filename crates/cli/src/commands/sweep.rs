@@ -196,17 +196,23 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     Ok(s)
 }
 
-/// The line that says how many pages were checked against their CRC-32 (and how many had none).
+/// The lines that say whether the footer was checked against its digest and how many pages
+/// against their CRC-32 (and how many had none).
 fn pages_line(p: &csea_parquet::Pages) -> String {
-    match (p.checked, p.unchecked) {
-        (n, 0) => format!("pages        all {n} checked against their CRC-32: intact\n"),
-        (0, u) => format!(
-            "pages        unchecked: none of the {u} pages has a CRC-32 (written by another tool?)\n"
-        ),
-        (n, u) => format!(
-            "pages        {n} checked against their CRC-32: intact; {u} without one: unchecked\n"
-        ),
-    }
+    let footer = match p.footers_unchecked {
+        0 => "footer       checked against its SHA-256 (csea.footer_sha256): intact\n",
+        _ => "footer       unchecked: it stores no csea.footer_sha256 (written by another tool?)\n",
+    };
+    footer.to_string()
+        + &match (p.checked, p.unchecked) {
+            (n, 0) => format!("pages        all {n} checked against their CRC-32: intact\n"),
+            (0, u) => format!(
+                "pages        unchecked: none of the {u} pages has a CRC-32 (written by another tool?)\n"
+            ),
+            (n, u) => format!(
+                "pages        {n} checked against their CRC-32: intact; {u} without one: unchecked\n"
+            ),
+        }
 }
 
 /// The line that says whether a grid's `no_lift_off` designs are the horizon's verdict.
