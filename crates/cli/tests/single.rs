@@ -14,35 +14,32 @@ fn json(args: &[&str]) -> Value {
 }
 
 /// docs/model.md, Simulation 2, SEA: v_max 3.5688 m/s.
+/// `csea stroke --json` holds every parameter and every outcome the model declares; of an SEA the
+/// CVT's parameters are null (as in a results file), and the text says they are the CVT's.
 #[test]
 fn stroke_json_has_every_output_and_parameter() {
     let v = json(&["stroke", "--transmission", "sea", "--km", "2", "--json"]);
-    for key in [
-        "v_max",
-        "t_liftoff",
-        "height",
-        "peak_output_force",
-        "peak_actuator_velocity",
-        "steps",
-        "status",
-        "m2",
-        "km",
-        "body_mass",
-        "spring_k",
-        "stroke",
-        "stall_force",
-        "g0",
-        "r",
-        "gravity",
-        "dt",
-        "horizon",
-        "transmission",
-    ] {
-        assert!(v.get(key).is_some(), "missing {key}");
+    let m = v.as_object().unwrap();
+    for p in csea_dynamics::ParamName::ALL {
+        let value = m.get(p.as_str()).unwrap_or_else(|| panic!("missing {p:?}"));
+        assert_eq!(value.is_null(), p.cvt_only() || p.as_str() == "force_limit", "{p:?}: {value}");
+    }
+    for c in csea_dynamics::OUTCOMES {
+        assert!(m.contains_key(c.name), "missing {}", c.name);
+    }
+    for key in ["steps", "status", "rhs_evals"] {
+        assert!(m.contains_key(key), "missing {key}");
     }
     assert!((v["v_max"].as_f64().unwrap() - 3.5688).abs() < 5e-5);
     assert_eq!(v["status"], "lift_off");
     assert_eq!(v["transmission"], "sea");
+    // The C-SEA's own: numbers.
+    let v = json(&["stroke", "--km", "2", "--json"]);
+    assert_eq!((v["g0"].as_f64(), v["r"].as_f64()), (Some(2.0), Some(9.9)));
+    let out = csea().args(["stroke", "--transmission", "sea"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let g0 = text.lines().find(|l| l.trim_start().starts_with("g0 ")).unwrap();
+    assert!(g0.contains("- (the CVT's: not used by the SEA)"), "{g0}");
 }
 
 #[test]
@@ -93,6 +90,11 @@ fn every_invalid_input_exits_2_with_one_clear_line() {
     ];
     for (args, name) in cases {
         let out = csea().arg("stroke").args(*args).output().unwrap();
+        if *name == "r" {
+            // The gear ratio's rule, as it is: positive until the output reaches the stroke.
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains("until the output reaches the stroke"), "{err}");
+        }
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");

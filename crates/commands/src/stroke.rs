@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use csea_dynamics::{Design, OUTCOMES, Outcome, Params, integrate};
+use csea_dynamics::{Design, OUTCOMES, Outcome, ParamName, Params, integrate};
 use serde_json::{Map, Value, json};
 
 use crate::{DesignRequest, Error, Report};
@@ -24,10 +24,15 @@ impl StrokeRequest {
 
 /// The parameters of a design as JSON values, keyed by their names.
 pub fn params_json(p: &Params) -> Map<String, Value> {
-    match serde_json::to_value(p) {
+    let mut m = match serde_json::to_value(p) {
         Ok(Value::Object(m)) => m,
         _ => unreachable!("parameters serialise to an object"),
+    };
+    // As a results file nulls them: the CVT's parameters of an SEA.
+    for n in ParamName::ALL.into_iter().filter(|&n| !p.applies(n)) {
+        m.insert(n.as_str().into(), Value::Null);
     }
+    m
 }
 
 /// The outputs of a stroke ([`OUTCOMES`]) with their units; absent values (no lift-off) are
@@ -42,7 +47,11 @@ pub fn stroke_text(design: &Design) -> String {
     let p = design.params();
     let mut s = String::from("parameters\n");
     for n in p.set_names() {
-        let _ = writeln!(s, "  {:<24} {} {}", n.as_str(), p.get(n), n.unit());
+        let _ = match p.applies(n) {
+            true => writeln!(s, "  {:<24} {} {}", n.as_str(), p.get(n), n.unit()),
+            // As a results file nulls it: an SEA has no CVT.
+            false => writeln!(s, "  {:<24} - (the CVT's: not used by the SEA)", n.as_str()),
+        };
     }
     s.push_str("outcome\n");
     let _ = writeln!(s, "  {:<24} {}", "status", run.outcome.status.as_str());
@@ -59,7 +68,8 @@ pub fn stroke_text(design: &Design) -> String {
     s
 }
 
-/// `csea stroke --json`: the parameters (an infinite `force_limit`, no limit, is null: JSON has
+/// `csea stroke --json`: the parameters (the CVT's of an SEA null, as in a results file; an
+/// infinite `force_limit`, no limit, is null: JSON has
 /// no infinity), then `status`, `steps`, the outcomes (null without lift-off, and where an outcome
 /// is not defined: the Joule heat where km = 0, the CVT's loss of an SEA) and `rhs_evals`.
 pub fn stroke_json(design: &Design) -> Value {

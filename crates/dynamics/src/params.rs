@@ -600,7 +600,8 @@ impl Params {
                     self.r,
                     format!(
                         "< g0²/(2·stroke) = {limit} 1/m (with g0 = {}, stroke = {} m) so that the \
-                         CVT gear ratio stays positive over the stroke",
+                         CVT gear ratio Gr = sqrt(g0² − 2·r·x_out) stays positive until the output \
+                         reaches the stroke (x_out = stroke)",
                         self.g0, self.stroke
                     ),
                 ));

@@ -50,6 +50,10 @@ pub struct DesignsTable {
     pub lines: Option<Vec<u64>>,
 }
 
+/// The earliest cell of a designs table that is not a value of its column's kind: its row and
+/// the error that names it (None: every cell is one).
+pub type Unparsed = Option<(usize, SpecError)>;
+
 impl DesignsTable {
     /// The table of `columns` (named by `names`) read from `file`, whose bytes hash to `sha256`:
     /// every name once, and at least one row.
@@ -91,11 +95,16 @@ impl DesignsTable {
     /// The table's rows as a grid's sampled rows and its text columns: every column a
     /// parameter, a declared variable (`variables`) or one of the text columns the sweep names
     /// (`texts`); every cell a value of its column's kind.
+    ///
+    /// A cell that is not a value of its kind does not stop the rows: the earliest in file order
+    /// (its row and error) comes back beside them, its cell the column's default (a number NaN),
+    /// so that the caller reports whichever of it and the first design the model refuses comes
+    /// first in the file.
     pub fn resolve(
         &self,
         variables: &[&'static Variable],
         texts: &[String],
-    ) -> Result<(Sampled, Option<Labels>), SpecError> {
+    ) -> Result<(Sampled, Option<Labels>, Unparsed), SpecError> {
         let file = &self.reference.file;
         let names = &self.reference.columns;
         let err = |key: Option<String>, message: String| SpecError {
@@ -144,15 +153,20 @@ impl DesignsTable {
             return Err(err(None, "no designs: the table has no parameter column".into()));
         }
         let rows = self.reference.rows as usize;
-        let values = self.cells(&params)?;
+        let (values, unparsed) = self.cells(&params);
         let names = params.iter().map(|(n, _)| *n).collect();
         let sampled = Sampled::new(names, values).expect("distinct names, whole rows");
         let labels = (!labels.is_empty()).then(|| label_rows(&labels, rows));
-        Ok((sampled, labels))
+        Ok((sampled, labels, unparsed))
     }
 
-    /// The cells of the columns `params`, row-major, each a value of its column's kind.
-    fn cells(&self, params: &[(Name, &DesignsColumn)]) -> Result<Vec<ParamValue>, SpecError> {
+    /// The cells of the columns `params`, row-major, each a value of its column's kind, and the
+    /// earliest cell (in file order) that is not one: its row and error (the cell is then the
+    /// column's default, NaN for a number).
+    fn cells(
+        &self,
+        params: &[(Name, &DesignsColumn)],
+    ) -> (Vec<ParamValue>, Option<(usize, SpecError)>) {
         let file = &self.reference.file;
         let err = |key: Option<String>, message: String| SpecError {
             file: file.to_string(),
@@ -167,6 +181,7 @@ impl DesignsTable {
             None => format!("row {row}"),
         };
         let mut values = vec![ParamValue::Number(0.0); rows * params.len()];
+        let mut first: Option<(usize, SpecError)> = None;
         for (k, &(p, column)) in params.iter().enumerate() {
             let bad = |row: usize, shown: String| {
                 let allowed = match p.param() {
@@ -188,12 +203,14 @@ impl DesignsTable {
                 e.line = lines.as_ref().map(|l| l[row] as usize);
                 e
             };
-            for row in 0..rows {
+            // Only rows before the earliest bad cell so far can hold an earlier one.
+            let end = first.as_ref().map_or(rows, |(row, _)| *row);
+            for row in 0..end {
                 let v = match (column, p.is_numeric()) {
                     (DesignsColumn::Numbers(xs), true) if xs[row].is_finite() => {
-                        ParamValue::Number(xs[row])
+                        Ok(ParamValue::Number(xs[row]))
                     }
-                    (DesignsColumn::Numbers(xs), _) => return Err(bad(row, xs[row].to_string())),
+                    (DesignsColumn::Numbers(xs), _) => Err(bad(row, xs[row].to_string())),
                     (DesignsColumn::Texts(ts), numeric) => {
                         let t = ts[row].as_deref().unwrap_or("").trim();
                         let parsed = match (numeric, p.param()) {
@@ -204,13 +221,27 @@ impl DesignsTable {
                                 .filter(|x| x.is_finite())
                                 .map(ParamValue::Number),
                         };
-                        parsed.ok_or_else(|| bad(row, format!("{t:?}")))?
+                        parsed.ok_or_else(|| bad(row, format!("{t:?}")))
                     }
                 };
-                values[row * params.len() + k] = v;
+                match v {
+                    Ok(v) => values[row * params.len() + k] = v,
+                    Err(e) => {
+                        let placeholder =
+                            p.param().map_or(ParamValue::Number(f64::NAN), |q| {
+                                match q.is_numeric() {
+                                    true => ParamValue::Number(f64::NAN),
+                                    false => csea_dynamics::Params::default().get(q),
+                                }
+                            });
+                        values[row * params.len() + k] = placeholder;
+                        first = Some((row, e));
+                        break;
+                    }
+                }
             }
         }
-        Ok(values)
+        (values, first)
     }
 
     /// Where design row `row` is in the file, for messages: `row 3 (line 5)`.

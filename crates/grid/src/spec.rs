@@ -374,13 +374,12 @@ impl Spec {
             None => grid,
         };
 
-        check_designs(&ctx, &grid, &source, designs.as_ref())?;
+        let table = designs.as_ref().map(|(t, _)| t.reference.clone());
+        check_designs(&ctx, &grid, &source, designs)?;
         // A designs sweep is its text and its table: the identity resume and merge check.
-        let sha256 = match &designs {
+        let sha256 = match &table {
             None => sha256_hex(text.as_bytes()),
-            Some(t) => {
-                sha256_hex(format!("{text}\0designs sha256 {}", t.reference.sha256).as_bytes())
-            }
+            Some(t) => sha256_hex(format!("{text}\0designs sha256 {}", t.sha256).as_bytes()),
         };
         Ok(Spec {
             file: file.to_string(),
@@ -389,7 +388,7 @@ impl Spec {
             text: text.to_string(),
             sha256,
             sample,
-            designs: designs.map(|t| t.reference),
+            designs: table,
             grid,
         })
     }
@@ -509,20 +508,22 @@ fn check_designs(
     ctx: &Ctx,
     grid: &Grid,
     source: &[(Name, Range<usize>, String)],
-    designs: Option<&DesignsTable>,
+    designs: Option<Designs>,
 ) -> Result<(), SpecError> {
     let invalid = match (grid.derived().is_empty(), grid.sample()) {
         (true, None) => first_invalid(grid),
         (true, Some(s)) if !s.names().iter().any(|&n| is_coupled(n)) => sample_invalid(grid),
         _ => (0..grid.len()).into_par_iter().find_first(|&id| design_bad(grid, id)),
     };
-    if let Some(id) = invalid {
-        if let Some(t) = designs {
-            return Err(designs_error(t, grid, id));
-        }
-        return Err(design_error(ctx, grid, source, id));
+    // Of a cell that is not a value and a design the model refuses, the one earlier in the file.
+    let row = |id: u64| (id / grid.axes_len()) as usize;
+    match (invalid, designs) {
+        (Some(id), Some((_, Some((bad, e))))) if bad <= row(id) => Err(e),
+        (None, Some((_, Some((_, e))))) => Err(e),
+        (Some(id), Some((t, _))) => Err(designs_error(&t, grid, id)),
+        (Some(id), None) => Err(design_error(ctx, grid, source, id)),
+        (None, _) => Ok(()),
     }
-    Ok(())
 }
 
 /// The `[sample]` table, if any, parsed and drawn into the grid (its rows the slowest digit).
@@ -558,13 +559,16 @@ fn with_sample(
 }
 
 /// The `[designs]` table, if any, as read (`designs`), crossed with the axes as a sample is.
+/// A designs table and its earliest cell that is not a value of its kind (row, error).
+type Designs = (DesignsTable, crate::designs::Unparsed);
+
 fn with_designs(
     ctx: &Ctx,
     raw: &RawSpec,
     grid: Grid,
     designs: Option<DesignsTable>,
     variables: &[&'static Variable],
-) -> Result<(Grid, Option<DesignsTable>), SpecError> {
+) -> Result<(Grid, Option<Designs>), SpecError> {
     let (raw_designs, table) = match (&raw.designs, designs) {
         (None, None) => return Ok((grid, None)),
         (None, Some(t)) => {
@@ -614,7 +618,7 @@ fn with_designs(
             });
         }
     }
-    let (rows, labels) = table.resolve(variables, &raw_designs.get_ref().text)?;
+    let (rows, labels, unparsed) = table.resolve(variables, &raw_designs.get_ref().text)?;
     if (rows.rows() as u128) * (grid.len() as u128) > MAX_DESIGNS as u128 {
         return Err(too_many(ctx.file, "designs"));
     }
@@ -623,7 +627,7 @@ fn with_designs(
         Some(l) => grid.with_labels(l),
         None => grid,
     };
-    Ok((grid, Some(table)))
+    Ok((grid, Some((table, unparsed))))
 }
 
 /// Design `id` of a designs sweep that the model refuses: the row and, where the rule broken is

@@ -315,3 +315,27 @@ fn a_sampled_variable_feeds_the_derived_parameters() {
         assert_eq!(grid.params(id).stall_force, 2.0 * voltage, "design {id}");
     }
 }
+
+/// Of two bad rows of a designs table, the first in the file is reported, whichever is a cell that
+/// is not a number and which a value the model refuses.
+#[test]
+fn the_first_bad_row_of_a_designs_table_is_the_one_reported() {
+    let text = "name = \"d\"\n[designs]\nfile = \"d.csv\"\n";
+    let names = vec!["m2".to_string(), "km".to_string()];
+    let parse = |m2: [&str; 3]| {
+        let cells =
+            |xs: [&str; 3]| DesignsColumn::Texts(xs.iter().map(|x| Some(x.to_string())).collect());
+        let columns = vec![cells(m2), cells(["1", "2", "3"])];
+        let table =
+            DesignsTable::new("d.csv", "sha", &names, columns, Some(vec![2, 3, 4])).unwrap();
+        Spec::parse_with("d.toml", text, Some(table)).unwrap_err().to_string()
+    };
+    // A range error (row 1) before a parse error (row 2), and the other way round.
+    let e = parse(["0.01", "-1", "abc"]);
+    assert!(e.contains("row 1 (line 3)") && e.contains("must be > 0"), "{e}");
+    let e = parse(["0.01", "abc", "-1"]);
+    assert!(e.contains("row 1 (line 3)") && e.contains("\"abc\" is not allowed"), "{e}");
+    // Only a parse error, on the last row.
+    let e = parse(["0.01", "0.02", "abc"]);
+    assert!(e.contains("row 2 (line 4)") && e.contains("\"abc\""), "{e}");
+}

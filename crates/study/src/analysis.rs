@@ -357,22 +357,25 @@ pub fn text(r: &Report) -> String {
         let at = if at.is_empty() { "the whole grid".to_string() } else { at.join(", ") };
         let d = &sl.designs;
         s += &format!(
-            "{at}: A wins on {:.1} % of the {} designs where both lift off (grid), {:.1} % (fit; R² A {:.6}, B {:.6}); {} crossover line(s); {}",
+            "{at}: {a} wins on {:.1} % of the {} designs where both lift off (grid), {:.1} % (fit; R² {a} {:.6}, {b} {:.6}); {} crossover line(s); {}",
             100.0 * sl.grid.share_a,
             d.both,
             100.0 * sl.fit.share_a,
             sl.fit.gof_a.r2,
             sl.fit.gof_b.r2,
             sl.grid.polylines.len(),
-            undecided_text(d)
+            undecided_text(d, &r.compare.a, &r.compare.b),
+            a = r.compare.a,
+            b = r.compare.b,
         );
         if let Some(e) = &sl.exact {
             s += &format!(
-                "; exact: {} points on {} edges (largest |Δ| {:.1e} m/s), the grid's crossover {:.3} cells off on average",
+                "; exact: {} points on {} edges (largest |Δ| {:.1e}{unit}), the grid's crossover {:.3} cells off on average",
                 e.points.len(),
                 e.edges,
                 e.max_abs_delta,
-                e.grid_distance.0
+                e.grid_distance.0,
+                unit = unit_of(&r.z),
             );
         }
         s.push('\n');
@@ -380,14 +383,25 @@ pub fn text(r: &Report) -> String {
     s
 }
 
+/// ` UNIT` of outcome `z` as a text prints it after a number (nothing for a dimensionless one or
+/// a column that is not an outcome).
+fn unit_of(z: &str) -> String {
+    let unit = csea_dynamics::outcome_column(z).map_or("", |c| c.unit);
+    match unit {
+        "" | "–" | "-" => String::new(),
+        u => format!(" {u}"),
+    }
+}
+
 /// The designs of a slice that are no win and no loss, in words.
-pub fn undecided_text(d: &csea_fit::crossover::LiftCounts) -> String {
+/// `a` and `b` name the two variants.
+pub fn undecided_text(d: &csea_fit::crossover::LiftCounts, a: &str, b: &str) -> String {
     if d.undecided() == 0 {
         return "every design lifts off both ways".to_string();
     }
     format!(
-        "{} designs without a verdict (a stroke did not lift off within the horizon: only A lifts \
-         off {}, only B {}, neither {}; {} grid edges of a lift-off boundary)",
+        "{} designs without a verdict (a stroke did not lift off within the horizon: only {a} \
+         lifts off {}, only {b} {}, neither {}; {} grid edges of a lift-off boundary)",
         d.undecided(),
         d.only_a,
         d.only_b,
