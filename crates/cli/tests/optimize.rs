@@ -459,3 +459,43 @@ fn breakeven_reports_a_tie_that_csea_stroke_confirms() {
         assert!(msg.contains(says), "{args:?}: {msg}");
     }
 }
+
+/// docs/optimize.md names every column of the line and shape maps, and every `…_paper_cvt`,
+/// `…_sea` and `…_best_line` name it gives is a column of one of them (by the objective that
+/// names it).
+#[test]
+fn docs_name_the_columns_of_the_maps() {
+    let docs =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/optimize.md")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("motors.toml");
+    fs::write(&spec, "name = \"motors\"\n[axes]\nkm = { values = [2.0] }\n").unwrap();
+    let mut columns = Vec::new();
+    for (i, args) in [
+        &["--objective", "max-height"][..],
+        &["--objective", "max-takeoff-velocity"],
+        &["--objective", "max-v"],
+        &["--profile", "knots", "--knots", "3"],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let out = dir.path().join(format!("map{i}.parquet"));
+        let mut cmd = csea();
+        cmd.arg("optimize").args(*args).arg("--sweep").arg(&spec).arg("--out").arg(&out);
+        let o = cmd.arg("--quiet").output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let reader = SerializedFileReader::new(fs::File::open(&out).unwrap()).unwrap();
+        let schema = reader.metadata().file_metadata().schema_descr_ptr();
+        columns.extend(schema.columns().iter().map(|c| c.name().to_string()));
+    }
+    for c in columns.iter().filter(|c| !c.starts_with("gr_") && c.as_str() != "km") {
+        assert!(docs.contains(&format!("`{c}`")), "docs/optimize.md does not name `{c}`");
+    }
+    let named = docs.split('`').skip(1).step_by(2);
+    for n in named.filter(|n| ["_paper_cvt", "_sea", "_best_line"].iter().any(|s| n.ends_with(s))) {
+        let n = n.trim_start_matches("gain_over");
+        let known = columns.iter().any(|c| c.ends_with(n) || c == n);
+        assert!(known, "docs/optimize.md names `{n}`, which no map has");
+    }
+}
