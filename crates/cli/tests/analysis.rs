@@ -323,3 +323,55 @@ fn maps_read_with_a_shared_scale_a_scale_per_panel_and_a_single_panel() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("per-panel"));
 }
+
+/// Beyond 12 slices, each slice's file is named by its slice axes' values; `--at` draws only the
+/// slice it names, and refuses an axis that is not a slice axis or a value it does not have,
+/// listing what there is.
+#[test]
+fn many_slices_are_named_by_their_values_and_at_draws_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("slices.toml");
+    let text = "name = \"slices\"\n[base]\nhorizon = 0.3\n[axes]\n\
+                m2 = { values = [0.005, 0.01, 0.02] }\nkm = { values = [1.0, 2.0, 3.0] }\n\
+                stroke = { spacing = \"linear\", from = 0.1, to = 0.19, points = 13 }\n";
+    std::fs::write(&spec, text).unwrap();
+    let results = dir.path().join("slices.parquet");
+    csea().arg("sweep").arg(&spec).arg("--out").arg(&results).arg("--quiet").assert().success();
+    let out = dir.path().join("all");
+    csea().arg("map").arg(&results).arg("--out").arg(&out).assert().success();
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 13);
+    // The grid's 0.1 + 0.0075 shown as 0.1075 (not 0.10750000000000001).
+    assert_eq!(&names[..2], ["map-000_stroke-0.1.png", "map-001_stroke-0.1075.png"]);
+    assert_eq!(names[12], "map-012_stroke-0.19.png");
+    let one = dir.path().join("one");
+    csea()
+        .arg("map")
+        .arg(&results)
+        .args(["--at", "stroke=0.1075", "--out"])
+        .arg(&one)
+        .assert()
+        .success();
+    let drawn: Vec<_> = std::fs::read_dir(&one).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(drawn.len(), 2, "map.png and map.svg: {drawn:?}");
+    assert!(one.join("map.png").exists());
+    for (at, says) in
+        [("stroke=0.15", "one of the values of stroke: 0.1, 0.1075"), ("km=2", "a slice axis")]
+    {
+        let o = csea()
+            .arg("map")
+            .arg(&results)
+            .args(["--at", at, "--out"])
+            .arg(dir.path().join("x"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{at}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("at = {at}")) && err.contains(says), "{err}");
+    }
+}

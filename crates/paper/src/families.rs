@@ -95,6 +95,7 @@ pub fn family(spec: &Spec, label: &str) -> Result<(FamilySection, Vec<Artefact>)
             z: "v_max".into(),
             compare: Some(Compare::default()),
             by: None,
+            at: Vec::new(),
             scale: csea_figures::Scale::Shared,
         },
     )?;

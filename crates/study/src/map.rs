@@ -22,6 +22,8 @@ pub struct MapRequest {
     pub compare: Option<Compare>,
     /// The slice axis that colours the crossover family (default: the only slice axis).
     pub by: Option<String>,
+    /// `AXIS=VALUE`: draw only the slices where that slice axis has that value.
+    pub at: Vec<String>,
     /// One colour scale for all panels, or one per panel.
     pub scale: Scale,
 }
@@ -33,6 +35,8 @@ struct Layout {
     compare: Option<(usize, usize, usize)>,
     slices: Vec<usize>,
     by: Option<usize>,
+    /// The slices drawn: for each `--at`, the position among `slices` and the value's index.
+    at: Vec<(usize, usize)>,
 }
 
 fn layout(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<Layout, Error> {
@@ -61,7 +65,59 @@ fn layout(file: &str, axes: &[CubeAxis], req: &MapRequest) -> Result<Layout, Err
         }
         None => (slices.len() == 1 && axes[slices[0]].is_numeric()).then(|| slices[0]),
     };
-    Ok(Layout { x, y, compare, slices, by })
+    let at = req.at.iter().map(|a| at_slice(&names, axes, &slices, a)).collect::<Result<_, _>>()?;
+    Ok(Layout { x, y, compare, slices, by, at })
+}
+
+/// `AXIS=VALUE` of `--at`: the axis's position among the slice axes and the value's index (a
+/// number matches a value within a relative 1e-9).
+fn at_slice(
+    names: &AxisNames,
+    axes: &[CubeAxis],
+    slices: &[usize],
+    text: &str,
+) -> Result<(usize, usize), Error> {
+    let bad = |allowed: String| Error::input(format!("at = {text}"), allowed);
+    let (name, value) = text.split_once('=').ok_or_else(|| bad("AXIS=VALUE".into()))?;
+    let k = names.find("at", name.trim())?;
+    let pos = slices.iter().position(|&s| s == k).ok_or_else(|| {
+        let list: Vec<String> = slices.iter().map(|&s| axes[s].name.to_string()).collect();
+        bad(format!("a slice axis (not x, y or compared): {}", list.join(", ")))
+    })?;
+    let value = value.trim();
+    let number = value.parse::<f64>().ok();
+    let matches = |v: &csea_dynamics::ParamValue| match (v, number) {
+        (csea_dynamics::ParamValue::Number(x), Some(n)) => {
+            (x - n).abs() <= 1e-9 * x.abs().max(n.abs())
+        }
+        (v, _) => v.to_string() == value,
+    };
+    let i = axes[k].values.iter().position(matches).ok_or_else(|| {
+        let list: Vec<String> = axes[k].values.iter().map(shown).collect();
+        bad(format!("one of the values of {name}: {}", list.join(", ")))
+    })?;
+    Ok((pos, i))
+}
+
+/// A value as a file name or a list shows it: a number to 12 significant digits (0.1075, not the
+/// grid's 0.10750000000000001), a choice as it is.
+fn shown(v: &csea_dynamics::ParamValue) -> String {
+    match v {
+        csea_dynamics::ParamValue::Number(x) => {
+            format!("{:.11e}", x).parse::<f64>().map_or_else(|_| x.to_string(), |r| r.to_string())
+        }
+        v => v.to_string(),
+    }
+}
+
+/// A file name's part for a slice: each slice axis and its value (`stroke-0.15_spring_k-30`).
+fn slice_name(axes: &[CubeAxis], slices: &[usize], at: &[usize]) -> String {
+    let parts: Vec<String> = slices
+        .iter()
+        .zip(at)
+        .map(|(&k, &i)| format!("{}-{}", axes[k].name, shown(&axes[k].values[i])))
+        .collect();
+    parts.join("_").replace(['/', ' '], "-")
 }
 
 /// Checks a request against a file's axes (no rows decoded).
@@ -94,8 +150,9 @@ fn slice_title(axes: &[CubeAxis], slices: &[usize], at: &[usize]) -> String {
     if parts.is_empty() { "all designs".to_string() } else { parts.join(", ") }
 }
 
-/// The figures of a request: `map.{png,svg}` (or `map-NNN.{png,svg}` per slice beyond
-/// [`MAX_PANELS`]) and, comparing with slices, `family.{png,svg}`.
+/// The figures of a request: `map.{png,svg}` (or, beyond [`MAX_PANELS`] slices, one
+/// `map-NNN_AXIS-VALUE….{png,svg}` per slice, named by its slice axes' values) and, comparing with
+/// slices, `family.{png,svg}`. `--at` keeps only the slices it names.
 pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     let axes = &cube.axes;
     let l = layout(&cube.path.display().to_string(), axes, req)?;
@@ -108,8 +165,13 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     let mut family = Vec::new();
     let compare = l.compare.map(|(k, a, b)| (k, [a, b]));
     let compare = compare.as_ref().map(|(k, ab)| (*k, &ab[..]));
+    let mut names = Vec::new();
     for (at, planes) in slice_planes(z, axes, &l.slices, compare, l.y, l.x) {
+        if l.at.iter().any(|&(pos, i)| at[pos] != i) {
+            continue;
+        }
         let title = slice_title(axes, &l.slices, &at);
+        names.push(slice_name(axes, &l.slices, &at));
         let (values, lines) = match planes.as_slice() {
             [a, b] => {
                 let delta = ndarray::Zip::from(a).and(b).map_collect(|&a, &b| a - b);
@@ -159,7 +221,8 @@ pub fn maps(cube: &Cube, req: &MapRequest) -> Result<Vec<Artefact>, Error> {
     } else {
         for (k, p) in panels.into_iter().enumerate() {
             let t = format!("{title}: {}", p.title);
-            files.extend(Artefact::figure(&format!("map-{k:03}"), figure(vec![p], t)?));
+            let name = format!("map-{k:03}_{}", names[k]);
+            files.extend(Artefact::figure(&name, figure(vec![p], t)?));
         }
     }
     if let (Some(k), Some(c)) = (l.by, &req.compare)

@@ -197,36 +197,7 @@ pub enum Command {
     /// Filled contour maps of any outcome (or, with --compare, of Δ between two values of an axis)
     /// over any two axes, one panel per slice of the other axes; with --compare also the crossover
     /// family (every slice's crossover on one plane, coloured by --by).
-    Map {
-        /// A results file, or a directory of the shard files of one sweep.
-        results: PathBuf,
-        /// The x axis.
-        #[arg(long, default_value = "km")]
-        x: String,
-        /// The y axis.
-        #[arg(long, default_value = "m2")]
-        y: String,
-        /// The outcome column drawn (apex_height, the default; v_max, t_liftoff, peak_output_force,
-        /// …).
-        #[arg(long, default_value = "apex_height")]
-        z: String,
-        /// Draw Δ = z(A) − z(B) between two values of an axis, with the crossover.
-        #[arg(long, value_name = "AXIS=A,B")]
-        compare: Option<Compare>,
-        /// The slice axis whose value colours the crossover family.
-        #[arg(long)]
-        by: Option<String>,
-        /// One colour scale for every panel (`shared`: values compare across panels) or one per
-        /// panel (`per-panel`: the detail within each).
-        #[arg(long, value_enum, default_value = "shared")]
-        scale: ScaleArg,
-        /// The directory the figures go into.
-        #[arg(long)]
-        out: PathBuf,
-        /// Overwrite existing figures.
-        #[arg(long)]
-        force: bool,
-    },
+    Map(MapArgs),
     /// Check a results file (or shard directory) against its own provenance: the row count, every
     /// design id, the layout, and N designs simulated again and compared bit for bit (exit 1 if
     /// anything differs, 2 if the file cannot be read).

@@ -240,3 +240,40 @@ pub enum TransmissionArg {
     Cvt,
     Sea,
 }
+
+/// `csea map`'s arguments.
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    /// A results file, or a directory of the shard files of one sweep.
+    pub results: PathBuf,
+    /// The x axis.
+    #[arg(long, default_value = "km")]
+    pub x: String,
+    /// The y axis.
+    #[arg(long, default_value = "m2")]
+    pub y: String,
+    /// The outcome column drawn (apex_height, the default; v_max, t_liftoff, peak_output_force,
+    /// …).
+    #[arg(long, default_value = "apex_height")]
+    pub z: String,
+    /// Draw Δ = z(A) − z(B) between two values of an axis, with the crossover.
+    #[arg(long, value_name = "AXIS=A,B")]
+    pub compare: Option<Compare>,
+    /// The slice axis whose value colours the crossover family.
+    #[arg(long)]
+    pub by: Option<String>,
+    /// Draw only the slices where this slice axis has this value, e.g. --at stroke=0.15
+    /// (repeatable: one per slice axis).
+    #[arg(long, value_name = "AXIS=VALUE")]
+    pub at: Vec<String>,
+    /// One colour scale for every panel (`shared`: values compare across panels) or one per
+    /// panel (`per-panel`: the detail within each).
+    #[arg(long, value_enum, default_value = "shared")]
+    pub scale: ScaleArg,
+    /// The directory the figures go into.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Overwrite existing figures.
+    #[arg(long)]
+    pub force: bool,
+}

@@ -15,7 +15,7 @@ use csea_commands::fit::FitRequest;
 use csea_commands::map::{MapRequest, Scale};
 use csea_dynamics::{Assignment, Design, ParamName, ParamValue, Params, Transmission};
 
-use crate::args::{Cli, Command, DesignArgs, ScaleArg, TransmissionArg};
+use crate::args::{Cli, Command, DesignArgs, MapArgs, ScaleArg, TransmissionArg};
 use crate::output::Result;
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -80,12 +80,12 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Map { results, x, y, z, compare, by, scale, out, force } => {
+        Command::Map(MapArgs { results, x, y, z, compare, by, at, scale, out, force }) => {
             let scale = match scale {
                 ScaleArg::Shared => Scale::Shared,
                 ScaleArg::PerPanel => Scale::PerPanel,
             };
-            map::map(&results, &MapRequest { x, y, z, compare, by, scale }, &out, force)
+            map::map(&results, &MapRequest { x, y, z, compare, by, at, scale }, &out, force)
         }
         Command::Reproduce { out, spec, optimize_spec, families, sensitivity_spec } => {
             reproduce::reproduce(&out, &spec, &optimize_spec, &families, &sensitivity_spec)
