@@ -38,6 +38,9 @@ pub struct ShapeDesign {
     pub name: String,
     /// The gear ratios at the knots (none for the SEA).
     pub gr: Option<Vec<f64>>,
+    /// Whether the design is a shape (a `knots` profile through `gr`; else a line, whose ratios
+    /// at the knots are only shown).
+    pub shape: bool,
     pub lift_off: LiftOff,
     /// Share of the stroke's time near the motor's best-power speed, and its mean power over the
     /// most it can give (Euler trace).
@@ -142,6 +145,7 @@ fn designs(designs: &[(&str, Params, Option<Vec<f64>>)]) -> Vec<ShapeDesign> {
         out.push(ShapeDesign {
             name: name.to_string(),
             gr: gr.clone(),
+            shape: p.profile == csea_dynamics::Profile::Knots,
             lift_off: l,
             motor_use: motor_use(p),
         });

@@ -48,7 +48,10 @@ fn designs_table(designs: &[ShapeDesign]) -> Table {
     for d in designs {
         let l = &d.lift_off;
         let knots = d.gr.as_ref().map_or("1 (no gearbox)".to_string(), |g| {
-            g.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ")
+            // A shape's ratios to the bit (the shortest decimal that reads back as it): rounded
+            // ones give another stroke. A line's are only shown.
+            let text = |x: &f64| if d.shape { format!("{x:?}") } else { format!("{x:.3}") };
+            g.iter().map(text).collect::<Vec<_>>().join(", ")
         });
         let (share, power) = d.motor_use.map_or(("-".into(), "-".into()), |(a, b)| {
             (format!("{:.0} %", 100.0 * a), format!("{b:.3}"))
@@ -101,6 +104,12 @@ fn sim2(b: &BestShapeSection) -> String {
     let (o, full, line, stroke) = (&m.best, &m.full_travel, &m.best_line, m.stroke);
     let mut s = String::from("### Simulation 2's motor (km = 2 N·s/m, m2 = 10 g)\n\n");
     s.push_str(&designs_table(&m.designs).markdown());
+    s.push_str(
+        "\nThe shapes' gear ratios are printed to the bit: `csea stroke --set profile=knots \
+         --set knots=5 --set gr_0=… --set integrator=adaptive --km 2` with them gives the row's \
+         stroke (rounded to three digits they give another); the lines' are their G0 − R·x_in \
+         at the knots, rounded.\n",
+    );
     if let (Some(a), Some(b)) = (m.line_lift_off, m.shape_lift_off) {
         s.push_str(&format!(
             "\nWhat changes: the best shape's stroke lasts {:.2} times the best line's ({:.4} s \

@@ -111,7 +111,33 @@ fn the_paper_study_returns_every_file_and_its_report() {
         "sections",
         rounded(serde_json::to_value(&study.sections).unwrap())
     );
-    insta::assert_snapshot!("report", csea_report::render(&study.sections));
+    let report = csea_report::render(&study.sections);
+    shapes_in_the_report_give_their_strokes(&report, &study.sections.best_shape);
+    insta::assert_snapshot!("report", report);
+}
+
+/// The best shapes' gear ratios as REPORT.md prints them give, stroke for stroke, the lift-off the
+/// section states (bit for bit): they are printed to the bit.
+fn shapes_in_the_report_give_their_strokes(
+    report: &str,
+    section: &csea_paper::best_shape::BestShapeSection,
+) {
+    let base = csea_paper::best_shape::template(csea_dynamics::paper::simulation2(
+        csea_dynamics::Transmission::Cvt,
+    ))
+    .line
+    .base;
+    let mut checked = 0;
+    for d in section.sim2.designs.iter().filter(|d| d.shape) {
+        let row = report.lines().find(|l| l.starts_with(&format!("| {} |", d.name))).unwrap();
+        let cell = row.split('|').nth(2).unwrap();
+        let gr: Vec<f64> = cell.split(',').map(|x| x.trim().parse().unwrap()).collect();
+        let p = csea_optimize::with_shape(&base, &gr);
+        let l = csea_dynamics::integrate(&p.validate().unwrap()).outcome.lift_off.unwrap();
+        assert_eq!(l, d.lift_off, "{}: {cell}", d.name);
+        checked += 1;
+    }
+    assert!(checked >= 2, "the best shape and the best shape with full travel");
 }
 
 /// A value with every number rounded to 10 significant digits and without the fit report's
