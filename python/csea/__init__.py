@@ -8,8 +8,9 @@ Units are SI throughout: kg, m, s, N, N·s/m. Parameters are keyword arguments w
 docs/model.md and of ``csea stroke --set`` (``m2``, ``km``, ``spring_k``, ...; see :func:`parameters`).
 
 Errors: bad input (a parameter, a sweep file, a fit request) raises :class:`ValueError` with the
-message the CLI prints, and a results file with a page that fails its CRC-32 its subclass
-:class:`CorruptFileError` (naming the row group, the column and the designs); a file that cannot be read or written raises :class:`OSError` (e.g.
+message the CLI prints, and a damaged results file (a page that fails its CRC-32, a page header,
+the footer or the stored sweep file not as written, a file cut short) its subclass
+:class:`CorruptFileError` (naming where); a file that cannot be read or written raises :class:`OSError` (e.g.
 :class:`FileNotFoundError`); anything else :class:`RuntimeError`. Ctrl-C interrupts a sweep
 between chunks with :class:`KeyboardInterrupt`.
 """
@@ -43,7 +44,14 @@ __all__ = [
     "breakeven",
     "verify",
     "parameters",
+    "sensitivity",
+    "map",
 ]
+
+def __dir__() -> list:
+    """The package's API (its functions, exception and constants), not the modules it uses."""
+    return sorted([*__all__, "CHUNK_DESIGNS", "GR_BOX", "__version__"])
+
 
 #: Designs per row group of a results file (and per batch of a returned frame).
 CHUNK_DESIGNS: int = _csea.CHUNK_DESIGNS
@@ -105,17 +113,43 @@ def parameters() -> pl.DataFrame:
     return pl.DataFrame([dict(zip(names, r)) for r in rows], schema=names, orient="row")
 
 
-def stroke(transmission: str = "cvt", **params: Any) -> dict:
+def _is_array(value: Any) -> bool:
+    """Whether a parameter's value is many values (a numpy array, a polars or pandas series, a
+    list or tuple), not one number or name."""
+    if isinstance(value, (str, bytes, numbers.Number)):
+        return False
+    return isinstance(value, (list, tuple)) or hasattr(value, "__array__") or isinstance(value, pl.Series)
+
+
+def stroke(transmission: Any = "cvt", **params: Any) -> Union[dict, pl.DataFrame]:
     """Simulates one stroke and returns its outcome, as ``csea stroke --json`` prints it.
 
     ``transmission`` is ``"cvt"`` (C-SEA) or ``"sea"``; ``params`` are any parameters by name,
-    in SI units (e.g. ``m2=0.01`` kg, ``km=2.0`` N·s/m). The dict holds every parameter, then
-    ``status``, ``steps``, ``v_max`` [m/s], ``t_liftoff`` [s], ``height`` [m],
-    ``peak_output_force`` [N], ``peak_actuator_velocity`` [m/s], ``v_liftoff`` [m/s] (the
-    take-off velocity), ``height_liftoff`` [m], ``x_liftoff`` [m] (``None`` without lift-off) and
-    ``rhs_evals``. A parameter out of range raises :class:`ValueError` naming it.
+    in SI units (e.g. ``m2=0.01`` kg, ``km=2.0`` N·s/m). The dict holds every parameter (the CVT's
+    ``None`` for an SEA), then ``status``, ``steps``, every outcome of :func:`outcomes` (``v_max``
+    [m/s], ``apex_height`` [m], …; ``None`` without lift-off) and ``rhs_evals``. A parameter out
+    of range raises :class:`ValueError` naming it.
+
+    **Many strokes at once.** Where some parameters are arrays (numpy arrays, series, lists) of
+    one length, broadcast with the scalar ones, the strokes run as one designs sweep (every core,
+    the SIMD kernel) and come back as a frame, one row per element in order, with the columns of a
+    results file (``m2=np.linspace(0.001, 0.1, 50)`` gives 50 rows; each row is the dict the
+    scalar call gives, to the bit).
     """
-    return _csea.stroke([f"transmission={transmission}", *_assignments(params)])
+    if not _is_array(transmission) and not any(_is_array(v) for v in params.values()):
+        return _csea.stroke([f"transmission={transmission}", *_assignments(params)])
+    everything = {"transmission": transmission, **params}
+    arrays = {k: list(v.tolist() if hasattr(v, "tolist") else v) for k, v in everything.items() if _is_array(v)}
+    lengths = {len(v) for v in arrays.values()}
+    if len(lengths) != 1:
+        shown = ", ".join(f"{k}: {len(v)}" for k, v in arrays.items())
+        raise ValueError(f"stroke: the array parameters must have one length ({shown})")
+    if 0 in lengths:
+        raise ValueError("stroke: the array parameters are empty")
+    base = {k: v for k, v in everything.items() if k not in arrays}
+    designs = pl.DataFrame({k: v for k, v in arrays.items()}, strict=False)
+    spec = {"name": "stroke", "base": {k: v for k, v in base.items()}}
+    return sweep(spec, designs=designs)
 
 
 def trace(transmission: str = "cvt", **params: Any) -> pl.DataFrame:
@@ -132,6 +166,11 @@ def _spec_source(spec: Any) -> Tuple[Optional[str], str]:
     if isinstance(spec, os.PathLike):
         return None, os.fspath(spec)
     if isinstance(spec, str):
+        if "\n" not in spec and not os.path.exists(spec):
+            # A shipped sweep file by name (`"fig5"`, `"sweeps/fig5.toml"`) from any directory.
+            shipped = _csea.shipped(spec)
+            if shipped is not None:
+                return shipped[1], shipped[0]
         if "\n" not in spec and (spec.endswith(".toml") or os.path.exists(spec)):
             return None, spec
         return spec, "<sweep text>"
@@ -149,8 +188,10 @@ def sweep(
 ) -> pl.DataFrame:
     """Runs a grid, sampled or designs-table sweep and returns its results table.
 
-    ``spec`` is a sweep file's TOML text, the path of a sweep file, or a dict of the same
-    structure (``{"name": ..., "base": {...}, "axes": {...}}``; see docs/sweeps.md).
+    ``spec`` is a sweep file's TOML text, the path of a sweep file, a shipped sweep file by name
+    (``"fig5"`` or ``"sweeps/fig5.toml"``, from any directory: the copies compiled into the
+    package), or a dict of the same structure (``{"name": ..., "base": {...}, "axes": {...}}``;
+    see docs/sweeps.md).
     ``designs``: a polars (or pandas) frame whose rows are designs and whose columns are
     parameter names (SI units; ``transmission`` as text); the other parameters come from
     ``spec``'s ``[base]`` (``spec`` may then be left out), and its ``[axes]`` cross the rows
@@ -308,6 +349,12 @@ def breakeven(
 def optimize(
     objective: str = "max-height",
     *,
+    sweep: Union[str, "os.PathLike[str]", None] = None,
+    pareto: Optional[int] = None,
+    out: Union[str, "os.PathLike[str]", None] = None,
+    resume: bool = False,
+    force: bool = False,
+    threads: Optional[int] = None,
     min_v: Optional[float] = None,
     max_force: Optional[float] = None,
     equal_stroke: bool = False,
@@ -333,8 +380,30 @@ def optimize(
     g0²/(2·stroke)), optionally with ``equal_stroke``; ``profile="knots"`` searches ``knots``
     gear ratios [-] in [``gr_min``, ``gr_max``] (default :data:`GR_BOX`), optionally with
     ``full_travel``. ``params`` set the rest of the design (its g0 and r are what is searched).
+
+    ``sweep``: a sweep file (a path, or a shipped one by name): the best CVT of every design of
+    its grid, as ``csea optimize --sweep``, written to ``out`` (default
+    ``results/NAME.optimize.parquet``) with checkpoints (``resume=True`` continues an interrupted
+    run, from here or the CLI; ``force=True`` replaces the file) and returned as a frame.
+    ``pareto``: the front of ``pareto`` points of take-off velocity against peak output force, as
+    ``csea optimize --pareto N --json`` reports it (a dict); with ``out`` (a path stem) also its
+    CSV and figure (``STEM.csv``, ``STEM.png``, ``STEM.svg``). ``threads``: for both.
     """
-    return _csea.optimize(
+    spec_path = None
+    if sweep is not None:
+        text, file = _spec_source(sweep)
+        spec_path = file
+        if text is not None and _csea.shipped(file) is None:
+            raise ValueError("optimize(sweep=...): give the path of a sweep file (or a shipped one's name)")
+        if text is not None:
+            # A shipped file: written beside nothing, read from its compiled copy.
+            import tempfile
+
+            tmp = tempfile.mkdtemp(prefix="csea-")
+            spec_path = os.path.join(tmp, os.path.basename(file))
+            with open(spec_path, "w", encoding="utf-8") as f:
+                f.write(text)
+    result = _csea.optimize(
         _assignments(params),
         objective,
         min_v,
@@ -346,4 +415,62 @@ def optimize(
         (g0_min, g0_max),
         (r_min, r_max),
         (gr_min, gr_max),
+        pareto,
+        spec_path,
+        None if out is None else os.fspath(out),
+        resume,
+        force,
+        threads,
     )
+    return read(result) if sweep is not None else result
+
+
+def sensitivity(
+    path: Union[str, "os.PathLike[str]"],
+    z: str = "apex_height",
+    compare: Optional[str] = None,
+    bootstrap: int = 100,
+    level: float = 0.95,
+    seed: int = 0,
+    no_lift_off: str = "refuse",
+    saltelli: Optional[int] = None,
+    params: Sequence[str] = (),
+    second_order: bool = False,
+    out: Union[str, "os.PathLike[str]", None] = None,
+    force: bool = False,
+) -> dict:
+    """Sobol' indices of a sampled sweep's outcome ``z``, as ``csea sensitivity --json`` reports
+    them (a dict; docs/sensitivity.md): first-order and total indices with bootstrap confidence
+    intervals (``bootstrap`` resamples at ``level``, seeded by ``seed``), per transmission, and
+    with ``compare`` (``"AXIS=A,B"``) of Δ = z(A) − z(B). ``no_lift_off``: ``"refuse"`` (the
+    default), ``"zero"`` or ``"drop"``. A file without its own ``[sample]`` states its layout:
+    ``saltelli`` base points of ``params``, ``second_order``. ``out``: a directory to write the
+    chart ``sensitivity.{png,svg}`` into (``force=True`` replaces it).
+    """
+    layout = None if saltelli is None else (saltelli, list(params), second_order)
+    target = None if out is None else os.fspath(out)
+    return _csea.sensitivity(
+        os.fspath(path), z, compare, bootstrap, level, seed, no_lift_off, layout, target, force
+    )
+
+
+def map(
+    path: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"],
+    x: str = "km",
+    y: str = "m2",
+    z: str = "apex_height",
+    compare: Optional[str] = None,
+    by: Optional[str] = None,
+    at: Union[Mapping[str, Any], Sequence[str]] = (),
+    scale: str = "shared",
+    force: bool = False,
+) -> list:
+    """The contour maps of ``csea map`` (docs/analysis.md) written into the directory ``out``: any
+    outcome ``z`` over axes ``x`` × ``y``, one panel per slice of the other axes (or, with
+    ``compare`` ``"AXIS=A,B"``, Δ with the crossover, and the crossover family by ``by``); ``at``
+    (``{"stroke": 0.15}`` or ``["stroke=0.15"]``) keeps only those slices; ``scale`` is
+    ``"shared"`` or ``"per-panel"``. Returns the paths written (``force=True`` replaces them).
+    """
+    at = [f"{k}={_value(k, v)}" for k, v in at.items()] if isinstance(at, Mapping) else list(at)
+    return _csea.map(os.fspath(path), x, y, z, compare, by, at, scale, os.fspath(out), force)

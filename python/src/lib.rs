@@ -7,6 +7,8 @@
 
 mod arrow;
 
+mod analyses;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -43,7 +45,7 @@ pyo3::create_exception!(
 /// `ValueError` (a corrupted results file its subclass `CorruptFileError`), the file system
 /// `OSError` (with its errno, so a missing file is `FileNotFoundError`), anything else
 /// `RuntimeError`; the message is the CLI's.
-fn py_err(e: impl Into<Error>) -> PyErr {
+pub(crate) fn py_err(e: impl Into<Error>) -> PyErr {
     let e = e.into();
     // The remedy in Python's terms.
     let remedy = e.remedy().map(|r| format!("; {}", r.spelled("force=True", "resume=True")));
@@ -72,14 +74,14 @@ fn design(assignments: &[String]) -> Result<DesignRequest, Error> {
 }
 
 /// A report as the dict (and lists) of its value.
-fn dict(py: Python<'_>, report: Report) -> PyResult<Bound<'_, PyAny>> {
+pub(crate) fn dict(py: Python<'_>, report: Report) -> PyResult<Bound<'_, PyAny>> {
     pythonize::pythonize(py, &report.value)
         .map_err(|e| PyRuntimeError::new_err(format!("csea: a report as Python values: {e}")))
 }
 
 /// The engine that is running: this package's version and the commit it was built from (the
 /// same provenance as the CLI's, so a sweep started here resumes there and back).
-fn engine() -> csea_results::Engine {
+pub(crate) fn engine() -> csea_results::Engine {
     csea_results::Engine::of_build(option_env!("CSEA_GIT_COMMIT"))
 }
 
@@ -87,7 +89,7 @@ fn engine() -> csea_results::Engine {
 /// signal handlers every 50 ms: on Ctrl-C (`KeyboardInterrupt`, or whatever a handler raises)
 /// `stop` is set to SIGINT, the work ends at its next check, and the handler's exception is
 /// returned.
-fn interruptible<T: Send>(
+pub(crate) fn interruptible<T: Send>(
     py: Python<'_>,
     stop: &AtomicUsize,
     work: impl FnOnce() -> T + Send,
@@ -273,9 +275,11 @@ fn fit<'py>(
     dict(py, report.map_err(py_err)?)
 }
 
-/// `csea.optimize`: the report of `csea optimize --json` for one design (a dict).
+/// `csea.optimize`: the report of `csea optimize --json` for one design (a dict); with `pareto`
+/// the front's report (its files written at `out`, a path stem, if given); with `sweep` (a sweep
+/// file) the map of every design written at `out` (resumable), its path returned.
 #[pyfunction]
-#[pyo3(signature = (assignments, objective, min_v, max_force, equal_stroke, full_travel, profile, knots, g0, r, gr))]
+#[pyo3(signature = (assignments, objective, min_v, max_force, equal_stroke, full_travel, profile, knots, g0, r, gr, pareto, sweep, out, resume, force, threads))]
 #[allow(clippy::too_many_arguments)]
 fn optimize<'py>(
     py: Python<'py>,
@@ -290,6 +294,12 @@ fn optimize<'py>(
     g0: (f64, f64),
     r: (f64, Option<f64>),
     gr: (Option<f64>, Option<f64>),
+    pareto: Option<usize>,
+    sweep: Option<PathBuf>,
+    out: Option<PathBuf>,
+    resume: bool,
+    force: bool,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let req = OptimizeRequest {
         design: design(&assignments).map_err(py_err)?,
@@ -303,7 +313,23 @@ fn optimize<'py>(
         gr,
         search: SearchBox { g0, r_min: r.0, r_max: r.1, ..SearchBox::default() },
     };
-    dict(py, py.detach(|| req.run()).map_err(py_err)?)
+    match (pareto, sweep) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err("give pareto or sweep, not both")),
+        (Some(n), None) => analyses::pareto(py, &req, n, threads, out, force),
+        (None, Some(spec)) => {
+            let path = analyses::optimize_map(py, &req, &spec, threads, (out, resume, force))?;
+            Ok(path.into_pyobject(py)?.into_any())
+        }
+        (None, None) => dict(py, py.detach(|| req.run()).map_err(py_err)?),
+    }
+}
+
+/// A sweep file shipped with the engine (`fig5`, `fig5.toml` or `sweeps/fig5.toml`): its path and
+/// text, as compiled into the package.
+#[pyfunction]
+fn shipped(name: &str) -> Option<(&'static str, &'static str)> {
+    let bare = name.trim_start_matches("sweeps/").trim_end_matches(".toml");
+    csea_grid::shipped::find(&format!("sweeps/{bare}.toml")).map(|s| (s.path, s.text))
 }
 
 /// `csea.codesign`: the report of `csea optimize --vary … --json` (a dict): `vary` the parameters
@@ -429,5 +455,8 @@ fn _csea(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
     m.add_function(wrap_pyfunction!(outcomes, m)?)?;
+    m.add_function(wrap_pyfunction!(shipped, m)?)?;
+    m.add_function(wrap_pyfunction!(analyses::sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(analyses::map, m)?)?;
     Ok(())
 }

@@ -105,7 +105,11 @@ fn the_papers_verdict_is_given_on_the_papers_design_only_and_the_horizon_is_name
     let other = FIG5.replace("horizon = 0.2", "horizon = 1.0\nstroke = 0.15\nr = 9.9");
     let other = sweep(dir.path(), "other", &other.replace("\"coarse\"", "\"other\""));
     let v = fit(&other);
-    assert!(v.get("verdict").is_none(), "no paper's verdict for another stroke: {v}");
+    assert_eq!(
+        v.get("verdict"),
+        Some(&serde_json::Value::Null),
+        "no paper's verdict for another stroke: {v}"
+    );
     assert_eq!(v["horizon"]["lift_off_later"].as_u64(), Some(0), "{v}");
 }
 
@@ -191,7 +195,11 @@ fn fit_compares_any_outcome() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["z"], "v_liftoff");
-    assert!(v.get("verdict").is_none(), "the paper's verdict is about v_max: {v}");
+    assert_eq!(
+        v.get("verdict"),
+        Some(&serde_json::Value::Null),
+        "the paper's verdict is about v_max: {v}"
+    );
     let share = v["slices"][0]["grid"]["share_a"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&share));
     let err = stderr_of(&["fit", "--z", "speed"], &r, 2);

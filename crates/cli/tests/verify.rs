@@ -130,7 +130,10 @@ fn a_flipped_byte_in_any_data_page_is_refused_naming_the_column() {
         assert_eq!(v["files"][0]["corrupt"]["column"], column, "{v}");
         let text = csea().arg("verify").arg(&bad).output().unwrap();
         let text = String::from_utf8(text.stdout).unwrap();
-        assert!(text.contains(&format!("CORRUPTED: row group {group}, column {column}")), "{text}");
+        assert!(
+            text.contains(&format!("CORRUPTED: row group {group}, column `{column}`")),
+            "{text}"
+        );
         let reader = SerializedFileReader::new(std::fs::File::open(&bad).unwrap()).unwrap();
         let rows: Result<Vec<_>, _> = reader.get_row_iter(None).unwrap().collect();
         assert!(rows.is_err(), "arrow-rs read {column}'s corrupted page");

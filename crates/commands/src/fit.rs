@@ -126,6 +126,9 @@ pub fn fit_cube(cube: &Cube, req: &Request) -> Result<Report, Error> {
         for (k, v) in extra {
             m.entry(k).or_insert(v);
         }
+        // The paper's verdict only of the paper's Fig. 5 grid by v_max: null for any other, so
+        // every report has the key.
+        m.entry("verdict").or_insert(Value::Null);
     }
     let ids = cube.not_lifted();
     let horizon = csea_sweep::horizon::horizon_check(cube.spec.grid(), &ids);
