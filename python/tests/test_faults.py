@@ -151,3 +151,16 @@ def test_duckdb_finds_the_units_with_one_query(good):
     units = json.loads(rows[0][0])
     assert units == csea.units(good)
     assert units["v_liftoff"] == "m/s" and units["km"] == "N·s/m" and units["m2"] == "kg"
+
+
+@needs_cli
+def test_a_polars_round_trip_drops_the_provenance_and_info_says_what_it_lacks(good, tmp_path):
+    pl = pytest.importorskip("polars")
+    again = tmp_path / "again.parquet"
+    csea.read(good).write_parquet(again)
+    assert pl.read_parquet(again).equals(csea.read(good))
+    assert b"csea.spec" not in (pq.ParquetFile(again).metadata.metadata or {})
+    r = cli("info", again, check=False)
+    assert r.returncode == 2, r.stderr
+    for lacks in ("csea.spec_sha256", "csea.units", "another tool"):
+        assert lacks in r.stderr, r.stderr

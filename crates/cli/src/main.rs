@@ -33,7 +33,7 @@ fn main() -> ExitCode {
         Err(err) => {
             // The remedy in the command line's terms.
             let remedy = err.remedy().map(|r| format!("; {}", r.spelled("--force", "--resume")));
-            eprintln!("error: {err}{}", remedy.unwrap_or_default());
+            eprintln!("error: {}{}", output::message(&err), remedy.unwrap_or_default());
             let mut cause = std::error::Error::source(&err);
             while let Some(c) = cause {
                 eprintln!("  caused by: {c}");

@@ -19,6 +19,40 @@ pub fn exit_code(e: &Error) -> u8 {
     }
 }
 
+/// An error as the command line words it: where the library names an input by its key (`no_lift_off
+/// = "bogus"`, the search box's "g0 upper bound = 1"), the flag the user typed (`--no-lift-off
+/// bogus`, `--g0-max 1`); any other error as the library says it.
+pub fn message(e: &Error) -> String {
+    use csea_optimize::OptimizeError;
+    let flag = |key: &str| format!("--{}", key.replace('_', "-"));
+    match e {
+        Error::Input { what, allowed } => match what.split_once(" = ") {
+            Some((key, value)) if is_key(key) => format!("{} {value}: {allowed}", flag(key)),
+            _ => e.to_string(),
+        },
+        Error::Optimize(OptimizeError::Box { key, value, allowed }) => {
+            let key = match *key {
+                "g0 lower bound" => "g0_min",
+                "g0 upper bound" => "g0_max",
+                "r lower bound" => "r_min",
+                "r upper bound" => "r_max",
+                "gr lower bound" => "gr_min",
+                "gr upper bound" => "gr_max",
+                other if is_key(other) => other,
+                _ => return e.to_string(),
+            };
+            format!("{} {value}: {allowed}", flag(key))
+        }
+        _ => e.to_string(),
+    }
+}
+
+/// Whether `text` is a key a library names an input by (lower-case words joined by `_`).
+fn is_key(text: &str) -> bool {
+    !text.is_empty()
+        && text.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+}
+
 /// Refuses to replace an existing file unless `force` is set.
 pub fn check_overwrite(path: &Path, force: bool) -> Result<()> {
     if path.exists() && !force {

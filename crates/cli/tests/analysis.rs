@@ -248,7 +248,7 @@ fn map_draws_any_outcome_and_the_crossover_family() {
     for (args, words) in [
         (&["--z", "speed"][..], &["no numeric column `speed`", "v_max, t_liftoff"][..]),
         (&["--x", "gravity"][..], &["no axis `gravity`", "spring_k, transmission, m2, km"][..]),
-        (&["--by", "m2"][..], &["by = m2"][..]),
+        (&["--by", "m2"][..], &["--by m2"][..]),
     ] {
         let o = csea()
             .arg("map")
@@ -372,6 +372,6 @@ fn many_slices_are_named_by_their_values_and_at_draws_one() {
             .unwrap();
         assert_eq!(o.status.code(), Some(2), "{at}");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(&format!("at = {at}")) && err.contains(says), "{err}");
+        assert!(err.contains(&format!("--at {at}")) && err.contains(says), "{err}");
     }
 }

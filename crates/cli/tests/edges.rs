@@ -42,13 +42,13 @@ fn a_log10_prefix_on_x_and_a_by_without_compare_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     let r = sweep(dir.path(), "coarse", FIG5);
     let err = stderr_of(&["fit", "--x", "log10_km", "--y", "m2"], &r, 2);
-    assert!(err.contains("x = log10_km") && err.contains("goes on y only"), "{err}");
+    assert!(err.contains("--x log10_km") && err.contains("goes on y only"), "{err}");
     assert!(!err.contains("--"), "a library message names no flag: {err}");
     let err = stderr_of(&["fit", "--y", "log10_km"], &r, 2);
     assert!(err.contains("log10 of the x axis"), "{err}");
     let out = dir.path().join("maps");
     let err = stderr_of(&["map", "--by", "m2", "--out", out.to_str().unwrap()], &r, 2);
-    assert!(err.contains("by = m2") && err.contains("compare = AXIS=A,B"), "{err}");
+    assert!(err.contains("--by m2") && err.contains("compare = AXIS=A,B"), "{err}");
 }
 
 #[test]
@@ -203,7 +203,7 @@ fn fit_compares_any_outcome() {
     let share = v["slices"][0]["grid"]["share_a"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&share));
     let err = stderr_of(&["fit", "--z", "speed"], &r, 2);
-    assert!(err.contains("z = speed") && err.contains("v_liftoff"), "{err}");
+    assert!(err.contains("--z speed") && err.contains("v_liftoff"), "{err}");
 }
 
 /// An existing output, and the checkpoints of an interrupted run, name the remedy in the command

@@ -74,7 +74,7 @@ fn impossible_or_malformed_requests_exit_2_and_say_why() {
         (&["optimize", "--constraint", "v_liftoff>=3"][..], "goes with objective min-peak-force"),
         (&["optimize", "--constraint", "v_max>=3"][..], "write v_liftoff>=V"),
         (&["optimize", "--constraint", "lighter"][..], "allowed: `v_liftoff>=V`"),
-        (&["optimize", "--g0-min", "0"][..], "g0 lower bound = 0"),
+        (&["optimize", "--g0-min", "0"][..], "--g0-min 0"),
         (&["optimize", "--r-min", "50"][..], "positive gear ratio over the stroke"),
         (&["optimize", "--pareto", "1"][..], "at least 2"),
         (&["optimize", "--transmission", "sea"][..], "the SEA has none"),
@@ -242,7 +242,7 @@ fn the_best_shape_beats_the_best_line_and_csea_stroke_confirms_it() {
     assert!(f["v_liftoff"].as_f64().unwrap() >= 3.9 * (1.0 - 1e-9) && f["best_line"].is_null());
     let o = csea().args(["optimize", "--profile", "knots", "--gr-min", "0"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("gr lower bound"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--gr-min"));
 }
 
 #[test]

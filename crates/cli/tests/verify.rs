@@ -70,7 +70,7 @@ fn what_cannot_be_verified_exits_2_saying_why() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a csea results file"));
     let o = csea().arg("verify").arg(&trace).args(["--resimulate", "lots"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("resimulate = \"lots\""));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resimulate \"lots\""));
     let o = csea().arg("verify").arg(dir.path().join("missing.parquet")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use csea_cube::reading::{Checking, PageCheck};
 use csea_dynamics::{Integrated, OutcomeColumn};
-use csea_results::provenance::SCHEMA_VERSION;
+use csea_results::provenance::{NOT_RESULTS, SCHEMA_VERSION};
 use csea_results::{ResultsError, table};
 use csea_sweep::Kernel;
 use polars::prelude::DataFrame;
@@ -199,7 +199,7 @@ fn check_pages_and_rows(
     if !p.is_results() {
         return Err(Error::Results(ResultsError::NotResults {
             path: path.to_path_buf(),
-            reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
+            reason: NOT_RESULTS.into(),
         }));
     }
     let version = p.schema_version.clone().unwrap_or_else(|| "none".into());

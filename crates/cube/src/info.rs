@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use csea_parquet::Pages;
+use csea_results::provenance::NOT_RESULTS;
 use csea_results::table;
 use csea_results::{Provenance, ResultsError};
 
@@ -78,7 +79,7 @@ fn head(path: &Path) -> Result<Head, ResultsError> {
     if !provenance.is_results() {
         return Err(ResultsError::NotResults {
             path: path.to_path_buf(),
-            reason: "not a csea results file (no csea.spec_sha256 metadata)".into(),
+            reason: NOT_RESULTS.into(),
         });
     }
     let columns = table::read_schema_names(path)?;

@@ -74,6 +74,11 @@ pub fn older_schema(path: &Path, version: u32, column: &str) -> Option<ResultsEr
     })
 }
 
+/// Why a parquet file is not a results file: what it lacks, and the usual cause.
+pub const NOT_RESULTS: &str = "not a csea results file: it has none of csea's provenance (csea.spec, \
+     csea.spec_sha256, the engine) nor its units (csea.units); a file written again by another tool \
+     (polars' write_parquet, say) keeps the columns but drops them (docs/formats.md)";
+
 /// Metadata keys written into every results file (parquet key-value metadata).
 pub mod keys {
     /// The sweep file's text.
