@@ -115,8 +115,10 @@ def test_the_untouched_file_is_verified_footer_and_statistics_included(good):
     r = cli("verify", good)
     assert "footer       checked against its SHA-256" in r.stdout, r.stdout
     assert "statistics   " in r.stdout and "all equal" in r.stdout, r.stdout
+    assert "sweep file   its stored text gives its csea.spec_sha256" in r.stdout, r.stdout
     info = cli("info", good).stdout
     assert "footer       checked against its SHA-256" in info, info
+    assert "(the stored sweep file's: checked)" in info, info
 
 
 def test_filters_on_a_float_and_a_text_column_work_in_pyarrow_polars_and_duckdb(good):

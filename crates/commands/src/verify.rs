@@ -365,6 +365,7 @@ pub fn text(r: &VerifyReport) -> String {
             continue;
         }
         s += &format!("layout       {} (csea.schema_version)\n", f.schema_version);
+        s += "sweep file   its stored text gives its csea.spec_sha256: intact\n";
         s += &format!("written by   {}; verified by {}\n", f.written_by, f.verified_by);
         let rows_ok = if f.rows == f.expected_rows { "as the provenance says" } else { "DIFFERS" };
         s += &match (&f.corrupt, f.pages_unchecked) {

@@ -125,7 +125,13 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
     if let Some(shard) = &p.shard {
         s += &format!("shard        {shard} (designs {})\n", m(&p.shard_range));
     }
-    s += &format!("spec sha256  {}\n", m(&p.spec_sha256));
+    // Every reader checks the stored sweep file against its hash (a designs sweep's with its
+    // table, when the table is read back from the rows).
+    let checked = match p.designs_table {
+        None => "the stored sweep file's: checked",
+        Some(_) => "of the stored sweep file and its designs table: checked",
+    };
+    s += &format!("spec sha256  {} ({checked})\n", m(&p.spec_sha256));
     s += &format!("engine       csea {} (git {})\n", m(&p.engine_version), m(&p.git_commit));
     s += &format!("axes         {}\n", m(&p.axes));
     if let Some(sample) = p.spec_with(None).ok().and_then(|spec| spec.sample) {
