@@ -23,7 +23,7 @@ macro_rules! shipped {
 
 shipped! {
     "table1.toml": "the paper's four strokes: Table I and Simulation 2, C-SEA and SEA";
-    "fig5.toml": "the paper's Fig. 5 grid (50 × 50 motors, both transmissions, its 0.2 s horizon): `csea reproduce`'s sweep";
+    "fig5.toml": "the paper's Fig. 5 grid (50 × 50 motors, both transmissions; a 0.2 s horizon, this engine's choice, makes the km = 5 edge fail): `csea reproduce`'s sweep";
     "fig5_fine.toml": "Fig. 5 at 500 × 500 (500,000 designs): the cluster example";
     "fig5_optimize.toml": "25 × 25 motors of the Fig. 5 ranges: the best CVT and the best shape per motor (`csea optimize --sweep`, `csea reproduce`)";
     "crossover_spring.toml": "Fig. 5's grid at five spring constants: how the crossover moves with k (`csea reproduce`)";

@@ -55,8 +55,9 @@ fn fig5(f: &Fig5Section) -> String {
     r.push_str(&exact_paragraph(f));
     r.push_str("\n![Fig. 5](fig5.png)\n\n");
     r.push_str(&format!(
-        "Fig. 5 keeps the {} s horizon: it reproduces the paper's statement that strokes fail for \
-         km > 5, and that boundary is the horizon's, not the model's. {}\n\n",
+        "Fig. 5 runs with a {} s horizon, this engine's choice (the paper names none): it makes \
+         the strokes at the km = 5 edge fail, as the paper says strokes fail for km > 5, and that \
+         boundary is the horizon's, not the model's. {}\n\n",
         f.horizon,
         crate::horizon_sentence(&f.horizon_check)
     ));
