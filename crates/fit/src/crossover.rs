@@ -72,19 +72,61 @@ pub struct Plane<'a> {
     pub log_y: bool,
 }
 
-/// Straight-line summaries of one crossover polyline set.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// Summaries of one crossover polyline set: where it crosses stated motor masses (the crossover is
+/// nearly vertical in (km, log m2), so a straight line's slope says little of it), and the
+/// straight lines fitted to it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LineSummary {
+    /// The crossover's km at each m2 of [`KM_AT_M2`].
+    pub km_at: Vec<KmAt>,
     /// log10(m2) = intercept + slope·km.
     pub log10_m2: Option<Line>,
     /// m2 = intercept + slope·km.
     pub m2: Option<Line>,
 }
 
+/// The m2 values \[kg\] at which a crossover's km is stated: 1, 3, 10 and 30 g.
+pub const KM_AT_M2: [f64; 4] = [0.001, 0.003, 0.01, 0.03];
+
+/// Where a crossover crosses one motor mass.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KmAt {
+    /// The motor's moving mass \[kg\].
+    pub m2: f64,
+    /// Each km \[N·s/m\] where a crossover line crosses it, in increasing order (none: it does
+    /// not).
+    pub km: Vec<f64>,
+}
+
 impl LineSummary {
-    fn of(lines: &[Polyline]) -> LineSummary {
-        LineSummary { log10_m2: Line::fit(lines, f64::log10), m2: Line::fit(lines, |y| y) }
+    pub fn of(lines: &[Polyline]) -> LineSummary {
+        LineSummary {
+            km_at: KM_AT_M2.iter().map(|&m2| KmAt { m2, km: crossings(lines, m2) }).collect(),
+            log10_m2: Line::fit(lines, f64::log10),
+            m2: Line::fit(lines, |y| y),
+        }
     }
+}
+
+/// The km \[N·s/m\] where the polylines (in (km, m2)) cross m2, interpolated in log m2, in
+/// increasing order.
+pub fn crossings(lines: &[Polyline], m2: f64) -> Vec<f64> {
+    let l = m2.log10();
+    let mut out = Vec::new();
+    for line in lines {
+        for w in line.windows(2) {
+            let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+            let (a, b) = (y0.log10(), y1.log10());
+            if a == b || (l - a) * (l - b) > 0.0 {
+                continue;
+            }
+            let t = (l - a) / (b - a);
+            out.push(x0 + t * (x1 - x0));
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    out
 }
 
 /// One way of locating the crossover.

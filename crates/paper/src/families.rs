@@ -4,7 +4,6 @@
 
 use csea_cube::Cube;
 use csea_fit::PolyModel;
-use csea_fit::Polyline;
 use csea_fit::crossover::YVar;
 use csea_grid::Spec;
 
@@ -47,25 +46,7 @@ pub struct FamilyRow {
 /// The m2 values \[kg\] at which the crossover's km is tabulated.
 pub const AT_M2: [f64; 3] = [0.001, 0.01, 0.1];
 
-/// The km \[N·s/m\] where the polylines cross m2 (interpolated in log m2), in increasing order.
-pub fn crossings(lines: &[Polyline], m2: f64) -> Vec<f64> {
-    let l = m2.log10();
-    let mut out = Vec::new();
-    for line in lines {
-        for w in line.windows(2) {
-            let ((x0, y0), (x1, y1)) = (w[0], w[1]);
-            let (a, b) = (y0.log10(), y1.log10());
-            if a == b || (l - a) * (l - b) > 0.0 {
-                continue;
-            }
-            let t = (l - a) / (b - a);
-            out.push(x0 + t * (x1 - x0));
-        }
-    }
-    out.sort_by(f64::total_cmp);
-    out.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-    out
-}
+pub use csea_fit::crossover::crossings;
 
 /// One family: its values and its figures (`NAME_map`, `NAME_family`), computed in memory.
 pub fn family(spec: &Spec, label: &str) -> Result<(FamilySection, Vec<Artefact>), Error> {

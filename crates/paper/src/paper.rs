@@ -74,7 +74,9 @@ pub struct Fig5Section {
     pub spec_sha256: String,
     pub fit: FitReport,
     pub exact: Exact,
-    /// The exact crossover's straight lines: log10 m2 and m2 \[kg\] against km.
+    /// The exact crossover's km at each stated m2 (its points joined in order of m2), and its
+    /// straight lines: log10 m2 and m2 \[kg\] against km.
+    pub exact_km_at: Vec<csea_fit::crossover::KmAt>,
     pub exact_log10_m2: Option<Line>,
     pub exact_m2: Option<Line>,
     /// The sweep's horizon \[s\] and whether its strokes without lift-off are its verdict.
@@ -95,10 +97,10 @@ pub struct ByLiftoff {
     /// C-SEA's share of wins by v_max (the grid's).
     pub v_max_share: f64,
     /// The crossover (log10 m2 against km) of the grid and of the poly23 fit, by each outcome.
-    pub grid_by_liftoff: Option<Line>,
-    pub grid_by_v_max: Option<Line>,
-    pub fit_by_liftoff: Option<Line>,
-    pub fit_by_v_max: Option<Line>,
+    pub grid_by_liftoff: Vec<csea_fit::crossover::KmAt>,
+    pub grid_by_v_max: Vec<csea_fit::crossover::KmAt>,
+    pub fit_by_liftoff: Vec<csea_fit::crossover::KmAt>,
+    pub fit_by_v_max: Vec<csea_fit::crossover::KmAt>,
     /// Strokes where v_liftoff = v_max, of those that lift off.
     pub cvt_equal: usize,
     pub cvt_lifted: usize,
@@ -343,7 +345,10 @@ fn fig5_section(
     files.extend(Artefact::figure("fig5", fig5));
     let ids = cube.not_lifted();
     let pts = vec![exact.points.clone()];
+    let mut by_m2 = exact.points.clone();
+    by_m2.sort_by(|a, b| a.1.total_cmp(&b.1));
     let section = Fig5Section {
+        exact_km_at: csea_fit::crossover::LineSummary::of(&[by_m2]).km_at,
         spec_label: inp.spec_label.clone(),
         designs: spec.grid().len(),
         spec_sha256: spec.sha256.clone(),
@@ -386,10 +391,10 @@ fn by_liftoff(cube: &csea_cube::Cube, by_v_max: &FitReport) -> Result<ByLiftoff,
         wins,
         changed,
         v_max_share: p.from_grid.csea_wins_share,
-        grid_by_liftoff: analysis.from_grid.summary.log10_m2,
-        grid_by_v_max: p.from_grid.summary.log10_m2,
-        fit_by_liftoff: analysis.from_fit.summary.log10_m2,
-        fit_by_v_max: p.from_fit.summary.log10_m2,
+        grid_by_liftoff: analysis.from_grid.summary.km_at.clone(),
+        grid_by_v_max: p.from_grid.summary.km_at.clone(),
+        fit_by_liftoff: analysis.from_fit.summary.km_at.clone(),
+        fit_by_v_max: p.from_fit.summary.km_at.clone(),
         cvt_equal: equal(&plane.cvt, &v.cvt),
         cvt_lifted: lifted(&plane.cvt),
         sea_equal: equal(&plane.sea, &v.sea),

@@ -1,14 +1,23 @@
 //! `csea fit`'s Fig. 5 report as REPORT.md's section body ([`markdown`]) and as the terminal's
 //! summary ([`text`]).
 
-use csea_fit::Line;
 use csea_fit::crossover::{Analysis, YVar};
 use csea_study::fig5::FitReport;
 
 use crate::table::{Align, Table};
 
-fn line(l: Option<Line>, digits: usize) -> String {
-    l.map_or("-".into(), |l| format!("{:+.d$} {:+.d$}·km", l.intercept, l.slope, d = digits))
+/// The header of a column of the crossover's km at one stated m2.
+pub(crate) fn km_header(m2: f64) -> String {
+    format!("km* at m2 = {} g [N·s/m]", 1000.0 * m2)
+}
+
+/// Where a crossover crosses one m2: its km (several where it crosses more than once; `-` where
+/// it does not).
+pub(crate) fn km_cell(at: &csea_fit::crossover::KmAt) -> String {
+    match at.km.as_slice() {
+        [] => "-".into(),
+        km => km.iter().map(|k| format!("{k:.3}")).collect::<Vec<_>>().join(", "),
+    }
 }
 
 fn percent(share: f64) -> String {
@@ -45,40 +54,35 @@ fn gof_table(a: &Analysis) -> Table {
 
 /// The three crossovers: the grid's, the fit's, the paper's line.
 fn crossover_table(a: &Analysis) -> Table {
-    let mut t = Table::new(&[
-        ("crossover", Align::Left),
-        ("log10 m2 = a + b·km", Align::Left),
-        ("m2 [kg] = a + b·km", Align::Left),
-        ("C-SEA wins (share of designs)", Align::Right),
-    ]);
+    let headers: Vec<String> =
+        csea_fit::crossover::KM_AT_M2.iter().map(|&m| km_header(m)).collect();
+    let mut columns: Vec<(&str, Align)> = vec![("crossover", Align::Left)];
+    columns.extend(headers.iter().map(|h| (h.as_str(), Align::Right)));
+    columns.push(("C-SEA wins (share of designs)", Align::Right));
+    let mut t = Table::new(&columns);
     for c in [Some(&a.from_grid), Some(&a.from_fit), a.paper.as_ref()].into_iter().flatten() {
-        t.row(vec![
-            c.method.clone(),
-            line(c.summary.log10_m2, 3),
-            line(c.summary.m2, 4),
-            percent(c.csea_wins_share),
-        ]);
+        let mut row = vec![c.method.clone()];
+        row.extend(c.summary.km_at.iter().map(km_cell));
+        row.push(percent(c.csea_wins_share));
+        t.row(row);
     }
     t
 }
 
 /// The sensitivity study.
 fn sensitivity_table(r: &FitReport) -> Table {
-    let mut t = Table::new(&[
-        ("method", Align::Left),
-        ("y", Align::Left),
-        ("grid (km × m2)", Align::Left),
-        ("log10 m2 = a + b·km", Align::Left),
-        ("C-SEA wins", Align::Right),
-    ]);
+    let headers: Vec<String> =
+        csea_fit::crossover::KM_AT_M2.iter().map(|&m| km_header(m)).collect();
+    let mut columns: Vec<(&str, Align)> =
+        vec![("method", Align::Left), ("y", Align::Left), ("grid (km × m2)", Align::Left)];
+    columns.extend(headers.iter().map(|h| (h.as_str(), Align::Right)));
+    columns.push(("C-SEA wins", Align::Right));
+    let mut t = Table::new(&columns);
     for row in &r.sensitivity {
-        t.row(vec![
-            row.method.clone(),
-            row.y.clone(),
-            row.grid.clone(),
-            line(row.summary.log10_m2, 3),
-            percent(row.csea_wins_share),
-        ]);
+        let mut cells = vec![row.method.clone(), row.y.clone(), row.grid.clone()];
+        cells.extend(row.summary.km_at.iter().map(km_cell));
+        cells.push(percent(row.csea_wins_share));
+        t.row(cells);
     }
     t
 }

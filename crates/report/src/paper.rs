@@ -1,7 +1,6 @@
 //! REPORT.md: the header, Table I, the paper's figures, Fig. 5 and the convergence study, then
 //! the sections beyond the paper and the list of files.
 
-use csea_fit::Line;
 use csea_paper::paper::{ByLiftoff, ContactRule, ConvergenceSection, Fig5Section, Sections};
 
 use crate::table::{comparison_table, convergence_table};
@@ -68,8 +67,11 @@ fn fig5(f: &Fig5Section) -> String {
 
 /// Fig. 5 judged by the take-off velocity v_liftoff beside its printed v_max.
 fn liftoff_paragraph(b: &ByLiftoff) -> String {
-    let line = |l: Option<Line>| {
-        l.map_or("-".into(), |l| format!("log10 m2 = {:+.3} {:+.3}·km", l.intercept, l.slope))
+    // The crossover's km at each stated m2 (1, 3, 10, 30 g).
+    let line = |at: &[csea_fit::crossover::KmAt]| {
+        let km: Vec<String> = at.iter().map(crate::fig5::km_cell).collect();
+        let m2: Vec<String> = at.iter().map(|a| format!("{}", 1000.0 * a.m2)).collect();
+        format!("km* = {} at m2 = {} g", km.join(" / "), m2.join(" / "))
     };
     format!(
         "### Fig. 5 by the take-off velocity\n\nThe paper's Fig. 5 compares v_max. Judged by \
@@ -83,10 +85,10 @@ fn liftoff_paragraph(b: &ByLiftoff) -> String {
         100.0 * b.v_max_share,
         b.changed,
         100.0 * b.changed as f64 / b.both.max(1) as f64,
-        line(b.grid_by_liftoff),
-        line(b.grid_by_v_max),
-        line(b.fit_by_liftoff),
-        line(b.fit_by_v_max),
+        line(&b.grid_by_liftoff),
+        line(&b.grid_by_v_max),
+        line(&b.fit_by_liftoff),
+        line(&b.fit_by_v_max),
         b.cvt_equal,
         b.cvt_lifted,
         b.sea_equal,
@@ -110,24 +112,25 @@ fn contact_paragraph(c: &ContactRule) -> String {
 /// The exact crossover of Fig. 5 beside the grid's and the fit's.
 fn exact_paragraph(f: &Fig5Section) -> String {
     let e = &f.exact;
-    let line = |l: Option<Line>, d: usize| {
-        l.map_or("-".into(), |l| format!("{:+.d$} {:+.d$}·km", l.intercept, l.slope, d = d))
-    };
+    let km_at = (f.exact_km_at.iter())
+        .map(|a| format!("km* = {} at m2 = {} g", crate::fig5::km_cell(a), 1000.0 * a.m2))
+        .collect::<Vec<_>>()
+        .join(", ");
     let cells =
         |d: Option<(f64, f64)>| d.map_or("-".into(), |(m, x)| format!("{m:.3} (largest {x:.3})"));
     format!(
         "\nThe exact crossover (`csea fit --exact`): on each of the {} grid edges where Δ changes \
          sign, Brent's method on Δ by the adaptive integrator: {} crossing points (largest |Δ| \
          there {:.1e} m/s), {} jumps where a stroke stops lifting off, {} edges where the converged \
-         Δ does not change sign. Its straight lines: log10 m2 = {}, m2 [kg] = {}. Mean distance \
-         along the edge, in cells, of the grid's crossover from it: {}; of the fit's: {}.\n",
+         Δ does not change sign. Where it crosses the stated motor masses (its points joined in \
+         order of m2): {}. Mean distance along the edge, in cells, of the grid's crossover from \
+         it: {}; of the fit's: {}.\n",
         e.edges,
         e.points.len(),
         e.max_abs_delta,
         e.jumps.len(),
         e.unbracketed,
-        line(f.exact_log10_m2, 3),
-        line(f.exact_m2, 4),
+        km_at,
         cells(Some(e.grid_distance)),
         cells(e.fit_distance),
     )

@@ -171,7 +171,7 @@ fn rows(a: &Analysis, grid: &str) -> [SensitivityRow; 2] {
         method,
         y,
         grid: grid.into(),
-        summary: c.summary,
+        summary: c.summary.clone(),
         csea_wins_share: c.csea_wins_share,
     };
     [
