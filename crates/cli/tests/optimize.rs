@@ -499,3 +499,32 @@ fn docs_name_the_columns_of_the_maps() {
         assert!(known, "docs/optimize.md names `{n}`, which no map has");
     }
 }
+
+/// The baseline "paper's CVT" is the paper's criteria applied to the design at hand: G0 = 2,
+/// R = 0.99·G0/x_c with x_c = min(stroke, F0/k) — (2, 9.9) on the paper's robot, (2, 13.2) for a
+/// 0.15 m stroke — and its outcomes are those of `csea stroke` at that CVT.
+#[test]
+fn the_baseline_is_the_papers_criteria_on_the_design_at_hand() {
+    for (stroke, r) in [(0.2, 0.99 * 2.0 / 0.2), (0.15, 0.99 * 2.0 / 0.15)] {
+        let set = format!("stroke={stroke}");
+        let v = json(&["optimize", "--km", "2", "--set", &set, "--json"]);
+        assert_eq!(v["paper_criteria"]["g0"].as_f64(), Some(2.0));
+        let got = v["paper_criteria"]["r"].as_f64().unwrap();
+        assert!((got - r).abs() < 1e-12, "{stroke}: {got} against {r}");
+        let r_set = format!("r={got:?}");
+        let s = json(&[
+            "stroke",
+            "--km",
+            "2",
+            "--set",
+            &set,
+            "--set",
+            &r_set,
+            "--set",
+            "integrator=adaptive",
+            "--json",
+        ]);
+        assert_eq!(v["paper_cvt"]["apex_height"], s["apex_height"], "{stroke}");
+        assert_eq!(v["paper_cvt"]["v_liftoff"], s["v_liftoff"], "{stroke}");
+    }
+}

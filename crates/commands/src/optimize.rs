@@ -4,8 +4,8 @@
 
 use csea_dynamics::{Integrator, LiftOff, MAX_KNOTS, ParamName, ParamValue, Params, Transmission};
 use csea_optimize::{
-    GR_BOX, Objective, Optimum, PAPER_G0, PAPER_R, Problem, SearchBox, ShapeOptimum, ShapeProblem,
-    Work, with_shape,
+    GR_BOX, Objective, Optimum, Problem, SearchBox, ShapeOptimum, ShapeProblem, Work,
+    paper_criteria, with_shape,
 };
 use csea_study::optimum::{at, describe, euler_check};
 use serde_json::{Value, json};
@@ -15,9 +15,16 @@ use crate::{DesignRequest, Error, Report};
 mod grid;
 pub use grid::{MapJob, MapOutput, Pareto};
 
-/// The outcomes of the paper's CVT and of the SEA on the problem's base design.
+/// The outcomes of the paper's criteria's CVT ([`csea_optimize::paper_criteria`]) and of the
+/// SEA on the problem's base design.
 pub fn references(problem: &Problem) -> [Option<LiftOff>; 2] {
-    [at(&problem.base, Some((PAPER_G0, PAPER_R))), at(&problem.base, None)]
+    [at(&problem.base, Some(paper_criteria(&problem.base))), at(&problem.base, None)]
+}
+
+/// The paper's criteria's CVT of the problem's base design, as JSON.
+fn criteria_json(problem: &Problem) -> Value {
+    let (g0, r) = paper_criteria(&problem.base);
+    json!({ "g0": g0, "r": r })
 }
 
 fn pair(x: Option<LiftOff>) -> Value {
@@ -72,6 +79,7 @@ pub fn line_json(problem: &Problem, o: &Optimum) -> Value {
             "r_limit_fraction": s.r_limit_fraction,
         },
         "paper_cvt": pair(paper),
+        "paper_criteria": criteria_json(problem),
         "sea": pair(sea),
         "params": serde_json::to_value(params).expect("parameters serialise"),
     })
@@ -135,7 +143,8 @@ fn references_text(problem: &Problem) -> String {
         ),
         None => format!("  {label:<22} no lift-off\n"),
     };
-    show("paper's CVT (2, 9.9)", paper) + &show("SEA", sea)
+    let (g0, r) = paper_criteria(&problem.base);
+    show(&format!("paper's criteria (G0 {g0}, R {r:.4})"), paper) + &show("SEA", sea)
 }
 
 /// The JSON of the best shape: its gear ratios `gr`, what a stroke of it achieves, the best line
@@ -168,6 +177,7 @@ pub fn shape_json(problem: &ShapeProblem, o: &ShapeOptimum) -> Value {
         "gain_over_paper_cvt": gain(ob, v, paper),
         "gain_over_sea": gain(ob, v, sea),
         "paper_cvt": pair(paper),
+        "paper_criteria": criteria_json(&problem.line),
         "sea": pair(sea),
         "params": serde_json::to_value(params).expect("parameters serialise"),
     })

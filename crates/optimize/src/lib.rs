@@ -57,6 +57,17 @@ pub const PAPER_G0: f64 = 2.0;
 /// The paper's CVT slope R \[1/m\].
 pub const PAPER_R: f64 = 9.9;
 
+/// The paper's design criteria (Sec. IV) applied to a design: G0 = 2, and the slope that keeps the
+/// output force at the start's as the spring is compressed, R = 0.99·G0/x_c with x_c = min(x_max,
+/// F0/k) the compression the motor reaches, within 0.99 of the gear-ratio limit G0²/(2·x_max).
+/// On the paper's robot (x_max = 0.2 m, F0/k = 0.2 m) it is the paper's CVT (2, 9.9); with a
+/// 0.15 m stroke, (2, 13.2).
+pub fn paper_criteria(base: &Params) -> (f64, f64) {
+    let x_c = base.stroke.min(base.stall_force / base.spring_k);
+    let r = (PAPER_G0 / x_c).min(PAPER_G0 * PAPER_G0 / (2.0 * base.stroke));
+    (PAPER_G0, 0.99 * r)
+}
+
 /// Penalty per m/s of missing v_liftoff in `min-peak-force` \[N·s/m\].
 const PENALTY: f64 = 1e4;
 /// How far inside a required v_liftoff or a force limit the search aims (relative): ten times
@@ -611,13 +622,14 @@ fn over_plane(evs: &[&Evaluator]) -> Vec<Result<(Point, u64, bool, Work), Optimi
             order.sort_by(|&x, &y| costs[x].total_cmp(&costs[y]));
             let mut starts: Vec<Vec<f64>> =
                 order.iter().take(SCAN_STARTS).map(|&k| grid[k].clone()).collect();
-            // The paper's CVT starts the screen, and is screened from a small step too, its
+            // The paper's criteria's CVT starts the screen, and is screened from a small step too, its
             // screened end polished: where two maxima lie along the gear-ratio limit within
             // Euler's error of each other, the screen cannot tell which is higher, and every
             // start may climb to the one Euler ranks first.
             let mut also = Vec::new();
-            if ev.problem.search.contains(PAPER_G0, PAPER_R, ev.stroke_len()) {
-                let (a, b) = ev.unmap(PAPER_G0, PAPER_R);
+            let (g0, r) = paper_criteria(&ev.problem.base);
+            if ev.problem.search.contains(g0, r, ev.stroke_len()) {
+                let (a, b) = ev.unmap(g0, r);
                 starts.push(vec![a, b]);
                 also.push(vec![a, b]);
             }

@@ -20,7 +20,7 @@ use csea_dynamics::{
 };
 
 use crate::search::{self, Space, Work};
-use crate::{Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, Point, Problem};
+use crate::{Objective, OptimizeError, Optimum, Point, Problem};
 
 /// The screen's first compass step in the normalised gear ratios.
 const SCREEN_STEP: f64 = 0.25;
@@ -269,7 +269,8 @@ fn start(
     let k = problem.knots;
     let stroke = problem.line.base.stroke;
     let best_line = line_knots(start.g0, start.r, stroke, k);
-    let mut starts = vec![best_line.clone(), line_knots(PAPER_G0, PAPER_R, stroke, k)];
+    let (g0, r) = crate::paper_criteria(&problem.line.base);
+    let mut starts = vec![best_line.clone(), line_knots(g0, r, stroke, k)];
     // With full travel, the best equal-stroke line (x_out(stroke) = stroke) starts too.
     let equal = match problem.full_travel {
         true => crate::optimize(&Problem { equal_stroke: true, ..problem.line })

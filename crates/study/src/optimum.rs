@@ -5,8 +5,7 @@
 use csea_dynamics::{LiftOff, ParamName, ParamValue, Params, Transmission, integrate};
 use csea_grid::{Grid, Spec};
 use csea_optimize::{
-    Objective, OptimizeError, Optimum, PAPER_G0, PAPER_R, ParetoPoint, Problem, ShapeOptimum,
-    ShapeProblem,
+    Objective, OptimizeError, Optimum, ParetoPoint, Problem, ShapeOptimum, ShapeProblem,
 };
 use csea_results::Engine;
 use csea_results::provenance;
@@ -26,11 +25,11 @@ pub fn at(base: &Params, cvt: Option<(f64, f64)>) -> Option<LiftOff> {
     integrate(&p.validate().ok()?).outcome.lift_off
 }
 
-/// The paper's CVT and the SEA on `base`, judged by `objective`'s measure (the apex height \[m\],
+/// The paper's criteria's CVT ([`csea_optimize::paper_criteria`]) and the SEA on `base`, judged by `objective`'s measure (the apex height \[m\],
 /// or v_max \[m/s\] for `max-v`); `None` without lift-off.
 pub fn reference_velocities(base: &Params, objective: Objective) -> (Option<f64>, Option<f64>) {
     let v = |cvt| at(base, cvt).map(|l| objective.velocity(&l));
-    (v(Some((PAPER_G0, PAPER_R))), v(None))
+    (v(Some(csea_optimize::paper_criteria(base))), v(None))
 }
 
 /// Euler's take-off velocity at one time step, beside the adaptive integrator's.

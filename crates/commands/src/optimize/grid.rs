@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicUsize;
 
 use csea_grid::Spec;
 use csea_grid::spec::sha256_hex;
-use csea_optimize::{Optimum, PAPER_G0, PAPER_R};
+use csea_optimize::Optimum;
 use csea_results::Engine;
 use csea_results::lock::OutputLock;
 use csea_study::optimum::{
@@ -95,7 +95,7 @@ impl OptimizeRequest {
             return Err(Error::input(format!("pareto = {points}"), "give at least 2 points"));
         }
         let problem = self.problem()?;
-        let paper = at(&problem.base, Some((PAPER_G0, PAPER_R)));
+        let paper = at(&problem.base, Some(csea_optimize::paper_criteria(&problem.base)));
         let extra: Vec<f64> = paper.map(|p| p.v_liftoff).into_iter().collect();
         let front = csea_sweep::execute::pool(threads)?
             .install(|| csea_optimize::pareto(&problem, points, &extra))?;
