@@ -271,10 +271,18 @@ where
         .bold_line_style(BLACK.mix(0.15))
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
-    let values: Vec<f64> = f.slices.iter().map(|s| s.0).collect();
+    // A slice of no finite value (no force limit: +∞) has no place on a colour scale: left out
+    // (its map panel shows it).
+    let values: Vec<f64> = f.slices.iter().map(|s| s.0).filter(|v| v.is_finite()).collect();
     let (lo, hi) = values.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
-    for (v, lines) in &f.slices {
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 0.5, lo + 0.5)
+    } else {
+        (0.0, 1.0)
+    };
+    for (v, lines) in f.slices.iter().filter(|s| s.0.is_finite()) {
         let c = sequential(((v - lo) / (hi - lo)).clamp(0.0, 1.0) * 0.9);
         for l in lines {
             let pts: Vec<(f64, f64)> = l.iter().map(|&(x, y)| (f.x.t(x), f.y.t(y))).collect();

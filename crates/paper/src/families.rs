@@ -1,5 +1,5 @@
 //! Beyond the paper: how the crossover moves. Fig. 5's grid swept again along one more axis (the
-//! spring, the body mass): per slice the share of designs where C-SEA wins and where the
+//! spring, the body mass, the stroke, the CVT's efficiency, the force limit): per slice the share of designs where C-SEA wins and where the
 //! crossover crosses m2 = 1 g, 10 g, 100 g (REPORT.md's values), and the crossover family figure.
 
 use csea_cube::Cube;
@@ -57,17 +57,19 @@ pub fn family(spec: &Spec, label: &str) -> Result<(FamilySection, Vec<Artefact>)
     let by: Vec<&String> = r.slices.first().map(|s| s.at.keys().collect()).unwrap_or_default();
     let by = by.first().map_or("slice".to_string(), |s| s.to_string());
     let unit = csea_dynamics::ParamName::parse(&by).map(|n| n.unit()).unwrap_or("");
-    let rows = r
-        .slices
-        .iter()
-        .map(|s| FamilyRow {
-            value: s.at.values().next().map_or("-".into(), |v| v.to_string()),
-            both: s.designs.both,
-            share: (s.designs.both > 0).then_some(s.grid.share_a),
-            undecided: s.designs.undecided(),
-            crossings: AT_M2.map(|m2| crossings(&s.grid.polylines, m2)),
-        })
-        .collect();
+    let rows =
+        r.slices
+            .iter()
+            .map(|s| FamilyRow {
+                value: s.at.values().next().map_or("-".into(), |v| {
+                    v.as_str().map_or_else(|| v.to_string(), str::to_string)
+                }),
+                both: s.designs.both,
+                share: (s.designs.both > 0).then_some(s.grid.share_a),
+                undecided: s.designs.undecided(),
+                crossings: AT_M2.map(|m2| crossings(&s.grid.polylines, m2)),
+            })
+            .collect();
     let figures = maps(
         &cube,
         &MapRequest {

@@ -52,6 +52,14 @@ const FILES: &[&str] = &[
     "crossover_stroke_map.svg",
     "crossover_stroke_family.png",
     "crossover_stroke_family.svg",
+    "crossover_efficiency_map.png",
+    "crossover_efficiency_map.svg",
+    "crossover_efficiency_family.png",
+    "crossover_efficiency_family.svg",
+    "crossover_force_limit_map.png",
+    "crossover_force_limit_map.svg",
+    "crossover_force_limit_family.png",
+    "crossover_force_limit_family.svg",
     "sensitivity.parquet",
     "sensitivity.json",
     "sensitivity.png",
@@ -72,13 +80,19 @@ fn the_paper_study_returns_every_file_and_its_report() {
         spec_label: "sweeps/fig5.toml".into(),
         optimize_spec,
         optimize_label: "sweeps/fig5_optimize.toml".into(),
-        families: ["crossover_spring", "crossover_body_mass", "crossover_stroke"]
-            .iter()
-            .map(|n| {
-                let spec = Spec::read(format!("{root}{n}.toml").as_ref()).unwrap();
-                (spec, format!("sweeps/{n}.toml"))
-            })
-            .collect(),
+        families: [
+            "crossover_spring",
+            "crossover_body_mass",
+            "crossover_stroke",
+            "crossover_efficiency",
+            "crossover_force_limit",
+        ]
+        .iter()
+        .map(|n| {
+            let spec = Spec::read(format!("{root}{n}.toml").as_ref()).unwrap();
+            (spec, format!("sweeps/{n}.toml"))
+        })
+        .collect(),
         sensitivity: (
             Spec::read(format!("{root}sensitivity.toml").as_ref()).unwrap(),
             "sweeps/sensitivity.toml".into(),

@@ -353,7 +353,8 @@ pub fn text(r: &Report) -> String {
         z = r.z,
     );
     for sl in &r.slices {
-        let at: Vec<String> = sl.at.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let shown = |v: &Value| v.as_str().map_or_else(|| v.to_string(), str::to_string);
+        let at: Vec<String> = sl.at.iter().map(|(k, v)| format!("{k} = {}", shown(v))).collect();
         let at = if at.is_empty() { "the whole grid".to_string() } else { at.join(", ") };
         let d = &sl.designs;
         s += &format!(
@@ -435,8 +436,9 @@ pub fn report(cube: &Cube, req: &Request) -> Result<Report, Error> {
             .zip(&at)
             .map(|(&k, &i)| {
                 let v = &cube.axes[k].values[i];
+                // JSON has no infinity: a non-finite number (no force limit) as its text, "inf".
                 let json = match v {
-                    ParamValue::Number(x) => Value::from(*x),
+                    ParamValue::Number(x) if x.is_finite() => Value::from(*x),
                     other => Value::from(other.to_string()),
                 };
                 (cube.axes[k].name.to_string(), json)

@@ -226,7 +226,7 @@ pub enum Command {
         #[arg(
             long,
             value_delimiter = ',',
-            default_value = "sweeps/crossover_spring.toml,sweeps/crossover_body_mass.toml,sweeps/crossover_stroke.toml"
+            default_value = "sweeps/crossover_spring.toml,sweeps/crossover_body_mass.toml,sweeps/crossover_stroke.toml,sweeps/crossover_efficiency.toml,sweeps/crossover_force_limit.toml"
         )]
         families: Vec<PathBuf>,
         /// The Saltelli sample of "What matters for the jump" (`[sample] method = "saltelli"`
