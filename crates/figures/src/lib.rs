@@ -122,9 +122,11 @@ pub fn fig5(maps: &Fig5Maps) -> Result<Figure, FigureError> {
 
 pub use draw::Panel;
 
-/// Sobol' indices S1 and ST with their intervals, one panel per series.
+/// Sobol' indices S1 and ST with their intervals, one panel per series, each panel 80 pixels per
+/// parameter (at least 500), so that the parameters' names stay apart.
 pub fn indices(b: &IndicesBars) -> Result<Figure, FigureError> {
-    let width = 150 + 500 * b.panels.len().max(1) as u32;
+    let panel = (80 * b.names.len() as u32).max(500);
+    let width = 150 + panel * b.panels.len().max(1) as u32;
     both!("indices", (width, 650), |root| bars::indices(root, b))
 }
 

@@ -31,7 +31,7 @@ shipped! {
     "crossover_stroke.toml": "Fig. 5's grid at three strokes, the paper's design criteria derived per design (`[derived]`; `csea reproduce`)";
     "crossover_efficiency.toml": "Fig. 5's grid at six CVT efficiencies (1 to 0.85): how the crossover moves with the CVT's losses (`csea reproduce`)";
     "crossover_force_limit.toml": "Fig. 5's grid with no force limit and at 0.9, 0.75, 0.6 × F0: how the crossover moves with a current limit (`csea reproduce`)";
-    "sensitivity.toml": "a Saltelli sample of six parameters around the paper's design, C-SEA and SEA: what matters for the jump (`[sample]`; `csea sensitivity`, `csea reproduce`)";
+    "sensitivity.toml": "a Saltelli sample of six parameters around the paper's design and a real actuator's CVT efficiency and force limit, C-SEA and SEA: what matters for the jump (`[sample]`; `csea sensitivity`, `csea reproduce`)";
     "cvt_slope.toml": "the CVT slope R from −10 to 9.9 over the motors: how bending the ratio changes v_max";
     "cvt_knots.toml": "a 4-knot CVT profile with its third knot as an axis (docs/profiles.md)";
     "motors.toml": "motors given by datasheet values (`[variables]` read from the illustrative table `sweeps/motors.csv`, docs/motors.md), C-SEA and SEA";

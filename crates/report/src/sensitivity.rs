@@ -34,11 +34,12 @@ pub fn section(s: &SensitivitySection) -> String {
     let names: Vec<String> = s.sample.axes.iter().map(|a| a.name.as_str().to_string()).collect();
     let mut r = format!(
         "## Beyond the paper: what matters for the jump\n\nThe Sobol' indices of the take-off speed \
-         `{Z}` over six design parameters at once, in ranges around the paper's design. Sweep `{}` \
+         `{Z}` over {} design parameters at once, in ranges around the paper's design. Sweep `{}` \
          ({} designs): {}, each point with C-SEA and SEA, paper defaults otherwise \
          (`csea sweep {}` then `csea sensitivity RESULTS --z {Z} --compare transmission=cvt,sea` \
          gives the same numbers). Estimators: SALib's (docs/sensitivity.md); intervals: {} % \
          confidence from {} bootstrap resamples (seed {}). ",
+        names.len(),
         s.label,
         s.designs,
         s.sample.describe(),
@@ -143,11 +144,11 @@ fn verdict(s: &SensitivitySection, names: &[String]) -> String {
         ),
         None => format!("{p} is not sampled"),
     };
-    const MOTOR: [&str; 3] = ["m2", "km", "stall_force"];
+    const MOTOR: [&str; 4] = ["m2", "km", "stall_force", "force_share"];
     let (top_cvt, top_sea) = (top(&cvt.st), top(&sea.st));
     let motor_leads = top_cvt.iter().chain(&top_sea).any(|(n, _)| MOTOR.contains(&n.as_str()));
     let jump = match motor_leads {
-        false => "none of them a parameter of the motor (m2, km, stall_force)",
+        false => "none of them a parameter of the motor (m2, km, stall_force, force_share)",
         true => "the motor's parameters among them",
     };
     let interactions = 1.0 - main;
