@@ -52,6 +52,7 @@ const FILES: &[&str] = &[
     "sensitivity.json",
     "sensitivity.png",
     "sensitivity.svg",
+    "breakeven_efficiency.png",
 ];
 
 /// Each figure of `csea reproduce`: its smallest size, the texts it must show (titles, axis titles
@@ -178,6 +179,7 @@ const FIGURES: &[FigureCheck] = &[
         0,
     ),
     ("crossover_force_limit_family", (1000, 800), &["force_limit [N]"], 0),
+    ("breakeven_efficiency", (800, 500), &["break-even η [–]", "km [N·s/m]", "m2 [kg]"], 0),
     (
         "sensitivity",
         (1600, 600),

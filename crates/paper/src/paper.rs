@@ -61,6 +61,8 @@ pub struct Sections {
     pub families: Vec<FamilySection>,
     pub sensitivity: crate::sensitivity::SensitivitySection,
     pub real_build: crate::real_build::RealBuildSection,
+    /// The break-even CVT efficiency of the best-CVT grid's motors.
+    pub breakeven_map: crate::breakeven_map::BreakevenMap,
     /// Every file of the run, REPORT.md first.
     pub files: Vec<String>,
 }
@@ -300,6 +302,9 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
 
     stage(12, "Beyond the paper: what a real build changes");
     let real_build = crate::real_build::section()?;
+    let (breakeven_map, breakeven_files) =
+        crate::breakeven_map::section(inp.optimize_spec.grid(), &inp.optimize_label)?;
+    files.extend(breakeven_files);
 
     stage(13, "REPORT.md");
     let sections = Sections {
@@ -314,6 +319,7 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
         families,
         sensitivity,
         real_build,
+        breakeven_map,
         files: std::iter::once("REPORT.md".to_string())
             .chain(files.iter().map(|f| f.path.clone()))
             .collect(),

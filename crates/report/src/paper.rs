@@ -36,6 +36,7 @@ pub fn render(s: &Sections) -> String {
     r.push_str(&crate::families::section(&s.families));
     r.push_str(&crate::sensitivity::section(&s.sensitivity));
     r.push_str(&crate::real_build::section(&s.real_build));
+    r.push_str(&crate::real_build::breakeven_map(&s.breakeven_map));
     r.push_str("## Files\n\n");
     for f in &s.files {
         r.push_str(&format!("- `{f}`\n"));

@@ -82,6 +82,33 @@ pub fn section(s: &RealBuildSection) -> String {
     r
 }
 
+/// The break-even efficiency over the best-CVT grid's motors.
+pub fn breakeven_map(m: &csea_paper::breakeven_map::BreakevenMap) -> String {
+    let (lo, hi) = m.range;
+    let mut r = format!(
+        "### The break-even CVT efficiency of {} motors
+
+The same tie on apex height for every \
+         motor of `{}` (the paper's C-SEA and SEA at each km × m2; `csea breakeven --param \
+         cvt_efficiency --range {lo}:{hi}` at each): ",
+        m.motors, m.label
+    );
+    r.push_str(&match (&m.stats, m.quartiles) {
+        (Some(st), Some((q1, q3))) => format!(
+            "at {} motors the C-SEA loses its lead below an η between {:.4} and {:.4} (median \
+             {:.4}, quartiles {q1:.4} and {q3:.4}); ",
+            st.n, st.min, st.max, st.median
+        ),
+        _ => "at no motor is there a tie in the range; ".to_string(),
+    });
+    r.push_str(&format!(
+        "at {} the C-SEA is below the SEA even with a lossless CVT (η = 1), and at {} it stays \
+         above it down to η = {lo}.\n\n![Break-even CVT efficiency](breakeven_efficiency.png)\n\n",
+        m.cvt_below_at_one, m.cvt_above_at_low
+    ));
+    r
+}
+
 /// The paper strokes' energy budgets as a table.
 fn budget_table(s: &RealBuildSection) -> Table {
     let mut t = Table::new(&[

@@ -64,6 +64,8 @@ const FILES: &[&str] = &[
     "sensitivity.json",
     "sensitivity.png",
     "sensitivity.svg",
+    "breakeven_efficiency.png",
+    "breakeven_efficiency.svg",
 ];
 
 #[test]
@@ -127,7 +129,29 @@ fn the_paper_study_returns_every_file_and_its_report() {
     );
     let report = csea_report::render(&study.sections);
     shapes_in_the_report_give_their_strokes(&report, &study.sections.best_shape);
+    let optimize_spec = Spec::read(format!("{root}fig5_optimize.toml").as_ref()).unwrap();
+    ties_of_the_breakeven_map_are_ties(&optimize_spec, &study.sections.breakeven_map);
     insta::assert_snapshot!("report", report);
+}
+
+/// At every tenth motor's break-even η of the map, the C-SEA's and the SEA's apex heights (adaptive
+/// strokes) agree to 1e-6 m; just above it the C-SEA is higher, just below it lower.
+fn ties_of_the_breakeven_map_are_ties(spec: &Spec, map: &csea_paper::breakeven_map::BreakevenMap) {
+    use csea_dynamics::{Integrator, Params, Transmission, integrate};
+    let apex = |p: Params| integrate(&p.validate().unwrap()).outcome.lift_off.unwrap().apex_height;
+    let mut checked = 0;
+    for (id, eta) in map.eta.iter().enumerate().step_by(10) {
+        let Some(eta) = *eta else { continue };
+        let p = Params { integrator: Integrator::Adaptive, ..spec.grid().params(id as u64) };
+        let sea = apex(Params { transmission: Transmission::Sea, ..p });
+        let cvt = |e: f64| apex(Params { transmission: Transmission::Cvt, cvt_efficiency: e, ..p });
+        assert!((cvt(eta) - sea).abs() < 1e-6, "motor {id}: {} against {sea}", cvt(eta));
+        if eta < 0.999 {
+            assert!(cvt(eta + 1e-3) > sea && cvt(eta - 1e-3) < sea, "motor {id} at {eta}");
+        }
+        checked += 1;
+    }
+    assert!(checked > 10, "{checked} ties checked");
 }
 
 /// The best shapes' gear ratios as REPORT.md prints them give, stroke for stroke, the lift-off the
