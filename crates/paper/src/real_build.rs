@@ -19,6 +19,24 @@ pub struct RealBuildSection {
     /// The force bound of the co-designed C-SEA: the best SEA's peak output force \[N\].
     pub force_bound: f64,
     pub ties: Vec<TieRow>,
+    /// The height–electrical-energy front of Simulation 2's C-SEA and SEA, and the C-SEA of the
+    /// highest jump efficiency.
+    pub energy_front: Vec<EnergyPoint>,
+    pub max_efficiency: EnergyPoint,
+}
+
+/// A design of the height–electrical-energy front: the least electrical energy for an apex height
+/// of at least `at_least` (or, for the max-efficiency design, none), spring and CVT tuned under the
+/// fair comparison's force bound.
+#[derive(Debug, Serialize)]
+pub struct EnergyPoint {
+    pub transmission: &'static str,
+    /// The apex height asked for \[m\] (None: the max-efficiency optimum).
+    pub at_least: Option<f64>,
+    pub spring_k: f64,
+    pub line: Option<(f64, f64)>,
+    pub lift_off: LiftOff,
+    pub limited: Vec<String>,
 }
 
 /// One paper stroke's energy budget at lift-off \[J\] (Euler, dt = 1e-4 s).
@@ -172,6 +190,54 @@ fn fair() -> Result<(Vec<FairDesign>, f64), Error> {
     Ok((designs, force_bound))
 }
 
+/// The height–electrical-energy front of Simulation 2's motor (`points` apex heights from the
+/// paper's SEA's to just below `top`, each the least electrical energy, spring and line tuned under
+/// `force_bound`), and the C-SEA of the highest jump efficiency under the same bound.
+fn energy_front(
+    top: f64,
+    force_bound: f64,
+    points: usize,
+) -> Result<(Vec<EnergyPoint>, EnergyPoint), Error> {
+    let outcome = |n: &str| csea_dynamics::outcome_column(n).expect("an outcome");
+    let (sea, cvt) = (adaptive(Transmission::Sea), adaptive(Transmission::Cvt));
+    let spring = Vary { name: ParamName::SpringK, lo: sea.spring_k / 4.0, hi: sea.spring_k * 4.0 };
+    let line = vec![
+        spring,
+        Vary { name: ParamName::G0, lo: 0.5, hi: 4.0 },
+        Vary { name: ParamName::R, lo: -10.0, hi: 20.0 },
+    ];
+    let force = Bound { outcome: outcome("peak_output_force"), at_most: true, value: force_bound };
+    let floor = integrate(&sea.validate()?).outcome.lift_off.map_or(0.0, |l| l.apex_height);
+    let point = |base: Params, vary: Vec<Vary>, objective: &str, sense, at_least: Option<f64>| {
+        let mut bounds = vec![force];
+        bounds.extend(at_least.map(|h| Bound { outcome: apex(), at_most: false, value: h }));
+        let problem = CoDesign { base, vary, objective: outcome(objective), sense, bounds };
+        codesign(&problem).map(|o| EnergyPoint {
+            transmission: match base.transmission {
+                Transmission::Cvt => "C-SEA",
+                Transmission::Sea => "SEA",
+            },
+            at_least,
+            spring_k: o.params.spring_k,
+            line: (base.transmission == Transmission::Cvt).then_some((o.params.g0, o.params.r)),
+            lift_off: o.lift,
+            limited: limits(&problem.vary, &o.limited),
+        })
+    };
+    let mut front = Vec::new();
+    for k in 0..points {
+        let h = floor + (top - floor) * 0.98 * k as f64 / (points - 1) as f64;
+        for (base, vary) in [(cvt, line.clone()), (sea, vec![spring])] {
+            // A height the SEA cannot reach under the bound has no SEA point.
+            if let Ok(p) = point(base, vary, "electrical_energy", Sense::Minimize, Some(h)) {
+                front.push(p);
+            }
+        }
+    }
+    let best = point(cvt, line, "jump_efficiency", Sense::Maximize, None)?;
+    Ok((front, best))
+}
+
 /// The tie of the C-SEA and the SEA of Simulation 2's motor on apex height in `param` over
 /// `range`.
 fn tie(param: ParamName, range: (f64, f64)) -> TieRow {
@@ -217,5 +283,7 @@ pub fn section() -> Result<RealBuildSection, Error> {
         tie(ParamName::CvtEfficiency, (0.5, 1.0)),
         tie(ParamName::ForceLimit, (0.25 * f0, f0)),
     ];
-    Ok(RealBuildSection { budgets, fair, force_bound, ties })
+    let top = fair.iter().map(|d| d.lift_off.apex_height).fold(0.0, f64::max);
+    let (energy_front, max_efficiency) = energy_front(top, force_bound, 5)?;
+    Ok(RealBuildSection { budgets, fair, force_bound, ties, energy_front, max_efficiency })
 }

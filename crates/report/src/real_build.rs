@@ -78,7 +78,50 @@ pub fn section(s: &RealBuildSection) -> String {
             Err(why) => format!("- `{}` from {lo} to {hi}: {why}.\n", t.param),
         });
     }
+    r.push_str(&energy_front(s));
     r.push('\n');
+    r
+}
+
+/// The height–electrical-energy front and the max-efficiency design.
+fn energy_front(s: &RealBuildSection) -> String {
+    let mut r = format!(
+        "\n### Height against electrical energy\n\nThe least electrical energy (the motor's work \
+         plus the winding's Joule heat, J) for an apex height of at least h on Simulation 2's \
+         motor, the spring (and the C-SEA's line) tuned as above under the same peak force of at \
+         most {:.4} N (`csea optimize --vary spring_k --vary g0=0.5:4 --vary r=-10:20 --minimize \
+         electrical_energy --constraint 'apex_height>=h' --constraint 'peak_output_force<=F'`), \
+         and the C-SEA of the highest jump efficiency ½Mv²/electrical (`--maximize \
+         jump_efficiency`). A height the SEA cannot reach under the bound has no SEA row.\n\n",
+        s.force_bound
+    );
+    let mut t = Table::new(&[
+        ("design", Align::Left),
+        ("apex ≥ [m]", Align::Right),
+        ("k [N/m]", Align::Right),
+        ("G0, R", Align::Left),
+        ("apex_height [m]", Align::Right),
+        ("electrical [J]", Align::Right),
+        ("½Mv² / electrical", Align::Right),
+        ("set by", Align::Left),
+    ]);
+    let rows = s.energy_front.iter().map(|p| (p.transmission.to_string(), p));
+    let best = std::iter::once(("C-SEA, highest jump efficiency".to_string(), &s.max_efficiency));
+    for (name, p) in rows.chain(best) {
+        let l = &p.lift_off;
+        let opt = |x: Option<f64>, d: usize| x.map_or("-".into(), |x| format!("{x:.d$}"));
+        t.row(vec![
+            name,
+            opt(p.at_least, 4),
+            format!("{:.2}", p.spring_k),
+            p.line.map_or("-".into(), |(g, r)| format!("{g:.3}, {r:.3}")),
+            format!("{:.4}", l.apex_height),
+            opt(l.electrical_energy, 4),
+            opt(l.jump_efficiency, 4),
+            if p.limited.is_empty() { "-".into() } else { p.limited.join("; ") },
+        ]);
+    }
+    r.push_str(&t.markdown());
     r
 }
 

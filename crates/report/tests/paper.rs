@@ -130,6 +130,15 @@ fn the_paper_study_returns_every_file_and_its_report() {
     let report = csea_report::render(&study.sections);
     shapes_in_the_report_give_their_strokes(&report, &study.sections.best_shape);
     let optimize_spec = Spec::read(format!("{root}fig5_optimize.toml").as_ref()).unwrap();
+    let rb = &study.sections.real_build;
+    for p in rb.energy_front.iter().chain([&rb.max_efficiency]) {
+        // Each design of the front meets its bounds, to the co-design's margin.
+        assert!(p.lift_off.peak_output_force <= rb.force_bound * (1.0 + 1e-9), "{p:?}");
+        assert!(p.at_least.is_none_or(|h| p.lift_off.apex_height >= h * (1.0 - 1e-9)), "{p:?}");
+    }
+    let efficiency = |p: &csea_paper::real_build::EnergyPoint| p.lift_off.jump_efficiency.unwrap();
+    let best = efficiency(&rb.max_efficiency);
+    assert!(rb.energy_front.iter().all(|p| efficiency(p) <= best + 1e-9), "the most efficient");
     ties_of_the_breakeven_map_are_ties(&optimize_spec, &study.sections.breakeven_map);
     insta::assert_snapshot!("report", report);
 }
