@@ -43,7 +43,11 @@ fn a_log10_prefix_on_x_and_a_by_without_compare_are_refused_by_name() {
     let r = sweep(dir.path(), "coarse", FIG5);
     let err = stderr_of(&["fit", "--x", "log10_km", "--y", "m2"], &r, 2);
     assert!(err.contains("--x log10_km") && err.contains("goes on y only"), "{err}");
-    assert!(!err.contains("--"), "a library message names no flag: {err}");
+    let library = err.replacen("--x log10_km", "", 1);
+    assert!(
+        !library.contains("--"),
+        "the library's words name no flag (the CLI words the input): {err}"
+    );
     let err = stderr_of(&["fit", "--y", "log10_km"], &r, 2);
     assert!(err.contains("log10 of the x axis"), "{err}");
     let out = dir.path().join("maps");
