@@ -30,7 +30,14 @@ def test_an_existing_output_names_pythons_remedy(tmp_path):
 @needs_cli
 def test_both_edges_check_a_request_by_its_one_definition():
     """The package checks nothing itself: a bad request gets the message the command line prints
-    for the same request (each names the request's field, never a flag)."""
+    for the same request: the same words, the package naming the request's field (``knots =
+    9``), never a flag, where the command line names the flag typed (``--knots 9``)."""
+    import re
+
+    def as_flags(message):
+        m = re.match(r"([a-z][a-z0-9_]*) = (.*)", message, re.S)
+        return message if m is None else f"--{m.group(1).replace('_', '-')} {m.group(2)}"
+
     for kwargs, args in [
         ({"profile": "knots", "knots": 9}, ["--profile", "knots", "--knots", "9"]),
         ({"objective": "min-peak-force"}, ["--objective", "min-peak-force"]),
@@ -40,7 +47,7 @@ def test_both_edges_check_a_request_by_its_one_definition():
             csea.optimize(**kwargs)
         out = cli("optimize", *args, check=False)
         assert out.returncode == 2, out.stderr
-        assert out.stderr.strip() == f"error: {e.value}", (kwargs, out.stderr, str(e.value))
+        assert out.stderr.strip() == f"error: {as_flags(str(e.value))}", (kwargs, out.stderr, str(e.value))
         assert "--" not in str(e.value), str(e.value)
 
 
