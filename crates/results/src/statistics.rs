@@ -59,53 +59,41 @@ pub fn check_row_group(
 fn first_difference(stats: &Statistics, series: &Series) -> Option<Pair> {
     let nulls = series.null_count() as i64;
     let text = |x: Option<String>| x.unwrap_or_else(|| "none".into());
+    // The footer's (null count, min, max) against the rows' (min, max), as text.
+    let triple = |count: Option<i64>, (fmin, fmax): (String, String), (rmin, rmax)| -> Vec<Pair> {
+        vec![
+            ("null_count", text(count.map(|n| n.to_string())), nulls.to_string()),
+            ("min", fmin, rmin),
+            ("max", fmax, rmax),
+        ]
+    };
     let pairs: Vec<Pair> = match (stats, series.dtype()) {
         (Statistics::Double(s), DataType::Float64) => {
-            let ca = series.f64().ok()?;
-            let (lo, hi) = bounds(ca.iter().flatten(), |a, b| a.total_cmp(b));
+            let (lo, hi) = bounds(series.f64().ok()?.iter().flatten(), |a, b| a.total_cmp(b));
             // The format's rule for a zero bound: a minimum of ±0 is written −0, a maximum +0.
             let (lo, hi) = (lo.map(|x| if x == 0.0 { -0.0 } else { x }), hi.map(|x| x + 0.0));
             let f = |x: Option<f64>| text(x.map(|x| format!("{x:?}")));
-            vec![
-                ("null_count", text(s.null_count.map(|n| n.to_string())), nulls.to_string()),
-                ("min", f(s.min_value), f(lo)),
-                ("max", f(s.max_value), f(hi)),
-            ]
+            triple(s.null_count, (f(s.min_value), f(s.max_value)), (f(lo), f(hi)))
         }
         (Statistics::Int64(s), DataType::UInt64) => {
-            let ca = series.u64().ok()?;
-            let (lo, hi) = bounds(ca.iter().flatten(), Ord::cmp);
+            let (lo, hi) = bounds(series.u64().ok()?.iter().flatten(), Ord::cmp);
             // An unsigned column's statistics are its values' bits as INT64.
             let f = |x: Option<i64>| text(x.map(|x| (x as u64).to_string()));
             let g = |x: Option<u64>| text(x.map(|x| x.to_string()));
-            vec![
-                ("null_count", text(s.null_count.map(|n| n.to_string())), nulls.to_string()),
-                ("min", f(s.min_value), g(lo)),
-                ("max", f(s.max_value), g(hi)),
-            ]
+            triple(s.null_count, (f(s.min_value), f(s.max_value)), (g(lo), g(hi)))
         }
         (Statistics::Binary(s), DataType::String) => {
-            let ca = series.str().ok()?;
-            let (lo, hi) = bounds(ca.iter().flatten(), Ord::cmp);
+            let (lo, hi) = bounds(series.str().ok()?.iter().flatten(), Ord::cmp);
             let f = |x: &Option<Vec<u8>>| {
                 text(x.as_ref().map(|b| format!("{:?}", String::from_utf8_lossy(b))))
             };
             let g = |x: Option<&str>| text(x.map(|x| format!("{x:?}")));
-            vec![
-                ("null_count", text(s.null_count.map(|n| n.to_string())), nulls.to_string()),
-                ("min", f(&s.min_value), g(lo)),
-                ("max", f(&s.max_value), g(hi)),
-            ]
+            triple(s.null_count, (f(&s.min_value), f(&s.max_value)), (g(lo), g(hi)))
         }
         (Statistics::Boolean(s), DataType::Boolean) => {
-            let ca = series.bool().ok()?;
-            let (lo, hi) = bounds(ca.iter().flatten(), Ord::cmp);
+            let (lo, hi) = bounds(series.bool().ok()?.iter().flatten(), Ord::cmp);
             let f = |x: Option<bool>| text(x.map(|x| x.to_string()));
-            vec![
-                ("null_count", text(s.null_count.map(|n| n.to_string())), nulls.to_string()),
-                ("min", f(s.min_value), f(lo)),
-                ("max", f(s.max_value), f(hi)),
-            ]
+            triple(s.null_count, (f(s.min_value), f(s.max_value)), (f(lo), f(hi)))
         }
         _ => return None,
     };
