@@ -389,20 +389,8 @@ def optimize(
     ``csea optimize --pareto N --json`` reports it (a dict); with ``out`` (a path stem) also its
     CSV and figure (``STEM.csv``, ``STEM.png``, ``STEM.svg``). ``threads``: for both.
     """
-    spec_path = None
-    if sweep is not None:
-        text, file = _spec_source(sweep)
-        spec_path = file
-        if text is not None and _csea.shipped(file) is None:
-            raise ValueError("optimize(sweep=...): give the path of a sweep file (or a shipped one's name)")
-        if text is not None:
-            # A shipped file: written beside nothing, read from its compiled copy.
-            import tempfile
-
-            tmp = tempfile.mkdtemp(prefix="csea-")
-            spec_path = os.path.join(tmp, os.path.basename(file))
-            with open(spec_path, "w", encoding="utf-8") as f:
-                f.write(text)
+    # A path, or a shipped file's name (the native module finds its compiled copy).
+    spec_path = None if sweep is None else os.fspath(sweep)
     result = _csea.optimize(
         _assignments(params),
         objective,

@@ -132,7 +132,8 @@ pub fn pareto<'py>(
     dict(py, report)
 }
 
-/// `csea.optimize(sweep=...)`: the map of the best CVT of every design of a sweep file, written to
+/// `csea.optimize(sweep=...)`: the map of the best CVT of every design of a sweep file (a path, or
+/// a shipped file's name), written to
 /// `out` (default `results/NAME.optimize.parquet`, as the CLI) with its checkpoints, resumable;
 /// the path written.
 pub fn optimize_map(
@@ -144,7 +145,12 @@ pub fn optimize_map(
 ) -> PyResult<String> {
     let stop = AtomicUsize::new(0);
     let run = || -> Result<String, Error> {
-        let spec = csea_commands::designs::read_spec(spec)?;
+        // A file here, else a shipped file by name (its compiled copy, from any directory).
+        let shipped = spec.to_str().and_then(crate::shipped_file).filter(|_| !spec.exists());
+        let spec = match shipped {
+            Some(s) => csea_grid::Spec::parse(s.path, s.text)?,
+            None => csea_commands::designs::read_spec(spec)?,
+        };
         let out = out.unwrap_or_else(|| {
             PathBuf::from("results").join(format!("{}.optimize.parquet", spec.name))
         });

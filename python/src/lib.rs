@@ -328,8 +328,13 @@ fn optimize<'py>(
 /// text, as compiled into the package.
 #[pyfunction]
 fn shipped(name: &str) -> Option<(&'static str, &'static str)> {
+    shipped_file(name).map(|s| (s.path, s.text))
+}
+
+/// The shipped sweep file of a name (`fig5`, `fig5.toml` or `sweeps/fig5.toml`).
+pub(crate) fn shipped_file(name: &str) -> Option<&'static csea_grid::shipped::Shipped> {
     let bare = name.trim_start_matches("sweeps/").trim_end_matches(".toml");
-    csea_grid::shipped::find(&format!("sweeps/{bare}.toml")).map(|s| (s.path, s.text))
+    csea_grid::shipped::find(&format!("sweeps/{bare}.toml"))
 }
 
 /// `csea.codesign`: the report of `csea optimize --vary … --json` (a dict): `vary` the parameters

@@ -129,6 +129,20 @@ fn limits(vary: &[Vary], limited: &[Option<Side>]) -> Vec<String> {
         .collect()
 }
 
+/// The spring's box of the co-designs: a quarter to four times the paper's.
+fn spring_vary(sea: &Params) -> Vary {
+    Vary { name: ParamName::SpringK, lo: sea.spring_k / 4.0, hi: sea.spring_k * 4.0 }
+}
+
+/// The C-SEA's co-designed variables: the spring, G0 in [0.5, 4] and R in [−10, 20].
+fn line_vary(sea: &Params) -> Vec<Vary> {
+    vec![
+        spring_vary(sea),
+        Vary { name: ParamName::G0, lo: 0.5, hi: 4.0 },
+        Vary { name: ParamName::R, lo: -10.0, hi: 20.0 },
+    ]
+}
+
 /// The fair comparison on Simulation 2's motor, and the force bound of its co-designed C-SEA.
 fn fair() -> Result<(Vec<FairDesign>, f64), Error> {
     let stroke = |p: &Params| {
@@ -138,7 +152,7 @@ fn fair() -> Result<(Vec<FairDesign>, f64), Error> {
             .ok_or_else(|| Error::input("Simulation 2", "a stroke that lifts off"))
     };
     let (sea, cvt) = (adaptive(Transmission::Sea), adaptive(Transmission::Cvt));
-    let spring = Vary { name: ParamName::SpringK, lo: sea.spring_k / 4.0, hi: sea.spring_k * 4.0 };
+    let (spring, line) = (spring_vary(&sea), line_vary(&sea));
     let one = |base: Params, vary: Vec<Vary>, bounds: Vec<Bound>| {
         let problem = CoDesign { base, vary, objective: apex(), sense: Sense::Maximize, bounds };
         codesign(&problem).map(|o| (problem, o))
@@ -146,11 +160,6 @@ fn fair() -> Result<(Vec<FairDesign>, f64), Error> {
     let (sp, best_sea) = one(sea, vec![spring], vec![])?;
     let force_bound = best_sea.lift.peak_output_force;
     let force = csea_dynamics::outcome_column("peak_output_force").expect("an outcome");
-    let line = vec![
-        spring,
-        Vary { name: ParamName::G0, lo: 0.5, hi: 4.0 },
-        Vary { name: ParamName::R, lo: -10.0, hi: 20.0 },
-    ];
     let bound = Bound { outcome: force, at_most: true, value: force_bound };
     let (cp, best_cvt) = one(cvt, line, vec![bound])?;
     let designs = vec![
@@ -200,12 +209,7 @@ fn energy_front(
 ) -> Result<(Vec<EnergyPoint>, EnergyPoint), Error> {
     let outcome = |n: &str| csea_dynamics::outcome_column(n).expect("an outcome");
     let (sea, cvt) = (adaptive(Transmission::Sea), adaptive(Transmission::Cvt));
-    let spring = Vary { name: ParamName::SpringK, lo: sea.spring_k / 4.0, hi: sea.spring_k * 4.0 };
-    let line = vec![
-        spring,
-        Vary { name: ParamName::G0, lo: 0.5, hi: 4.0 },
-        Vary { name: ParamName::R, lo: -10.0, hi: 20.0 },
-    ];
+    let (spring, line) = (spring_vary(&sea), line_vary(&sea));
     let force = Bound { outcome: outcome("peak_output_force"), at_most: true, value: force_bound };
     let floor = integrate(&sea.validate()?).outcome.lift_off.map_or(0.0, |l| l.apex_height);
     let point = |base: Params, vary: Vec<Vary>, objective: &str, sense, at_least: Option<f64>| {
