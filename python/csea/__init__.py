@@ -297,8 +297,13 @@ def codesign(
     maximize: Optional[str] = None,
     minimize: Optional[str] = None,
     bounds: Sequence[tuple[str, str, float]] = (),
+    sweep: Union[str, "os.PathLike[str]", None] = None,
+    out: Union[str, "os.PathLike[str]", None] = None,
+    resume: bool = False,
+    force: bool = False,
+    threads: Optional[int] = None,
     **params: Any,
-) -> dict:
+) -> Any:
     """The best values of several parameters of one design together, as ``csea optimize --vary …
     --json`` reports them (a dict).
 
@@ -308,17 +313,26 @@ def codesign(
     ``[("peak_output_force", "<=", 20.0)]``. ``params`` set the rest of the design (either
     transmission; the adaptive integrator unless ``integrator`` is given). The report names every
     value that sits on its box (``limited_by``) and the outcomes of the best design.
+
+    ``sweep``: a sweep file (a path, or a shipped one by name): the co-design of every design of
+    its grid, as ``csea optimize --vary … --sweep``, written to ``out`` (default
+    ``results/NAME.optimize.parquet``) with checkpoints (``resume=True`` continues an interrupted
+    run, from here or the CLI; ``force=True`` replaces the file) and returned as a frame; the
+    designs are the file's (``params`` are refused), each box from its base value.
     """
     if maximize is not None and minimize is not None:
         raise ValueError("give maximize or minimize, not both")
     objective = minimize if minimize is not None else (maximize or "apex_height")
-    return _csea.codesign(
+    spec_path = None if sweep is None else os.fspath(sweep)
+    result = _csea.codesign(
         _assignments(params),
         [(name, None if box is None else (float(box[0]), float(box[1]))) for name, box in vary.items()],
         objective,
         minimize is not None,
         [(o, op, float(v)) for o, op, v in bounds],
+        None if spec_path is None else (spec_path, None if out is None else os.fspath(out), resume, force, threads),
     )
+    return read(result) if sweep is not None else result
 
 
 def breakeven(

@@ -84,9 +84,15 @@ def codesign(
     maximize: Optional[str] = None,
     minimize: Optional[str] = None,
     bounds: Sequence[tuple[str, str, float]] = (),
+    sweep: Optional[_Path] = None,
+    out: Optional[_Path] = None,
+    resume: bool = False,
+    force: bool = False,
+    threads: Optional[int] = None,
     **params: _Param,
-) -> dict[str, Any]:
-    """``csea optimize --vary … --json`` for one design: several parameters together."""
+) -> Any:
+    """``csea optimize --vary … --json`` for one design (a dict), or with ``sweep`` every design
+    of a sweep file co-designed (a frame)."""
 
 def breakeven(
     param: str,

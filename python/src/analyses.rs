@@ -132,13 +132,19 @@ pub fn pareto<'py>(
     dict(py, report)
 }
 
-/// `csea.optimize(sweep=...)`: the map of the best CVT of every design of a sweep file (a path, or
-/// a shipped file's name), written to
+/// What a map of a sweep file finds per design: the best CVT, or a co-design.
+pub enum MapOf<'a> {
+    Cvt(&'a OptimizeRequest),
+    CoDesign(&'a csea_commands::codesign::CoDesignRequest),
+}
+
+/// `csea.optimize(sweep=...)` and `csea.codesign(sweep=...)`: the map of the best CVT (or the
+/// co-design) of every design of a sweep file (a path, or a shipped file's name), written to
 /// `out` (default `results/NAME.optimize.parquet`, as the CLI) with its checkpoints, resumable;
 /// the path written.
 pub fn optimize_map(
     py: Python<'_>,
-    req: &OptimizeRequest,
+    req: MapOf,
     spec: &std::path::Path,
     threads: Option<usize>,
     (out, resume, force): (Option<PathBuf>, bool, bool),
@@ -167,7 +173,11 @@ pub fn optimize_map(
             stop: &stop,
         };
         let label = spec.file.clone();
-        let map = req.map(&spec, &label, threads, &csea_sweep::NoProgress, &engine(), &job)?;
+        let quiet = &csea_sweep::NoProgress;
+        let map = match req {
+            MapOf::Cvt(r) => r.map(&spec, &label, threads, quiet, &engine(), &job)?,
+            MapOf::CoDesign(r) => r.map(&spec, &label, threads, quiet, &engine(), &job)?,
+        };
         csea_results::atomic::write(&out, &map.bytes)?;
         map.written()?;
         Ok(out.display().to_string())

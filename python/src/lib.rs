@@ -317,7 +317,8 @@ fn optimize<'py>(
         (Some(_), Some(_)) => Err(PyValueError::new_err("give pareto or sweep, not both")),
         (Some(n), None) => analyses::pareto(py, &req, n, threads, out, force),
         (None, Some(spec)) => {
-            let path = analyses::optimize_map(py, &req, &spec, threads, (out, resume, force))?;
+            let req = analyses::MapOf::Cvt(&req);
+            let path = analyses::optimize_map(py, req, &spec, threads, (out, resume, force))?;
             Ok(path.into_pyobject(py)?.into_any())
         }
         (None, None) => dict(py, py.detach(|| req.run()).map_err(py_err)?),
@@ -337,9 +338,14 @@ pub(crate) fn shipped_file(name: &str) -> Option<&'static csea_grid::shipped::Sh
     csea_grid::shipped::find(&format!("sweeps/{bare}.toml"))
 }
 
+/// A map's job from Python: the sweep file, the output (None: the default), resume, force and the
+/// threads.
+type MapArgs = (PathBuf, Option<PathBuf>, bool, bool, Option<usize>);
+
 /// `csea.codesign`: the report of `csea optimize --vary … --json` (a dict): `vary` the parameters
 /// and their boxes (None: the default box), `objective` the outcome (minimised with `minimize`),
-/// `bounds` as (outcome, "<=" or ">=", value).
+/// `bounds` as (outcome, "<=" or ">=", value); with `map`, every design of a sweep file
+/// co-designed (`--vary … --sweep`), the path written.
 #[pyfunction]
 fn codesign<'py>(
     py: Python<'py>,
@@ -348,6 +354,7 @@ fn codesign<'py>(
     objective: String,
     minimize: bool,
     bounds: Vec<(String, String, f64)>,
+    map: Option<MapArgs>,
 ) -> PyResult<Bound<'py, PyAny>> {
     use csea_commands::codesign::{BoundRequest, CoDesignRequest, VaryRequest};
     use csea_optimize::codesign::Sense;
@@ -375,6 +382,11 @@ fn codesign<'py>(
         sense: if minimize { Sense::Minimize } else { Sense::Maximize },
         bounds,
     };
+    if let Some((spec, out, resume, force, threads)) = map {
+        let map = analyses::MapOf::CoDesign(&req);
+        let path = analyses::optimize_map(py, map, &spec, threads, (out, resume, force))?;
+        return Ok(path.into_pyobject(py)?.into_any());
+    }
     dict(py, py.detach(|| req.run()).map_err(py_err)?)
 }
 

@@ -129,6 +129,21 @@ def test_the_pareto_front_is_the_clis(tmp_path):
 
 
 @needs_cli
+def test_the_codesign_map_is_the_clis(tmp_path):
+    spec = tmp_path / "motors.toml"
+    spec.write_text('name = "motors"\n[axes]\ntransmission = { values = ["cvt", "sea"] }\nkm = { values = [2.0] }\n')
+    mine = csea.codesign({"spring_k": (10.0, 200.0)}, sweep=spec, out=tmp_path / "py.parquet")
+    cli("optimize", "--vary", "spring_k=10:200", "--sweep", spec, "--out", tmp_path / "cli.parquet", "--quiet")
+    assert mine.equals(csea.read(tmp_path / "cli.parquet"))
+    # The SEA's best spring, as the one-design co-design gives it.
+    alone = csea.codesign({"spring_k": (10.0, 200.0)}, transmission="sea", km=2.0)
+    sea = mine.filter(mine["transmission"] == "sea")
+    assert sea["spring_k"].to_list() == [alone["vary"][0]["value"]]
+    with pytest.raises(ValueError, match="sweep file"):
+        csea.codesign({"spring_k": None}, sweep=spec, out=tmp_path / "x.parquet", stroke=0.15)
+
+
+@needs_cli
 def test_the_optimisers_map_is_the_clis(tmp_path):
     spec = tmp_path / "motors.toml"
     spec.write_text('name = "motors"\n[axes]\nkm = { values = [0.5, 2.0] }\n')

@@ -398,7 +398,7 @@ fn a_codesign_reports_a_design_that_csea_stroke_confirms() {
         (vec!["--constraint", "x_liftoff>=0.1"], "goes with --vary"),
         (vec!["--vary", "spring_k", "--constraint", "x_lift>=0.1"], "is not an outcome"),
         (vec!["--vary", "spring_k", "--maximize", "apex"], "objective \"apex\""),
-        (vec!["--vary", "spring_k", "--sweep", "sweeps/fig5_optimize.toml"], "cannot be used with"),
+        (vec!["--vary", "spring_k", "--pareto", "5"], "cannot be used with"),
     ] {
         let o = csea().arg("optimize").args(&args).output().unwrap();
         let msg = String::from_utf8_lossy(&o.stderr);
@@ -476,6 +476,7 @@ fn docs_name_the_columns_of_the_maps() {
         &["--objective", "max-takeoff-velocity"],
         &["--objective", "max-v"],
         &["--profile", "knots", "--knots", "3"],
+        &["--vary", "spring_k"],
     ]
     .iter()
     .enumerate()
@@ -487,9 +488,15 @@ fn docs_name_the_columns_of_the_maps() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let reader = SerializedFileReader::new(fs::File::open(&out).unwrap()).unwrap();
         let schema = reader.metadata().file_metadata().schema_descr_ptr();
-        columns.extend(schema.columns().iter().map(|c| c.name().to_string()));
+        let names = schema.columns().iter().map(|c| c.name().to_string());
+        // The co-design map's outcome columns are docs/formats.md's (named there), its varied
+        // parameter's docs/model.md's.
+        let outcome = |c: &str| csea_dynamics::OUTCOMES.iter().any(|o| o.name == c);
+        let elsewhere = |c: &String| i == 4 && (outcome(c) || c == "spring_k");
+        columns.extend(names.filter(|c| !elsewhere(c)));
     }
     for c in columns.iter().filter(|c| !c.starts_with("gr_") && c.as_str() != "km") {
+        let c = if c.ends_with("_limited_by") { "NAME_limited_by" } else { c.as_str() };
         assert!(docs.contains(&format!("`{c}`")), "docs/optimize.md does not name `{c}`");
     }
     let named = docs.split('`').skip(1).step_by(2);
@@ -527,4 +534,96 @@ fn the_baseline_is_the_papers_criteria_on_the_design_at_hand() {
         assert_eq!(v["paper_cvt"]["apex_height"], s["apex_height"], "{stroke}");
         assert_eq!(v["paper_cvt"]["v_liftoff"], s["v_liftoff"], "{stroke}");
     }
+}
+
+/// `--vary … --sweep`: one file holds the best spring of the SEA and of the C-SEA at each motor,
+/// every row exactly the co-design of its design alone (`csea optimize --vary … --json`), with
+/// what limits it; the Python package writes the same table (python/tests/test_parity.py).
+/// Refusals before any work name the file and the cause.
+#[test]
+fn codesign_map_rows_are_each_designs_codesign() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("motors.toml");
+    fs::write(
+        &spec,
+        "name = \"motors\"\n[axes]\ntransmission = { values = [\"cvt\", \"sea\"] }\n\
+         km = { values = [1.0, 2.0] }\n",
+    )
+    .unwrap();
+    let out = dir.path().join("motors.optimize.parquet");
+    let o = csea()
+        .args(["optimize", "--vary", "spring_k=10:200", "--quiet", "--sweep"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("4 co-designed"));
+    let reader = SerializedFileReader::new(fs::File::open(&out).unwrap()).unwrap();
+    let rows: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 4);
+    let get = |r: &parquet::record::Row, name: &str| -> Field {
+        r.get_column_iter().find(|(n, _)| n.as_str() == name).expect(name).1.clone()
+    };
+    let mut limited = 0;
+    for r in &rows {
+        let (Field::Str(t), Field::Double(km)) = (get(r, "transmission"), get(r, "km")) else {
+            panic!("axes")
+        };
+        let alone = json(&[
+            "optimize",
+            "--vary",
+            "spring_k=10:200",
+            "--transmission",
+            &t,
+            "--km",
+            &format!("{km:e}"),
+            "--json",
+        ]);
+        let vary = &alone["vary"][0];
+        assert_eq!(get(r, "spring_k"), Field::Double(vary["value"].as_f64().unwrap()), "{t} {km}");
+        let apex = alone["outcomes"]["apex_height"].as_f64().unwrap();
+        assert_eq!(get(r, "apex_height"), Field::Double(apex));
+        assert_eq!(get(r, "objective"), Field::Double(alone["value"].as_f64().unwrap()));
+        let side = vary["limited_by"].as_str().unwrap_or("");
+        assert_eq!(get(r, "spring_k_limited_by"), Field::Str(side.into()));
+        limited += usize::from(!side.is_empty());
+        assert_eq!(get(r, "status"), Field::Str("ok".into()));
+    }
+    // The SEA at km = 1 wants a spring stiffer than 200 N/m: the box holds it, and says so.
+    assert_eq!(limited, 1);
+    let info = csea().arg("info").arg(&out).output().unwrap();
+    assert!(String::from_utf8_lossy(&info.stdout).contains("each design co-designed"));
+    // Refused before any work, naming the cause; no output written.
+    let bad = dir.path().join("bad.optimize.parquet");
+    for (args, says) in [
+        (&["--vary", "km=0:3"][..], "axis km"),
+        (&["--vary", "g0=1:3"], "does not apply"),
+        (&["--vary", "spring_k", "--set", "stroke=0.15"], "sweep file"),
+    ] {
+        let o = csea()
+            .arg("optimize")
+            .args(args)
+            .arg("--sweep")
+            .arg(&spec)
+            .arg("--out")
+            .arg(&bad)
+            .output()
+            .unwrap();
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {msg}");
+        assert!(msg.contains(says) && msg.contains("motors.toml"), "{args:?}: {msg}");
+        assert!(!bad.exists());
+    }
+    // The CVT maps refuse a design flag beside a sweep file too (it would not be used).
+    let o = csea().args(["optimize", "--km", "3", "--sweep"]).arg(&spec).output().unwrap();
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(msg.contains("--km") && msg.contains("sweep file"), "{msg}");
+    // verify refuses an optimised table, saying what it is.
+    let o = csea().arg("verify").arg(&out).output().unwrap();
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(msg.contains("optimised table"), "{msg}");
 }

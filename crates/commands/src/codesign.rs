@@ -3,10 +3,19 @@
 //! parameter as given, or ¼ to 4 times its base value, and every optimum that sits on its box
 //! named.
 
-use csea_dynamics::{Integrator, ParamName, ParamValue, outcome_column};
+use csea_dynamics::{Integrator, ParamName, ParamValue, Params, outcome_column};
 use csea_optimize::codesign::{Bound, CoDesign, CoOptimum, Sense, Side, Vary, codesign};
 use serde_json::{Value, json};
 
+use csea_grid::{Grid, Spec};
+use csea_results::Engine;
+use csea_study::codesign_map::{codesign_map, codesign_map_bytes, describe};
+use csea_study::optimum::MapExec;
+use csea_sweep::Progress;
+use csea_sweep::maprun::MAP_CHUNK;
+
+use crate::optimize::grid::{refused, sweep_designs};
+use crate::optimize::{MapJob, MapOutput};
 use crate::{DesignRequest, Error, Report, outcome, outcomes_json};
 
 /// A parameter to vary, with its box if one is given.
@@ -42,7 +51,12 @@ impl CoDesignRequest {
     /// The problem the request describes, every inconsistency named first; with it, whether each
     /// box was the default.
     pub fn problem(&self) -> Result<(CoDesign, Vec<bool>), Error> {
-        let mut base = self.design.params()?;
+        self.problem_at(self.design.params()?)
+    }
+
+    /// [`CoDesignRequest::problem`] around the base design `base` (the request's own, or a sweep
+    /// file's).
+    pub fn problem_at(&self, mut base: Params) -> Result<(CoDesign, Vec<bool>), Error> {
         // The adaptive integrator (smooth outcomes) unless the user chose one.
         if !self.design.set.iter().any(|a| a.name == ParamName::Integrator) {
             base.integrator = Integrator::Adaptive;
@@ -179,4 +193,120 @@ fn text_of(p: &CoDesign, defaults: &[bool], o: &CoOptimum) -> String {
         s += "  (the last local solve stopped at its iteration limit)\n";
     }
     s
+}
+
+/// The grid of a co-design map: `spec`'s designs (named `label` in messages), each varied
+/// parameter neither an axis nor derived and applying to every design (a CVT parameter is refused
+/// beside an SEA row).
+fn map_grid<'a>(spec: &'a Spec, label: &str, p: &CoDesign) -> Result<&'a Grid, Error> {
+    let grid = spec.grid();
+    if let Some(rows) = grid.sample() {
+        return Err(Error::input(
+            format!("{label}: {} sampled rows", rows.rows()),
+            "a co-design map runs over a grid of axes, not over a sample or a designs table",
+        ));
+    }
+    for v in &p.vary {
+        if grid.axes().iter().any(|a| a.name == csea_grid::Name::Param(v.name)) {
+            return Err(Error::input(
+                format!("{label}: axis {}", v.name),
+                format!("--vary chooses {} itself, so it cannot be an axis too", v.name),
+            ));
+        }
+        if grid.derived().iter().any(|d| d.name == v.name) {
+            return Err(Error::input(
+                format!("{label}: [derived] {}", v.name),
+                format!("--vary chooses {} itself, so it cannot be derived too", v.name),
+            ));
+        }
+        if let Some((id, q)) =
+            grid.params_range(0, grid.len()).enumerate().find(|(_, q)| !q.applies(v.name))
+        {
+            return Err(Error::input(
+                format!("{label}: design {id} ({})", q.transmission.name()),
+                format!("{} does not apply to it; vary what every design of the grid has", v.name),
+            ));
+        }
+    }
+    Ok(grid)
+}
+
+impl CoDesignRequest {
+    /// The co-design of every design of `spec` (its file named `label` in messages), in chunks
+    /// kept as checkpoints beside `job.out` (a stop request ends the run with
+    /// `SweepError::Stopped`; `job.resume` continues it). Each box is the request's, or 1/4 to 4
+    /// times the sweep file's base value.
+    pub fn map(
+        &self,
+        spec: &Spec,
+        label: &str,
+        threads: Option<usize>,
+        progress: &dyn Progress,
+        engine: &Engine,
+        job: &MapJob,
+    ) -> Result<MapOutput, Error> {
+        sweep_designs(&self.design, label)?;
+        let (problem, _) = self.problem_at(*spec.grid().base())?;
+        let grid = map_grid(spec, label, &problem)?;
+        let lock = csea_results::lock::lock(job.out)?;
+        let run = job.run(spec, &describe(&problem), engine);
+        let exec = MapExec::Checkpointed { run: &run, stop: job.stop };
+        let rows =
+            codesign_map(grid, &problem, threads, progress, exec).map_err(|e| refused(e, &lock))?;
+        let ok = rows.iter().filter(|r| r.optimum.is_ok()).count();
+        let limited = (rows.iter().filter_map(|r| r.optimum.as_ref().ok()))
+            .filter(|o| o.limited_by.iter().any(|l| !l.is_empty()))
+            .count();
+        let summary = format!(
+            "{ok} co-designed, {} without an optimum; {limited} limited by a box or the model",
+            rows.len() - ok
+        );
+        Ok(MapOutput::new(
+            codesign_map_bytes(spec, grid, &problem, &rows, engine)?,
+            (rows.len(), summary),
+            run,
+            lock,
+        ))
+    }
+
+    /// What [`CoDesignRequest::map`] would do, without doing it (`--dry-run`): the designs, the
+    /// chunks (and how many a resume would keep), where the checkpoints go, and an estimate of
+    /// the time from the first design's co-design, timed here.
+    pub fn map_plan(
+        &self,
+        spec: &Spec,
+        label: &str,
+        threads: Option<usize>,
+        engine: &Engine,
+        job: &MapJob,
+    ) -> Result<String, Error> {
+        sweep_designs(&self.design, label)?;
+        let (problem, _) = self.problem_at(*spec.grid().base())?;
+        let grid = map_grid(spec, label, &problem)?;
+        let run = job.run(spec, &describe(&problem), engine);
+        let (chunks, done) = run.chunks(grid.len());
+        let mut first = grid.params_range(0, 1).next().expect("a grid has a design");
+        first.integrator = problem.base.integrator;
+        let t0 = std::time::Instant::now();
+        let _ = codesign(&CoDesign { base: first, ..problem.clone() });
+        let one = t0.elapsed().as_secs_f64();
+        let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+        let left = grid.len().saturating_sub(done * MAP_CHUNK) as f64;
+        Ok(format!(
+            "plan: {} designs, co-designed each ({}), in {chunks} chunks of {MAP_CHUNK} into {}\n  \
+             checkpoints  {}{}\n  compute      about {:.1} s on {threads} threads (the first \
+             design's co-design took {:.3} s here)\n",
+            grid.len(),
+            describe(&problem),
+            job.out.display(),
+            run.partial().display(),
+            if job.resume {
+                format!(" ({done} of the chunks done: a resume keeps them)")
+            } else {
+                String::new()
+            },
+            left * one / threads as f64,
+            one,
+        ))
+    }
 }

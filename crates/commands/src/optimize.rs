@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 
 use crate::{DesignRequest, Error, Report};
 
-mod grid;
+pub(crate) mod grid;
 pub use grid::{MapJob, MapOutput, Pareto};
 
 /// The outcomes of the paper's criteria's CVT ([`csea_optimize::paper_criteria`]) and of the

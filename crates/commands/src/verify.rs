@@ -211,6 +211,13 @@ fn check_pages_and_rows(
             ),
         ));
     }
+    if let Some(search) = &p.optimize {
+        return Err(Error::input(
+            format!("{}: csea.optimize {search:?}", path.display()),
+            "verify re-simulates a sweep's designs; this is an optimised table (each row a search, \
+             not a stroke of its design): re-run `csea optimize` on the row's design to check one",
+        ));
+    }
     // A designs sweep's table is in its rows: all of them, for a shard its directory's.
     let spec = match (&p.designs_table, &p.shard) {
         (Some(_), Some(_)) => csea_results::spec_of(path.parent().unwrap_or(Path::new(".")))?,

@@ -6,6 +6,7 @@
 //! [`Artefact`]s go (`csea-paper` composes them into `csea reproduce`).
 
 pub mod analysis;
+pub mod codesign_map;
 pub mod error;
 pub mod fig5;
 pub mod map;

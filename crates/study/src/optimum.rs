@@ -203,7 +203,7 @@ pub enum MapExec<'a> {
 }
 
 /// `f` of each block of `grid`'s designs, run as `exec` says.
-fn run_blocks<T: serde::Serialize + serde::de::DeserializeOwned + Send>(
+pub(crate) fn run_blocks<T: serde::Serialize + serde::de::DeserializeOwned + Send>(
     grid: &Grid,
     threads: Option<usize>,
     progress: &dyn Progress,
@@ -277,7 +277,7 @@ fn reference_columns(
 }
 
 /// The `design` column and one column per axis of an optimised grid, from each row's parameters.
-fn design_columns<'a>(
+pub(crate) fn design_columns<'a>(
     grid: &Grid,
     params: impl ExactSizeIterator<Item = &'a Params> + Clone,
 ) -> Vec<(String, ColumnData)> {

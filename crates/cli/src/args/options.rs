@@ -70,8 +70,9 @@ pub struct OptimizeArgs {
     /// Co-design: vary this numeric parameter too, in the box LO:HI (default: 1/4 to 4 times its
     /// base value), e.g. --vary spring_k=20:200 --vary g0 (repeatable). The answer names every
     /// parameter that sits on its box. Goes with either transmission; the objective is
-    /// --maximize/--minimize, or --objective's outcome.
-    #[arg(long = "vary", value_name = "NAME[=LO:HI]", conflicts_with_all = ["sweep", "pareto"])]
+    /// --maximize/--minimize, or --objective's outcome. With --sweep, every design of the sweep
+    /// file is co-designed (the box from the file's base value).
+    #[arg(long = "vary", value_name = "NAME[=LO:HI]", conflicts_with = "pareto")]
     pub vary: Vec<VaryArg>,
     /// With --vary: the outcome to maximise (default: --objective's, apex_height for max-height).
     #[arg(long, value_name = "OUTCOME", requires = "vary", conflicts_with = "minimize")]

@@ -69,12 +69,8 @@ pub fn optimize(args: &OptimizeArgs) -> Result<()> {
     }
     let req = request(args);
     if let Some(path) = &args.sweep {
-        return sweep(
-            &req,
-            &csea_commands::designs::read_spec(path)?,
-            &path.display().to_string(),
-            args,
-        );
+        let spec = csea_commands::designs::read_spec(path)?;
+        return sweep(MapRequest::Cvt(&req), &spec, &path.display().to_string(), args);
     }
     if let Some(n) = args.pareto {
         return pareto(&req, n, args);
@@ -111,7 +107,13 @@ fn pareto(req: &OptimizeRequest, n: usize, args: &OptimizeArgs) -> Result<()> {
     Ok(())
 }
 
-fn sweep(req: &OptimizeRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -> Result<()> {
+/// The map's request: the best CVT of every design, or the co-design of every design.
+enum MapRequest<'a> {
+    Cvt(&'a OptimizeRequest),
+    CoDesign(&'a csea_commands::codesign::CoDesignRequest),
+}
+
+fn sweep(req: MapRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("results").join(format!("{}.optimize.parquet", spec.name))
     });
@@ -119,15 +121,24 @@ fn sweep(req: &OptimizeRequest, spec: &Spec, label: &str, args: &OptimizeArgs) -
     let stop = Arc::new(AtomicUsize::new(0));
     let job =
         MapJob { out: &out, resume: args.resume, force: args.force && !args.resume, stop: &stop };
+    let threads = args.threads;
     if args.dry_run {
-        print!("{}", req.map_plan(spec, label, args.threads, &engine(), &job)?);
+        let plan = match req {
+            MapRequest::Cvt(r) => r.map_plan(spec, label, threads, &engine(), &job)?,
+            MapRequest::CoDesign(r) => r.map_plan(spec, label, threads, &engine(), &job)?,
+        };
+        print!("{plan}");
         return Ok(());
     }
     check_overwrite(&out, args.force || args.resume)?;
     stop_on_signals(&stop, &out)?;
     let started = std::time::Instant::now();
     let bar = progress("optimize", args.quiet);
-    let map = match req.map(spec, label, args.threads, bar.as_ref(), &engine(), &job) {
+    let map = match req {
+        MapRequest::Cvt(r) => r.map(spec, label, threads, bar.as_ref(), &engine(), &job),
+        MapRequest::CoDesign(r) => r.map(spec, label, threads, bar.as_ref(), &engine(), &job),
+    };
+    let map = match map {
         Err(Error::Sweep(SweepError::Stopped { done, total })) => {
             return Err(interrupted("motors", done, total, &stop));
         }
@@ -184,6 +195,10 @@ fn codesign(args: &OptimizeArgs) -> Result<()> {
         sense,
         bounds,
     };
+    if let Some(path) = &args.sweep {
+        let spec = csea_commands::designs::read_spec(path)?;
+        return sweep(MapRequest::CoDesign(&req), &spec, &path.display().to_string(), args);
+    }
     let report = req.run()?;
     match args.json {
         true => println!("{}", report.value),

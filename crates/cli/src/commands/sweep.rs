@@ -151,7 +151,10 @@ pub(crate) fn info_text(path: &Path, show_spec: bool) -> Result<String> {
         );
     }
     if let Some(o) = &p.optimize {
-        s += &format!("optimised    the best CVT per design: {o}\n");
+        match o.strip_prefix("co-design: ") {
+            Some(c) => s += &format!("optimised    each design co-designed: {c}\n"),
+            None => s += &format!("optimised    the best CVT per design: {o}\n"),
+        }
     }
     // Each column with its unit, as the file's field metadata gives it.
     let columns: Vec<String> = i

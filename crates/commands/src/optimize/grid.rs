@@ -44,6 +44,15 @@ pub struct MapOutput {
 }
 
 impl MapOutput {
+    pub(crate) fn new(
+        bytes: Vec<u8>,
+        (designs, summary): (usize, String),
+        checkpoints: MapRun,
+        lock: OutputLock,
+    ) -> MapOutput {
+        MapOutput { bytes, designs, summary, checkpoints, lock }
+    }
+
     /// Once the table is written: its checkpoints removed and the lock on its output released.
     pub fn written(self) -> Result<(), Error> {
         self.checkpoints.finish()?;
@@ -65,7 +74,7 @@ pub struct MapJob<'a> {
 impl MapJob<'_> {
     /// The checkpointed run of `spec`'s map searched as `search` (any change of either, or of the
     /// engine, is another run).
-    fn run(&self, spec: &Spec, search: &str, engine: &Engine) -> MapRun {
+    pub(crate) fn run(&self, spec: &Spec, search: &str, engine: &Engine) -> MapRun {
         let search = sha256_hex(search.as_bytes());
         MapRun {
             out: self.out.to_path_buf(),
@@ -146,6 +155,7 @@ impl OptimizeRequest {
         job: &MapJob,
     ) -> Result<MapOutput, Error> {
         let grid = cvt_grid(spec, label)?;
+        sweep_designs(&self.design, label)?;
         let problem = self.problem_at(*spec.grid().base())?;
         // One writer per output, as for a sweep: a second run on it is refused, naming this one.
         let lock = csea_results::lock::lock(job.out)?;
@@ -203,6 +213,7 @@ impl OptimizeRequest {
         job: &MapJob,
     ) -> Result<String, Error> {
         let grid = cvt_grid(spec, label)?;
+        sweep_designs(&self.design, label)?;
         let problem = self.problem_at(*spec.grid().base())?;
         let shape = self.shape(problem);
         let run = match &shape {
@@ -251,11 +262,27 @@ impl OptimizeRequest {
     }
 }
 
+/// With a sweep file the designs are the file's: a design flag beside it (which the map would not
+/// use) is refused, naming it.
+pub(crate) fn sweep_designs(design: &crate::DesignRequest, label: &str) -> Result<(), Error> {
+    match design.set.first() {
+        None => Ok(()),
+        Some(a) => Err(Error::input(
+            format!("{} = {}", a.name, a.value),
+            format!(
+                "the designs of a map are those of its sweep file {label}: set {} in its [base] \
+                 (or make it an axis)",
+                a.name
+            ),
+        )),
+    }
+}
+
 /// `e`, from a map's run: where the run was refused before any work (its checkpoints are of an
 /// interrupted run and neither `--resume` nor `--force` was given, or of another run), the lock
 /// file `lock` holds is removed, as a refused sweep removes its own; a run stopped or failed
 /// part-way keeps it beside its checkpoints.
-fn refused(e: Error, lock: &OutputLock) -> Error {
+pub(crate) fn refused(e: Error, lock: &OutputLock) -> Error {
     use csea_sweep::SweepError::{Interrupted, ResumeMismatch};
     if matches!(e, Error::Sweep(Interrupted { .. } | ResumeMismatch { .. })) {
         lock.remove_file();
