@@ -595,11 +595,32 @@ fn codesign_map_rows_are_each_designs_codesign() {
     assert_eq!(limited, 1);
     let info = csea().arg("info").arg(&out).output().unwrap();
     assert!(String::from_utf8_lossy(&info.stdout).contains("each design co-designed"));
+    // With the CVT's r varied too, an SEA row varies only its spring (the same problem as above,
+    // so the same answer), its r null and "not used".
+    let both = dir.path().join("both.optimize.parquet");
+    let o = csea()
+        .args(["optimize", "--vary", "spring_k=10:200", "--vary", "r=0:12", "--quiet", "--sweep"])
+        .arg(&spec)
+        .arg("--out")
+        .arg(&both)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reader = SerializedFileReader::new(fs::File::open(&both).unwrap()).unwrap();
+    let with_r: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    for (a, b) in rows.iter().zip(&with_r) {
+        if get(a, "transmission") == Field::Str("sea".into()) {
+            assert_eq!(get(a, "spring_k"), get(b, "spring_k"));
+            assert_eq!(get(b, "r"), Field::Null);
+            assert_eq!(get(b, "r_limited_by"), Field::Str("not used".into()));
+        } else {
+            assert!(matches!(get(b, "r"), Field::Double(r) if (0.0..=12.0).contains(&r)));
+        }
+    }
     // Refused before any work, naming the cause; no output written.
     let bad = dir.path().join("bad.optimize.parquet");
     for (args, says) in [
         (&["--vary", "km=0:3"][..], "axis km"),
-        (&["--vary", "g0=1:3"], "does not apply"),
         (&["--vary", "spring_k", "--set", "stroke=0.15"], "sweep file"),
     ] {
         let o = csea()
@@ -616,6 +637,17 @@ fn codesign_map_rows_are_each_designs_codesign() {
         assert!(msg.contains(says) && msg.contains("motors.toml"), "{args:?}: {msg}");
         assert!(!bad.exists());
     }
+    // A parameter no design of the grid has is refused.
+    let seas = dir.path().join("seas.toml");
+    fs::write(
+        &seas,
+        "name = \"seas\"\n[base]\ntransmission = \"sea\"\n[axes]\nkm = { values = [1.0] }\n",
+    )
+    .unwrap();
+    let o = csea().args(["optimize", "--vary", "g0=1:3", "--sweep"]).arg(&seas).output().unwrap();
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(msg.contains("applies to no design") && msg.contains("seas.toml"), "{msg}");
     // The CVT maps refuse a design flag beside a sweep file too (it would not be used).
     let o = csea().args(["optimize", "--km", "3", "--sweep"]).arg(&spec).output().unwrap();
     let msg = String::from_utf8_lossy(&o.stderr);

@@ -51,12 +51,12 @@ impl CoDesignRequest {
     /// The problem the request describes, every inconsistency named first; with it, whether each
     /// box was the default.
     pub fn problem(&self) -> Result<(CoDesign, Vec<bool>), Error> {
-        self.problem_at(self.design.params()?)
+        self.problem_at(self.design.params()?, true)
     }
 
     /// [`CoDesignRequest::problem`] around the base design `base` (the request's own, or a sweep
-    /// file's).
-    pub fn problem_at(&self, mut base: Params) -> Result<(CoDesign, Vec<bool>), Error> {
+    /// file's, whose rows each vary what applies to them: `whole` false).
+    fn problem_at(&self, mut base: Params, whole: bool) -> Result<(CoDesign, Vec<bool>), Error> {
         // The adaptive integrator (smooth outcomes) unless the user chose one.
         if !self.design.set.iter().any(|a| a.name == ParamName::Integrator) {
             base.integrator = Integrator::Adaptive;
@@ -64,7 +64,7 @@ impl CoDesignRequest {
         let mut vary = Vec::new();
         let mut defaults = Vec::new();
         for v in &self.vary {
-            if !base.applies(v.name) {
+            if whole && !base.applies(v.name) {
                 return Err(Error::input(
                     format!("vary {}", v.name),
                     format!(
@@ -196,8 +196,8 @@ fn text_of(p: &CoDesign, defaults: &[bool], o: &CoOptimum) -> String {
 }
 
 /// The grid of a co-design map: `spec`'s designs (named `label` in messages), each varied
-/// parameter neither an axis nor derived and applying to every design (a CVT parameter is refused
-/// beside an SEA row).
+/// parameter neither an axis nor derived, and applying to some design (an SEA row varies only
+/// what it has: its spring, not the CVT's g0 and r).
 fn map_grid<'a>(spec: &'a Spec, label: &str, p: &CoDesign) -> Result<&'a Grid, Error> {
     let grid = spec.grid();
     if let Some(rows) = grid.sample() {
@@ -219,12 +219,10 @@ fn map_grid<'a>(spec: &'a Spec, label: &str, p: &CoDesign) -> Result<&'a Grid, E
                 format!("--vary chooses {} itself, so it cannot be derived too", v.name),
             ));
         }
-        if let Some((id, q)) =
-            grid.params_range(0, grid.len()).enumerate().find(|(_, q)| !q.applies(v.name))
-        {
+        if !grid.params_range(0, grid.len()).any(|q| q.applies(v.name)) {
             return Err(Error::input(
-                format!("{label}: design {id} ({})", q.transmission.name()),
-                format!("{} does not apply to it; vary what every design of the grid has", v.name),
+                format!("{label}: vary {}", v.name),
+                format!("{} applies to no design of the grid (a CVT parameter of SEAs)", v.name),
             ));
         }
     }
@@ -246,7 +244,7 @@ impl CoDesignRequest {
         job: &MapJob,
     ) -> Result<MapOutput, Error> {
         sweep_designs(&self.design, label)?;
-        let (problem, _) = self.problem_at(*spec.grid().base())?;
+        let (problem, _) = self.problem_at(*spec.grid().base(), false)?;
         let grid = map_grid(spec, label, &problem)?;
         let lock = csea_results::lock::lock(job.out)?;
         let run = job.run(spec, &describe(&problem), engine);
@@ -281,7 +279,7 @@ impl CoDesignRequest {
         job: &MapJob,
     ) -> Result<String, Error> {
         sweep_designs(&self.design, label)?;
-        let (problem, _) = self.problem_at(*spec.grid().base())?;
+        let (problem, _) = self.problem_at(*spec.grid().base(), false)?;
         let grid = map_grid(spec, label, &problem)?;
         let run = job.run(spec, &describe(&problem), engine);
         let (chunks, done) = run.chunks(grid.len());

@@ -18,9 +18,10 @@ use crate::optimum::{MapExec, design_columns, run_blocks};
 /// the bit).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CoRecord {
-    /// The varied parameters' values, in the problem's order.
-    pub values: Vec<f64>,
-    /// What limits each: "" (nothing), "lower", "upper" or "model: REASON".
+    /// The varied parameters' values, in the problem's order (None: the parameter does not apply
+    /// to this design, e.g. the CVT's g0 of an SEA row, so it was not varied).
+    pub values: Vec<Option<f64>>,
+    /// What limits each: "" (nothing), "lower", "upper", "model: REASON", or "not used".
     pub limited_by: Vec<String>,
     /// Every outcome of the best design's stroke, in the order of [`OUTCOMES`] (None: null).
     pub outcomes: Vec<Option<f64>>,
@@ -61,23 +62,36 @@ pub fn codesign_map(
     exec: MapExec,
 ) -> Result<Vec<CoRow>, Error> {
     run_blocks(grid, threads, progress, exec, |block| {
-        block
-            .into_iter()
-            .map(|mut base| {
-                base.integrator = template.base.integrator;
-                let problem = CoDesign { base, ..template.clone() };
-                let optimum = codesign(&problem).map(|o| CoRecord {
-                    values: o.values,
-                    limited_by: o.limited.iter().map(limited_text).collect(),
-                    outcomes: OUTCOMES.iter().map(|c| (c.get)(&o.lift)).collect(),
-                    objective: o.objective,
-                    converged: o.converged,
-                    work: o.work,
-                });
-                CoRow { params: base, optimum }
-            })
-            .collect()
+        block.into_iter().map(|base| row(template, base)).collect()
     })
+}
+
+/// The co-design of one design: `template` around `base`, varying only what applies to it (an
+/// SEA row's spring, not the CVT's g0 and r beside it).
+fn row(template: &CoDesign, mut base: Params) -> CoRow {
+    base.integrator = template.base.integrator;
+    let used: Vec<bool> = template.vary.iter().map(|v| base.applies(v.name)).collect();
+    let vary = (template.vary.iter().zip(&used)).filter(|(_, u)| **u).map(|(v, _)| *v).collect();
+    let problem = CoDesign { base, vary, ..template.clone() };
+    let optimum = codesign(&problem).map(|o| {
+        let (mut values, mut limited) = (o.values.into_iter(), o.limited.iter());
+        let (values, limited_by) = used
+            .iter()
+            .map(|&u| match u {
+                true => (values.next(), limited_text(limited.next().expect("one per value"))),
+                false => (None, "not used".to_string()),
+            })
+            .unzip();
+        CoRecord {
+            values,
+            limited_by,
+            outcomes: OUTCOMES.iter().map(|c| (c.get)(&o.lift)).collect(),
+            objective: o.objective,
+            converged: o.converged,
+            work: o.work,
+        }
+    });
+    CoRow { params: base, optimum }
 }
 
 /// The search, objective and bounds of a co-design in one line (the `csea.optimize` metadata,
@@ -109,7 +123,7 @@ pub fn codesign_map_bytes(
 ) -> Result<Vec<u8>, Error> {
     let mut cols = design_columns(grid, rows.iter().map(|r| &r.params));
     for (i, v) in template.vary.iter().enumerate() {
-        let values = rows.iter().map(|r| ok(r).map(|o| o.values[i])).collect();
+        let values = rows.iter().map(|r| ok(r).and_then(|o| o.values[i])).collect();
         cols.push((v.name.as_str().to_string(), ColumnData::OptF64(values)));
         let limited = rows.iter().map(|r| ok(r).map_or(String::new(), |o| o.limited_by[i].clone()));
         cols.push((format!("{}_limited_by", v.name.as_str()), ColumnData::Str(limited.collect())));
