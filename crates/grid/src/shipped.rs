@@ -26,6 +26,7 @@ shipped! {
     "fig5.toml": "the paper's Fig. 5 grid (50 × 50 motors, both transmissions; a 0.2 s horizon, this engine's choice, makes the km = 5 edge fail): `csea reproduce`'s sweep";
     "fig5_fine.toml": "Fig. 5 at 500 × 500 (500,000 designs): the cluster example";
     "fig5_optimize.toml": "25 × 25 motors of the Fig. 5 ranges: the best CVT and the best shape per motor (`csea optimize --sweep`, `csea reproduce`)";
+    "fig5_fair.toml": "the same 25 × 25 motors as C-SEA and SEA: a fair comparison, each design's own parameters tuned (`csea optimize --vary … --sweep`)";
     "crossover_spring.toml": "Fig. 5's grid at five spring constants: how the crossover moves with k (`csea reproduce`)";
     "crossover_body_mass.toml": "Fig. 5's grid at five body masses: how the crossover moves with M (`csea reproduce`)";
     "crossover_stroke.toml": "Fig. 5's grid at three strokes, the paper's design criteria derived per design (`[derived]`; `csea reproduce`)";

@@ -28,7 +28,11 @@
 //!    relative tolerance of [`POLISH_RTOL`] and, where the cost is the lift-off alone, without
 //!    locating the maxima of v_b, v_u and F_out (`Space::polish_stroke`).
 //! 3. **Judge.** Each polished point is judged by one stroke at the design's own tolerance; the
-//!    best is the answer.
+//!    best is the answer. Where that stroke's cost differs from the polish's at the same point by
+//!    more than 1e-6 (relative), the looser strokes misled the polish (near a grazing event, e.g.
+//!    the hard stop just at lift-off, an rtol of 1e-8 can locate the events apart from where a
+//!    tighter one does, and move the cost by millimetres): step 2 runs again from there by
+//!    strokes at the design's own tolerance.
 //!
 //! The cost the answer is judged by is a stroke of the problem's integrator at the design's own
 //! tolerance; the kernel and the looser strokes only choose where to look. The screen's Euler
@@ -115,10 +119,12 @@ pub(crate) struct Found {
     pub work: Work,
 }
 
-/// Counts the strokes of one search.
+/// Counts the strokes of one search; `exact`: its polish strokes are the design's own (after the
+/// looser ones disagreed with it at their answer).
 struct Counter<'a, S: Space> {
     space: &'a S,
     strokes: AtomicU64,
+    exact: bool,
 }
 
 impl<S: Space> Counter<'_, S> {
@@ -131,8 +137,12 @@ impl<S: Space> Counter<'_, S> {
         (self.space.cost(lift.as_ref()), lift)
     }
 
-    /// The cost at `t` by one polish stroke ([`Space::polish_stroke`]).
+    /// The cost at `t` by one polish stroke ([`Space::polish_stroke`]; the design's own stroke
+    /// where `exact`).
     fn polish(&self, t: &[f64]) -> f64 {
+        if self.exact {
+            return self.stroke(t).0;
+        }
         let lift = self.space.design(&clamp(t)).and_then(|d| {
             self.strokes.fetch_add(1, Ordering::Relaxed);
             self.space.polish_stroke(&d)
@@ -506,10 +516,39 @@ fn polish_screened<S: Space>(
 }
 
 /// Step 2 from the screened point `t0` by polish strokes, then step 3: its cost by one stroke at
-/// the design's own tolerance.
+/// the design's own tolerance. Where that stroke's cost differs from the polish's at the same
+/// point by more than [`AGREE`] (relative), the looser strokes misled the polish (an event that
+/// nearly coincides with another, e.g. the hard stop at lift-off, located differently): step 2
+/// runs again from there with the design's own strokes.
 fn polish_from<S: Space>(space: &S, t0: Vec<f64>, tol: f64) -> Result<Found, OptimizeError> {
+    let loose = polish_with(space, t0, tol, false)?;
+    if loose.agrees {
+        return Ok(loose.found);
+    }
+    let mut exact = polish_with(space, loose.found.t.clone(), tol, true)?;
+    exact.found.work.add(&loose.found.work);
+    let better = exact.found.cost <= loose.found.cost;
+    Ok(if better { exact.found } else { Found { work: exact.found.work, ..loose.found } })
+}
+
+/// How closely a polish stroke's cost must agree with the design's own at the polish's answer
+/// (relative to the cost, at least 1).
+const AGREE: f64 = 1e-6;
+
+/// One polish ([`polish_from`]), and whether its strokes agreed with the design's at the answer.
+struct Polished {
+    found: Found,
+    agrees: bool,
+}
+
+fn polish_with<S: Space>(
+    space: &S,
+    t0: Vec<f64>,
+    tol: f64,
+    exact: bool,
+) -> Result<Polished, OptimizeError> {
     let mut work = Work::default();
-    let counter = Counter { space, strokes: AtomicU64::new(0) };
+    let counter = Counter { space, strokes: AtomicU64::new(0), exact };
     let mut t = t0;
     let mut reach = SCREEN_MIN;
     let mut converged = false;
@@ -533,7 +572,8 @@ fn polish_from<S: Space>(space: &S, t0: Vec<f64>, tol: f64) -> Result<Found, Opt
         }
     }
     // Judged by one stroke at the design's own tolerance.
-    let (cost, lift) = counter.stroke(&t);
+    let (judged, lift) = counter.stroke(&t);
     work.strokes = counter.strokes.load(Ordering::Relaxed);
-    Ok(Found { t, cost, lift, converged, work })
+    let agrees = exact || (judged - cost).abs() <= AGREE * cost.abs().max(1.0);
+    Ok(Polished { found: Found { t, cost: judged, lift, converged, work }, agrees })
 }

@@ -21,6 +21,8 @@ pub struct BestCvtSection {
     pub rtol: f64,
     pub sim2: Sim2Cvt,
     pub grid: CvtGrid,
+    /// Every motor against the SEA with its best spring.
+    pub fair: crate::fair_grid::FairGrid,
 }
 
 /// Simulation 2's motor: the paper's CVT, the best, the best with equal stroke, the SEA, and the
@@ -205,11 +207,14 @@ pub fn section(
         maps: !map_files.is_empty(),
     };
     files.extend(map_files);
+    let (fair, fair_files) = crate::fair_grid::section(inp, grid, &rows)?;
+    files.extend(fair_files);
     let section = BestCvtSection {
         search: SearchBox::default(),
         rtol: Params::default().rtol,
         sim2,
         grid: summary,
+        fair,
     };
     Ok((section, files, rows))
 }

@@ -83,6 +83,8 @@ pub struct ShapeGrid {
     pub over_line: Option<Stats>,
     pub over_paper: Option<Stats>,
     pub over_sea: Option<Stats>,
+    /// Over the SEA with its best spring (`best_sea.parquet`).
+    pub over_best_sea: Option<Stats>,
     /// Motors whose foot leaves the ground before full extension.
     pub early: usize,
     /// Peak output force of the best shape over the best line's.
@@ -196,11 +198,13 @@ fn sim2() -> Result<Sim2Shape, Error> {
 }
 
 /// The section and its files; `lines` are the best lines of `grid`'s motors (the best-CVT
-/// section's map), which the shapes start from.
+/// section's map), which the shapes start from, and `best_sea` each motor's best SEA apex (in
+/// the grid's order).
 pub fn section(
     inp: &Inputs,
     grid: &Grid,
     lines: &[MapRow],
+    best_sea: &[Option<f64>],
 ) -> Result<(BestShapeSection, Vec<Artefact>), Error> {
     let sim2 = sim2()?;
     let template_all = template(*grid.base());
@@ -227,6 +231,11 @@ pub fn section(
         over_line: gain(&|_, o| Some(o.apex_height - o.line?.apex_height)),
         over_paper: gain(&|r, o| Some(o.apex_height - r.v_paper?)),
         over_sea: gain(&|r, o| Some(o.apex_height - r.v_sea?)),
+        over_best_sea: Stats::of(
+            &(rows.iter().zip(best_sea))
+                .filter_map(|(r, b)| Some(r.optimum.as_ref().ok()?.apex_height - (*b)?))
+                .collect::<Vec<f64>>(),
+        ),
         early: ok.iter().filter(|(r, o)| o.x_liftoff < r.params.stroke * (1.0 - 1e-9)).count(),
         force_ratio: gain(&|_, o| Some(o.peak_output_force / o.line?.peak_output_force)),
     };

@@ -8,6 +8,7 @@
 pub mod best_cvt;
 pub mod best_shape;
 pub mod breakeven_map;
+pub mod fair_grid;
 pub mod families;
 pub mod inputs;
 pub mod paper;

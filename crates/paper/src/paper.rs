@@ -285,7 +285,8 @@ pub fn reproduce(inp: &Inputs) -> Result<Study, Error> {
     files.extend(best_files);
 
     stage(9, &format!("Beyond the paper: the best CVT shape for {} motors", lines.len()));
-    let (best_shape, shape_files) = crate::best_shape::section(inp, &opt_grid, &lines)?;
+    let (best_shape, shape_files) =
+        crate::best_shape::section(inp, &opt_grid, &lines, &best_cvt.fair.apex)?;
     files.extend(shape_files);
 
     stage(10, "Beyond the paper: how the crossover moves");

@@ -4,6 +4,7 @@
 use csea_dynamics::LiftOff;
 use csea_optimize::{PAPER_G0, PAPER_R};
 use csea_paper::best_cvt::{BestCvtSection, CvtGrid, Sim2Cvt};
+use csea_paper::fair_grid::FairGrid;
 
 use crate::stats;
 use crate::table::{Align, Table};
@@ -28,6 +29,60 @@ pub fn section(b: &BestCvtSection) -> String {
     ));
     s.push_str(&sim2(&b.sim2));
     s.push_str(&grid(&b.grid));
+    s.push_str(&fair(&b.fair, &b.grid.label));
+    s
+}
+
+/// Every motor against the SEA with its best spring.
+fn fair(f: &FairGrid, label: &str) -> String {
+    let spring = f.spring.map_or("-".into(), |s| {
+        format!("median {:.1} N/m, from {:.1} to {:.1} N/m", s.median, s.min, s.max)
+    });
+    let mut s = format!(
+        "### Against the SEA with its best spring
+
+The paper's SEA, and the SEA above, keep the \
+         spring chosen for the C-SEA (49.05 N/m). Here every motor of `{label}` gets the SEA's \
+         best spring too: its spring_k in [{}, {}] N/m for the highest apex (`best_sea.parquet`; \
+         `csea optimize --transmission sea --vary spring_k={}:{}` per motor, or with `--sweep`). \
+         Found at {} motors: {spring}; {} at the box's upper end, where a stiffer spring is \
+         better still up to a rigid link (the motor is best coupled directly), and {} at its \
+         lower end.\n\n",
+        f.spring_box.0,
+        f.spring_box.1,
+        f.spring_box.0,
+        f.spring_box.1,
+        f.optimised,
+        f.at_upper,
+        f.at_lower,
+    );
+    s.push_str(&format!(
+        "- The best spring raises the SEA's apex over the paper's SEA by {}.\n",
+        stats(f.sea_gain)
+    ));
+    s.push_str(&format!(
+        "- The best CVT line at the paper's spring (above) over the best SEA: {}; below it at {} \
+         motors.\n",
+        stats(f.paper_spring),
+        f.paper_spring.map_or(0, |s| s.below_zero)
+    ));
+    s.push_str(&format!(
+        "- The paper's criteria's CVT (G0 = 2, R = 0.99·G0/x_c, x_c = min(stroke, F0/k)) at the \
+         best SEA's spring over the best SEA: {}; below it at {} motors.\n",
+        stats(f.sea_spring),
+        f.sea_spring.map_or(0, |s| s.below_zero)
+    ));
+    s.push_str(&format!(
+        "- The better of those two C-SEAs over the best SEA: {}. It is a lower bound of the \
+         C-SEA whose spring and CVT are tuned together, which is ahead of the best SEA at least \
+         at {} of the {} motors compared. That co-design of every motor (`csea optimize --vary \
+         spring_k=5:5000 --vary g0=0.5:4 --vary r=-10:20 --sweep sweeps/fig5_fair.toml`, the \
+         best SEA and the best C-SEA of each motor in one file: docs/optimize.md) takes minutes, not the seconds of this run; Simulation \
+         2's motor has it below (\"A fair comparison\").\n\n",
+        stats(f.better),
+        f.cvt_ahead,
+        f.compared
+    ));
     s
 }
 

@@ -170,6 +170,12 @@ fn grid(g: &ShapeGrid) -> String {
     s.push_str(&format!("- Over the paper's CVT: {}.\n", stats(g.over_paper)));
     s.push_str(&format!("- Over the SEA: {}.\n", stats(g.over_sea)));
     s.push_str(&format!(
+        "- Over the SEA with its best spring (`best_sea.parquet`, above): {}; below it at {} \
+         motors.\n",
+        stats(g.over_best_sea),
+        g.over_best_sea.map_or(0, |s| s.below_zero)
+    ));
+    s.push_str(&format!(
         "- At {} of the {} motors the best shape's foot leaves the ground before the leg is \
          fully extended (the ground force reaches zero first: x_liftoff < stroke).\n",
         g.early, g.optimised

@@ -37,6 +37,7 @@ const FILES: &[&str] = &[
     "optimum_equal_stroke.parquet",
     "optimum_maps.png",
     "optimum_maps.svg",
+    "best_sea.parquet",
     "optimum_shape.parquet",
     "best_shapes.png",
     "best_shapes.svg",
@@ -140,6 +141,8 @@ fn the_paper_study_returns_every_file_and_its_report() {
     let best = efficiency(&rb.max_efficiency);
     assert!(rb.energy_front.iter().all(|p| efficiency(p) <= best + 1e-9), "the most efficient");
     ties_of_the_breakeven_map_are_ties(&optimize_spec, &study.sections.breakeven_map);
+    let best_sea = study.artefacts.iter().find(|a| a.path == "best_sea.parquet").unwrap();
+    best_seas_are_best(&optimize_spec, &best_sea.bytes, &study.sections.best_cvt.fair);
     insta::assert_snapshot!("report", report);
 }
 
@@ -161,6 +164,42 @@ fn ties_of_the_breakeven_map_are_ties(spec: &Spec, map: &csea_paper::breakeven_m
         checked += 1;
     }
     assert!(checked > 10, "{checked} ties checked");
+}
+
+/// At every 25th motor of `best_sea.parquet`, the SEA's spring is the best of its box by adaptive
+/// strokes: no worse than the paper's 49.05 N/m nor than 0.1 % either side (inside the box), its
+/// apex the row's; the section counts the springs at the box's upper end as the file has them.
+fn best_seas_are_best(spec: &Spec, bytes: &[u8], fair: &csea_paper::fair_grid::FairGrid) {
+    use csea_dynamics::{Integrator, Params, Transmission, integrate};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let file = tempfile::NamedTempFile::new().unwrap();
+    std::fs::write(file.path(), bytes).unwrap();
+    let reader = SerializedFileReader::new(std::fs::File::open(file.path()).unwrap()).unwrap();
+    let rows: Vec<_> = reader.get_row_iter(None).unwrap().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len() as u64, spec.grid().len());
+    let get = |r: &parquet::record::Row, name: &str| -> Field {
+        r.get_column_iter().find(|(n, _)| n.as_str() == name).expect(name).1.clone()
+    };
+    let upper = rows.iter().filter(|r| get(r, "spring_k_limited_by") == Field::Str("upper".into()));
+    assert_eq!(upper.count(), fair.at_upper);
+    let (lo, hi) = fair.spring_box;
+    for (id, r) in rows.iter().enumerate().step_by(25) {
+        let (Field::Double(k), Field::Double(apex)) = (get(r, "spring_k"), get(r, "apex_height"))
+        else {
+            panic!("motor {id}: no best spring")
+        };
+        let p = spec.grid().params(id as u64);
+        let sea = Params { transmission: Transmission::Sea, integrator: Integrator::Adaptive, ..p };
+        let at = |spring_k: f64| {
+            let d = Params { spring_k, ..sea }.validate().unwrap();
+            integrate(&d).outcome.lift_off.unwrap().apex_height
+        };
+        assert_eq!(at(k), apex, "motor {id}");
+        for other in [49.05, (k * 0.999).max(lo), (k * 1.001).min(hi)] {
+            assert!(at(other) <= apex + 1e-9, "motor {id}: {other} N/m beats {k} N/m");
+        }
+    }
 }
 
 /// The best shapes' gear ratios as REPORT.md prints them give, stroke for stroke, the lift-off the

@@ -176,6 +176,28 @@ pub fn map_grid_blocks<T: Send>(
     Ok(out)
 }
 
+/// [`map_grid_blocks`] for a list of designs that is not a grid (e.g. each motor with a spring
+/// found for it): `f` of each block of `designs`, one result per design, in order.
+pub fn map_designs_blocks<T: Send>(
+    designs: &[csea_dynamics::Params],
+    threads: Option<usize>,
+    progress: &dyn Progress,
+    f: impl Fn(&[csea_dynamics::Params]) -> Vec<T> + Sync,
+) -> Result<Vec<T>, SweepError> {
+    let pool = pool(threads)?;
+    let n = designs.len() as u64;
+    progress.begin(n, 0);
+    let out = pool.install(|| {
+        execute_in_blocks(0, n, (1, MAP_BLOCK, 8), progress, |a, b| {
+            let out = f(&designs[a as usize..b as usize]);
+            assert_eq!(out.len() as u64, b - a, "one result per design of the block");
+            out
+        })
+    });
+    progress.assembling();
+    Ok(out)
+}
+
 /// The results of [`map_grid_blocks`]'s `f` for designs `lo..hi` of `grid`, on the current pool:
 /// the one place a map's range is cut into blocks (eight per thread, at most [`MAP_BLOCK`]).
 pub(crate) fn map_range<T: Send>(
