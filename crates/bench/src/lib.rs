@@ -12,6 +12,7 @@ type Result<T> = std::result::Result<T, Error>;
 macro_rules! say {
     ($out:expr, $($t:tt)*) => { $out(&format!($($t)*)) };
 }
+mod shards;
 use csea_grid::Spec;
 use csea_sweep::Kernel;
 use csea_sweep::bench::{Accuracy, Timing, accuracy, compute_only, divider_floor_ns, full_run};
@@ -601,6 +602,7 @@ fn large_grid(
     // The file of the last whole run (the batched kernel's), read back.
     full_run(&spec, &file, None, Kernel::Batched)?;
     report.insert("reading".into(), reading(&file, repeat, out)?);
+    report.insert("shards".into(), shards::shards_and_stop(&spec, &dir, out)?);
     let _ = std::fs::remove_dir_all(&dir);
     say!(
         out,

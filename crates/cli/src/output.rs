@@ -104,9 +104,18 @@ pub fn stop_on_signals(stop: &Arc<AtomicUsize>, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The error of a run that a signal stopped with `done` of its `total` `things` kept.
+/// The error of a run that a signal (its number in `stop`) stopped with `done` of its `total`
+/// `things` kept as checkpoints: exit 128 + the signal, and the command line again (without
+/// `--resume` and `--force`) with `--resume` continues it.
 pub fn interrupted(things: &str, done: u64, total: u64, stop: &AtomicUsize) -> Error {
     let again: Vec<String> =
         std::env::args().skip(1).filter(|a| a != "--resume" && a != "--force").collect();
-    Error::stopped(things, done, total, stop.load(Ordering::Relaxed), &again)
+    Error::Interrupted {
+        message: format!(
+            "interrupted: {done} of {total} {things} done (kept as checkpoints); continue with: \
+             csea {} --resume",
+            again.join(" ")
+        ),
+        code: 128 + stop.load(Ordering::Relaxed).min(127) as u8,
+    }
 }

@@ -48,6 +48,12 @@ fn bench_json_holds_the_figures_the_report_prints() {
         1e3 * extra
     );
     assert!(report.contains(&printed), "{printed}");
+    // Two shards and their merge, and a run asked to stop (None if it finished first).
+    let sh = &j["shards"];
+    let share = num(&sh["merge_seconds"]) / num(&sh["shards_seconds"]);
+    assert!((num(&sh["merge_over_shards"]) - share).abs() < 1e-12);
+    assert!(report.contains(&format!("({:.1}% of the shards' time)", 100.0 * share)));
+    assert!(sh["stop_latency_seconds"].is_null() || num(&sh["stop_latency_seconds"]) >= 0.0);
     // A sampled sweep beside the grid of the same size: its ratios are those of the timings.
     let sampled = &j["sampled"];
     let per_step = num(&sampled["sample"]["ns_per_step"]) / num(&sampled["grid"]["ns_per_step"]);

@@ -210,13 +210,13 @@ fn map_grid<'a>(spec: &'a Spec, label: &str, p: &CoDesign) -> Result<&'a Grid, E
         if grid.axes().iter().any(|a| a.name == csea_grid::Name::Param(v.name)) {
             return Err(Error::input(
                 format!("{label}: axis {}", v.name),
-                format!("--vary chooses {} itself, so it cannot be an axis too", v.name),
+                format!("{} is varied, so it cannot be an axis too", v.name),
             ));
         }
         if grid.derived().iter().any(|d| d.name == v.name) {
             return Err(Error::input(
                 format!("{label}: [derived] {}", v.name),
-                format!("--vary chooses {} itself, so it cannot be derived too", v.name),
+                format!("{} is varied, so it cannot be derived too", v.name),
             ));
         }
         if !grid.params_range(0, grid.len()).any(|q| q.applies(v.name)) {

@@ -17,6 +17,11 @@ pub enum ParamError {
 }
 
 impl ParamError {
+    /// A parameter the model cannot take is always the user's input (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+
     /// The parameter the error is about, where it is about one.
     pub fn parameter(&self) -> Option<&str> {
         match self {

@@ -26,6 +26,13 @@ pub struct FigureError {
     pub reason: String,
 }
 
+impl FigureError {
+    /// A figure that cannot be drawn is the engine's failure, not the user's input.
+    pub fn is_input(&self) -> bool {
+        false
+    }
+}
+
 /// One figure, rendered: the PNG file's bytes and the SVG document.
 #[derive(Debug, Clone)]
 pub struct Figure {

@@ -76,6 +76,13 @@ pub enum DerivedError {
     Unknown { name: String },
 }
 
+impl DerivedError {
+    /// An expression that cannot be used is the user's input (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+}
+
 impl Derived {
     /// Parses `text` as the value of parameter `name`, reading numeric parameters and the
     /// declared `variables`.

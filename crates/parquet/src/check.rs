@@ -147,6 +147,14 @@ pub enum CheckError {
     Footer(FooterFault),
 }
 
+impl CheckError {
+    /// Whether the error is in the user's input: a file that is not what was written is (exit
+    /// code 2, as every corrupted file); a failure to read it is not.
+    pub fn is_input(&self) -> bool {
+        !matches!(self, CheckError::Io(_))
+    }
+}
+
 /// Checks every page of columns `columns` (indices of the schema's leaves; every column if
 /// `None`) in every row group of `file`, whose footer is `meta`: the row groups in parallel
 /// (rayon), each read into a buffer of its thread (so memory stays that of a few row groups

@@ -2,7 +2,9 @@
 //! tables streamed row group by row group, checkpoints, reports, figures, scripts — is written to
 //! a temporary sibling `.NAME.tmp-PID`, synced, and renamed over `NAME`, so a reader (or a run
 //! killed half-way) never sees a half-written file. A temporary file that is dropped without
-//! [`AtomicFile::commit`] is removed.
+//! [`AtomicFile::commit`] is removed. Two files are written in place instead, each read back by
+//! what it is for, never as a whole: a run's journal ([`journal`], appended record by record, a
+//! torn last record dropped by its reader) and an output's lock file (`lock.rs`).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -134,6 +136,13 @@ impl Drop for AtomicFile {
             }
         }
     }
+}
+
+/// A new, empty file at `path`, written in place and appended to (an earlier one there is
+/// replaced): a run's journal of checkpoints inside its `.NAME.partial/`, whose reader takes it
+/// record by record and drops a torn last one.
+pub fn journal(path: &Path) -> Result<File, ResultsError> {
+    File::create(path).map_err(ResultsError::io("creating", path))
 }
 
 /// Renames `from` to `to` (e.g. a results stream moved aside by a resume, which reads it back).

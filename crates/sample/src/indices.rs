@@ -64,6 +64,13 @@ pub enum IndicesError {
     Resamples(usize),
 }
 
+impl IndicesError {
+    /// Outputs, a level or resamples the indices cannot take are the user's input (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+}
+
 /// The rows of one base point's block, split by role.
 struct Split {
     a: Vec<f64>,

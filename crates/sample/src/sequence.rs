@@ -89,6 +89,13 @@ pub enum SampleError {
     Rows { rows: u128 },
 }
 
+impl SampleError {
+    /// A sample that cannot be drawn is asked for by the user's sweep file (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+}
+
 /// Most sampled parameters.
 pub const MAX_DIMS: usize = 1000;
 

@@ -23,6 +23,13 @@ pub enum GridError {
     Repeated,
 }
 
+impl GridError {
+    /// Results that do not form the grid a fit needs are the user's input (exit code 2).
+    pub fn is_input(&self) -> bool {
+        true
+    }
+}
+
 /// What can go wrong in a study or a command built on the libraries.
 #[derive(Debug, Error)]
 pub enum Error {
@@ -84,32 +91,21 @@ impl Error {
     /// Whether the error is in the user's input (flags, parameters, sweep and results files).
     pub fn is_input(&self) -> bool {
         match self {
-            Error::Param(_) | Error::Spec(_) | Error::Fit(_) => true,
-            Error::Grid { .. } | Error::Input { .. } | Error::StudySpec { .. } => true,
+            Error::Param(e) => e.is_input(),
+            Error::Spec(e) | Error::StudySpec { source: e, .. } => e.is_input(),
+            Error::Fit(e) => e.is_input(),
+            Error::Grid { problem, .. } => problem.is_input(),
             Error::Results(e) => e.is_input(),
             Error::Sweep(e) => e.is_input(),
             Error::Optimize(e) => e.is_input(),
-            Error::Figure(_) | Error::Encode { .. } | Error::Interrupted { .. } => false,
-            Error::Check(_) => false,
+            Error::Figure(e) => e.is_input(),
+            Error::Input { .. } => true,
+            Error::Encode { .. } | Error::Interrupted { .. } | Error::Check(_) => false,
         }
     }
 }
 
 impl Error {
-    /// A run that a signal (its number in `stop`) stopped with `done` of its `total` `things`
-    /// kept as checkpoints: exit 128 + the signal, and `again` (the command line without
-    /// `--resume` and `--force`) with `--resume` continues it.
-    pub fn stopped(things: &str, done: u64, total: u64, stop: usize, again: &[String]) -> Error {
-        Error::Interrupted {
-            message: format!(
-                "interrupted: {done} of {total} {things} done (kept as checkpoints); continue \
-                 with: csea {} --resume",
-                again.join(" ")
-            ),
-            code: 128 + stop.min(127) as u8,
-        }
-    }
-
     /// A file-system operation on `path` that failed (as the results crate reports its own).
     pub fn io(
         action: &'static str,

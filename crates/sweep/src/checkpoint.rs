@@ -156,8 +156,7 @@ pub struct Journal {
 impl Journal {
     /// A new, empty journal at `path` (an earlier one there is replaced).
     pub fn create(path: &Path) -> Result<Journal, ResultsError> {
-        let io = |source| ResultsError::Io { action: "creating", path: path.to_path_buf(), source };
-        let file = std::fs::File::create(path).map_err(io)?;
+        let file = csea_results::atomic::journal(path)?;
         Ok(Journal { file, path: path.to_path_buf() })
     }
 

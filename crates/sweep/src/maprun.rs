@@ -201,11 +201,11 @@ fn write_chunk<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), SweepError> 
 fn read_chunk<T: DeserializeOwned>(path: &Path, rows: usize) -> Result<Vec<T>, SweepError> {
     let bytes = std::fs::read(path).map_err(ResultsError::io("reading", path))?;
     let bad = |reason: String| -> SweepError {
-        ResultsError::NotResults {
+        SweepError::ResumeMismatch {
             path: path.to_path_buf(),
-            reason: format!("a damaged checkpoint ({reason}); run again with --force"),
+            reason: format!("a damaged checkpoint ({reason})"),
+            remedy: csea_results::Remedy::Restart,
         }
-        .into()
     };
     if bytes.len() < 32 || Sha256::digest(&bytes[32..]).as_slice() != &bytes[..32] {
         return Err(bad("its SHA-256 does not match its bytes".into()));

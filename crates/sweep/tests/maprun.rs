@@ -97,6 +97,7 @@ fn a_stopped_map_resumes_to_the_rows_of_an_uninterrupted_one() {
     std::fs::write(&first, bytes).unwrap();
     let e = run_map(&g, &run(true, false), Some(2), &never, &NoProgress, f).unwrap_err();
     assert!(e.to_string().contains("SHA-256"), "{e}");
+    assert_eq!(e.remedy(), Some(csea_results::Remedy::Restart), "each edge words: start over");
     let again = run_map(&g, &run(false, true), Some(2), &never, &NoProgress, f).unwrap();
     assert!(same(&again, &whole));
     run(false, false).finish().unwrap();

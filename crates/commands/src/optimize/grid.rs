@@ -252,7 +252,8 @@ impl OptimizeRequest {
             match (job.resume, done) {
                 (true, d) => format!(" ({d} of the chunks done: a resume keeps them)"),
                 (false, _) if run.partial().exists() => {
-                    " (an interrupted run's: --resume continues it, --force starts over)".into()
+                    " (an interrupted run's: a resume continues it, a forced run starts over)"
+                        .into()
                 }
                 _ => String::new(),
             },
