@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::inputs::Inputs;
 use csea_study::Artefact;
 use csea_study::Error;
-use csea_study::optimum::{MapExec, MapRow, map_bytes, optimum_map, pareto_files};
+use csea_study::optimum::{MapExec, MapRow, map_bytes, optimum_map, optimum_map_by, pareto_files};
 
 /// The section: the search, Simulation 2's motor, every motor of the grid.
 #[derive(Debug, Serialize)]
@@ -23,6 +23,27 @@ pub struct BestCvtSection {
     pub grid: CvtGrid,
     /// Every motor against the SEA with its best spring.
     pub fair: crate::fair_grid::FairGrid,
+    /// Every motor's best CVT under a structural limit: the SEA's peak force there.
+    pub limited: LimitedGrid,
+}
+
+/// The best CVT of every motor with its peak output force at most the SEA's at that motor (the
+/// SEA with the paper's spring; its stall force F0 where that SEA does not lift off): no more
+/// force on the structure than the SEA puts on it.
+#[derive(Debug, Serialize)]
+pub struct LimitedGrid {
+    pub optimised: usize,
+    pub converged: usize,
+    /// Optima whose peak force is the limit (within 1e-6, relative): held by the structure.
+    pub held: usize,
+    /// Optima on the gear-ratio limit of R.
+    pub r_at_bound: usize,
+    /// Gains in apex height \[m\] over the paper's CVT, the SEA and the SEA with its best spring.
+    pub over_paper: Option<Stats>,
+    pub over_sea: Option<Stats>,
+    pub over_best_sea: Option<Stats>,
+    /// What the limit costs: the unlimited optimum's apex less this one's \[m\].
+    pub cost: Option<Stats>,
 }
 
 /// Simulation 2's motor: the paper's CVT, the best, the best with equal stroke, the SEA, and the
@@ -209,14 +230,50 @@ pub fn section(
     files.extend(map_files);
     let (fair, fair_files) = crate::fair_grid::section(inp, grid, &rows)?;
     files.extend(fair_files);
+    let limited = limited(inp, grid, &template_all, &rows, &fair.apex)?;
     let section = BestCvtSection {
         search: SearchBox::default(),
         rtol: Params::default().rtol,
         sim2,
         grid: summary,
         fair,
+        limited,
     };
     Ok((section, files, rows))
+}
+
+/// Every motor's best CVT under the SEA's peak force there ([`LimitedGrid`]); `free` the same
+/// map without the limit, `best_sea` each motor's best SEA apex.
+fn limited(
+    inp: &Inputs,
+    grid: &Grid,
+    template: &Problem,
+    free: &[MapRow],
+    best_sea: &[Option<f64>],
+) -> Result<LimitedGrid, Error> {
+    let limit = |p: &Params| {
+        let sea = csea_study::optimum::at(p, None);
+        sea.map_or(p.stall_force, |l| l.peak_output_force)
+    };
+    let by = |p: Problem| Problem { max_force: Some(limit(&p.base)), ..p };
+    let rows = optimum_map_by(grid, template, &by, None, inp.progress, MapExec::Memory)?;
+    let ok = |r: &MapRow| r.optimum.as_ref().ok().copied();
+    let gains = |f: &dyn Fn(usize, &MapRow, Optimum) -> Option<f64>| {
+        let v: Vec<f64> = rows.iter().enumerate().filter_map(|(i, r)| f(i, r, ok(r)?)).collect();
+        Stats::of(&v)
+    };
+    let opt: Vec<Optimum> = rows.iter().filter_map(ok).collect();
+    let held = rows.iter().filter_map(|r| Some((ok(r)?, limit(&r.params))));
+    Ok(LimitedGrid {
+        optimised: opt.len(),
+        converged: opt.iter().filter(|o| o.converged).count(),
+        held: held.filter(|(o, f)| o.peak_output_force >= f * (1.0 - 1e-6)).count(),
+        r_at_bound: opt.iter().filter(|o| o.r_at_bound).count(),
+        over_paper: gains(&|_, r, o| Some(o.apex_height - r.v_paper?)),
+        over_sea: gains(&|_, r, o| Some(o.apex_height - r.v_sea?)),
+        over_best_sea: gains(&|i, _, o| Some(o.apex_height - best_sea.get(i).copied()??)),
+        cost: gains(&|i, _, o| Some(ok(free.get(i)?)?.apex_height - o.apex_height)),
+    })
 }
 
 /// The four maps of the best CVT over (km, m2).

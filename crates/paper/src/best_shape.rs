@@ -10,8 +10,8 @@ use csea_dynamics::{
 use csea_figures::{BestShapes, ShapeCurve, ShapeCurves};
 use csea_grid::Grid;
 use csea_optimize::{
-    GR_BOX, Optimum, PAPER_G0, PAPER_R, ShapeOptimum, ShapeProblem, line_knots,
-    optimize_shape_from, with_shape,
+    Optimum, PAPER_G0, PAPER_R, ShapeOptimum, ShapeProblem, line_knots, optimize_shape_from,
+    with_shape,
 };
 
 use serde::Serialize;
@@ -94,11 +94,17 @@ pub struct ShapeGrid {
 /// Knots of the shapes of the report.
 pub const KNOTS: usize = 5;
 
+/// The range of every gear ratio of the report's shapes: one a cam or a variable-radius pulley
+/// realises (a radius ratio of 16 from end to end), not the optimiser's default box
+/// (`csea_optimize::GR_BOX`, 0.05 to 6), whose ends the best shapes otherwise sit on at hundreds
+/// of newtons.
+pub const REALISABLE_GR: (f64, f64) = (0.25, 4.0);
+
 /// The shape problem of a base design: the highest jump (`max-height`), adaptive strokes, the
 /// default boxes.
 pub fn template(base: Params) -> ShapeProblem {
     let line = crate::best_cvt::template(base);
-    ShapeProblem { line, knots: KNOTS, gr: GR_BOX, full_travel: false }
+    ShapeProblem { line, knots: KNOTS, gr: REALISABLE_GR, full_travel: false }
 }
 
 /// A profile's curves over its input travel, from 0 to where the output reaches the stroke, at
@@ -240,7 +246,7 @@ pub fn section(
         force_ratio: gain(&|_, o| Some(o.peak_output_force / o.line?.peak_output_force)),
     };
     files.extend(figure(grid, &rows, &sim2.best, sim2.stroke)?);
-    let section = BestShapeSection { knots: KNOTS, gr_box: GR_BOX, sim2, grid: summary };
+    let section = BestShapeSection { knots: KNOTS, gr_box: REALISABLE_GR, sim2, grid: summary };
     Ok((section, files))
 }
 

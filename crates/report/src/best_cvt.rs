@@ -3,7 +3,7 @@
 
 use csea_dynamics::LiftOff;
 use csea_optimize::{PAPER_G0, PAPER_R};
-use csea_paper::best_cvt::{BestCvtSection, CvtGrid, Sim2Cvt};
+use csea_paper::best_cvt::{BestCvtSection, CvtGrid, LimitedGrid, Sim2Cvt};
 use csea_paper::fair_grid::FairGrid;
 
 use crate::stats;
@@ -29,7 +29,35 @@ pub fn section(b: &BestCvtSection) -> String {
     ));
     s.push_str(&sim2(&b.sim2));
     s.push_str(&grid(&b.grid));
+    s.push_str(&limited(&b.limited, &b.grid.label));
     s.push_str(&fair(&b.fair, &b.grid.label));
+    s
+}
+
+/// Every motor under the SEA's peak force.
+fn limited(l: &LimitedGrid, label: &str) -> String {
+    let mut s = format!(
+        "### Under a structural limit: no more force than the SEA's\n\nThe best CVT above sits \
+         on the gear-ratio limit, where the last millimetres of apex cost peak force without \
+         bound. Here every motor of `{label}` has its best CVT again with its peak output force \
+         at most the SEA's at that motor (the paper's spring; the stall force F0 where that SEA \
+         does not lift off), no more force on the structure than the SEA puts on it \
+         (`csea optimize --constraint 'peak_output_force<=F'` per motor). Optimised: {} ({} \
+         converged); the limit holds the optimum at {} motors, the gear-ratio limit at {}.\n\n",
+        l.optimised, l.converged, l.held, l.r_at_bound
+    );
+    s.push_str(&format!("- What the limit costs in apex height: {}.\n", stats(l.cost)));
+    s.push_str(&format!(
+        "- Gain over the paper's CVT: {}; over the SEA: {}; below the SEA at {} motors.\n",
+        stats(l.over_paper),
+        stats(l.over_sea),
+        l.over_sea.map_or(0, |s| s.below_zero)
+    ));
+    s.push_str(&format!(
+        "- Over the SEA with its best spring (below): {}; below it at {} motors.\n\n",
+        stats(l.over_best_sea),
+        l.over_best_sea.map_or(0, |s| s.below_zero)
+    ));
     s
 }
 

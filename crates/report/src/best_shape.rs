@@ -13,7 +13,9 @@ pub fn section(b: &BestShapeSection) -> String {
     s.push_str(&format!(
         "A cam or a variable-radius pulley can realise almost any monotone x_out(x_in). Here the \
          gear ratio is piecewise linear through {k} knots at x_in = 0, 1/4, …, 1 of the stroke \
-         (docs/profiles.md), each ratio in [{}, {}], and chosen per motor for the highest jump \
+         (docs/profiles.md), each ratio in [{}, {}] (a range a cam or a pulley realises: a \
+         radius ratio of {:.0} from end to end; the optimiser's default box, 0.05 to 6, lets the \
+         best shapes sit on its ends at hundreds of newtons), and chosen per motor for the highest jump \
          (the highest apex x_liftoff + v_liftoff²/(2g), objective `max-height`) \
          (`csea optimize --profile knots --knots {k}`): a compass search over the {k} ratios \
          from the best line's knots and the paper's line's by Euler strokes in SIMD lanes, then \
@@ -21,7 +23,9 @@ pub fn section(b: &BestShapeSection) -> String {
          box's bounds and a last poll of every ratio; the answer is never worse than the best \
          line. Every number is a stroke \
          by the adaptive integrator, each knot a located event.\n\n",
-        b.gr_box.0, b.gr_box.1
+        b.gr_box.0,
+        b.gr_box.1,
+        b.gr_box.1 / b.gr_box.0
     ));
     s.push_str(&sim2(b));
     s.push_str(&grid(&b.grid));
