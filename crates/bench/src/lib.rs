@@ -228,9 +228,11 @@ fn maps(out: &dyn Fn(&str)) -> Result<Value> {
     use csea_study::optimum::{MapExec, optimum_map, shape_map};
     let s = csea_grid::shipped::find("sweeps/fig5_optimize.toml").expect("a shipped sweep file");
     let grid = Spec::parse(s.path, s.text)?.grid().clone();
-    // The previous search maximised the take-off velocity: the same objective, to compare.
+    // The previous search maximised the take-off velocity in the default box of the gear
+    // ratios: the same objective and box, to compare.
     let mut template = csea_paper::best_shape::template(*grid.base());
     template.line.objective = csea_optimize::Objective::MaxTakeoffVelocity;
+    template.gr = csea_optimize::GR_BOX;
     let none = &csea_sweep::NoProgress;
     let start = std::time::Instant::now();
     let lines = optimum_map(&grid, &template.line, None, none, MapExec::Memory)?;

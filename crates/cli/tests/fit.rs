@@ -34,10 +34,16 @@ fn the_fig5_crossover_exists_by_both_methods_and_is_compared_with_the_paper() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8(o.stdout).unwrap();
-    assert!(text.contains("poly23") && text.contains("grid") && text.contains("paper"), "{text}");
+    assert!(text.starts_with(&format!("fit of {}: poly23,", results.display())), "{text}");
 
     let r: Value = serde_json::from_slice(&fs::read(&json_path).unwrap()).unwrap();
     let p = &r["primary"];
+    // The crossover table: a row per method, each ending in its share of C-SEA wins, the JSON's.
+    for (row, method) in [("grid", "from_grid"), ("poly23", "from_fit"), ("paper", "paper")] {
+        let share = 100.0 * p[method]["csea_wins_share"].as_f64().unwrap();
+        let line = text.lines().find(|l| l.trim_start().starts_with(&format!("{row} "))).unwrap();
+        assert!(line.trim_end().ends_with(&format!("{share:.1} %")), "{row}: {line}");
+    }
     // The verdict is printed, and it follows its rule (the crossover within 0.1 decades of m2 of
     // the paper's line and the win shares within 5 points), recomputed from the JSON's numbers.
     let verdict = r["verdict"].as_str().unwrap();

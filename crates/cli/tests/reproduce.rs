@@ -256,19 +256,12 @@ fn reproduce_writes_every_file_with_the_librarys_numbers() {
     }
 
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
-    // Table I, Simulation 2 and the claims: the library's values, as printed in the report.
+    // Table I, Simulation 2 and the claims are pinned by the report's snapshot
+    // (crates/report/tests/paper.rs): here, one row per comparison the library makes.
+    let table1 = report.split("## Table I").nth(1).unwrap().split("\n## ").next().unwrap();
     for r in table1_comparison(1e-4).unwrap() {
-        let row = format!(
-            "| {} | {} | {} | {:.d$} | {:.4} | {:+.4} |",
-            r.case,
-            r.quantity,
-            r.unit,
-            r.paper,
-            r.engine,
-            r.difference,
-            d = r.paper_decimals as usize
-        );
-        assert!(report.contains(&row), "missing or different: {row}");
+        let row = format!("| {} | {} | {} |", r.case, r.quantity, r.unit);
+        assert_eq!(table1.matches(&row).count(), 1, "{row}");
     }
     for f in ["fig2.png", "fig3.png", "fig4.png", "fig5.png", "optimum_maps.png", "pareto_sim2.png"]
     {

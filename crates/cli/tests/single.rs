@@ -55,8 +55,8 @@ fn set_overrides_any_parameter() {
 fn a_stroke_without_lift_off_has_null_outcomes() {
     let v = json(&["stroke", "--km", "8", "--set", "horizon=0.2", "--json"]);
     assert_eq!(v["status"], "no_lift_off");
-    for key in ["v_max", "t_liftoff", "height", "peak_output_force", "peak_actuator_velocity"] {
-        assert!(v[key].is_null(), "{key} should be null");
+    for c in csea_dynamics::OUTCOMES {
+        assert!(v[c.name].is_null(), "{} should be null", c.name);
     }
 }
 
@@ -64,7 +64,15 @@ fn a_stroke_without_lift_off_has_null_outcomes() {
 fn stroke_table_is_readable_with_units() {
     let out = csea().args(["stroke"]).output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("v_max") && text.contains("m/s") && text.contains("N·s/m"), "{text}");
+    // Every outcome on a line of its own: its name, then its value in its unit, or why it has
+    // none (docs/model.md's ideal actuator has no Joule heat).
+    for c in csea_dynamics::OUTCOMES {
+        let line = text.lines().find(|l| l.split_whitespace().next() == Some(c.name));
+        let line = line.unwrap_or_else(|| panic!("no line for {}: {text}", c.name));
+        let unit = line.trim_end().ends_with(&format!(" {}", c.unit));
+        assert!(unit || line.contains("not defined for this design"), "{line}");
+    }
+    assert!(text.contains("km                       0 N·s/m"), "{text}");
 }
 
 #[test]

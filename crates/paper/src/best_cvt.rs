@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::inputs::Inputs;
 use csea_study::Artefact;
 use csea_study::Error;
-use csea_study::optimum::{MapExec, MapRow, map_bytes, optimum_map, optimum_map_by, pareto_files};
+use csea_study::optimum::{MapExec, MapRow, map_bytes, optimum_map, pareto_files};
 
 /// The section: the search, Simulation 2's motor, every motor of the grid.
 #[derive(Debug, Serialize)]
@@ -44,6 +44,8 @@ pub struct LimitedGrid {
     pub over_best_sea: Option<Stats>,
     /// What the limit costs: the unlimited optimum's apex less this one's \[m\].
     pub cost: Option<Stats>,
+    /// Motors where the paper's criteria's CVT itself exceeds the limit.
+    pub paper_over_limit: usize,
 }
 
 /// Simulation 2's motor: the paper's CVT, the best, the best with equal stroke, the SEA, and the
@@ -230,7 +232,7 @@ pub fn section(
     files.extend(map_files);
     let (fair, fair_files) = crate::fair_grid::section(inp, grid, &rows)?;
     files.extend(fair_files);
-    let limited = limited(inp, grid, &template_all, &rows, &fair.apex)?;
+    let limited = limited(inp, &template_all, &rows, &fair.apex)?;
     let section = BestCvtSection {
         search: SearchBox::default(),
         rtol: Params::default().rtol,
@@ -243,10 +245,11 @@ pub fn section(
 }
 
 /// Every motor's best CVT under the SEA's peak force there ([`LimitedGrid`]); `free` the same
-/// map without the limit, `best_sea` each motor's best SEA apex.
+/// map without the limit, `best_sea` each motor's best SEA apex. Where the free optimum already
+/// meets the limit it is the limited one too (the best of a larger set, and inside the smaller):
+/// only the other motors are searched again.
 fn limited(
     inp: &Inputs,
-    grid: &Grid,
     template: &Problem,
     free: &[MapRow],
     best_sea: &[Option<f64>],
@@ -255,24 +258,46 @@ fn limited(
         let sea = csea_study::optimum::at(p, None);
         sea.map_or(p.stall_force, |l| l.peak_output_force)
     };
-    let by = |p: Problem| Problem { max_force: Some(limit(&p.base)), ..p };
-    let rows = optimum_map_by(grid, template, &by, None, inp.progress, MapExec::Memory)?;
-    let ok = |r: &MapRow| r.optimum.as_ref().ok().copied();
+    let limits: Vec<f64> = free.iter().map(|r| limit(&r.params)).collect();
+    let meets = |i: usize| free[i].optimum.as_ref().is_ok_and(|o| o.peak_output_force <= limits[i]);
+    let again: Vec<usize> = (0..free.len()).filter(|&i| !meets(i)).collect();
+    let bases: Vec<Params> = again.iter().map(|&i| free[i].params).collect();
+    let searched = csea_sweep::execute::map_designs_blocks(&bases, None, inp.progress, |b| {
+        let problems: Vec<Problem> = (b.iter())
+            .map(|p| {
+                let base = Params { transmission: Transmission::Cvt, ..*p };
+                Problem { base, max_force: Some(limit(p)), ..*template }
+            })
+            .collect();
+        csea_optimize::optimize_many(&problems)
+    })?;
+    let mut optima: Vec<Option<Optimum>> =
+        free.iter().map(|r| r.optimum.as_ref().ok().copied()).collect();
+    for (&i, o) in again.iter().zip(searched) {
+        optima[i] = o.ok();
+    }
     let gains = |f: &dyn Fn(usize, &MapRow, Optimum) -> Option<f64>| {
-        let v: Vec<f64> = rows.iter().enumerate().filter_map(|(i, r)| f(i, r, ok(r)?)).collect();
+        let v: Vec<f64> =
+            (free.iter().enumerate()).filter_map(|(i, r)| f(i, r, optima[i]?)).collect();
         Stats::of(&v)
     };
-    let opt: Vec<Optimum> = rows.iter().filter_map(ok).collect();
-    let held = rows.iter().filter_map(|r| Some((ok(r)?, limit(&r.params))));
+    let opt: Vec<(usize, Optimum)> =
+        optima.iter().enumerate().filter_map(|(i, o)| Some((i, (*o)?))).collect();
+    let paper_over = |r: &MapRow, f: f64| {
+        let p = Params { transmission: Transmission::Cvt, ..r.params };
+        let paper = csea_study::optimum::at(&p, Some(csea_optimize::paper_criteria(&p)));
+        paper.is_some_and(|l| l.peak_output_force > f)
+    };
     Ok(LimitedGrid {
         optimised: opt.len(),
-        converged: opt.iter().filter(|o| o.converged).count(),
-        held: held.filter(|(o, f)| o.peak_output_force >= f * (1.0 - 1e-6)).count(),
-        r_at_bound: opt.iter().filter(|o| o.r_at_bound).count(),
+        converged: opt.iter().filter(|(_, o)| o.converged).count(),
+        held: opt.iter().filter(|(i, o)| o.peak_output_force >= limits[*i] * (1.0 - 1e-6)).count(),
+        r_at_bound: opt.iter().filter(|(_, o)| o.r_at_bound).count(),
         over_paper: gains(&|_, r, o| Some(o.apex_height - r.v_paper?)),
         over_sea: gains(&|_, r, o| Some(o.apex_height - r.v_sea?)),
         over_best_sea: gains(&|i, _, o| Some(o.apex_height - best_sea.get(i).copied()??)),
-        cost: gains(&|i, _, o| Some(ok(free.get(i)?)?.apex_height - o.apex_height)),
+        cost: gains(&|_, r, o| Some(r.optimum.as_ref().ok()?.apex_height - o.apex_height)),
+        paper_over_limit: free.iter().zip(&limits).filter(|(r, f)| paper_over(r, **f)).count(),
     })
 }
 

@@ -48,8 +48,10 @@ fn limited(l: &LimitedGrid, label: &str) -> String {
     );
     s.push_str(&format!("- What the limit costs in apex height: {}.\n", stats(l.cost)));
     s.push_str(&format!(
-        "- Gain over the paper's CVT: {}; over the SEA: {}; below the SEA at {} motors.\n",
+        "- Gain over the paper's CVT: {} (the paper's CVT itself exceeds the limit at {} \
+         motors); over the SEA: {}; below the SEA at {} motors.\n",
         stats(l.over_paper),
+        l.paper_over_limit,
         stats(l.over_sea),
         l.over_sea.map_or(0, |s| s.below_zero)
     ));

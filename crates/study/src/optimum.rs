@@ -227,26 +227,13 @@ pub fn optimum_map(
     progress: &dyn Progress,
     exec: MapExec,
 ) -> Result<Vec<MapRow>, Error> {
-    optimum_map_by(grid, template, &|p| p, threads, progress, exec)
-}
-
-/// [`optimum_map`] with each design's problem made from the template's by `problem_of` (e.g. a
-/// force limit of its own per motor).
-pub fn optimum_map_by(
-    grid: &Grid,
-    template: &Problem,
-    problem_of: &(dyn Fn(Problem) -> Problem + Sync),
-    threads: Option<usize>,
-    progress: &dyn Progress,
-    exec: MapExec,
-) -> Result<Vec<MapRow>, Error> {
     // A block's motors at once: their searches screen in lockstep, in full lanes.
     let mut rows = run_blocks(grid, threads, progress, exec, |block| {
         let problems: Vec<Problem> = (block.into_iter())
             .map(|mut base| {
                 base.transmission = Transmission::Cvt;
                 base.integrator = template.base.integrator;
-                problem_of(Problem { base, ..*template })
+                Problem { base, ..*template }
             })
             .collect();
         (problems.iter().zip(csea_optimize::optimize_many(&problems)))
