@@ -63,7 +63,7 @@ fn a_stopped_codesign_map_resumes_to_the_uninterrupted_rows() {
     );
     assert!(stopped.is_err(), "the run stops at the next chunk");
     let (_, done) = run(true).chunks(grid.len());
-    assert!(done >= 1 && done < 3, "{done} chunks kept");
+    assert!((1..3).contains(&done), "{done} chunks kept");
     let never = AtomicUsize::new(0);
     let exec = MapExec::Checkpointed { run: &run(true), stop: &never };
     let resumed = codesign_map(grid, &template, Some(2), &NoProgress, exec).unwrap();
