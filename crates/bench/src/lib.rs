@@ -600,6 +600,7 @@ fn large_grid(
         );
         sweeps.push((compute, full));
     }
+    report.insert("apex_only".into(), apex_only(m, k, &file, repeat, out)?);
     report.insert("sampled".into(), sampled_vs_grid(&spec, &file, repeat, out)?);
     // The file of the last whole run (the batched kernel's), read back.
     full_run(&spec, &file, None, Kernel::Batched)?;
@@ -625,6 +626,37 @@ fn large_grid(
     );
     top_level(report, &spec, &sweeps, &one);
     Ok(())
+}
+
+/// The same grid storing only `apex_height` (`outcomes = ["apex_height"]`): the whole sweep
+/// over its compute, median of pairs in turn, as for every column stored.
+fn apex_only(
+    m: u64,
+    k: u64,
+    file: &std::path::Path,
+    repeat: usize,
+    out: &dyn Fn(&str),
+) -> Result<Value> {
+    let text = format!("outcomes = [\"apex_height\"]\n{}", large_spec(m, k));
+    let spec = Spec::parse("bench", &text)?;
+    let (compute, full, seconds) = in_pairs(&spec, file, Kernel::Batched, repeat.max(PAIRS))?;
+    let overhead = median(&mut seconds.iter().map(|[c, f]| f / c).collect::<Vec<_>>()) - 1.0;
+    let size = std::fs::metadata(file).map(|m| m.len()).unwrap_or(0);
+    say!(
+        out,
+        "  {:<34} {:>9} designs  {:>8.3} s  ({:.1} MB parquet, writing and bookkeeping {:+.1}% of \
+         the compute, median of {} pairs)",
+        "batched, whole sweep, apex only",
+        full.designs,
+        full.seconds,
+        size as f64 / 1e6,
+        100.0 * overhead,
+        seconds.len()
+    );
+    Ok(json!({
+        "compute": timing(&compute), "whole_sweep": timing(&full), "parquet_bytes": size,
+        "whole_over_compute": 1.0 + overhead, "pair_seconds": seconds,
+    }))
 }
 
 /// The batched kernel's figures at the top level of the report, the ones a script compares first.

@@ -48,6 +48,10 @@ fn bench_json_holds_the_figures_the_report_prints() {
         1e3 * extra
     );
     assert!(report.contains(&printed), "{printed}");
+    // Storing apex_height alone writes a smaller file than storing every outcome.
+    let apex = &j["apex_only"];
+    assert!(num(&apex["parquet_bytes"]) < num(&g["parquet_bytes"]), "{apex}");
+    assert!(num(&apex["whole_over_compute"]) > 0.0, "{apex}");
     // Two shards and their merge, and a run asked to stop (None if it finished first).
     let sh = &j["shards"];
     let share = num(&sh["merge_seconds"]) / num(&sh["shards_seconds"]);
