@@ -12,9 +12,8 @@ use csea_results::Engine;
 use csea_study::codesign_map::{codesign_map, codesign_map_bytes, describe};
 use csea_study::optimum::MapExec;
 use csea_sweep::Progress;
-use csea_sweep::maprun::MAP_CHUNK;
 
-use crate::optimize::grid::{refused, sweep_designs};
+use crate::optimize::grid::{plan_text, refused, sweep_designs};
 use crate::optimize::{MapJob, MapOutput};
 use crate::{DesignRequest, Error, Report, outcome, outcomes_json};
 
@@ -288,23 +287,10 @@ impl CoDesignRequest {
         let t0 = std::time::Instant::now();
         let _ = codesign(&CoDesign { base: first, ..problem.clone() });
         let one = t0.elapsed().as_secs_f64();
-        let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
-        let left = grid.len().saturating_sub(done * MAP_CHUNK) as f64;
-        Ok(format!(
-            "plan: {} designs, co-designed each ({}), in {chunks} chunks of {MAP_CHUNK} into {}\n  \
-             checkpoints  {}{}\n  compute      about {:.1} s on {threads} threads (the first \
-             design's co-design took {:.3} s here)\n",
-            grid.len(),
-            describe(&problem),
-            job.out.display(),
-            run.partial().display(),
-            if job.resume {
-                format!(" ({done} of the chunks done: a resume keeps them)")
-            } else {
-                String::new()
-            },
-            left * one / threads as f64,
-            one,
-        ))
+        let search = describe(&problem);
+        let what = format!("co-designed each ({})", search.trim_start_matches("co-design: "));
+        let job_of = (job, &run, (chunks, done));
+        let timed = ("the first design's co-design", one);
+        Ok(plan_text(job_of, (grid.len(), "designs", &what), timed, threads))
     }
 }

@@ -239,28 +239,37 @@ impl OptimizeRequest {
             None => csea_optimize::optimize(&at).map(|_| ()),
         };
         let one = t0.elapsed().as_secs_f64();
-        let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
-        let left = grid.len().saturating_sub(done * MAP_CHUNK) as f64;
-        Ok(format!(
-            "plan: {} motors, best {} each, in {chunks} chunks of {MAP_CHUNK} into {}\n  \
-             checkpoints  {}{}\n  compute      about {:.1} s on {threads} threads (one motor's \
-             search took {:.3} s here)\n",
-            grid.len(),
-            if shape.is_some() { "shape" } else { "CVT (G0, R)" },
-            job.out.display(),
-            run.partial().display(),
-            match (job.resume, done) {
-                (true, d) => format!(" ({d} of the chunks done: a resume keeps them)"),
-                (false, _) if run.partial().exists() => {
-                    " (an interrupted run's: a resume continues it, a forced run starts over)"
-                        .into()
-                }
-                _ => String::new(),
-            },
-            left * one / threads as f64,
-            one,
-        ))
+        let what = if shape.is_some() { "best shape each" } else { "best CVT (G0, R) each" };
+        let job_of = (job, &run, (chunks, done));
+        Ok(plan_text(job_of, (grid.len(), "motors", what), ("one motor's search", one), threads))
     }
+}
+
+/// A map's plan (`--dry-run`): its `designs` (`unit`) and what each gets, its chunks (and how many
+/// a resume keeps), where the checkpoints go, and the estimate from `timed` taking `one` second.
+pub(crate) fn plan_text(
+    (job, run, (chunks, done)): (&MapJob, &MapRun, (u64, u64)),
+    (designs, unit, what): (u64, &str, &str),
+    (timed, one): (&str, f64),
+    threads: Option<usize>,
+) -> String {
+    let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+    let left = designs.saturating_sub(done * MAP_CHUNK) as f64;
+    let kept = match (job.resume, done) {
+        (true, d) => format!(" ({d} of the chunks done: a resume keeps them)"),
+        (false, _) if run.partial().exists() => {
+            " (an interrupted run's: a resume continues it, a forced run starts over)".into()
+        }
+        _ => String::new(),
+    };
+    format!(
+        "plan: {designs} {unit}, {what}, in {chunks} chunks of {MAP_CHUNK} into {}\n  \
+         checkpoints  {}{kept}\n  compute      about {:.1} s on {threads} threads ({timed} took \
+         {one:.3} s here)\n",
+        job.out.display(),
+        run.partial().display(),
+        left * one / threads as f64,
+    )
 }
 
 /// With a sweep file the designs are the file's: a design flag beside it (which the map would not
