@@ -5,7 +5,7 @@
 //! co-design of every motor, `csea optimize --vary spring_k --vary g0 --vary r --sweep`, takes
 //! minutes, not seconds: a stiff spring makes every adaptive stroke long).
 
-use csea_dynamics::{OUTCOMES, Params, Transmission};
+use csea_dynamics::{Integrator, OUTCOMES, Params, Transmission};
 use csea_grid::Grid;
 use csea_optimize::Optimum;
 use csea_optimize::codesign::{CoDesign, Sense, Vary};
@@ -14,8 +14,8 @@ use csea_study::optimum::{MapExec, MapRow};
 use csea_study::{Artefact, Error};
 use serde::Serialize;
 
-use crate::best_cvt::Stats;
 use crate::inputs::Inputs;
+use crate::stats::Stats;
 
 /// The box of the SEA's spring \[N/m\]: from a tenth of the paper's 49.05 N/m to a spring stiff
 /// enough to act as a rigid link at every motor of the grid but the lightest and least damped.
@@ -52,7 +52,7 @@ pub struct FairGrid {
 
 /// The best SEA of a motor: its spring varied in [`SEA_SPRING_BOX`] for the highest apex.
 fn sea_problem(base: Params) -> CoDesign {
-    let sea = Params { transmission: Transmission::Sea, ..crate::best_cvt::template(base).base };
+    let sea = Params { transmission: Transmission::Sea, integrator: Integrator::Adaptive, ..base };
     let vary = vec![Vary {
         name: csea_dynamics::ParamName::SpringK,
         lo: SEA_SPRING_BOX.0,
@@ -95,7 +95,11 @@ pub fn section(
     let criteria = csea_sweep::execute::map_designs_blocks(&at_spring, None, inp.progress, |b| {
         b.iter()
             .map(|p| {
-                let base = crate::best_cvt::template(*p).base;
+                let base = Params {
+                    transmission: Transmission::Cvt,
+                    integrator: Integrator::Adaptive,
+                    ..*p
+                };
                 let cvt = csea_optimize::paper_criteria(&base);
                 csea_study::optimum::at(&base, Some(cvt)).map(|l| l.apex_height)
             })

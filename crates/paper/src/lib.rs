@@ -14,3 +14,4 @@ pub mod inputs;
 pub mod paper;
 pub mod real_build;
 pub mod sensitivity;
+pub mod stats;
