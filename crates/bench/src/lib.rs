@@ -429,7 +429,7 @@ fn transmissions_apart(
         });
         if t == "cvt" {
             let over = b.ns_per_step() / floor;
-            say!(out, "  C-SEA batched step / divider floor {over:.2}x (the goal: <= 1.3x)");
+            say!(out, "  C-SEA batched step / divider floor {over:.2}x");
             one["batched_over_divider_floor"] = json!(over);
         }
         fig5_json[format!("{t}_only")] = one;
