@@ -75,9 +75,9 @@ The paper's SEA, and the SEA above, keep the \
          spring chosen for the C-SEA (49.05 N/m). Here every motor of `{label}` gets the SEA's \
          best spring too: its spring_k in [{}, {}] N/m for the highest apex (`best_sea.parquet`; \
          `csea optimize --transmission sea --vary spring_k={}:{}` per motor, or with `--sweep`). \
-         Found at {} motors: {spring}; {} at the box's upper end, where a stiffer spring is \
-         better still up to a rigid link (the motor is best coupled directly), and {} at its \
-         lower end.\n\n",
+         Found at {} motors: {spring}; {} at the box's upper end, where a stiffer spring would \
+         be better still (the motor is best coupled nearly rigidly there), and {} at its lower \
+         end.\n\n",
         f.spring_box.0,
         f.spring_box.1,
         f.spring_box.0,
@@ -104,10 +104,11 @@ The paper's SEA, and the SEA above, keep the \
     ));
     s.push_str(&format!(
         "- The better of those two C-SEAs over the best SEA: {}. It is a lower bound of the \
-         C-SEA whose spring and CVT are tuned together, which is ahead of the best SEA at least \
-         at {} of the {} motors compared. That co-design of every motor (`csea optimize --vary \
-         spring_k=5:5000 --vary g0=0.5:4 --vary r=-10:20 --sweep sweeps/fig5_fair.toml`, the \
-         best SEA and the best C-SEA of each motor in one file: docs/optimize.md) takes minutes, not the seconds of this run; Simulation \
+         best C-SEA (any spring, any CVT line), which is ahead of the best SEA at least at {} of \
+         the {} motors compared. A co-design of every motor searches a box for it (e.g. `csea \
+         optimize --vary spring_k=5:5000 --vary g0=0.5:4 --vary r=-10:20 --sweep \
+         sweeps/fig5_fair.toml`, the best SEA and the best C-SEA of each motor in one file: \
+         docs/optimize.md); it takes minutes, not the seconds of this run; Simulation \
          2's motor has it below (\"A fair comparison\").\n\n",
         stats(f.better),
         f.cvt_ahead,
