@@ -241,16 +241,16 @@ fn limited(
     let limits: Vec<f64> = free.iter().map(|r| limit(&r.params)).collect();
     let meets = |i: usize| free[i].optimum.as_ref().is_ok_and(|o| o.peak_output_force <= limits[i]);
     let again: Vec<usize> = (0..free.len()).filter(|&i| !meets(i)).collect();
-    let bases: Vec<Params> = again.iter().map(|&i| free[i].params).collect();
-    let searched = csea_sweep::execute::map_designs_blocks(&bases, None, inp.progress, |b| {
-        let problems: Vec<Problem> = (b.iter())
-            .map(|p| {
-                let base = Params { transmission: Transmission::Cvt, ..*p };
-                Problem { base, max_force: Some(limit(p)), ..*template }
-            })
-            .collect();
-        csea_optimize::optimize_many(&problems)
-    })?;
+    let problems: Vec<Problem> = (again.iter())
+        .map(|&i| {
+            let base = Params { transmission: Transmission::Cvt, ..free[i].params };
+            Problem { base, max_force: Some(limits[i]), ..*template }
+        })
+        .collect();
+    let searched =
+        csea_sweep::execute::map_designs_blocks(&problems, None, inp.progress, |block| {
+            csea_optimize::optimize_many(block)
+        })?;
     let mut optima: Vec<Option<Optimum>> =
         free.iter().map(|r| r.optimum.as_ref().ok().copied()).collect();
     for (&i, o) in again.iter().zip(searched) {

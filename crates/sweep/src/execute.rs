@@ -176,13 +176,14 @@ pub fn map_grid_blocks<T: Send>(
     Ok(out)
 }
 
-/// [`map_grid_blocks`] for a list of designs that is not a grid (e.g. each motor with a spring
-/// found for it): `f` of each block of `designs`, one result per design, in order.
-pub fn map_designs_blocks<T: Send>(
-    designs: &[csea_dynamics::Params],
+/// [`map_grid_blocks`] for a list that is not a grid (designs, or the problems of motors, e.g.
+/// each with a spring or a force limit found for it): `f` of each block of `designs`, one result
+/// per item, in order.
+pub fn map_designs_blocks<P: Sync, T: Send>(
+    designs: &[P],
     threads: Option<usize>,
     progress: &dyn Progress,
-    f: impl Fn(&[csea_dynamics::Params]) -> Vec<T> + Sync,
+    f: impl Fn(&[P]) -> Vec<T> + Sync,
 ) -> Result<Vec<T>, SweepError> {
     let pool = pool(threads)?;
     let n = designs.len() as u64;
